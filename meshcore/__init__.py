@@ -1,0 +1,38 @@
+"""leppmesh's meshing core: constrained Delaunay triangulation, Lepp-Delaunay refinement and
+the nonobtuse-boundary postprocess, over half-edge arrays compiled with numba. No Qt here.
+
+Names are loaded on first use, so ``import meshcore`` stays cheap (numba loads only when a
+kernel is needed).
+"""
+
+from __future__ import annotations
+
+import importlib
+
+from .errors import GeometryError, InputError, LeppmeshError, MeshingError, PointLimitError
+from .geometry import Geometry
+
+__all__ = [
+    "Geometry",
+    "Mesh",
+    "triangulate",
+    "delaunay",
+    "LeppmeshError",
+    "InputError",
+    "GeometryError",
+    "MeshingError",
+    "PointLimitError",
+]
+
+_LAZY = {
+    "Mesh": ("meshcore.mesh", "Mesh"),
+    "triangulate": ("meshcore.api", "triangulate"),
+    "delaunay": ("meshcore.api", "delaunay"),
+}
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        module, attr = _LAZY[name]
+        return getattr(importlib.import_module(module), attr)
+    raise AttributeError(f"module 'meshcore' has no attribute {name!r}")

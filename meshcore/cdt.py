@@ -1,0 +1,697 @@
+"""Constrained Delaunay triangulation of a planar straight-line graph.
+
+The steps, each a compiled kernel over the half-edge arrays:
+
+1. Delaunay triangulation of all input vertices inside a large enclosing triangle, inserted
+   in Hilbert order and located by walking from the previous one. Coincident vertices merge.
+2. Segment recovery, one segment at a time: walk from one end to the other through the
+   triangles the segment crosses. A vertex met exactly on the segment splits it there; a
+   constrained edge crossed splits both at the crossing (a new vertex). Otherwise the crossed
+   edges are flipped away (Sloan's method) and Lawson flips restore the constrained Delaunay
+   property. Every repair is recorded so the user sees it.
+3. Regions: triangles are grouped into components that constrained edges separate. The
+   component around the enclosing triangle and those of hole seeds are removed; region seeds
+   give the others their material id; a component without a seed gets an id of its own.
+4. Compaction into the final arrays, without the enclosing triangle and unused vertices.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .errors import GeometryError, MeshingError
+from .geometry import Geometry
+from .kernels import (
+    IN_TRIANGLE,
+    LOCATE_FAILED,
+    ON_EDGE,
+    ON_VERTEX,
+    find_edge,
+    flip,
+    insert_in_triangle,
+    legalize,
+    legalize_edges,
+    locate,
+    split_edge,
+)
+from .predicates import orient2d
+from .topology import next_edge, prev_edge
+
+# Kinds of repair recorded by the segment kernel (column 0 of the repair log).
+REPAIR_DUPLICATE = 0
+REPAIR_CROSSING = 1
+REPAIR_ON_SEGMENT = 2
+REPAIR_KINDS = ("duplicate-vertex", "crossing-segments", "vertex-on-segment")
+
+# Status of the resumable segment kernel.
+DONE = 0
+NEED_ROOM = 1
+FAILED = 2
+
+
+def hilbert_order(points: np.ndarray) -> np.ndarray:
+    """Indices sorting ``points`` (n, 2) along a Hilbert curve, so walks stay short."""
+    if len(points) == 0:
+        return np.zeros(0, np.int64)
+    return np.argsort(_hilbert_keys(points, 16))
+
+
+@njit(cache=True)
+def _hilbert_keys(points, order_bits):
+    n = points.shape[0]
+    lo_x = points[:, 0].min()
+    lo_y = points[:, 1].min()
+    span = max(points[:, 0].max() - lo_x, points[:, 1].max() - lo_y)
+    if span <= 0.0:
+        span = 1.0
+    side = (1 << order_bits) - 1
+    keys = np.empty(n, np.int64)
+    for i in range(n):
+        x = min(int((points[i, 0] - lo_x) / span * side), side)
+        y = min(int((points[i, 1] - lo_y) / span * side), side)
+        d = 0
+        s = 1 << (order_bits - 1)
+        while s > 0:
+            rx = 1 if (x & s) > 0 else 0
+            ry = 1 if (y & s) > 0 else 0
+            d += s * s * ((3 * rx) ^ ry)
+            # Rotate the quadrant so the curve stays continuous.
+            if ry == 0:
+                if rx == 1:
+                    x = s - 1 - x
+                    y = s - 1 - y
+                x, y = y, x
+            s >>= 1
+        keys[i] = d
+    return keys
+
+
+@njit(cache=True)
+def build_delaunay(points, order, tri, tw, mk, vedge, duplicate_of, super_v):
+    """Delaunay triangulation of ``points[order]`` inside the triangle ``super_v..super_v+2``.
+
+    ``duplicate_of[v]`` is set to the vertex that ``v`` coincides with, or left at ``v``.
+    Returns ``(n_triangles, ok)``.
+    """
+    tri[0] = super_v
+    tri[1] = super_v + 1
+    tri[2] = super_v + 2
+    for k in range(3):
+        tw[k] = -1
+        mk[k] = 0
+        vedge[super_v + k] = k
+    n_triangles = 1
+    stack = np.empty(64, np.int32)
+    empty_log = np.empty(0, np.int32)
+    t = 0
+    seed = 1
+    for i in range(order.shape[0]):
+        v = order[i]
+        kind, t, e, seed = locate(points, tri, tw, points[v, 0], points[v, 1], t, seed)
+        if kind == LOCATE_FAILED:
+            return n_triangles, False
+        if kind == ON_VERTEX:
+            duplicate_of[v] = tri[e]
+            continue
+        if kind == IN_TRIANGLE:
+            n_triangles = insert_in_triangle(tri, tw, mk, vedge, t, v, n_triangles, stack)
+            sp = 3
+        else:
+            n_triangles, sp = split_edge(tri, tw, mk, vedge, e, v, n_triangles, stack)
+        _, stack, _ = legalize(points, tri, tw, mk, vedge, stack, sp, empty_log, 0)
+        t = vedge[v] // 3
+    return n_triangles, True
+
+
+@njit(cache=True)
+def _mark(tw, mk, e, m):
+    mk[e] = m
+    if tw[e] >= 0:
+        mk[tw[e]] = m
+
+
+@njit(cache=True)
+def _log_repair(repairs, n_repairs, kind, x, y, index):
+    if n_repairs < repairs.shape[0]:
+        repairs[n_repairs, 0] = kind
+        repairs[n_repairs, 1] = x
+        repairs[n_repairs, 2] = y
+        repairs[n_repairs, 3] = index
+    return n_repairs + 1
+
+
+@njit(cache=True)
+def _crosses(points, a, b, u, w):
+    """Whether u-w strictly crosses the line of a-b (u, w on opposite sides, none of a, b)."""
+    if u == a or u == b or w == a or w == b:
+        return False
+    ou = orient2d(points[a, 0], points[a, 1], points[b, 0], points[b, 1],
+                  points[u, 0], points[u, 1])
+    ow = orient2d(points[a, 0], points[a, 1], points[b, 0], points[b, 1],
+                  points[w, 0], points[w, 1])
+    return (ou > 0.0 and ow < 0.0) or (ou < 0.0 and ow > 0.0)
+
+
+@njit(cache=True)
+def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
+                    seg_stack, n_stack, repairs, n_repairs, vertex_marker):
+    """Recover the segments ``seg_stack[:n_stack]`` (rows: a, b, marker, input index).
+
+    Resumable: returns ``(status, n_vertices, n_triangles, n_stack, n_repairs)`` with status
+    NEED_ROOM when fewer than 8 free vertex or triangle slots remain (grow, call again) and
+    FAILED when a segment cannot be recovered (which robust predicates should rule out).
+    """
+    cap_v = points.shape[0]
+    cap_t = tri.shape[0] // 3
+    stack = np.empty(64, np.int32)
+    empty_log = np.empty(0, np.int32)
+    queue = np.empty((64, 2), np.int64)
+    made = np.empty((64, 2), np.int64)
+    while n_stack > 0:
+        if n_vertices + 8 > cap_v or n_triangles + 16 > cap_t or n_stack + 4 > seg_stack.shape[0]:
+            return NEED_ROOM, n_vertices, n_triangles, n_stack, n_repairs
+        a = seg_stack[n_stack - 1, 0]
+        b = seg_stack[n_stack - 1, 1]
+        m = seg_stack[n_stack - 1, 2]
+        index = seg_stack[n_stack - 1, 3]
+        n_stack -= 1
+        if a == b:
+            continue
+        ax = points[a, 0]
+        ay = points[a, 1]
+        bx = points[b, 0]
+        by = points[b, 1]
+        # 1. The triangle around a that the segment leaves a through.
+        e0 = vedge[a]
+        e = e0
+        found = False
+        split_at = -1
+        n_turns = 0
+        while True:
+            x = tri[next_edge(e)]
+            y = tri[prev_edge(e)]
+            if x == b:
+                _mark(tw, mk, e, m)
+                found = True
+                break
+            ox = orient2d(ax, ay, points[x, 0], points[x, 1], bx, by)
+            if ox == 0.0 and ((points[x, 0] - ax) * (bx - ax) + (points[x, 1] - ay) * (by - ay)) > 0.0:
+                split_at = x
+                break
+            if ox > 0.0 and orient2d(ax, ay, points[y, 0], points[y, 1], bx, by) < 0.0:
+                break
+            g = tw[prev_edge(e)]
+            n_turns += 1
+            if g < 0 or n_turns > 1_000_000:
+                return FAILED, n_vertices, n_triangles, n_stack, n_repairs
+            e = g
+        if found:
+            continue
+        if split_at >= 0:
+            n_repairs = _log_repair(repairs, n_repairs, REPAIR_ON_SEGMENT,
+                                    points[split_at, 0], points[split_at, 1], index)
+            seg_stack[n_stack, 0] = split_at
+            seg_stack[n_stack, 1] = b
+            seg_stack[n_stack, 2] = m
+            seg_stack[n_stack, 3] = index
+            seg_stack[n_stack + 1, 0] = a
+            seg_stack[n_stack + 1, 1] = split_at
+            seg_stack[n_stack + 1, 2] = m
+            seg_stack[n_stack + 1, 3] = index
+            n_stack += 2
+            continue
+        # 2. Walk along the segment, collecting the crossed edges (each runs right -> left).
+        h = next_edge(e)
+        n_queue = 0
+        incident = 0  # 0 none, 1 vertex on the segment, 2 constrained edge crossed
+        z = -1
+        while True:
+            if mk[h] != 0:
+                incident = 2
+                break
+            f = tw[h]
+            if f < 0:
+                return FAILED, n_vertices, n_triangles, n_stack, n_repairs
+            if n_queue == queue.shape[0]:
+                bigger = np.empty((2 * n_queue, 2), np.int64)
+                bigger[:n_queue] = queue[:n_queue]
+                queue = bigger
+            queue[n_queue, 0] = tri[h]
+            queue[n_queue, 1] = tri[next_edge(h)]
+            n_queue += 1
+            z = tri[prev_edge(f)]
+            if z == b:
+                break
+            oz = orient2d(ax, ay, bx, by, points[z, 0], points[z, 1])
+            if oz == 0.0:
+                incident = 1
+                break
+            h = next_edge(f) if oz > 0.0 else prev_edge(f)
+        if incident == 1:
+            n_repairs = _log_repair(repairs, n_repairs, REPAIR_ON_SEGMENT,
+                                    points[z, 0], points[z, 1], index)
+            seg_stack[n_stack, 0] = z
+            seg_stack[n_stack, 1] = b
+            seg_stack[n_stack, 2] = m
+            seg_stack[n_stack, 3] = index
+            seg_stack[n_stack + 1, 0] = a
+            seg_stack[n_stack + 1, 1] = z
+            seg_stack[n_stack + 1, 2] = m
+            seg_stack[n_stack + 1, 3] = index
+            n_stack += 2
+            continue
+        if incident == 2:
+            # Split both segments where they cross.
+            u = tri[h]
+            w = tri[next_edge(h)]
+            ou = orient2d(ax, ay, bx, by, points[u, 0], points[u, 1])
+            ow = orient2d(ax, ay, bx, by, points[w, 0], points[w, 1])
+            s = ou / (ou - ow)
+            px = points[u, 0] + s * (points[w, 0] - points[u, 0])
+            py = points[u, 1] + s * (points[w, 1] - points[u, 1])
+            if (px == points[u, 0] and py == points[u, 1]) or (px == points[w, 0] and py == points[w, 1]):
+                return FAILED, n_vertices, n_triangles, n_stack, n_repairs
+            p = n_vertices
+            n_vertices += 1
+            points[p, 0] = px
+            points[p, 1] = py
+            vertex_marker[p] = mk[h]
+            n_triangles, sp = split_edge(tri, tw, mk, vedge, h, p, n_triangles, stack)
+            _, stack, _ = legalize(points, tri, tw, mk, vedge, stack, sp, empty_log, 0)
+            n_repairs = _log_repair(repairs, n_repairs, REPAIR_CROSSING, px, py, index)
+            seg_stack[n_stack, 0] = p
+            seg_stack[n_stack, 1] = b
+            seg_stack[n_stack, 2] = m
+            seg_stack[n_stack, 3] = index
+            seg_stack[n_stack + 1, 0] = a
+            seg_stack[n_stack + 1, 1] = p
+            seg_stack[n_stack + 1, 2] = m
+            seg_stack[n_stack + 1, 3] = index
+            n_stack += 2
+            continue
+        # 3. Flip the crossed edges away (Sloan). Each pass either flips or defers an edge.
+        head = 0
+        n_made = 0
+        n_deferred = 0
+        while head < n_queue:
+            u = queue[head, 0]
+            w = queue[head, 1]
+            head += 1
+            ef = find_edge(tri, tw, vedge, u, w)
+            if ef < 0:
+                return FAILED, n_vertices, n_triangles, n_stack, n_repairs
+            c = tri[prev_edge(ef)]
+            d = tri[prev_edge(tw[ef])]
+            convex = (
+                orient2d(points[c, 0], points[c, 1], points[d, 0], points[d, 1],
+                         points[w, 0], points[w, 1]) > 0.0
+                and orient2d(points[d, 0], points[d, 1], points[c, 0], points[c, 1],
+                             points[u, 0], points[u, 1]) > 0.0
+            )
+            if not convex:
+                n_deferred += 1
+                if n_deferred > 4 * n_queue + 1_000_000:
+                    return FAILED, n_vertices, n_triangles, n_stack, n_repairs
+                if n_queue == queue.shape[0]:
+                    # Compact the consumed head before growing.
+                    live = n_queue - head
+                    bigger = np.empty((max(2 * live + 2, 64), 2), np.int64)
+                    bigger[:live] = queue[head:n_queue]
+                    queue = bigger
+                    n_queue = live
+                    head = 0
+                queue[n_queue, 0] = u
+                queue[n_queue, 1] = w
+                n_queue += 1
+                continue
+            flip(tri, tw, mk, vedge, ef)
+            if _crosses(points, a, b, c, d):
+                if n_queue == queue.shape[0]:
+                    live = n_queue - head
+                    bigger = np.empty((max(2 * live + 2, 64), 2), np.int64)
+                    bigger[:live] = queue[head:n_queue]
+                    queue = bigger
+                    n_queue = live
+                    head = 0
+                queue[n_queue, 0] = c
+                queue[n_queue, 1] = d
+                n_queue += 1
+            else:
+                if n_made == made.shape[0]:
+                    bigger = np.empty((2 * n_made, 2), np.int64)
+                    bigger[:n_made] = made[:n_made]
+                    made = bigger
+                made[n_made, 0] = c
+                made[n_made, 1] = d
+                n_made += 1
+        eab = find_edge(tri, tw, vedge, a, b)
+        if eab < 0:
+            return FAILED, n_vertices, n_triangles, n_stack, n_repairs
+        _mark(tw, mk, eab, m)
+        # 4. Lawson flips on the new edges restore the constrained Delaunay property.
+        sp = 0
+        for i in range(n_made):
+            en = find_edge(tri, tw, vedge, made[i, 0], made[i, 1])
+            if en < 0 or mk[en] != 0:
+                continue
+            if sp == stack.shape[0]:
+                bigger32 = np.empty(2 * sp, np.int32)
+                bigger32[:sp] = stack[:sp]
+                stack = bigger32
+            stack[sp] = en
+            sp += 1
+        _, stack = legalize_edges(points, tri, tw, mk, vedge, stack, sp)
+    return DONE, n_vertices, n_triangles, n_stack, n_repairs
+
+
+@njit(cache=True)
+def label_components(tri, tw, mk, n_triangles):
+    """Component id per triangle; constrained edges separate components. Returns labels."""
+    label = np.full(n_triangles, -1, np.int32)
+    stack = np.empty(n_triangles, np.int32)
+    n_labels = 0
+    for t0 in range(n_triangles):
+        if label[t0] >= 0:
+            continue
+        label[t0] = n_labels
+        stack[0] = t0
+        sp = 1
+        while sp > 0:
+            sp -= 1
+            t = stack[sp]
+            for k in range(3):
+                e = 3 * t + k
+                f = tw[e]
+                if f < 0 or mk[e] != 0:
+                    continue
+                u = f // 3
+                if label[u] < 0:
+                    label[u] = n_labels
+                    stack[sp] = u
+                    sp += 1
+        n_labels += 1
+    return label
+
+
+@njit(cache=True)
+def convex_hull(points, order):
+    """Counter-clockwise convex hull of distinct ``points[order]`` (sorted by x, then y),
+    keeping the vertices that lie on hull edges so every hull edge joins two neighbours."""
+    n = order.shape[0]
+    hull = np.empty(2 * n + 1, np.int64)
+    k = 0
+    for i in range(n):
+        p = order[i]
+        while k >= 2 and orient2d(points[hull[k - 2], 0], points[hull[k - 2], 1],
+                                  points[hull[k - 1], 0], points[hull[k - 1], 1],
+                                  points[p, 0], points[p, 1]) < 0.0:
+            k -= 1
+        hull[k] = p
+        k += 1
+    lower = k + 1
+    for i in range(n - 2, -1, -1):
+        p = order[i]
+        while k >= lower and orient2d(points[hull[k - 2], 0], points[hull[k - 2], 1],
+                                      points[hull[k - 1], 0], points[hull[k - 1], 1],
+                                      points[p, 0], points[p, 1]) < 0.0:
+            k -= 1
+        hull[k] = p
+        k += 1
+    return hull[: k - 1]
+
+
+@njit(cache=True)
+def _hull_candidates(points):
+    """Indices of the points not strictly inside the octagon of extreme points (the rest
+    cannot be on the convex hull: Akl and Toussaint's filter)."""
+    n = points.shape[0]
+    ext = np.zeros(8, np.int64)
+    best = np.full(8, -np.inf)
+    for i in range(n):
+        x = points[i, 0]
+        y = points[i, 1]
+        vals = (x, x + y, y, y - x, -x, -x - y, -y, x - y)
+        for k in range(8):
+            if vals[k] > best[k]:
+                best[k] = vals[k]
+                ext[k] = i
+    keep = np.zeros(n, np.bool_)
+    for i in range(n):
+        inside = True
+        for k in range(8):
+            a = ext[k]
+            b = ext[(k + 1) % 8]
+            if a == b:
+                continue
+            if orient2d(points[a, 0], points[a, 1], points[b, 0], points[b, 1],
+                        points[i, 0], points[i, 1]) <= 0.0:
+                inside = False
+                break
+        keep[i] = not inside
+    return np.flatnonzero(keep)
+
+
+def _hull_segments(vertices: np.ndarray) -> np.ndarray:
+    candidates = _hull_candidates(vertices)
+    sub = vertices[candidates]
+    order = np.lexsort((sub[:, 1], sub[:, 0]))
+    sorted_sub = sub[order]
+    distinct = np.ones(len(order), bool)
+    distinct[1:] = (sorted_sub[1:] != sorted_sub[:-1]).any(axis=1)
+    order = candidates[order[distinct]]
+    hull = convex_hull(vertices, order.astype(np.int64))
+    return np.stack([hull, np.roll(hull, -1)], axis=1)
+
+
+def _locate_seed(mesh_arrays, n_triangles, x, y):
+    """Triangle containing (x, y), or -1 when it lies outside every triangle."""
+    from .predicates import orient2d_many
+
+    points, tri, tw = mesh_arrays
+    kind, t, _, _ = locate(points, tri[: 3 * n_triangles], tw, x, y, 0, 7)
+    if kind != LOCATE_FAILED and t >= 0:
+        return t
+    # The visibility walk can circle in a constrained triangulation: fall back to a scan.
+    t3 = tri[: 3 * n_triangles].reshape(-1, 3)
+    p = points[t3]
+    q = np.broadcast_to(np.array([x, y]), p[:, 0].shape)
+    inside = ((orient2d_many(p[:, 0], p[:, 1], q) >= 0) & (orient2d_many(p[:, 1], p[:, 2], q) >= 0)
+              & (orient2d_many(p[:, 2], p[:, 0], q) >= 0))
+    hit = np.flatnonzero(inside)
+    return int(hit[0]) if len(hit) else -1
+
+
+def build_cdt(geometry, progress=None, convex_hull_fallback=True):
+    """The constrained Delaunay triangulation of ``geometry``, as a compact :class:`Mesh`.
+
+    Raises :class:`GeometryError` for input that no repair can make meshable.
+    """
+    from .mesh import Mesh, Repair
+
+    geometry.check()
+    say = progress or (lambda fraction, message: None)
+    vertices = geometry.vertices
+    n = len(vertices)
+    segments = geometry.segments
+    seg_markers = np.where(geometry.segment_markers == 0, 1, geometry.segment_markers)
+    if len(segments) == 0:
+        segments = _hull_segments(vertices)
+        seg_markers = np.ones(len(segments), np.int32)
+
+    slack_v = 64 + len(segments) // 4
+    mesh = Mesh.empty(n + 3 + slack_v, 2 * (n + 3 + slack_v) + 16)
+    mesh._points[:n] = vertices
+    mesh._vertex_marker[:n] = geometry.vertex_markers
+    lo = vertices.min(axis=0)
+    hi = vertices.max(axis=0)
+    centre = 0.5 * (lo + hi)
+    radius = max(float((hi - lo).max()), 1e-300) * 100.0
+    for k, angle in enumerate((np.pi / 2, np.pi / 2 + 2 * np.pi / 3, np.pi / 2 + 4 * np.pi / 3)):
+        mesh._points[n + k] = centre + radius * np.array([np.cos(angle), np.sin(angle)])
+    super_v = n
+
+    say(0.0, "Delaunay triangulation")
+    order = hilbert_order(vertices).astype(np.int64)
+    duplicate_of = np.arange(n + 3, dtype=np.int64)
+    n_triangles, ok = build_delaunay(mesh._points, order, mesh._tri, mesh._twin, mesh._marker,
+                                     mesh._vedge, duplicate_of, super_v)
+    if not ok:
+        raise MeshingError("point location failed while building the Delaunay triangulation")
+    n_vertices = n + 3
+    repairs = []
+    dups = np.flatnonzero(duplicate_of[:n] != np.arange(n))
+    for v in dups:
+        w = int(duplicate_of[v])
+        repairs.append(Repair("duplicate-vertex",
+                              f"vertex {_where(geometry, 'vertex', int(v))} coincides with vertex "
+                              f"{_where(geometry, 'vertex', w)} at {_fmt(vertices[v])}; merged",
+                              float(vertices[v, 0]), float(vertices[v, 1])))
+
+    say(0.5, "recovering segments")
+    canonical = duplicate_of[:n]
+    segs = canonical[segments]
+    n_stack = len(segs)
+    seg_stack = np.zeros((max(2 * n_stack, 64), 4), np.int64)
+    seg_stack[:n_stack, 0] = segs[::-1, 0]
+    seg_stack[:n_stack, 1] = segs[::-1, 1]
+    seg_stack[:n_stack, 2] = seg_markers[::-1]
+    seg_stack[:n_stack, 3] = np.arange(n_stack)[::-1]
+    repair_log = np.zeros((1024, 4))
+    n_repairs = 0
+    while True:
+        status, n_vertices, n_triangles, n_stack, n_repairs = insert_segments(
+            mesh._points, n_vertices, mesh._tri, mesh._twin, mesh._marker, mesh._vedge,
+            n_triangles, seg_stack, n_stack, repair_log, n_repairs, mesh._vertex_marker)
+        if n_repairs > len(repair_log):
+            repair_log = np.resize(repair_log, (2 * n_repairs, 4))
+            # Repairs past the log's end were counted, not stored: those are summarised below.
+        if status == DONE:
+            break
+        if status == FAILED:
+            raise MeshingError("segment recovery failed")
+        mesh.reserve(2 * n_vertices, 2 * n_triangles + 32)
+        if n_stack + 4 > len(seg_stack):
+            seg_stack = np.resize(seg_stack, (2 * len(seg_stack), 4))
+    stored = min(n_repairs, len(repair_log))
+    for kind, x, y, index in repair_log[:stored]:
+        s = _where(geometry, "segment", int(index))
+        if int(kind) == REPAIR_CROSSING:
+            msg = f"segment {s} crosses another segment at {_fmt((x, y))}; both split there"
+        else:
+            msg = f"a vertex lies on segment {s} at {_fmt((x, y))}; the segment is split there"
+        repairs.append(Repair(REPAIR_KINDS[int(kind)], msg, float(x), float(y)))
+    if n_repairs > stored:
+        repairs.append(Repair("vertex-on-segment", f"{n_repairs - stored} more segment repairs",
+                              float("nan"), float("nan")))
+
+    say(0.8, "regions")
+    labels = label_components(mesh._tri, mesh._twin, mesh._marker, n_triangles)
+    t3 = mesh._tri[: 3 * n_triangles].reshape(-1, 3)
+    n_labels = int(labels.max()) + 1 if n_triangles else 0
+    dead = np.zeros(n_labels, bool)
+    touches_super = ((t3 >= super_v) & (t3 < super_v + 3)).any(axis=1)
+    dead[labels[touches_super]] = True
+    arrays = (mesh._points, mesh._tri, mesh._twin)
+    for i, (x, y) in enumerate(geometry.holes):
+        t = _locate_seed(arrays, n_triangles, x, y)
+        if t >= 0:
+            dead[labels[t]] = True
+    label_id = np.full(n_labels, np.iinfo(np.int64).min, np.int64)
+    max_area: dict[int, float] = {}
+    for i, (x, y) in enumerate(geometry.region_points):
+        t = _locate_seed(arrays, n_triangles, x, y)
+        rid = int(geometry.region_ids[i])
+        if t < 0 or dead[labels[t]]:
+            repairs.append(Repair("unused-seed", f"region seed {_where(geometry, 'region', i)} "
+                                  f"at {_fmt((x, y))} lies outside the domain; ignored", x, y))
+            continue
+        label_id[labels[t]] = rid
+        a = float(geometry.region_max_areas[i])
+        if a > 0:
+            max_area[rid] = min(a, max_area.get(rid, np.inf))
+    unseeded = np.flatnonzero(~dead & (label_id == np.iinfo(np.int64).min))
+    start = int(geometry.region_ids.max()) + 1 if len(geometry.region_ids) else 0
+    label_id[unseeded] = start + np.arange(len(unseeded))
+    live = ~dead[labels]
+    if not live.any():
+        if convex_hull_fallback:
+            # Nothing is enclosed: the outer boundary is open. Mesh the convex hull instead,
+            # as Triangle does with -c, and say so.
+            hull = _hull_segments(vertices)
+            closed = Geometry(
+                vertices, np.concatenate([geometry.segments, hull]),
+                np.concatenate([geometry.segment_markers, np.ones(len(hull), np.int32)]),
+                geometry.holes, geometry.region_points, geometry.region_ids,
+                geometry.region_max_areas, geometry.vertex_markers, geometry.vertex_attributes,
+                geometry.region_names, geometry.region_colors, geometry.name, geometry.source)
+            out = build_cdt(closed, progress, convex_hull_fallback=False)
+            out.repairs.insert(0, Repair(
+                "open-boundary", "the segments enclose no area (the outer boundary is not "
+                "closed); meshing the convex hull instead", float(vertices[0, 0]),
+                float(vertices[0, 1])))
+            return out
+        raise GeometryError(
+            "the segments enclose no area: the outer boundary must be a closed loop",
+            path=geometry.source.path if geometry.source else None)
+    region = label_id[labels]
+    say(0.9, "compacting")
+    out = _compact(mesh, n_vertices, n_triangles, live, region)
+    out.repairs = repairs
+    out.region_max_area = max_area
+    say(1.0, "done")
+    return out
+
+
+def _compact(mesh, n_vertices, n_triangles, live, region):
+    from .mesh import Mesh
+
+    arrays = _compact_kernel(mesh._tri, mesh._twin, mesh._marker, mesh._points,
+                             mesh._vertex_marker, n_vertices, n_triangles, live,
+                             region.astype(np.int32))
+    tri, twin, marker, points, vm, vedge, reg = arrays
+    return Mesh(points, tri, twin, marker, reg, vedge, vm, len(points), len(reg))
+
+
+@njit(cache=True)
+def _compact_kernel(tri_in, tw_in, mk_in, points_in, vm_in, n_vertices, n_triangles, live,
+                    region):
+    new_t = np.full(n_triangles, -1, np.int64)
+    n_live = 0
+    for t in range(n_triangles):
+        if live[t]:
+            new_t[t] = n_live
+            n_live += 1
+    new_v = np.full(n_vertices, -1, np.int64)
+    for t in range(n_triangles):
+        if live[t]:
+            for k in range(3):
+                new_v[tri_in[3 * t + k]] = 0
+    n_used = 0
+    for v in range(n_vertices):
+        if new_v[v] == 0:
+            new_v[v] = n_used
+            n_used += 1
+    tri = np.empty(3 * n_live, np.int32)
+    twin = np.empty(3 * n_live, np.int32)
+    marker = np.empty(3 * n_live, np.int32)
+    reg = np.empty(n_live, np.int32)
+    points = np.empty((n_used, 2))
+    vm = np.empty(n_used, np.int32)
+    vedge = np.full(n_used, -1, np.int32)
+    for v in range(n_vertices):
+        if new_v[v] >= 0:
+            points[new_v[v], 0] = points_in[v, 0]
+            points[new_v[v], 1] = points_in[v, 1]
+            vm[new_v[v]] = vm_in[v]
+    for t in range(n_triangles):
+        u = new_t[t]
+        if u < 0:
+            continue
+        reg[u] = region[t]
+        for k in range(3):
+            e = 3 * t + k
+            f = tw_in[e]
+            g = 3 * u + k
+            tri[g] = new_v[tri_in[e]]
+            marker[g] = mk_in[e]
+            twin[g] = -1 if (f < 0 or new_t[f // 3] < 0) else 3 * new_t[f // 3] + f % 3
+    for g in range(3 * n_live):
+        v = tri[g]
+        # A boundary vertex keeps its boundary half-edge, where rotations around it start.
+        if vedge[v] < 0 or twin[g] < 0:
+            vedge[v] = g
+        # Triangle's convention: a vertex on a constrained edge without a marker of its own
+        # takes the edge's marker.
+        if marker[g] != 0 and vm[v] == 0:
+            vm[v] = marker[g]
+    return tri, twin, marker, points, vm, vedge, reg
+
+
+def _where(geometry, kind: str, index: int) -> str:
+    line = geometry.source.line(kind, index) if geometry.source else None
+    return f"{index} (line {line})" if line else str(index)
+
+
+def _fmt(p) -> str:
+    return f"({float(p[0]):.6g}, {float(p[1]):.6g})"

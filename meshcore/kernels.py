@@ -1,0 +1,337 @@
+"""Compiled primitives on the half-edge arrays: flips, point insertion, edge splits, walks.
+
+Every routine takes the raw arrays (see :mod:`meshcore.topology` for the conventions) and keeps
+``tri``, ``twin``, ``marker`` and ``vedge`` consistent. None of them allocates per call in the
+hot path; callers guarantee capacity (room for two more triangles per inserted vertex).
+The same source runs under ``NUMBA_DISABLE_JIT=1``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .predicates import incircle, orient2d
+from .topology import next_edge, prev_edge
+
+# Results of locate(): where a point fell.
+IN_TRIANGLE = 0
+ON_EDGE = 1
+ON_VERTEX = 2
+LOCATE_FAILED = 3
+
+
+@njit(cache=True, inline="always")
+def _link(tw, mk, x, y, m):
+    tw[x] = y
+    mk[x] = m
+    if y >= 0:
+        tw[y] = x
+        mk[y] = m
+
+
+@njit(cache=True)
+def flip(tri, tw, mk, vedge, e):
+    """Flip the edge of half-edge ``e``, which must have a twin and form a convex quad.
+
+    ::
+
+               c                      c
+              /|\\                    / \\
+             / | \\                  / t0\\
+       e2   /  |  \\  e1           a-------b      before: t0 = (a, b, c) with e = a->b,
+           / t0|t1 \\              \\  t1 /               t1 = (b, a, d) with twin f = b->a
+          a    |    b     <--      \\   /
+           \\   |e  /                 d            after:  t0 = (c, a, d), t1 = (d, b, c)
+            \\  |  /                                      new diagonal e2 = d->c, f2 = c->d
+             \\ | /       (left: after, the diagonal c-d; right: before, the diagonal a-b)
+               d
+
+    Outer edges keep their twins and markers; returns nothing.
+    """
+    f = tw[e]
+    e1 = next_edge(e)
+    e2 = prev_edge(e)
+    f1 = next_edge(f)
+    f2 = prev_edge(f)
+    a = tri[e]
+    b = tri[e1]
+    c = tri[e2]
+    d = tri[f2]
+    te1 = tw[e1]
+    me1 = mk[e1]
+    te2 = tw[e2]
+    me2 = mk[e2]
+    tf1 = tw[f1]
+    mf1 = mk[f1]
+    tf2 = tw[f2]
+    mf2 = mk[f2]
+    tri[e] = c
+    tri[e1] = a
+    tri[e2] = d
+    tri[f] = d
+    tri[f1] = b
+    tri[f2] = c
+    _link(tw, mk, e, te2, me2)
+    _link(tw, mk, e1, tf1, mf1)
+    _link(tw, mk, f, tf2, mf2)
+    _link(tw, mk, f1, te1, me1)
+    _link(tw, mk, e2, f2, 0)
+    vedge[a] = e1
+    vedge[b] = f1
+    vedge[c] = e
+    vedge[d] = f
+
+
+@njit(cache=True)
+def legalize(points, tri, tw, mk, vedge, stack, sp, flip_log, n_logged):
+    """Restore the (constrained) Delaunay property after an insertion.
+
+    ``stack[:sp]`` holds half-edges whose opposite vertex is the new point p. Each is flipped
+    when its twin's apex lies strictly inside its circumcircle and it is not constrained; the
+    two edges then facing p are pushed. Flipped half-edges are appended to ``flip_log`` while
+    it has room. Returns ``(n_flips, stack, n_logged)``; the stack may have been grown.
+    """
+    n_flips = 0
+    while sp > 0:
+        sp -= 1
+        e = stack[sp]
+        f = tw[e]
+        if f < 0 or mk[e] != 0:
+            continue
+        a = tri[e]
+        b = tri[next_edge(e)]
+        c = tri[prev_edge(e)]
+        d = tri[prev_edge(f)]
+        if incircle(points[a, 0], points[a, 1], points[b, 0], points[b, 1],
+                    points[c, 0], points[c, 1], points[d, 0], points[d, 1]) <= 0.0:
+            continue
+        flip(tri, tw, mk, vedge, e)
+        n_flips += 1
+        if n_logged < flip_log.shape[0]:
+            flip_log[n_logged] = e
+            n_logged += 1
+        if sp + 2 > stack.shape[0]:
+            bigger = np.empty(2 * stack.shape[0] + 2, np.int32)
+            bigger[:sp] = stack[:sp]
+            stack = bigger
+        # After the flip, t0 = (p, a, d) and t1 = (d, b, p) (p = c): the edges a->d and d->b
+        # face p.
+        stack[sp] = next_edge(e)
+        stack[sp + 1] = f
+        sp += 2
+    return n_flips, stack, n_logged
+
+
+@njit(cache=True)
+def insert_in_triangle(tri, tw, mk, vedge, t, v, n_triangles, stack):
+    """Split triangle ``t`` = (a, b, c) into (a, b, v), (b, c, v), (c, a, v).
+
+    Uses slots ``n_triangles`` and ``n_triangles + 1``; pushes the three edges facing ``v``
+    onto ``stack[0:3]`` for :func:`legalize`. Returns the new triangle count.
+    """
+    e0 = 3 * t
+    e1 = e0 + 1
+    e2 = e0 + 2
+    a = tri[e0]
+    b = tri[e1]
+    c = tri[e2]
+    g0 = 3 * n_triangles
+    h0 = g0 + 3
+    te1 = tw[e1]
+    me1 = mk[e1]
+    te2 = tw[e2]
+    me2 = mk[e2]
+    tri[e2] = v
+    tri[g0] = b
+    tri[g0 + 1] = c
+    tri[g0 + 2] = v
+    tri[h0] = c
+    tri[h0 + 1] = a
+    tri[h0 + 2] = v
+    _link(tw, mk, g0, te1, me1)
+    _link(tw, mk, h0, te2, me2)
+    _link(tw, mk, e1, g0 + 2, 0)
+    _link(tw, mk, g0 + 1, h0 + 2, 0)
+    _link(tw, mk, h0 + 1, e2, 0)
+    vedge[v] = e2
+    vedge[a] = e0
+    vedge[b] = g0
+    vedge[c] = h0
+    stack[0] = e0
+    stack[1] = g0
+    stack[2] = h0
+    return n_triangles + 2
+
+
+@njit(cache=True)
+def split_edge(tri, tw, mk, vedge, e, v, n_triangles, stack):
+    """Put vertex ``v`` on the edge of half-edge ``e`` = a->b.
+
+    ::
+
+                 c                         t0 = (a, v, c)   t2 = (v, b, c)
+                / \\                        t1 = (b, v, d)   t3 = (v, a, d)
+               / | \\
+              /t0|t2\\          a-v and v-b keep the edge's marker (a split segment stays
+             a---v---b         constrained); v-c and v-d are free.
+              \\t3|t1/
+               \\ | /           On the boundary (no twin) only t0 and t2 exist.
+                 d
+
+    Returns ``(new n_triangles, number of edges pushed on stack)``.
+    """
+    f = tw[e]
+    m = mk[e]
+    e1 = next_edge(e)
+    e2 = prev_edge(e)
+    a = tri[e]
+    b = tri[e1]
+    c = tri[e2]
+    g0 = 3 * n_triangles
+    te1 = tw[e1]
+    me1 = mk[e1]
+    tri[e1] = v
+    tri[g0] = v
+    tri[g0 + 1] = b
+    tri[g0 + 2] = c
+    _link(tw, mk, g0 + 1, te1, me1)
+    _link(tw, mk, e1, g0 + 2, 0)
+    vedge[v] = e1
+    vedge[a] = e
+    vedge[b] = g0 + 1
+    vedge[c] = e2
+    stack[0] = e2
+    stack[1] = g0 + 1
+    if f < 0:
+        _link(tw, mk, e, -1, m)
+        _link(tw, mk, g0, -1, m)
+        return n_triangles + 1, 2
+    f1 = next_edge(f)
+    f2 = prev_edge(f)
+    d = tri[f2]
+    h0 = g0 + 3
+    tf1 = tw[f1]
+    mf1 = mk[f1]
+    tri[f1] = v
+    tri[h0] = v
+    tri[h0 + 1] = a
+    tri[h0 + 2] = d
+    _link(tw, mk, h0 + 1, tf1, mf1)
+    _link(tw, mk, f1, h0 + 2, 0)
+    _link(tw, mk, e, h0, m)
+    _link(tw, mk, g0, f, m)
+    vedge[a] = e
+    vedge[d] = f2
+    stack[2] = f2
+    stack[3] = h0 + 1
+    return n_triangles + 2, 4
+
+
+@njit(cache=True)
+def locate(points, tri, tw, px, py, t, seed):
+    """Walk from triangle ``t`` to the one containing (px, py).
+
+    A visibility walk with a pseudo-random choice of the first edge tested, which ends on
+    Delaunay triangulations. Returns ``(kind, t, e, seed)``: IN_TRIANGLE with e = -1, ON_EDGE
+    with the half-edge e it lies on, ON_VERTEX with e a half-edge starting at that vertex, or
+    LOCATE_FAILED when the walk leaves the mesh (t = -1) or exceeds its step budget.
+    """
+    n_steps = 0
+    max_steps = 8 * (tri.shape[0] // 3) + 64
+    while True:
+        n_steps += 1
+        if n_steps > max_steps or t < 0:
+            return LOCATE_FAILED, t, -1, seed
+        seed = (seed * 1103515245 + 12345) & 0x7FFFFFFF
+        start = (seed >> 16) % 3
+        moved = False
+        n_zero = 0
+        zero_e = -1
+        for i in range(3):
+            e = 3 * t + (start + i) % 3
+            a = tri[e]
+            b = tri[next_edge(e)]
+            o = orient2d(points[a, 0], points[a, 1], points[b, 0], points[b, 1], px, py)
+            if o < 0.0:
+                t = tw[e] // 3 if tw[e] >= 0 else -1
+                moved = True
+                break
+            if o == 0.0:
+                n_zero += 1
+                zero_e = e
+        if moved:
+            continue
+        if n_zero == 0:
+            return IN_TRIANGLE, t, -1, seed
+        # On an edge, or on a vertex when two edge lines pass through the point.
+        for k in range(3):
+            e = 3 * t + k
+            v = tri[e]
+            if points[v, 0] == px and points[v, 1] == py:
+                return ON_VERTEX, t, e, seed
+        return ON_EDGE, t, zero_e, seed
+
+
+@njit(cache=True)
+def legalize_edges(points, tri, tw, mk, vedge, stack, sp):
+    """Lawson's flip algorithm from an arbitrary set of suspect edges ``stack[:sp]``.
+
+    Unlike :func:`legalize`, no new point is assumed: after each flip all four outer edges
+    become suspect. Constrained edges are never flipped, so the result is constrained
+    Delaunay. Returns ``(n_flips, stack)``.
+    """
+    n_flips = 0
+    while sp > 0:
+        sp -= 1
+        e = stack[sp]
+        f = tw[e]
+        if f < 0 or mk[e] != 0:
+            continue
+        a = tri[e]
+        b = tri[next_edge(e)]
+        c = tri[prev_edge(e)]
+        d = tri[prev_edge(f)]
+        if incircle(points[a, 0], points[a, 1], points[b, 0], points[b, 1],
+                    points[c, 0], points[c, 1], points[d, 0], points[d, 1]) <= 0.0:
+            continue
+        flip(tri, tw, mk, vedge, e)
+        n_flips += 1
+        if sp + 4 > stack.shape[0]:
+            bigger = np.empty(2 * stack.shape[0] + 4, np.int32)
+            bigger[:sp] = stack[:sp]
+            stack = bigger
+        stack[sp] = e
+        stack[sp + 1] = next_edge(e)
+        stack[sp + 2] = f
+        stack[sp + 3] = next_edge(f)
+        sp += 4
+    return n_flips, stack
+
+
+@njit(cache=True)
+def find_edge(tri, tw, vedge, u, w):
+    """The half-edge u->w, or -1. Rotates around u both ways, so it works on the boundary."""
+    e0 = vedge[u]
+    if e0 < 0:
+        return -1
+    e = e0
+    while True:
+        if tri[next_edge(e)] == w:
+            return e
+        g = tw[prev_edge(e)]
+        if g < 0:
+            break
+        e = g
+        if e == e0:
+            return -1
+    e = e0
+    while True:
+        g = tw[e]
+        if g < 0:
+            return -1
+        e = next_edge(g)
+        if e == e0:
+            return -1
+        if tri[next_edge(e)] == w:
+            return e

@@ -1,0 +1,110 @@
+"""An independent checker of mesh invariants, in exact rational arithmetic.
+
+Every core test calls :func:`check_mesh`. It relies on nothing in meshcore but the public
+arrays: orientation and the Delaunay conditions are evaluated with ``fractions.Fraction``
+(every double is a rational, so this is exact), not with the predicates under test.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import numpy as np
+
+
+def _frac_points(points):
+    return [(Fraction(float(x)), Fraction(float(y))) for x, y in points]
+
+
+def orient_exact(a, b, c) -> int:
+    d = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+    return (d > 0) - (d < 0)
+
+
+def incircle_exact(a, b, c, d) -> int:
+    rows = []
+    for p in (a, b, c):
+        dx, dy = p[0] - d[0], p[1] - d[1]
+        rows.append((dx, dy, dx * dx + dy * dy))
+    (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = rows
+    det = (a0 * (b1 * c2 - b2 * c1) - a1 * (b0 * c2 - b2 * c0) + a2 * (b0 * c1 - b1 * c0))
+    return (det > 0) - (det < 0)
+
+
+def check_mesh(mesh, *, delaunay: str | None = "constrained", area: float | None = None,
+               segments=None, points=None, rel_area_tol: float = 1e-9):
+    """Assert every invariant of ``mesh``.
+
+    - the structural invariants (``mesh.validate()``), and, independently, counter-clockwise
+      triangles and symmetric twins;
+    - ``delaunay="constrained"``: every free interior edge is locally Delaunay (equivalent to
+      constrained Delaunay); ``"true"``: constrained interior edges too;
+    - ``area``: the triangles' total area equals it;
+    - ``segments`` given as a list of coordinate pairs ((x0, y0), (x1, y1)): each is covered
+      by a chain of constrained mesh edges between its ends.
+    - ``points``: every one of these coordinates is a mesh vertex.
+    """
+    mesh.validate()
+    pts = _frac_points(mesh.points)
+    tris = mesh.triangles
+    for t, (i, j, k) in enumerate(tris):
+        assert orient_exact(pts[i], pts[j], pts[k]) > 0, f"triangle {t} is not counter-clockwise"
+    twins = mesh.twins
+    markers = mesh.markers
+    n_e = len(twins)
+    for e in range(n_e):
+        f = int(twins[e])
+        if f < 0:
+            assert markers[e] != 0, f"boundary half-edge {e} is not constrained"
+            continue
+        assert twins[f] == e
+        if delaunay is None or f < e:
+            continue
+        if delaunay == "constrained" and markers[e] != 0:
+            continue
+        t, u = e // 3, f // 3
+        a, b, c = (pts[v] for v in tris[t])
+        d = pts[tris[u][(f % 3 + 2) % 3]]
+        assert incircle_exact(a, b, c, d) <= 0, (
+            f"edge {e} of triangle {t} is not locally Delaunay")
+    if area is not None:
+        got = mesh.area()
+        assert abs(got - area) <= rel_area_tol * max(1.0, abs(area)), (got, area)
+    if points is not None:
+        have = {(float(x), float(y)) for x, y in mesh.points}
+        for p in points:
+            assert (float(p[0]), float(p[1])) in have, f"input point {p} is not a mesh vertex"
+    if segments is not None:
+        _check_segments(mesh, pts, segments)
+
+
+def _check_segments(mesh, pts, segments):
+    index = {p: v for v, p in enumerate(pts)}
+    constrained = set()
+    seg = mesh.segments
+    for u, w in seg:
+        constrained.add((int(u), int(w)))
+        constrained.add((int(w), int(u)))
+    for (x0, y0), (x1, y1) in segments:
+        a = (Fraction(float(x0)), Fraction(float(y0)))
+        b = (Fraction(float(x1)), Fraction(float(y1)))
+        assert a in index and b in index, f"segment end {a} or {b} is not a vertex"
+        # The mesh vertices exactly on the segment, ordered along it.
+        on = []
+        lo_x, hi_x = min(a[0], b[0]), max(a[0], b[0])
+        lo_y, hi_y = min(a[1], b[1]), max(a[1], b[1])
+        for v, p in enumerate(pts):
+            if lo_x <= p[0] <= hi_x and lo_y <= p[1] <= hi_y and orient_exact(a, b, p) == 0:
+                t = (p[0] - a[0]) * (b[0] - a[0]) + (p[1] - a[1]) * (b[1] - a[1])
+                on.append((t, v))
+        on.sort()
+        chain = [v for _, v in on]
+        assert chain[0] == index[a] and chain[-1] == index[b]
+        for u, w in zip(chain[:-1], chain[1:]):
+            assert (u, w) in constrained, f"segment {a}-{b} is not covered between {u} and {w}"
+
+
+def polygon_area(coords) -> float:
+    c = np.asarray(coords, float)
+    x, y = c[:, 0], c[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
