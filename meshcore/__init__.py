@@ -16,6 +16,9 @@ __all__ = [
     "Geometry",
     "Mesh",
     "triangulate",
+    "mesh_geometry",
+    "MeshResult",
+    "Refiner",
     "delaunay",
     "LeppmeshError",
     "InputError",
@@ -28,6 +31,9 @@ _LAZY = {
     "Mesh": ("meshcore.mesh", "Mesh"),
     "triangulate": ("meshcore.api", "triangulate"),
     "delaunay": ("meshcore.api", "delaunay"),
+    "mesh_geometry": ("meshcore.api", "mesh_geometry"),
+    "MeshResult": ("meshcore.api", "MeshResult"),
+    "Refiner": ("meshcore.refine", "Refiner"),
 }
 
 

@@ -1,31 +1,112 @@
-"""The Python API: one call from geometry to mesh. The command line and the app use it too."""
+"""The Python API: geometry in, mesh out. The command line and the app call the same code.
+
+::
+
+    from meshcore import Geometry, mesh_geometry
+    result = mesh_geometry(geometry, min_angle=30, max_area=0.01)
+    result.mesh, result.stages["lepp"], result.inserted, result.seconds
+"""
 
 from __future__ import annotations
 
-import numpy as np
+import math
+import time
+from dataclasses import dataclass, field
 
 from .errors import InputError
 from .geometry import Geometry
 
 
-def triangulate(geometry: Geometry, *, min_angle: float = 0.0, max_area: float | None = None,
-                max_points: int | None = None, progress=None):
-    """Mesh ``geometry``; returns a :class:`meshcore.mesh.Mesh`.
+@dataclass
+class MeshResult:
+    """A mesh and how it was made.
 
-    ``min_angle`` 0 gives the plain constrained Delaunay triangulation. ``progress`` is an
-    optional ``callable(fraction, message)``.
+    ``stages`` maps "delaunay", "lepp" and "final" to the paper's table rows
+    (:func:`meshcore.quality.stage_row`); ``inserted`` counts inserted points per case;
+    ``seconds`` times each stage; ``repairs`` lists the fixes made to the input.
+    """
+
+    mesh: object
+    stages: dict = field(default_factory=dict)
+    inserted: dict = field(default_factory=dict)
+    seconds: dict = field(default_factory=dict)
+    stopped_early: bool = False
+
+    @property
+    def repairs(self):
+        return self.mesh.repairs
+
+
+def _check_options(min_angle, max_area):
+    if not (isinstance(min_angle, (int, float)) and math.isfinite(min_angle)
+            and 0 <= min_angle < 60):
+        raise InputError(f"the minimum angle must be a number of degrees from 0 to below 60, "
+                         f"not {min_angle}")
+    if max_area is not None and not (math.isfinite(max_area) and max_area > 0):
+        raise InputError(f"the maximum area must be a positive number, not {max_area}")
+
+
+def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
+                  max_area: float | None = None, max_points: int | None = None,
+                  stats: bool = True, progress=None) -> MeshResult:
+    """Constrained Delaunay triangulation, then Lepp-Delaunay refinement.
+
+    ``min_angle`` 0 and no area limit (neither ``max_area`` nor a region seed's) stop after
+    the triangulation. ``progress(fraction, message)`` is called now and then. Raises
+    :class:`~meshcore.errors.InputError` for bad input, and
+    :class:`~meshcore.errors.PointLimitError` (carrying the mesh so far) at the point cap.
     """
     from .cdt import build_cdt
+    from .quality import stage_row
 
-    if not np.isfinite(min_angle) or min_angle < 0:
-        raise InputError(f"the minimum angle must be a number of degrees >= 0, not {min_angle}")
-    if max_area is not None and not (np.isfinite(max_area) and max_area > 0):
-        raise InputError(f"the maximum area must be a positive number, not {max_area}")
-    if min_angle > 0 or max_area is not None:
-        raise InputError("minimum angles above 0 need the Lepp refinement, not built yet")
-    return build_cdt(geometry, progress=progress)
+    _check_options(min_angle, max_area)
+    say = progress or (lambda fraction, message: None)
+    result = MeshResult(mesh=None)
+    started = time.perf_counter()
+    mesh = build_cdt(geometry, progress=lambda f, m: say(0.2 * f, m))
+    result.seconds["delaunay"] = time.perf_counter() - started
+    result.mesh = mesh
+    if stats:
+        result.stages["delaunay"] = stage_row(mesh, min_angle)
+    if min_angle == 0 and max_area is None and not mesh.region_max_area:
+        if stats:
+            result.stages["lepp"] = result.stages["final"] = result.stages["delaunay"]
+        return result
+
+    from .refine import Refiner
+
+    started = time.perf_counter()
+    refiner = Refiner(mesh, min_angle=min_angle, max_area=max_area, max_points=max_points)
+    n_start = mesh.n_vertices
+
+    def report(n_inserted, n_vertices):
+        say(min(0.95, 0.2 + 0.75 * (1 - n_start / max(n_vertices, 1))),
+            f"Lepp refinement: {n_vertices} vertices")
+
+    try:
+        refiner.run_to_end(progress=report if progress else None)
+    finally:
+        result.seconds["lepp"] = time.perf_counter() - started
+        result.inserted = refiner.inserted()
+        result.mesh = refiner.mesh
+    if stats:
+        result.stages["lepp"] = stage_row(refiner.mesh, min_angle)
+        result.stages["final"] = result.stages["lepp"]
+    say(1.0, "done")
+    return result
 
 
-def delaunay(points) -> object:
+def triangulate(geometry: Geometry, *, min_angle: float = 0.0, max_area: float | None = None,
+                max_points: int | None = None, progress=None):
+    """Mesh ``geometry`` and return the :class:`~meshcore.mesh.Mesh` alone.
+
+    ``min_angle`` 0 (the default) gives the constrained Delaunay triangulation, refined only
+    where an area limit asks for it.
+    """
+    return mesh_geometry(geometry, min_angle=min_angle, max_area=max_area,
+                         max_points=max_points, stats=False, progress=progress).mesh
+
+
+def delaunay(points):
     """The Delaunay triangulation of a point set (its convex hull edges are the boundary)."""
     return triangulate(Geometry(vertices=points))

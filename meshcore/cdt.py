@@ -119,7 +119,7 @@ def build_delaunay(points, order, tri, tw, mk, vedge, duplicate_of, super_v):
             sp = 3
         else:
             n_triangles, sp = split_edge(tri, tw, mk, vedge, e, v, n_triangles, stack)
-        _, stack, _ = legalize(points, tri, tw, mk, vedge, stack, sp, empty_log, 0)
+        _, stack, _, _ = legalize(points, tri, tw, mk, vedge, stack, sp, empty_log, 0)
         t = vedge[v] // 3
     return n_triangles, True
 
@@ -278,7 +278,7 @@ def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
             points[p, 1] = py
             vertex_marker[p] = mk[h]
             n_triangles, sp = split_edge(tri, tw, mk, vedge, h, p, n_triangles, stack)
-            _, stack, _ = legalize(points, tri, tw, mk, vedge, stack, sp, empty_log, 0)
+            _, stack, _, _ = legalize(points, tri, tw, mk, vedge, stack, sp, empty_log, 0)
             n_repairs = _log_repair(repairs, n_repairs, REPAIR_CROSSING, px, py, index)
             seg_stack[n_stack, 0] = p
             seg_stack[n_stack, 1] = b

@@ -89,9 +89,11 @@ def legalize(points, tri, tw, mk, vedge, stack, sp, flip_log, n_logged):
 
     ``stack[:sp]`` holds half-edges whose opposite vertex is the new point p. Each is flipped
     when its twin's apex lies strictly inside its circumcircle and it is not constrained; the
-    two edges then facing p are pushed. Flipped half-edges are appended to ``flip_log`` while
-    it has room. Returns ``(n_flips, stack, n_logged)``; the stack may have been grown.
+    two edges then facing p are pushed. When ``flip_log`` is not empty, each flipped half-edge
+    is appended to it from ``n_logged`` on (it grows as needed). Returns
+    ``(n_flips, stack, flip_log, n_logged)``; stack and log may be new, larger arrays.
     """
+    logging = flip_log.shape[0] > 0
     n_flips = 0
     while sp > 0:
         sp -= 1
@@ -108,7 +110,11 @@ def legalize(points, tri, tw, mk, vedge, stack, sp, flip_log, n_logged):
             continue
         flip(tri, tw, mk, vedge, e)
         n_flips += 1
-        if n_logged < flip_log.shape[0]:
+        if logging:
+            if n_logged == flip_log.shape[0]:
+                longer = np.empty(2 * n_logged + 16, np.int32)
+                longer[:n_logged] = flip_log[:n_logged]
+                flip_log = longer
             flip_log[n_logged] = e
             n_logged += 1
         if sp + 2 > stack.shape[0]:
@@ -120,7 +126,7 @@ def legalize(points, tri, tw, mk, vedge, stack, sp, flip_log, n_logged):
         stack[sp] = next_edge(e)
         stack[sp + 1] = f
         sp += 2
-    return n_flips, stack, n_logged
+    return n_flips, stack, flip_log, n_logged
 
 
 @njit(cache=True)

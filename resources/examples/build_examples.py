@@ -101,37 +101,32 @@ def circles():
         segments.append((first, first + 8))
         markers.append(3)
     base = len(vertices)
-    vertices += [(-1.0, 5.5), (-1.0, 2.0), (-5.0, -2.0), (-2.0, -4.5)]
+    vertices += [(-1.5, 6.0), (-1.5, 3.5), (-5.0, -2.0), (-2.5, -4.5)]
     segments += [(base, base + 1), (base + 2, base + 3)]
     markers += [4, 4]
     write_poly("circles", "two circles with interior interface edges (paper example 3, "
                "Figure 21)", vertices, segments, markers=markers,
-               regions=[(-6.0, 0.0, 1, 0), (2.5, 0.0, 2, 0), (-9.3, 0.0, 3, 0)])
+               regions=[(-6.0, 0.0, 1, 0), (2.5, 0.0, 2, 0), (-8.54, 4.16, 3, 0), (-5.99, -7.50, 4, 0)])
 
 
 def angles():
     """A polygon with several constrained angles: 19 vertices (paper example 4).
 
-    Eighteen boundary vertices make four spikes with tip angles of about 10.3, 16, 22 and 27
-    degrees; one isolated interior vertex gives the paper's 18 CDT triangles.
+    Eighteen boundary vertices: a base with four spikes whose tip angles are 10.3, 16, 22 and
+    27 degrees (the paper's smallest constrained angle is 10.30), a notch on the left, and one
+    isolated interior vertex, which gives the paper's 18 CDT triangles.
     """
-    vertices = [(0.0, 0.0), (12.0, 0.0), (12.0, 3.0)]
-    tips = [(10.3, 9.0, 10.0), (16.0, 7.0, 7.0), (22.0, 8.0, 4.0), (27.0, 6.0, 1.5)]
-    x = 12.0
     vertices = [(0.0, 0.0), (14.0, 0.0), (14.0, 2.0)]
-    for angle, height, centre_x in tips:
+    for angle, height, centre_x in ((27.0, 6.0, 12.0), (22.0, 8.0, 8.5), (16.0, 7.0, 5.2),
+                                    (10.3, 9.0, 2.6)):
         half_base = height * math.tan(math.radians(angle / 2))
-        vertices.append((centre_x + half_base, 2.0))
-        vertices.append((centre_x, 2.0 + height))
-        vertices.append((centre_x - half_base, 2.0))
-    x = 0.0
-    vertices += [(x + 0.6, 2.0), (x + 0.6, 4.0), (x, 4.0)]
-    vertices.insert(5, (8.0, 1.2))
-    boundary = [v for i, v in enumerate(vertices) if i != 5]
-    interior = vertices[5]
-    vertices = boundary + [interior]
+        vertices += [(centre_x + half_base, 2.0), (centre_x, 2.0 + height),
+                     (centre_x - half_base, 2.0)]
+    vertices += [(1.2, 2.0), (1.2, 3.5), (0.0, 3.5)]
+    boundary = len(vertices)
+    vertices.append((8.0, 1.0))
     write_poly("angles", "a polygon with several constrained angles (paper example 4, "
-               "Figure 22)", vertices, loop(0, len(boundary)))
+               "Figure 22)", vertices, loop(0, boundary))
 
 
 if __name__ == "__main__":

@@ -1,0 +1,799 @@
+"""The main window: turns what the tools report into undo commands, runs meshing, shows it all.
+
+Flow (the CGAL Qt demo's): a tool emits what the user drew -> a slot here builds the next
+geometry state -> ``document.push`` records it on the undo stack -> ``document.changed``
+redraws the geometry layers, the problem marks and the vertex table.
+"""
+
+from __future__ import annotations
+
+import os
+import pathlib
+import time
+
+import pyqtgraph as pg
+import pyqtgraph.exporters  # noqa: F401 - registers the exporters used below
+from PySide6 import QtCore, QtGui, QtWidgets
+
+from meshcore import checks
+from meshcore.errors import InputError
+from meshcore.voronoi import HOLE_BOUNDARY, INTERFACE, OUTER_BOUNDARY
+
+from . import config
+from . import document as doc_ops
+from .canvas import Canvas
+from .dialogs import MESH_FILTER, SAVE_FILTER, Dialogs
+from .document import Document, GeometryState
+from .layers import LayerStack
+from .mesh_data import MeshData
+from .meshing import MeshJob, run_meshing
+from .panels import LayersPanel, StatisticsPanel, VertexTable
+from .stepper import Stepper
+from .tools import InsertVertexTool, PolylineTool, RegionTool, SelectTool
+
+AUTOSAVE_SECONDS = 60
+
+
+def _example_path(name: str):
+    try:
+        from meshcore.examples import example_path
+    except ImportError:
+        return None
+    try:
+        return example_path(name)
+    except Exception:  # noqa: BLE001 - a missing example is reported by the caller
+        return None
+
+
+def _example_names() -> list[str]:
+    try:
+        from meshcore.examples import example_names
+    except ImportError:
+        return []
+    return example_names()
+
+
+class MainWindow(QtWidgets.QMainWindow):
+    """Signals: ``meshFinished(bool)`` after every meshing run (True when a mesh came back)."""
+
+    meshFinished = QtCore.Signal(bool)
+
+    def __init__(self, dialogs: Dialogs | None = None, autosave_seconds: float | None = None,
+                 refiner_factory=None):
+        super().__init__()
+        self.dialogs = dialogs or Dialogs(self)
+        self.document = Document(self)
+        self.selection: set[tuple[str, int]] = set()
+        self.problems: list = []
+        self.mesh = None
+        self.mesh_data: MeshData | None = None
+        self.stages: dict = {}
+        self.job: MeshJob | None = None
+        self._drag_base: tuple[int, GeometryState] | None = None
+
+        self.canvas = Canvas(self.document)
+        self.layers = LayerStack(self.canvas.view_box, self)
+        self.setCentralWidget(self.canvas)
+        self.stepper = Stepper(self, refiner_factory)
+        self._build_tools()
+        self._build_actions()
+        self._build_docks()
+        self._build_status_bar()
+        self._build_menus_and_toolbars()
+
+        self.document.changed.connect(self._document_changed)
+        self.document.pathChanged.connect(self._update_title)
+        self.document.dirtyChanged.connect(lambda _dirty: self._update_title())
+        self.canvas.mouseMoved.connect(self._show_coordinates)
+        self.stepper.meshChanged.connect(self._stepper_mesh)
+        self.stepper.peeked.connect(self._stepper_peek)
+        self.stepper.message.connect(self.show_message)
+        self.stepper.statsChanged.connect(self._stepper_stats)
+
+        self.autosave_timer = QtCore.QTimer(self)
+        self.autosave_timer.timeout.connect(self.autosave)
+        seconds = AUTOSAVE_SECONDS if autosave_seconds is None else autosave_seconds
+        if seconds and seconds > 0:
+            self.autosave_timer.start(int(seconds * 1000))
+
+        self.resize(1280, 800)
+        self._document_changed()
+        self._update_title()
+        self.set_tool("select")
+        self.canvas.fit()
+
+    # -- construction -----------------------------------------------------------------------
+    def _build_tools(self) -> None:
+        self.tools = {
+            "select": SelectTool(lambda: self.selection, self),
+            "outer": PolylineTool(OUTER_BOUNDARY, self),
+            "hole": PolylineTool(HOLE_BOUNDARY, self),
+            "interface": PolylineTool(INTERFACE, self),
+            "region": RegionTool(self),
+            "insert": InsertVertexTool(self),
+        }
+        for tool in self.tools.values():
+            tool.message.connect(self.show_message)
+        self.tools["select"].selected.connect(self.select_items)
+        self.tools["select"].moved.connect(self.move_items)
+        self.tools["select"].activated.connect(self._item_activated)
+        for key in ("outer", "hole", "interface"):
+            self.tools[key].finished.connect(self.add_polyline)
+        self.tools["region"].placed.connect(self.place_region)
+        self.tools["insert"].insert.connect(self.insert_vertex)
+
+    def _action(self, text, slot=None, shortcut=None, tip="", checkable=False, icon=None):
+        a = QtGui.QAction(text, self)
+        if icon is not None:
+            a.setIcon(self.style().standardIcon(icon))
+        if shortcut:
+            a.setShortcut(QtGui.QKeySequence(shortcut))
+        a.setStatusTip(tip)
+        a.setToolTip(tip or text)
+        a.setCheckable(checkable)
+        if slot is not None:
+            a.triggered.connect(slot)
+        return a
+
+    def _build_actions(self) -> None:
+        sp = QtWidgets.QStyle.StandardPixmap
+        keys = QtGui.QKeySequence.StandardKey
+        self.new_action = self._action("&New", self.new_document, keys.New, "Start an empty "
+                                       "geometry", icon=sp.SP_FileIcon)
+        self.open_action = self._action("&Open...", self.open_dialog, keys.Open,
+                                        "Open a project (.json) or a .poly file",
+                                        icon=sp.SP_DialogOpenButton)
+        self.save_action = self._action("&Save", self.save, keys.Save, "Save the geometry",
+                                        icon=sp.SP_DialogSaveButton)
+        self.save_as_action = self._action("Save &As...", self.save_as, keys.SaveAs)
+        self.export_mesh_action = self._action("Export &mesh...", self.export_mesh_dialog,
+                                               tip="Write the mesh (.vtu, .msh, .ele, .json)")
+        self.export_png_action = self._action("Export view as &PNG...",
+                                              lambda: self.export_view_dialog("png"))
+        self.export_svg_action = self._action("Export view as S&VG...",
+                                              lambda: self.export_view_dialog("svg"))
+        self.quit_action = self._action("&Quit", self.close, keys.Quit)
+        self.undo_action = self.document.undo_stack.createUndoAction(self, "&Undo")
+        self.undo_action.setShortcut(keys.Undo)
+        self.redo_action = self.document.undo_stack.createRedoAction(self, "&Redo")
+        self.redo_action.setShortcut(keys.Redo)
+        self.delete_action = self._action("&Delete", self.delete_selection, keys.Delete,
+                                          "Delete the selected items")
+        self.region_props_action = self._action("Region &properties...",
+                                                self.edit_selected_region)
+        self.snap_grid_action = self._action("Snap to &grid", self._snap_changed, "Ctrl+G",
+                                             checkable=True)
+        self.snap_vertex_action = self._action("Snap to &vertices", self._snap_changed,
+                                               checkable=True)
+        self.snap_segment_action = self._action("Snap to s&egments", self._snap_changed,
+                                                checkable=True)
+        self.snap_vertex_action.setChecked(True)
+        self.snap_segment_action.setChecked(True)
+        self.fit_action = self._action("&Fit to geometry", lambda: self.canvas.fit(), "F",
+                                       "Zoom to show everything")
+        self.mesh_action = self._action("&Mesh", self.mesh_now, "Ctrl+M",
+                                        "Triangulate the geometry with the settings shown",
+                                        icon=sp.SP_MediaPlay)
+        self.cancel_action = self._action("&Cancel meshing", self.cancel_meshing, "Esc")
+        self.cancel_action.setEnabled(False)
+        self.clear_mesh_action = self._action("C&lear mesh", self.clear_mesh)
+        self.tool_group = QtGui.QActionGroup(self)
+        self.tool_actions = {}
+        labels = {"select": ("Select", "S", "Select, move (drag) and delete items"),
+                  "outer": ("Outer boundary", "B", "Draw the outer boundary polygon"),
+                  "hole": ("Hole", "H", "Draw a hole (its seed is placed for you)"),
+                  "interface": ("Interface", "I", "Draw a material interface (open or closed)"),
+                  "region": ("Region", "R", "Place a region seed: material id, name, colour"),
+                  "insert": ("Insert vertex", "V", "Insert a vertex on a segment")}
+        for key, (text, shortcut, tip) in labels.items():
+            a = self._action(text, lambda _=False, k=key: self.set_tool(k), shortcut, tip,
+                             checkable=True)
+            self.tool_group.addAction(a)
+            self.tool_actions[key] = a
+
+    def _build_docks(self) -> None:
+        self.layers_panel = LayersPanel(self.layers)
+        self.layers_panel.toggled.connect(self.layers.show_layer)
+        self.stats_panel = StatisticsPanel()
+        self.vertex_table = VertexTable()
+        self.vertex_table.vertex_model.edited.connect(self.set_vertex)
+        self.docks = {}
+        for key, title, widget in (("layers", "Layers", self.layers_panel),
+                                   ("statistics", "Statistics", self.stats_panel),
+                                   ("vertices", "Vertices", self.vertex_table)):
+            dock = QtWidgets.QDockWidget(title, self)
+            dock.setObjectName(f"dock-{key}")
+            dock.setWidget(widget)
+            self.addDockWidget(QtCore.Qt.DockWidgetArea.RightDockWidgetArea, dock)
+            self.docks[key] = dock
+        self.tabifyDockWidget(self.docks["statistics"], self.docks["vertices"])
+        self.docks["statistics"].raise_()
+        self.resizeDocks([self.docks["layers"], self.docks["statistics"]], [340, 340],
+                         QtCore.Qt.Orientation.Horizontal)
+        self.resizeDocks([self.docks["layers"], self.docks["statistics"]], [390, 410],
+                         QtCore.Qt.Orientation.Vertical)
+
+    def _build_status_bar(self) -> None:
+        bar = self.statusBar()
+        self.message_label = QtWidgets.QLabel()
+        self.message_label.setTextInteractionFlags(
+            QtCore.Qt.TextInteractionFlag.TextSelectableByMouse)
+        bar.addWidget(self.message_label, 1)
+        self.progress = QtWidgets.QProgressBar()
+        self.progress.setRange(0, 1000)
+        self.progress.setFixedWidth(160)
+        self.progress.setVisible(False)
+        self.cancel_button = QtWidgets.QPushButton("Cancel")
+        self.cancel_button.clicked.connect(self.cancel_meshing)
+        self.cancel_button.setVisible(False)
+        bar.addPermanentWidget(self.progress)
+        bar.addPermanentWidget(self.cancel_button)
+        self.coords_label = QtWidgets.QLabel("x, y")
+        self.coords_label.setMinimumWidth(190)
+        bar.addPermanentWidget(self.coords_label)
+
+    def _build_menus_and_toolbars(self) -> None:
+        menu = self.menuBar()
+        file_menu = menu.addMenu("&File")
+        file_menu.addActions([self.new_action, self.open_action])
+        self.examples_menu = file_menu.addMenu("Open &example")
+        for name in _example_names():
+            self.examples_menu.addAction(name, lambda n=name: self.open_example(n))
+        self.recent_menu = file_menu.addMenu("Open &recent")
+        self._rebuild_recent_menu()
+        file_menu.addSeparator()
+        file_menu.addActions([self.save_action, self.save_as_action])
+        file_menu.addSeparator()
+        file_menu.addActions([self.export_mesh_action, self.export_png_action,
+                              self.export_svg_action])
+        file_menu.addSeparator()
+        file_menu.addAction(self.quit_action)
+        edit_menu = menu.addMenu("&Edit")
+        edit_menu.addActions([self.undo_action, self.redo_action, self.delete_action,
+                              self.region_props_action])
+        edit_menu.addSeparator()
+        edit_menu.addActions([self.snap_grid_action, self.snap_vertex_action,
+                              self.snap_segment_action])
+        tools_menu = menu.addMenu("&Tools")
+        tools_menu.addActions(list(self.tool_actions.values()))
+        mesh_menu = menu.addMenu("&Mesh")
+        mesh_menu.addActions([self.mesh_action, self.cancel_action, self.clear_mesh_action])
+        step_menu = menu.addMenu("&Step")
+        step_menu.addActions(self.stepper.actions)
+        view_menu = menu.addMenu("&View")
+        view_menu.addAction(self.fit_action)
+        for dock in self.docks.values():
+            view_menu.addAction(dock.toggleViewAction())
+
+        files = self.addToolBar("File")
+        files.setObjectName("toolbar-file")
+        files.addActions([self.new_action, self.open_action, self.save_action])
+        files.addSeparator()
+        files.addActions([self.undo_action, self.redo_action])
+        tools = QtWidgets.QToolBar("Tools")
+        tools.setObjectName("toolbar-tools")
+        tools.setToolButtonStyle(QtCore.Qt.ToolButtonStyle.ToolButtonTextOnly)
+        tools.addActions(list(self.tool_actions.values()))
+        tools.addSeparator()
+        tools.addActions([self.snap_grid_action, self.snap_vertex_action,
+                          self.snap_segment_action])
+        self.addToolBar(QtCore.Qt.ToolBarArea.LeftToolBarArea, tools)
+        meshing = self.addToolBar("Meshing")
+        meshing.setObjectName("toolbar-mesh")
+        meshing.addWidget(QtWidgets.QLabel(" min angle "))
+        self.min_angle_box = QtWidgets.QDoubleSpinBox()
+        self.min_angle_box.setRange(0.0, 40.0)
+        self.min_angle_box.setDecimals(1)
+        self.min_angle_box.setSuffix("\N{DEGREE SIGN}")
+        self.min_angle_box.setValue(30.0 if self.stepper.available else 0.0)
+        self.min_angle_box.setToolTip("Smallest angle wanted (0: the plain constrained "
+                                      "Delaunay triangulation)")
+        meshing.addWidget(self.min_angle_box)
+        meshing.addWidget(QtWidgets.QLabel(" max area "))
+        self.max_area_box = QtWidgets.QDoubleSpinBox()
+        self.max_area_box.setRange(0.0, 1e12)
+        self.max_area_box.setDecimals(4)
+        self.max_area_box.setSpecialValueText("none")
+        self.max_area_box.setToolTip("Largest triangle area (none: no limit)")
+        meshing.addWidget(self.max_area_box)
+        meshing.addAction(self.mesh_action)
+        meshing.addSeparator()
+        meshing.addActions(self.stepper.actions)
+        meshing.addWidget(self.stepper.speed)
+
+    # -- status -----------------------------------------------------------------------------
+    def show_message(self, text: str) -> None:
+        self.message_label.setText(text)
+        self.message_label.setToolTip(text)
+
+    def _show_coordinates(self, x: float, y: float) -> None:
+        self.coords_label.setText(f"x {x:.6g}   y {y:.6g}")
+
+    def _update_title(self) -> None:
+        name = self.document.path.name if self.document.path else "untitled"
+        self.setWindowTitle(f"{name}{' *' if self.document.dirty else ''} \N{EM DASH} leppmesh")
+
+    # -- tools and editing ------------------------------------------------------------------
+    def set_tool(self, key: str) -> None:
+        self.tool_actions[key].setChecked(True)
+        self.canvas.set_tool(self.tools[key])
+
+    def _snap_changed(self) -> None:
+        self.canvas.snap_to_grid = self.snap_grid_action.isChecked()
+        self.canvas.snap_to_vertices = self.snap_vertex_action.isChecked()
+        self.canvas.snap_to_segments = self.snap_segment_action.isChecked()
+
+    def add_polyline(self, kind: int, points, closed: bool) -> None:
+        text = {OUTER_BOUNDARY: "Draw outer boundary", HOLE_BOUNDARY: "Draw hole",
+                INTERFACE: "Draw interface"}[kind]
+        self.document.push(text, doc_ops.add_polyline(self.document.state, points, kind,
+                                                      closed))
+
+    def place_region(self, x: float, y: float) -> None:
+        state = self.document.state
+        region_id = doc_ops.next_region_id(state)
+        answer = self.dialogs.region_properties(region_id, f"material {region_id}", "", 0.0)
+        if answer is None:
+            return
+        region_id, name, color, max_area = answer
+        self.document.push("Place region", doc_ops.add_region(state, x, y, region_id, name,
+                                                              color, max_area))
+
+    def edit_selected_region(self) -> None:
+        regions = [i for kind, i in self.selection if kind == "region"]
+        if regions:
+            self._edit_region(regions[0])
+        else:
+            self.show_message("Select a region seed first")
+
+    def _edit_region(self, i: int) -> None:
+        state = self.document.state
+        answer = self.dialogs.region_properties(
+            int(state.region_ids[i]), state.region_names[i], state.region_colors[i],
+            float(state.region_max_areas[i]))
+        if answer is not None:
+            self.document.push("Edit region", doc_ops.edit_region(state, i, *answer))
+
+    def _item_activated(self, item) -> None:
+        kind, i = item
+        if kind == "region":
+            self._edit_region(i)
+        elif kind == "vertex":
+            self.docks["vertices"].raise_()
+            self.vertex_table.selectRow(i)
+
+    def insert_vertex(self, segment: int, x: float, y: float) -> None:
+        self.document.push("Insert vertex",
+                           doc_ops.insert_vertex(self.document.state, segment, x, y))
+
+    def set_vertex(self, v: int, x: float, y: float) -> None:
+        self.document.push("Edit vertex", doc_ops.set_vertex(self.document.state, v, x, y))
+
+    def select_items(self, items, additive: bool) -> None:
+        items = {tuple(i) for i in items}
+        if additive:
+            self.selection ^= items
+        else:
+            self.selection = items
+        self.layers.set_selection(self.document.state, self.selection)
+        if len(self.selection) == 1:
+            kind, i = next(iter(self.selection))
+            self.show_message(self._describe_item(kind, i))
+
+    def _describe_item(self, kind: str, i: int) -> str:
+        state = self.document.state
+        if kind == "vertex":
+            x, y = state.vertices[i]
+            return f"vertex {i} at ({x:.6g}, {y:.6g})"
+        if kind == "segment":
+            a, b = state.segments[i]
+            return (f"segment {i} ({doc_ops.KIND_NAMES[int(state.segment_kinds[i])]}, marker "
+                    f"{int(state.segment_markers[i])}) from vertex {a} to {b}")
+        if kind == "hole":
+            return f"hole seed {i}"
+        name = state.region_names[i]
+        return f"region seed {i}: material {int(state.region_ids[i])} {name}"
+
+    def move_items(self, items, dx: float, dy: float, drag_id: int, finished: bool) -> None:
+        if self._drag_base is None or self._drag_base[0] != drag_id:
+            self._drag_base = (drag_id, self.document.state)
+        base = self._drag_base[1]
+        moved = doc_ops.move_items(base, items, dx, dy, base)
+        self.document.push("Move", moved, merge_key=("move", drag_id))
+        if finished:
+            self._drag_base = None
+
+    def delete_selection(self) -> None:
+        if not self.selection:
+            self.show_message("Nothing selected")
+            return
+        groups = {"vertex": [], "segment": [], "hole": [], "region": []}
+        for kind, i in self.selection:
+            groups[kind].append(i)
+        state = doc_ops.delete_items(self.document.state, groups["vertex"], groups["segment"],
+                                     groups["hole"], groups["region"])
+        self.selection = set()
+        self.document.push("Delete", state)
+
+    # -- model changed ------------------------------------------------------------------------
+    def _document_changed(self) -> None:
+        state = self.document.state
+        self.selection = {(k, i) for k, i in self.selection if i < {
+            "vertex": state.n_vertices, "segment": state.n_segments, "hole": len(state.holes),
+            "region": len(state.region_points)}[k]}
+        self.layers.set_geometry(state, self.selection)
+        self.problems = checks.find_problems(state.vertices, state.segments,
+                                             open_segment_mask=state.segment_kinds == INTERFACE)
+        self.layers.set_problems(self.problems)
+        self.vertex_table.vertex_model.set_state(state)
+        if self.mesh is not None:
+            self.clear_mesh()
+        if self.problems:
+            first = self.problems[0]
+            more = f" (and {len(self.problems) - 1} more)" if len(self.problems) > 1 else ""
+            self.show_message(f"Problem: {first.message}{more}")
+
+    # -- files --------------------------------------------------------------------------------
+    def maybe_save(self) -> bool:
+        """Ask about unsaved changes; False when the user cancels."""
+        if not self.document.dirty:
+            return True
+        name = self.document.path.name if self.document.path else "untitled"
+        answer = self.dialogs.ask_save_changes(name)
+        if answer == "save":
+            return self.save()
+        return answer == "discard"
+
+    def new_document(self) -> None:
+        if not self.maybe_save():
+            return
+        self.document.reset(GeometryState())
+        self.canvas.fit()
+        self.show_message("New geometry: draw the outer boundary (B)")
+
+    def open_dialog(self) -> None:
+        if not self.maybe_save():
+            return
+        path = self.dialogs.open_path()
+        if path:
+            self.open_path(path, ask=False)
+
+    def open_example(self, name: str) -> bool:
+        path = _example_path(name)
+        if path is None:
+            self.show_message(f"No example named {name!r}")
+            return False
+        return self.open_path(path)
+
+    def open_path(self, path, ask: bool = True) -> bool:
+        """Open a geometry file; False (with a message) when it cannot be read."""
+        if ask and not self.maybe_save():
+            return False
+        path = pathlib.Path(path)
+        try:
+            from meshcore.io import read_geometry
+
+            geometry = read_geometry(path, check=False)
+        except (InputError, OSError, ImportError) as error:
+            self.show_message(f"Cannot open {path.name}: {error}")
+            self.dialogs.error("Cannot open file", str(error))
+            return False
+        state = doc_ops.state_from_geometry(geometry)
+        self.document.reset(state, path)
+        self.canvas.fit()
+        self._rebuild_recent_menu(config.add_recent_file(str(path)))
+        self.show_message(f"Opened {path.name}: {state.n_vertices} vertices, "
+                          f"{state.n_segments} segments")
+        if self.problems:
+            self._document_changed()
+        return True
+
+    def save(self) -> bool:
+        if self.document.path is None or self.document.path.suffix.lower() not in (
+                ".json", ".poly"):
+            return self.save_as()
+        return self.save_to(self.document.path)
+
+    def save_as(self) -> bool:
+        suggested = str(self.document.path.with_suffix(".json")) if self.document.path else ""
+        path = self.dialogs.save_path("Save geometry", SAVE_FILTER, suggested)
+        if not path:
+            return False
+        if not pathlib.Path(path).suffix:
+            path += ".json"
+        return self.save_to(path)
+
+    def save_to(self, path) -> bool:
+        path = pathlib.Path(path)
+        try:
+            from meshcore.io import write_geometry
+
+            write_geometry(self.document.state.to_geometry(), path)
+        except (InputError, OSError, ImportError) as error:
+            self.show_message(f"Cannot save {path.name}: {error}")
+            self.dialogs.error("Cannot save file", str(error))
+            return False
+        self.document.set_path(path)
+        self._rebuild_recent_menu(config.add_recent_file(str(path)))
+        self.show_message(f"Saved {path}")
+        return True
+
+    def _rebuild_recent_menu(self, files: list[str] | None = None) -> None:
+        self.recent_menu.clear()
+        files = config.recent_files() if files is None else files
+        for f in files:
+            self.recent_menu.addAction(f, lambda p=f: self.open_path(p))
+        if files:
+            self.recent_menu.addSeparator()
+            self.recent_menu.addAction("Clear", self._clear_recent)
+        self.recent_menu.setEnabled(bool(files))
+
+    def _clear_recent(self) -> None:
+        config.clear_recent_files()
+        self._rebuild_recent_menu([])
+
+    # -- autosave and recovery ----------------------------------------------------------------
+    def autosave(self) -> None:
+        if self.document.dirty:
+            try:
+                self.document.write_recovery(config.recovery_path())
+            except OSError as error:
+                self.show_message(f"Autosave failed: {error}")
+
+    def offer_recovery(self) -> bool:
+        """At start: if the last session crashed with unsaved work, offer it back."""
+        path = config.recovery_path()
+        if not path.exists():
+            return False
+        try:
+            state, original = Document.read_recovery(path)
+        except (OSError, ValueError, KeyError) as error:
+            self.show_message(f"The recovery file is unreadable ({error}); removed it")
+            path.unlink(missing_ok=True)
+            return False
+        when = time.strftime("%Y-%m-%d %H:%M", time.localtime(path.stat().st_mtime))
+        description = f"{original or 'untitled'}, autosaved {when}"
+        if self.dialogs.ask_recover(description):
+            self.document.reset(state, pathlib.Path(original) if original else None,
+                                dirty=True)
+            self.canvas.fit()
+            self.show_message(f"Recovered unsaved work ({description})")
+            return True
+        path.unlink(missing_ok=True)
+        return False
+
+    def closeEvent(self, event: QtGui.QCloseEvent) -> None:
+        if not self.maybe_save():
+            event.ignore()
+            return
+        self.stepper.stop()
+        self.cancel_meshing()
+        if self.job is not None:
+            self.job.wait(5000)
+        self.autosave_timer.stop()
+        config.recovery_path().unlink(missing_ok=True)
+        event.accept()
+
+    # -- meshing --------------------------------------------------------------------------------
+    def mesh_settings(self) -> tuple[float, float | None]:
+        max_area = self.max_area_box.value()
+        return self.min_angle_box.value(), (max_area if max_area > 0 else None)
+
+    def mesh_now(self, synchronous: bool = False) -> None:
+        """Mesh the geometry: in a worker thread (the window stays responsive), or here."""
+        if self.job is not None:
+            self.show_message("Meshing is already running")
+            return
+        state = self.document.state
+        if state.n_vertices < 3:
+            self.show_message("Nothing to mesh: draw the outer boundary first (B)")
+            self.meshFinished.emit(False)
+            return
+        geometry = state.to_geometry()
+        min_angle, max_area = self.mesh_settings()
+        self.show_message("Meshing...")
+        if synchronous:
+            try:
+                result = run_meshing(geometry, min_angle, max_area)
+            except Exception as error:  # noqa: BLE001 - reported, never a crash
+                self._mesh_failed(error)
+            else:
+                self._mesh_succeeded(result)
+            return
+        self.job = MeshJob(geometry, min_angle, max_area, self)
+        self.job.progressed.connect(self._mesh_progress)
+        self.job.succeeded.connect(self._mesh_succeeded)
+        self.job.failed.connect(self._mesh_failed)
+        self.job.cancelled.connect(self._mesh_cancelled)
+        self.job.finished.connect(self._job_done)
+        self.progress.setValue(0)
+        self.progress.setVisible(True)
+        self.cancel_button.setVisible(True)
+        self.cancel_action.setEnabled(True)
+        self.mesh_action.setEnabled(False)
+        self.job.start()
+
+    def cancel_meshing(self) -> None:
+        if self.job is not None:
+            self.job.cancel()
+            self.show_message("Cancelling...")
+
+    def _mesh_progress(self, fraction: float, message: str) -> None:
+        self.progress.setValue(int(1000 * max(0.0, min(1.0, fraction))))
+        if message:
+            self.show_message(f"Meshing: {message}")
+
+    def _job_done(self) -> None:
+        job, self.job = self.job, None
+        self.progress.setVisible(False)
+        self.cancel_button.setVisible(False)
+        self.cancel_action.setEnabled(False)
+        self.mesh_action.setEnabled(True)
+        if job is not None:
+            job.deleteLater()
+
+    def _mesh_succeeded(self, result: dict) -> None:
+        min_angle, max_area = self.mesh_settings()
+        self.set_mesh(result["mesh"], result.get("stages"))
+        data = self.mesh_data
+        summary = data.summary()
+        text = (f"Meshed: {summary['vertices']} vertices, {summary['triangles']} triangles, "
+                f"min angle {summary.get('min_angle', 0):.2f}\N{DEGREE SIGN}, "
+                f"{summary.get('boundary_obtuse', 0)} boundary-obtuse, "
+                f"{summary.get('interface_obtuse', 0)} interface-obtuse")
+        repairs = list(getattr(result["mesh"], "repairs", []) or [])
+        if repairs:
+            text += f"; {len(repairs)} repairs made (marked)"
+        self.show_message(text)
+        self.stepper.set_mesh(result["stages"].get("delaunay", result["mesh"]), min_angle,
+                              max_area)
+        self.meshFinished.emit(True)
+
+    def _mesh_failed(self, error) -> None:
+        self.show_message(f"Meshing failed: {error}")
+        location = getattr(error, "location", None)
+        if location is not None:
+            self.layers.set_problems([*self.problems, checks.Problem(
+                "meshing", str(getattr(error, "message", error)), float(location[0]),
+                float(location[1]))])
+        self.meshFinished.emit(False)
+
+    def _mesh_cancelled(self) -> None:
+        self.show_message("Meshing cancelled")
+        self.meshFinished.emit(False)
+
+    def set_mesh(self, mesh, stages: dict | None = None) -> None:
+        """Show a mesh and its statistics (None clears)."""
+        from .panels.statistics import quality_stage_row
+
+        self.mesh = mesh
+        self.stages = dict(stages or {})
+        if mesh is None:
+            self.mesh_data = None
+            self.layers.set_mesh(None)
+            self.stats_panel.set_stages([])
+            self.stats_panel.set_angles(None, None)
+            self.layers.set_step(None)
+            return
+        min_angle, _ = self.mesh_settings()
+        threshold = min_angle if min_angle > 0 else 30.0
+        self.mesh_data = MeshData(mesh, threshold)
+        self.layers.set_mesh(self.mesh_data, self.document.state)
+        titles = {"delaunay": "Delaunay", "lepp": "Lepp-Delaunay", "final": "Final mesh"}
+        rows = [(titles.get(k, k), quality_stage_row(m, threshold))
+                for k, m in self.stages.items()] or [("Mesh", quality_stage_row(mesh,
+                                                                               threshold))]
+        self.stats_panel.set_stages(rows)
+        self.stats_panel.set_angles(self.mesh_data.min_angles, self.mesh_data.max_angles,
+                                    threshold)
+        repairs = list(getattr(mesh, "repairs", []) or [])
+        if repairs:
+            self.layers.set_problems([*self.problems, *(checks.Problem(
+                r.kind, f"repaired: {r.message}", r.x, r.y) for r in repairs)])
+
+    def clear_mesh(self) -> None:
+        self.stepper.set_mesh(None)
+        self.set_mesh(None)
+
+    # -- stepping ---------------------------------------------------------------------------------
+    def _stepper_mesh(self, mesh) -> None:
+        self.mesh = mesh
+        self.set_mesh(mesh, {"lepp": mesh})
+
+    def _stepper_peek(self, event) -> None:
+        data = self.mesh_data
+        if data is None:
+            self.layers.set_step(None)
+            return
+        self.layers.set_step(event, data.points, data.triangles)
+
+    def _stepper_stats(self, stats) -> None:
+        if isinstance(stats, dict):
+            cases = stats.get("cases") or stats.get("inserted_per_case")
+            if isinstance(cases, dict):
+                self.stats_panel.set_cases(cases)
+
+    # -- export -----------------------------------------------------------------------------------
+    def export_mesh_dialog(self) -> None:
+        if self.mesh is None:
+            self.show_message("No mesh to export: mesh first (Ctrl+M)")
+            return
+        suggested = str(self.document.path.with_suffix(".vtu")) if self.document.path else ""
+        path = self.dialogs.save_path("Export mesh", MESH_FILTER, suggested)
+        if path:
+            self.export_mesh(path)
+
+    def export_mesh(self, path) -> bool:
+        if self.mesh is None:
+            self.show_message("No mesh to export: mesh first (Ctrl+M)")
+            return False
+        try:
+            from meshcore.io import write_mesh
+
+            stats = None
+            if self.stages:
+                from .panels.statistics import quality_stage_row
+
+                stats = {k: quality_stage_row(m) for k, m in self.stages.items()}
+            write_mesh(self.mesh, path, geometry=self.document.state.to_geometry(),
+                       stats=stats)
+        except (InputError, OSError, ImportError, ValueError) as error:
+            self.show_message(f"Cannot export the mesh: {error}")
+            self.dialogs.error("Cannot export the mesh", str(error))
+            return False
+        self.show_message(f"Mesh written to {path}")
+        return True
+
+    def export_view_dialog(self, kind: str) -> None:
+        filters = {"png": "PNG image (*.png)", "svg": "SVG drawing (*.svg)"}
+        path = self.dialogs.save_path(f"Export view as {kind.upper()}", filters[kind])
+        if path:
+            if not path.lower().endswith("." + kind):
+                path += "." + kind
+            self.export_view(path)
+
+    def export_view(self, path) -> bool:
+        path = os.fspath(path)
+        try:
+            if path.lower().endswith(".svg"):
+                self._export_svg(path)
+            else:
+                exporter = pg.exporters.ImageExporter(self.canvas.plotItem)
+                exporter.parameters()["width"] = max(1, int(self.canvas.width() * 2))
+                exporter.export(path)
+        except OSError as error:
+            self.show_message(f"Cannot export the view: {error}")
+            return False
+        self.show_message(f"View written to {path}")
+        return True
+
+    def _export_svg(self, path: str) -> None:
+        """The plot as vector graphics. pyqtgraph's SVGExporter cannot parse the SVG that Qt
+        writes for plain path items (it fails on them), so Qt's own generator paints the view."""
+        from PySide6 import QtSvg
+
+        generator = QtSvg.QSvgGenerator()
+        generator.setFileName(path)
+        size = self.canvas.viewport().size()
+        generator.setSize(size)
+        generator.setViewBox(QtCore.QRect(QtCore.QPoint(0, 0), size))
+        generator.setTitle(self.windowTitle())
+        painter = QtGui.QPainter(generator)
+        try:
+            self.canvas.render(painter)
+        finally:
+            painter.end()
+        if not os.path.exists(path):
+            raise OSError(f"could not write {path}")
+
+    def save_screenshot(self, path, size=(1280, 800)) -> bool:
+        """Render the whole window at ``size`` pixels into a PNG."""
+        self.resize(*size)
+        app = QtWidgets.QApplication.instance()
+        for _ in range(3):
+            app.processEvents()
+        image = self.grab()
+        if image.size() != QtCore.QSize(*size):
+            image = image.scaled(*size)
+        return image.save(os.fspath(path), "PNG")
+

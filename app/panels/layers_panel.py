@@ -1,0 +1,77 @@
+"""A checkbox per layer, each followed by its legend (a swatch and a label per entry)."""
+
+from __future__ import annotations
+
+from PySide6 import QtCore, QtGui, QtWidgets
+
+SWATCH = 14
+
+
+def swatch(color: str, style: str) -> QtGui.QPixmap:
+    pix = QtGui.QPixmap(SWATCH * 2, SWATCH)
+    pix.fill(QtCore.Qt.GlobalColor.transparent)
+    painter = QtGui.QPainter(pix)
+    painter.setRenderHint(QtGui.QPainter.RenderHint.Antialiasing)
+    c = QtGui.QColor(color)
+    if style == "fill":
+        painter.setBrush(c)
+        painter.setPen(QtGui.QPen(c.darker(130), 1))
+        painter.drawRect(3, 2, SWATCH * 2 - 6, SWATCH - 4)
+    elif style == "point":
+        painter.setBrush(c)
+        painter.setPen(QtGui.QPen(QtGui.QColor("#212529"), 1))
+        painter.drawEllipse(QtCore.QPointF(SWATCH, SWATCH / 2), 4.5, 4.5)
+    else:
+        p = QtGui.QPen(c, 2.5)
+        if style == "dash":
+            p.setStyle(QtCore.Qt.PenStyle.DashLine)
+        painter.setPen(p)
+        painter.drawLine(2, SWATCH // 2, SWATCH * 2 - 2, SWATCH // 2)
+    painter.end()
+    return pix
+
+
+class LayersPanel(QtWidgets.QScrollArea):
+    """Emits ``toggled(key, visible)``; rebuild with :meth:`refresh` when legends change."""
+
+    toggled = QtCore.Signal(str, bool)
+
+    def __init__(self, stack, parent=None):
+        super().__init__(parent)
+        self.stack = stack
+        self.setWidgetResizable(True)
+        self.checkboxes: dict[str, QtWidgets.QCheckBox] = {}
+        self.refresh()
+        stack.changed.connect(self.refresh)
+
+    def refresh(self) -> None:
+        body = QtWidgets.QWidget()
+        layout = QtWidgets.QVBoxLayout(body)
+        layout.setContentsMargins(6, 6, 6, 6)
+        layout.setSpacing(2)
+        self.checkboxes = {}
+        order = ["geometry", "problems", "mesh", "constrained", "fill-region", "fill-quality",
+                 "small-angles", "boundary-obtuse", "interface-obtuse", "boundary-centres",
+                 "all-centres", "voronoi", "step"]
+        for key in order:
+            layer = self.stack.layers[key]
+            box = QtWidgets.QCheckBox(layer.title)
+            box.setChecked(layer.visible)
+            box.toggled.connect(lambda on, k=key: self.toggled.emit(k, on))
+            layout.addWidget(box)
+            self.checkboxes[key] = box
+            for entry in layer.legend:
+                row = QtWidgets.QHBoxLayout()
+                row.setContentsMargins(22, 0, 0, 0)
+                icon = QtWidgets.QLabel()
+                icon.setPixmap(swatch(entry.color, entry.style))
+                row.addWidget(icon)
+                text = QtWidgets.QLabel(entry.label)
+                text.setStyleSheet("color: #444;")
+                row.addWidget(text, 1)
+                layout.addLayout(row)
+        layout.addStretch(1)
+        old = self.takeWidget()
+        if old is not None:
+            old.deleteLater()
+        self.setWidget(body)

@@ -1,0 +1,275 @@
+"""The ``leppmesh`` command.
+
+::
+
+    leppmesh                                  open the app
+    leppmesh gui [--example NAME] [--open FILE] [--steps N] [--screenshot FILE.png]
+    leppmesh mesh INPUT -o OUTPUT [--min-angle DEG] [--max-area A] [--max-points N]
+                  [--stats FILE.json] [--quiet] [--debug]
+
+Exit codes: 0 success; 1 internal error (a bug: the message says so, ``--debug`` shows the
+traceback); 2 bad input or bad usage (one line ``leppmesh: <file>:<line>: <problem>`` on
+stderr, and no output file: an existing one is left as it was); 3 the point cap
+(``--max-points``) stopped the refinement: the mesh reached so far is written, and the message
+says so; 130 interrupted.
+
+Only :func:`main` returns exit codes; nothing here calls ``sys.exit``. Start-up is kept cheap:
+numpy, meshio and the compiled kernels load only once a command needs them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+PROGRAM = "leppmesh"
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse without its ``sys.exit``: usage errors come back as exit code 2 from main()."""
+
+    def error(self, message):
+        self.print_usage(sys.stderr)
+        raise _UsageError(message)
+
+    def exit(self, status=0, message=None):
+        if message:
+            sys.stderr.write(message)
+        raise _Exit(status)
+
+
+class _UsageError(Exception):
+    pass
+
+
+class _Exit(Exception):
+    def __init__(self, status: int):
+        self.status = status
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog=PROGRAM,
+        description="Quality nonobtuse-boundary Delaunay meshes for control-volume solvers.",
+    )
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    gui = commands.add_parser("gui", help="open the app (the default with no command)")
+    gui.add_argument("--example", metavar="NAME", help="open a bundled example geometry")
+    gui.add_argument("--open", metavar="FILE", help="open a geometry file")
+    gui.add_argument("--steps", metavar="N", type=_count, help="run N refinement steps")
+    gui.add_argument("--screenshot", metavar="FILE.png",
+                     help="save a screenshot of the window and quit")
+
+    mesh = commands.add_parser("mesh", help="mesh a geometry file",
+                               description="Mesh INPUT (.poly, .node or .json) into OUTPUT "
+                               "(.vtu, .msh, .ele or .json; the extension decides).")
+    mesh.add_argument("input", metavar="INPUT")
+    mesh.add_argument("-o", "--output", metavar="OUTPUT", required=True)
+    mesh.add_argument("--min-angle", metavar="DEG", type=_number, default=30.0,
+                      help="smallest angle to reach, in degrees (default 30; 0: the plain "
+                      "constrained Delaunay triangulation)")
+    mesh.add_argument("--max-area", metavar="A", type=_number, help="largest triangle area")
+    mesh.add_argument("--max-points", metavar="N", type=_count,
+                      help="stop with an error rather than exceed N points")
+    mesh.add_argument("--stats", metavar="FILE.json",
+                      help="write the quality statistics of each stage to FILE.json")
+    mesh.add_argument("-q", "--quiet", action="store_true",
+                      help="no warnings, progress or table")
+    mesh.add_argument("--debug", action="store_true", help="show tracebacks of errors")
+    return parser
+
+
+def _number(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+
+
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must not be negative: {text!r}")
+    return value
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; return the exit code."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv or ["gui"])
+    except _UsageError as error:
+        sys.stderr.write(f"{PROGRAM}: error: {error}\n")
+        return 2
+    except _Exit as done:  # --help
+        return done.status
+    try:
+        if args.command in (None, "gui"):
+            return _gui(args)
+        return _run_mesh(args)
+    except KeyboardInterrupt:
+        sys.stderr.write(f"\n{PROGRAM}: interrupted\n")
+        return 130
+
+
+def _gui(args) -> int:
+    try:
+        from app.main import run_gui
+    except ImportError as error:
+        print(f"{PROGRAM}: the app is not available ({error}); "
+              f"use '{PROGRAM} mesh INPUT -o OUTPUT' for the command line")
+        return 0
+    return int(run_gui(args) or 0)
+
+
+def _run_mesh(args) -> int:
+    from .errors import InputError
+
+    try:
+        return _mesh(args)
+    except InputError as error:
+        _report(args, str(error))
+        return 2
+    except OSError as error:
+        # The system refused something (no permission, disk full): the user's to fix.
+        where = f"{error.filename}: " if error.filename else ""
+        _report(args, f"{where}{error.strerror or error}")
+        return 2
+    except Exception as error:  # a bug (MeshingError included): say so, briefly
+        short = str(error).strip().splitlines()[0] if str(error).strip() else ""
+        _report(args, f"internal error: {type(error).__name__}" + (f": {short}" if short else "")
+                + ("" if args.debug else " (run again with --debug for the traceback)"))
+        return 1
+
+
+def _report(args, message: str) -> None:
+    if args.debug:
+        import traceback
+
+        traceback.print_exc(file=sys.stderr)
+    sys.stderr.write(f"{PROGRAM}: {message}\n")
+
+
+def _mesh(args) -> int:
+    from . import io
+    from .errors import InputError
+
+    # Refuse a bad output name before spending time on meshing.
+    io.mesh_format(args.output)
+    if args.stats is not None and os.path.splitext(args.stats)[1].lower() != ".json":
+        raise InputError("the statistics file must end in .json", args.stats)
+    for path in (args.output, args.stats):
+        if path is not None:
+            directory = os.path.dirname(os.path.abspath(path))
+            if not os.path.isdir(directory):
+                raise InputError(f"cannot write here: the directory {directory} does not exist",
+                                 path)
+
+    seconds = {}
+    started = time.perf_counter()
+    geometry = io.read_geometry(args.input)
+    seconds["read"] = time.perf_counter() - started
+
+    from .api import mesh_geometry
+    from .errors import PointLimitError
+
+    progress = _Progress(enabled=not args.quiet)
+    started = time.perf_counter()
+    stopped = None
+    try:
+        result = mesh_geometry(geometry, min_angle=args.min_angle, max_area=args.max_area,
+                               max_points=args.max_points, progress=progress)
+    except PointLimitError as error:
+        # Keep what was reached: write it, say so, and exit 3.
+        stopped = error
+        from .api import MeshResult
+
+        result = MeshResult(mesh=error.mesh)
+    finally:
+        progress.done()
+    seconds["mesh"] = time.perf_counter() - started
+    mesh = result.mesh
+
+    if not args.quiet:
+        for repair in mesh.repairs:
+            sys.stderr.write(f"warning: {repair.message}\n")
+
+    started = time.perf_counter()
+    try:
+        io.write_mesh(mesh, args.output, geometry=geometry)
+    except OSError as error:
+        # Reported under the name the user gave, not that of the temporary file.
+        raise InputError(f"cannot write the mesh: {error.strerror or error}",
+                         args.output) from None
+    seconds["write"] = time.perf_counter() - started
+
+    if stopped is not None:
+        sys.stderr.write(f"{PROGRAM}: {stopped}; the mesh so far ({mesh.n_vertices} "
+                         f"vertices) was written to {args.output}\n")
+        return 3
+
+    from .quality import format_table
+
+    if args.stats is not None:
+        from .io.project_json import write_stats
+
+        stats = {"stages": result.stages, "inserted": result.inserted,
+                 "seconds": {**result.seconds, **seconds}}
+        try:
+            write_stats(stats, args.stats)
+        except OSError as error:
+            raise InputError(f"cannot write the statistics: {error.strerror or error}",
+                             args.stats) from None
+    if not args.quiet:
+        print(format_table(result.stages))
+        if result.inserted:
+            print("inserted: " + ", ".join(f"{k} {v}" for k, v in result.inserted.items()))
+    return 0
+
+
+class _Progress:
+    """triangulate's progress callback: quiet for the first second, then a few lines a second.
+
+    On a terminal the line is redrawn in place (``\\r``); otherwise each update is its own line.
+    """
+
+    DELAY = 1.0
+    INTERVAL = 0.25
+
+    def __init__(self, enabled: bool, stream=None):
+        self.enabled = enabled
+        self.stream = stream or sys.stderr
+        self.started = time.perf_counter()
+        self.last = None
+        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        self.width = 0
+
+    def __call__(self, fraction: float, message: str = "") -> None:
+        if not self.enabled:
+            return
+        now = time.perf_counter()
+        if now - self.started < self.DELAY or (self.last is not None
+                                              and now - self.last < self.INTERVAL):
+            return
+        self.last = now
+        percent = f"{100 * max(0.0, min(1.0, fraction)):.0f}%"
+        text = " ".join(part for part in (f"{PROGRAM}:", message, percent) if part)
+        if self.tty:
+            self.stream.write("\r" + text.ljust(self.width))
+            self.width = len(text)
+        else:
+            self.stream.write(text + "\n")
+        self.stream.flush()
+
+    def done(self) -> None:
+        if self.tty and self.width:
+            self.stream.write("\r" + " " * self.width + "\r")
+            self.stream.flush()
+            self.width = 0

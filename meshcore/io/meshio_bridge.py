@@ -1,0 +1,150 @@
+"""VTU and Gmsh 2.2 (binary) meshes, through meshio.
+
+Both formats hold two cell blocks: the triangles, and the constrained segments as ``line``
+cells. What each keeps:
+
+``.vtu`` (VTK XML unstructured grid; points get z = 0):
+
+- cell data ``region`` (int32): the material id of each triangle; 0 on the line cells;
+- cell data ``marker`` (int32): the marker of each segment; 0 on the triangles (VTU wants
+  every cell data array on every block, and 0 is the "no marker" value throughout leppmesh);
+- point data ``vertex_marker`` (int32).
+
+``.msh`` (Gmsh 2.2, binary, the version Gmsh and most solvers still read):
+
+- each triangle's physical tag *and* elementary (geometrical) tag is its region id, each
+  line's is its segment marker: Gmsh shows them as physical groups of dimension 2 and 1;
+- ``$PhysicalNames`` gives each named region (from the geometry's region names);
+- ``$NodeData "vertex_marker"`` holds the vertex markers (a post-processing view in Gmsh).
+
+meshio's binary Gmsh 2.2 writer is correct under numpy 2 (its ASCII writer with extra data is
+not, hence binary only); the tests round-trip both formats.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from ..errors import InputError
+from ._atomic import atomic_paths
+
+
+def _meshio():
+    import meshio  # loaded on first use: it is slow to import
+
+    return meshio
+
+
+def _points3(mesh) -> np.ndarray:
+    points = np.asarray(mesh.points, np.float64)
+    return np.column_stack([points, np.zeros(len(points))])
+
+
+def write_vtu(mesh, path: str | os.PathLike) -> None:
+    meshio = _meshio()
+    triangles = np.asarray(mesh.triangles, np.int32)
+    segments = np.asarray(mesh.segments, np.int32).reshape(-1, 2)
+    t, s = len(triangles), len(segments)
+    out = meshio.Mesh(
+        _points3(mesh),
+        [("triangle", triangles), ("line", segments)],
+        cell_data={
+            "region": [np.asarray(mesh.regions, np.int32), np.zeros(s, np.int32)],
+            "marker": [np.zeros(t, np.int32), np.asarray(mesh.segment_markers, np.int32)],
+        },
+        point_data={"vertex_marker": np.asarray(mesh.vertex_markers, np.int32)},
+    )
+    with atomic_paths(path) as (temporary,):
+        meshio.write(temporary, out, file_format="vtu")
+
+
+def write_msh(mesh, path: str | os.PathLike, geometry=None) -> None:
+    meshio = _meshio()
+    triangles = np.asarray(mesh.triangles, np.int32)
+    segments = np.asarray(mesh.segments, np.int32).reshape(-1, 2)
+    regions = np.asarray(mesh.regions, np.int32)
+    markers = np.asarray(mesh.segment_markers, np.int32)
+    field_data = {}
+    if geometry is not None:
+        for region_id, name in zip(geometry.region_ids, geometry.region_names, strict=True):
+            name = name.replace('"', "'").strip()
+            if name and name not in field_data:
+                field_data[name] = np.array([int(region_id), 2])
+    out = meshio.Mesh(
+        _points3(mesh),
+        [("triangle", triangles), ("line", segments)],
+        cell_data={"gmsh:physical": [regions, markers], "gmsh:geometrical": [regions, markers]},
+        point_data={"vertex_marker": np.asarray(mesh.vertex_markers, np.float64)},
+        field_data=field_data,
+    )
+    with atomic_paths(path) as (temporary,):
+        meshio.write(temporary, out, file_format="gmsh22", binary=True)
+
+
+def _read(path: str, file_format: str, label: str):
+    meshio = _meshio()
+    if not os.path.exists(path):
+        raise InputError("cannot read the file: No such file or directory", path)
+    # The format's own reader, not meshio.read: on a malformed file that one prints to stdout
+    # and calls sys.exit, which a library must never do.
+    reader = {"vtu": meshio.vtu.read, "gmsh": meshio.gmsh.read}[file_format]
+    try:
+        return reader(path)
+    except Exception as error:  # meshio raises anything from ReadError to struct.error
+        text = str(error).strip()
+        detail = text.splitlines()[0] if text else "the file is malformed"
+        raise InputError(f"cannot read as {label}: {detail}", path) from None
+
+
+def _to_mesh(data, path: str, region_key: str, marker_key: str, vertex_key: str):
+    from ..mesh import Mesh
+
+    points = np.asarray(data.points, np.float64)
+    if points.ndim != 2 or points.shape[1] not in (2, 3):
+        raise InputError("the points are not 2- or 3-D", path)
+    if points.shape[1] == 3 and np.any(points[:, 2] != 0):
+        raise InputError("the mesh is not planar (some points have z != 0); leppmesh reads "
+                         "2-D meshes in the plane z = 0", path)
+    triangles, regions, segments, markers = [], [], [], []
+    for k, block in enumerate(data.cells):
+        cell_data = {key: np.asarray(values[k]).reshape(-1)
+                     for key, values in data.cell_data.items()}
+        if block.type == "triangle":
+            triangles.append(block.data)
+            regions.append(cell_data.get(region_key, np.zeros(len(block.data))))
+        elif block.type == "line":
+            segments.append(block.data)
+            markers.append(cell_data.get(marker_key, np.ones(len(block.data))))
+    if not triangles:
+        raise InputError("the file holds no triangles", path)
+    triangles = np.concatenate(triangles).astype(np.int64)
+    n = len(points)
+    if len(triangles) and (triangles.min() < 0 or triangles.max() >= n):
+        raise InputError("a triangle refers to a point that does not exist", path)
+    segments = (np.concatenate(segments).astype(np.int64) if segments
+                else np.zeros((0, 2), np.int64))
+    if len(segments) and (segments.min() < 0 or segments.max() >= n):
+        raise InputError("a segment refers to a point that does not exist", path)
+    vertex_markers = data.point_data.get(vertex_key)
+    vertex_markers = (np.zeros(n, np.int32) if vertex_markers is None
+                      else np.asarray(vertex_markers).reshape(-1).astype(np.int32))
+    return Mesh.from_arrays(
+        points[:, :2], triangles.astype(np.int32), np.concatenate(regions).astype(np.int32),
+        segments=segments.astype(np.int32),
+        segment_markers=(np.concatenate(markers).astype(np.int32) if markers
+                         else np.zeros(0, np.int32)),
+        vertex_markers=vertex_markers,
+    )
+
+
+def read_vtu(path: str | os.PathLike):
+    path = os.fspath(path)
+    return _to_mesh(_read(path, "vtu", "VTU"), path, "region", "marker", "vertex_marker")
+
+
+def read_msh(path: str | os.PathLike):
+    path = os.fspath(path)
+    return _to_mesh(_read(path, "gmsh", "a Gmsh mesh"), path, "gmsh:physical",
+                    "gmsh:physical", "vertex_marker")

@@ -1,0 +1,175 @@
+"""Mesh quality: triangle angles, the rows of the paper's Tables 1-4, angle histograms.
+
+Everything here is vectorised over all triangles at once (no Python loop per triangle).
+
+The paper's table rows (:func:`stage_row`), for one mesh:
+
+- ``vertices``, ``triangles``: counts;
+- ``min_angle``: the smallest angle of any triangle; ``mean_min_angle``: the mean over the
+  triangles of each one's smallest angle; ``max_angle`` and ``mean_max_angle`` likewise for the
+  largest angles (degrees);
+- ``boundary_obtuse``: the number of triangles with an obtuse angle (above 90 degrees) opposite
+  a constrained edge, boundary or interface ("b-obtuse triangles"); such triangles put their
+  circumcentre, hence their Voronoi point, across the edge.
+
+When the mesh has triangles whose small angle the Lepp refinement cannot improve, the paper
+gives two values per angle row (Tables 3 and 4): one for the "Lepp-improvable" triangles and
+one for the triangles with boundary-constrained angles. A *boundary-constrained angle* is an
+angle at a vertex where both edges of the triangle meeting there are constrained (an input
+angle between two segments); a triangle is in the constrained set when it has such an angle
+below ``min_angle``. Then ``stage_row`` computes the four angle keys over the improvable
+triangles only, and adds ``"constrained": {"triangles": n, "min_angle": ..., ...}`` over the
+constrained set. Counts (``vertices``, ``triangles``, ``boundary_obtuse``) are always over the
+whole mesh. An angle statistic over no triangles is None.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+ANGLE_KEYS = ("min_angle", "mean_min_angle", "max_angle", "mean_max_angle")
+ROW_KEYS = ("vertices", "triangles", *ANGLE_KEYS, "boundary_obtuse")
+
+# An angle counts as obtuse when its cosine is below -OBTUSE_TOLERANCE: an exact right angle
+# computed in floating point must not count (the obtuse-angle postprocess makes right angles).
+OBTUSE_TOLERANCE = 1e-12
+
+
+def _corner_vectors(points, triangles):
+    """For each triangle and corner k: the vectors from vertex k to vertex k+1 and k+2."""
+    p = np.asarray(points, np.float64)[np.asarray(triangles, np.int64)]   # (n, 3, 2)
+    to_next = np.roll(p, -1, axis=1) - p
+    to_prev = np.roll(p, -2, axis=1) - p
+    return to_next, to_prev
+
+
+def triangle_angles(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """(n_triangles, 3) float64 angles in degrees; column k is the angle at ``triangles[:, k]``.
+
+    Computed as atan2(|cross|, dot), accurate for needle-thin triangles too.
+    """
+    to_next, to_prev = _corner_vectors(points, triangles)
+    cross = to_next[..., 0] * to_prev[..., 1] - to_next[..., 1] * to_prev[..., 0]
+    dot = (to_next * to_prev).sum(axis=-1)
+    return np.degrees(np.arctan2(np.abs(cross), dot))
+
+
+def obtuse_corners(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """(n_triangles, 3) bool: is the angle at corner k above 90 degrees (beyond rounding)."""
+    to_next, to_prev = _corner_vectors(points, triangles)
+    dot = (to_next * to_prev).sum(axis=-1)
+    lengths = np.hypot(to_next[..., 0], to_next[..., 1]) * np.hypot(to_prev[..., 0],
+                                                                      to_prev[..., 1])
+    return dot < -OBTUSE_TOLERANCE * lengths
+
+
+def boundary_obtuse_mask(mesh, edge_markers: np.ndarray | None = None) -> np.ndarray:
+    """(n_triangles,) bool: the angle opposite some constrained edge is obtuse.
+
+    Edge k runs from corner k to corner k+1, so the angle opposite it is at corner (k+2) % 3.
+    """
+    if edge_markers is None:
+        edge_markers = mesh.triangle_edge_markers()
+    obtuse = obtuse_corners(mesh.points, mesh.triangles)
+    opposite = np.roll(obtuse, -2, axis=1)          # column k: the corner opposite edge k
+    return ((np.asarray(edge_markers) != 0) & opposite).any(axis=1)
+
+
+def constrained_corners(edge_markers: np.ndarray) -> np.ndarray:
+    """(n_triangles, 3) bool: both edges at corner k are constrained.
+
+    The edges at corner k are edge k (to corner k+1) and edge (k+2) % 3 (from corner k+2).
+    """
+    constrained = np.asarray(edge_markers) != 0
+    return constrained & np.roll(constrained, 1, axis=1)
+
+
+def _angle_stats(angles: np.ndarray) -> dict:
+    if len(angles) == 0:
+        return dict.fromkeys(ANGLE_KEYS)
+    smallest = angles.min(axis=1)
+    largest = angles.max(axis=1)
+    return {"min_angle": float(smallest.min()), "mean_min_angle": float(smallest.mean()),
+            "max_angle": float(largest.max()), "mean_max_angle": float(largest.mean())}
+
+
+def stage_row(mesh, min_angle: float = 30.0) -> dict:
+    """The paper's table row for ``mesh`` (see the module docstring for each key)."""
+    edge_markers = mesh.triangle_edge_markers()
+    angles = triangle_angles(mesh.points, mesh.triangles)
+    row = {"vertices": int(mesh.n_vertices), "triangles": int(mesh.n_triangles)}
+    stuck = (constrained_corners(edge_markers) & (angles < min_angle)).any(axis=1)
+    row.update(_angle_stats(angles[~stuck]))
+    row["boundary_obtuse"] = int(boundary_obtuse_mask(mesh, edge_markers).sum())
+    if stuck.any():
+        row["constrained"] = {"triangles": int(stuck.sum()), **_angle_stats(angles[stuck])}
+    return row
+
+
+def angle_histogram(mesh, bins=36, which: str = "all") -> tuple[np.ndarray, np.ndarray]:
+    """``(counts, edges)`` of the angles over [0, 180] degrees, as :func:`numpy.histogram`.
+
+    ``which``: ``"all"`` every angle, ``"min"`` the smallest of each triangle, ``"max"`` the
+    largest. ``bins`` is a count of equal bins or the sequence of edges.
+    """
+    angles = triangle_angles(mesh.points, mesh.triangles)
+    if which == "min":
+        values = angles.min(axis=1)
+    elif which == "max":
+        values = angles.max(axis=1)
+    elif which == "all":
+        values = angles.reshape(-1)
+    else:
+        raise ValueError(f"which must be 'all', 'min' or 'max', not {which!r}")
+    return np.histogram(values, bins=bins, range=(0.0, 180.0))
+
+
+# -- the table -----------------------------------------------------------------------------
+
+_STAGE_TITLES = {"delaunay": "Delaunay", "lepp": "Lepp-Delaunay", "lepp_delaunay":
+                 "Lepp-Delaunay", "final": "Final"}
+_ROW_TITLES = (("vertices", "vertices"), ("triangles", "triangles"),
+               ("min_angle", "min. angle"), ("mean_min_angle", "aver. min. angle"),
+               ("max_angle", "max. angle"), ("mean_max_angle", "aver. max. angle"),
+               ("boundary_obtuse", "b-obtuse triangles"))
+
+
+def _angle_text(value) -> str:
+    return "n/a" if value is None else f"{value:.2f}"
+
+
+def _cell(row: dict, key: str) -> str:
+    constrained = row.get("constrained")
+    if key in ANGLE_KEYS:
+        text = _angle_text(row.get(key))
+        if constrained:
+            text += " - " + _angle_text(constrained.get(key))
+        return text
+    value = row.get(key)
+    text = "n/a" if value is None else str(value)
+    if key == "triangles" and constrained:
+        text += f" ({constrained['triangles']})"
+    return text
+
+
+def format_table(stages: dict[str, dict]) -> str:
+    """A plain-text table with one column per stage, like the paper's Tables 1-4.
+
+    Stage keys ``delaunay``, ``lepp`` and ``final`` get the paper's column titles. Where a
+    stage has constrained triangles, angle cells read ``improvable - constrained`` and the
+    triangle count is followed by the number of constrained triangles in parentheses.
+    """
+    titles = [_STAGE_TITLES.get(name, name.replace("_", " ").title()) for name in stages]
+    body = [[label, *(_cell(row, key) for row in stages.values())]
+            for key, label in _ROW_TITLES]
+    header = ["", *titles]
+    widths = [max(len(r[c]) for r in [header, *body]) for c in range(len(header))]
+    lines = ["  ".join([header[0].ljust(widths[0])]
+                       + [h.rjust(w) for h, w in zip(header[1:], widths[1:], strict=True)])]
+    lines += ["  ".join([r[0].ljust(widths[0])]
+                        + [c.rjust(w) for c, w in zip(r[1:], widths[1:], strict=True)])
+              for r in body]
+    if any(row.get("constrained") for row in stages.values()):
+        lines.append("(a - b: a over the Lepp-improvable triangles, b over those with a "
+                     "boundary-constrained angle; (n): their number)")
+    return "\n".join(lines)

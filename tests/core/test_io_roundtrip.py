@@ -1,0 +1,245 @@
+"""Every mesh format, written and read back: region ids, segment and vertex markers survive.
+
+One helper, :func:`roundtrip`, serves every format (meshio's style); each format is also read
+by an independent reader (meshio itself, Triangle's loader, the json module) where one exists.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+
+import numpy as np
+import pytest
+from meshcheck import check_mesh
+
+import meshcore
+from meshcore.errors import InputError
+from meshcore.geometry import Geometry
+from meshcore.io import MESH_FORMATS, read_mesh, write_mesh
+from meshcore.io._atomic import atomic_paths
+from meshcore.mesh import Mesh
+
+
+def _two_squares() -> Mesh:
+    """Two unit squares side by side, regions 3 and 4, an interface (marker 9) between them.
+
+    ::
+
+        5 ----- 4 ----- 3
+        |  \\ 3  |  \\ 4  |
+        | 3  \\  | 4  \\  |
+        0 ----- 1 ----- 2
+    """
+    points = [[0, 0], [1, 0], [2, 0], [2, 1], [1, 1], [0, 1]]
+    triangles = [[0, 1, 4], [0, 4, 5], [1, 2, 3], [1, 3, 4]]
+    segments = [[0, 1], [1, 2], [2, 3], [3, 4], [4, 5], [5, 0], [1, 4]]
+    return Mesh.from_arrays(points, triangles, [3, 3, 4, 4], segments=segments,
+                            segment_markers=[1, 1, 2, 7, 7, 8, 9],
+                            vertex_markers=[1, 1, 2, 2, 7, 8])
+
+
+def _triangulated() -> Mesh:
+    """A CDT with two materials, an interface, a hole and many markers."""
+    geometry = Geometry(
+        vertices=[[0, 0], [4, 0], [4, 2], [0, 2], [2, 0], [2, 2],
+                  [0.5, 0.5], [1.5, 0.5], [1.5, 1.5], [0.5, 1.5], [3, 1.3]],
+        segments=[[0, 4], [4, 1], [1, 2], [2, 5], [5, 3], [3, 0], [4, 5],
+                  [6, 7], [7, 8], [8, 9], [9, 6]],
+        segment_markers=[1, 1, 2, 3, 3, 4, 5, 6, 6, 6, 6],
+        holes=[[1, 1]],
+        region_points=[[0.2, 0.2], [3, 1]],
+        region_ids=[11, 12],
+        vertex_markers=[1, 1, 2, 3, 5, 5, 6, 6, 6, 6, 0],
+    )
+    return meshcore.triangulate(geometry, min_angle=0)
+
+
+MESHES = {"two squares": _two_squares, "triangulated": _triangulated}
+
+
+def roundtrip(mesh: Mesh, path) -> Mesh:
+    """Write ``mesh`` to ``path`` and read it back with our own reader."""
+    write_mesh(mesh, path)
+    return read_mesh(path)
+
+
+def _segment_set(points, segments, markers) -> set:
+    """Segments as {(sorted end coordinates), marker}: independent of numbering and order."""
+    p = np.asarray(points)
+    return {(tuple(sorted((tuple(p[a]), tuple(p[b])))), int(m))
+            for (a, b), m in zip(np.asarray(segments), np.asarray(markers), strict=True)}
+
+
+def assert_same(got: Mesh, expected: Mesh) -> None:
+    np.testing.assert_array_equal(got.points, expected.points)
+    np.testing.assert_array_equal(got.triangles, expected.triangles)
+    np.testing.assert_array_equal(got.regions, expected.regions)
+    np.testing.assert_array_equal(got.vertex_markers, expected.vertex_markers)
+    assert _segment_set(got.points, got.segments, got.segment_markers) == _segment_set(
+        expected.points, expected.segments, expected.segment_markers)
+    np.testing.assert_array_equal(got.triangle_edge_markers(), expected.triangle_edge_markers())
+
+
+@pytest.mark.parametrize("extension", MESH_FORMATS)
+@pytest.mark.parametrize("name", MESHES)
+def test_roundtrip_keeps_regions_and_markers(tmp_path, name, extension):
+    mesh = MESHES[name]()
+    check_mesh(mesh)
+    got = roundtrip(mesh, tmp_path / f"out{extension}")
+    check_mesh(got)
+    assert_same(got, mesh)
+    # Only the output itself (or Triangle's set) is left behind: no temporaries.
+    left = sorted(os.listdir(tmp_path))
+    assert left == (["out.ele", "out.node", "out.poly"] if extension == ".ele"
+                    else [f"out{extension}"])
+
+
+def test_roundtrip_keeps_coordinates_exactly(tmp_path):
+    mesh = _two_squares()
+    mesh.points[4] = [1 + 1e-15, 1 / 3]
+    for extension in MESH_FORMATS:
+        np.testing.assert_array_equal(roundtrip(mesh, tmp_path / f"x{extension}").points,
+                                      mesh.points)
+
+
+# -- each format as other programs read it ------------------------------------------------
+
+def test_vtu_as_meshio_reads_it(tmp_path):
+    import meshio
+
+    mesh = _two_squares()
+    write_mesh(mesh, tmp_path / "m.vtu")
+    data = meshio.read(tmp_path / "m.vtu")
+    assert [block.type for block in data.cells] == ["triangle", "line"]
+    np.testing.assert_array_equal(data.cell_data["region"][0], mesh.regions)
+    np.testing.assert_array_equal(data.cell_data["region"][1], 0)
+    np.testing.assert_array_equal(data.cell_data["marker"][0], 0)
+    np.testing.assert_array_equal(data.cell_data["marker"][1], mesh.segment_markers)
+    np.testing.assert_array_equal(data.point_data["vertex_marker"], mesh.vertex_markers)
+    np.testing.assert_array_equal(data.points[:, 2], 0)
+
+
+def test_msh_is_gmsh_22_binary_with_physical_tags(tmp_path):
+    import meshio
+
+    mesh = _two_squares()
+    geometry = Geometry(vertices=mesh.points, region_points=[[0.5, 0.5], [1.5, 0.5]],
+                        region_ids=[3, 4], region_names=["silicon", "oxide"])
+    write_mesh(mesh, tmp_path / "m.msh", geometry=geometry)
+    raw = (tmp_path / "m.msh").read_bytes()
+    assert raw.startswith(b"$MeshFormat\n2.2 1 8\n\x01\x00\x00\x00\n$EndMeshFormat\n")
+    assert b'$PhysicalNames\n2\n2 3 "silicon"\n2 4 "oxide"\n$EndPhysicalNames' in raw
+    data = meshio.read(tmp_path / "m.msh")
+    types = [block.type for block in data.cells]
+    assert types == ["triangle", "line"]
+    for key in ("gmsh:physical", "gmsh:geometrical"):
+        np.testing.assert_array_equal(data.cell_data[key][0], mesh.regions)
+        np.testing.assert_array_equal(data.cell_data[key][1], mesh.segment_markers)
+    assert data.field_data["silicon"].tolist() == [3, 2]
+
+
+def test_ele_as_triangles_own_loader_reads_it(tmp_path):
+    triangle = pytest.importorskip("triangle")
+    mesh = _triangulated()
+    write_mesh(mesh, tmp_path / "m.ele")
+    data = triangle.load(str(tmp_path), "m")
+    np.testing.assert_array_equal(data["vertices"], mesh.points)
+    np.testing.assert_array_equal(data["vertex_markers"][:, 0], mesh.vertex_markers)
+    np.testing.assert_array_equal(data["triangles"], mesh.triangles)
+    np.testing.assert_array_equal(data["triangle_attributes"][:, 0], mesh.regions)
+    np.testing.assert_array_equal(data["segments"], mesh.segments)
+    np.testing.assert_array_equal(data["segment_markers"][:, 0], mesh.segment_markers)
+    assert "holes" not in data
+
+
+def test_json_mesh_with_its_geometry_and_stats(tmp_path):
+    mesh = _two_squares()
+    geometry = Geometry(vertices=mesh.points, segments=[[0, 1]], name="squares")
+    write_mesh(mesh, tmp_path / "m.json", geometry=geometry, stats={"stages": {"x": 1.5}})
+    document = json.loads((tmp_path / "m.json").read_text())
+    assert document["name"] == "squares"
+    assert document["stats"] == {"stages": {"x": 1.5}}
+    assert document["mesh"]["regions"] == [3, 3, 4, 4]
+    assert meshcore.io.read_geometry(tmp_path / "m.json").n_segments == 1
+
+
+# -- errors and atomicity ------------------------------------------------------------------
+
+def test_an_unknown_extension_lists_the_supported_ones(tmp_path):
+    with pytest.raises(InputError, match=r"\.vtu, \.msh, \.ele, \.json") as caught:
+        write_mesh(_two_squares(), tmp_path / "mesh.stl")
+    assert caught.value.path.endswith("mesh.stl")
+    assert not os.listdir(tmp_path)
+
+
+@pytest.mark.parametrize("failure", [RuntimeError, KeyboardInterrupt])
+def test_a_failed_write_leaves_the_old_file_and_no_temporary(tmp_path, failure):
+    target = tmp_path / "mesh.vtu"
+    target.write_text("the previous mesh")
+    with pytest.raises(failure):
+        with atomic_paths(target) as (temporary,):
+            with open(temporary, "w") as handle:
+                handle.write("half a mesh")
+            raise failure()
+    assert target.read_text() == "the previous mesh"
+    assert os.listdir(tmp_path) == ["mesh.vtu"]
+
+
+def test_a_failing_meshio_write_leaves_nothing(tmp_path, monkeypatch):
+    import meshio
+
+    def broken(path, *args, **kwargs):
+        with open(path, "wb") as handle:
+            handle.write(b"<VTKFile partial")
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(meshio, "write", broken)
+    with pytest.raises(OSError):
+        write_mesh(_two_squares(), tmp_path / "mesh.vtu")
+    assert not os.listdir(tmp_path)
+
+
+def test_triangle_files_are_all_replaced_or_none(tmp_path, monkeypatch):
+    for name in ("m.node", "m.ele", "m.poly"):
+        (tmp_path / name).write_text("old")
+    real_replace = os.replace
+    calls = []
+
+    def failing_replace(source, destination):
+        calls.append(destination)
+        raise OSError(5, "Input/output error")
+
+    monkeypatch.setattr(os, "replace", failing_replace)
+    with pytest.raises(OSError):
+        write_mesh(_two_squares(), tmp_path / "m.ele")
+    monkeypatch.setattr(os, "replace", real_replace)
+    assert len(calls) == 1
+    assert sorted(os.listdir(tmp_path)) == ["m.ele", "m.node", "m.poly"]
+    assert all((tmp_path / n).read_text() == "old" for n in ("m.node", "m.ele", "m.poly"))
+
+
+def test_written_files_get_ordinary_permissions(tmp_path):
+    write_mesh(_two_squares(), tmp_path / "m.json")
+    mask = os.umask(0)
+    os.umask(mask)
+    assert os.stat(tmp_path / "m.json").st_mode & 0o777 == 0o666 & ~mask
+
+
+@pytest.mark.parametrize("extension", [".vtu", ".msh"])
+def test_corrupt_binary_mesh_files_are_input_errors(tmp_path, extension):
+    path = tmp_path / f"junk{extension}"
+    path.write_bytes(b"\x00\x01 certainly not a mesh")
+    with pytest.raises(InputError) as caught:
+        read_mesh(path)
+    assert caught.value.path == str(path)
+
+
+def test_a_broken_ele_file_names_its_line(tmp_path):
+    write_mesh(_two_squares(), tmp_path / "m.ele")
+    lines = (tmp_path / "m.ele").read_text().split("\n")
+    lines[3] = "2 1 5 99 3"
+    (tmp_path / "m.ele").write_text("\n".join(lines))
+    with pytest.raises(InputError) as caught:
+        read_mesh(tmp_path / "m.ele")
+    assert caught.value.line == 4 and "vertex 99" in str(caught.value)

@@ -1,0 +1,521 @@
+"""Exact signs of orient2d and incircle, checked against rational arithmetic (Fraction).
+
+Every double is a rational number, so evaluating the determinants on ``Fraction(x)`` gives the
+true sign of the predicate for the very doubles passed in. The naive double formulas are kept
+here too, to show that the cases below do defeat plain floating point.
+"""
+
+import itertools
+import math
+from fractions import Fraction
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from meshcore.errors import InputError
+from meshcore.predicates import (
+    incircle,
+    incircle_exact,
+    incircle_many,
+    orient2d,
+    orient2d_exact,
+    orient2d_many,
+)
+
+ORIENT2D_FUNCTIONS = [orient2d, orient2d_exact]
+INCIRCLE_FUNCTIONS = [incircle, incircle_exact]
+
+# Integer points on the circle of radius 5 about the origin, counter-clockwise from (5, 0).
+CIRCLE_OF_5 = [
+    (5, 0), (4, 3), (3, 4), (0, 5), (-3, 4), (-4, 3),
+    (-5, 0), (-4, -3), (-3, -4), (0, -5), (3, -4), (4, -3),
+]  # fmt: skip
+
+
+def sign(value):
+    return int(value > 0) - int(value < 0)
+
+
+def orient2d_fraction(ax, ay, bx, by, cx, cy):
+    ax, ay, bx, by, cx, cy = map(Fraction, (ax, ay, bx, by, cx, cy))
+    return (ax - cx) * (by - cy) - (ay - cy) * (bx - cx)
+
+
+def incircle_fraction(ax, ay, bx, by, cx, cy, dx, dy):
+    ax, ay, bx, by, cx, cy, dx, dy = map(Fraction, (ax, ay, bx, by, cx, cy, dx, dy))
+    return _incircle_formula(ax - dx, ay - dy, bx - dx, by - dy, cx - dx, cy - dy)
+
+
+def orient2d_naive(ax, ay, bx, by, cx, cy):
+    return (ax - cx) * (by - cy) - (ay - cy) * (bx - cx)
+
+
+def incircle_naive(ax, ay, bx, by, cx, cy, dx, dy):
+    return _incircle_formula(ax - dx, ay - dy, bx - dx, by - dy, cx - dx, cy - dy)
+
+
+def _incircle_formula(adx, ady, bdx, bdy, cdx, cdy):
+    return (
+        (adx * adx + ady * ady) * (bdx * cdy - cdx * bdy)
+        + (bdx * bdx + bdy * bdy) * (cdx * ady - adx * cdy)
+        + (cdx * cdx + cdy * cdy) * (adx * bdy - bdx * ady)
+    )
+
+
+def nudge(x, ulps):
+    """x moved by ``ulps`` units in the last place (negative: downwards)."""
+    toward = math.inf if ulps > 0 else -math.inf
+    for _ in range(abs(ulps)):
+        x = math.nextafter(x, toward)
+    return x
+
+
+def flat(points):
+    return tuple(coordinate for point in points for coordinate in point)
+
+
+def check_orient2d(points, functions=ORIENT2D_FUNCTIONS):
+    """Every function gives the exact sign for every order of the three points."""
+    for permuted in itertools.permutations(points):
+        args = flat(permuted)
+        expected = sign(orient2d_fraction(*args))
+        for function in functions:
+            assert sign(function(*args)) == expected, (function.__name__, args)
+
+
+def check_incircle(points, functions=INCIRCLE_FUNCTIONS):
+    """Every function gives the exact sign, for the 6 orders of a, b, c and d in each place."""
+    for d_index in range(4):
+        d = points[d_index]
+        others = [point for k, point in enumerate(points) if k != d_index]
+        for permuted in itertools.permutations(others):
+            args = flat([*permuted, d])
+            expected = sign(incircle_fraction(*args))
+            for function in functions:
+                assert sign(function(*args)) == expected, (function.__name__, args)
+
+
+def kettner_grid(n):
+    """Kettner et al.'s classroom example: the line through q = (12, 12) and r = (24, 24), and
+    p on an n x n grid of ulps at (0.5, 0.5), nearly on it. Ordered (q, r, p), so the naive
+    formula takes its differences from p, as in the paper."""
+    ulp = 2.0**-53
+    return [((12.0, 12.0), (24.0, 24.0), (0.5 + i * ulp, 0.5 + j * ulp))
+            for i in range(n) for j in range(n)]  # fmt: skip
+
+
+def integer_circle(radius):
+    """All integer points on the circle x*x + y*y = radius**2, counter-clockwise from -pi."""
+    points = set()
+    for x in range(radius + 1):
+        y = math.isqrt(radius * radius - x * x)
+        if x * x + y * y == radius * radius:
+            points |= {(sx * x, sy * y) for sx in (-1, 1) for sy in (-1, 1)}
+    return sorted(((float(x), float(y)) for x, y in points), key=lambda p: math.atan2(p[1], p[0]))
+
+
+def translated_circle(offset, scale):
+    return [(offset + x * scale, offset + y * scale) for x, y in CIRCLE_OF_5]
+
+
+# --- orient2d ----------------------------------------------------------------------------------
+
+
+@pytest.mark.nojit
+@pytest.mark.parametrize("function", ORIENT2D_FUNCTIONS)
+def test_orient2d_signs_of_plain_triangles(function):
+    assert function(0.0, 0.0, 1.0, 0.0, 0.0, 1.0) > 0
+    assert function(0.0, 0.0, 0.0, 1.0, 1.0, 0.0) < 0
+    assert function(0.0, 0.0, 1.0, 1.0, 3.0, 3.0) == 0.0
+    assert function(2.0, 5.0, 2.0, 5.0, -1.0, 7.0) == 0.0
+    assert function(2.0, 5.0, 2.0, 5.0, 2.0, 5.0) == 0.0
+    assert function(0.0, 0.0, 1.0, 0.0, 0.0, 1.0) == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("angle_step", range(16))
+@pytest.mark.parametrize("length", [1.0, 1e3, 1e6])
+@pytest.mark.parametrize("origin", [(0.0, 0.0), (1e6, -1e6), (0.1, 0.3)])
+def test_orient2d_one_ulp_off_a_line(angle_step, length, origin):
+    """A point on a line (as far as rounding allows) and its neighbours one ulp away in x and
+    in y, for lines of every direction, short and long, near the origin and far from it."""
+    angle = angle_step * math.pi / 8
+    ax, ay = origin
+    bx, by = ax + length * math.cos(angle), ay + length * math.sin(angle)
+    for t in (0.25, 1 / 3, 0.5, 2.0):
+        px, py = ax + t * (bx - ax), ay + t * (by - ay)
+        candidates = [(px, py)]
+        candidates += [(nudge(px, u), py) for u in (-1, 1)]
+        candidates += [(px, nudge(py, u)) for u in (-1, 1)]
+        for p in candidates:
+            check_orient2d([(ax, ay), (bx, by), p])
+
+
+@pytest.mark.nojit
+def test_orient2d_naive_formula_gets_the_sign_wrong_and_ours_does_not():
+    ulp = 2.0**-53
+    args = (12.0, 12.0, 24.0, 24.0, 0.5 + 41 * ulp, 0.5 + 48 * ulp)
+    expected = sign(orient2d_fraction(*args))
+    assert expected != 0
+    assert sign(orient2d_naive(*args)) == -expected, "the naive formula flips this sign"
+    assert sign(orient2d(*args)) == expected
+    assert sign(orient2d_exact(*args)) == expected
+
+
+def test_orient2d_on_the_whole_kettner_grid():
+    naive_flipped = 0
+    for points in kettner_grid(64):
+        check_orient2d(list(points))
+        args = flat(points)
+        naive_flipped += sign(orient2d_naive(*args)) == -sign(orient2d_fraction(*args)) != 0
+    assert naive_flipped > 0
+
+
+def test_orient2d_near_1e6_with_features_of_1e_minus_3():
+    """Nearly collinear triples 1e-3 apart around (1e6, 1e6): the third point is a rounded
+    multiple of the first step, moved by up to two ulps. (The naive formula happens to be exact
+    here: the differences are exact and short, so are their products; incircle is not so lucky,
+    see test_incircle_near_1e6_with_features_of_1e_minus_3.)"""
+    rng = np.random.default_rng(20240601)
+    for _ in range(300):
+        ax, ay = 1e6 + rng.integers(-1000, 1000, size=2) * 0.37
+        step_x, step_y = rng.integers(-5, 6, size=2) * 1e-3
+        k = int(rng.integers(2, 7))
+        cx = nudge(ax + k * step_x, int(rng.integers(-2, 3)))
+        cy = nudge(ay + k * step_y, int(rng.integers(-2, 3)))
+        check_orient2d([(ax, ay), (ax + step_x, ay + step_y), (cx, cy)])
+
+
+# --- incircle ----------------------------------------------------------------------------------
+
+
+@pytest.mark.nojit
+@pytest.mark.parametrize("function", INCIRCLE_FUNCTIONS)
+def test_incircle_signs_of_plain_configurations(function):
+    a, b, c = (1.0, 0.0), (0.0, 1.0), (-1.0, 0.0)
+    assert function(*a, *b, *c, 0.0, 0.0) > 0
+    assert function(*a, *b, *c, 0.0, 2.0) < 0
+    assert function(*a, *b, *c, 0.0, -1.0) == 0.0
+    assert function(*c, *b, *a, 0.0, 0.0) < 0, "clockwise a, b, c flip the sign"
+    assert function(*a, *b, *c, 0.0, 0.0) == pytest.approx(2.0)
+
+
+@pytest.mark.nojit
+@pytest.mark.parametrize("function", INCIRCLE_FUNCTIONS)
+def test_incircle_is_zero_on_integer_cocircular_points(function):
+    points = CIRCLE_OF_5
+    for i, j, k, m in [(0, 1, 2, 3), (0, 4, 8, 11), (2, 5, 9, 6), (1, 3, 7, 10)]:
+        assert function(*flat([points[i], points[j], points[k], points[m]])) == 0.0
+
+
+@pytest.mark.parametrize(
+    "offset, scale",
+    [(0.0, 1.0), (0.0, 2.0**-30), (2.0**20, 2.0**-10), (-(2.0**20), 2.0**-10), (3e5, 0.25)],
+)
+def test_incircle_on_translated_cocircular_grids(offset, scale):
+    """Power-of-two scales and offsets that keep the points exactly cocircular (every
+    coordinate fits in 53 bits): zero on every quadruple, and the exact sign one ulp away."""
+    points = translated_circle(offset, scale)
+    for quadruple in itertools.combinations(points, 4):
+        args = flat(quadruple)
+        for function in INCIRCLE_FUNCTIONS:
+            assert function(*args) == 0.0, (function.__name__, args)
+    for a, b, c, d in itertools.combinations(points[::2] + points[1:4], 4):
+        for moved in [(nudge(d[0], u), d[1]) for u in (-1, 1)] + [
+            (d[0], nudge(d[1], u)) for u in (-1, 1)
+        ]:
+            check_incircle([a, b, c, moved])
+
+
+@pytest.mark.parametrize("offset, scale", [(0.0, 1.0), (2.0**20, 2.0**-10)])
+def test_incircle_one_ulp_inside_is_inside_and_outside_is_outside(offset, scale):
+    """The sign agrees with the geometry (squared distance to the centre against the squared
+    radius), not only with the determinant: a, b, c counter-clockwise, d nudged by one ulp."""
+    points = translated_circle(offset, scale)
+    radius_squared = Fraction(5 * scale) ** 2
+    for a, b, c in itertools.combinations(points[:7], 3):
+        for d in points[7:]:
+            for u in (-1, 1):
+                for moved in [(nudge(d[0], u), d[1]), (d[0], nudge(d[1], u))]:
+                    distance_squared = (Fraction(moved[0]) - Fraction(offset)) ** 2 + (
+                        Fraction(moved[1]) - Fraction(offset)
+                    ) ** 2
+                    inside = sign(radius_squared - distance_squared)
+                    assert inside != 0
+                    for function in INCIRCLE_FUNCTIONS:
+                        assert sign(function(*a, *b, *c, *moved)) == inside
+
+
+@pytest.mark.nojit
+def test_incircle_naive_formula_gets_the_sign_wrong_and_ours_does_not():
+    # Integer points on the circle of radius 5**8, the last moved one ulp outwards.
+    args = (-329375.0, -210000.0, -312500.0, -234375.0, -293825.0, -257400.0,
+            math.nextafter(-234375.0, -math.inf), -312500.0)  # fmt: skip
+    expected = sign(incircle_fraction(*args))
+    assert expected == -1
+    assert sign(incircle_naive(*args)) == 1, "the naive formula flips this sign"
+    assert sign(incircle(*args)) == expected
+    assert sign(incircle_exact(*args)) == expected
+
+
+def test_incircle_one_ulp_off_large_integer_circles():
+    for radius in (65 * 5**4, 5**8):
+        points = integer_circle(radius)
+        naive_flipped = 0
+        for a, b, c, d in itertools.combinations(points[:8], 4):
+            for u in (-1, 1):
+                for moved in [(nudge(d[0], u), d[1]), (d[0], nudge(d[1], u))]:
+                    check_incircle([a, b, c, moved])
+                    args = flat([a, b, c, moved])
+                    expected = sign(incircle_fraction(*args))
+                    naive_flipped += sign(incircle_naive(*args)) == -expected != 0
+        assert naive_flipped > 0
+
+
+@pytest.mark.parametrize("offset", [1e6, 1e6 + 0.5, -123456.789])
+@pytest.mark.parametrize("scale", [1e-3, 1e-4])
+def test_incircle_near_1e6_with_features_of_1e_minus_3(offset, scale):
+    points = translated_circle(offset, scale)
+    naive_wrong = 0
+    for quadruple in itertools.combinations(points, 4):
+        check_incircle(list(quadruple))
+        args = flat(quadruple)
+        naive_wrong += sign(incircle_naive(*args)) != sign(incircle_fraction(*args))
+    assert naive_wrong > 0
+
+
+def test_incircle_near_1e6_random_features_of_1e_minus_3():
+    rng = np.random.default_rng(7)
+    base = 1e6 + rng.integers(-1000, 1000, size=(300, 1, 2)) * 0.37
+    offsets = rng.integers(-5, 6, size=(300, 4, 2)) * 1e-3
+    for quadruple in base + offsets:
+        check_incircle([tuple(map(float, point)) for point in quadruple])
+
+
+# --- extreme magnitudes ------------------------------------------------------------------------
+
+
+@pytest.mark.nojit
+def test_subnormal_coordinates():
+    tiny = 2.0**-1074
+    for function in ORIENT2D_FUNCTIONS:
+        assert function(0.0, 0.0, 3 * tiny, 0.0, 0.0, 7 * tiny) > 0
+        assert function(0.0, 0.0, 0.0, 7 * tiny, 3 * tiny, 0.0) < 0
+        assert function(tiny, tiny, 2 * tiny, 2 * tiny, 5 * tiny, 5 * tiny) == 0.0
+    circle = [(x * tiny, y * tiny) for x, y in CIRCLE_OF_5]
+    a, b, c, d = circle[0], circle[2], circle[5], circle[9]
+    for function in INCIRCLE_FUNCTIONS:
+        assert function(*a, *b, *c, *d) == 0.0
+        assert function(*a, *b, *c, d[0], d[1] + tiny) > 0
+        assert function(*a, *b, *c, d[0], d[1] - tiny) < 0
+
+
+@pytest.mark.parametrize("exponent", [-1000, -700, -300, 300, 700, 950])
+def test_uniformly_tiny_and_huge_configurations(exponent):
+    """Scaling by 2**k is exact and keeps every sign; the double filter under- or overflows
+    here, so this exercises the guard and the scaling of the exact stage."""
+    scale = 2.0**exponent
+    for points in kettner_grid(4):
+        check_orient2d([(x * scale, y * scale) for x, y in points])
+    circle = translated_circle(2.0**20, 2.0**-10)
+    for a, b, c, d in itertools.combinations(circle[:6], 4):
+        moved = (nudge(d[0], 1), d[1])
+        check_incircle([(x * scale, y * scale) for x, y in (a, b, c, moved)])
+
+
+def test_coordinates_whose_differences_overflow():
+    big = 1.5e308
+    y = 1e200
+    for u in (-1, 0, 1):
+        check_orient2d([(-big, -big), (big, big), (y, nudge(y, u))])
+    check_incircle([(big, 0.0), (0.0, big), (-big, 0.0), (0.0, nudge(-big, 1))])
+    check_incircle([(big, 0.0), (0.0, big), (-big, 0.0), (1e200, 1e200)])
+
+
+@pytest.mark.parametrize("exponent", [150, 199, 200, 201, 450, 451, 600, 1074])
+def test_coordinates_far_smaller_than_the_largest(exponent):
+    """One coordinate 2**-k times the largest, in configurations whose sign it decides: the
+    expansions handle the narrower spreads, the rational fallback the wider ones."""
+    x = 2.0**-exponent
+    check_incircle([(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (x, -1.0)])
+    check_incircle([(x, 1.0), (-1.0, 0.0), (x, -1.0), (1.0, x)])
+    check_orient2d([(x, 2 * x), (3 * x, 5 * x), (1.0, 1.0)])
+    check_orient2d([(0.0, 0.0), (1.0, 0.0), (0.25, -x)])
+    check_orient2d([(0.0, x), (1.0, 0.0), (-1.0, 0.0)])
+
+
+@pytest.mark.nojit
+def test_one_subnormal_off_the_x_axis():
+    for function in ORIENT2D_FUNCTIONS:
+        assert function(0.0, 0.0, 1.0, 0.0, 0.25, -(2.0**-1074)) < 0
+        assert function(0.0, 0.0, 1.0, 0.0, 0.25, 2.0**-1074) > 0
+    for function in INCIRCLE_FUNCTIONS:
+        assert function(1.0, 0.0, 0.0, 1.0, -1.0, 0.0, 2.0**-1074, -1.0) < 0
+
+
+# --- property tests ----------------------------------------------------------------------------
+
+# Coordinates a mesh meets (|x| <= 1e6, and 0 or >= 1e-30), and any finite double at all.
+coordinates = st.floats(min_value=-1e6, max_value=1e6, allow_nan=False).map(
+    lambda x: 0.0 if abs(x) < 1e-30 else x
+)
+points = st.tuples(coordinates, coordinates)
+any_finite = st.floats(allow_nan=False, allow_infinity=False)
+any_points = st.tuples(any_finite, any_finite)
+offsets = st.sampled_from([0.0, 1.0, 1e6, -123456.789, 2.0**20])
+ulp_steps = st.integers(min_value=-3, max_value=3)
+
+
+@st.composite
+def near_collinear_triples(draw):
+    """a, b and a point rounded onto their line (between, beyond or before), moved by a few ulps."""
+    offset = draw(offsets)
+    (ax, ay), (bx, by) = draw(points), draw(points)
+    ax, ay, bx, by = ax + offset, ay + offset, bx + offset, by + offset
+    t = draw(st.floats(min_value=-2.0, max_value=3.0))
+    px = nudge(ax + t * (bx - ax), draw(ulp_steps))
+    py = nudge(ay + t * (by - ay), draw(ulp_steps))
+    return draw(st.permutations([(ax, ay), (bx, by), (px, py)]))
+
+
+@st.composite
+def near_cocircular_quadruples(draw):
+    """Four points rounded onto one circle, the last moved by a few ulps."""
+    offset = draw(offsets)
+    radius = draw(st.floats(min_value=1e-3, max_value=1e3))
+    angles = draw(st.lists(st.floats(min_value=0.0, max_value=2 * math.pi), min_size=4, max_size=4))
+    quadruple = [
+        (offset + radius * math.cos(angle), offset + radius * math.sin(angle)) for angle in angles
+    ]
+    dx, dy = quadruple[3]
+    quadruple[3] = (nudge(dx, draw(ulp_steps)), nudge(dy, draw(ulp_steps)))
+    return quadruple
+
+
+@st.composite
+def exactly_cocircular_quadruples(draw):
+    """Four points of CIRCLE_OF_5, scaled and offset exactly, the last moved by a few ulps."""
+    scale = 2.0 ** draw(st.integers(min_value=-40, max_value=10))
+    offset = draw(st.sampled_from([0.0, 2.0**20, -(2.0**15), 12345.0]))
+    quadruple = draw(st.permutations(CIRCLE_OF_5))[:4]
+    quadruple = [(offset + x * scale, offset + y * scale) for x, y in quadruple]
+    dx, dy = quadruple[3]
+    quadruple[3] = (nudge(dx, draw(ulp_steps)), nudge(dy, draw(ulp_steps)))
+    return quadruple
+
+
+def assert_orient2d_matches_fraction(triple):
+    args = flat(triple)
+    exact = orient2d_fraction(*args)
+    assert sign(orient2d(*args)) == sign(exact)
+    value = orient2d_exact(*args)
+    assert sign(value) == sign(exact)
+    if 1e-290 < abs(exact) < 1e290:
+        assert math.isclose(value, float(exact), rel_tol=1e-12)
+
+
+def assert_incircle_matches_fraction(quadruple):
+    args = flat(quadruple)
+    exact = incircle_fraction(*args)
+    assert sign(incircle(*args)) == sign(exact)
+    value = incircle_exact(*args)
+    assert sign(value) == sign(exact)
+    if 1e-290 < abs(exact) < 1e290:
+        assert math.isclose(value, float(exact), rel_tol=1e-12)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.tuples(points, points, points))
+def test_orient2d_matches_fraction_on_random_points(triple):
+    assert_orient2d_matches_fraction(triple)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.tuples(any_points, any_points, any_points))
+def test_orient2d_matches_fraction_on_any_finite_doubles(triple):
+    assert_orient2d_matches_fraction(triple)
+
+
+@settings(max_examples=500, deadline=None)
+@given(near_collinear_triples())
+def test_orient2d_matches_fraction_near_collinear(triple):
+    assert_orient2d_matches_fraction(triple)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.tuples(points, points, points, points))
+def test_incircle_matches_fraction_on_random_points(quadruple):
+    assert_incircle_matches_fraction(quadruple)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.tuples(any_points, any_points, any_points, any_points))
+def test_incircle_matches_fraction_on_any_finite_doubles(quadruple):
+    assert_incircle_matches_fraction(quadruple)
+
+
+@settings(max_examples=500, deadline=None)
+@given(near_cocircular_quadruples())
+def test_incircle_matches_fraction_near_cocircular(quadruple):
+    assert_incircle_matches_fraction(quadruple)
+
+
+@settings(max_examples=300, deadline=None)
+@given(exactly_cocircular_quadruples())
+def test_incircle_matches_fraction_near_exactly_cocircular(quadruple):
+    assert_incircle_matches_fraction(quadruple)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    near_collinear_triples(),
+    near_cocircular_quadruples(),
+    st.integers(min_value=-1000, max_value=950),
+)
+def test_signs_survive_power_of_two_scaling(triple, quadruple, exponent):
+    """Scaling every coordinate by 2**k keeps each sign, as long as no coordinate underflows;
+    and whatever the scaling did, the sign is that of the scaled doubles."""
+    scale = 2.0**exponent
+
+    def exactly_scaled(points):
+        return all(x == 0.0 or abs(x * scale) >= 2.0**-1022 for x in flat(points))
+
+    scaled = flat([(x * scale, y * scale) for x, y in triple])
+    assert sign(orient2d(*scaled)) == sign(orient2d_fraction(*scaled))
+    if exactly_scaled(triple):
+        assert sign(orient2d(*scaled)) == sign(orient2d_fraction(*flat(triple)))
+    scaled = flat([(x * scale, y * scale) for x, y in quadruple])
+    assert sign(incircle(*scaled)) == sign(incircle_fraction(*scaled))
+    if exactly_scaled(quadruple):
+        assert sign(incircle(*scaled)) == sign(incircle_fraction(*flat(quadruple)))
+
+
+# --- vectorised helpers ------------------------------------------------------------------------
+
+
+@pytest.mark.nojit
+def test_many_helpers_match_the_scalar_predicates():
+    rng = np.random.default_rng(3)
+    a, b, c, d = (rng.integers(-3, 4, size=(40, 2)).astype(float) for _ in range(4))
+    orientations = orient2d_many(a, b, c)
+    assert orientations.shape == (40,) and orientations.dtype == np.float64
+    for i in range(40):
+        assert orientations[i] == orient2d(*a[i], *b[i], *c[i])
+    circles = incircle_many(a, b, c, d)
+    for i in range(40):
+        assert circles[i] == incircle(*a[i], *b[i], *c[i], *d[i])
+    assert np.array_equal(orient2d_many(a, b, [0.0, 0.0]), orient2d_many(a, b, np.zeros((40, 2))))
+    assert orient2d_many(np.empty((0, 2)), np.empty((0, 2)), np.empty((0, 2))).shape == (0,)
+
+
+def test_many_helpers_reject_bad_input():
+    points = np.zeros((5, 2))
+    with pytest.raises(InputError, match=r"shape \(n, 2\)"):
+        orient2d_many(np.zeros((5, 3)), np.zeros((5, 3)), np.zeros((5, 3)))
+    with pytest.raises(InputError, match="one shape"):
+        incircle_many(np.zeros((4, 2)), points, points, points)
+    with pytest.raises(InputError, match="finite"):
+        orient2d_many(np.full((5, 2), np.nan), points, points)
+    with pytest.raises(InputError, match="numeric"):
+        orient2d_many([["a", "b"]], points[:1], points[:1])
