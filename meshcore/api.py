@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import math
 import time
+
+import numpy as np
 from dataclasses import dataclass, field
 
 from .errors import InputError
@@ -48,11 +50,17 @@ def _check_options(min_angle, max_area):
 
 def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
                   max_area: float | None = None, max_points: int | None = None,
-                  stats: bool = True, progress=None) -> MeshResult:
+                  stats: bool = True, progress=None, stop_after: int | None = None,
+                  trace=None, lepp_point: str = "centroid") -> MeshResult:
     """Constrained Delaunay triangulation, then Lepp-Delaunay refinement.
 
     ``min_angle`` 0 and no area limit (neither ``max_area`` nor a region seed's) stop after
-    the triangulation. ``progress(fraction, message)`` is called now and then. Raises
+    the triangulation. ``progress(fraction, message)`` is called now and then.
+    ``stop_after`` ends the refinement after that many insertions (``stopped_early`` tells
+    whether work was left); ``trace(record)`` is called with the event record of each
+    insertion (see :meth:`meshcore.refine.Refiner.step`), which runs the same loop one step at
+    a time. ``lepp_point`` is "centroid" (default) or "midpoint" (the paper's), see
+    :class:`meshcore.refine.Refiner`. Raises
     :class:`~meshcore.errors.InputError` for bad input, and
     :class:`~meshcore.errors.PointLimitError` (carrying the mesh so far) at the point cap.
     """
@@ -68,7 +76,7 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
     result.mesh = mesh
     if stats:
         result.stages["delaunay"] = stage_row(mesh, min_angle)
-    if min_angle == 0 and max_area is None and not mesh.region_max_area:
+    if min_angle == 0 and max_area is None and not np.isfinite(mesh.component_max_area).any():
         if stats:
             result.stages["lepp"] = result.stages["final"] = result.stages["delaunay"]
         return result
@@ -76,7 +84,8 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
     from .refine import Refiner
 
     started = time.perf_counter()
-    refiner = Refiner(mesh, min_angle=min_angle, max_area=max_area, max_points=max_points)
+    refiner = Refiner(mesh, min_angle=min_angle, max_area=max_area, max_points=max_points,
+                      lepp_point=lepp_point)
     n_start = mesh.n_vertices
 
     def report(n_inserted, n_vertices):
@@ -84,7 +93,17 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
             f"Lepp refinement: {n_vertices} vertices")
 
     try:
-        refiner.run_to_end(progress=report if progress else None)
+        if trace is not None:
+            while stop_after is None or refiner.n_inserted < stop_after:
+                record = refiner.step()
+                if record is None:
+                    break
+                trace(record)
+        elif stop_after is not None:
+            refiner.run_steps(stop_after)
+        else:
+            refiner.run_to_end(progress=report if progress else None)
+        result.stopped_early = refiner.peek() is not None
     finally:
         result.seconds["lepp"] = time.perf_counter() - started
         result.inserted = refiner.inserted()

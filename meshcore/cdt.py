@@ -578,18 +578,16 @@ def build_cdt(geometry, progress=None, convex_hull_fallback=True):
         if t >= 0:
             dead[labels[t]] = True
     label_id = np.full(n_labels, np.iinfo(np.int64).min, np.int64)
-    max_area: dict[int, float] = {}
+    label_area = np.full(n_labels, np.inf)
     for i, (x, y) in enumerate(geometry.region_points):
         t = _locate_seed(arrays, n_triangles, x, y)
-        rid = int(geometry.region_ids[i])
         if t < 0 or dead[labels[t]]:
             repairs.append(Repair("unused-seed", f"region seed {_where(geometry, 'region', i)} "
                                   f"at {_fmt((x, y))} lies outside the domain; ignored", x, y))
             continue
-        label_id[labels[t]] = rid
+        label_id[labels[t]] = int(geometry.region_ids[i])
         a = float(geometry.region_max_areas[i])
-        if a > 0:
-            max_area[rid] = min(a, max_area.get(rid, np.inf))
+        label_area[labels[t]] = a if a > 0 else np.inf
     unseeded = np.flatnonzero(~dead & (label_id == np.iinfo(np.int64).min))
     start = int(geometry.region_ids.max()) + 1 if len(geometry.region_ids) else 0
     label_id[unseeded] = start + np.arange(len(unseeded))
@@ -614,11 +612,15 @@ def build_cdt(geometry, progress=None, convex_hull_fallback=True):
         raise GeometryError(
             "the segments enclose no area: the outer boundary must be a closed loop",
             path=geometry.source.path if geometry.source else None)
-    region = label_id[labels]
+    # Components: the live labels, numbered densely in order.
+    live_labels = np.flatnonzero(~dead)
+    component_of = np.full(n_labels, -1, np.int64)
+    component_of[live_labels] = np.arange(len(live_labels))
     say(0.9, "compacting")
-    out = _compact(mesh, n_vertices, n_triangles, live, region)
+    out = _compact(mesh, n_vertices, n_triangles, live, component_of[labels])
+    out.region_table = label_id[live_labels].astype(np.int32)
+    out.component_max_area = label_area[live_labels]
     out.repairs = repairs
-    out.region_max_area = max_area
     say(1.0, "done")
     return out
 
@@ -630,7 +632,8 @@ def _compact(mesh, n_vertices, n_triangles, live, region):
                              mesh._vertex_marker, n_vertices, n_triangles, live,
                              region.astype(np.int32))
     tri, twin, marker, points, vm, vedge, reg = arrays
-    return Mesh(points, tri, twin, marker, reg, vedge, vm, len(points), len(reg))
+    return Mesh(points, tri, twin, marker, reg, vedge, vm, len(points), len(reg),
+                region_table=np.zeros(0, np.int32))
 
 
 @njit(cache=True)

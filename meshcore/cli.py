@@ -74,6 +74,16 @@ def build_parser() -> argparse.ArgumentParser:
     mesh.add_argument("--max-area", metavar="A", type=_number, help="largest triangle area")
     mesh.add_argument("--max-points", metavar="N", type=_count,
                       help="stop with an error rather than exceed N points")
+    mesh.add_argument("--lepp-point", choices=("centroid", "midpoint"), default="centroid",
+                      help="point inserted for an interior terminal pair: the terminal "
+                      "quadrilateral's centroid (default) or the terminal edge's midpoint, "
+                      "as in the paper")
+    mesh.add_argument("--stop-after", metavar="N", type=_count,
+                      help="stop the refinement after N inserted points and write the mesh "
+                      "as it stands then")
+    mesh.add_argument("--trace", metavar="FILE.jsonl",
+                      help="write one JSON line per inserted point (step, phase, case, x, y, "
+                      "target, lepp, ...)")
     mesh.add_argument("--stats", metavar="FILE.json",
                       help="write the quality statistics of each stage to FILE.json")
     mesh.add_argument("-q", "--quiet", action="store_true",
@@ -165,7 +175,9 @@ def _mesh(args) -> int:
     io.mesh_format(args.output)
     if args.stats is not None and os.path.splitext(args.stats)[1].lower() != ".json":
         raise InputError("the statistics file must end in .json", args.stats)
-    for path in (args.output, args.stats):
+    if args.trace is not None and os.path.splitext(args.trace)[1].lower() != ".jsonl":
+        raise InputError("the trace file must end in .jsonl", args.trace)
+    for path in (args.output, args.stats, args.trace):
         if path is not None:
             directory = os.path.dirname(os.path.abspath(path))
             if not os.path.isdir(directory):
@@ -183,9 +195,12 @@ def _mesh(args) -> int:
     progress = _Progress(enabled=not args.quiet)
     started = time.perf_counter()
     stopped = None
+    trace = _Trace(args.trace) if args.trace is not None else None
     try:
         result = mesh_geometry(geometry, min_angle=args.min_angle, max_area=args.max_area,
-                               max_points=args.max_points, progress=progress)
+                               max_points=args.max_points, progress=progress,
+                               stop_after=args.stop_after, trace=trace,
+                               lepp_point=args.lepp_point)
     except PointLimitError as error:
         # Keep what was reached: write it, say so, and exit 3.
         stopped = error
@@ -210,6 +225,8 @@ def _mesh(args) -> int:
                          args.output) from None
     seconds["write"] = time.perf_counter() - started
 
+    if trace is not None:
+        trace.save()
     if stopped is not None:
         sys.stderr.write(f"{PROGRAM}: {stopped}; the mesh so far ({mesh.n_vertices} "
                          f"vertices) was written to {args.output}\n")
@@ -232,6 +249,31 @@ def _mesh(args) -> int:
         if result.inserted:
             print("inserted: " + ", ".join(f"{k} {v}" for k, v in result.inserted.items()))
     return 0
+
+
+class _Trace:
+    """Collects one JSON line per insertion; written whole (atomically) at the end."""
+
+    def __init__(self, path: str):
+        self.path = path
+        self.lines: list[str] = []
+
+    def __call__(self, record: dict) -> None:
+        import json
+
+        target = record["target_coordinates"]
+        line = {"step": record["step"], "phase": record["phase"], "case": record["case"],
+                "x": record["point"][0], "y": record["point"][1], "target": target,
+                "lepp": len(record["lepp"]), "where": record["where"],
+                "flips": record["flips"]}
+        self.lines.append(json.dumps(line))
+
+    def save(self) -> None:
+        from .io._atomic import atomic_paths
+
+        with atomic_paths(self.path) as (temporary,):
+            with open(temporary, "w", encoding="utf-8", newline="\n") as handle:
+                handle.writelines(line + "\n" for line in self.lines)
 
 
 class _Progress:

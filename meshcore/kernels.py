@@ -84,13 +84,45 @@ def flip(tri, tw, mk, vedge, e):
 
 
 @njit(cache=True)
+def _corner_angle(points, o, p, q):
+    ux = points[p, 0] - points[o, 0]
+    uy = points[p, 1] - points[o, 1]
+    wx = points[q, 0] - points[o, 0]
+    wy = points[q, 1] - points[o, 1]
+    return np.arctan2(abs(ux * wy - uy * wx), ux * wx + uy * wy)
+
+
+@njit(cache=True)
+def _min_angle(points, a, b, c):
+    return min(_corner_angle(points, a, b, c), _corner_angle(points, b, c, a),
+               _corner_angle(points, c, a, b))
+
+
+@njit(cache=True)
+def _flip_improves(points, a, b, c, d):
+    """For co-circular a, b, c, d (both diagonals Delaunay): whether the diagonal c-d gives a
+    larger smallest angle than a-b. Breaking ties this way keeps the mesh Delaunay and stops
+    regular (say dyadic) point sets from locking refinement into the same bad shapes. The
+    quad must be strictly convex for the flip."""
+    if orient2d(points[c, 0], points[c, 1], points[d, 0], points[d, 1],
+                points[b, 0], points[b, 1]) <= 0.0:
+        return False
+    if orient2d(points[d, 0], points[d, 1], points[c, 0], points[c, 1],
+                points[a, 0], points[a, 1]) <= 0.0:
+        return False
+    before = min(_min_angle(points, a, b, c), _min_angle(points, b, a, d))
+    after = min(_min_angle(points, c, a, d), _min_angle(points, d, b, c))
+    return after > before * (1.0 + 1e-12)
+
+
+@njit(cache=True)
 def legalize(points, tri, tw, mk, vedge, stack, sp, flip_log, n_logged):
     """Restore the (constrained) Delaunay property after an insertion.
 
     ``stack[:sp]`` holds half-edges whose opposite vertex is the new point p. Each is flipped
     when its twin's apex lies strictly inside its circumcircle and it is not constrained; the
-    two edges then facing p are pushed. When ``flip_log`` is not empty, each flipped half-edge
-    is appended to it from ``n_logged`` on (it grows as needed). Returns
+    two edges then facing p are pushed. When ``flip_log`` is not empty, the two triangles of
+    each flip are appended to it from ``n_logged`` on (it grows as needed). Returns
     ``(n_flips, stack, flip_log, n_logged)``; stack and log may be new, larger arrays.
     """
     logging = flip_log.shape[0] > 0
@@ -105,18 +137,20 @@ def legalize(points, tri, tw, mk, vedge, stack, sp, flip_log, n_logged):
         b = tri[next_edge(e)]
         c = tri[prev_edge(e)]
         d = tri[prev_edge(f)]
-        if incircle(points[a, 0], points[a, 1], points[b, 0], points[b, 1],
-                    points[c, 0], points[c, 1], points[d, 0], points[d, 1]) <= 0.0:
+        side = incircle(points[a, 0], points[a, 1], points[b, 0], points[b, 1],
+                        points[c, 0], points[c, 1], points[d, 0], points[d, 1])
+        if side < 0.0 or (side == 0.0 and not _flip_improves(points, a, b, c, d)):
             continue
         flip(tri, tw, mk, vedge, e)
         n_flips += 1
         if logging:
-            if n_logged == flip_log.shape[0]:
+            if n_logged + 2 > flip_log.shape[0]:
                 longer = np.empty(2 * n_logged + 16, np.int32)
                 longer[:n_logged] = flip_log[:n_logged]
                 flip_log = longer
-            flip_log[n_logged] = e
-            n_logged += 1
+            flip_log[n_logged] = e // 3
+            flip_log[n_logged + 1] = f // 3
+            n_logged += 2
         if sp + 2 > stack.shape[0]:
             bigger = np.empty(2 * stack.shape[0] + 2, np.int32)
             bigger[:sp] = stack[:sp]

@@ -8,10 +8,13 @@ One step of the loop:
 2. compute its longest-edge propagation path Lepp(t): t0 = t, then t(i+1) is the neighbour
    across the longest edge of t(i), until the longest edge is constrained (a terminal boundary
    triangle) or is also the longest edge of the neighbour (a terminal pair);
-3. choose the point (Figure 9, see :func:`choose_split`): the midpoint of the terminal edge,
-   or of a boundary or interface edge of the terminal triangles that this midpoint would
-   encroach upon;
-4. insert it by splitting that edge, then restore the constrained Delaunay property with flips;
+3. choose the point: for a terminal pair, the centroid of its quadrilateral (Rivara's
+   Lepp-centroid, the default) or the midpoint of the terminal edge (the paper's choice);
+   for a terminal boundary triangle, the midpoint of its boundary edge; and, Figure 9's
+   boundary rule (see :func:`encroached_edge`), the midpoint of a boundary or interface edge
+   of the terminal triangles instead when the planned point would encroach upon it;
+4. insert it (splitting an edge, or a triangle for a centroid), then restore the
+   constrained Delaunay property with flips;
    every triangle the insertion touched is checked and queued when it needs work.
 
 The target stays current until it is destroyed ("while t remains without being modified").
@@ -33,7 +36,8 @@ from fractions import Fraction
 import numpy as np
 from numba import njit, objmode
 
-from .kernels import legalize, split_edge
+from .kernels import insert_in_triangle, legalize, split_edge
+from .predicates import incircle, orient2d
 from .topology import next_edge, prev_edge
 
 # Indices into the int64 state vector.
@@ -62,6 +66,15 @@ CASE_NAMES = ("none", "bad-angle", "too-large")
 WHERE_TERMINAL = 0     # midpoint of the terminal edge
 WHERE_BOUNDARY = 1     # midpoint of a constrained edge of t* (Figure 9's boundary rule)
 WHERE_SHELL = 2        # a constrained edge at a small input angle, split on a concentric shell
+WHERE_NUDGED = 3       # a free edge of a co-circular pair, split a little off its midpoint
+WHERE_CENTROID = 4     # the centroid of the terminal quadrilateral (Lepp-centroid)
+WHERE_NAMES = ("terminal-edge", "boundary-edge", "concentric-shell", "nudged-midpoint",
+               "centroid")
+
+# Kinds of vertex in the apex array: where constrained edges meet at a small angle.
+APEX_NONE = 0
+APEX_SHELL = 1      # an input angle below 60 degrees: its segments split on concentric shells
+APEX_NARROW = 2     # below the threshold too: triangles spanning it are left alone
 
 # Status returned by advance().
 DONE = 0
@@ -81,11 +94,14 @@ EV_FLIPS = 6
 EV_VERTEX = 7       # the inserted vertex
 EV_NEW_T0 = 8       # first new triangle slot; new triangles are EV_NEW_T0 .. EV_NEW_T0 + k - 1
 EV_NEW_COUNT = 9
+EV_SPLIT_T0 = 10    # the triangles on either side of the split edge (-1: none)
+EV_SPLIT_T1 = 11
 EV_LEN = 12
 
 # Float parameters.
 PAR_COS2 = 0        # cos^2 of the angle threshold
 PAR_MAX_AREA = 1    # global area limit (inf: none)
+PAR_CENTROID = 2    # > 0: insert the terminal quadrilateral's centroid (Lepp-centroid)
 PAR_LEN = 4
 
 
@@ -136,42 +152,53 @@ def angle_below(ax, ay, bx, by, cx, cy, cos2):
 
 
 @njit(cache=True)
-def area_limit(region_id, limit_ids, limit_values, global_limit):
-    """The area limit of a region: its seed's, the global one, whichever is smaller."""
-    lo = 0
-    hi = limit_ids.shape[0]
-    while lo < hi:
-        mid = (lo + hi) // 2
-        if limit_ids[mid] < region_id:
-            lo = mid + 1
-        else:
-            hi = mid
-    if lo < limit_ids.shape[0] and limit_ids[lo] == region_id:
-        return min(limit_values[lo], global_limit)
-    return global_limit
+def _spans_narrow_angle(points, tri, mk, t, apex, seg_apex):
+    """Whether the shortest edge of ``t`` is free and joins two vertices on different
+    segments of one narrow input angle (below the threshold): Shewchuk's rule for
+    triangles that no refinement can fix, since splitting them only moves the problem
+    toward the apex."""
+    e0 = 3 * t
+    shortest = e0
+    for k in range(1, 3):
+        if _sqlen(points, tri, e0 + k) < _sqlen(points, tri, shortest):
+            shortest = e0 + k
+    if mk[shortest] != 0:
+        return False
+    p = tri[shortest]
+    q = tri[next_edge(shortest)]
+    return seg_apex[p] >= 0 and seg_apex[p] == seg_apex[q]
 
 
 @njit(cache=True)
-def needs_work(points, tri, mk, region, t, params, limit_ids, limit_values):
+def needs_work(points, tri, mk, region, t, params, component_area, apex, seg_apex):
     """CASE_BAD_ANGLE, CASE_TOO_LARGE or CASE_NONE for triangle ``t``.
 
-    An angle below the threshold does not count when both of the triangle's edges at that
-    vertex are constrained: a boundary-constrained angle, which no insertion can improve.
+    A triangle with a boundary-constrained angle below the threshold (both of its edges at
+    that corner constrained: an input angle no insertion can improve) is never a target for
+    its angles. Splitting it, even for another small angle, would shorten the edges at the
+    input angle and start a cascade toward its apex. Nor is a triangle whose shortest edge
+    spans such a narrow input angle (see :func:`_spans_narrow_angle`).
     """
     cos2 = params[PAR_COS2]
     e0 = 3 * t
     if cos2 < 1.0:
+        bad = False
         for k in range(3):
             e = e0 + k
-            if mk[e] != 0 and mk[prev_edge(e)] != 0:
-                continue
             a = tri[e]
             b = tri[next_edge(e)]
             c = tri[prev_edge(e)]
             if angle_below(points[a, 0], points[a, 1], points[b, 0], points[b, 1],
                            points[c, 0], points[c, 1], cos2):
-                return CASE_BAD_ANGLE
-    limit = area_limit(region[t], limit_ids, limit_values, params[PAR_MAX_AREA])
+                if mk[e] != 0 and mk[prev_edge(e)] != 0:
+                    # A boundary-constrained angle below the threshold: the triangle sits in
+                    # a small input angle and is left alone whatever its other angles.
+                    bad = False
+                    break
+                bad = True
+        if bad and not _spans_narrow_angle(points, tri, mk, t, apex, seg_apex):
+            return CASE_BAD_ANGLE
+    limit = min(component_area[region[t]], params[PAR_MAX_AREA])
     if limit < np.inf:
         a = tri[e0]
         b = tri[e0 + 1]
@@ -243,20 +270,16 @@ def _encroaches(points, tri, e, px, py):
 
 
 @njit(cache=True)
-def choose_split(points, tri, tw, mk, t_last, terminal):
-    """Figure 9's boundary rule. Returns ``(half-edge to split, WHERE_*)``.
+def encroached_edge(points, tri, tw, mk, terminal, px, py):
+    """Figure 9's boundary rule: a boundary or interface edge of the terminal triangles, not
+    their smallest edge, that would see (px, py) inside its diametral circle (the longest
+    such), or -1.
 
-    Our reading (DESIGN.md, "Notes on the paper"): the terminal edge's midpoint is the point,
-    unless a boundary or interface edge l of the terminal triangles, not their smallest edge,
-    would see that midpoint inside its diametral circle: then the midpoint of l goes in
-    instead (the longest such l), so no point lands just beside the boundary (Figure 8).
-    Testing encroachment, not just the presence of l, keeps the rule from splitting a
-    boundary edge far from where the Lepp ended, which can cascade.
+    Our reading (DESIGN.md, "Notes on the paper"): when the point planned for the terminal
+    triangles would land just beside a constrained edge (Figure 8), that edge's midpoint goes
+    in instead. Testing encroachment, not just the presence of a constrained edge, keeps the
+    rule from splitting a boundary edge far from where the Lepp ended, which can cascade.
     """
-    a = tri[terminal]
-    b = tri[next_edge(terminal)]
-    mx = 0.5 * (points[a, 0] + points[b, 0])
-    my = 0.5 * (points[a, 1] + points[b, 1])
     best = -1
     best_len = 0.0
     for side in range(2):
@@ -274,20 +297,27 @@ def choose_split(points, tri, tw, mk, t_last, terminal):
             if e == h or e == smallest or mk[e] == 0:
                 continue
             length = _sqlen(points, tri, e)
-            if length > best_len and _encroaches(points, tri, e, mx, my):
+            if length > best_len and _encroaches(points, tri, e, px, py):
                 best = e
                 best_len = length
-    if best >= 0:
-        return best, WHERE_BOUNDARY
-    return terminal, WHERE_TERMINAL
+    return best
 
 
 @njit(cache=True)
-def split_point(points, tri, mk, apex, e):
-    """Where to split edge ``e``: its midpoint, except for a constrained edge with one end at
-    the apex of a small input angle, which is split where a power of two (times the unit)
-    from the apex comes nearest the midpoint. Points on such concentric shells keep the
-    triangles at a small input angle isosceles, so refinement does not cascade into it."""
+def split_point(points, tri, tw, mk, apex, e):
+    """Where to split edge ``e``. Returns ``(x, y, where)``; ``where`` is WHERE_TERMINAL for
+    the plain midpoint.
+
+    - A constrained edge with one end at the apex of a small input angle is split where a
+      power of two (times the unit) from the apex comes nearest the midpoint
+      (WHERE_SHELL). Points on such concentric shells keep the triangles at a small input
+      angle isosceles, so refinement does not cascade into it.
+    - A free edge whose two triangles are co-circular (a rectangle's diagonal, say) is split
+      a sixteenth of its length off the midpoint (WHERE_NUDGED). On regular, axis-aligned
+      point sets the exact midpoint would make the same shapes again forever (Lepp's
+      termination argument needs the Delaunay triangulation to be unique); the nudge breaks
+      the tie, and its side is fixed by the vertex numbers, so runs stay reproducible.
+    """
     a = tri[e]
     b = tri[next_edge(e)]
     ax = points[a, 0]
@@ -296,9 +326,19 @@ def split_point(points, tri, mk, apex, e):
     by = points[b, 1]
     mx = 0.5 * (ax + bx)
     my = 0.5 * (ay + by)
-    if mk[e] == 0 or apex[a] == apex[b]:
+    if mk[e] == 0:
+        f = tw[e]
+        if f >= 0:
+            c = tri[prev_edge(e)]
+            d = tri[prev_edge(f)]
+            if incircle(ax, ay, bx, by, points[c, 0], points[c, 1],
+                        points[d, 0], points[d, 1]) == 0.0:
+                s = 0.5 + (0.0625 if (a + b) % 2 == 0 else -0.0625)
+                return ax + s * (bx - ax), ay + s * (by - ay), WHERE_NUDGED
         return mx, my, WHERE_TERMINAL
-    if apex[b]:
+    if (apex[a] > 0) == (apex[b] > 0):
+        return mx, my, WHERE_TERMINAL
+    if apex[b] > 0:
         a, b = b, a
         ax, ay, bx, by = bx, by, ax, ay
     length = np.sqrt((bx - ax) ** 2 + (by - ay) ** 2)
@@ -347,23 +387,23 @@ def _room(points, tri, st):
 
 
 @njit(cache=True)
-def seed_queue(points, tri, mk, region, st, queue, params, limit_ids, limit_values):
+def seed_queue(points, tri, mk, region, st, queue, params, component_area, apex, seg_apex):
     """Queue every triangle that needs work, in index order. Returns the queue."""
     st[ST_HEAD] = 0
     st[ST_TAIL] = 0
     for t in range(st[ST_NT]):
-        if needs_work(points, tri, mk, region, t, params, limit_ids, limit_values) != CASE_NONE:
+        if needs_work(points, tri, mk, region, t, params, component_area, apex, seg_apex) != CASE_NONE:
             queue = _push(queue, st, t, tri)
     st[ST_SEED_DONE] = 1
     return queue
 
 
 @njit(cache=True)
-def _select(points, tri, mk, region, st, queue, params, limit_ids, limit_values):
+def _select(points, tri, mk, region, st, queue, params, component_area, apex, seg_apex):
     """Make ST_CUR the next target that needs work; returns False when there is none."""
     cur = st[ST_CUR]
     if cur >= 0 and _same_triangle(tri, cur, st[ST_CA], st[ST_CB], st[ST_CC]):
-        case = needs_work(points, tri, mk, region, cur, params, limit_ids, limit_values)
+        case = needs_work(points, tri, mk, region, cur, params, component_area, apex, seg_apex)
         if case != CASE_NONE:
             st[ST_CASE] = case
             return True
@@ -374,7 +414,7 @@ def _select(points, tri, mk, region, st, queue, params, limit_ids, limit_values)
         t = queue[h, 0]
         if t >= st[ST_NT] or not _same_triangle(tri, t, queue[h, 1], queue[h, 2], queue[h, 3]):
             continue
-        case = needs_work(points, tri, mk, region, t, params, limit_ids, limit_values)
+        case = needs_work(points, tri, mk, region, t, params, component_area, apex, seg_apex)
         if case == CASE_NONE:
             continue
         st[ST_CUR] = t
@@ -387,17 +427,18 @@ def _select(points, tri, mk, region, st, queue, params, limit_ids, limit_values)
 
 
 @njit(cache=True)
-def advance(points, tri, tw, mk, region, vedge, vmarker, apex, st, queue, params,
-            limit_ids, limit_values, budget, peek_only, ev, path, flips, stack):
+def advance(points, tri, tw, mk, region, vedge, vmarker, st, queue, params,
+            component_area, apex, seg_apex, budget, peek_only, ev, path, flips, stack):
     """Run up to ``budget`` insertions of the Lepp stage. Returns
     ``(status, queue, path, flips, stack)`` (arrays may have been replaced by longer ones).
 
     With ``peek_only`` the next step is planned and written to ``ev``/``path`` but nothing is
     inserted (status PEEKED, or DONE when no target is left). After each insertion ``ev``,
-    ``path[:ev[EV_PATH_LEN]]`` and ``flips[:ev[EV_FLIPS]]`` describe it.
+    ``path[:ev[EV_PATH_LEN]]`` and ``flips[:2 * ev[EV_FLIPS]]`` (the two triangles of each
+    flip) describe it.
     """
     while True:
-        if not _select(points, tri, mk, region, st, queue, params, limit_ids, limit_values):
+        if not _select(points, tri, mk, region, st, queue, params, component_area, apex, seg_apex):
             return DONE, queue, path, flips, stack
         if st[ST_NV] >= st[ST_MAX_POINTS]:
             return POINT_LIMIT, queue, path, flips, stack
@@ -405,11 +446,24 @@ def advance(points, tri, tw, mk, region, vedge, vmarker, apex, st, queue, params
             return NEED_ROOM, queue, path, flips, stack
         t = st[ST_CUR]
         n_path, terminal, path = lepp_path(points, tri, tw, mk, t, path)
-        t_last = path[n_path - 1]
-        e, where = choose_split(points, tri, tw, mk, t_last, terminal)
-        px, py, shell = split_point(points, tri, mk, apex, e)
-        if shell == WHERE_SHELL:
-            where = WHERE_SHELL
+        e = terminal
+        if params[PAR_CENTROID] > 0.0 and mk[e] == 0 and tw[e] >= 0:
+            # Lepp-centroid: the centroid of the terminal quadrilateral.
+            a = tri[e]
+            b = tri[next_edge(e)]
+            c = tri[prev_edge(e)]
+            d = tri[prev_edge(tw[e])]
+            px = 0.25 * (points[a, 0] + points[b, 0] + points[c, 0] + points[d, 0])
+            py = 0.25 * (points[a, 1] + points[b, 1] + points[c, 1] + points[d, 1])
+            where = WHERE_CENTROID
+        else:
+            px, py, where = split_point(points, tri, tw, mk, apex, e)
+        enc = encroached_edge(points, tri, tw, mk, terminal, px, py)
+        if enc >= 0:
+            e = enc
+            px, py, where = split_point(points, tri, tw, mk, apex, e)
+            if where == WHERE_TERMINAL:
+                where = WHERE_BOUNDARY
         ev[EV_CASE] = st[ST_CASE]
         ev[EV_TARGET] = t
         ev[EV_TERMINAL] = terminal
@@ -425,14 +479,28 @@ def advance(points, tri, tw, mk, region, vedge, vmarker, apex, st, queue, params
         v = st[ST_NV]
         points[v, 0] = px
         points[v, 1] = py
-        vmarker[v] = mk[e]
-        split_t0 = e // 3
-        split_t1 = tw[e] // 3 if tw[e] >= 0 else -1
         n_t = st[ST_NT]
-        n_t_new, sp = split_edge(tri, tw, mk, vedge, e, v, n_t, stack)
-        region[n_t] = region[split_t0]
-        if split_t1 >= 0:
-            region[n_t + 1] = region[split_t1]
+        inside = -1
+        if where == WHERE_CENTROID:
+            a = tri[e]
+            b = tri[next_edge(e)]
+            side = orient2d(points[a, 0], points[a, 1], points[b, 0], points[b, 1], px, py)
+            if side != 0.0:
+                inside = e // 3 if side > 0.0 else tw[e] // 3
+        if inside >= 0:
+            vmarker[v] = 0
+            seg_apex[v] = -1
+            ev[EV_SPLIT_T0] = inside
+            ev[EV_SPLIT_T1] = -1
+            n_t_new = insert_in_triangle(tri, tw, mk, vedge, inside, v, n_t, stack)
+            sp = 3
+            region[n_t] = region[inside]
+            region[n_t + 1] = region[inside]
+            split_t0 = inside
+            split_t1 = -1
+        else:
+            n_t_new, sp, split_t0, split_t1 = _split_for_lepp(
+                tri, tw, mk, vedge, region, vmarker, seg_apex, e, v, n_t, stack, ev)
         st[ST_NV] = v + 1
         st[ST_NT] = n_t_new
         n_flips, stack, flips, n_logged = legalize(points, tri, tw, mk, vedge, stack, sp,
@@ -442,40 +510,59 @@ def advance(points, tri, tw, mk, region, vedge, vmarker, apex, st, queue, params
         st[ST_STEPS] += 1
         st[ST_COUNT0 + st[ST_CASE]] += 1
         # Queue what the insertion touched: the split triangles and both sides of each flip.
-        queue = _check_and_push(points, tri, mk, region, st, queue, params, limit_ids,
-                                limit_values, split_t0)
+        queue = _check_and_push(points, tri, mk, region, st, queue, params,
+                                component_area, apex, seg_apex, split_t0)
         if split_t1 >= 0:
-            queue = _check_and_push(points, tri, mk, region, st, queue, params, limit_ids,
-                                    limit_values, split_t1)
+            queue = _check_and_push(points, tri, mk, region, st, queue, params,
+                                    component_area, apex, seg_apex, split_t1)
         for u in range(n_t, n_t_new):
-            queue = _check_and_push(points, tri, mk, region, st, queue, params, limit_ids,
-                                    limit_values, u)
+            queue = _check_and_push(points, tri, mk, region, st, queue, params,
+                                    component_area, apex, seg_apex, u)
         for i in range(n_logged):
-            f = flips[i]
-            queue = _check_and_push(points, tri, mk, region, st, queue, params, limit_ids,
-                                    limit_values, f // 3)
-            g = tw[prev_edge(f)]
-            if g >= 0:
-                queue = _check_and_push(points, tri, mk, region, st, queue, params, limit_ids,
-                                        limit_values, g // 3)
+            queue = _check_and_push(points, tri, mk, region, st, queue, params,
+                                    component_area, apex, seg_apex, flips[i])
         budget -= 1
         if budget <= 0:
             return BUDGET_SPENT, queue, path, flips, stack
 
 
 @njit(cache=True)
-def _check_and_push(points, tri, mk, region, st, queue, params, limit_ids, limit_values, t):
-    if needs_work(points, tri, mk, region, t, params, limit_ids, limit_values) != CASE_NONE:
+def _split_for_lepp(tri, tw, mk, vedge, region, vmarker, seg_apex, e, v, n_t, stack, ev):
+    """Put the new vertex v on edge e; returns (n_triangles, n_stack, t0, t1)."""
+    vmarker[v] = mk[e]
+    seg_apex[v] = -1
+    if mk[e] != 0:
+        # A point on a segment from a narrow apex belongs to that apex (an apex vertex
+        # belongs to itself).
+        a = tri[e]
+        b = tri[next_edge(e)]
+        seg_apex[v] = seg_apex[a] if seg_apex[a] >= 0 else seg_apex[b]
+    split_t0 = e // 3
+    split_t1 = tw[e] // 3 if tw[e] >= 0 else -1
+    ev[EV_SPLIT_T0] = split_t0
+    ev[EV_SPLIT_T1] = split_t1
+    n_t_new, sp = split_edge(tri, tw, mk, vedge, e, v, n_t, stack)
+    region[n_t] = region[split_t0]
+    if split_t1 >= 0:
+        region[n_t + 1] = region[split_t1]
+    return n_t_new, sp, split_t0, split_t1
+
+
+@njit(cache=True)
+def _check_and_push(points, tri, mk, region, st, queue, params, component_area, apex, seg_apex, t):
+    if needs_work(points, tri, mk, region, t, params, component_area, apex, seg_apex) != CASE_NONE:
         queue = _push(queue, st, t, tri)
     return queue
 
 
 @njit(cache=True)
-def small_angle_apexes(points, tri, tw, mk, n_vertices, vedge, limit_degrees):
-    """Vertices where two consecutive constrained edges bound a wedge of the domain narrower
-    than ``limit_degrees``. Constrained edges ending there are split on concentric shells."""
-    apex = np.zeros(points.shape[0], np.bool_)
-    limit = np.radians(limit_degrees)
+def small_angle_apexes(points, tri, tw, mk, n_vertices, vedge, shell_degrees, cos2_narrow):
+    """APEX_* kind per vertex: where two consecutive constrained edges bound a wedge of the
+    domain narrower than ``shell_degrees`` (APEX_SHELL), or narrower than the threshold whose
+    cos^2 is ``cos2_narrow`` (APEX_NARROW)."""
+    apex = np.zeros(points.shape[0], np.int8)
+    shell_limit = np.radians(shell_degrees)
+    narrow_limit = np.arccos(np.sqrt(cos2_narrow))
     for v in range(n_vertices):
         e = vedge[v]
         if e < 0:
@@ -509,8 +596,10 @@ def small_angle_apexes(points, tri, tw, mk, n_vertices, vedge, limit_degrees):
             wy = points[y, 1] - points[v, 1]
             wedge += np.arctan2(ux * wy - uy * wx, ux * wx + uy * wy)
             if mk[prev_edge(e)] != 0:
-                if wedge < limit:
-                    apex[v] = True
+                if wedge < narrow_limit:
+                    apex[v] = APEX_NARROW
+                elif wedge < shell_limit and apex[v] == APEX_NONE:
+                    apex[v] = APEX_SHELL
                 wedge = 0.0
             g = tw[prev_edge(e)]
             if g < 0 or g == start:

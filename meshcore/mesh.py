@@ -33,10 +33,16 @@ class Mesh:
     - ``_points`` (cap_v, 2) float64, ``_vertex_marker`` (cap_v,) int32,
       ``_vedge`` (cap_v,) int32;
     - ``_tri``, ``_twin``, ``_marker`` (3 * cap_t,) int32; ``_region`` (cap_t,) int32.
+
+    ``_region[t]`` is the triangle's *component*: a connected part of the domain that
+    constrained edges bound, numbered from 0. ``region_table[c]`` is component c's material id
+    (what :attr:`regions` shows) and ``component_max_area[c]`` its area limit (inf: none), so
+    two seeds with the same material id can still ask for different sizes.
     """
 
     def __init__(self, points, tri, twin, marker, region, vedge, vertex_marker,
-                 n_vertices: int, n_triangles: int, repairs=None, region_max_area=None):
+                 n_vertices: int, n_triangles: int, repairs=None, region_table=None,
+                 component_max_area=None, vertex_apex=None):
         self._points = points
         self._tri = tri
         self._twin = twin
@@ -47,8 +53,28 @@ class Mesh:
         self.n_vertices = int(n_vertices)
         self.n_triangles = int(n_triangles)
         self.repairs: list[Repair] = list(repairs or [])
-        # Maximum triangle area per region id (from region seeds); absent means no limit.
-        self.region_max_area: dict[int, float] = dict(region_max_area or {})
+        # For a vertex at a narrow input angle (below the refinement's threshold): itself; for
+        # a vertex the refinement put on a segment from one: that apex; otherwise -1.
+        self._vertex_apex = (np.full(len(points), -1, np.int32) if vertex_apex is None
+                             else vertex_apex)
+        if region_table is None:
+            # The region values given are material ids: make them components.
+            table, inverse = np.unique(region[:n_triangles], return_inverse=True)
+            self._region[:n_triangles] = inverse
+            region_table = table
+        self.region_table = np.asarray(region_table, np.int32)
+        if component_max_area is None:
+            component_max_area = np.full(len(self.region_table), np.inf)
+        self.component_max_area = np.asarray(component_max_area, np.float64)
+
+    @property
+    def region_max_area(self) -> dict[int, float]:
+        """The area limit per material id (the smallest of its components'), where one is set."""
+        out: dict[int, float] = {}
+        for rid, area in zip(self.region_table.tolist(), self.component_max_area.tolist()):
+            if area < np.inf:
+                out[rid] = min(area, out.get(rid, np.inf))
+        return out
 
     # -- construction ---------------------------------------------------------------------
     @classmethod
@@ -104,10 +130,11 @@ class Mesh:
         return cls(points.copy(), tri, twin, marker, region, vedge, vm, n_v, n_t)
 
     def copy(self) -> Mesh:
-        m = Mesh(self._points.copy(), self._tri.copy(), self._twin.copy(), self._marker.copy(),
-                 self._region.copy(), self._vedge.copy(), self._vertex_marker.copy(),
-                 self.n_vertices, self.n_triangles, self.repairs, self.region_max_area)
-        return m
+        return Mesh(self._points.copy(), self._tri.copy(), self._twin.copy(),
+                    self._marker.copy(), self._region.copy(), self._vedge.copy(),
+                    self._vertex_marker.copy(), self.n_vertices, self.n_triangles, self.repairs,
+                    self.region_table.copy(), self.component_max_area.copy(),
+                    self._vertex_apex.copy())
 
     def reserve(self, n_vertices: int, n_triangles: int) -> None:
         """Make room for at least this many vertices and triangles (capacity doubles)."""
@@ -117,6 +144,7 @@ class Mesh:
             self._points = _grown(self._points, new, 0.0)
             self._vedge = _grown(self._vedge, new, -1)
             self._vertex_marker = _grown(self._vertex_marker, new, 0)
+            self._vertex_apex = _grown(self._vertex_apex, new, -1)
         cap_t = len(self._region)
         if n_triangles > cap_t:
             new = max(n_triangles, 2 * cap_t)
@@ -136,7 +164,18 @@ class Mesh:
 
     @property
     def regions(self) -> np.ndarray:
+        """(n_triangles,) int32 material id per triangle."""
+        return self.region_table[self._region[: self.n_triangles]]
+
+    @property
+    def components(self) -> np.ndarray:
+        """(n_triangles,) int32 component (connected region between constraints) per triangle."""
         return self._region[: self.n_triangles]
+
+    @property
+    def vertex_apex(self) -> np.ndarray:
+        """(n_vertices,) int32: the narrow input angle's apex a vertex belongs to, or -1."""
+        return self._vertex_apex[: self.n_vertices]
 
     @property
     def vertex_markers(self) -> np.ndarray:
@@ -221,7 +260,7 @@ class Mesh:
         if (mk[~has] == 0).any():
             raise MeshingError("an edge on the boundary is not constrained")
         free = has & (mk == 0)
-        reg = self.regions
+        reg = self.components
         if (reg[e[free] // 3] != reg[tw[free] // 3]).any():
             raise MeshingError("a free edge separates two regions")
         keys = _edge_keys(tri, n_v)

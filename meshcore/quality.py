@@ -17,7 +17,8 @@ gives two values per angle row (Tables 3 and 4): one for the "Lepp-improvable" t
 one for the triangles with boundary-constrained angles. A *boundary-constrained angle* is an
 angle at a vertex where both edges of the triangle meeting there are constrained (an input
 angle between two segments); a triangle is in the constrained set when it has such an angle
-below ``min_angle``. Then ``stage_row`` computes the four angle keys over the improvable
+below ``min_angle``, or when it has an angle below ``min_angle`` and its shortest edge spans a
+narrow input angle (see :func:`left_alone`): the triangles the refinement leaves alone. Then ``stage_row`` computes the four angle keys over the improvable
 triangles only, and adds ``"constrained": {"triangles": n, "min_angle": ..., ...}`` over the
 constrained set. Counts (``vertices``, ``triangles``, ``boundary_obtuse``) are always over the
 whole mesh. An angle statistic over no triangles is None.
@@ -93,12 +94,39 @@ def _angle_stats(angles: np.ndarray) -> dict:
             "max_angle": float(largest.max()), "mean_max_angle": float(largest.mean())}
 
 
+def spans_narrow_angle(mesh) -> np.ndarray:
+    """(n_triangles,) bool: the shortest edge is free and joins two vertices on segments of
+    the same narrow input angle (``mesh.vertex_apex``), which the refinement leaves alone."""
+    apex = getattr(mesh, "vertex_apex", None)
+    if apex is None or len(mesh.triangles) == 0:
+        return np.zeros(len(mesh.triangles), bool)
+    p = np.asarray(mesh.points)[mesh.triangles]
+    lengths = ((np.roll(p, -1, axis=1) - p) ** 2).sum(axis=-1)
+    k = lengths.argmin(axis=1)
+    rows = np.arange(len(k))
+    a = apex[mesh.triangles[rows, k]]
+    b = apex[mesh.triangles[rows, (k + 1) % 3]]
+    free = mesh.triangle_edge_markers()[rows, k] == 0
+    return free & (a >= 0) & (a == b)
+
+
+def left_alone(mesh, min_angle: float, angles=None) -> np.ndarray:
+    """(n_triangles,) bool: triangles the refinement cannot improve because of the input's
+    own small angles: a boundary-constrained angle below ``min_angle``, or (with an angle
+    below it) a shortest edge spanning a narrow input angle."""
+    if angles is None:
+        angles = triangle_angles(mesh.points, mesh.triangles)
+    small = angles < min_angle
+    stuck = (constrained_corners(mesh.triangle_edge_markers()) & small).any(axis=1)
+    return stuck | (small.any(axis=1) & spans_narrow_angle(mesh))
+
+
 def stage_row(mesh, min_angle: float = 30.0) -> dict:
     """The paper's table row for ``mesh`` (see the module docstring for each key)."""
     edge_markers = mesh.triangle_edge_markers()
     angles = triangle_angles(mesh.points, mesh.triangles)
     row = {"vertices": int(mesh.n_vertices), "triangles": int(mesh.n_triangles)}
-    stuck = (constrained_corners(edge_markers) & (angles < min_angle)).any(axis=1)
+    stuck = left_alone(mesh, min_angle, angles)
     row.update(_angle_stats(angles[~stuck]))
     row["boundary_obtuse"] = int(boundary_obtuse_mask(mesh, edge_markers).sum())
     if stuck.any():

@@ -20,6 +20,7 @@ DEFAULT_MAX_POINTS = 20_000_000
 GUARANTEED_MIN_ANGLE = 30.0
 # Input angles narrower than this get their segments split on concentric shells.
 SHELL_ANGLE = 60.0
+LEPP_POINTS = ("centroid", "midpoint")
 
 
 def _cos2(min_angle: float) -> float:
@@ -35,10 +36,17 @@ class Refiner:
 
     ``min_angle`` in degrees (0: no angle criterion), ``max_area`` for the whole domain (None:
     none; region seeds' own limits apply in any case), ``max_points`` caps the vertex count.
+
+    ``lepp_point`` chooses the point for an interior terminal pair: ``"centroid"`` (the
+    default) inserts the centroid of the terminal quadrilateral, Rivara's Lepp-centroid
+    variant; ``"midpoint"`` the midpoint of the terminal edge, as the paper does. Measured on
+    our examples the centroid needs fewer points, and it ends on axis-aligned inputs (a
+    square with an area limit) where the exact midpoints keep re-making the same
+    29.7-degree shapes at 30 degrees (see docs/algorithm.md).
     """
 
     def __init__(self, mesh, *, min_angle: float = 30.0, max_area: float | None = None,
-                 max_points: int | None = None):
+                 max_points: int | None = None, lepp_point: str = "centroid"):
         if not (math.isfinite(min_angle) and 0 <= min_angle < 60):
             raise InputError(f"the minimum angle must be at least 0 and below 60 degrees, "
                              f"not {min_angle}")
@@ -54,12 +62,18 @@ class Refiner:
         self.params = np.zeros(lepp.PAR_LEN)
         self.params[lepp.PAR_COS2] = _cos2(min_angle)
         self.params[lepp.PAR_MAX_AREA] = np.inf if max_area is None else float(max_area)
-        ids = sorted(self.mesh.region_max_area)
-        self.limit_ids = np.array(ids, np.int32)
-        self.limit_values = np.array([self.mesh.region_max_area[i] for i in ids], np.float64)
+        if lepp_point not in LEPP_POINTS:
+            raise InputError(f"the Lepp point must be one of {', '.join(LEPP_POINTS)}, "
+                             f"not {lepp_point!r}")
+        self.params[lepp.PAR_CENTROID] = 1.0 if lepp_point == "centroid" else 0.0
+        # Area limit per component (its seed's), as the kernels index it.
+        self.component_area = np.ascontiguousarray(self.mesh.component_max_area, np.float64)
         m = self.mesh
         self.apex = lepp.small_angle_apexes(m._points, m._tri, m._twin, m._marker,
-                                            m.n_vertices, m._vedge, SHELL_ANGLE)
+                                            m.n_vertices, m._vedge, SHELL_ANGLE,
+                                            self.params[lepp.PAR_COS2])
+        m._vertex_apex[: m.n_vertices] = np.where(
+            self.apex[: m.n_vertices] == lepp.APEX_NARROW, np.arange(m.n_vertices), -1)
         self.st = np.zeros(lepp.ST_LEN, np.int64)
         self.st[lepp.ST_CUR] = -1
         self.st[lepp.ST_NV] = m.n_vertices
@@ -72,28 +86,36 @@ class Refiner:
         self.stack = np.zeros(256, np.int32)
         m.reserve(m.n_vertices + 1024, m.n_triangles + 2048)
         self.queue = lepp.seed_queue(m._points, m._tri, m._marker, m._region, self.st,
-                                     self.queue, self.params, self.limit_ids, self.limit_values)
+                                     self.queue, self.params, self.component_area, self.apex,
+                                     m._vertex_apex)
         self.finished = False
+        self.checkpoint_every = 256
+        self._checkpoints = []
+        self._checkpoint()
 
     # -- the loop ---------------------------------------------------------------------------
     def _run(self, budget: int, peek_only: bool) -> int:
         m = self.mesh
         while True:
             if self.apex.shape[0] < len(m._points):
-                self.apex = np.concatenate(
-                    [self.apex, np.zeros(len(m._points) - len(self.apex), bool)])
+                extra = len(m._points) - len(self.apex)
+                self.apex = np.concatenate([self.apex, np.zeros(extra, np.int8)])
             status, self.queue, self.path, self.flips, self.stack = lepp.advance(
                 m._points, m._tri, m._twin, m._marker, m._region, m._vedge, m._vertex_marker,
-                self.apex, self.st, self.queue, self.params, self.limit_ids, self.limit_values,
+                self.st, self.queue, self.params, self.component_area, self.apex, m._vertex_apex,
                 budget, peek_only, self.event, self.path, self.flips, self.stack)
             m.n_vertices = int(self.st[lepp.ST_NV])
             m.n_triangles = int(self.st[lepp.ST_NT])
             if status != lepp.NEED_ROOM:
                 break
             m.reserve(2 * m.n_vertices + 16, 2 * m.n_triangles + 32)
-        if status == lepp.DONE:
-            self.finished = True
+        self.finished = status == lepp.DONE
         return status
+
+    def _raise_point_limit(self):
+        raise PointLimitError(
+            f"refinement stopped at the point cap of {int(self.st[lepp.ST_MAX_POINTS])} "
+            f"vertices (--max-points) with work left", mesh=self.mesh)
 
     def run_to_end(self, progress=None, cancel=None, chunk: int = 20000) -> int:
         """Insert points until no target is left; returns the number inserted.
@@ -102,20 +124,170 @@ class Refiner:
         ``cancel()`` returning True stops the run there (it can be resumed later). Raises
         :class:`PointLimitError` when the point cap is reached, with the mesh so far.
         """
-        start = int(self.st[lepp.ST_STEPS])
+        start = self.n_inserted
         while True:
             status = self._run(chunk if (progress or cancel) else 1 << 62, False)
             if status == lepp.POINT_LIMIT:
-                raise PointLimitError(
-                    f"refinement stopped at the point cap of {int(self.st[lepp.ST_MAX_POINTS])} "
-                    f"vertices (--max-points) with work left", mesh=self.mesh)
+                self._raise_point_limit()
             if progress:
-                progress(int(self.st[lepp.ST_STEPS]) - start, self.mesh.n_vertices)
-            if status == lepp.DONE:
+                progress(self.n_inserted - start, self.mesh.n_vertices)
+            if status == lepp.DONE or (cancel and cancel()):
                 break
-            if cancel and cancel():
-                break
-        return int(self.st[lepp.ST_STEPS]) - start
+        self._checkpoint()
+        return self.n_inserted - start
+
+    def run_steps(self, n: int) -> int:
+        """Insert up to ``n`` points at batch speed; returns how many went in. Raises
+        :class:`PointLimitError` at the point cap."""
+        start = self.n_inserted
+        if n > 0:
+            status = self._run(n, False)
+            if status == lepp.POINT_LIMIT:
+                self._raise_point_limit()
+        self._checkpoint()
+        return self.n_inserted - start
+
+    def run_to_phase_end(self, progress=None, cancel=None, chunk: int = 20000) -> int:
+        """Insert points until the phase of the next step differs from the current one.
+
+        There is one phase so far (Lepp), so this runs to the end."""
+        return self.run_to_end(progress=progress, cancel=cancel, chunk=chunk)
+
+    # -- stepping ---------------------------------------------------------------------------
+    def peek(self) -> dict | None:
+        """What the next step will do, without doing it; None when refinement is done."""
+        status = self._run(1, True)
+        if status == lepp.DONE:
+            return None
+        if status == lepp.POINT_LIMIT:
+            return None
+        return self._describe()
+
+    def step(self) -> dict | None:
+        """Insert exactly one point (with its flips); returns the event record, or None when
+        there is nothing left to do. Raises :class:`PointLimitError` at the point cap.
+
+        The record is what :meth:`peek` said, plus ``flips`` (how many) and
+        ``new_triangles`` (every triangle the insertion created or changed)."""
+        plan = self.peek()
+        if plan is None:
+            if self.st[lepp.ST_NV] >= self.st[lepp.ST_MAX_POINTS] and not self.finished:
+                self._raise_point_limit()
+            return None
+        status = self._run(1, False)
+        if status == lepp.POINT_LIMIT:
+            self._raise_point_limit()
+        if self.n_inserted % self.checkpoint_every == 0:
+            self._checkpoint()
+        ev = self.event
+        m = self.mesh
+        n_flips = int(ev[lepp.EV_FLIPS])
+        touched = {int(ev[lepp.EV_NEW_T0]) + i for i in range(int(ev[lepp.EV_NEW_COUNT]))}
+        touched |= {int(t) for t in (ev[lepp.EV_SPLIT_T0], ev[lepp.EV_SPLIT_T1]) if t >= 0}
+        touched |= {int(t) for t in self.flips[: 2 * n_flips]}
+        record = dict(plan)
+        v = int(ev[lepp.EV_VERTEX])
+        record["point"] = (float(m._points[v, 0]), float(m._points[v, 1]))
+        record["flips"] = n_flips
+        record["new_triangles"] = sorted(touched)
+        return record
+
+    def back(self) -> bool:
+        """Undo the last step exactly (returns False when there is none).
+
+        The state is restored from the nearest checkpoint at or before the step before, and
+        the steps from there are replayed: the same input and the same steps give the same
+        arrays, bit for bit."""
+        target = self.n_inserted - 1
+        if target < 0:
+            return False
+        while self._checkpoints and self._checkpoints[-1][0] > target:
+            self._checkpoints.pop()
+        steps, snapshot = self._checkpoints[-1]
+        self._restore(snapshot)
+        if target > steps:
+            self._run(target - steps, False)
+        return True
+
+    def reset(self) -> None:
+        """Back to the triangulation this refiner started from."""
+        del self._checkpoints[1:]
+        self._restore(self._checkpoints[0][1])
+
+    def _snapshot(self):
+        m = self.mesh
+        n_v, n_t = m.n_vertices, m.n_triangles
+        return (m._points[:n_v].copy(), m._tri[: 3 * n_t].copy(), m._twin[: 3 * n_t].copy(),
+                m._marker[: 3 * n_t].copy(), m._region[:n_t].copy(), m._vedge[:n_v].copy(),
+                m._vertex_marker[:n_v].copy(), m._vertex_apex[:n_v].copy(), self.st.copy(),
+                self.queue[self.st[lepp.ST_HEAD]: self.st[lepp.ST_TAIL]].copy())
+
+    def _checkpoint(self):
+        if self._checkpoints and self._checkpoints[-1][0] == self.n_inserted:
+            return
+        self._checkpoints.append((self.n_inserted, self._snapshot()))
+
+    def _restore(self, snapshot):
+        points, tri, twin, marker, region, vedge, vmarker, seg_apex, st, queue = snapshot
+        m = self.mesh
+        n_v, n_t = len(points), len(region)
+        m._points[:n_v] = points
+        m._tri[: 3 * n_t] = tri
+        m._twin[: 3 * n_t] = twin
+        m._marker[: 3 * n_t] = marker
+        m._region[:n_t] = region
+        m._vedge[:n_v] = vedge
+        m._vertex_marker[:n_v] = vmarker
+        m._vertex_apex[:n_v] = seg_apex
+        m._vertex_apex[n_v:] = -1
+        # Slots past the live part are garbage to the kernels, but clear them so a restored
+        # state compares equal to the original, capacity and all.
+        m._tri[3 * n_t:] = -1
+        m._twin[3 * n_t:] = -1
+        m._marker[3 * n_t:] = 0
+        m._region[n_t:] = 0
+        m._points[n_v:] = 0.0
+        m._vedge[n_v:] = -1
+        m._vertex_marker[n_v:] = 0
+        m.n_vertices, m.n_triangles = n_v, n_t
+        self.st[:] = st
+        n_q = len(queue)
+        if len(self.queue) < n_q + 64:
+            self.queue = np.zeros((n_q + 64, 4), np.int32)
+        self.queue[:n_q] = queue
+        self.st[lepp.ST_HEAD] = 0
+        self.st[lepp.ST_TAIL] = n_q
+        self.finished = False
+
+    def _describe(self) -> dict:
+        """The event record of the planned insertion (after a peek run of the kernel)."""
+        ev = self.event
+        m = self.mesh
+        n_path = int(ev[lepp.EV_PATH_LEN])
+        target = int(ev[lepp.EV_TARGET])
+        e = int(ev[lepp.EV_SPLIT])
+        x, y, _ = lepp.split_point(m._points, m._tri, m._twin, m._marker, self.apex, e)
+        record = {
+            "step": self.n_inserted + 1,
+            "phase": "lepp",
+            "case": lepp.CASE_NAMES[int(ev[lepp.EV_CASE])],
+            "target": target,
+            "target_vertices": [int(v) for v in m.triangles[target]],
+            "target_coordinates": [[float(c) for c in m.points[v]] for v in m.triangles[target]],
+            "lepp": [int(t) for t in self.path[:n_path]],
+            "terminal_edge": self._edge_vertices(int(ev[lepp.EV_TERMINAL])),
+            "split_edge": self._edge_vertices(e),
+            "where": lepp.WHERE_NAMES[int(ev[lepp.EV_WHERE])],
+            "point": (float(x), float(y)),
+            "vertex": int(ev[lepp.EV_VERTEX]),
+        }
+        record["reason"] = _reason(record, self.min_angle)
+        return record
+
+    def _edge_vertices(self, e: int) -> tuple[int, int]:
+        m = self.mesh
+        nxt = e - 2 if e % 3 == 2 else e + 1
+        return (int(m._tri[e]), int(m._tri[nxt]))
 
     @property
     def n_inserted(self) -> int:
@@ -126,11 +298,33 @@ class Refiner:
         return {name: int(self.st[lepp.ST_COUNT0 + i])
                 for i, name in enumerate(lepp.CASE_NAMES) if i > 0}
 
+    def stats(self) -> dict:
+        """The paper's table row of the mesh as it stands (see meshcore.quality)."""
+        from .quality import stage_row
+
+        return {"current": stage_row(self.mesh, self.min_angle), "inserted": self.inserted()}
+
+
+def _reason(record: dict, min_angle: float) -> str:
+    why = {"bad-angle": f"an angle below {min_angle:g} degrees",
+           "too-large": "an area above its limit"}.get(record["case"], record["case"])
+    how = {"terminal-edge": "the midpoint of the terminal edge of its Lepp",
+           "boundary-edge": "the midpoint of a boundary edge that the terminal midpoint "
+                            "would encroach on",
+           "concentric-shell": "a point on a concentric shell of a constrained edge at a "
+                               "small input angle",
+           "nudged-midpoint": "a point just off the midpoint of the terminal edge, whose two "
+                              "triangles are co-circular",
+           "centroid": "the centroid of the terminal quadrilateral"}[record["where"]]
+    return (f"triangle {record['target']} has {why}; its Lepp has "
+            f"{len(record['lepp'])} triangle(s); inserting {how}")
+
 
 def refine(mesh, *, min_angle: float = 30.0, max_area: float | None = None,
-           max_points: int | None = None, progress=None):
+           max_points: int | None = None, lepp_point: str = "centroid", progress=None):
     """Lepp-Delaunay refinement of ``mesh``; returns ``(refined mesh, inserted per case)``."""
-    refiner = Refiner(mesh, min_angle=min_angle, max_area=max_area, max_points=max_points)
+    refiner = Refiner(mesh, min_angle=min_angle, max_area=max_area, max_points=max_points,
+                      lepp_point=lepp_point)
     refiner.run_to_end(progress=progress)
     return refiner.mesh, refiner.inserted()
 

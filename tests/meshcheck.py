@@ -32,7 +32,8 @@ def incircle_exact(a, b, c, d) -> int:
 
 
 def check_mesh(mesh, *, delaunay: str | None = "constrained", area: float | None = None,
-               segments=None, points=None, rel_area_tol: float = 1e-9):
+               segments=None, points=None, rel_area_tol: float = 1e-9,
+               segment_tol: float = 1e-12):
     """Assert every invariant of ``mesh``.
 
     - the structural invariants (``mesh.validate()``), and, independently, counter-clockwise
@@ -41,7 +42,9 @@ def check_mesh(mesh, *, delaunay: str | None = "constrained", area: float | None
       constrained Delaunay); ``"true"``: constrained interior edges too;
     - ``area``: the triangles' total area equals it;
     - ``segments`` given as a list of coordinate pairs ((x0, y0), (x1, y1)): each is covered
-      by a chain of constrained mesh edges between its ends.
+      by a chain of constrained mesh edges between its ends. The vertices of the chain are
+      those exactly on the segment, or, since a midpoint computed in floating point can miss
+      the line by an ulp, within a relative ``segment_tol`` of it (0 for an unrefined CDT).
     - ``points``: every one of these coordinates is a mesh vertex.
     """
     mesh.validate()
@@ -75,10 +78,10 @@ def check_mesh(mesh, *, delaunay: str | None = "constrained", area: float | None
         for p in points:
             assert (float(p[0]), float(p[1])) in have, f"input point {p} is not a mesh vertex"
     if segments is not None:
-        _check_segments(mesh, pts, segments)
+        _check_segments(mesh, pts, segments, Fraction(segment_tol))
 
 
-def _check_segments(mesh, pts, segments):
+def _check_segments(mesh, pts, segments, tol):
     index = {p: v for v, p in enumerate(pts)}
     constrained = set()
     seg = mesh.segments
@@ -94,7 +97,11 @@ def _check_segments(mesh, pts, segments):
         lo_x, hi_x = min(a[0], b[0]), max(a[0], b[0])
         lo_y, hi_y = min(a[1], b[1]), max(a[1], b[1])
         for v, p in enumerate(pts):
-            if lo_x <= p[0] <= hi_x and lo_y <= p[1] <= hi_y and orient_exact(a, b, p) == 0:
+            cross = (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])
+            length2 = (b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2
+            slack_x = tol * (hi_x - lo_x + hi_y - lo_y)
+            if (lo_x - slack_x <= p[0] <= hi_x + slack_x and lo_y - slack_x <= p[1] <= hi_y + slack_x
+                    and abs(cross) <= tol * length2):
                 t = (p[0] - a[0]) * (b[0] - a[0]) + (p[1] - a[1]) * (b[1] - a[1])
                 on.append((t, v))
         on.sort()
@@ -108,3 +115,60 @@ def polygon_area(coords) -> float:
     c = np.asarray(coords, float)
     x, y = c[:, 0], c[:, 1]
     return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+
+
+def cos2_threshold(min_angle: float) -> Fraction:
+    """cos^2 of the angle threshold, as the refinement defines it (exactly 3/4 at 30 degrees)."""
+    import math
+
+    if min_angle == 30.0:
+        return Fraction(3, 4)
+    return Fraction(math.cos(math.radians(min_angle)) ** 2)
+
+
+def check_quality(mesh, min_angle: float, max_area: float | None = None,
+                  region_max_area: dict | None = None):
+    """Assert, exactly, that every triangle with an angle below ``min_angle`` is one the
+    refinement must leave alone, and that no triangle's area exceeds its limit (``max_area``,
+    ``region_max_area`` by material id, and the mesh's own limit per component).
+
+    Left alone are triangles with a boundary-constrained angle below the threshold (both of
+    the triangle's edges at that corner constrained) and triangles whose shortest edge spans
+    a narrow input angle: a free edge between two vertices on segments of the same narrow
+    apex (``mesh.vertex_apex``). Returns the number of triangles left alone."""
+    pts = _frac_points(mesh.points)
+    markers = mesh.triangle_edge_markers()
+    cos2 = cos2_threshold(min_angle)
+    exempt = 0
+    limits = dict(region_max_area or {})
+    apex = mesh.vertex_apex
+    for t, tri in enumerate(mesh.triangles):
+        p = [pts[v] for v in tri]
+        lengths = [(p[(k + 1) % 3][0] - p[k][0]) ** 2 + (p[(k + 1) % 3][1] - p[k][1]) ** 2
+                   for k in range(3)]
+        k_short = min(range(3), key=lambda k: (float(lengths[k]), k))
+        a, b = apex[tri[k_short]], apex[tri[(k_short + 1) % 3]]
+        spans = markers[t, k_short] == 0 and a >= 0 and a == b
+        small = []
+        for k in range(3):
+            a, b, c = p[k], p[(k + 1) % 3], p[(k + 2) % 3]
+            ux, uy, wx, wy = b[0] - a[0], b[1] - a[1], c[0] - a[0], c[1] - a[1]
+            dot = ux * wx + uy * wy
+            below = dot > 0 and dot * dot > cos2 * (ux * ux + uy * uy) * (wx * wx + wy * wy)
+            if below:
+                # Edges at corner k: edge k (from vertex k) and edge k-1 (into vertex k).
+                small.append((k, markers[t, k] != 0 and markers[t, (k + 2) % 3] != 0))
+        if small:
+            if spans or any(constrained for _, constrained in small):
+                exempt += 1
+            else:
+                raise AssertionError(
+                    f"triangle {t} has an improvable angle below {min_angle} at corner "
+                    f"{small[0][0]}: {[tuple(map(float, q)) for q in p]}")
+        limit = min(max_area if max_area is not None else float("inf"),
+                    limits.get(int(mesh.regions[t]), float("inf")))
+        if limit < float("inf"):
+            area2 = ((p[1][0] - p[0][0]) * (p[2][1] - p[0][1])
+                     - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]))
+            assert area2 / 2 <= Fraction(limit), f"triangle {t} is larger than {limit}"
+    return exempt

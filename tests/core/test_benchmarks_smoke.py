@@ -1,0 +1,84 @@
+"""The benchmark scripts keep working: each benchmark at a tiny size, checked for correctness
+only (equal counts, no exceptions). Never a timing assertion: times are the scripts' business.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import pytest
+
+BENCH = Path(__file__).resolve().parents[2] / "benchmarks"
+
+pytest.importorskip("triangle")
+
+
+def _load(name: str):
+    if str(BENCH) not in sys.path:
+        sys.path.insert(0, str(BENCH))
+    spec = importlib.util.spec_from_file_location(name, BENCH / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules.setdefault(name, module)
+    spec.loader.exec_module(module)
+    return sys.modules[name]
+
+
+@pytest.fixture(scope="module")
+def bench():
+    return _load("bench_core")
+
+
+def test_delaunay_small(bench):
+    row = bench.bench_delaunay(1000, reps=1)
+    assert row["same_count"] and row["same_edges"]
+    assert row["ours_triangles"] == row["triangle_triangles"] > 0
+    assert len(row["every"]["ours"]) == 1
+    assert "| Delaunay" in bench.format_timing([row])
+
+
+@pytest.mark.parametrize("kind, size", [("cdt-circles", "3"), ("cdt-chords", "1000")])
+def test_cdt_small(bench, kind, size):
+    row = bench.bench_cdt(kind, size, reps=1)
+    # The CDT is unique up to cocircular ties, so the counts must agree.
+    assert row["same_count"]
+    assert row["ours_triangles"] > 0
+    if kind == "cdt-chords":
+        # Random points: no ties, so the very same edges.
+        assert row["same_edges"]
+
+
+def test_quality_small(bench):
+    row = bench.bench_quality("0.001", reps=1)
+    assert row["ours_vertices"] > 0 and row["triangle_vertices"] > 0
+    assert row["ours_min_angle"] >= 30.0 - 1e-9
+    assert row["triangle_d_b_obtuse"] == 0  # Triangle -D: conforming Delaunay
+    assert "A = 0.001" in row["size"]
+    assert "|" in bench.format_quality([row])
+
+
+def test_area_switch_has_no_exponent(bench):
+    assert bench.area_switch(1.6e-6) == "0.0000016"
+    assert "e" not in bench.area_switch(1e-9)
+
+
+def test_examples(bench):
+    rows = bench.bench_examples(("strip",))
+    assert rows[0]["ours_vertices"] >= rows[0]["input_vertices"]
+    assert "| strip" in bench.format_examples(rows)
+
+
+def test_memory_subprocess(bench):
+    mem = bench.measure_rss("delaunay", "500", "ours")
+    assert mem is not None and mem["peak_mb"] >= mem["baseline_mb"] > 0
+
+
+def test_paper_tables_fill(bench):
+    tables = _load("paper_tables")
+    data = tables.collect(("strip",))
+    blocks = tables.blocks(data)
+    assert {"summary", "table5", "strip"} <= set(blocks)
+    doc = "a\n<!-- generated:strip -->\nold\n<!-- end generated:strip -->\nb\n"
+    filled = tables.fill(doc, {"strip": blocks["strip"]})
+    assert "old" not in filled and "| vertices | 6 | 6 |" in filled
