@@ -26,6 +26,7 @@ ROOT = HERE.parent
 TITLES = {
     "bench_core": "Meshing core against Triangle (bench_core.py)",
     "bench_app": "App redraw, offscreen (bench_app.py)",
+    "bench_stepping": "Stepping against batch (bench_stepping.py)",
 }
 
 

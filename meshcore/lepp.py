@@ -96,7 +96,10 @@ EV_NEW_T0 = 8       # first new triangle slot; new triangles are EV_NEW_T0 .. EV
 EV_NEW_COUNT = 9
 EV_SPLIT_T0 = 10    # the triangles on either side of the split edge (-1: none)
 EV_SPLIT_T1 = 11
-EV_LEN = 12
+EV_TARGET_V = 12    # 12..14: the target's vertices, before the step
+EV_TERMINAL_V = 15  # 15, 16: the terminal edge's vertices
+EV_SPLIT_V = 17     # 17, 18: the split edge's vertices
+EV_LEN = 20
 
 # Float parameters.
 PAR_COS2 = 0        # cos^2 of the angle threshold
@@ -428,12 +431,12 @@ def _select(points, tri, mk, region, st, queue, params, component_area, apex, se
 
 @njit(cache=True)
 def advance(points, tri, tw, mk, region, vedge, vmarker, st, queue, params,
-            component_area, apex, seg_apex, budget, peek_only, ev, path, flips, stack):
+            component_area, apex, seg_apex, budget, peek_only, ev, evf, path, flips, stack):
     """Run up to ``budget`` insertions of the Lepp stage. Returns
     ``(status, queue, path, flips, stack)`` (arrays may have been replaced by longer ones).
 
-    With ``peek_only`` the next step is planned and written to ``ev``/``path`` but nothing is
-    inserted (status PEEKED, or DONE when no target is left). After each insertion ``ev``,
+    With ``peek_only`` the next step is planned and written to ``ev``/``evf`` (the point)/``path``
+    but nothing is inserted (status PEEKED, or DONE when no target is left). After each insertion ``ev``,
     ``path[:ev[EV_PATH_LEN]]`` and ``flips[:2 * ev[EV_FLIPS]]`` (the two triangles of each
     flip) describe it.
     """
@@ -466,6 +469,14 @@ def advance(points, tri, tw, mk, region, vedge, vmarker, st, queue, params,
                 where = WHERE_BOUNDARY
         ev[EV_CASE] = st[ST_CASE]
         ev[EV_TARGET] = t
+        for k in range(3):
+            ev[EV_TARGET_V + k] = tri[3 * t + k]
+        ev[EV_TERMINAL_V] = tri[terminal]
+        ev[EV_TERMINAL_V + 1] = tri[next_edge(terminal)]
+        ev[EV_SPLIT_V] = tri[e]
+        ev[EV_SPLIT_V + 1] = tri[next_edge(e)]
+        evf[0] = px
+        evf[1] = py
         ev[EV_TERMINAL] = terminal
         ev[EV_SPLIT] = e
         ev[EV_WHERE] = where

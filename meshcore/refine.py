@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 import time
 import warnings
+from collections.abc import Mapping
 
 import numpy as np
 
@@ -69,6 +70,7 @@ class Refiner:
         # Area limit per component (its seed's), as the kernels index it.
         self.component_area = np.ascontiguousarray(self.mesh.component_max_area, np.float64)
         m = self.mesh
+        m.reserve(m.n_vertices + 1024, m.n_triangles + 2048)
         self.apex = lepp.small_angle_apexes(m._points, m._tri, m._twin, m._marker,
                                             m.n_vertices, m._vedge, SHELL_ANGLE,
                                             self.params[lepp.PAR_COS2])
@@ -81,10 +83,10 @@ class Refiner:
         self.st[lepp.ST_MAX_POINTS] = DEFAULT_MAX_POINTS if max_points is None else int(max_points)
         self.queue = np.zeros((max(64, m.n_triangles // 4), 4), np.int32)
         self.event = np.zeros(lepp.EV_LEN, np.int64)
+        self.event_point = np.zeros(2)
         self.path = np.zeros(64, np.int32)
         self.flips = np.zeros(256, np.int32)
         self.stack = np.zeros(256, np.int32)
-        m.reserve(m.n_vertices + 1024, m.n_triangles + 2048)
         self.queue = lepp.seed_queue(m._points, m._tri, m._marker, m._region, self.st,
                                      self.queue, self.params, self.component_area, self.apex,
                                      m._vertex_apex)
@@ -95,20 +97,23 @@ class Refiner:
 
     # -- the loop ---------------------------------------------------------------------------
     def _run(self, budget: int, peek_only: bool) -> int:
+        # Kept lean: the stepping interface calls this once per insertion.
         m = self.mesh
+        st = self.st
         while True:
-            if self.apex.shape[0] < len(m._points):
-                extra = len(m._points) - len(self.apex)
-                self.apex = np.concatenate([self.apex, np.zeros(extra, np.int8)])
             status, self.queue, self.path, self.flips, self.stack = lepp.advance(
                 m._points, m._tri, m._twin, m._marker, m._region, m._vedge, m._vertex_marker,
-                self.st, self.queue, self.params, self.component_area, self.apex, m._vertex_apex,
-                budget, peek_only, self.event, self.path, self.flips, self.stack)
-            m.n_vertices = int(self.st[lepp.ST_NV])
-            m.n_triangles = int(self.st[lepp.ST_NT])
+                st, self.queue, self.params, self.component_area, self.apex, m._vertex_apex,
+                budget, peek_only, self.event, self.event_point, self.path, self.flips,
+                self.stack)
+            m.n_vertices = int(st[lepp.ST_NV])
+            m.n_triangles = int(st[lepp.ST_NT])
             if status != lepp.NEED_ROOM:
                 break
             m.reserve(2 * m.n_vertices + 16, 2 * m.n_triangles + 32)
+            extra = len(m._points) - len(self.apex)
+            if extra > 0:
+                self.apex = np.concatenate([self.apex, np.zeros(extra, np.int8)])
         self.finished = status == lepp.DONE
         return status
 
@@ -154,7 +159,7 @@ class Refiner:
         return self.run_to_end(progress=progress, cancel=cancel, chunk=chunk)
 
     # -- stepping ---------------------------------------------------------------------------
-    def peek(self) -> dict | None:
+    def peek(self) -> StepEvent | None:
         """What the next step will do, without doing it; None when refinement is done."""
         status = self._run(1, True)
         if status == lepp.DONE:
@@ -163,34 +168,23 @@ class Refiner:
             return None
         return self._describe()
 
-    def step(self) -> dict | None:
+    def step(self) -> StepEvent | None:
         """Insert exactly one point (with its flips); returns the event record, or None when
         there is nothing left to do. Raises :class:`PointLimitError` at the point cap.
 
-        The record is what :meth:`peek` said, plus ``flips`` (how many) and
-        ``new_triangles`` (every triangle the insertion created or changed)."""
-        plan = self.peek()
-        if plan is None:
-            if self.st[lepp.ST_NV] >= self.st[lepp.ST_MAX_POINTS] and not self.finished:
-                self._raise_point_limit()
-            return None
+        The record (a read-only mapping) holds what :meth:`peek` said, plus ``flips`` (how
+        many) and ``new_triangles`` (every triangle the insertion created or changed)."""
         status = self._run(1, False)
+        if status == lepp.DONE:
+            return None
         if status == lepp.POINT_LIMIT:
             self._raise_point_limit()
         if self.n_inserted % self.checkpoint_every == 0:
             self._checkpoint()
-        ev = self.event
-        m = self.mesh
-        n_flips = int(ev[lepp.EV_FLIPS])
-        touched = {int(ev[lepp.EV_NEW_T0]) + i for i in range(int(ev[lepp.EV_NEW_COUNT]))}
-        touched |= {int(t) for t in (ev[lepp.EV_SPLIT_T0], ev[lepp.EV_SPLIT_T1]) if t >= 0}
-        touched |= {int(t) for t in self.flips[: 2 * n_flips]}
-        record = dict(plan)
-        v = int(ev[lepp.EV_VERTEX])
-        record["point"] = (float(m._points[v, 0]), float(m._points[v, 1]))
-        record["flips"] = n_flips
-        record["new_triangles"] = sorted(touched)
-        return record
+        n_flips = int(self.event[lepp.EV_FLIPS])
+        return StepEvent(self, self.event.copy(), self.event_point.copy(),
+                         self.path[: int(self.event[lepp.EV_PATH_LEN])].copy(),
+                         self.flips[: 2 * n_flips].copy(), self.n_inserted, done=True)
 
     def back(self) -> bool:
         """Undo the last step exactly (returns False when there is none).
@@ -259,35 +253,11 @@ class Refiner:
         self.st[lepp.ST_TAIL] = n_q
         self.finished = False
 
-    def _describe(self) -> dict:
+    def _describe(self) -> StepEvent:
         """The event record of the planned insertion (after a peek run of the kernel)."""
-        ev = self.event
-        m = self.mesh
-        n_path = int(ev[lepp.EV_PATH_LEN])
-        target = int(ev[lepp.EV_TARGET])
-        e = int(ev[lepp.EV_SPLIT])
-        x, y, _ = lepp.split_point(m._points, m._tri, m._twin, m._marker, self.apex, e)
-        record = {
-            "step": self.n_inserted + 1,
-            "phase": "lepp",
-            "case": lepp.CASE_NAMES[int(ev[lepp.EV_CASE])],
-            "target": target,
-            "target_vertices": [int(v) for v in m.triangles[target]],
-            "target_coordinates": [[float(c) for c in m.points[v]] for v in m.triangles[target]],
-            "lepp": [int(t) for t in self.path[:n_path]],
-            "terminal_edge": self._edge_vertices(int(ev[lepp.EV_TERMINAL])),
-            "split_edge": self._edge_vertices(e),
-            "where": lepp.WHERE_NAMES[int(ev[lepp.EV_WHERE])],
-            "point": (float(x), float(y)),
-            "vertex": int(ev[lepp.EV_VERTEX]),
-        }
-        record["reason"] = _reason(record, self.min_angle)
-        return record
-
-    def _edge_vertices(self, e: int) -> tuple[int, int]:
-        m = self.mesh
-        nxt = e - 2 if e % 3 == 2 else e + 1
-        return (int(m._tri[e]), int(m._tri[nxt]))
+        return StepEvent(self, self.event.copy(), self.event_point.copy(),
+                         self.path[: int(self.event[lepp.EV_PATH_LEN])].copy(),
+                         np.zeros(0, np.int32), self.n_inserted + 1, done=False)
 
     @property
     def n_inserted(self) -> int:
@@ -305,11 +275,100 @@ class Refiner:
         return {"current": stage_row(self.mesh, self.min_angle), "inserted": self.inserted()}
 
 
-def _reason(record: dict, min_angle: float) -> str:
+class StepEvent(Mapping):
+    """What one step does (planned by peek) or did (returned by step): a read-only mapping.
+
+    Keys: ``step``, ``phase``, ``case``, ``target`` (triangle), ``target_vertices``,
+    ``target_coordinates``, ``lepp`` (the Lepp path, triangle ids before the step),
+    ``terminal_edge`` and ``split_edge`` (vertex pairs), ``where`` (what kind of point),
+    ``point`` (x, y), ``vertex`` (its index), ``reason`` (a sentence); after a step also
+    ``flips`` and ``new_triangles``. Values are built when first read, so stepping stays
+    cheap when nobody looks.
+    """
+
+    _PLANNED = ("step", "phase", "case", "target", "target_vertices", "target_coordinates",
+                "lepp", "terminal_edge", "split_edge", "where", "point", "vertex", "reason")
+    _DONE = (*_PLANNED, "flips", "new_triangles")
+
+    def __init__(self, refiner, ev, point, path, flips, step, done):
+        self._refiner = refiner
+        self._ev = ev
+        self._point = point
+        self._path = path
+        self._flip_triangles = flips
+        self._step = step
+        self._done = done
+        self._values = {}
+
+    def _keys(self):
+        return self._DONE if self._done else self._PLANNED
+
+    def __iter__(self):
+        return iter(self._keys())
+
+    def __len__(self):
+        return len(self._keys())
+
+    def __getitem__(self, key):
+        if key not in self._keys():
+            raise KeyError(key)
+        if key not in self._values:
+            self._values[key] = self._compute(key)
+        return self._values[key]
+
+    def __eq__(self, other):
+        if isinstance(other, Mapping):
+            return dict(self.items()) == dict(other.items())
+        return NotImplemented
+
+    __hash__ = None
+
+    def __repr__(self):
+        return f"StepEvent({dict(self.items())!r})"
+
+    def _compute(self, key):
+        ev = self._ev
+        if key == "step":
+            return self._step
+        if key == "phase":
+            return "lepp"
+        if key == "case":
+            return lepp.CASE_NAMES[int(ev[lepp.EV_CASE])]
+        if key == "target":
+            return int(ev[lepp.EV_TARGET])
+        if key == "target_vertices":
+            return [int(v) for v in ev[lepp.EV_TARGET_V: lepp.EV_TARGET_V + 3]]
+        if key == "target_coordinates":
+            points = self._refiner.mesh._points
+            return [[float(points[v, 0]), float(points[v, 1])] for v in self["target_vertices"]]
+        if key == "lepp":
+            return [int(t) for t in self._path]
+        if key == "terminal_edge":
+            return (int(ev[lepp.EV_TERMINAL_V]), int(ev[lepp.EV_TERMINAL_V + 1]))
+        if key == "split_edge":
+            return (int(ev[lepp.EV_SPLIT_V]), int(ev[lepp.EV_SPLIT_V + 1]))
+        if key == "where":
+            return lepp.WHERE_NAMES[int(ev[lepp.EV_WHERE])]
+        if key == "point":
+            return (float(self._point[0]), float(self._point[1]))
+        if key == "vertex":
+            return int(ev[lepp.EV_VERTEX])
+        if key == "reason":
+            return _reason(self, self._refiner.min_angle)
+        if key == "flips":
+            return int(ev[lepp.EV_FLIPS])
+        # new_triangles
+        touched = {int(ev[lepp.EV_NEW_T0]) + i for i in range(int(ev[lepp.EV_NEW_COUNT]))}
+        touched |= {int(t) for t in (ev[lepp.EV_SPLIT_T0], ev[lepp.EV_SPLIT_T1]) if t >= 0}
+        touched |= {int(t) for t in self._flip_triangles}
+        return sorted(touched)
+
+
+def _reason(record, min_angle: float) -> str:
     why = {"bad-angle": f"an angle below {min_angle:g} degrees",
            "too-large": "an area above its limit"}.get(record["case"], record["case"])
     how = {"terminal-edge": "the midpoint of the terminal edge of its Lepp",
-           "boundary-edge": "the midpoint of a boundary edge that the terminal midpoint "
+           "boundary-edge": "the midpoint of a boundary edge that the planned point "
                             "would encroach on",
            "concentric-shell": "a point on a concentric shell of a constrained edge at a "
                                "small input angle",

@@ -1,0 +1,153 @@
+"""Stepping through the refinement: peek, step, back, runs, and equality with batch runs."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from meshcheck import check_mesh, check_quality
+
+from meshcore import Geometry, mesh_geometry, triangulate
+from meshcore.cli import main
+from meshcore.examples import example_path
+from meshcore.io import read_geometry, read_mesh
+from meshcore.refine import Refiner
+
+PAPER_EXAMPLES = ["spiral", "strip", "circles", "angles"]
+
+
+def arrays(mesh):
+    """The live part of every array of a mesh."""
+    n_v, n_t = mesh.n_vertices, mesh.n_triangles
+    return (mesh._points[:n_v].copy(), mesh._tri[: 3 * n_t].copy(),
+            mesh._twin[: 3 * n_t].copy(), mesh._marker[: 3 * n_t].copy(),
+            mesh._region[:n_t].copy(), mesh._vedge[:n_v].copy(),
+            mesh._vertex_marker[:n_v].copy(), mesh._vertex_apex[:n_v].copy())
+
+
+def assert_same(a, b):
+    assert len(a) == len(b)
+    for x, y in zip(a, b):
+        assert x.shape == y.shape and np.array_equal(x, y)
+
+
+def cdt_of(name, **kwargs):
+    return triangulate(read_geometry(example_path(name)))
+
+
+def test_peek_changes_nothing_and_step_does_what_peek_said():
+    refiner = Refiner(cdt_of("spiral"))
+    before = arrays(refiner.mesh)
+    plan = refiner.peek()
+    assert_same(before, arrays(refiner.mesh))
+    assert plan == refiner.peek()
+    assert {"step", "phase", "case", "target", "lepp", "terminal_edge", "point",
+            "reason"} <= set(plan)
+    assert plan["phase"] == "lepp" and plan["lepp"][0] == plan["target"]
+    record = refiner.step()
+    assert refiner.mesh.n_vertices == before[0].shape[0] + 1
+    assert record["point"] == plan["point"]
+    assert tuple(refiner.mesh.points[-1]) == plan["point"]
+    for key in plan:
+        assert record[key] == plan[key]
+    assert record["flips"] >= 0 and record["new_triangles"]
+    assert set(record["new_triangles"]) <= set(range(refiner.mesh.n_triangles))
+
+
+def test_back_undoes_every_kind_of_step_exactly():
+    geometry = read_geometry(example_path("angles"))
+    refiner = Refiner(triangulate(geometry), min_angle=30, max_area=2.0)
+    seen = set()
+    while True:
+        before = arrays(refiner.mesh)
+        record = refiner.step()
+        if record is None:
+            break
+        seen.add((record["case"], record["where"]))
+        refiner.back()
+        assert_same(before, arrays(refiner.mesh))
+        assert refiner.step() == record
+    kinds = {where for _, where in seen}
+    cases = {case for case, _ in seen}
+    assert {"centroid", "terminal-edge", "boundary-edge", "concentric-shell"} <= kinds
+    assert cases == {"bad-angle", "too-large"}
+
+
+def test_back_all_the_way_to_the_cdt():
+    cdt = cdt_of("circles")
+    refiner = Refiner(cdt)
+    start = arrays(refiner.mesh)
+    for _ in range(300):
+        refiner.step()
+    while refiner.back():
+        pass
+    assert refiner.n_inserted == 0
+    assert_same(start, arrays(refiner.mesh))
+    assert not refiner.back()
+
+
+@pytest.mark.parametrize("name", PAPER_EXAMPLES)
+@pytest.mark.parametrize("n_steps", [1, 17, 300])
+def test_stepping_then_running_equals_a_batch_run(name, n_steps):
+    batch = Refiner(cdt_of(name))
+    batch.run_to_end()
+    stepped = Refiner(cdt_of(name))
+    for _ in range(n_steps):
+        if stepped.step() is None:
+            break
+    stepped.back()
+    stepped.step()
+    stepped.run_to_end()
+    assert_same(arrays(batch.mesh), arrays(stepped.mesh))
+    assert batch.inserted() == stepped.inserted()
+
+
+def test_run_to_end_reports_progress_and_can_be_cancelled():
+    cdt = triangulate(Geometry([(0, 0), (1, 0), (1, 1), (0, 1)],
+                               [(0, 1), (1, 2), (2, 3), (3, 0)]))
+    refiner = Refiner(cdt, min_angle=30, max_area=1e-4)
+    calls = []
+    refiner.run_to_end(progress=lambda n, n_v: calls.append((n, n_v)),
+                       cancel=lambda: len(calls) >= 2, chunk=500)
+    assert len(calls) == 2 and calls[-1][0] == 1000
+    assert refiner.peek() is not None  # cancelled, work left
+    refiner.run_to_phase_end()
+    assert refiner.peek() is None
+    check_mesh(refiner.mesh, area=1.0)
+    check_quality(refiner.mesh, 30.0, max_area=1e-4)
+    batch = Refiner(cdt, min_angle=30, max_area=1e-4)
+    batch.run_to_end()
+    assert_same(arrays(batch.mesh), arrays(refiner.mesh))
+
+
+def test_mesh_geometry_trace_sees_every_insertion():
+    geometry = read_geometry(example_path("strip"))
+    records = []
+    result = mesh_geometry(geometry, trace=records.append)
+    assert len(records) == sum(result.inserted.values())
+    assert [r["step"] for r in records] == list(range(1, len(records) + 1))
+    batch = mesh_geometry(geometry)
+    assert np.array_equal(batch.mesh.points, result.mesh.points)
+
+
+def test_command_line_trace_and_stop_after(tmp_path, capsys):
+    source = str(example_path("spiral"))
+    trace = tmp_path / "t.jsonl"
+    assert main(["mesh", source, "-o", str(tmp_path / "full.vtu"), "--trace", str(trace),
+                 "--stats", str(tmp_path / "s.json"), "-q"]) == 0
+    lines = [json.loads(line) for line in trace.read_text().splitlines()]
+    stats = json.loads((tmp_path / "s.json").read_text())
+    assert len(lines) == sum(stats["inserted"].values()) > 0
+    for i, line in enumerate(lines, start=1):
+        assert {"step", "phase", "case", "x", "y", "target", "lepp"} <= set(line)
+        assert line["step"] == i and len(line["target"]) == 3 and line["lepp"] >= 1
+    assert main(["mesh", source, "-o", str(tmp_path / "ten.vtu"), "--stop-after", "10",
+                 "-q"]) == 0
+    cdt = triangulate(read_geometry(example_path("spiral")))
+    assert read_mesh(tmp_path / "ten.vtu").n_vertices == cdt.n_vertices + 10
+    # The first ten points of the trace are the ten points of the stopped run.
+    ten = read_mesh(tmp_path / "ten.vtu").points
+    assert {(round(x, 12), round(y, 12)) for x, y in ten[cdt.n_vertices:]} == {
+        (round(line["x"], 12), round(line["y"], 12)) for line in lines[:10]}
+    capsys.readouterr()
