@@ -1,10 +1,12 @@
 """The canvas's layers: geometry, mesh, highlights, Voronoi points, problems, step marks.
 
-Each layer is a few graphics items fed in bulk from numpy arrays: all edges of one colour are
-one ``QPainterPath`` built by ``pg.arrayToQPath(..., connect='pairs')``, all filled triangles
-of one colour one path of closed triangles, all markers of one class one scatter item. Nothing
-loops over triangles in Python. Each layer remembers the arrays it last drew (``layer.data``)
-so tests can assert on what is shown.
+Each layer is a few graphics items fed in bulk from numpy arrays (see :mod:`app.paths`): all
+edges of one colour are one ``QPainterPath`` of line pairs, a set of filled triangles (a
+region, a quality class, the triangles below the angle threshold) is one path of the set's
+rim loops, all markers of one class one scatter item. Nothing loops over triangles in Python.
+A layer that is switched off is not built: it is marked stale and built when switched on.
+Each layer remembers the arrays it last drew (``layer.data``) so tests can assert on what is
+shown.
 """
 
 from __future__ import annotations
@@ -23,6 +25,8 @@ from meshcore.voronoi import (
     OUTER_BOUNDARY,
     OUTSIDE_REGION,
 )
+
+from . import paths
 
 KIND_COLORS = {OUTER_BOUNDARY: "#1d3557", HOLE_BOUNDARY: "#c1121f", INTERFACE: "#2a9d8f"}
 KIND_STYLES = {OUTER_BOUNDARY: QtCore.Qt.PenStyle.SolidLine,
@@ -58,7 +62,7 @@ Z = {"fill-region": -30, "fill-quality": -29, "small-angles": -20, "boundary-obt
 class LegendEntry:
     label: str
     color: str
-    style: str = "line"  # "line", "dash", "fill", "point"
+    style: str = "line"  # "line", "dash", "fill", "hatch", "xhatch", "point"
 
 
 @dataclass
@@ -101,21 +105,22 @@ class PathItem(QtWidgets.QGraphicsPathItem):
 
     def set_segments(self, xy: np.ndarray) -> None:
         """xy (n, 2, 2): segment ends."""
-        xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
-        if not len(xy):
-            self.setPath(QtGui.QPainterPath())
-            return
-        self.setPath(pg.arrayToQPath(xy[:, 0], xy[:, 1], connect="pairs"))
+        self.setPath(paths.segments_path(xy))
 
     def set_triangles(self, corners: np.ndarray) -> None:
-        """corners (n, 3, 2): triangles, each a closed subpath (filled by the brush)."""
-        corners = np.asarray(corners, dtype=np.float64).reshape(-1, 3, 2)
-        if not len(corners):
-            self.setPath(QtGui.QPainterPath())
-            return
-        closed = np.concatenate([corners, corners[:, :1]], axis=1).reshape(-1, 2)
-        connect = np.tile(np.array([1, 1, 1, 0], dtype=bool), len(corners))
-        self.setPath(pg.arrayToQPath(closed[:, 0], closed[:, 1], connect=connect))
+        """corners (n, 3, 2): triangles, each a closed subpath (a few: the pen draws each)."""
+        self.setPath(paths.triangles_path(corners))
+
+    def set_polyline(self, xy: np.ndarray) -> None:
+        self.setPath(paths.polyline_path(xy))
+
+    def set_triangle_set(self, data, mask: np.ndarray) -> None:
+        """The masked triangles of a MeshData, filled through their rim loops (the pen draws
+        the outline of the set)."""
+        self.setPath(paths.outline_path(data.points, data.triangles, data.neighbors, mask))
+
+    def clear(self) -> None:
+        self.setPath(QtGui.QPainterPath())
 
 
 class PassiveScatter(pg.ScatterPlotItem):
@@ -138,11 +143,16 @@ class LayerStack(QtCore.QObject):
     """All layers of a canvas, in drawing order."""
 
     changed = QtCore.Signal()
+    legendChanged = QtCore.Signal()
 
     def __init__(self, view_box: pg.ViewBox, parent=None):
         super().__init__(parent)
         self.view_box = view_box
         self.layers: dict[str, Layer] = {}
+        self.mesh_data = None
+        self._state = None
+        self._stale: set[str] = set()
+        self._region_items: dict[int, PathItem] = {}
         self._labels: list[pg.TextItem] = []
         self._problem_labels: list[pg.TextItem] = []
         self._build()
@@ -173,15 +183,18 @@ class LayerStack(QtCore.QObject):
                                    QtGui.QBrush(with_alpha("#ffba08", 90)))
         self._add("small-angles", "Angles below threshold", True,
                   [LegendEntry("min angle < threshold", "#ffba08", "fill")], [self.small_item])
-        self.b_obtuse_item = PathItem(pen("#9d0208", 2.0),
-                                      QtGui.QBrush(with_alpha("#d00000", 150)))
+        # Hatched, so the fills beneath (region, small angles) still show through.
+        self.b_obtuse_item = PathItem(pen(with_alpha("#9d0208", 220), 1.5),
+                                      QtGui.QBrush(with_alpha("#d00000", 170),
+                                                   QtCore.Qt.BrushStyle.BDiagPattern))
         self._add("boundary-obtuse", "Boundary-obtuse triangles", True,
-                  [LegendEntry("obtuse opposite a boundary edge", "#d00000", "fill")],
+                  [LegendEntry("obtuse opposite a boundary edge", "#d00000", "hatch")],
                   [self.b_obtuse_item])
-        self.i_obtuse_item = PathItem(pen("#5a189a", 2.0),
-                                      QtGui.QBrush(with_alpha("#9d4edd", 150)))
+        self.i_obtuse_item = PathItem(pen(with_alpha("#5a189a", 220), 1.5),
+                                      QtGui.QBrush(with_alpha("#7b2cbf", 170),
+                                                   QtCore.Qt.BrushStyle.FDiagPattern))
         self._add("interface-obtuse", "Interface-obtuse triangles", True,
-                  [LegendEntry("obtuse opposite an interface edge", "#9d4edd", "fill")],
+                  [LegendEntry("obtuse opposite an interface edge", "#7b2cbf", "xhatch")],
                   [self.i_obtuse_item])
         self.mesh_item = PathItem(pen(with_alpha("#495057", 200), 1.0))
         self._add("mesh", "Mesh edges", True, [LegendEntry("triangle edge", "#495057")],
@@ -217,19 +230,25 @@ class LayerStack(QtCore.QObject):
         self._add("boundary-centres", "Voronoi points of boundary triangles", True,
                   [LegendEntry(CENTRE_LABELS[c], CENTRE_COLORS[c], "point")
                    for c in CENTRE_COLORS], list(self.centre_items.values()))
-        self.step_target_item = PathItem(pen("#ff006e", 2.5),
-                                         QtGui.QBrush(with_alpha("#ff006e", 90)))
-        self.step_lepp_item = PathItem(pen("#fb5607", 2.0),
-                                       QtGui.QBrush(with_alpha("#ffbe0b", 80)))
-        self.step_edge_item = PathItem(pen("#3a0ca3", 4.0))
-        self.step_point_item = scatter("#3a0ca3", symbol="star", size=16, outline="#ffffff")
+        # The next refinement step: saturated colours, unlike the pastel region fills, and on
+        # top of everything but the problem marks.
+        self.step_lepp_item = PathItem(pen("#3a0ca3", 2.0),
+                                       QtGui.QBrush(with_alpha("#4361ee", 140)))
+        self.step_target_item = PathItem(pen("#240046", 3.0),
+                                         QtGui.QBrush(with_alpha("#3a0ca3", 200)))
+        self.step_path_item = PathItem(pen("#ffffff", 1.5, QtCore.Qt.PenStyle.DashLine))
+        self.step_edge_item = PathItem(pen("#ff006e", 4.5))
+        self.step_split_item = PathItem(pen("#ff006e", 3.5, QtCore.Qt.PenStyle.DotLine))
+        self.step_point_item = scatter("#ffd60a", symbol="star", size=24, outline="#000000",
+                                       width=1.5)
         self._add("step", "Next refinement step", True,
-                  [LegendEntry("target triangle", "#ff006e", "fill"),
-                   LegendEntry("Lepp", "#ffbe0b", "fill"),
-                   LegendEntry("terminal edge", "#3a0ca3"),
-                   LegendEntry("point to insert", "#3a0ca3", "point")],
-                  [self.step_lepp_item, self.step_target_item, self.step_edge_item,
-                   self.step_point_item])
+                  [LegendEntry("target triangle", "#3a0ca3", "fill"),
+                   LegendEntry("its Lepp (longest-edge path)", "#4361ee", "fill"),
+                   LegendEntry("terminal edge", "#ff006e"),
+                   LegendEntry("edge split instead (when another)", "#ff006e", "dash"),
+                   LegendEntry("point inserted next", "#ffd60a", "point")],
+                  [self.step_lepp_item, self.step_target_item, self.step_path_item,
+                   self.step_edge_item, self.step_split_item, self.step_point_item])
         self.problem_item = scatter(with_alpha("#ffffff", 0), size=22, outline="#d00000",
                                     width=3)
         self._add("problems", "Geometry problems", True,
@@ -238,6 +257,8 @@ class LayerStack(QtCore.QObject):
 
     def set_visible(self, key: str, visible: bool) -> None:
         layer = self.layers[key]
+        if visible and key in self._stale:
+            self._draw(key)
         layer.set_visible(visible)
         if key == "geometry":
             for label in self._labels:
@@ -314,129 +335,180 @@ class LayerStack(QtCore.QObject):
         layer.data = {"locations": xy, "kinds": [p.kind for p in problems],
                       "messages": [p.message for p in problems]}
 
+
     # -- mesh -------------------------------------------------------------------------------
     def set_mesh(self, data, state=None) -> None:
-        """Draw a mesh's layers from its MeshData (None clears them)."""
-        mesh_layers = ("fill-region", "fill-quality", "small-angles", "boundary-obtuse",
-                       "interface-obtuse", "mesh", "voronoi", "constrained", "all-centres",
-                       "boundary-centres")
-        if data is None or data.n_triangles == 0:
-            for item in (*self.region_fill_items, *self.quality_items, self.small_item,
-                         self.b_obtuse_item, self.i_obtuse_item, self.mesh_item,
-                         self.voronoi_item, *self.constrained_items.values()):
-                item.setPath(QtGui.QPainterPath())
-            for item in (self.all_centres_item, *self.centre_items.values()):
-                item.setData(pos=np.zeros((0, 2)))
-            for key in mesh_layers:
-                self.layers[key].data = {}
-            self.mesh_data = None
-            self.changed.emit()
-            return
+        """Draw a mesh's layers from its MeshData (None clears them). Layers that are
+        switched off are only marked stale: they are built when switched on."""
+        legend_before = self._legend_signature()
+        if data is not None and data.n_triangles == 0:
+            data = None
         self.mesh_data = data
-        p, tri = data.points, data.triangles
-        corners = p[tri]
-        self._set_region_fill(data, corners, state)
-        bins = np.digitize(data.min_angles, [b for b, _ in QUALITY_BINS[:-1]])
-        for i, item in enumerate(self.quality_items):
-            item.set_triangles(corners[bins == i])
-        self.layers["fill-quality"].data = {"bins": bins}
-        small = data.small_angle_mask
-        self.small_item.set_triangles(corners[small])
-        self.layers["small-angles"].data = {"triangles": np.flatnonzero(small),
-                                            "threshold": data.angle_threshold}
-        self.layers["small-angles"].legend[0].label = (
-            f"min angle < {data.angle_threshold:g}\N{DEGREE SIGN}")
-        b_obtuse, i_obtuse = data.boundary_obtuse_mask, data.interface_obtuse_mask
-        self.b_obtuse_item.set_triangles(corners[b_obtuse])
-        self.i_obtuse_item.set_triangles(corners[i_obtuse])
-        self.layers["boundary-obtuse"].data = {"triangles": np.flatnonzero(b_obtuse)}
-        self.layers["interface-obtuse"].data = {"triangles": np.flatnonzero(i_obtuse)}
-        self.mesh_item.set_segments(p[data.edges])
-        self.layers["mesh"].data = {"edges": data.edges, "n_triangles": data.n_triangles}
-        edges, kinds = data.constrained
-        for kind, item in self.constrained_items.items():
-            item.set_segments(p[edges[kinds == kind]])
-        self.layers["constrained"].data = {"edges": edges, "kinds": kinds}
-        self._refresh_optional()
+        self._state = state
+        self._stale = set(MESH_LAYERS) if data is not None else set()
+        for key in MESH_LAYERS:
+            if data is None:
+                self._clear(key)
+            elif self.layers[key].visible:
+                self._draw(key)
+            else:
+                self.layers[key].data = {}
+        if data is not None:
+            self._update_legends(data, state)
+        else:
+            self.layers["fill-region"].legend = []
         self.changed.emit()
+        if self._legend_signature() != legend_before:
+            self.legendChanged.emit()
 
-    def _set_region_fill(self, data, corners, state) -> None:
-        for item in self.region_fill_items:
-            self.view_box.removeItem(item)
-        layer = self.layers["fill-region"]
-        ids = np.unique(data.regions)
-        items = []
-        for region_id in ids:
-            color = (state.color_for_region_id(int(region_id)) if state is not None
-                     else "#8ecae6")
-            item = PathItem(brush=QtGui.QBrush(with_alpha(color, 150)))
-            item.set_triangles(corners[data.regions == region_id])
-            item.setZValue(Z["fill-region"])
-            item.setVisible(layer.visible)
-            self.view_box.addItem(item, ignoreBounds=True)
-            items.append(item)
-        self.region_fill_items = items
-        layer.items = items
+    def _legend_signature(self):
+        return tuple((key, tuple((e.label, e.color, e.style) for e in layer.legend))
+                     for key, layer in self.layers.items())
+
+    def _update_legends(self, data, state) -> None:
         names = {}
         if state is not None:
             for i, rid in enumerate(state.region_ids):
                 names[int(rid)] = state.region_names[i] if i < len(state.region_names) else ""
-        layer.legend = [LegendEntry(f"region {int(r)}" + (f" {names[int(r)]}"
-                                                          if names.get(int(r)) else ""),
-                                    (state.color_for_region_id(int(r)) if state is not None
-                                     else "#8ecae6"), "fill") for r in ids]
-        layer.data = {"region_ids": ids, "regions": data.regions}
+        self.layers["fill-region"].legend = [
+            LegendEntry(f"region {int(r)}" + (f" {names[int(r)]}" if names.get(int(r)) else ""),
+                        self._region_color(int(r)), "fill") for r in data.region_ids]
+        self.layers["small-angles"].legend[0].label = (
+            f"min angle < {data.angle_threshold:g}\N{DEGREE SIGN}")
 
-    def _refresh_optional(self) -> None:
-        """The costlier layers are computed only while visible."""
-        data = getattr(self, "mesh_data", None)
+    def _region_color(self, region_id: int) -> str:
+        state = self._state
+        return state.color_for_region_id(region_id) if state is not None else "#8ecae6"
+
+    def _clear(self, key: str) -> None:
+        layer = self.layers[key]
+        for item in layer.items:
+            if isinstance(item, PathItem):
+                item.clear()
+            else:
+                item.setData(pos=np.zeros((0, 2)))
+        layer.data = {}
+
+    def _draw(self, key: str) -> None:
+        """Build one mesh layer's items from the current MeshData."""
+        self._stale.discard(key)
+        data = self.mesh_data
+        layer = self.layers[key]
         if data is None:
+            self._clear(key)
             return
-        if self.layers["boundary-centres"].visible:
+        p = data.points
+        if key == "fill-region":
+            self._draw_regions(data)
+        elif key == "fill-quality":
+            bins = np.digitize(data.min_angles, [b for b, _ in QUALITY_BINS[:-1]])
+            for i, item in enumerate(self.quality_items):
+                item.set_triangle_set(data, bins == i)
+            layer.data = {"bins": bins}
+        elif key == "small-angles":
+            small = data.small_angle_mask
+            self.small_item.set_triangle_set(data, small)
+            layer.data = {"triangles": np.flatnonzero(small),
+                          "threshold": data.angle_threshold}
+        elif key == "boundary-obtuse":
+            self.b_obtuse_item.set_triangle_set(data, data.boundary_obtuse_mask)
+            layer.data = {"triangles": np.flatnonzero(data.boundary_obtuse_mask)}
+        elif key == "interface-obtuse":
+            self.i_obtuse_item.set_triangle_set(data, data.interface_obtuse_mask)
+            layer.data = {"triangles": np.flatnonzero(data.interface_obtuse_mask)}
+        elif key == "mesh":
+            self.mesh_item.set_segments(p[data.edges])
+            layer.data = {"edges": data.edges, "n_triangles": data.n_triangles}
+        elif key == "constrained":
+            edges, kinds = data.constrained
+            for kind, item in self.constrained_items.items():
+                item.set_segments(p[edges[kinds == kind]])
+            layer.data = {"edges": edges, "kinds": kinds}
+        elif key == "boundary-centres":
             bc = data.boundary_centres
             for cls, item in self.centre_items.items():
                 item.setData(pos=bc.centres[bc.classes == cls])
-            self.layers["boundary-centres"].data = {
-                "triangles": bc.triangles, "centres": bc.centres, "classes": bc.classes}
-        if self.layers["all-centres"].visible:
+            layer.data = {"triangles": bc.triangles, "centres": bc.centres,
+                          "classes": bc.classes}
+        elif key == "all-centres":
             centres = data.centres
             self.all_centres_item.setData(pos=centres[np.isfinite(centres).all(axis=1)])
-            self.layers["all-centres"].data = {"centres": centres}
-        if self.layers["voronoi"].visible:
+            layer.data = {"centres": centres}
+        elif key == "voronoi":
             self.voronoi_item.set_segments(data.voronoi_edges)
-            self.layers["voronoi"].data = {"edges": data.voronoi_edges}
+            layer.data = {"edges": data.voronoi_edges}
+
+    def _draw_regions(self, data) -> None:
+        """One filled outline per material id; the items are kept and reused across meshes."""
+        layer = self.layers["fill-region"]
+        ids = data.region_ids
+        for region_id in ids:
+            rid = int(region_id)
+            color = self._region_color(rid)
+            item = self._region_items.get(rid)
+            if item is None:
+                item = PathItem()
+                item.setZValue(Z["fill-region"])
+                self.view_box.addItem(item, ignoreBounds=True)
+                self._region_items[rid] = item
+            item.setBrush(QtGui.QBrush(with_alpha(color, 150)))
+            item.set_triangle_set(data, data.regions == region_id)
+            item.setVisible(layer.visible)
+        wanted = {int(r) for r in ids}
+        for rid, item in self._region_items.items():
+            if rid not in wanted:
+                item.clear()
+        self.region_fill_items = [self._region_items[int(r)] for r in ids]
+        layer.items = list(self._region_items.values())
+        layer.data = {"region_ids": ids, "regions": data.regions}
 
     def show_layer(self, key: str, visible: bool) -> None:
-        """Switch a layer, computing its arrays first when it becomes visible."""
-        self.layers[key].visible = visible
-        if visible:
-            self._refresh_optional()
+        """Switch a layer, building it first when it becomes visible and is stale."""
         self.set_visible(key, visible)
 
     # -- refinement step ----------------------------------------------------------------------
     def set_step(self, event, points=None, triangles=None) -> None:
-        """Mark what a refinement step does (peek's dict) on the current mesh; None clears."""
+        """Mark what the next refinement step does (a Refiner.peek() record) on the mesh it
+        was planned on (points (n, 2), triangles (m, 3)); None clears.
+
+        ``layer.data`` keeps the record and what was drawn from it: ``lepp`` (triangle ids, in
+        path order), ``lepp_corners`` (k, 3, 2), ``terminal_xy`` and ``split_xy`` (2, 2),
+        ``point`` (x, y).
+        """
         layer = self.layers["step"]
-        empty2 = np.zeros((0, 2))
         if not event or points is None or triangles is None:
-            self.step_target_item.setPath(QtGui.QPainterPath())
-            self.step_lepp_item.setPath(QtGui.QPainterPath())
-            self.step_edge_item.setPath(QtGui.QPainterPath())
-            self.step_point_item.setData(pos=empty2)
+            for item in (self.step_target_item, self.step_lepp_item, self.step_path_item,
+                         self.step_edge_item, self.step_split_item):
+                item.clear()
+            self.step_point_item.setData(pos=np.zeros((0, 2)))
             layer.data = {}
             return
         n_t = len(triangles)
+        lepp = [int(t) for t in (event.get("lepp") or []) if 0 <= t < n_t]
+        corners = points[triangles[lepp]] if lepp else np.zeros((0, 3, 2))
+        self.step_lepp_item.set_triangles(corners)
         target = event.get("target")
-        lepp = [t for t in (event.get("lepp") or []) if 0 <= t < n_t]
-        self.step_target_item.set_triangles(
-            points[triangles[[target]]] if target is not None and 0 <= target < n_t
-            else np.zeros((0, 3, 2)))
-        self.step_lepp_item.set_triangles(points[triangles[lepp]] if lepp
-                                          else np.zeros((0, 3, 2)))
-        edge = event.get("terminal_edge")
-        self.step_edge_item.set_segments(points[list(edge)][None] if edge is not None
-                                         else np.zeros((0, 2, 2)))
+        has_target = target is not None and 0 <= target < n_t
+        self.step_target_item.set_triangles(points[triangles[[target]]] if has_target
+                                            else np.zeros((0, 3, 2)))
+        # The path's direction: a dashed line through the centroids, target to terminal.
+        self.step_path_item.set_polyline(corners.mean(axis=1) if len(lepp) > 1
+                                         else np.zeros((0, 2)))
+        terminal = event.get("terminal_edge")
+        terminal_xy = points[list(terminal)] if terminal is not None else np.zeros((0, 2))
+        self.step_edge_item.set_segments(terminal_xy)
+        split = event.get("split_edge")
+        other = split is not None and terminal is not None and set(split) != set(terminal)
+        split_xy = points[list(split)] if other else np.zeros((0, 2))
+        self.step_split_item.set_segments(split_xy)
         point = event.get("point")
-        self.step_point_item.setData(pos=np.array([point], float) if point is not None
-                                     else empty2)
-        layer.data = dict(event)
+        xy = np.array([point], float) if point is not None else np.zeros((0, 2))
+        self.step_point_item.setData(pos=xy)
+        layer.data = {**event, "lepp": lepp, "lepp_corners": corners,
+                      "terminal_xy": terminal_xy, "split_xy": split_xy,
+                      "point": tuple(xy[0]) if len(xy) else None}
+
+
+MESH_LAYERS = ("fill-region", "fill-quality", "small-angles", "boundary-obtuse",
+               "interface-obtuse", "mesh", "voronoi", "constrained", "all-centres",
+               "boundary-centres")

@@ -1,8 +1,13 @@
 """Start the app: ``run_gui(args)``, used by ``leppmesh gui``.
 
-With ``args.screenshot`` the app runs as a script: it loads the geometry, meshes it, takes
-``args.steps`` refinement steps (when stepping exists), renders the window at 1280x800 into
-the PNG and returns 0 without entering the event loop (works under QT_QPA_PLATFORM=offscreen).
+Interactive: the geometry given (an example, by default the spiral, or a file) opens ready to
+step: its constrained Delaunay triangulation shown with the first step planned.
+
+With ``args.screenshot`` the app runs as a script and returns without entering the event loop
+(works under QT_QPA_PLATFORM=offscreen): it loads the geometry, then either meshes it
+(``args.steps`` None: the final mesh) or takes ``args.steps`` real refinement steps from the
+triangulation (the plan of the next step drawn), renders the window at 1280x800 into the PNG
+and returns 0.
 """
 
 from __future__ import annotations
@@ -49,8 +54,8 @@ def run_gui(args) -> int:
         return _scripted(app, window, args, screenshot)
     window.show()
     window.offer_recovery()
-    if window.document.state.is_empty:
-        _load(window, args)
+    if window.document.state.is_empty and _load(window, args):
+        window.start_stepping()  # ready to step: the triangulation and the first step shown
     return app.exec()
 
 
@@ -60,13 +65,12 @@ def _scripted(app, window, args, screenshot) -> int:
     _load(window, args)
     app.processEvents()
     if not window.document.state.is_empty:
-        window.mesh_now(synchronous=True)
-        steps = getattr(args, "steps", None) or 0
-        if steps and window.stepper.available and window.stepper.base_mesh is not None:
-            for _ in range(int(steps)):
-                if window.stepper.step() is None:
-                    break
-            window._stepper_peek(window.stepper.peek())
+        steps = getattr(args, "steps", None)
+        if steps is None:
+            window.mesh_now(synchronous=True)
+        elif window.start_stepping():
+            # N real steps of the refinement, then the plan of step N + 1 is drawn.
+            window.stepper.advance(int(steps))
     ok = window.save_screenshot(screenshot, SCREENSHOT_SIZE)
     # Nothing was edited: close without prompting and leave no timers or threads behind.
     window.document.undo_stack.setClean()

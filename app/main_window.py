@@ -28,7 +28,7 @@ from .layers import LayerStack
 from .mesh_data import MeshData
 from .meshing import MeshJob, run_meshing
 from .panels import LayersPanel, StatisticsPanel, VertexTable
-from .stepper import Stepper
+from .stepper import Stepper, describe
 from .tools import InsertVertexTool, PolylineTool, RegionTool, SelectTool
 
 AUTOSAVE_SECONDS = 60
@@ -67,8 +67,10 @@ class MainWindow(QtWidgets.QMainWindow):
         self.problems: list = []
         self.mesh = None
         self.mesh_data: MeshData | None = None
-        self.stages: dict = {}
+        self.stage_rows: dict = {}
+        self.inserted: dict = {}
         self.job: MeshJob | None = None
+        self._cdt_row = None
         self._drag_base: tuple[int, GeometryState] | None = None
 
         self.canvas = Canvas(self.document)
@@ -89,6 +91,11 @@ class MainWindow(QtWidgets.QMainWindow):
         self.stepper.peeked.connect(self._stepper_peek)
         self.stepper.message.connect(self.show_message)
         self.stepper.statsChanged.connect(self._stepper_stats)
+        self.stepper.busyChanged.connect(self._stepper_busy)
+        self.stepper.progressed.connect(self._stepper_progress)
+        self.stepper.start_callback = self.start_stepping
+        self.stepper.can_start = lambda: self.document.state.n_vertices >= 3
+        self.stepper.settings = self.mesh_settings
 
         self.autosave_timer = QtCore.QTimer(self)
         self.autosave_timer.timeout.connect(self.autosave)
@@ -172,9 +179,10 @@ class MainWindow(QtWidgets.QMainWindow):
         self.fit_action = self._action("&Fit to geometry", lambda: self.canvas.fit(), "F",
                                        "Zoom to show everything")
         self.mesh_action = self._action("&Mesh", self.mesh_now, "Ctrl+M",
-                                        "Triangulate the geometry with the settings shown",
-                                        icon=sp.SP_MediaPlay)
-        self.cancel_action = self._action("&Cancel meshing", self.cancel_meshing, "Esc")
+                                        "Mesh the geometry with the settings shown: "
+                                        "triangulation, then refinement (Ctrl+M)")
+        self.cancel_action = self._action("&Cancel", self.cancel_meshing, "Esc",
+                                          "Stop the meshing or refinement run in progress")
         self.cancel_action.setEnabled(False)
         self.clear_mesh_action = self._action("C&lear mesh", self.clear_mesh)
         self.tool_group = QtGui.QActionGroup(self)
@@ -208,7 +216,7 @@ class MainWindow(QtWidgets.QMainWindow):
             self.docks[key] = dock
         self.tabifyDockWidget(self.docks["statistics"], self.docks["vertices"])
         self.docks["statistics"].raise_()
-        self.resizeDocks([self.docks["layers"], self.docks["statistics"]], [340, 340],
+        self.resizeDocks([self.docks["layers"], self.docks["statistics"]], [360, 360],
                          QtCore.Qt.Orientation.Horizontal)
         self.resizeDocks([self.docks["layers"], self.docks["statistics"]], [390, 410],
                          QtCore.Qt.Orientation.Vertical)
@@ -280,12 +288,13 @@ class MainWindow(QtWidgets.QMainWindow):
         self.addToolBar(QtCore.Qt.ToolBarArea.LeftToolBarArea, tools)
         meshing = self.addToolBar("Meshing")
         meshing.setObjectName("toolbar-mesh")
+        meshing.setToolButtonStyle(QtCore.Qt.ToolButtonStyle.ToolButtonTextBesideIcon)
         meshing.addWidget(QtWidgets.QLabel(" min angle "))
         self.min_angle_box = QtWidgets.QDoubleSpinBox()
         self.min_angle_box.setRange(0.0, 40.0)
         self.min_angle_box.setDecimals(1)
         self.min_angle_box.setSuffix("\N{DEGREE SIGN}")
-        self.min_angle_box.setValue(30.0 if self.stepper.available else 0.0)
+        self.min_angle_box.setValue(30.0)
         self.min_angle_box.setToolTip("Smallest angle wanted (0: the plain constrained "
                                       "Delaunay triangulation)")
         meshing.addWidget(self.min_angle_box)
@@ -295,11 +304,14 @@ class MainWindow(QtWidgets.QMainWindow):
         self.max_area_box.setDecimals(4)
         self.max_area_box.setSpecialValueText("none")
         self.max_area_box.setToolTip("Largest triangle area (none: no limit)")
+        self.max_area_box.setFixedWidth(96)
         meshing.addWidget(self.max_area_box)
         meshing.addAction(self.mesh_action)
         meshing.addSeparator()
         meshing.addActions(self.stepper.actions)
         meshing.addWidget(self.stepper.speed)
+        meshing.addWidget(self.stepper.speed_label)
+        self.meshing_toolbar = meshing
 
     # -- status -----------------------------------------------------------------------------
     def show_message(self, text: str) -> None:
@@ -426,8 +438,9 @@ class MainWindow(QtWidgets.QMainWindow):
                                              open_segment_mask=state.segment_kinds == INTERFACE)
         self.layers.set_problems(self.problems)
         self.vertex_table.vertex_model.set_state(state)
-        if self.mesh is not None:
+        if self.mesh is not None or self.stepper.has_session:
             self.clear_mesh()
+        self.stepper.update_enabled()
         if self.problems:
             first = self.problems[0]
             more = f" (and {len(self.problems) - 1} more)" if len(self.problems) > 1 else ""
@@ -458,12 +471,18 @@ class MainWindow(QtWidgets.QMainWindow):
         if path:
             self.open_path(path, ask=False)
 
-    def open_example(self, name: str) -> bool:
+    def open_example(self, name: str, step: bool = True) -> bool:
+        """Open a bundled example; with ``step``, ready to step (its triangulation shown with
+        the first step planned)."""
         path = _example_path(name)
         if path is None:
             self.show_message(f"No example named {name!r}")
             return False
-        return self.open_path(path)
+        if not self.open_path(path):
+            return False
+        if step:
+            self.start_stepping()
+        return True
 
     def open_path(self, path, ask: bool = True) -> bool:
         """Open a geometry file; False (with a message) when it cannot be read."""
@@ -566,10 +585,10 @@ class MainWindow(QtWidgets.QMainWindow):
         if not self.maybe_save():
             event.ignore()
             return
-        self.stepper.stop()
-        self.cancel_meshing()
+        self.stepper.shutdown()
         if self.job is not None:
-            self.job.wait(5000)
+            self.job.cancel()
+            self.job.wait(10000)
         self.autosave_timer.stop()
         config.recovery_path().unlink(missing_ok=True)
         event.accept()
@@ -579,10 +598,15 @@ class MainWindow(QtWidgets.QMainWindow):
         max_area = self.max_area_box.value()
         return self.min_angle_box.value(), (max_area if max_area > 0 else None)
 
+    @property
+    def busy(self) -> bool:
+        return self.job is not None or self.stepper.busy
+
     def mesh_now(self, synchronous: bool = False) -> None:
-        """Mesh the geometry: in a worker thread (the window stays responsive), or here."""
-        if self.job is not None:
-            self.show_message("Meshing is already running")
+        """Mesh the geometry (meshcore.mesh_geometry): in a worker thread (the window stays
+        responsive), or here. Stepping then starts at the end of the refinement."""
+        if self.busy:
+            self.show_message("A run is in progress: wait for it or cancel it (Esc)")
             return
         state = self.document.state
         if state.n_vertices < 3:
@@ -598,25 +622,32 @@ class MainWindow(QtWidgets.QMainWindow):
             except Exception as error:  # noqa: BLE001 - reported, never a crash
                 self._mesh_failed(error)
             else:
-                self._mesh_succeeded(result)
+                self._mesh_succeeded(result, geometry, state)
             return
         self.job = MeshJob(geometry, min_angle, max_area, self)
         self.job.progressed.connect(self._mesh_progress)
-        self.job.succeeded.connect(self._mesh_succeeded)
+        self.job.succeeded.connect(lambda r, g=geometry, st=state: self._mesh_succeeded(r, g, st))
         self.job.failed.connect(self._mesh_failed)
         self.job.cancelled.connect(self._mesh_cancelled)
         self.job.finished.connect(self._job_done)
-        self.progress.setValue(0)
-        self.progress.setVisible(True)
-        self.cancel_button.setVisible(True)
-        self.cancel_action.setEnabled(True)
-        self.mesh_action.setEnabled(False)
+        self._set_busy(True, determinate=True)
         self.job.start()
 
     def cancel_meshing(self) -> None:
         if self.job is not None:
             self.job.cancel()
             self.show_message("Cancelling...")
+        elif self.stepper.busy:
+            self.stepper.cancel()
+
+    def _set_busy(self, busy: bool, determinate: bool = False) -> None:
+        self.progress.setRange(0, 1000 if determinate else 0)
+        self.progress.setValue(0)
+        self.progress.setVisible(busy)
+        self.cancel_button.setVisible(busy)
+        self.cancel_action.setEnabled(busy)
+        self.mesh_action.setEnabled(not busy)
+        self.stepper.update_enabled()
 
     def _mesh_progress(self, fraction: float, message: str) -> None:
         self.progress.setValue(int(1000 * max(0.0, min(1.0, fraction))))
@@ -625,32 +656,40 @@ class MainWindow(QtWidgets.QMainWindow):
 
     def _job_done(self) -> None:
         job, self.job = self.job, None
-        self.progress.setVisible(False)
-        self.cancel_button.setVisible(False)
-        self.cancel_action.setEnabled(False)
-        self.mesh_action.setEnabled(True)
+        self._set_busy(False)
         if job is not None:
             job.deleteLater()
 
-    def _mesh_succeeded(self, result: dict) -> None:
+    def _mesh_succeeded(self, result, geometry=None, state=None) -> None:
+        if state is not None and state is not self.document.state:
+            self.show_message("The geometry changed while meshing: mesh again (Ctrl+M)")
+            self.meshFinished.emit(False)
+            return
         min_angle, max_area = self.mesh_settings()
-        self.set_mesh(result["mesh"], result.get("stages"))
-        data = self.mesh_data
-        summary = data.summary()
-        text = (f"Meshed: {summary['vertices']} vertices, {summary['triangles']} triangles, "
+        inserted = dict(result.inserted or {})
+        self.set_mesh(result.mesh, result.stages, inserted, threshold=min_angle)
+        summary = self.mesh_data.summary() if self.mesh_data is not None else {}
+        text = (f"Meshed: {summary.get('vertices', 0)} vertices, "
+                f"{summary.get('triangles', 0)} triangles, "
                 f"min angle {summary.get('min_angle', 0):.2f}\N{DEGREE SIGN}, "
+                f"{sum(inserted.values())} points inserted, "
                 f"{summary.get('boundary_obtuse', 0)} boundary-obtuse, "
                 f"{summary.get('interface_obtuse', 0)} interface-obtuse")
-        repairs = list(getattr(result["mesh"], "repairs", []) or [])
+        repairs = list(getattr(result.mesh, "repairs", []) or [])
         if repairs:
             text += f"; {len(repairs)} repairs made (marked)"
-        self.show_message(text)
-        self.stepper.set_mesh(result["stages"].get("delaunay", result["mesh"]), min_angle,
-                              max_area)
+        self.stepper.start(geometry=geometry if geometry is not None
+                           else self.document.state.to_geometry(),
+                           min_angle=min_angle, max_area=max_area,
+                           end_steps=sum(inserted.values()))
+        self.show_message(text + ". Back (Shift+F10) steps back from the end")
         self.meshFinished.emit(True)
 
     def _mesh_failed(self, error) -> None:
         self.show_message(f"Meshing failed: {error}")
+        partial = getattr(error, "mesh", None)
+        if partial is not None:
+            self.set_mesh(partial)
         location = getattr(error, "location", None)
         if location is not None:
             self.layers.set_problems([*self.problems, checks.Problem(
@@ -662,28 +701,31 @@ class MainWindow(QtWidgets.QMainWindow):
         self.show_message("Meshing cancelled")
         self.meshFinished.emit(False)
 
-    def set_mesh(self, mesh, stages: dict | None = None) -> None:
-        """Show a mesh and its statistics (None clears)."""
-        from .panels.statistics import quality_stage_row
-
+    def set_mesh(self, mesh, rows: dict | None = None, inserted: dict | None = None,
+                 threshold: float | None = None) -> None:
+        """Show a mesh (None clears), its layers, the histogram, and the statistics: ``rows``
+        maps "delaunay", "lepp", "final" to meshcore.quality.stage_row dicts (None: the
+        mesh's own row), ``inserted`` counts inserted points per case."""
         self.mesh = mesh
-        self.stages = dict(stages or {})
         if mesh is None:
             self.mesh_data = None
+            self.stage_rows, self.inserted = {}, {}
             self.layers.set_mesh(None)
-            self.stats_panel.set_stages([])
-            self.stats_panel.set_angles(None, None)
             self.layers.set_step(None)
+            self.stats_panel.set_stages([])
+            self.stats_panel.set_cases(None)
+            self.stats_panel.set_angles(None, None)
             return
-        min_angle, _ = self.mesh_settings()
-        threshold = min_angle if min_angle > 0 else 30.0
+        if threshold is None:
+            threshold = self.mesh_settings()[0]
+        threshold = threshold if threshold > 0 else 30.0
         self.mesh_data = MeshData(mesh, threshold)
         self.layers.set_mesh(self.mesh_data, self.document.state)
-        titles = {"delaunay": "Delaunay", "lepp": "Lepp-Delaunay", "final": "Final mesh"}
-        rows = [(titles.get(k, k), quality_stage_row(m, threshold))
-                for k, m in self.stages.items()] or [("Mesh", quality_stage_row(mesh,
-                                                                               threshold))]
-        self.stats_panel.set_stages(rows)
+        self.layers.set_step(None)
+        self.stage_rows = dict(rows) if rows else {"final": self.mesh_data.stage_row()}
+        self.inserted = dict(inserted or {})
+        self._show_rows()
+        self.stats_panel.set_cases(self.inserted if inserted is not None else None)
         self.stats_panel.set_angles(self.mesh_data.min_angles, self.mesh_data.max_angles,
                                     threshold)
         repairs = list(getattr(mesh, "repairs", []) or [])
@@ -691,27 +733,77 @@ class MainWindow(QtWidgets.QMainWindow):
             self.layers.set_problems([*self.problems, *(checks.Problem(
                 r.kind, f"repaired: {r.message}", r.x, r.y) for r in repairs)])
 
+    def _show_rows(self, lepp_title: str = "Lepp-Delaunay") -> None:
+        titles = {"delaunay": "Delaunay", "lepp": lepp_title, "final": "Final"}
+        self.stats_panel.set_stages([(titles.get(k, k), row)
+                                     for k, row in self.stage_rows.items()])
+
     def clear_mesh(self) -> None:
-        self.stepper.set_mesh(None)
+        self.stepper.clear()
         self.set_mesh(None)
 
     # -- stepping ---------------------------------------------------------------------------------
+    def start_stepping(self) -> bool:
+        """Triangulate the geometry (constrained Delaunay) and get ready to step through its
+        refinement with the settings shown; False (with a message) when that cannot be."""
+        if self.busy:
+            self.show_message("A run is in progress: wait for it or cancel it (Esc)")
+            return False
+        state = self.document.state
+        if state.n_vertices < 3:
+            self.show_message("Nothing to step: draw the outer boundary first (B)")
+            return False
+        try:
+            from meshcore.cdt import build_cdt
+
+            cdt = build_cdt(state.to_geometry())
+        except Exception as error:  # noqa: BLE001 - reported, never a crash
+            self._mesh_failed(error)
+            return False
+        min_angle, max_area = self.mesh_settings()
+        self.stepper.start(cdt, min_angle, max_area)
+        self.show_message("Ready to step from the constrained Delaunay triangulation. "
+                          + describe(self.layers.layers["step"].data or None))
+        return True
+
     def _stepper_mesh(self, mesh) -> None:
-        self.mesh = mesh
-        self.set_mesh(mesh, {"lepp": mesh})
+        threshold = self.stepper.min_angle
+        self.mesh = mesh.copy()
+        self.mesh_data = MeshData(self.mesh, threshold if threshold > 0 else 30.0)
+        self.layers.set_mesh(self.mesh_data, self.document.state)
+        self.stats_panel.set_angles(self.mesh_data.min_angles, self.mesh_data.max_angles,
+                                    self.mesh_data.angle_threshold)
 
     def _stepper_peek(self, event) -> None:
         data = self.mesh_data
-        if data is None:
+        if data is None or event is None:
             self.layers.set_step(None)
             return
         self.layers.set_step(event, data.points, data.triangles)
 
     def _stepper_stats(self, stats) -> None:
-        if isinstance(stats, dict):
-            cases = stats.get("cases") or stats.get("inserted_per_case")
-            if isinstance(cases, dict):
-                self.stats_panel.set_cases(cases)
+        """The table during stepping: the triangulation's row, the current mesh's (from the
+        arrays just drawn), and the final row once the refinement is done."""
+        from meshcore.quality import stage_row
+
+        cdt = self.stepper.cdt
+        if cdt is not None and (self._cdt_row is None or self._cdt_row[0] is not cdt
+                                or self._cdt_row[1] != self.stepper.min_angle):
+            self._cdt_row = (cdt, self.stepper.min_angle, stage_row(cdt,
+                                                                    self.stepper.min_angle))
+        current = (self.mesh_data.stage_row(self.stepper.min_angle)
+                   if self.mesh_data is not None else None)
+        self.stage_rows = {"delaunay": self._cdt_row[2] if self._cdt_row else None,
+                           "lepp": current, "final": current if stats.get("done") else None}
+        self.inserted = dict(stats.get("inserted") or {})
+        self._show_rows(f"Lepp, step {stats.get('n_inserted', 0)}")
+        self.stats_panel.set_cases(self.inserted)
+
+    def _stepper_busy(self, busy: bool) -> None:
+        self._set_busy(busy or self.job is not None, determinate=False)
+
+    def _stepper_progress(self, n_inserted: int, n_vertices: int) -> None:
+        self.show_message(f"Refining: {n_inserted} points inserted, {n_vertices} vertices")
 
     # -- export -----------------------------------------------------------------------------------
     def export_mesh_dialog(self) -> None:
@@ -731,10 +823,9 @@ class MainWindow(QtWidgets.QMainWindow):
             from meshcore.io import write_mesh
 
             stats = None
-            if self.stages:
-                from .panels.statistics import quality_stage_row
-
-                stats = {k: quality_stage_row(m) for k, m in self.stages.items()}
+            if self.stage_rows:
+                stats = {"stages": {k: r for k, r in self.stage_rows.items() if r},
+                         "inserted": self.inserted}
             write_mesh(self.mesh, path, geometry=self.document.state.to_geometry(),
                        stats=stats)
         except (InputError, OSError, ImportError, ValueError) as error:

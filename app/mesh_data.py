@@ -3,6 +3,9 @@
 Angles, the edge list, the triangles below the angle threshold, the triangles obtuse opposite a
 boundary or interface edge, the circumcentres and where they fall. Views take their arrays
 from here; nothing loops over triangles in Python.
+
+A MeshData is a snapshot: it copies the arrays it reads, so the mesh it came from may go on
+changing (a refinement running in a worker thread) while the views still draw this one.
 """
 
 from __future__ import annotations
@@ -11,28 +14,70 @@ from functools import cached_property
 
 import numpy as np
 
-from meshcore import quality, voronoi
+from meshcore import voronoi
+from meshcore.quality import ANGLE_KEYS, OBTUSE_TOLERANCE
+
+# Above this many (queries x rim edges) the point-in-domain test hands over to the grid locator.
+RAY_CAST_LIMIT = 4_000_000
+
+
+def _angle_stats(angles: np.ndarray) -> dict:
+    """The four angle entries of a stage row over (k, 3) angles (as meshcore.quality)."""
+    if len(angles) == 0:
+        return dict.fromkeys(ANGLE_KEYS)
+    smallest, largest = angles.min(axis=1), angles.max(axis=1)
+    return {"min_angle": float(smallest.min()), "mean_min_angle": float(smallest.mean()),
+            "max_angle": float(largest.max()), "mean_max_angle": float(largest.mean())}
 
 
 class MeshData:
-    """Display arrays of a mesh (the meshcore.mesh.Mesh read-only API)."""
+    """Display arrays of a mesh (the meshcore.mesh.Mesh read-only API).
+
+    points (n_v, 2) float64; triangles (n_t, 3) int64; twins (3 n_t,) int32 (-1 on the rim);
+    neighbors, edge_markers (n_t, 3); regions (n_t,) material id per triangle.
+    """
 
     def __init__(self, mesh, angle_threshold: float = 30.0):
-        self.mesh = mesh
         self.angle_threshold = float(angle_threshold)
-        self.points = np.asarray(mesh.points, dtype=np.float64)
-        self.triangles = np.asarray(mesh.triangles, dtype=np.int64).reshape(-1, 3)
-        self.regions = np.asarray(mesh.regions).reshape(-1)
-        self.neighbors = np.asarray(mesh.neighbors(), dtype=np.int64).reshape(-1, 3)
-        self.edge_markers = np.asarray(mesh.triangle_edge_markers()).reshape(-1, 3)
+        self.points = np.array(mesh.points, dtype=np.float64, order="C")
+        self.triangles = np.array(mesh.triangles, dtype=np.int64).reshape(-1, 3)
+        self.twins = np.array(mesh.twins, dtype=np.int32)
+        self.regions = np.array(mesh.regions).reshape(-1)
+        self.edge_markers = np.array(mesh.triangle_edge_markers()).reshape(-1, 3)
+        self.neighbors = np.where(self.twins >= 0, self.twins // 3, -1).reshape(-1, 3)
+        apex = getattr(mesh, "vertex_apex", None)
+        self.vertex_apex = (np.array(apex) if apex is not None
+                            else np.full(len(self.points), -1, np.int32))
 
     @property
     def n_triangles(self) -> int:
         return len(self.triangles)
 
+    @property
+    def n_vertices(self) -> int:
+        return len(self.points)
+
+    # -- angles, all from one pass over the corners ------------------------------------------
+    # The arithmetic is meshcore.quality's, operation for operation (a difference negated is
+    # the reversed difference, exactly), so angles and obtuse tests agree to the last bit.
+    @cached_property
+    def _corners(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(dot, cross, lengths, squared): dot[t, k] and |cross[t, k]| of the two edge vectors
+        leaving corner k; lengths[t, k] and squared[t, k] of edge k (corner k to k + 1)."""
+        c = self.points[self.triangles]
+        d = c[:, [1, 2, 0]] - c                      # d[:, k]: corner k -> corner k + 1
+        back = -d[:, [2, 0, 1]]                      # corner k -> corner k - 1
+        dot = d[..., 0] * back[..., 0] + d[..., 1] * back[..., 1]
+        cross = np.abs(d[..., 0] * back[..., 1] - d[..., 1] * back[..., 0])
+        squared = d[..., 0] ** 2 + d[..., 1] ** 2
+        lengths = np.hypot(d[..., 0], d[..., 1])
+        return dot, cross, lengths, squared
+
     @cached_property
     def angles(self) -> np.ndarray:
-        return quality.triangle_angles(self.points, self.triangles)
+        """(n_triangles, 3) degrees; column k is the angle at triangles[:, k]."""
+        dot, cross, _, _ = self._corners
+        return np.degrees(np.arctan2(cross, dot))
 
     @cached_property
     def min_angles(self) -> np.ndarray:
@@ -43,31 +88,12 @@ class MeshData:
         return self.angles.max(axis=1) if self.n_triangles else np.zeros(0)
 
     @cached_property
-    def edges(self) -> np.ndarray:
-        """(n_edges, 2) vertex pairs, each edge once."""
-        t = np.arange(self.n_triangles)[:, None]
-        once = (self.neighbors < 0) | (t < self.neighbors)
-        t_once, k_once = np.nonzero(once)
-        return np.stack([self.triangles[t_once, k_once],
-                         self.triangles[t_once, (k_once + 1) % 3]], axis=1)
-
-    @cached_property
-    def edge_kinds(self) -> np.ndarray:
-        """(n_triangles, 3) int8 kind of each triangle edge, -1 when free."""
-        return voronoi.triangle_edge_kinds_of(self.points, self.triangles, self.neighbors,
-                                              self.edge_markers)
-
-    @cached_property
-    def constrained(self) -> tuple[np.ndarray, np.ndarray]:
-        """(edges (k, 2) vertex pairs, kinds (k,) int8) of the constrained edges, once each."""
-        edges, _, kinds = voronoi.constrained_edges_of(self.points, self.triangles,
-                                                       self.neighbors, self.edge_markers)
-        return edges, kinds
-
-    @cached_property
     def _obtuse_opposite(self) -> np.ndarray:
-        """(n_triangles, 3) bool: the angle opposite edge k (at vertex k + 2) is obtuse."""
-        return quality.obtuse_corners(self.points, self.triangles)[:, [2, 0, 1]]
+        """(n_triangles, 3) bool: the angle opposite edge k (at corner k + 2) is obtuse, beyond
+        rounding (the test of meshcore.quality.obtuse_corners)."""
+        dot, _, lengths, _ = self._corners
+        obtuse = dot < -OBTUSE_TOLERANCE * (lengths * lengths[:, [2, 0, 1]])
+        return obtuse[:, [2, 0, 1]]
 
     @cached_property
     def boundary_obtuse_mask(self) -> np.ndarray:
@@ -85,6 +111,60 @@ class MeshData:
     def small_angle_mask(self) -> np.ndarray:
         return self.min_angles < self.angle_threshold
 
+    def stage_row(self, min_angle: float | None = None) -> dict:
+        """meshcore.quality.stage_row of this mesh (the same dict, bit for bit, as the tests
+        check), from the arrays computed once for drawing: the core's function recomputes
+        them all, which costs a per-step redraw as much again."""
+        min_angle = self.angle_threshold if min_angle is None else float(min_angle)
+        angles = self.angles
+        small = angles < min_angle
+        constrained = self.edge_markers != 0
+        corner = constrained & np.roll(constrained, 1, axis=1)
+        stuck = (corner & small).any(axis=1)
+        if self.n_triangles:
+            _, _, _, squared = self._corners
+            k = squared.argmin(axis=1)
+            rows = np.arange(len(k))
+            a = self.vertex_apex[self.triangles[rows, k]]
+            b = self.vertex_apex[self.triangles[rows, (k + 1) % 3]]
+            free = self.edge_markers[rows, k] == 0
+            stuck |= small.any(axis=1) & free & (a >= 0) & (a == b)
+        row = {"vertices": int(self.n_vertices), "triangles": int(self.n_triangles)}
+        row.update(_angle_stats(angles[~stuck]))
+        obtuse = self.boundary_obtuse_mask | self.interface_obtuse_mask
+        row["boundary_obtuse"] = int(obtuse.sum())
+        if stuck.any():
+            row["constrained"] = {"triangles": int(stuck.sum()), **_angle_stats(angles[stuck])}
+        return row
+
+    # -- edges ---------------------------------------------------------------------------------
+    @cached_property
+    def edges(self) -> np.ndarray:
+        """(n_edges, 2) vertex pairs, each edge once."""
+        e = np.arange(len(self.twins))
+        once = np.flatnonzero((self.twins < 0) | (e < self.twins))
+        flat = self.triangles.reshape(-1)
+        nxt = np.where(once % 3 == 2, once - 2, once + 1)
+        return np.stack([flat[once], flat[nxt]], axis=1)
+
+    @cached_property
+    def edge_kinds(self) -> np.ndarray:
+        """(n_triangles, 3) int8 kind of each triangle edge, -1 when free."""
+        return voronoi.triangle_edge_kinds_of(self.points, self.triangles, self.neighbors,
+                                              self.edge_markers)
+
+    @cached_property
+    def constrained(self) -> tuple[np.ndarray, np.ndarray]:
+        """(edges (k, 2) vertex pairs, kinds (k,) int8) of the constrained edges, once each."""
+        edges, _, kinds = voronoi.constrained_edges_of(self.points, self.triangles,
+                                                       self.neighbors, self.edge_markers)
+        return edges, kinds
+
+    @cached_property
+    def region_ids(self) -> np.ndarray:
+        return np.unique(self.regions)
+
+    # -- circumcentres ---------------------------------------------------------------------------
     @cached_property
     def centres(self) -> np.ndarray:
         return voronoi.circumcentres(self.points, self.triangles)
@@ -95,8 +175,77 @@ class MeshData:
 
     @cached_property
     def boundary_centres(self) -> voronoi.BoundaryCentres:
-        return voronoi.boundary_centres_of(self.points, self.triangles, self.regions,
-                                           self.edge_markers, self.locator)
+        """What meshcore.voronoi.boundary_centres_of computes, located by walking.
+
+        A circumcentre lies near its triangle, so a walk from the triangle finds where it
+        falls in a few steps; the core's grid locator is built (for the whole mesh) only for
+        the rare centre a walk cannot settle.
+        """
+        ids = np.flatnonzero((self.edge_markers != 0).any(axis=1))
+        tri = self.triangles[ids]
+        centres = voronoi.circumcentres(self.points, tri)
+        inside_triangle = voronoi.nonobtuse_mask(self.points, tri)
+        inside_region = inside_triangle.copy()
+        rest = np.flatnonzero(~inside_triangle)
+        if len(rest):
+            inside_region[rest] = self._in_own_region(ids[rest], centres[rest])
+        classes = np.full(len(ids), voronoi.OUTSIDE_REGION, np.int8)
+        classes[inside_region] = voronoi.INSIDE_REGION
+        classes[inside_triangle] = voronoi.INSIDE_TRIANGLE
+        return voronoi.BoundaryCentres(ids.astype(np.int64), centres, inside_triangle,
+                                       inside_region, classes)
+
+    def _in_own_region(self, start: np.ndarray, queries: np.ndarray) -> np.ndarray:
+        """(q,) bool: query point q lies in a triangle of the region of triangle start[q]."""
+        from meshcore import kernels
+
+        tri = self.triangles.reshape(-1).astype(np.int32)
+        tw = self.twins
+        regions = self.regions
+        result = np.zeros(len(start), bool)
+        left_mesh, unsure = [], []
+        seed = 12345
+        for q in range(len(start)):
+            own = regions[start[q]]
+            kind, t, e, seed = kernels.locate(self.points, tri, tw, float(queries[q, 0]),
+                                              float(queries[q, 1]), int(start[q]), seed)
+            if kind == kernels.IN_TRIANGLE:
+                result[q] = regions[t] == own
+            elif kind == kernels.ON_EDGE:
+                result[q] = regions[t] == own or (tw[e] >= 0 and regions[tw[e] // 3] == own)
+            elif kind == kernels.LOCATE_FAILED and t < 0:
+                left_mesh.append(q)
+            else:
+                unsure.append(q)
+        if left_mesh:
+            # The walk crossed the rim: outside the domain, unless the domain folds back
+            # (a hole or a notch between the triangle and the point).
+            left_mesh = np.array(left_mesh)
+            inside = self._inside_domain(queries[left_mesh])
+            unsure.extend(left_mesh[inside].tolist())
+        if unsure:
+            unsure = np.array(unsure)
+            own = regions[start[unsure]]
+            where = self.locator.locate(queries[unsure], regions, own)
+            hit = where >= 0
+            result[unsure[hit]] = regions[where[hit]] == own[hit]
+        return result
+
+    def _inside_domain(self, queries: np.ndarray) -> np.ndarray:
+        """(q,) bool by ray casting against the rim of the mesh (outer and hole boundaries);
+        True also where the test would be too costly (the caller then locates exactly)."""
+        rim = np.flatnonzero(self.twins < 0)
+        if len(queries) * len(rim) > RAY_CAST_LIMIT:
+            return np.ones(len(queries), bool)
+        flat = self.triangles.reshape(-1)
+        a = self.points[flat[rim]]
+        b = self.points[flat[np.where(rim % 3 == 2, rim - 2, rim + 1)]]
+        qx, qy = queries[:, :1], queries[:, 1:]
+        straddles = (a[:, 1] > qy) != (b[:, 1] > qy)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x_at = a[:, 0] + (qy - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
+        crossings = np.count_nonzero(straddles & (qx < x_at), axis=1)
+        return crossings % 2 == 1
 
     @cached_property
     def voronoi_edges(self) -> np.ndarray:

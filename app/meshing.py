@@ -1,13 +1,12 @@
 """Meshing off the GUI thread, with progress and cancel.
 
-The job calls ``meshcore.triangulate`` (the same entry point as the command line). Cancel is
+The job calls ``meshcore.mesh_geometry`` (the same entry point as the command line): the
+constrained Delaunay triangulation, then the Lepp-Delaunay refinement. Cancel is
 cooperative: the progress callback raises when the user has cancelled, which unwinds the core
 at its next report; a result that arrives after a cancel is dropped.
 """
 
 from __future__ import annotations
-
-import inspect
 
 from PySide6 import QtCore
 
@@ -16,28 +15,13 @@ class Cancelled(Exception):
     """Raised inside the progress callback to stop a cancelled run."""
 
 
-def run_meshing(geometry, min_angle: float, max_area: float | None, progress=None,
-                with_cdt: bool = True) -> dict:
-    """Mesh a geometry; returns {"mesh": final, "stages": {"delaunay": cdt, "final": final}}.
+def run_meshing(geometry, min_angle: float, max_area: float | None, progress=None):
+    """``meshcore.mesh_geometry`` with the app's settings: a MeshResult (.mesh, .stages rows,
+    .inserted per case, .seconds)."""
+    from meshcore import mesh_geometry
 
-    The constrained Delaunay triangulation is the paper's first stage; when refinement was
-    asked for, it is computed too so the statistics can show both.
-    """
-    from meshcore import triangulate
-
-    accepts_progress = "progress" in inspect.signature(triangulate).parameters
-    kwargs = {"progress": progress} if accepts_progress and progress is not None else {}
-    refine = min_angle > 0 or max_area is not None
-    stages = {}
-    if not refine or with_cdt:
-        cdt = triangulate(geometry, **kwargs)
-        stages["delaunay"] = cdt
-    if refine:
-        mesh = triangulate(geometry, min_angle=min_angle, max_area=max_area, **kwargs)
-        stages["final"] = mesh
-    else:
-        mesh = stages["delaunay"]
-    return {"mesh": mesh, "stages": stages}
+    kwargs = {"progress": progress} if progress is not None else {}
+    return mesh_geometry(geometry, min_angle=min_angle, max_area=max_area, **kwargs)
 
 
 class MeshJob(QtCore.QThread):

@@ -1,31 +1,43 @@
-"""Watch the refinement one step at a time: Step, Back, Play/Pause, Run to end of phase, Reset.
+"""Watch the refinement one step at a time: Step, Back, Play/Pause, Run to end (of phase), Reset.
 
-Drives the core's resumable refinement (``meshcore.refine.Refiner``)::
+Drives the core's resumable refinement, the same loop batch runs use
+(``meshcore.refine.Refiner``)::
 
-    r = Refiner(mesh, min_angle=30.0, max_area=None)
-    r.peek()  -> dict | None   # phase ("lepp" | "obtuse"), case, target, lepp, terminal_edge,
-                               # point, reason: what the next step will do; None when done
-    r.step()  -> dict          # peek's keys + "flips", "new_triangles"
-    r.back()                   # exact: restores the mesh before the last step
-    r.run_to_phase_end(progress=None, cancel=None)
-    r.run_to_end(progress=None, cancel=None)
-    r.mesh                     # the current Mesh
-    r.stats()                  # counters, among them inserted points per case
+    r = Refiner(cdt_mesh, min_angle=30.0, max_area=None)
+    r.peek()  -> dict | None   # what the next step will do (target, lepp, terminal_edge,
+                               # split_edge, point, reason, ...); None when done
+    r.step()  -> dict | None   # peek's keys + "flips", "new_triangles"
+    r.back()  -> bool          # exact undo of the last step
+    r.run_steps(n), r.run_to_end(progress, cancel), r.run_to_phase_end(progress, cancel)
+    r.mesh, r.inserted(), r.stats(), r.n_inserted
 
-Until that module exists every action stays disabled, with a tooltip saying why. The
-refiner factory is injectable so the controls can be tested against a stand-in.
+A session starts from a constrained Delaunay triangulation (:meth:`Stepper.start`). After a
+batch "Mesh" the session starts *at the end* (``pending_end``): the final mesh is on screen
+and no refiner exists yet; the first Back replays all but the last step in the worker thread
+(same input, same steps, same mesh), which is where one step back from the end lies.
+
+Long runs (to the end, to the end of the phase, the replay) go to a worker thread; while one
+runs, nothing else touches the refiner (every action is disabled) and the views keep drawing
+their last snapshot. Signals: ``meshChanged(mesh)`` after every change, then
+``peeked(dict | None)`` with the next step; ``message(str)``; ``statsChanged(dict)``
+(Refiner.stats(): the current table row and the inserted points per case);
+``busyChanged(bool)``; ``progressed(n_inserted, n_vertices)`` during a run.
 """
 
 from __future__ import annotations
 
+import inspect
+
 from PySide6 import QtCore, QtGui, QtWidgets
 
-STEP_API = ("peek", "step", "back", "run_to_phase_end", "run_to_end", "stats")
-UNAVAILABLE = "Stepping needs meshcore.refine (the Lepp refinement), which is not built yet"
+STEP_API = ("peek", "step", "back", "reset", "run_steps", "run_to_phase_end", "run_to_end",
+            "stats", "inserted")
+UNAVAILABLE = "Stepping needs meshcore.refine.Refiner with peek/step/back (not found)"
+PHASE_NAMES = {"lepp": "Lepp-Delaunay", "obtuse": "obtuse-angle postprocess"}
 
 
 def default_refiner_factory():
-    """``meshcore.refine.Refiner``, or None while it lacks the stepping API."""
+    """``meshcore.refine.Refiner``, or None when it lacks the stepping API."""
     try:
         from meshcore.refine import Refiner
     except ImportError:
@@ -36,46 +48,132 @@ def default_refiner_factory():
 
 
 def describe(event: dict | None) -> str:
-    """The status line for a peek or step record."""
+    """The status line for a peek record: what the next step will do."""
     if not event:
         return "Refinement finished: no step left"
-    phase = {"lepp": "Lepp-Delaunay", "obtuse": "obtuse-angle postprocess"}.get(
-        event.get("phase"), str(event.get("phase", "")))
-    parts = [f"Next: {phase}", f"case {event.get('case', '?')}",
-             f"target triangle {event.get('target', '?')}"]
-    lepp = event.get("lepp")
-    if lepp:
-        parts.append(f"Lepp of {len(lepp)} triangles")
+    phase = PHASE_NAMES.get(event.get("phase"), str(event.get("phase", "")))
+    head = f"Next step {event['step']} ({phase})" if "step" in event else f"Next ({phase})"
+    reason = event.get("reason") or (f"case {event.get('case', '?')}, target triangle "
+                                     f"{event.get('target', '?')}")
     point = event.get("point")
-    if point is not None:
-        parts.append(f"insert ({point[0]:.4g}, {point[1]:.4g})")
-    if event.get("reason"):
-        parts.append(str(event["reason"]))
-    return " \N{EM DASH} ".join(parts)
+    where = f", at ({point[0]:.4g}, {point[1]:.4g})" if point is not None else ""
+    return f"{head}: {reason}{where}"
+
+
+# Back replays from the refiner's last checkpoint, and a long run leaves none behind it: past
+# this many steps Back goes to the worker thread too.
+BACK_IN_THREAD_AFTER = 20_000
+# Insertions between two progress reports of a run in the worker. The compiled loop holds the
+# GIL, so this bounds how long the GUI thread waits (about 10 ms at 4000).
+RUN_CHUNK = 4000
+
+
+def _accepts(function, name: str) -> bool:
+    try:
+        return name in inspect.signature(function).parameters
+    except (TypeError, ValueError):
+        return False
+
+
+def run_steps_exactly(refiner, n: int) -> int:
+    """Insert exactly ``n`` points (fewer only at the end) at batch speed.
+
+    ``Refiner.run_steps(k)`` overshoots when the mesh arrays grow during the call (Refiner._run
+    restarts the kernel with the whole budget again: a core bug, reported). So each call asks
+    for no more insertions than the arrays have room for (one vertex and two triangles each);
+    a call of one when they are full grows them and still inserts exactly one.
+    """
+    mesh = refiner.mesh
+    done = 0
+    while done < n:
+        try:
+            room = min(len(mesh._points) - mesh.n_vertices - 1,
+                       (len(mesh._region) - mesh.n_triangles) // 2 - 1)
+        except (AttributeError, TypeError):
+            room = 1
+        got = refiner.run_steps(max(1, min(n - done, room)))
+        if got <= 0:
+            break
+        done += got
+    return done
+
+class RunJob(QtCore.QThread):
+    """One long refinement job in a thread; the GUI leaves the refiner alone meanwhile.
+
+    ``how``: "end", "phase" (cancellable between chunks, with progress), "steps" (run ``n``
+    steps: the replay after a batch Mesh) or "back". Emits ``progressed(n_inserted,
+    n_vertices)`` and, at the end, ``done(dict)`` with "job", "how", "inserted" (points this
+    job), "cancelled" and "error" (or None).
+    """
+
+    progressed = QtCore.Signal(int, int)
+    done = QtCore.Signal(object)
+
+    def __init__(self, refiner, how: str, n: int = 0, parent=None):
+        super().__init__(parent)
+        self.refiner = refiner
+        self.how = how
+        self.n = n
+        self._cancel = False
+
+    def cancel(self) -> None:
+        self._cancel = True
+
+    def run(self) -> None:
+        r = self.refiner
+        start = r.n_inserted
+        error = None
+        try:
+            if self.how in ("end", "phase"):
+                run = r.run_to_phase_end if self.how == "phase" else r.run_to_end
+                kwargs = {"chunk": RUN_CHUNK} if _accepts(run, "chunk") else {}
+                run(progress=lambda n, n_v: self.progressed.emit(int(n), int(n_v)),
+                    cancel=lambda: self._cancel, **kwargs)
+            elif self.how == "steps":
+                run_steps_exactly(r, self.n)
+            else:
+                r.back()
+        except Exception as exc:  # noqa: BLE001 - reported in the status bar, never a crash
+            error = exc
+        self.done.emit({"job": self, "how": self.how, "inserted": r.n_inserted - start,
+                        "cancelled": self._cancel, "error": error})
 
 
 class Stepper(QtCore.QObject):
-    """The step controls and the refiner they drive.
-
-    Signals: ``meshChanged(mesh)`` after a step, back or reset; ``peeked(dict | None)`` with
-    what the next step will do; ``message(str)`` for the status bar; ``statsChanged(dict)``.
-    """
+    """The step controls and the refiner they drive (see the module docstring)."""
 
     meshChanged = QtCore.Signal(object)
     peeked = QtCore.Signal(object)
     message = QtCore.Signal(str)
     statsChanged = QtCore.Signal(object)
+    busyChanged = QtCore.Signal(bool)
+    progressed = QtCore.Signal(int, int)
+    runFinished = QtCore.Signal()
 
     def __init__(self, parent=None, refiner_factory=None):
         super().__init__(parent)
         self.factory = refiner_factory if refiner_factory is not None else (
             default_refiner_factory())
-        self.base_mesh = None
+        self.geometry = None
+        self.cdt = None
         self.min_angle = 30.0
         self.max_area = None
         self.refiner = None
+        self.pending_end = False
+        self.end_steps = 0
+        self.job: RunJob | None = None
+        # Set by the window: start a session from the document (True when one started),
+        # whether one could start, and the settings the next session uses.
+        self.start_callback = None
+        self.can_start = lambda: False
+        self.settings = None
+        self._orphans: list[RunJob] = []
         self.timer = QtCore.QTimer(self)
         self.timer.timeout.connect(self._tick)
+        self._build_actions()
+        self.update_enabled()
+
+    def _build_actions(self) -> None:
         icons = QtWidgets.QStyle.StandardPixmap
         style = QtWidgets.QApplication.style()
 
@@ -85,123 +183,304 @@ class Stepper(QtCore.QObject):
             a.setStatusTip(tip)
             if shortcut:
                 a.setShortcut(QtGui.QKeySequence(shortcut))
-            a.triggered.connect(slot)
+            a.triggered.connect(lambda _checked=False: slot())
             return a
 
         self.step_action = action("Step", icons.SP_MediaSeekForward, self.step,
-                                  "Insert the next point", "F10")
+                                  "Insert the next point (F10)", "F10")
         self.back_action = action("Back", icons.SP_MediaSeekBackward, self.back,
-                                  "Undo the last step exactly", "Shift+F10")
+                                  "Undo the last step exactly (Shift+F10)", "Shift+F10")
         self.play_action = action("Play", icons.SP_MediaPlay, self.toggle_play,
-                                  "Step continuously (Pause stops)", "F5", checkable=True)
+                                  "Step continuously at the speed set; press again to pause "
+                                  "(F5)", "F5", checkable=True)
         self.phase_action = action("Run to end of phase", icons.SP_MediaSkipForward,
-                                   self.run_to_phase_end, "Finish the current phase")
+                                   self.run_to_phase_end,
+                                   "Finish the current phase in the background (F9)", "F9")
+        self.end_action = action("Run to end", icons.SP_ArrowForward, self.run_to_end,
+                                 "Finish the refinement in the background (Shift+F9)",
+                                 "Shift+F9")
         self.reset_action = action("Reset", icons.SP_MediaStop, self.reset,
-                                   "Back to the mesh before refinement")
-        self.actions = [self.step_action, self.back_action, self.play_action,
-                        self.phase_action, self.reset_action]
+                                   "Back to the constrained Delaunay triangulation, with the "
+                                   "settings shown (Ctrl+R)", "Ctrl+R")
+        self.phase_action.setIconText("End of phase")
+        self.end_action.setIconText("To end")
+        self.actions = [self.back_action, self.step_action, self.play_action,
+                        self.phase_action, self.end_action, self.reset_action]
         self.speed = QtWidgets.QSlider(QtCore.Qt.Orientation.Horizontal)
-        self.speed.setRange(1, 60)
-        self.speed.setValue(5)
+        self.speed.setRange(1, 120)
+        self.speed.setValue(10)
         self.speed.setFixedWidth(90)
         self.speed.setToolTip("Play speed: steps per second")
+        self.speed_label = QtWidgets.QLabel()
+        self.speed_label.setMinimumWidth(40)
         self.speed.valueChanged.connect(self._speed_changed)
-        self.update_enabled()
+        self._speed_changed(self.speed.value())
 
+    # -- state ------------------------------------------------------------------------------
     @property
     def available(self) -> bool:
         return self.factory is not None
 
+    @property
+    def busy(self) -> bool:
+        return self.job is not None
+
+    @property
+    def has_session(self) -> bool:
+        return self.cdt is not None or self.geometry is not None
+
     def update_enabled(self) -> None:
-        ready = self.available and self.base_mesh is not None
+        ready = self.available and not self.busy and (self.has_session or self.can_start())
         for a in self.actions:
             a.setEnabled(ready)
             a.setToolTip(a.statusTip() if self.available else UNAVAILABLE)
-        self.speed.setEnabled(ready)
-        if not self.available:
-            self.speed.setToolTip(UNAVAILABLE)
+        self.speed.setEnabled(self.available)
 
-    def set_mesh(self, mesh, min_angle: float = 30.0, max_area=None) -> None:
-        """Start from this mesh (the constrained Delaunay triangulation) next time."""
-        self.stop()
-        self.base_mesh = mesh
-        self.min_angle = min_angle if min_angle > 0 else 30.0
-        self.max_area = max_area
-        self.refiner = None
+    def start(self, cdt=None, min_angle: float = 30.0, max_area=None, geometry=None,
+              end_steps: int | None = None) -> None:
+        """A session from this constrained Delaunay triangulation (or, lazily, from the
+        geometry's). With ``end_steps`` the refinement has already been run to its end by a
+        batch Mesh (that many insertions) and its final mesh is on screen."""
+        self.clear()
+        self.cdt, self.geometry = cdt, geometry
+        self.min_angle, self.max_area = float(min_angle), max_area
+        self.pending_end = end_steps is not None
+        self.end_steps = int(end_steps or 0)
+        if not self.pending_end and self.available:
+            self.refiner = self._new_refiner()
+            self._after()
         self.update_enabled()
 
-    def _ensure(self):
-        if self.refiner is None and self.available and self.base_mesh is not None:
-            mesh = self.base_mesh.copy() if hasattr(self.base_mesh, "copy") else self.base_mesh
-            self.refiner = self.factory(mesh, min_angle=self.min_angle, max_area=self.max_area)
-        return self.refiner
+    def clear(self) -> None:
+        """End the session (a job in progress is cancelled and its result ignored)."""
+        self.stop()
+        if self.job is not None:
+            job, self.job = self.job, None
+            job.cancel()
+            self._orphans.append(job)
+            job.finished.connect(lambda j=job: self._forget(j))
+            self.busyChanged.emit(False)
+        self.refiner = None
+        self.cdt = self.geometry = None
+        self.pending_end = False
+        self.end_steps = 0
+        self.update_enabled()
 
-    def _after(self, event=None) -> None:
+    def _forget(self, job) -> None:
+        if job in self._orphans:
+            self._orphans.remove(job)
+        job.deleteLater()
+
+    def shutdown(self, msecs: int = 10000) -> None:
+        """Cancel and wait for every job (before the window goes away)."""
+        jobs = [*self._orphans, *([self.job] if self.job is not None else [])]
+        self.clear()
+        for job in jobs:
+            job.cancel()
+            job.wait(msecs)
+
+    def _base(self):
+        if self.cdt is None and self.geometry is not None:
+            from meshcore.cdt import build_cdt
+
+            self.cdt = build_cdt(self.geometry)
+        return self.cdt
+
+    def _new_refiner(self):
+        return self.factory(self._base(), min_angle=self.min_angle, max_area=self.max_area)
+
+    def _ensure(self) -> str:
+        """Get a refiner to work with: "ready" (one was there), "started" (a session or a
+        refiner just started: its first step is now shown) or "" (none: busy, no geometry,
+        or the session is at the end of a batch Mesh)."""
+        if self.busy or not self.available:
+            return ""
+        if self.refiner is not None:
+            return "ready"
+        if self.pending_end:
+            return ""
+        if not self.has_session:
+            if self.start_callback is None or not self.start_callback():
+                return ""
+            return "started" if self.refiner is not None else ""
+        self.refiner = self._new_refiner()
+        self._after()
+        return "started"
+
+    def _after(self) -> None:
         r = self.refiner
-        self.meshChanged.emit(r.mesh)
         peek = r.peek()
+        self.meshChanged.emit(r.mesh)
         self.peeked.emit(peek)
+        self.statsChanged.emit({"inserted": r.inserted(), "n_inserted": r.n_inserted,
+                                "done": peek is None})
         self.message.emit(describe(peek))
-        try:
-            self.statsChanged.emit(r.stats())
-        except Exception:  # noqa: BLE001 - statistics are optional decoration
-            pass
         if peek is None:
             self.stop()
 
-    def peek(self):
-        r = self._ensure()
-        return r.peek() if r is not None else None
+    def _finished_message(self) -> None:
+        self.stop()
+        self.message.emit(describe(None))
 
+    # -- the actions -------------------------------------------------------------------------
     def step(self) -> dict | None:
-        r = self._ensure()
-        if r is None:
+        """Insert the next point; returns its record (None when none was inserted: done, or
+        this press started the session and shows its first step)."""
+        got = self._ensure()
+        if got != "ready":
+            if not got and self.pending_end:
+                self._finished_message()
             return None
-        if r.peek() is None:
+        try:
+            event = self.refiner.step()
+        except Exception as error:  # noqa: BLE001 - PointLimitError and the like: reported
             self.stop()
-            self.message.emit(describe(None))
+            self.message.emit(f"Step failed: {error}")
             return None
-        event = r.step()
-        self._after(event)
+        if event is None:
+            self._finished_message()
+            return None
+        self._after()
         return event
 
-    def back(self) -> None:
-        r = self._ensure()
-        if r is None:
-            return
-        r.back()
+    def advance(self, n: int) -> int:
+        """Take ``n`` steps through the same loop at batch speed, then redraw once (for
+        scripted runs); returns the number taken."""
+        if not self._ensure() or n <= 0:
+            return 0
+        taken = run_steps_exactly(self.refiner, int(n))
         self._after()
+        return taken
 
-    def run_to_phase_end(self) -> None:
-        r = self._ensure()
-        if r is None:
-            return
-        r.run_to_phase_end()
+    def back(self) -> bool:
+        if self.busy or not self.available:
+            return False
+        self.stop()
+        if self.refiner is None and self.pending_end:
+            if self.end_steps <= 0:
+                self.message.emit("At the constrained Delaunay triangulation: no step to undo")
+                return False
+            self.refiner = self._new_refiner()
+            self._start_job("steps", f"Replaying {self.end_steps - 1} steps to go back one "
+                                     "from the end", self.end_steps - 1)
+            return True
+        if self.refiner is None:
+            return False
+        if self.refiner.n_inserted == 0:
+            self.message.emit("At the constrained Delaunay triangulation: no step to undo")
+            return False
+        if self.refiner.n_inserted > BACK_IN_THREAD_AFTER:
+            self._start_job("back", f"Stepping back (replaying up to "
+                                    f"{self.refiner.n_inserted - 1} steps)")
+            return True
+        self.refiner.back()
         self._after()
+        return True
 
     def reset(self) -> None:
+        """A new refiner from the triangulation, with the settings shown now."""
+        if self.busy or not self.available:
+            return
         self.stop()
-        self.refiner = None
-        if self._ensure() is not None:
-            self._after()
+        if not self.has_session:
+            self._ensure()
+            return
+        if callable(self.settings):
+            self.min_angle, self.max_area = self.settings()
+        self.pending_end = False
+        self.refiner = self._new_refiner()
+        self._after()
 
+    def run_to_end(self) -> None:
+        self._run("end")
+
+    def run_to_phase_end(self) -> None:
+        self._run("phase")
+
+    def _run(self, how: str) -> None:
+        self.stop()
+        if not self._ensure():
+            if self.pending_end and not self.busy:
+                self._finished_message()
+            return
+        if self.refiner.peek() is None:
+            self._finished_message()
+            return
+        text = {"end": "Refining to the end", "phase": "Refining to the end of the phase"}
+        self._start_job(how, text[how])
+
+    def _start_job(self, how: str, text: str, n: int = 0) -> None:
+        self.job = RunJob(self.refiner, how, n, self)
+        self.job.progressed.connect(self.progressed)
+        self.job.done.connect(self._job_done)
+        self.message.emit(f"{text}...")
+        self.update_enabled()
+        self.busyChanged.emit(True)
+        self.job.start()
+
+    def cancel(self) -> None:
+        if self.job is not None:
+            self.job.cancel()
+            self.message.emit("Cancelling...")
+
+    def _job_done(self, outcome: dict) -> None:
+        job = outcome["job"]
+        if job is not self.job:
+            return  # a job of a session that has ended
+        self.job = None
+        job.wait()
+        job.deleteLater()
+        self.busyChanged.emit(False)
+        self.update_enabled()
+        how = outcome["how"]
+        if how == "steps" and outcome["cancelled"]:
+            self.refiner = None  # the replay is dropped: the final mesh is still on screen
+            self.message.emit("Cancelled: still at the end of the refinement")
+        else:
+            self.pending_end = False
+            self._after()
+            if outcome["error"] is not None:
+                self.message.emit(f"Refinement stopped: {outcome['error']}")
+            elif outcome["cancelled"]:
+                self.message.emit(f"Cancelled after {outcome['inserted']} steps. "
+                                  f"{describe(self.refiner.peek())}")
+            elif how in ("end", "phase") and self.refiner.peek() is None:
+                self.message.emit(f"Ran {outcome['inserted']} steps: refinement finished, "
+                                  f"{self.refiner.n_inserted} points inserted in all")
+        self.runFinished.emit()
+
+    # -- play --------------------------------------------------------------------------------
     def toggle_play(self, playing: bool | None = None) -> None:
         if playing is None:
             playing = not self.timer.isActive()
-        if playing and self._ensure() is not None:
-            self._speed_changed(self.speed.value())
-            self.timer.start()
-            self.play_action.setText("Pause")
-        else:
+        if not playing:
             self.stop()
+            return
+        if not self._ensure():
+            self.stop()
+            if self.pending_end and not self.busy:
+                self._finished_message()
+            return
+        self.timer.start()
+        self.play_action.setChecked(True)
+        self.play_action.setText("Pause")
+        self.play_action.setIcon(QtWidgets.QApplication.style().standardIcon(
+            QtWidgets.QStyle.StandardPixmap.SP_MediaPause))
+
+    @property
+    def playing(self) -> bool:
+        return self.timer.isActive()
 
     def stop(self) -> None:
         self.timer.stop()
         self.play_action.setChecked(False)
         self.play_action.setText("Play")
+        self.play_action.setIcon(QtWidgets.QApplication.style().standardIcon(
+            QtWidgets.QStyle.StandardPixmap.SP_MediaPlay))
 
     def _speed_changed(self, steps_per_second: int) -> None:
-        self.timer.setInterval(max(1, int(1000 / max(1, steps_per_second))))
+        self.timer.setInterval(max(1, round(1000 / max(1, steps_per_second))))
+        self.speed_label.setText(f" {steps_per_second}/s")
 
     def _tick(self) -> None:
         if self.step() is None:

@@ -1,9 +1,19 @@
-"""Redraw time of the app's layers for a mesh of about 1e5 triangles (offscreen).
+"""The app's speed, offscreen: redrawing a large mesh, and stepping with a redraw per step.
 
-Prints one table row: triangles, the time to compute the display arrays (MeshData and the
-boundary Voronoi points), to build the layer paths, and to render the canvas once.
+Prints markdown tables:
+
+1. Redraw of a mesh of about 1e5 triangles (best of 5): the display arrays (MeshData: angles,
+   highlights, edges, constrained edges, the Voronoi points of boundary triangles), the layer
+   paths (LayerStack.set_mesh), the statistics (the paper's row and the histogram), and one
+   paint of the canvas; the total is what a new mesh costs before it is on screen.
+2. Stepping on a mesh of about 1e4 triangles (the circles example refined to that size):
+   Stepper.step() (refiner.step, peek, redraw of every visible layer, statistics) followed by
+   processing the paint events, repeated; steps per second, and the time per step split up.
+3. A long run in the worker thread (Run to end, about 1e6 triangles): the longest pause of the
+   GUI thread's event loop while it runs, and the cost of Back afterwards.
+
 Run: QT_QPA_PLATFORM=offscreen .venv/bin/python benchmarks/bench_app.py [n_triangles]
-The test mesh comes from the `triangle` package (a benchmark-only dependency).
+The 1e5 test mesh comes from the `triangle` package (a benchmark-only dependency).
 """
 
 from __future__ import annotations
@@ -34,41 +44,188 @@ def disc_mesh(n_triangles: int):
                             np.ones(len(out["segments"]), np.int32))
 
 
+def best(f, reps=5):
+    times = []
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def redraw(app, window, n_target: int) -> list[str]:
+    from app.mesh_data import MeshData
+    from meshcore import quality
+
+    mesh = disc_mesh(n_target)
+    small = disc_mesh(2000)
+    window.set_mesh(small)  # warm up the compiled kernels
+    window.canvas.fit((-1.05, -1.05, 1.05, 1.05))
+    app.processEvents()
+    holder = {}
+
+    def arrays():
+        data = MeshData(mesh)
+        _ = (data.small_angle_mask, data.boundary_obtuse_mask, data.interface_obtuse_mask,
+             data.edges, data.constrained, data.boundary_centres, data.region_ids)
+        holder["data"] = data
+
+    def layers():
+        window.layers.set_mesh(holder["data"], window.document.state)
+
+    def stats():
+        data = holder["data"]
+        window.stats_panel.set_stages([("Final", data.stage_row(30.0))])
+        window.stats_panel.set_angles(data.min_angles, data.max_angles, 30.0)
+
+    def render():
+        window.canvas.viewport().repaint()
+
+    arrays()
+    data = holder["data"]
+    t_core_row = best(lambda: quality.stage_row(mesh, 30.0))
+    assert data.stage_row(30.0) == quality.stage_row(mesh, 30.0)
+    t_arrays = best(arrays)
+    t_layers = best(layers)
+    t_stats = best(stats)
+    t_render = best(render)
+    t_whole = best(lambda: (window.set_mesh(mesh), window.canvas.viewport().repaint()))
+    total = t_arrays + t_layers + t_stats + t_render
+    return [
+        "| triangles | display arrays (ms) | layer paths (ms) | statistics (ms) | "
+        "paint (ms) | sum (ms) | window.set_mesh + paint (ms) |",
+        "|---:|---:|---:|---:|---:|---:|---:|",
+        f"| {mesh.n_triangles} | {1e3 * t_arrays:.1f} | {1e3 * t_layers:.1f} | "
+        f"{1e3 * t_stats:.1f} | {1e3 * t_render:.1f} | {1e3 * total:.1f} | "
+        f"{1e3 * t_whole:.1f} |",
+        "",
+        f"(The statistics use MeshData.stage_row, equal to meshcore.quality.stage_row, which "
+        f"takes {1e3 * t_core_row:.0f} ms on its own for this mesh.)",
+    ]
+
+
+class PaintCounter:
+    def __init__(self, widget):
+        from PySide6 import QtCore
+
+        class Filter(QtCore.QObject):
+            def eventFilter(inner, obj, event):  # noqa: N805 - Qt's signature
+                if event.type() == QtCore.QEvent.Type.Paint:
+                    self.count += 1
+                return False
+
+        self.count = 0
+        self.filter = Filter()
+        widget.installEventFilter(self.filter)
+
+
+def stepping(app, window, n_steps: int = 200) -> list[str]:
+    from meshcore.cdt import build_cdt
+    from meshcore.refine import Refiner
+
+    window.min_angle_box.setValue(30.0)
+    window.max_area_box.setValue(0.03)
+    window.open_example("circles")
+    stepper = window.stepper
+    # Advance (at batch speed) to about 1e4 triangles, then step with a redraw each time.
+    probe = Refiner(build_cdt(window.document.state.to_geometry()), max_area=0.03)
+    while probe.mesh.n_triangles < 10_000 and probe.peek() is not None:
+        probe.run_steps(200)
+    stepper.advance(probe.n_inserted)
+    app.processEvents()
+    painted = PaintCounter(window.canvas.viewport())
+    n_triangles = stepper.refiner.mesh.n_triangles
+    parts = {"refiner": 0.0, "window": 0.0, "paint": 0.0}
+    r = stepper.refiner
+    original_step, original_peek = r.step, r.peek
+
+    def timed(f, key):
+        def g(*a, **k):
+            t0 = time.perf_counter()
+            out = f(*a, **k)
+            parts[key] += time.perf_counter() - t0
+            return out
+        return g
+
+    r.step, r.peek = timed(original_step, "refiner"), timed(original_peek, "refiner")
+    t0 = time.perf_counter()
+    taken = 0
+    for _ in range(n_steps):
+        t1 = time.perf_counter()
+        if stepper.step() is None:
+            break
+        taken += 1
+        t2 = time.perf_counter()
+        parts["window"] += t2 - t1
+        app.processEvents()
+        parts["paint"] += time.perf_counter() - t2
+    elapsed = time.perf_counter() - t0
+    r.step, r.peek = original_step, original_peek
+    parts["window"] -= parts["refiner"]
+    per = {k: 1e3 * v / max(taken, 1) for k, v in parts.items()}
+    return [
+        "| triangles | steps | steps/s | refiner step+peek (ms) | redraw and statistics (ms) "
+        "| paint (ms) | canvas paints |",
+        "|---:|---:|---:|---:|---:|---:|---:|",
+        f"| {n_triangles} | {taken} | {taken / elapsed:.0f} | {per['refiner']:.2f} | "
+        f"{per['window']:.1f} | {per['paint']:.1f} | {painted.count} |",
+    ]
+
+
+def long_run(app, window) -> list[str]:
+    from PySide6 import QtCore
+
+    window.min_angle_box.setValue(30.0)
+    window.max_area_box.setValue(0.0005)
+    window.open_example("circles")
+    stepper = window.stepper
+    ticks = []
+    timer = QtCore.QTimer()
+    timer.setInterval(5)
+    timer.timeout.connect(lambda: ticks.append(time.perf_counter()))
+    done = []
+    stepper.runFinished.connect(lambda: done.append(time.perf_counter()))
+    timer.start()
+    t0 = time.perf_counter()
+    stepper.run_to_end()
+    while not done:
+        app.processEvents(QtCore.QEventLoop.ProcessEventsFlag.AllEvents, 5)
+    timer.stop()
+    run = done[0] - t0
+    gaps = np.diff([t0, *ticks])
+    n_triangles = stepper.refiner.mesh.n_triangles
+    t1 = time.perf_counter()
+    stepper.back()
+    while stepper.busy:
+        app.processEvents(QtCore.QEventLoop.ProcessEventsFlag.AllEvents, 5)
+    back = time.perf_counter() - t1
+    window.max_area_box.setValue(0.0)
+    return [
+        "| triangles | run to end, worker (s) | longest GUI pause (ms) | median tick gap (ms) "
+        "| Back after it (s) |",
+        "|---:|---:|---:|---:|---:|",
+        f"| {n_triangles} | {run:.2f} | {1e3 * gaps.max():.0f} | "
+        f"{1e3 * np.median(gaps):.1f} | {back:.2f} |",
+    ]
+
+
 def main(argv: list[str]) -> int:
     n_target = int(argv[1]) if len(argv) > 1 else 100_000
     from PySide6 import QtWidgets
 
     app = QtWidgets.QApplication.instance() or QtWidgets.QApplication([])
     from app.main_window import MainWindow
-    from app.mesh_data import MeshData
 
-    mesh = disc_mesh(n_target)
     window = MainWindow(autosave_seconds=0)
     window.resize(1280, 800)
     window.show()
     app.processEvents()
-    # Warm up the compiled kernels (numba) on a small mesh first.
-    small = disc_mesh(2000)
-    window.layers.set_mesh(MeshData(small), window.document.state)
-    _ = MeshData(small).boundary_centres
-    rows = []
-    for _ in range(3):
-        t0 = time.perf_counter()
-        data = MeshData(mesh)
-        _ = data.boundary_centres, data.small_angle_mask, data.constrained
-        t1 = time.perf_counter()
-        window.layers.set_mesh(data, window.document.state)
-        t2 = time.perf_counter()
-        window.canvas.fit((-1.05, -1.05, 1.05, 1.05))
-        window.canvas.viewport().repaint()
-        window.canvas.grab()
-        t3 = time.perf_counter()
-        rows.append((t1 - t0, t2 - t1, t3 - t2))
-    arrays, paths, render = np.min(np.array(rows), axis=0)
-    print("| triangles | display arrays (s) | layer paths (s) | render (s) | total (s) |")
-    print("|---:|---:|---:|---:|---:|")
-    print(f"| {mesh.n_triangles} | {arrays:.3f} | {paths:.3f} | {render:.3f} | "
-          f"{arrays + paths + render:.3f} |")
+    lines = ["Redraw of a new mesh (best of 5):", "", *redraw(app, window, n_target), ""]
+    lines += ["Stepping with a redraw after each step:", "", *stepping(app, window), ""]
+    if n_target >= 100_000:
+        lines += ["A long run in the worker thread:", "", *long_run(app, window)]
+    print("\n".join(lines))
+    window.stepper.shutdown()
     window.document.undo_stack.setClean()
     window.close()
     return 0

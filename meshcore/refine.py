@@ -43,7 +43,7 @@ class Refiner:
     variant; ``"midpoint"`` the midpoint of the terminal edge, as the paper does. Measured on
     our examples the centroid needs fewer points, and it ends on axis-aligned inputs (a
     square with an area limit) where the exact midpoints keep re-making the same
-    29.7-degree shapes at 30 degrees (see docs/algorithm.md).
+    29.7-degree shapes at 30 degrees (see the README, "The algorithm").
     """
 
     def __init__(self, mesh, *, min_angle: float = 30.0, max_area: float | None = None,

@@ -5,6 +5,7 @@ from __future__ import annotations
 from PySide6 import QtCore, QtGui, QtWidgets
 
 SWATCH = 14
+HATCHES = {"hatch": QtCore.Qt.BrushStyle.BDiagPattern, "xhatch": QtCore.Qt.BrushStyle.FDiagPattern}
 
 
 def swatch(color: str, style: str) -> QtGui.QPixmap:
@@ -13,7 +14,11 @@ def swatch(color: str, style: str) -> QtGui.QPixmap:
     painter = QtGui.QPainter(pix)
     painter.setRenderHint(QtGui.QPainter.RenderHint.Antialiasing)
     c = QtGui.QColor(color)
-    if style == "fill":
+    if style in HATCHES:
+        painter.setBrush(QtGui.QBrush(c, HATCHES[style]))
+        painter.setPen(QtGui.QPen(c.darker(130), 1))
+        painter.drawRect(3, 2, SWATCH * 2 - 6, SWATCH - 4)
+    elif style == "fill":
         painter.setBrush(c)
         painter.setPen(QtGui.QPen(c.darker(130), 1))
         painter.drawRect(3, 2, SWATCH * 2 - 6, SWATCH - 4)
@@ -32,7 +37,7 @@ def swatch(color: str, style: str) -> QtGui.QPixmap:
 
 
 class LayersPanel(QtWidgets.QScrollArea):
-    """Emits ``toggled(key, visible)``; rebuild with :meth:`refresh` when legends change."""
+    """Emits ``toggled(key, visible)``; rebuilds itself when the stack's legends change."""
 
     toggled = QtCore.Signal(str, bool)
 
@@ -42,7 +47,7 @@ class LayersPanel(QtWidgets.QScrollArea):
         self.setWidgetResizable(True)
         self.checkboxes: dict[str, QtWidgets.QCheckBox] = {}
         self.refresh()
-        stack.changed.connect(self.refresh)
+        stack.legendChanged.connect(self.refresh)
 
     def refresh(self) -> None:
         body = QtWidgets.QWidget()

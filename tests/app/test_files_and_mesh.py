@@ -98,9 +98,12 @@ def test_mesh_shows_layers_and_statistics(qtbot, window):
     assert len(centres["triangles"]) > 0
     # The mesh path holds exactly the edge list (two points per edge).
     assert window.layers.mesh_item.path().elementCount() == 2 * len(drawn["edges"])
-    assert window.stats_panel.table.rowCount() == 1
-    assert window.stats_panel.table.item(0, 1).text() == str(mesh.n_triangles)
-    assert window.stats_panel.histogram_data["min"].sum() == mesh.n_triangles
+    # Three stages (at 0 degrees all three are the triangulation), inserted points per case.
+    panel = window.stats_panel
+    assert panel.table.columnCount() == 3
+    assert [panel.value(c, "triangles") for c in range(3)] == [str(mesh.n_triangles)] * 3
+    assert panel.case_counts["total"] == 0
+    assert panel.histogram_data["min"].sum() == mesh.n_triangles
     assert "Meshed" in window.message_label.text()
 
 
@@ -116,14 +119,20 @@ def test_optional_layers_compute_when_switched_on(qtbot, window):
     assert not window.layers.mesh_item.isVisible()
 
 
-def test_min_angle_without_refinement_is_a_message(qtbot, window):
+def test_mesh_at_30_degrees(qtbot, window):
+    from meshcore.cdt import build_cdt
+
     draw(qtbot, window, "outer", SQUARE)
+    draw(qtbot, window, "hole", HOLE)
     window.min_angle_box.setValue(30.0)
-    ok = mesh_and_wait(qtbot, window)
-    text = window.message_label.text()
-    if not ok:
-        assert "Meshing failed" in text
-    assert window.isVisible()
+    assert mesh_and_wait(qtbot, window), window.message_label.text()
+    rows = window.stage_rows
+    assert set(rows) == {"delaunay", "lepp", "final"}
+    assert rows["final"]["min_angle"] >= 30.0
+    cdt = build_cdt(window.document.state.to_geometry())
+    assert sum(window.inserted.values()) == window.mesh.n_vertices - cdt.n_vertices > 0
+    assert window.stats_panel.case_counts["bad-angle"] == window.inserted["bad-angle"]
+    assert window.layers.layers["small-angles"].data["triangles"].size == 0
 
 
 def test_bad_geometry_reports_and_marks(qtbot, window):
@@ -175,20 +184,37 @@ def example_names():
 
 
 @pytest.mark.parametrize("name", example_names())
-def test_every_example_opens_and_meshes(qtbot, window, name):
+def test_every_example_opens_and_meshes_at_30_degrees(qtbot, window, name):
+    from meshcore import mesh_geometry
+
+    window.min_angle_box.setValue(30.0)
     assert window.open_example(name)
     state = window.document.state
     assert state.n_segments > 0
     assert mesh_and_wait(qtbot, window), window.message_label.text()
-    assert window.layers.layers["mesh"].data["n_triangles"] == window.mesh.n_triangles
+    mesh = window.mesh
+    assert window.layers.layers["mesh"].data["n_triangles"] == mesh.n_triangles
     # The mesh's constrained edges carry the kinds read off the file: a boundary exists.
     assert OUTER_BOUNDARY in window.layers.layers["constrained"].data["kinds"].tolist()
+    # The app's Mesh is the core's mesh_geometry: same mesh, same rows, same counts.
+    batch = mesh_geometry(state.to_geometry(), min_angle=30)
+    np.testing.assert_array_equal(mesh.points, batch.mesh.points)
+    assert window.stage_rows == batch.stages
+    assert window.inserted == batch.inserted
+    assert batch.stages["final"]["min_angle"] >= 30.0
+    panel = window.stats_panel
+    assert panel.value(2, "vertices") == str(mesh.n_vertices)
+    assert panel.case_counts["total"] == sum(batch.inserted.values())
+    # Small angles left in the final mesh are only the ones the input forces.
+    small = window.layers.layers["small-angles"].data["triangles"]
+    assert len(small) == (batch.stages["final"].get("constrained") or {}).get("triangles", 0)
 
 
-def test_screenshot_mode_writes_png(tmp_path):
-    out = tmp_path / "shot.png"
+def _screenshot(tmp_path, name, **args):
+    out = tmp_path / name
+    fields = {"example": None, "open": None, "steps": None, **args, "screenshot": str(out)}
     code = ("import sys; from types import SimpleNamespace as N; from app.main import run_gui; "
-            f"sys.exit(run_gui(N(example=None, open=None, steps=None, screenshot={str(out)!r})))")
+            f"sys.exit(run_gui(N(**{fields!r})))")
     env = {"QT_QPA_PLATFORM": "offscreen", "LEPPMESH_CONFIG_DIR": str(tmp_path / "cfg"),
            "PATH": "/usr/bin:/bin"}
     result = subprocess.run([sys.executable, "-c", code], env=env, timeout=300,
@@ -196,3 +222,29 @@ def test_screenshot_mode_writes_png(tmp_path):
     assert result.returncode == 0, result.stderr
     image = QtGui.QImage(str(out))
     assert (image.width(), image.height()) == (1280, 800)
+    return image
+
+
+def test_screenshot_mode_writes_png(tmp_path):
+    _screenshot(tmp_path, "shot.png")
+
+
+def test_screenshot_after_steps(qapp, tmp_path, monkeypatch):
+    """--steps N takes N real steps and draws step N + 1: the render differs from the
+    triangulation's, and the window's state is what N steps of the Refiner give."""
+    cdt = _screenshot(tmp_path, "cdt.png", example="spiral", steps=0)
+    stepped = _screenshot(tmp_path, "steps.png", example="spiral", steps=40)
+    assert cdt != stepped
+
+    from app import main, main_window
+
+    seen = {}
+    monkeypatch.setattr(main_window.MainWindow, "save_screenshot", lambda self, path, size: (
+        seen.update(refiner=self.stepper.refiner, step=self.layers.layers["step"].data)
+        or True))
+    from types import SimpleNamespace
+
+    assert main.run_gui(SimpleNamespace(example="spiral", open=None, steps=40,
+                                        screenshot=str(tmp_path / "x.png"))) == 0
+    assert seen["refiner"].n_inserted == 40
+    assert seen["step"]["step"] == 41

@@ -1,41 +1,82 @@
-"""The step controls against a stand-in refiner (the real one lands later)."""
+"""Stepping through the real refinement (meshcore.refine.Refiner) with the toolbar's buttons:
+assertions on the refiner and on the arrays the layers hold."""
 
-from conftest import SQUARE, draw
+import time
 
-from app.main_window import MainWindow
+import numpy as np
+import pytest
+from conftest import draw
+from PySide6 import QtCore
+
 from app.stepper import UNAVAILABLE, Stepper, describe
+from meshcore import mesh_geometry, quality
+from meshcore.cdt import build_cdt
+
+LEFT = QtCore.Qt.MouseButton.LeftButton
 
 
-class FakeRefiner:
-    """Two Lepp steps then done; back undoes exactly; the mesh never changes here."""
+def press(qtbot, window, action):
+    """A real click on the toolbar button of an action."""
+    button = window.meshing_toolbar.widgetForAction(action)
+    assert button is not None and button.isEnabled(), action.text()
+    qtbot.mouseClick(button, LEFT)
 
-    def __init__(self, mesh, min_angle=30.0, max_area=None):
-        self.mesh = mesh
-        self.done = 0
-        self.min_angle = min_angle
 
-    def peek(self):
-        if self.done >= 2:
-            return None
-        return {"phase": "lepp", "case": "terminal-edge", "target": 0, "lepp": [0, 1],
-                "terminal_edge": (0, 1), "point": (5.0, 1.0), "reason": "angle 20 < 30"}
+def arrays(mesh):
+    return mesh.points.copy(), mesh.triangles.copy()
 
-    def step(self):
-        event = self.peek()
-        self.done += 1
-        return {**event, "flips": 0, "new_triangles": []}
 
-    def back(self):
-        self.done = max(0, self.done - 1)
+def assert_same_mesh(mesh, points, triangles):
+    assert np.array_equal(mesh.points, points)
+    assert np.array_equal(mesh.triangles, triangles)
 
-    def run_to_phase_end(self, progress=None, cancel=None):
-        self.done = 2
 
-    def run_to_end(self, progress=None, cancel=None):
-        self.done = 2
+def assert_layers_show(window, peek):
+    """The canvas shows the refiner's mesh and, from peek(), the next step."""
+    mesh = window.stepper.refiner.mesh
+    data = window.layers.layers
+    assert data["mesh"].data["n_triangles"] == mesh.n_triangles
+    assert len(window.mesh_data.points) == mesh.n_vertices
+    step = data["step"].data
+    if peek is None:
+        assert step == {}
+        return
+    assert step["lepp"] == list(peek["lepp"])
+    assert step["target"] == peek["target"]
+    np.testing.assert_array_equal(step["lepp_corners"],
+                                  mesh.points[mesh.triangles[peek["lepp"]]])
+    np.testing.assert_array_equal(step["terminal_xy"],
+                                  mesh.points[list(peek["terminal_edge"])])
+    x, y = window.layers.step_point_item.getData()
+    assert (float(x[0]), float(y[0])) == tuple(peek["point"])
+    # The Lepp path's item holds one closed triangle (4 points) per Lepp triangle.
+    assert window.layers.step_lepp_item.path().elementCount() == 4 * len(peek["lepp"])
+    assert window.layers.step_target_item.path().elementCount() == 4
 
-    def stats(self):
-        return {"cases": {"terminal-edge": self.done}}
+
+def assert_highlights(window):
+    """Highlights and statistics follow the current mesh."""
+    mesh = window.stepper.refiner.mesh
+    layers = window.layers.layers
+    angles = quality.triangle_angles(mesh.points, mesh.triangles)
+    small = np.flatnonzero(angles.min(axis=1) < window.stepper.min_angle)
+    np.testing.assert_array_equal(layers["small-angles"].data["triangles"], small)
+    obtuse = quality.boundary_obtuse_mask(mesh)
+    shown = np.zeros(mesh.n_triangles, bool)
+    shown[layers["boundary-obtuse"].data["triangles"]] = True
+    shown[layers["interface-obtuse"].data["triangles"]] = True
+    np.testing.assert_array_equal(shown, obtuse)
+    assert window.stats_panel.histogram_data["min"].sum() == mesh.n_triangles
+    panel = window.stats_panel
+    assert panel.value(1, "triangles").split()[0] == str(mesh.n_triangles)
+    assert panel.case_counts["total"] == window.stepper.refiner.n_inserted
+
+
+@pytest.fixture
+def spiral(window):
+    window.min_angle_box.setValue(30.0)
+    assert window.open_example("spiral")
+    return window
 
 
 def test_actions_disabled_without_refiner(qtbot):
@@ -48,37 +89,213 @@ def test_actions_disabled_without_refiner(qtbot):
 
 def test_describe():
     assert "finished" in describe(None)
-    text = describe({"phase": "obtuse", "case": "1-edge", "target": 4, "point": (1, 2)})
-    assert "obtuse" in text and "1-edge" in text and "(1, 2)" in text
+    text = describe({"step": 3, "phase": "lepp", "reason": "triangle 4 has an angle below 30",
+                     "point": (1, 2)})
+    assert text == "Next step 3 (Lepp-Delaunay): triangle 4 has an angle below 30, at (1, 2)"
 
 
-def test_step_back_play_with_fake_refiner(qtbot, dialogs):
-    window = MainWindow(dialogs=dialogs, autosave_seconds=0, refiner_factory=FakeRefiner)
-    qtbot.addWidget(window)
-    window.show()
-    window.min_angle_box.setValue(0.0)
-    window.canvas.fit((0, 0, 10, 10))
+def test_example_opens_ready_to_step(qtbot, spiral):
+    stepper = spiral.stepper
+    r = stepper.refiner
+    assert r is not None and r.n_inserted == 0
+    cdt = build_cdt(spiral.document.state.to_geometry())
+    assert_same_mesh(r.mesh, cdt.points, cdt.triangles)
+    peek = r.peek()
+    assert peek is not None and peek["step"] == 1
+    assert_layers_show(spiral, peek)
+    assert peek["reason"] in spiral.message_label.text()
+    assert spiral.stats_panel.value(0, "triangles") == str(cdt.n_triangles)
+
+
+def test_step_then_back_is_exact(qtbot, spiral):
+    stepper = spiral.stepper
+    r = stepper.refiner
+    for _ in range(3):
+        press(qtbot, spiral, stepper.step_action)
+    before = arrays(r.mesh)
+    drawn_before = spiral.layers.layers["mesh"].data["edges"].copy()
+    plan = r.peek()
+    assert_layers_show(spiral, plan)
+    press(qtbot, spiral, stepper.step_action)
+    assert r.n_inserted == 4
+    # The point inserted is the one the plan showed, and the view moved on to the next plan.
+    assert tuple(r.mesh.points[plan["vertex"]]) == tuple(plan["point"])
+    assert len(r.mesh.points) == len(before[0]) + 1
+    assert_layers_show(spiral, r.peek())
+    assert_highlights(spiral)
+    assert "Next step 5" in spiral.message_label.text()
+    press(qtbot, spiral, stepper.back_action)
+    assert r.n_inserted == 3
+    assert_same_mesh(r.mesh, *before)
+    np.testing.assert_array_equal(spiral.layers.layers["mesh"].data["edges"], drawn_before)
+    assert r.peek() == plan
+    assert_layers_show(spiral, plan)
+    assert_highlights(spiral)
+
+
+def test_keyboard_steps_and_back(qtbot, spiral):
+    r = spiral.stepper.refiner
+    spiral.activateWindow()
+    qtbot.waitUntil(spiral.isActiveWindow, timeout=5000)
+    qtbot.keyClick(spiral.canvas, QtCore.Qt.Key.Key_F10)
+    qtbot.keyClick(spiral.canvas, QtCore.Qt.Key.Key_F10)
+    assert r.n_inserted == 2
+    qtbot.keyClick(spiral.canvas, QtCore.Qt.Key.Key_F10, QtCore.Qt.KeyboardModifier.ShiftModifier)
+    assert r.n_inserted == 1
+
+
+def test_play_and_pause(qtbot, spiral):
+    stepper = spiral.stepper
+    stepper.speed.setValue(120)
+    press(qtbot, spiral, stepper.play_action)
+    assert stepper.playing and stepper.play_action.text() == "Pause"
+    qtbot.waitUntil(lambda: stepper.refiner.n_inserted >= 5, timeout=10000)
+    press(qtbot, spiral, stepper.play_action)
+    assert not stepper.playing and stepper.play_action.text() == "Play"
+    n = stepper.refiner.n_inserted
+    qtbot.wait(100)
+    assert stepper.refiner.n_inserted == n
+    assert_layers_show(spiral, stepper.refiner.peek())
+    assert_highlights(spiral)
+
+
+def test_play_stops_at_the_end(qtbot, window):
+    window.min_angle_box.setValue(30.0)
+    assert window.open_example("strip")
     stepper = window.stepper
-    assert not stepper.step_action.isEnabled()
-    draw(qtbot, window, "outer", SQUARE)
-    with qtbot.waitSignal(window.meshFinished, timeout=60000):
-        window.mesh_action.trigger()
-    assert stepper.step_action.isEnabled()
-    stepper.step_action.trigger()
-    assert stepper.refiner.done == 1
-    step = window.layers.layers["step"].data
-    assert step["target"] == 0 and step["point"] == (5.0, 1.0)
-    assert "Lepp-Delaunay" in window.message_label.text()
-    assert window.stats_panel.cases.rowCount() == 1
-    stepper.back_action.trigger()
-    assert stepper.refiner.done == 0
-    stepper.phase_action.trigger()
-    assert stepper.refiner.done == 2
+    stepper.speed.setValue(120)
+    press(qtbot, window, stepper.play_action)
+    qtbot.waitUntil(lambda: not stepper.playing, timeout=30000)
+    assert stepper.refiner.peek() is None
     assert "finished" in window.message_label.text()
-    stepper.reset_action.trigger()
-    assert stepper.refiner.done == 0
-    stepper.speed.setValue(60)
-    stepper.play_action.trigger()
-    qtbot.waitUntil(lambda: stepper.refiner.done == 2, timeout=5000)
-    qtbot.waitUntil(lambda: not stepper.timer.isActive(), timeout=5000)
-    window.document.undo_stack.setClean()
+
+
+def test_run_to_end_of_phase_then_back(qtbot, spiral):
+    stepper = spiral.stepper
+    press(qtbot, spiral, stepper.step_action)
+    with qtbot.waitSignal(stepper.runFinished, timeout=60000):
+        press(qtbot, spiral, stepper.phase_action)
+        assert stepper.busy and not stepper.step_action.isEnabled()
+        assert spiral.progress.isVisible() or not stepper.busy
+    r = stepper.refiner
+    assert not stepper.busy and not spiral.progress.isVisible()
+    assert r.peek() is None
+    batch = mesh_geometry(spiral.document.state.to_geometry(), min_angle=30)
+    assert r.inserted() == batch.inserted
+    assert_same_mesh(r.mesh, batch.mesh.points, batch.mesh.triangles)
+    assert_layers_show(spiral, None)
+    assert_highlights(spiral)
+    assert spiral.stats_panel.value(2, "vertices") == str(batch.mesh.n_vertices)
+    # Back works after a run: one step before the end, with that step planned again.
+    last = tuple(r.mesh.points[-1])
+    press(qtbot, spiral, stepper.back_action)
+    peek = r.peek()
+    assert r.n_inserted == sum(batch.inserted.values()) - 1
+    assert tuple(peek["point"]) == last
+    assert_layers_show(spiral, peek)
+
+
+def test_reset_goes_back_to_the_triangulation(qtbot, spiral):
+    stepper = spiral.stepper
+    first = stepper.refiner.peek()
+    cdt = arrays(stepper.refiner.mesh)
+    for _ in range(5):
+        press(qtbot, spiral, stepper.step_action)
+    press(qtbot, spiral, stepper.reset_action)
+    r = stepper.refiner
+    assert r.n_inserted == 0
+    assert_same_mesh(r.mesh, *cdt)
+    assert r.peek() == first
+    assert_layers_show(spiral, first)
+    assert spiral.stats_panel.case_counts["total"] == 0
+
+
+def test_reset_uses_the_settings_shown(qtbot, spiral):
+    stepper = spiral.stepper
+    spiral.min_angle_box.setValue(20.0)
+    press(qtbot, spiral, stepper.reset_action)
+    assert stepper.refiner.min_angle == 20.0
+    assert spiral.layers.layers["small-angles"].data["threshold"] == 20.0
+
+
+def test_mesh_then_back_replays_to_one_before_the_end(qtbot, spiral):
+    stepper = spiral.stepper
+    with qtbot.waitSignal(spiral.meshFinished, timeout=60000) as blocker:
+        spiral.mesh_action.trigger()
+    assert blocker.args == [True]
+    final = spiral.mesh
+    total = sum(spiral.inserted.values())
+    assert stepper.pending_end and stepper.refiner is None
+    assert [spiral.stats_panel.table.horizontalHeaderItem(c).text() for c in range(3)] == [
+        "Delaunay", "Lepp-Delaunay", "Final"]
+    assert spiral.stats_panel.value(2, "vertices") == str(final.n_vertices)
+    assert spiral.stats_panel.case_counts["total"] == total > 0
+    press(qtbot, spiral, stepper.step_action)  # nothing left to do
+    assert "finished" in spiral.message_label.text()
+    with qtbot.waitSignal(stepper.runFinished, timeout=60000):
+        press(qtbot, spiral, stepper.back_action)
+    r = stepper.refiner
+    assert r.n_inserted == total - 1
+    peek = r.peek()
+    assert tuple(peek["point"]) == tuple(final.points[-1])
+    assert_layers_show(spiral, peek)
+    press(qtbot, spiral, stepper.step_action)
+    assert_same_mesh(r.mesh, final.points, final.triangles)
+
+
+def test_step_without_a_session_starts_one(qtbot, window):
+    window.min_angle_box.setValue(30.0)
+    draw(qtbot, window, "outer", [(1, 1), (9, 1), (9, 2), (1, 2)])
+    stepper = window.stepper
+    assert stepper.refiner is None and stepper.step_action.isEnabled()
+    press(qtbot, window, stepper.step_action)
+    r = stepper.refiner
+    assert r is not None and r.n_inserted == 0  # the first press shows the plan
+    assert_layers_show(window, r.peek())
+    press(qtbot, window, stepper.step_action)
+    assert r.n_inserted == 1
+    # Editing the geometry ends the session.
+    window.document.undo_stack.undo()
+    assert stepper.refiner is None and window.mesh is None
+    assert window.layers.layers["step"].data == {}
+
+
+def test_long_run_in_the_worker_keeps_the_window_responsive_and_cancels(qtbot, window):
+    window.min_angle_box.setValue(30.0)
+    window.max_area_box.setValue(0.0005)  # the circles example at about 1e6 triangles
+    assert window.open_example("circles")
+    stepper = window.stepper
+    ticks = []
+    timer = QtCore.QTimer()
+    timer.setInterval(10)
+    timer.timeout.connect(lambda: ticks.append(time.perf_counter()))
+    timer.start()
+    press(qtbot, window, stepper.end_action)
+    assert stepper.busy and window.cancel_button.isVisible()
+    qtbot.waitUntil(lambda: stepper.refiner.n_inserted > 0 or not stepper.busy, timeout=30000)
+    with qtbot.waitSignal(stepper.runFinished, timeout=60000):
+        qtbot.mouseClick(window.cancel_button, LEFT)
+    timer.stop()
+    r = stepper.refiner
+    assert r.peek() is not None, "the run was cancelled before its end"
+    r.mesh.validate()
+    assert "Cancelled" in window.message_label.text()
+    assert window.layers.layers["mesh"].data["n_triangles"] == r.mesh.n_triangles
+    assert len(ticks) >= 2
+    # The GUI thread kept running: the longest pause is one chunk of the compiled loop.
+    assert np.diff(ticks).max() < 2.0
+
+
+def test_run_steps_exactly_inserts_n_points_across_array_growth():
+    from app.stepper import run_steps_exactly
+    from meshcore.examples import example_path
+    from meshcore.io import read_geometry
+    from meshcore.refine import Refiner
+
+    cdt = build_cdt(read_geometry(example_path("circles")))
+    refiner = Refiner(cdt, max_area=0.03)
+    assert run_steps_exactly(refiner, 5174) == 5174 == refiner.n_inserted
+    one_by_one = Refiner(cdt, max_area=0.03)
+    for _ in range(5174):
+        one_by_one.step()
+    assert_same_mesh(refiner.mesh, one_by_one.mesh.points, one_by_one.mesh.triangles)
