@@ -122,16 +122,36 @@ def left_alone(mesh, min_angle: float, angles=None) -> np.ndarray:
 
 
 def stage_row(mesh, min_angle: float = 30.0) -> dict:
-    """The paper's table row for ``mesh`` (see the module docstring for each key)."""
-    edge_markers = mesh.triangle_edge_markers()
-    angles = triangle_angles(mesh.points, mesh.triangles)
-    row = {"vertices": int(mesh.n_vertices), "triangles": int(mesh.n_triangles)}
-    stuck = left_alone(mesh, min_angle, angles)
-    row.update(_angle_stats(angles[~stuck]))
-    row["boundary_obtuse"] = int(boundary_obtuse_mask(mesh, edge_markers).sum())
-    if stuck.any():
-        row["constrained"] = {"triangles": int(stuck.sum()), **_angle_stats(angles[stuck])}
+    """The paper's table row for ``mesh`` (see the module docstring for each key).
+
+    One compiled pass over the triangles; it agrees with :func:`left_alone`,
+    :func:`triangle_angles` and :func:`boundary_obtuse_mask`, which the tests check."""
+    from ._quality_kernel import row_sums
+
+    apex = getattr(mesh, "vertex_apex", None)
+    if apex is None:
+        apex = np.full(mesh.n_vertices, -1, np.int32)
+    n_t = int(mesh.n_triangles)
+    sums = row_sums(np.ascontiguousarray(mesh.points, np.float64),
+                    np.ascontiguousarray(mesh.triangles, np.int64).reshape(-1),
+                    np.ascontiguousarray(mesh.markers, np.int64),
+                    np.ascontiguousarray(apex, np.int64), n_t, float(min_angle),
+                    OBTUSE_TOLERANCE)
+    row = {"vertices": int(mesh.n_vertices), "triangles": n_t}
+    row.update(_from_sums(sums[0]))
+    row["boundary_obtuse"] = int(sums[2][0])
+    if sums[1][0] > 0:
+        row["constrained"] = {"triangles": int(sums[1][0]), **_from_sums(sums[1])}
     return row
+
+
+def _from_sums(s) -> dict:
+    """Angle keys from (count, min of mins, sum of mins, max of maxes, sum of maxes)."""
+    count = int(s[0])
+    if count == 0:
+        return dict.fromkeys(ANGLE_KEYS)
+    return {"min_angle": float(s[1]), "mean_min_angle": float(s[2] / count),
+            "max_angle": float(s[3]), "mean_max_angle": float(s[4] / count)}
 
 
 def angle_histogram(mesh, bins=36, which: str = "all") -> tuple[np.ndarray, np.ndarray]:
