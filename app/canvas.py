@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 import pyqtgraph as pg
-from PySide6 import QtCore, QtGui
+from PySide6 import QtCore, QtGui, QtWidgets
 
 from . import geom_ops
 
@@ -81,6 +81,9 @@ class Canvas(pg.PlotWidget):
             axis = self.plotItem.getAxis(name)
             axis.setPen(pg.mkPen("#666"))
             axis.setTextPen(pg.mkPen("#333"))
+        # Layers replace their paths after every refinement step; a BSP index of the scene
+        # would be rebuilt each time for nothing (the hit tests use the document, not Qt).
+        self.scene().setItemIndexMethod(QtWidgets.QGraphicsScene.ItemIndexMethod.NoIndex)
         self.scene().sigMouseMoved.connect(self._mouse_moved)
         self.setFocusPolicy(QtCore.Qt.FocusPolicy.StrongFocus)
 

@@ -94,7 +94,13 @@ def with_alpha(color: str, alpha: int) -> QtGui.QColor:
 
 
 class PathItem(QtWidgets.QGraphicsPathItem):
-    """A path item that skips Qt's per-item shape computation (no hit tests on layers)."""
+    """A path item that skips Qt's shape computation (no hit tests on layers).
+
+    QGraphicsPathItem finds its bounding rectangle by stroking the whole path with its pen
+    (QPainterPathStroker) whenever the path changes: for the edges of a mesh that costs more
+    than drawing them. Here the bounds are the path's control points, widened by the pen's
+    width in pixels at the current zoom (the pens are cosmetic).
+    """
 
     def __init__(self, pen_=None, brush=None):
         super().__init__()
@@ -102,6 +108,29 @@ class PathItem(QtWidgets.QGraphicsPathItem):
         self.setBrush(brush if brush is not None else QtGui.QBrush(QtCore.Qt.BrushStyle.NoBrush))
         self.setAcceptedMouseButtons(QtCore.Qt.MouseButton.NoButton)
         self.setAcceptHoverEvents(False)
+
+    def _pixel(self) -> float:
+        """Item units per screen pixel (0 when not in a view)."""
+        scene = self.scene()
+        views = scene.views() if scene is not None else []
+        if not views:
+            return 0.0
+        t = self.deviceTransform(views[0].viewportTransform())
+        scale = float(np.hypot(t.m11(), t.m12()))
+        return 1.0 / scale if scale > 0 else 0.0
+
+    def boundingRect(self) -> QtCore.QRectF:
+        path = self.path()
+        if path.isEmpty():
+            return QtCore.QRectF()
+        rect = path.controlPointRect()
+        pen = self.pen()
+        width = 0.0 if pen.style() == QtCore.Qt.PenStyle.NoPen else max(pen.widthF(), 1.0)
+        pad = (width / 2 + 1) * self._pixel()
+        return rect.adjusted(-pad, -pad, pad, pad)
+
+    def shape(self) -> QtGui.QPainterPath:
+        return self.path()
 
     def set_segments(self, xy: np.ndarray) -> None:
         """xy (n, 2, 2): segment ends."""
@@ -129,6 +158,113 @@ class PassiveScatter(pg.ScatterPlotItem):
 
     def mouseClickEvent(self, ev):
         ev.ignore()
+
+
+class MarkerItem(pg.GraphicsObject):
+    """Markers of a fixed size in pixels: one sprite, rendered once, stamped at every point by
+    a single native ``drawPixmapFragments`` call. pyqtgraph's ScatterPlotItem does the same
+    but rebuilds Python-side structures on every change, which costs a stepping redraw
+    several milliseconds.
+
+    ``setData(pos=(n, 2))`` and ``getData() -> (x, y)`` as ScatterPlotItem.
+    """
+
+    def __init__(self, color, size=6.0, outline="#212529", width=1.0, symbol="dot"):
+        super().__init__()
+        self.color = QtGui.QColor(color)
+        self.outline = QtGui.QColor(outline) if outline else None
+        self.size, self.width, self.symbol = float(size), float(width), symbol
+        self._xy = np.zeros((0, 2))
+        self._bounds = QtCore.QRectF()
+        self._sprite = None
+        self._fragments = None
+        self.setAcceptedMouseButtons(QtCore.Qt.MouseButton.NoButton)
+        self.setAcceptHoverEvents(False)
+
+    def setData(self, pos=None, **_ignored) -> None:
+        xy = np.array(pos if pos is not None else np.zeros((0, 2)), np.float64).reshape(-1, 2)
+        self.prepareGeometryChange()
+        self._xy = xy
+        if len(xy):
+            lo, hi = xy.min(axis=0), xy.max(axis=0)
+            self._bounds = QtCore.QRectF(lo[0], lo[1], hi[0] - lo[0], hi[1] - lo[1])
+        else:
+            self._bounds = QtCore.QRectF()
+        self.update()
+
+    def getData(self):
+        return self._xy[:, 0], self._xy[:, 1]
+
+    def _extent(self) -> float:
+        return self.size + 2 * self.width + 2
+
+    def _make_sprite(self, ratio: float) -> QtGui.QPixmap:
+        side = int(np.ceil(self._extent() * ratio))
+        pixmap = QtGui.QPixmap(side, side)
+        pixmap.fill(QtCore.Qt.GlobalColor.transparent)
+        painter = QtGui.QPainter(pixmap)
+        painter.setRenderHint(QtGui.QPainter.RenderHint.Antialiasing, True)
+        painter.translate(side / 2, side / 2)
+        painter.scale(ratio, ratio)
+        pen = (QtGui.QPen(self.outline, self.width) if self.outline is not None
+               else QtGui.QPen(QtCore.Qt.PenStyle.NoPen))
+        painter.setPen(pen)
+        painter.setBrush(self.color)
+        if self.symbol == "star":
+            painter.drawPath(_star_path(self.size / 2))
+        else:
+            painter.drawEllipse(QtCore.QPointF(0, 0), self.size / 2, self.size / 2)
+        painter.end()
+        pixmap.setDevicePixelRatio(ratio)
+        return pixmap
+
+    def viewTransformChanged(self):
+        self.prepareGeometryChange()
+
+    def boundingRect(self) -> QtCore.QRectF:
+        if not len(self._xy):
+            return QtCore.QRectF()
+        vx, vy = self.pixelVectors()
+        if vx is None:
+            return self._bounds
+        pad = self._extent() * max(abs(vx.x()), abs(vx.y()), abs(vy.x()), abs(vy.y()))
+        return self._bounds.adjusted(-pad, -pad, pad, pad)
+
+    def paint(self, painter, option, widget=None) -> None:
+        from pyqtgraph.Qt import internals
+
+        n = len(self._xy)
+        if not n:
+            return
+        ratio = widget.devicePixelRatioF() if widget is not None else 1.0
+        if self._sprite is None or self._sprite.devicePixelRatio() != ratio:
+            self._sprite = self._make_sprite(ratio)
+        t = painter.transform()
+        x, y = self._xy[:, 0], self._xy[:, 1]
+        if self._fragments is None:
+            self._fragments = internals.PrimitiveArray(QtGui.QPainter.PixmapFragment, 10)
+        self._fragments.resize(n)
+        frags = self._fragments.ndarray()
+        frags[:, 0] = np.clip(t.m11() * x + t.m21() * y + t.dx(), -2.0 ** 30, 2.0 ** 30)
+        frags[:, 1] = np.clip(t.m12() * x + t.m22() * y + t.dy(), -2.0 ** 30, 2.0 ** 30)
+        side = self._sprite.width()
+        frags[:, 2:6] = (0, 0, side, side)
+        frags[:, 6:10] = (1 / ratio, 1 / ratio, 0.0, 1.0)
+        painter.resetTransform()
+        painter.drawPixmapFragments(*self._fragments.drawargs(), self._sprite)
+        painter.setTransform(t)
+
+
+def _star_path(radius: float) -> QtGui.QPainterPath:
+    """A five-pointed star centred on the origin, tip up (y down, as on screen)."""
+    angles = np.pi / 2 + np.arange(10) * np.pi / 5
+    r = np.where(np.arange(10) % 2 == 0, radius, radius * 0.45)
+    path = QtGui.QPainterPath()
+    path.moveTo(r[0] * np.cos(angles[0]), -r[0] * np.sin(angles[0]))
+    for a, rr in zip(angles[1:], r[1:], strict=True):
+        path.lineTo(rr * np.cos(a), -rr * np.sin(a))
+    path.closeSubpath()
+    return path
 
 
 def scatter(color, symbol="o", size=8, outline=None, width=1.0):
@@ -211,7 +347,7 @@ class LayerStack(QtCore.QObject):
         self.segment_items = {k: PathItem(pen(KIND_COLORS[k], 2.5, KIND_STYLES[k]))
                               for k in KIND_COLORS}
         self.selected_segments_item = PathItem(pen(with_alpha("#ff9f1c", 220), 7.0))
-        self.vertex_item = scatter("#212529", size=6)
+        self.vertex_item = MarkerItem("#212529", size=6, outline=None)
         self.hole_item = scatter("#c1121f", symbol="x", size=13)
         self.region_item = scatter("#ffffff", size=13, outline="#212529", width=1.5)
         self.selected_points_item = scatter(with_alpha("#ff9f1c", 160), size=16,
@@ -222,11 +358,11 @@ class LayerStack(QtCore.QObject):
                    LegendEntry("region seed", "#8ecae6", "point")],
                   [self.selected_segments_item, *self.segment_items.values(), self.vertex_item,
                    self.hole_item, self.region_item, self.selected_points_item])
-        self.all_centres_item = scatter(with_alpha("#6c757d", 200), size=3)
+        self.all_centres_item = MarkerItem(with_alpha("#6c757d", 200), size=3, outline=None)
         self._add("all-centres", "All circumcentres", False,
                   [LegendEntry("circumcentre", "#6c757d", "point")], [self.all_centres_item])
-        self.centre_items = {c: scatter(CENTRE_COLORS[c], size=6, outline="#212529", width=0.5)
-                             for c in CENTRE_COLORS}
+        self.centre_items = {c: MarkerItem(CENTRE_COLORS[c], size=6, outline="#212529",
+                                           width=0.75) for c in CENTRE_COLORS}
         self._add("boundary-centres", "Voronoi points of boundary triangles", True,
                   [LegendEntry(CENTRE_LABELS[c], CENTRE_COLORS[c], "point")
                    for c in CENTRE_COLORS], list(self.centre_items.values()))
@@ -239,8 +375,8 @@ class LayerStack(QtCore.QObject):
         self.step_path_item = PathItem(pen("#ffffff", 1.5, QtCore.Qt.PenStyle.DashLine))
         self.step_edge_item = PathItem(pen("#ff006e", 4.5))
         self.step_split_item = PathItem(pen("#ff006e", 3.5, QtCore.Qt.PenStyle.DotLine))
-        self.step_point_item = scatter("#ffd60a", symbol="star", size=24, outline="#000000",
-                                       width=1.5)
+        self.step_point_item = MarkerItem("#ffd60a", size=24, outline="#000000", width=1.5,
+                                          symbol="star")
         self._add("step", "Next refinement step", True,
                   [LegendEntry("target triangle", "#3a0ca3", "fill"),
                    LegendEntry("its Lepp (longest-edge path)", "#4361ee", "fill"),
@@ -270,6 +406,8 @@ class LayerStack(QtCore.QObject):
 
     # -- geometry -------------------------------------------------------------------------
     def set_geometry(self, state, selection=()) -> None:
+        before = self._legend_signature()
+        self._state = state
         layer = self.layers["geometry"]
         v, s = state.vertices, state.segments
         for kind, item in self.segment_items.items():
@@ -298,6 +436,7 @@ class LayerStack(QtCore.QObject):
         layer.data = {"vertices": v.copy(), "segments": s.copy(),
                       "segment_kinds": state.segment_kinds.copy(), "holes": state.holes.copy(),
                       "region_points": state.region_points.copy()}
+        self._legend_may_change(before)
 
     def set_selection(self, state, selection) -> None:
         pts, segs = [], []
@@ -315,6 +454,7 @@ class LayerStack(QtCore.QObject):
         self.layers["geometry"].data["selection"] = sorted(selection)
 
     def set_problems(self, problems) -> None:
+        before = self._legend_signature()
         layer = self.layers["problems"]
         xy = np.array([[p.x, p.y] for p in problems], dtype=np.float64).reshape(-1, 2)
         self.problem_item.setData(pos=xy)
@@ -333,7 +473,8 @@ class LayerStack(QtCore.QObject):
             self.view_box.addItem(label, ignoreBounds=True)
             self._problem_labels.append(label)
         layer.data = {"locations": xy, "kinds": [p.kind for p in problems],
-                      "messages": [p.message for p in problems]}
+                      "messages": [p.message for p in problems]} if problems else {}
+        self._legend_may_change(before)
 
 
     # -- mesh -------------------------------------------------------------------------------
@@ -358,12 +499,24 @@ class LayerStack(QtCore.QObject):
         else:
             self.layers["fill-region"].legend = []
         self.changed.emit()
-        if self._legend_signature() != legend_before:
-            self.legendChanged.emit()
+        self._legend_may_change(legend_before)
 
     def _legend_signature(self):
-        return tuple((key, tuple((e.label, e.color, e.style) for e in layer.legend))
+        return tuple((key, self.has_content(key),
+                      tuple((e.label, e.color, e.style) for e in layer.legend))
                      for key, layer in self.layers.items())
+
+    def has_content(self, key: str) -> bool:
+        """Whether the layer has something to show (the panel lists legends only then)."""
+        if key in MESH_LAYERS:
+            return self.mesh_data is not None
+        if key == "geometry":
+            return self._state is not None and not self._state.is_empty
+        return bool(self.layers[key].data)
+
+    def _legend_may_change(self, before) -> None:
+        if self._legend_signature() != before:
+            self.legendChanged.emit()
 
     def _update_legends(self, data, state) -> None:
         names = {}
@@ -476,12 +629,14 @@ class LayerStack(QtCore.QObject):
         ``point`` (x, y).
         """
         layer = self.layers["step"]
+        before = self._legend_signature()
         if not event or points is None or triangles is None:
             for item in (self.step_target_item, self.step_lepp_item, self.step_path_item,
                          self.step_edge_item, self.step_split_item):
                 item.clear()
             self.step_point_item.setData(pos=np.zeros((0, 2)))
             layer.data = {}
+            self._legend_may_change(before)
             return
         n_t = len(triangles)
         lepp = [int(t) for t in (event.get("lepp") or []) if 0 <= t < n_t]
@@ -507,6 +662,7 @@ class LayerStack(QtCore.QObject):
         layer.data = {**event, "lepp": lepp, "lepp_corners": corners,
                       "terminal_xy": terminal_xy, "split_xy": split_xy,
                       "point": tuple(xy[0]) if len(xy) else None}
+        self._legend_may_change(before)
 
 
 MESH_LAYERS = ("fill-region", "fill-quality", "small-angles", "boundary-obtuse",

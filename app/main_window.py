@@ -28,7 +28,7 @@ from .layers import LayerStack
 from .mesh_data import MeshData
 from .meshing import MeshJob, run_meshing
 from .panels import LayersPanel, StatisticsPanel, VertexTable
-from .stepper import Stepper, describe
+from .stepper import Stepper
 from .tools import InsertVertexTool, PolylineTool, RegionTool, SelectTool
 
 AUTOSAVE_SECONDS = 60
@@ -162,8 +162,10 @@ class MainWindow(QtWidgets.QMainWindow):
         self.quit_action = self._action("&Quit", self.close, keys.Quit)
         self.undo_action = self.document.undo_stack.createUndoAction(self, "&Undo")
         self.undo_action.setShortcut(keys.Undo)
+        self.undo_action.setIcon(self.style().standardIcon(sp.SP_ArrowBack))
         self.redo_action = self.document.undo_stack.createRedoAction(self, "&Redo")
         self.redo_action.setShortcut(keys.Redo)
+        self.redo_action.setIcon(self.style().standardIcon(sp.SP_ArrowForward))
         self.delete_action = self._action("&Delete", self.delete_selection, keys.Delete,
                                           "Delete the selected items")
         self.region_props_action = self._action("Region &properties...",
@@ -216,7 +218,7 @@ class MainWindow(QtWidgets.QMainWindow):
             self.docks[key] = dock
         self.tabifyDockWidget(self.docks["statistics"], self.docks["vertices"])
         self.docks["statistics"].raise_()
-        self.resizeDocks([self.docks["layers"], self.docks["statistics"]], [360, 360],
+        self.resizeDocks([self.docks["layers"], self.docks["statistics"]], [380, 380],
                          QtCore.Qt.Orientation.Horizontal)
         self.resizeDocks([self.docks["layers"], self.docks["statistics"]], [390, 410],
                          QtCore.Qt.Orientation.Vertical)
@@ -224,6 +226,9 @@ class MainWindow(QtWidgets.QMainWindow):
     def _build_status_bar(self) -> None:
         bar = self.statusBar()
         self.message_label = QtWidgets.QLabel()
+        # A new message must not re-lay out the window (one arrives with every step).
+        self.message_label.setSizePolicy(QtWidgets.QSizePolicy.Policy.Ignored,
+                                         QtWidgets.QSizePolicy.Policy.Preferred)
         self.message_label.setTextInteractionFlags(
             QtCore.Qt.TextInteractionFlag.TextSelectableByMouse)
         bar.addWidget(self.message_label, 1)
@@ -275,6 +280,8 @@ class MainWindow(QtWidgets.QMainWindow):
 
         files = self.addToolBar("File")
         files.setObjectName("toolbar-file")
+        # Icons only: the undo action's text names the command ("Undo Place region").
+        files.setToolButtonStyle(QtCore.Qt.ToolButtonStyle.ToolButtonIconOnly)
         files.addActions([self.new_action, self.open_action, self.save_action])
         files.addSeparator()
         files.addActions([self.undo_action, self.redo_action])
@@ -669,10 +676,15 @@ class MainWindow(QtWidgets.QMainWindow):
         inserted = dict(result.inserted or {})
         self.set_mesh(result.mesh, result.stages, inserted, threshold=min_angle)
         summary = self.mesh_data.summary() if self.mesh_data is not None else {}
+        final = self.stage_rows.get("final") or {}
+        angle = final.get("min_angle")
+        angle = summary.get("min_angle", 0) if angle is None else angle
+        forced = (final.get("constrained") or {}).get("min_angle")
         text = (f"Meshed: {summary.get('vertices', 0)} vertices, "
                 f"{summary.get('triangles', 0)} triangles, "
-                f"min angle {summary.get('min_angle', 0):.2f}\N{DEGREE SIGN}, "
-                f"{sum(inserted.values())} points inserted, "
+                f"min angle {angle:.2f}\N{DEGREE SIGN}"
+                + (f" ({forced:.2f}\N{DEGREE SIGN} at small input angles)" if forced else "")
+                + f", {sum(inserted.values())} points inserted, "
                 f"{summary.get('boundary_obtuse', 0)} boundary-obtuse, "
                 f"{summary.get('interface_obtuse', 0)} interface-obtuse")
         repairs = list(getattr(result.mesh, "repairs", []) or [])
@@ -682,7 +694,7 @@ class MainWindow(QtWidgets.QMainWindow):
                            else self.document.state.to_geometry(),
                            min_angle=min_angle, max_area=max_area,
                            end_steps=sum(inserted.values()))
-        self.show_message(text + ". Back (Shift+F10) steps back from the end")
+        self.show_message(text + "; Back steps back from the end")
         self.meshFinished.emit(True)
 
     def _mesh_failed(self, error) -> None:
@@ -706,6 +718,8 @@ class MainWindow(QtWidgets.QMainWindow):
         """Show a mesh (None clears), its layers, the histogram, and the statistics: ``rows``
         maps "delaunay", "lepp", "final" to meshcore.quality.stage_row dicts (None: the
         mesh's own row), ``inserted`` counts inserted points per case."""
+        from meshcore.quality import stage_row
+
         self.mesh = mesh
         if mesh is None:
             self.mesh_data = None
@@ -722,7 +736,7 @@ class MainWindow(QtWidgets.QMainWindow):
         self.mesh_data = MeshData(mesh, threshold)
         self.layers.set_mesh(self.mesh_data, self.document.state)
         self.layers.set_step(None)
-        self.stage_rows = dict(rows) if rows else {"final": self.mesh_data.stage_row()}
+        self.stage_rows = dict(rows) if rows else {"final": stage_row(mesh, threshold)}
         self.inserted = dict(inserted or {})
         self._show_rows()
         self.stats_panel.set_cases(self.inserted if inserted is not None else None)
@@ -733,10 +747,12 @@ class MainWindow(QtWidgets.QMainWindow):
             self.layers.set_problems([*self.problems, *(checks.Problem(
                 r.kind, f"repaired: {r.message}", r.x, r.y) for r in repairs)])
 
-    def _show_rows(self, lepp_title: str = "Lepp-Delaunay") -> None:
-        titles = {"delaunay": "Delaunay", "lepp": lepp_title, "final": "Final"}
-        self.stats_panel.set_stages([(titles.get(k, k), row)
-                                     for k, row in self.stage_rows.items()])
+    def _show_rows(self, titles: dict | None = None) -> None:
+        titles = {"delaunay": "Delaunay", "lepp": "Lepp-Delaunay", "final": "Final",
+                  **(titles or {})}
+        self.stats_panel.set_stages([(titles.get(k, k), self.stage_rows.get(k))
+                                     for k in ("delaunay", "lepp", "final")
+                                     if k in self.stage_rows])
 
     def clear_mesh(self) -> None:
         self.stepper.clear()
@@ -761,9 +777,7 @@ class MainWindow(QtWidgets.QMainWindow):
             self._mesh_failed(error)
             return False
         min_angle, max_area = self.mesh_settings()
-        self.stepper.start(cdt, min_angle, max_area)
-        self.show_message("Ready to step from the constrained Delaunay triangulation. "
-                          + describe(self.layers.layers["step"].data or None))
+        self.stepper.start(cdt, min_angle, max_area)  # shows the triangulation and the plan
         return True
 
     def _stepper_mesh(self, mesh) -> None:
@@ -791,12 +805,23 @@ class MainWindow(QtWidgets.QMainWindow):
                                 or self._cdt_row[1] != self.stepper.min_angle):
             self._cdt_row = (cdt, self.stepper.min_angle, stage_row(cdt,
                                                                     self.stepper.min_angle))
-        current = (self.mesh_data.stage_row(self.stepper.min_angle)
-                   if self.mesh_data is not None else None)
-        self.stage_rows = {"delaunay": self._cdt_row[2] if self._cdt_row else None,
-                           "lepp": current, "final": current if stats.get("done") else None}
+        current = (stage_row(self.mesh, self.stepper.min_angle)
+                   if self.mesh is not None else None)
+        n, done, lepp_row = stats.get("n_inserted", 0), stats.get("done"), stats.get("lepp_row")
+        titles = {"delaunay": "Delaunay", "lepp": "Lepp-Delaunay", "final": "Final"}
+        if lepp_row is None:
+            # In the Lepp stage (or a refinement without the postprocess).
+            self.stage_rows = {"delaunay": self._cdt_row[2] if self._cdt_row else None,
+                               "lepp": current, "final": current if done else None}
+            if not done:
+                titles["lepp"] = f"Lepp, step {n}"
+        else:
+            self.stage_rows = {"delaunay": self._cdt_row[2] if self._cdt_row else None,
+                               "lepp": lepp_row, "final": current}
+            if not done:
+                titles["final"] = f"Obtuse, step {n}"
         self.inserted = dict(stats.get("inserted") or {})
-        self._show_rows(f"Lepp, step {stats.get('n_inserted', 0)}")
+        self._show_rows(titles)
         self.stats_panel.set_cases(self.inserted)
 
     def _stepper_busy(self, busy: bool) -> None:

@@ -15,19 +15,10 @@ from functools import cached_property
 import numpy as np
 
 from meshcore import voronoi
-from meshcore.quality import ANGLE_KEYS, OBTUSE_TOLERANCE
+from meshcore.quality import OBTUSE_TOLERANCE
 
 # Above this many (queries x rim edges) the point-in-domain test hands over to the grid locator.
 RAY_CAST_LIMIT = 4_000_000
-
-
-def _angle_stats(angles: np.ndarray) -> dict:
-    """The four angle entries of a stage row over (k, 3) angles (as meshcore.quality)."""
-    if len(angles) == 0:
-        return dict.fromkeys(ANGLE_KEYS)
-    smallest, largest = angles.min(axis=1), angles.max(axis=1)
-    return {"min_angle": float(smallest.min()), "mean_min_angle": float(smallest.mean()),
-            "max_angle": float(largest.max()), "mean_max_angle": float(largest.mean())}
 
 
 class MeshData:
@@ -45,9 +36,6 @@ class MeshData:
         self.regions = np.array(mesh.regions).reshape(-1)
         self.edge_markers = np.array(mesh.triangle_edge_markers()).reshape(-1, 3)
         self.neighbors = np.where(self.twins >= 0, self.twins // 3, -1).reshape(-1, 3)
-        apex = getattr(mesh, "vertex_apex", None)
-        self.vertex_apex = (np.array(apex) if apex is not None
-                            else np.full(len(self.points), -1, np.int32))
 
     @property
     def n_triangles(self) -> int:
@@ -61,37 +49,46 @@ class MeshData:
     # The arithmetic is meshcore.quality's, operation for operation (a difference negated is
     # the reversed difference, exactly), so angles and obtuse tests agree to the last bit.
     @cached_property
-    def _corners(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(dot, cross, lengths, squared): dot[t, k] and |cross[t, k]| of the two edge vectors
-        leaving corner k; lengths[t, k] and squared[t, k] of edge k (corner k to k + 1)."""
-        c = self.points[self.triangles]
-        d = c[:, [1, 2, 0]] - c                      # d[:, k]: corner k -> corner k + 1
-        back = -d[:, [2, 0, 1]]                      # corner k -> corner k - 1
-        dot = d[..., 0] * back[..., 0] + d[..., 1] * back[..., 1]
-        cross = np.abs(d[..., 0] * back[..., 1] - d[..., 1] * back[..., 0])
-        squared = d[..., 0] ** 2 + d[..., 1] ** 2
-        lengths = np.hypot(d[..., 0], d[..., 1])
-        return dot, cross, lengths, squared
+    def _corners(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(dot, cross, lengths), each (n_triangles, 3): dot[t, k] and |cross[t, k]| of the
+        two edge vectors leaving corner k; lengths[t, k] of edge k (corner k to k + 1).
+        Column by column on contiguous arrays, which numpy does fastest."""
+        px = np.ascontiguousarray(self.points[:, 0])
+        py = np.ascontiguousarray(self.points[:, 1])
+        x = [px[self.triangles[:, k]] for k in range(3)]
+        y = [py[self.triangles[:, k]] for k in range(3)]
+        dx = [x[1] - x[0], x[2] - x[1], x[0] - x[2]]    # edge k: corner k -> corner k + 1
+        dy = [y[1] - y[0], y[2] - y[1], y[0] - y[2]]
+        n = self.n_triangles
+        dot, cross, lengths = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
+        for k in range(3):
+            bx, by = -dx[k - 1], -dy[k - 1]             # corner k -> corner k - 1
+            dot[:, k] = dx[k] * bx + dy[k] * by
+            cross[:, k] = np.abs(dx[k] * by - dy[k] * bx)
+            lengths[:, k] = np.hypot(dx[k], dy[k])
+        return dot, cross, lengths
 
     @cached_property
     def angles(self) -> np.ndarray:
         """(n_triangles, 3) degrees; column k is the angle at triangles[:, k]."""
-        dot, cross, _, _ = self._corners
+        dot, cross, _ = self._corners
         return np.degrees(np.arctan2(cross, dot))
 
     @cached_property
     def min_angles(self) -> np.ndarray:
-        return self.angles.min(axis=1) if self.n_triangles else np.zeros(0)
+        a = self.angles
+        return np.minimum(np.minimum(a[:, 0], a[:, 1]), a[:, 2])
 
     @cached_property
     def max_angles(self) -> np.ndarray:
-        return self.angles.max(axis=1) if self.n_triangles else np.zeros(0)
+        a = self.angles
+        return np.maximum(np.maximum(a[:, 0], a[:, 1]), a[:, 2])
 
     @cached_property
     def _obtuse_opposite(self) -> np.ndarray:
         """(n_triangles, 3) bool: the angle opposite edge k (at corner k + 2) is obtuse, beyond
         rounding (the test of meshcore.quality.obtuse_corners)."""
-        dot, _, lengths, _ = self._corners
+        dot, _, lengths = self._corners
         obtuse = dot < -OBTUSE_TOLERANCE * (lengths * lengths[:, [2, 0, 1]])
         return obtuse[:, [2, 0, 1]]
 
@@ -110,32 +107,6 @@ class MeshData:
     @cached_property
     def small_angle_mask(self) -> np.ndarray:
         return self.min_angles < self.angle_threshold
-
-    def stage_row(self, min_angle: float | None = None) -> dict:
-        """meshcore.quality.stage_row of this mesh (the same dict, bit for bit, as the tests
-        check), from the arrays computed once for drawing: the core's function recomputes
-        them all, which costs a per-step redraw as much again."""
-        min_angle = self.angle_threshold if min_angle is None else float(min_angle)
-        angles = self.angles
-        small = angles < min_angle
-        constrained = self.edge_markers != 0
-        corner = constrained & np.roll(constrained, 1, axis=1)
-        stuck = (corner & small).any(axis=1)
-        if self.n_triangles:
-            _, _, _, squared = self._corners
-            k = squared.argmin(axis=1)
-            rows = np.arange(len(k))
-            a = self.vertex_apex[self.triangles[rows, k]]
-            b = self.vertex_apex[self.triangles[rows, (k + 1) % 3]]
-            free = self.edge_markers[rows, k] == 0
-            stuck |= small.any(axis=1) & free & (a >= 0) & (a == b)
-        row = {"vertices": int(self.n_vertices), "triangles": int(self.n_triangles)}
-        row.update(_angle_stats(angles[~stuck]))
-        obtuse = self.boundary_obtuse_mask | self.interface_obtuse_mask
-        row["boundary_obtuse"] = int(obtuse.sum())
-        if stuck.any():
-            row["constrained"] = {"triangles": int(stuck.sum()), **_angle_stats(angles[stuck])}
-        return row
 
     # -- edges ---------------------------------------------------------------------------------
     @cached_property

@@ -11,6 +11,10 @@ Drives the core's resumable refinement, the same loop batch runs use
     r.run_steps(n), r.run_to_end(progress, cancel), r.run_to_phase_end(progress, cancel)
     r.mesh, r.inserted(), r.stats(), r.n_inserted
 
+The refinement has two stages, the Lepp-Delaunay stage and the obtuse-angle postprocess
+(phase "obtuse" in the records); the core calls ``on_lepp_done`` between them, where the
+stepper keeps the Lepp stage's table row for the statistics.
+
 A session starts from a constrained Delaunay triangulation (:meth:`Stepper.start`). After a
 batch "Mesh" the session starts *at the end* (``pending_end``): the final mesh is on screen
 and no refiner exists yet; the first Back replays all but the last step in the worker thread
@@ -19,9 +23,13 @@ and no refiner exists yet; the first Back replays all but the last step in the w
 Long runs (to the end, to the end of the phase, the replay) go to a worker thread; while one
 runs, nothing else touches the refiner (every action is disabled) and the views keep drawing
 their last snapshot. Signals: ``meshChanged(mesh)`` after every change, then
-``peeked(dict | None)`` with the next step; ``message(str)``; ``statsChanged(dict)``
-(Refiner.stats(): the current table row and the inserted points per case);
-``busyChanged(bool)``; ``progressed(n_inserted, n_vertices)`` during a run.
+``peeked(dict | None)`` with the next step, then ``statsChanged(dict)`` ("inserted" per case,
+"n_inserted", "done", "phase" of the next step, "lepp_row": the Lepp stage's table row once
+the refinement is past it); ``message(str)``; ``busyChanged(bool)``;
+``progressed(n_inserted, n_vertices)`` during a run; ``runFinished()`` after a job.
+
+Refiner calls whose budget the core can overrun (see run_steps_exactly) go through the
+``*_exactly`` helpers below, so Step, Back and the replays stay exact.
 """
 
 from __future__ import annotations
@@ -75,27 +83,72 @@ def _accepts(function, name: str) -> bool:
         return False
 
 
-def run_steps_exactly(refiner, n: int) -> int:
-    """Insert exactly ``n`` points (fewer only at the end) at batch speed.
+def _room(mesh) -> int:
+    """Insertions the mesh arrays have room for (a vertex and two triangles each)."""
+    try:
+        return min(len(mesh._points) - mesh.n_vertices - 1,
+                   (len(mesh._region) - mesh.n_triangles) // 2 - 1)
+    except (AttributeError, TypeError):
+        return 1
 
-    ``Refiner.run_steps(k)`` overshoots when the mesh arrays grow during the call (Refiner._run
-    restarts the kernel with the whole budget again: a core bug, reported). So each call asks
-    for no more insertions than the arrays have room for (one vertex and two triangles each);
-    a call of one when they are full grows them and still inserts exactly one.
+
+def _known(boundary):
+    return boundary() if callable(boundary) else boundary
+
+
+def run_steps_exactly(refiner, n: int, boundary=None) -> int:
+    """Insert exactly ``n`` more points (fewer only at the end) at batch speed; returns how
+    many went in.
+
+    ``Refiner.run_steps(k)`` inserts more than k points when the kernel stops inside the call
+    and Refiner._run starts it again with the whole budget: when the mesh arrays grow, and at
+    the end of the Lepp stage (a core bug, reported). So no call asks for more insertions than
+    the arrays have room for, nor runs across the end of the Lepp stage once that is known
+    (``boundary``: its step number, or a callable giving it, or None). A call that crossed it
+    before it was known is undone: back to the start and again, now split there.
     """
-    mesh = refiner.mesh
-    done = 0
-    while done < n:
-        try:
-            room = min(len(mesh._points) - mesh.n_vertices - 1,
-                       (len(mesh._region) - mesh.n_triangles) // 2 - 1)
-        except (AttributeError, TypeError):
-            room = 1
-        got = refiner.run_steps(max(1, min(n - done, room)))
+    start = refiner.n_inserted
+    goal = start + n
+    while refiner.n_inserted < goal:
+        here = refiner.n_inserted
+        k = max(1, min(goal - here, _room(refiner.mesh)))
+        end_of_lepp = _known(boundary)
+        if end_of_lepp is not None and here < end_of_lepp:
+            k = min(k, end_of_lepp - here)
+        got = refiner.run_steps(k)
         if got <= 0:
             break
-        done += got
-    return done
+        if got > k:
+            if _known(boundary) is None:
+                raise RuntimeError(f"Refiner.run_steps({k}) inserted {got} points")
+            refiner.reset()
+            run_steps_exactly(refiner, goal, boundary)
+            break
+    return refiner.n_inserted - start
+
+
+def back_exactly(refiner, boundary=None) -> bool:
+    """``Refiner.back()``, checked: its replay runs across the end of the Lepp stage with the
+    same overshoot (see run_steps_exactly); when it lands elsewhere than one step back, the
+    state is replayed from the start exactly."""
+    target = refiner.n_inserted - 1
+    if target < 0:
+        return False
+    refiner.back()
+    if refiner.n_inserted != target:
+        refiner.reset()
+        run_steps_exactly(refiner, target, boundary)
+    return True
+
+
+def run_to_phase_end_exactly(refiner, boundary=None, **kwargs) -> None:
+    """``Refiner.run_to_phase_end``, ending where the Lepp stage ends (the core's takes one
+    step of the next stage too: reported)."""
+    refiner.run_to_phase_end(**kwargs)
+    end_of_lepp = _known(boundary)
+    while end_of_lepp is not None and refiner.n_inserted > end_of_lepp:
+        back_exactly(refiner, boundary)
+
 
 class RunJob(QtCore.QThread):
     """One long refinement job in a thread; the GUI leaves the refiner alone meanwhile.
@@ -109,11 +162,12 @@ class RunJob(QtCore.QThread):
     progressed = QtCore.Signal(int, int)
     done = QtCore.Signal(object)
 
-    def __init__(self, refiner, how: str, n: int = 0, parent=None):
+    def __init__(self, refiner, how: str, n: int = 0, boundary=None, parent=None):
         super().__init__(parent)
         self.refiner = refiner
         self.how = how
         self.n = n
+        self.boundary = boundary
         self._cancel = False
 
     def cancel(self) -> None:
@@ -125,14 +179,17 @@ class RunJob(QtCore.QThread):
         error = None
         try:
             if self.how in ("end", "phase"):
-                run = r.run_to_phase_end if self.how == "phase" else r.run_to_end
-                kwargs = {"chunk": RUN_CHUNK} if _accepts(run, "chunk") else {}
-                run(progress=lambda n, n_v: self.progressed.emit(int(n), int(n_v)),
-                    cancel=lambda: self._cancel, **kwargs)
+                kwargs = {"chunk": RUN_CHUNK} if _accepts(r.run_to_end, "chunk") else {}
+                kwargs.update(progress=lambda n, n_v: self.progressed.emit(int(n), int(n_v)),
+                              cancel=lambda: self._cancel)
+                if self.how == "phase":
+                    run_to_phase_end_exactly(r, self.boundary, **kwargs)
+                else:
+                    r.run_to_end(**kwargs)
             elif self.how == "steps":
-                run_steps_exactly(r, self.n)
+                run_steps_exactly(r, self.n, self.boundary)
             else:
-                r.back()
+                back_exactly(r, self.boundary)
         except Exception as exc:  # noqa: BLE001 - reported in the status bar, never a crash
             error = exc
         self.done.emit({"job": self, "how": self.how, "inserted": r.n_inserted - start,
@@ -159,6 +216,7 @@ class Stepper(QtCore.QObject):
         self.min_angle = 30.0
         self.max_area = None
         self.refiner = None
+        self.lepp_end = None
         self.pending_end = False
         self.end_steps = 0
         self.job: RunJob | None = None
@@ -259,6 +317,8 @@ class Stepper(QtCore.QObject):
             job.cancel()
             self._orphans.append(job)
             job.finished.connect(lambda j=job: self._forget(j))
+            if job.isFinished():
+                self._forget(job)
             self.busyChanged.emit(False)
         self.refiner = None
         self.cdt = self.geometry = None
@@ -287,7 +347,30 @@ class Stepper(QtCore.QObject):
         return self.cdt
 
     def _new_refiner(self):
-        return self.factory(self._base(), min_angle=self.min_angle, max_area=self.max_area)
+        refiner = self.factory(self._base(), min_angle=self.min_angle, max_area=self.max_area)
+        self.lepp_end = None
+        if hasattr(refiner, "on_lepp_done"):
+            refiner.on_lepp_done = self._lepp_done
+        return refiner
+
+    def _lepp_done(self, refiner) -> None:
+        """The core's hook at the end of the Lepp stage (before the first step of the obtuse
+        postprocess), in whichever thread runs the refiner: keep that stage's table row."""
+        from meshcore.quality import stage_row
+
+        self.lepp_end = (refiner.n_inserted, stage_row(refiner.mesh, refiner.min_angle))
+
+    def _end_of_lepp(self) -> int | None:
+        """The step number at which the Lepp stage ended, once a run has got there."""
+        return self.lepp_end[0] if self.lepp_end is not None else None
+
+    @property
+    def lepp_row(self) -> dict | None:
+        """The table row at the end of the Lepp stage, once the refinement is past it."""
+        r = self.refiner
+        if self.lepp_end is None or r is None or r.n_inserted < self.lepp_end[0]:
+            return None
+        return self.lepp_end[1]
 
     def _ensure(self) -> str:
         """Get a refiner to work with: "ready" (one was there), "started" (a session or a
@@ -313,7 +396,8 @@ class Stepper(QtCore.QObject):
         self.meshChanged.emit(r.mesh)
         self.peeked.emit(peek)
         self.statsChanged.emit({"inserted": r.inserted(), "n_inserted": r.n_inserted,
-                                "done": peek is None})
+                                "done": peek is None, "lepp_row": self.lepp_row,
+                                "phase": peek["phase"] if peek is not None else None})
         self.message.emit(describe(peek))
         if peek is None:
             self.stop()
@@ -348,7 +432,7 @@ class Stepper(QtCore.QObject):
         scripted runs); returns the number taken."""
         if not self._ensure() or n <= 0:
             return 0
-        taken = run_steps_exactly(self.refiner, int(n))
+        taken = run_steps_exactly(self.refiner, int(n), self._end_of_lepp)
         self._after()
         return taken
 
@@ -373,7 +457,7 @@ class Stepper(QtCore.QObject):
             self._start_job("back", f"Stepping back (replaying up to "
                                     f"{self.refiner.n_inserted - 1} steps)")
             return True
-        self.refiner.back()
+        back_exactly(self.refiner, self._end_of_lepp)
         self._after()
         return True
 
@@ -410,7 +494,7 @@ class Stepper(QtCore.QObject):
         self._start_job(how, text[how])
 
     def _start_job(self, how: str, text: str, n: int = 0) -> None:
-        self.job = RunJob(self.refiner, how, n, self)
+        self.job = RunJob(self.refiner, how, n, self._end_of_lepp, self)
         self.job.progressed.connect(self.progressed)
         self.job.done.connect(self._job_done)
         self.message.emit(f"{text}...")

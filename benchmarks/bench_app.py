@@ -75,16 +75,12 @@ def redraw(app, window, n_target: int) -> list[str]:
 
     def stats():
         data = holder["data"]
-        window.stats_panel.set_stages([("Final", data.stage_row(30.0))])
+        window.stats_panel.set_stages([("Final", quality.stage_row(mesh, 30.0))])
         window.stats_panel.set_angles(data.min_angles, data.max_angles, 30.0)
 
     def render():
         window.canvas.viewport().repaint()
 
-    arrays()
-    data = holder["data"]
-    t_core_row = best(lambda: quality.stage_row(mesh, 30.0))
-    assert data.stage_row(30.0) == quality.stage_row(mesh, 30.0)
     t_arrays = best(arrays)
     t_layers = best(layers)
     t_stats = best(stats)
@@ -98,9 +94,6 @@ def redraw(app, window, n_target: int) -> list[str]:
         f"| {mesh.n_triangles} | {1e3 * t_arrays:.1f} | {1e3 * t_layers:.1f} | "
         f"{1e3 * t_stats:.1f} | {1e3 * t_render:.1f} | {1e3 * total:.1f} | "
         f"{1e3 * t_whole:.1f} |",
-        "",
-        f"(The statistics use MeshData.stage_row, equal to meshcore.quality.stage_row, which "
-        f"takes {1e3 * t_core_row:.0f} ms on its own for this mesh.)",
     ]
 
 
@@ -183,7 +176,8 @@ def long_run(app, window) -> list[str]:
     timer = QtCore.QTimer()
     timer.setInterval(5)
     timer.timeout.connect(lambda: ticks.append(time.perf_counter()))
-    done = []
+    idle, done = [], []
+    stepper.busyChanged.connect(lambda busy: None if busy else idle.append(time.perf_counter()))
     stepper.runFinished.connect(lambda: done.append(time.perf_counter()))
     timer.start()
     t0 = time.perf_counter()
@@ -191,8 +185,10 @@ def long_run(app, window) -> list[str]:
     while not done:
         app.processEvents(QtCore.QEventLoop.ProcessEventsFlag.AllEvents, 5)
     timer.stop()
-    run = done[0] - t0
-    gaps = np.diff([t0, *ticks])
+    # Pauses of the GUI thread while the worker runs (up to the moment the result arrives);
+    # the redraw of the result that follows is counted on its own.
+    during = [t for t in ticks if t <= idle[0]]
+    gaps = np.diff([t0, *during, idle[0]])
     n_triangles = stepper.refiner.mesh.n_triangles
     t1 = time.perf_counter()
     stepper.back()
@@ -201,11 +197,11 @@ def long_run(app, window) -> list[str]:
     back = time.perf_counter() - t1
     window.max_area_box.setValue(0.0)
     return [
-        "| triangles | run to end, worker (s) | longest GUI pause (ms) | median tick gap (ms) "
-        "| Back after it (s) |",
-        "|---:|---:|---:|---:|---:|",
-        f"| {n_triangles} | {run:.2f} | {1e3 * gaps.max():.0f} | "
-        f"{1e3 * np.median(gaps):.1f} | {back:.2f} |",
+        "| triangles | run to end in the worker (s) | longest GUI pause meanwhile (ms) "
+        "| median tick gap (ms) | redraw of the result (s) | Back after it (s) |",
+        "|---:|---:|---:|---:|---:|---:|",
+        f"| {n_triangles} | {idle[0] - t0:.2f} | {1e3 * gaps.max():.0f} | "
+        f"{1e3 * np.median(gaps):.1f} | {done[0] - idle[0]:.2f} | {back:.2f} |",
     ]
 
 

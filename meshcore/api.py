@@ -51,8 +51,11 @@ def _check_options(min_angle, max_area):
 def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
                   max_area: float | None = None, max_points: int | None = None,
                   stats: bool = True, progress=None, stop_after: int | None = None,
-                  trace=None, lepp_point: str = "centroid") -> MeshResult:
-    """Constrained Delaunay triangulation, then Lepp-Delaunay refinement.
+                  trace=None, lepp_point: str = "centroid",
+                  nonobtuse: bool = True) -> MeshResult:
+    """Constrained Delaunay triangulation, then Lepp-Delaunay refinement, then (unless
+    ``nonobtuse`` is False) the postprocess that removes every obtuse angle opposite a
+    boundary or interface edge, keeping the angle threshold as it goes.
 
     ``min_angle`` 0 and no area limit (neither ``max_area`` nor a region seed's) stop after
     the triangulation. ``progress(fraction, message)`` is called now and then.
@@ -85,8 +88,15 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
 
     started = time.perf_counter()
     refiner = Refiner(mesh, min_angle=min_angle, max_area=max_area, max_points=max_points,
-                      lepp_point=lepp_point)
+                      lepp_point=lepp_point, nonobtuse=nonobtuse)
     n_start = mesh.n_vertices
+
+    def lepp_done(r):
+        result.seconds["lepp"] = time.perf_counter() - started
+        if stats:
+            result.stages["lepp"] = stage_row(r.mesh, min_angle)
+
+    refiner.on_lepp_done = lepp_done
 
     def report(n_inserted, n_vertices):
         say(min(0.95, 0.2 + 0.75 * (1 - n_start / max(n_vertices, 1))),
@@ -105,12 +115,16 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
             refiner.run_to_end(progress=report if progress else None)
         result.stopped_early = refiner.peek() is not None
     finally:
-        result.seconds["lepp"] = time.perf_counter() - started
+        total = time.perf_counter() - started
+        if "lepp" in result.seconds:
+            result.seconds["obtuse"] = total - result.seconds["lepp"]
+        else:
+            result.seconds["lepp"] = total
         result.inserted = refiner.inserted()
         result.mesh = refiner.mesh
     if stats:
-        result.stages["lepp"] = stage_row(refiner.mesh, min_angle)
-        result.stages["final"] = result.stages["lepp"]
+        result.stages["final"] = stage_row(refiner.mesh, min_angle)
+        result.stages.setdefault("lepp", result.stages["final"])
     say(1.0, "done")
     return result
 

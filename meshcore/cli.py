@@ -78,6 +78,9 @@ def build_parser() -> argparse.ArgumentParser:
                       help="point inserted for an interior terminal pair: the terminal "
                       "quadrilateral's centroid (default) or the terminal edge's midpoint, "
                       "as in the paper")
+    mesh.add_argument("--no-nonobtuse", action="store_true",
+                      help="stop after the Lepp stage: skip the postprocess that removes "
+                      "obtuse angles opposite boundary and interface edges")
     mesh.add_argument("--stop-after", metavar="N", type=_count,
                       help="stop the refinement after N inserted points and write the mesh "
                       "as it stands then")
@@ -200,7 +203,8 @@ def _mesh(args) -> int:
         result = mesh_geometry(geometry, min_angle=args.min_angle, max_area=args.max_area,
                                max_points=args.max_points, progress=progress,
                                stop_after=args.stop_after, trace=trace,
-                               lepp_point=args.lepp_point)
+                               lepp_point=args.lepp_point,
+                               nonobtuse=not args.no_nonobtuse)
     except PointLimitError as error:
         # Keep what was reached: write it, say so, and exit 3.
         stopped = error
@@ -247,7 +251,8 @@ def _mesh(args) -> int:
     if not args.quiet:
         print(format_table(result.stages))
         if result.inserted:
-            print("inserted: " + ", ".join(f"{k} {v}" for k, v in result.inserted.items()))
+            print("inserted: " + ", ".join(f"{k} {v}" for k, v in result.inserted.items()
+                                           if v))
     return 0
 
 

@@ -36,7 +36,7 @@ from fractions import Fraction
 import numpy as np
 from numba import njit, objmode
 
-from .kernels import insert_in_triangle, legalize, split_edge
+from .kernels import find_edge, insert_in_triangle, legalize, split_edge
 from .predicates import incircle, orient2d
 from .topology import next_edge, prev_edge
 
@@ -53,14 +53,33 @@ ST_NT = 8          # number of triangles
 ST_STEPS = 9       # insertions so far
 ST_MAX_POINTS = 10
 ST_SEED_DONE = 11  # 1 once the initial queue has been filled
+ST_PHASE = 12      # 0 while only the Lepp stage has run; 1 once the obtuse postprocess began
+ST_OHEAD = 13      # obtuse work queue: first live entry
+ST_OTAIL = 14      # obtuse work queue: one past the last entry
+ST_OCUR = 15       # current obtuse target, or -1; its vertices in ST_OCA..ST_OCC
+ST_OCA = 28
+ST_OCB = 29
+ST_OCC = 30
 ST_COUNT0 = 16     # insertions per case: ST_COUNT0 + case
+ST_PEND_B = 25     # the isosceles construction's second point N, still to insert: on the
+ST_PEND_A = 26     # constrained edge from B toward A, at ST_PEND_Q / 2**40 of its length
+ST_PEND_Q = 27
 ST_LEN = 32
+PEND_SCALE = 2.0**40
 
 # Why a target needs work / what kind of point went in.
 CASE_NONE = 0
 CASE_BAD_ANGLE = 1
 CASE_TOO_LARGE = 2
-CASE_NAMES = ("none", "bad-angle", "too-large")
+CASE_ONE_EDGE = 3       # obtuse opposite the only constrained edge (Theorem 6)
+CASE_TWO_EDGE = 4       # two constrained edges, the smallest and the longest: split the longest
+CASE_ISOSCELES = 5      # two constrained edges, interior smallest edge: M (Figure 14)
+CASE_ISOSCELES_N = 6    # ... and then N, at |BN| = |BM|
+CASE_THREE_EDGE = 7     # all three edges constrained
+CASE_INTERFACE = 8      # obtuse opposite an interface edge: one midpoint fixes both sides
+CASE_NAMES = ("none", "bad-angle", "too-large", "1-edge", "2-edge", "2-edge-isosceles",
+              "2-edge-isosceles-N", "3-edge", "interface")
+PHASE_NAMES = ("lepp", "obtuse")
 
 # Where the point goes (event field EV_WHERE).
 WHERE_TERMINAL = 0     # midpoint of the terminal edge
@@ -82,6 +101,7 @@ BUDGET_SPENT = 1
 NEED_ROOM = 2
 POINT_LIMIT = 3
 PEEKED = 4
+PHASE_CHANGE = 5    # the Lepp stage is done; the obtuse postprocess starts with the next call
 
 # Event record of the latest (or, after a peek, the next) step: int64 fields.
 EV_CASE = 0
@@ -99,12 +119,14 @@ EV_SPLIT_T1 = 11
 EV_TARGET_V = 12    # 12..14: the target's vertices, before the step
 EV_TERMINAL_V = 15  # 15, 16: the terminal edge's vertices
 EV_SPLIT_V = 17     # 17, 18: the split edge's vertices
+EV_PHASE = 19
 EV_LEN = 20
 
 # Float parameters.
 PAR_COS2 = 0        # cos^2 of the angle threshold
 PAR_MAX_AREA = 1    # global area limit (inf: none)
 PAR_CENTROID = 2    # > 0: insert the terminal quadrilateral's centroid (Lepp-centroid)
+PAR_NONOBTUSE = 3   # > 0: after the Lepp stage, remove obtuse angles opposite constrained edges
 PAR_LEN = 4
 
 
@@ -364,22 +386,28 @@ def _same_triangle(tri, t, a, b, c):
 
 @njit(cache=True)
 def _push(queue, st, t, tri):
-    """Append triangle ``t`` (and its vertices) to the queue; returns the queue, grown when
-    full (the consumed head is dropped first)."""
-    tail = st[ST_TAIL]
+    """Append triangle ``t`` (and its vertices) to the Lepp queue; returns the queue."""
+    return _push_to(queue, st, t, tri, ST_HEAD, ST_TAIL)
+
+
+@njit(cache=True)
+def _push_to(queue, st, t, tri, head_slot, tail_slot):
+    """Append triangle ``t`` to the queue whose ends are ``st[head_slot]``, ``st[tail_slot]``;
+    returns the queue, grown when full (the consumed head is dropped first)."""
+    tail = st[tail_slot]
     if tail == queue.shape[0]:
-        head = st[ST_HEAD]
+        head = st[head_slot]
         live = tail - head
         longer = np.empty((max(2 * live, 64) + 64, 4), np.int32)
         longer[:live] = queue[head:tail]
         queue = longer
-        st[ST_HEAD] = 0
+        st[head_slot] = 0
         tail = live
     queue[tail, 0] = t
     queue[tail, 1] = tri[3 * t]
     queue[tail, 2] = tri[3 * t + 1]
     queue[tail, 3] = tri[3 * t + 2]
-    st[ST_TAIL] = tail + 1
+    st[tail_slot] = tail + 1
     return queue
 
 
@@ -429,45 +457,216 @@ def _select(points, tri, mk, region, st, queue, params, component_area, apex, se
     return False
 
 
-@njit(cache=True)
-def advance(points, tri, tw, mk, region, vedge, vmarker, st, queue, params,
-            component_area, apex, seg_apex, budget, peek_only, ev, evf, path, flips, stack):
-    """Run up to ``budget`` insertions of the Lepp stage. Returns
-    ``(status, queue, path, flips, stack)`` (arrays may have been replaced by longer ones).
+def _obtuse_exact(ax, ay, bx, by, cx, cy):
+    """Exact: is the angle at c, between ca and cb, above 90 degrees?"""
+    ax, ay, bx, by, cx, cy = (Fraction(v) for v in (ax, ay, bx, by, cx, cy))
+    return (ax - cx) * (bx - cx) + (ay - cy) * (by - cy) < 0
 
-    With ``peek_only`` the next step is planned and written to ``ev``/``evf`` (the point)/``path``
-    but nothing is inserted (status PEEKED, or DONE when no target is left). After each insertion ``ev``,
-    ``path[:ev[EV_PATH_LEN]]`` and ``flips[:2 * ev[EV_FLIPS]]`` (the two triangles of each
-    flip) describe it.
+
+@njit(cache=True)
+def obtuse_opposite(points, a, b, c):
+    """Whether the angle at c of triangle abc is above 90 degrees (decided exactly when the
+    floating-point dot product is too close to zero to tell: right angles are common)."""
+    ux = points[a, 0] - points[c, 0]
+    uy = points[a, 1] - points[c, 1]
+    wx = points[b, 0] - points[c, 0]
+    wy = points[b, 1] - points[c, 1]
+    dot = ux * wx + uy * wy
+    scale = abs(ux * wx) + abs(uy * wy)
+    if dot < -1e-12 * scale:
+        return True
+    if dot > 1e-12 * scale:
+        return False
+    with objmode(obtuse="boolean"):
+        obtuse = _obtuse_exact(points[a, 0], points[a, 1], points[b, 0], points[b, 1],
+                               points[c, 0], points[c, 1])
+    return obtuse
+
+
+@njit(cache=True)
+def obtuse_edge(points, tri, mk, t):
+    """The constrained half-edge of ``t`` opposite an obtuse angle, or -1. (A triangle has at
+    most one obtuse angle, opposite its longest edge.)"""
+    for k in range(3):
+        e = 3 * t + k
+        if mk[e] != 0 and obtuse_opposite(points, tri[e], tri[next_edge(e)],
+                                          tri[prev_edge(e)]):
+            return e
+    return -1
+
+
+@njit(cache=True)
+def seed_obtuse_queue(points, tri, mk, st, queue2):
+    """Queue every boundary- or interface-obtuse triangle, in index order."""
+    st[ST_OHEAD] = 0
+    st[ST_OTAIL] = 0
+    for t in range(st[ST_NT]):
+        if obtuse_edge(points, tri, mk, t) >= 0:
+            queue2 = _push_to(queue2, st, t, tri, ST_OHEAD, ST_OTAIL)
+    return queue2
+
+
+@njit(cache=True)
+def _select_obtuse(points, tri, mk, st, queue2):
+    """Make ST_OCUR the next triangle that still exists and is still obtuse opposite a
+    constrained edge; returns it, or -1."""
+    cur = st[ST_OCUR]
+    if cur >= 0 and _same_triangle(tri, cur, st[ST_OCA], st[ST_OCB], st[ST_OCC]):
+        if obtuse_edge(points, tri, mk, cur) >= 0:
+            return cur
+    st[ST_OCUR] = -1
+    while st[ST_OHEAD] < st[ST_OTAIL]:
+        h = st[ST_OHEAD]
+        st[ST_OHEAD] = h + 1
+        t = queue2[h, 0]
+        if t >= st[ST_NT] or not _same_triangle(tri, t, queue2[h, 1], queue2[h, 2],
+                                                 queue2[h, 3]):
+            continue
+        if obtuse_edge(points, tri, mk, t) >= 0:
+            st[ST_OCUR] = t
+            st[ST_OCA] = tri[3 * t]
+            st[ST_OCB] = tri[3 * t + 1]
+            st[ST_OCC] = tri[3 * t + 2]
+            return t
+    return -1
+
+
+@njit(cache=True)
+def plan_obtuse(points, tri, tw, mk, apex, t):
+    """Section 5's case for an obtuse triangle ``t``: ``(case, half-edge to split, x, y,
+    B, A, ratio)``; B, A and ratio describe the isosceles construction's second point N
+    (B = -1 when there is none).
+
+    ::
+
+                 A            t = (A, B, C) with the obtuse angle at C, opposite the
+                / \\          constrained edge AB (its longest); BC the other
+               /   \\         constrained edge, CA the interior smallest edge:
+              N     \\        M halves BC, and N on BA has |BN| = |BM|, so B, N, M
+             /       C        make an isosceles triangle (Figure 15).
+            /     M /
+           B-------
+    """
+    e_long = obtuse_edge(points, tri, mk, t)
+    n_constrained = 0
+    e_other = -1
+    for k in range(3):
+        e = 3 * t + k
+        if mk[e] != 0:
+            n_constrained += 1
+            if e != e_long:
+                e_other = e
+    if n_constrained == 1:
+        case = CASE_INTERFACE if tw[e_long] >= 0 else CASE_ONE_EDGE
+        px, py, _ = split_point(points, tri, tw, mk, apex, e_long)
+        return case, e_long, px, py, -1, -1, 0.0
+    if n_constrained == 3:
+        px, py, _ = split_point(points, tri, tw, mk, apex, e_long)
+        return CASE_THREE_EDGE, e_long, px, py, -1, -1, 0.0
+    smallest = 3 * t
+    for k in range(1, 3):
+        if _sqlen(points, tri, 3 * t + k) < _sqlen(points, tri, smallest):
+            smallest = 3 * t + k
+    if smallest == e_other:
+        px, py, _ = split_point(points, tri, tw, mk, apex, e_long)
+        return CASE_TWO_EDGE, e_long, px, py, -1, -1, 0.0
+    # The isosceles construction: B is the vertex the two constrained edges share.
+    if tri[next_edge(e_other)] == tri[e_long]:
+        b = tri[e_long]
+        a = tri[next_edge(e_long)]
+    else:
+        b = tri[next_edge(e_long)]
+        a = tri[e_long]
+    px, py, _ = split_point(points, tri, tw, mk, apex, e_other)
+    bm = np.sqrt((px - points[b, 0]) ** 2 + (py - points[b, 1]) ** 2)
+    ba = np.sqrt(_sqlen(points, tri, e_long))
+    return CASE_ISOSCELES, e_other, px, py, b, a, bm / ba
+
+
+@njit(cache=True)
+def advance(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue2, params,
+            component_area, apex, seg_apex, budget, peek_only, ev, evf, path, flips, stack):
+    """Run up to ``budget`` insertions: the Lepp stage, then (with PAR_NONOBTUSE) the obtuse
+    postprocess, whose insertions may hand new work back to the Lepp stage, which always
+    goes first. Returns ``(status, queue, queue2, path, flips, stack)`` (arrays may have been
+    replaced by longer ones). PHASE_CHANGE marks the end of the first Lepp stage: call again
+    to go on.
+
+    With ``peek_only`` the next step is planned and written to ``ev``/``evf`` (the point)/
+    ``path`` but nothing is inserted (status PEEKED, or DONE when no target is left). After
+    each insertion ``ev``, ``path[:ev[EV_PATH_LEN]]`` and ``flips[:2 * ev[EV_FLIPS]]`` (the
+    two triangles of each flip) describe it.
     """
     while True:
-        if not _select(points, tri, mk, region, st, queue, params, component_area, apex, seg_apex):
-            return DONE, queue, path, flips, stack
-        if st[ST_NV] >= st[ST_MAX_POINTS]:
-            return POINT_LIMIT, queue, path, flips, stack
-        if not _room(points, tri, st):
-            return NEED_ROOM, queue, path, flips, stack
-        t = st[ST_CUR]
-        n_path, terminal, path = lepp_path(points, tri, tw, mk, t, path)
-        e = terminal
-        if params[PAR_CENTROID] > 0.0 and mk[e] == 0 and tw[e] >= 0:
-            # Lepp-centroid: the centroid of the terminal quadrilateral.
-            a = tri[e]
-            b = tri[next_edge(e)]
-            c = tri[prev_edge(e)]
-            d = tri[prev_edge(tw[e])]
-            px = 0.25 * (points[a, 0] + points[b, 0] + points[c, 0] + points[d, 0])
-            py = 0.25 * (points[a, 1] + points[b, 1] + points[c, 1] + points[d, 1])
-            where = WHERE_CENTROID
+        phase = 0
+        case = CASE_NONE
+        pend_b = -1
+        pend_a = -1
+        ratio = 0.0
+        if st[ST_PEND_B] >= 0:
+            # The second point N of an isosceles construction.
+            b = st[ST_PEND_B]
+            a = st[ST_PEND_A]
+            e = find_edge(tri, tw, vedge, b, a)
+            if e < 0 or mk[e] == 0:
+                st[ST_PEND_B] = -1
+                continue
+            q = st[ST_PEND_Q] / PEND_SCALE
+            px = points[b, 0] + q * (points[a, 0] - points[b, 0])
+            py = points[b, 1] + q * (points[a, 1] - points[b, 1])
+            phase = 1
+            case = CASE_ISOSCELES_N
+            t = e // 3
+            where = WHERE_TERMINAL
+            n_path = 1
+            path[0] = t
+            terminal = e
+        elif _select(points, tri, mk, region, st, queue, params, component_area, apex,
+                     seg_apex):
+            case = st[ST_CASE]
+        elif params[PAR_NONOBTUSE] <= 0.0:
+            return DONE, queue, queue2, path, flips, stack
+        elif st[ST_PHASE] == 0:
+            st[ST_PHASE] = 1
+            queue2 = seed_obtuse_queue(points, tri, mk, st, queue2)
+            return PHASE_CHANGE, queue, queue2, path, flips, stack
         else:
-            px, py, where = split_point(points, tri, tw, mk, apex, e)
-        enc = encroached_edge(points, tri, tw, mk, terminal, px, py)
-        if enc >= 0:
-            e = enc
-            px, py, where = split_point(points, tri, tw, mk, apex, e)
-            if where == WHERE_TERMINAL:
-                where = WHERE_BOUNDARY
-        ev[EV_CASE] = st[ST_CASE]
+            t = _select_obtuse(points, tri, mk, st, queue2)
+            if t < 0:
+                return DONE, queue, queue2, path, flips, stack
+            phase = 1
+            case, e, px, py, pend_b, pend_a, ratio = plan_obtuse(points, tri, tw, mk, apex, t)
+            where = WHERE_TERMINAL if mk[e] == 0 else WHERE_BOUNDARY
+            n_path = 1
+            path[0] = t
+            terminal = e
+        if st[ST_NV] >= st[ST_MAX_POINTS]:
+            return POINT_LIMIT, queue, queue2, path, flips, stack
+        if not _room(points, tri, st):
+            return NEED_ROOM, queue, queue2, path, flips, stack
+        if phase == 0:
+            t = st[ST_CUR]
+            n_path, terminal, path = lepp_path(points, tri, tw, mk, t, path)
+            e = terminal
+            if params[PAR_CENTROID] > 0.0 and mk[e] == 0 and tw[e] >= 0:
+                # Lepp-centroid: the centroid of the terminal quadrilateral.
+                a = tri[e]
+                b = tri[next_edge(e)]
+                c = tri[prev_edge(e)]
+                d = tri[prev_edge(tw[e])]
+                px = 0.25 * (points[a, 0] + points[b, 0] + points[c, 0] + points[d, 0])
+                py = 0.25 * (points[a, 1] + points[b, 1] + points[c, 1] + points[d, 1])
+                where = WHERE_CENTROID
+            else:
+                px, py, where = split_point(points, tri, tw, mk, apex, e)
+            enc = encroached_edge(points, tri, tw, mk, terminal, px, py)
+            if enc >= 0:
+                e = enc
+                px, py, where = split_point(points, tri, tw, mk, apex, e)
+                if where == WHERE_TERMINAL:
+                    where = WHERE_BOUNDARY
+        ev[EV_PHASE] = phase
+        ev[EV_CASE] = case
         ev[EV_TARGET] = t
         for k in range(3):
             ev[EV_TARGET_V + k] = tri[3 * t + k]
@@ -486,7 +685,7 @@ def advance(points, tri, tw, mk, region, vedge, vmarker, st, queue, params,
         ev[EV_NEW_T0] = st[ST_NT]
         ev[EV_NEW_COUNT] = 0
         if peek_only:
-            return PEEKED, queue, path, flips, stack
+            return PEEKED, queue, queue2, path, flips, stack
         v = st[ST_NV]
         points[v, 0] = px
         points[v, 1] = py
@@ -519,22 +718,28 @@ def advance(points, tri, tw, mk, region, vedge, vmarker, st, queue, params,
         ev[EV_FLIPS] = n_flips
         ev[EV_NEW_COUNT] = n_t_new - n_t
         st[ST_STEPS] += 1
-        st[ST_COUNT0 + st[ST_CASE]] += 1
+        st[ST_COUNT0 + case] += 1
+        if case == CASE_ISOSCELES:
+            st[ST_PEND_B] = pend_b
+            st[ST_PEND_A] = pend_a
+            st[ST_PEND_Q] = int(ratio * PEND_SCALE)
+        elif case == CASE_ISOSCELES_N:
+            st[ST_PEND_B] = -1
         # Queue what the insertion touched: the split triangles and both sides of each flip.
-        queue = _check_and_push(points, tri, mk, region, st, queue, params,
-                                component_area, apex, seg_apex, split_t0)
+        queue, queue2 = _check_and_push(points, tri, mk, region, st, queue, queue2, params,
+                                        component_area, apex, seg_apex, split_t0)
         if split_t1 >= 0:
-            queue = _check_and_push(points, tri, mk, region, st, queue, params,
-                                    component_area, apex, seg_apex, split_t1)
+            queue, queue2 = _check_and_push(points, tri, mk, region, st, queue, queue2,
+                                            params, component_area, apex, seg_apex, split_t1)
         for u in range(n_t, n_t_new):
-            queue = _check_and_push(points, tri, mk, region, st, queue, params,
-                                    component_area, apex, seg_apex, u)
+            queue, queue2 = _check_and_push(points, tri, mk, region, st, queue, queue2,
+                                            params, component_area, apex, seg_apex, u)
         for i in range(n_logged):
-            queue = _check_and_push(points, tri, mk, region, st, queue, params,
-                                    component_area, apex, seg_apex, flips[i])
+            queue, queue2 = _check_and_push(points, tri, mk, region, st, queue, queue2,
+                                            params, component_area, apex, seg_apex, flips[i])
         budget -= 1
         if budget <= 0:
-            return BUDGET_SPENT, queue, path, flips, stack
+            return BUDGET_SPENT, queue, queue2, path, flips, stack
 
 
 @njit(cache=True)
@@ -560,10 +765,14 @@ def _split_for_lepp(tri, tw, mk, vedge, region, vmarker, seg_apex, e, v, n_t, st
 
 
 @njit(cache=True)
-def _check_and_push(points, tri, mk, region, st, queue, params, component_area, apex, seg_apex, t):
-    if needs_work(points, tri, mk, region, t, params, component_area, apex, seg_apex) != CASE_NONE:
+def _check_and_push(points, tri, mk, region, st, queue, queue2, params, component_area, apex,
+                    seg_apex, t):
+    if needs_work(points, tri, mk, region, t, params, component_area, apex,
+                  seg_apex) != CASE_NONE:
         queue = _push(queue, st, t, tri)
-    return queue
+    if st[ST_PHASE] > 0 and obtuse_edge(points, tri, mk, t) >= 0:
+        queue2 = _push_to(queue2, st, t, tri, ST_OHEAD, ST_OTAIL)
+    return queue, queue2
 
 
 @njit(cache=True)

@@ -47,7 +47,8 @@ class Refiner:
     """
 
     def __init__(self, mesh, *, min_angle: float = 30.0, max_area: float | None = None,
-                 max_points: int | None = None, lepp_point: str = "centroid"):
+                 max_points: int | None = None, lepp_point: str = "centroid",
+                 nonobtuse: bool = True):
         if not (math.isfinite(min_angle) and 0 <= min_angle < 60):
             raise InputError(f"the minimum angle must be at least 0 and below 60 degrees, "
                              f"not {min_angle}")
@@ -67,6 +68,10 @@ class Refiner:
             raise InputError(f"the Lepp point must be one of {', '.join(LEPP_POINTS)}, "
                              f"not {lepp_point!r}")
         self.params[lepp.PAR_CENTROID] = 1.0 if lepp_point == "centroid" else 0.0
+        self.params[lepp.PAR_NONOBTUSE] = 1.0 if nonobtuse else 0.0
+        # Called with this refiner when the Lepp stage ends, before the first obtuse step.
+        self.on_lepp_done = None
+        self._stop_at_phase_change = False
         # Area limit per component (its seed's), as the kernels index it.
         self.component_area = np.ascontiguousarray(self.mesh.component_max_area, np.float64)
         m = self.mesh
@@ -78,10 +83,13 @@ class Refiner:
             self.apex[: m.n_vertices] == lepp.APEX_NARROW, np.arange(m.n_vertices), -1)
         self.st = np.zeros(lepp.ST_LEN, np.int64)
         self.st[lepp.ST_CUR] = -1
+        self.st[lepp.ST_OCUR] = -1
+        self.st[lepp.ST_PEND_B] = -1
         self.st[lepp.ST_NV] = m.n_vertices
         self.st[lepp.ST_NT] = m.n_triangles
         self.st[lepp.ST_MAX_POINTS] = DEFAULT_MAX_POINTS if max_points is None else int(max_points)
         self.queue = np.zeros((max(64, m.n_triangles // 4), 4), np.int32)
+        self.queue2 = np.zeros((64, 4), np.int32)
         self.event = np.zeros(lepp.EV_LEN, np.int64)
         self.event_point = np.zeros(2)
         self.path = np.zeros(64, np.int32)
@@ -100,20 +108,38 @@ class Refiner:
         # Kept lean: the stepping interface calls this once per insertion.
         m = self.mesh
         st = self.st
+        at_entry = int(st[lepp.ST_STEPS])
+        remaining = budget
         while True:
-            status, self.queue, self.path, self.flips, self.stack = lepp.advance(
+            status, self.queue, self.queue2, self.path, self.flips, self.stack = lepp.advance(
                 m._points, m._tri, m._twin, m._marker, m._region, m._vedge, m._vertex_marker,
-                st, self.queue, self.params, self.component_area, self.apex, m._vertex_apex,
-                budget, peek_only, self.event, self.event_point, self.path, self.flips,
-                self.stack)
+                st, self.queue, self.queue2, self.params, self.component_area, self.apex,
+                m._vertex_apex, remaining, peek_only, self.event, self.event_point, self.path,
+                self.flips, self.stack)
+            # A restart (after growing, or at the end of the Lepp stage) gets what is left of
+            # the budget, not all of it again.
+            remaining = budget - (int(st[lepp.ST_STEPS]) - at_entry)
             m.n_vertices = int(st[lepp.ST_NV])
             m.n_triangles = int(st[lepp.ST_NT])
+            if status == lepp.PHASE_CHANGE:
+                self.lepp_inserted = self.inserted()
+                if self.on_lepp_done is not None:
+                    self.on_lepp_done(self)
+                if self._stop_at_phase_change:
+                    break
+                if remaining <= 0 and not peek_only:
+                    status = lepp.BUDGET_SPENT
+                    break
+                continue
             if status != lepp.NEED_ROOM:
                 break
             m.reserve(2 * m.n_vertices + 16, 2 * m.n_triangles + 32)
             extra = len(m._points) - len(self.apex)
             if extra > 0:
                 self.apex = np.concatenate([self.apex, np.zeros(extra, np.int8)])
+            if remaining <= 0 and not peek_only:
+                status = lepp.BUDGET_SPENT
+                break
         self.finished = status == lepp.DONE
         return status
 
@@ -153,10 +179,26 @@ class Refiner:
         return self.n_inserted - start
 
     def run_to_phase_end(self, progress=None, cancel=None, chunk: int = 20000) -> int:
-        """Insert points until the phase of the next step differs from the current one.
-
-        There is one phase so far (Lepp), so this runs to the end."""
-        return self.run_to_end(progress=progress, cancel=cancel, chunk=chunk)
+        """During the Lepp stage: insert points until it is done (the obtuse postprocess
+        would come next). During the postprocess, which hands new work back to the Lepp stage
+        as it goes, this runs to the end."""
+        if self.st[lepp.ST_PHASE] > 0 or self.params[lepp.PAR_NONOBTUSE] <= 0:
+            return self.run_to_end(progress=progress, cancel=cancel, chunk=chunk)
+        start = self.n_inserted
+        self._stop_at_phase_change = True
+        try:
+            while True:
+                status = self._run(chunk, False)
+                if status == lepp.POINT_LIMIT:
+                    self._raise_point_limit()
+                if progress:
+                    progress(self.n_inserted - start, self.mesh.n_vertices)
+                if status in (lepp.DONE, lepp.PHASE_CHANGE) or (cancel and cancel()):
+                    break
+        finally:
+            self._stop_at_phase_change = False
+        self._checkpoint()
+        return self.n_inserted - start
 
     # -- stepping ---------------------------------------------------------------------------
     def peek(self) -> StepEvent | None:
@@ -201,6 +243,9 @@ class Refiner:
         self._restore(snapshot)
         if target > steps:
             self._run(target - steps, False)
+            if target - steps >= self.checkpoint_every:
+                # The next back() need not replay all of that again.
+                self._checkpoint()
         return True
 
     def reset(self) -> None:
@@ -214,7 +259,8 @@ class Refiner:
         return (m._points[:n_v].copy(), m._tri[: 3 * n_t].copy(), m._twin[: 3 * n_t].copy(),
                 m._marker[: 3 * n_t].copy(), m._region[:n_t].copy(), m._vedge[:n_v].copy(),
                 m._vertex_marker[:n_v].copy(), m._vertex_apex[:n_v].copy(), self.st.copy(),
-                self.queue[self.st[lepp.ST_HEAD]: self.st[lepp.ST_TAIL]].copy())
+                self.queue[self.st[lepp.ST_HEAD]: self.st[lepp.ST_TAIL]].copy(),
+                self.queue2[self.st[lepp.ST_OHEAD]: self.st[lepp.ST_OTAIL]].copy())
 
     def _checkpoint(self):
         if self._checkpoints and self._checkpoints[-1][0] == self.n_inserted:
@@ -222,7 +268,7 @@ class Refiner:
         self._checkpoints.append((self.n_inserted, self._snapshot()))
 
     def _restore(self, snapshot):
-        points, tri, twin, marker, region, vedge, vmarker, seg_apex, st, queue = snapshot
+        points, tri, twin, marker, region, vedge, vmarker, seg_apex, st, queue, queue2 = snapshot
         m = self.mesh
         n_v, n_t = len(points), len(region)
         m._points[:n_v] = points
@@ -251,6 +297,12 @@ class Refiner:
         self.queue[:n_q] = queue
         self.st[lepp.ST_HEAD] = 0
         self.st[lepp.ST_TAIL] = n_q
+        n_q2 = len(queue2)
+        if len(self.queue2) < n_q2 + 64:
+            self.queue2 = np.zeros((n_q2 + 64, 4), np.int32)
+        self.queue2[:n_q2] = queue2
+        self.st[lepp.ST_OHEAD] = 0
+        self.st[lepp.ST_OTAIL] = n_q2
         self.finished = False
 
     def _describe(self) -> StepEvent:
@@ -331,7 +383,7 @@ class StepEvent(Mapping):
         if key == "step":
             return self._step
         if key == "phase":
-            return "lepp"
+            return lepp.PHASE_NAMES[int(ev[lepp.EV_PHASE])]
         if key == "case":
             return lepp.CASE_NAMES[int(ev[lepp.EV_CASE])]
         if key == "target":
@@ -366,7 +418,15 @@ class StepEvent(Mapping):
 
 def _reason(record, min_angle: float) -> str:
     why = {"bad-angle": f"an angle below {min_angle:g} degrees",
-           "too-large": "an area above its limit"}.get(record["case"], record["case"])
+           "too-large": "an area above its limit",
+           "1-edge": "an obtuse angle opposite its one boundary edge",
+           "2-edge": "an obtuse angle opposite one of its two boundary edges",
+           "2-edge-isosceles": "an obtuse angle opposite one of two boundary edges that "
+                               "meet at a small angle (the isosceles construction, point M)",
+           "2-edge-isosceles-N": "the second point N of an isosceles construction",
+           "3-edge": "an obtuse angle, and all three edges constrained",
+           "interface": "an obtuse angle opposite an interface edge"}.get(
+        record["case"], record["case"])
     how = {"terminal-edge": "the midpoint of the terminal edge of its Lepp",
            "boundary-edge": "the midpoint of a boundary edge that the planned point "
                             "would encroach on",
@@ -375,6 +435,8 @@ def _reason(record, min_angle: float) -> str:
            "nudged-midpoint": "a point just off the midpoint of the terminal edge, whose two "
                               "triangles are co-circular",
            "centroid": "the centroid of the terminal quadrilateral"}[record["where"]]
+    if record["phase"] == "obtuse":
+        return f"triangle {record['target']} has {why}; inserting a point on that edge"
     return (f"triangle {record['target']} has {why}; its Lepp has "
             f"{len(record['lepp'])} triangle(s); inserting {how}")
 

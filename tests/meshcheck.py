@@ -172,3 +172,52 @@ def check_quality(mesh, min_angle: float, max_area: float | None = None,
                      - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]))
             assert area2 / 2 <= Fraction(limit), f"triangle {t} is larger than {limit}"
     return exempt
+
+
+def _circumcentre(a, b, c):
+    bx, by = b[0] - a[0], b[1] - a[1]
+    cx, cy = c[0] - a[0], c[1] - a[1]
+    d = 2 * (bx * cy - by * cx)
+    b2, c2 = bx * bx + by * by, cx * cx + cy * cy
+    return (a[0] + (cy * b2 - by * c2) / d, a[1] + (bx * c2 - cx * b2) / d)
+
+
+def check_nonobtuse(mesh):
+    """Assert, exactly, the three properties of the final mesh (the paper's Definition 7):
+
+    - no angle above 90 degrees lies opposite a boundary or interface edge;
+    - the mesh is a true Delaunay triangulation (every interior edge, constrained or not,
+      locally Delaunay), which follows from the first property and is checked on its own;
+    - the Voronoi point (circumcentre) of every boundary triangle lies in that triangle's own
+      region: found by an exact walk from the triangle that never crosses a constrained edge.
+    """
+    check_mesh(mesh, delaunay="true")
+    pts = _frac_points(mesh.points)
+    tris = mesh.triangles
+    markers = mesh.triangle_edge_markers()
+    twins = mesh.twins
+    for t, tri in enumerate(tris):
+        p = [pts[v] for v in tri]
+        for k in range(3):
+            if markers[t, k] == 0:
+                continue
+            a, b, c = p[k], p[(k + 1) % 3], p[(k + 2) % 3]
+            dot = (a[0] - c[0]) * (b[0] - c[0]) + (a[1] - c[1]) * (b[1] - c[1])
+            assert dot >= 0, f"triangle {t}: obtuse angle opposite constrained edge {k}"
+        if not markers[t].any():
+            continue
+        centre = _circumcentre(*p)
+        u = t
+        for _ in range(len(tris) + 1):
+            q = [pts[v] for v in tris[u]]
+            out = [k for k in range(3) if orient_exact(q[k], q[(k + 1) % 3], centre) < 0]
+            if not out:
+                break
+            k = out[0]
+            e = 3 * u + k
+            assert markers[u, k] == 0 and twins[e] >= 0, (
+                f"the Voronoi point of boundary triangle {t} lies beyond a constrained edge")
+            u = int(twins[e]) // 3
+        else:
+            raise AssertionError(f"the walk from triangle {t} to its Voronoi point did not end")
+        assert mesh.regions[u] == mesh.regions[t]

@@ -55,9 +55,10 @@ class LayersPanel(QtWidgets.QScrollArea):
         layout.setContentsMargins(6, 6, 6, 6)
         layout.setSpacing(2)
         self.checkboxes = {}
-        order = ["geometry", "problems", "mesh", "constrained", "fill-region", "fill-quality",
-                 "small-angles", "boundary-obtuse", "interface-obtuse", "boundary-centres",
-                 "all-centres", "voronoi", "step"]
+        # What tells about the refinement first: the next step, then the highlights.
+        order = ["step", "small-angles", "boundary-obtuse", "interface-obtuse",
+                 "boundary-centres", "mesh", "constrained", "fill-region", "fill-quality",
+                 "all-centres", "voronoi", "geometry", "problems"]
         for key in order:
             layer = self.stack.layers[key]
             box = QtWidgets.QCheckBox(layer.title)
@@ -65,7 +66,7 @@ class LayersPanel(QtWidgets.QScrollArea):
             box.toggled.connect(lambda on, k=key: self.toggled.emit(k, on))
             layout.addWidget(box)
             self.checkboxes[key] = box
-            for entry in layer.legend:
+            for entry in (layer.legend if self.stack.has_content(key) else []):
                 row = QtWidgets.QHBoxLayout()
                 row.setContentsMargins(22, 0, 0, 0)
                 icon = QtWidgets.QLabel()

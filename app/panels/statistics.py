@@ -7,11 +7,19 @@ import pyqtgraph as pg
 from PySide6 import QtCore, QtWidgets
 
 DASH = "\N{EM DASH}"
-CASE_TITLES = {"bad-angle": "an angle below the minimum", "too-large": "an area above its limit"}
+# The core's case names (meshcore.lepp.CASE_NAMES), as the table says them.
+CASE_TITLES = {"bad-angle": "an angle below the minimum", "too-large": "an area above its limit",
+               "1-edge": "obtuse, 1 boundary edge", "2-edge": "obtuse, 2 boundary edges",
+               "2-edge-isosceles": "obtuse, isosceles point M",
+               "2-edge-isosceles-N": "isosceles point N",
+               "3-edge": "obtuse, 3 boundary edges", "interface": "obtuse at an interface"}
+# The Lepp stage's cases are always listed; the postprocess's once they happen.
+ALWAYS_SHOWN = ("bad-angle", "too-large")
+MAX_CASE_ROWS = 5
 # Columns of the paper's tables 1-4.
 COLUMNS = [("vertices", "vertices"), ("triangles", "triangles"),
-           ("min_angle", "min angle"), ("mean_min_angle", "avg min angle"),
-           ("max_angle", "max angle"), ("mean_max_angle", "avg max angle"),
+           ("min_angle", "min angle"), ("mean_min_angle", "mean min"),
+           ("max_angle", "max angle"), ("mean_max_angle", "mean max"),
            ("boundary_obtuse", "b-obtuse")]
 
 
@@ -59,6 +67,17 @@ def _compact_table(n_rows: int, n_columns: int) -> QtWidgets.QTableWidget:
     return table
 
 
+def _counts(values: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """np.histogram(values, edges)[0] for equally spaced edges, by one bincount (several
+    times faster; this runs after every refinement step)."""
+    width = edges[1] - edges[0]
+    n_bins = len(edges) - 1
+    index = np.floor((np.asarray(values) - edges[0]) / width).astype(np.int64)
+    index[index == n_bins] = n_bins - 1       # the last edge belongs to the last bin
+    inside = (index >= 0) & (index < n_bins)
+    return np.bincount(index[inside], minlength=n_bins)
+
+
 class StatisticsPanel(QtWidgets.QWidget):
     """One column per stage (Delaunay, Lepp-Delaunay, final), one row per quantity of the
     paper's tables; the inserted points per case; the angle histogram."""
@@ -73,6 +92,9 @@ class StatisticsPanel(QtWidgets.QWidget):
         self.table.setToolTip("Quality per stage, as in the paper's tables. \"a - b\": a over "
                               "the triangles the refinement can improve, b over those it "
                               "leaves alone (small input angles); their count in brackets")
+        small = self.table.font()
+        small.setPointSizeF(small.pointSizeF() * 0.9)
+        self.table.setFont(small)
         self.table.setFixedHeight(ROW_HEIGHT * len(COLUMNS) + 26)
         self.table.horizontalHeader().setSectionResizeMode(
             QtWidgets.QHeaderView.ResizeMode.ResizeToContents)
@@ -112,16 +134,29 @@ class StatisticsPanel(QtWidgets.QWidget):
         self.set_angles(None, None)
 
     def set_stages(self, stages: list[tuple[str, object]]) -> None:
-        """stages: (name, row) with row a stage_row result (dict), or None (not reached)."""
+        """stages: (name, row) with row a stage_row result (dict), or None (not reached).
+        Cells are updated in place: this runs after every refinement step."""
         self.rows = stages
-        self.table.setColumnCount(len(stages))
-        self.table.setHorizontalHeaderLabels([name for name, _ in stages])
+        names = [name for name, _ in stages]
+        if self.table.columnCount() != len(stages):
+            self.table.setColumnCount(len(stages))
+        for c, name in enumerate(names):
+            header = self.table.horizontalHeaderItem(c)
+            if header is None:
+                self.table.setHorizontalHeaderItem(c, QtWidgets.QTableWidgetItem(name))
+            elif header.text() != name:
+                header.setText(name)
         right = QtCore.Qt.AlignmentFlag.AlignRight | QtCore.Qt.AlignmentFlag.AlignVCenter
         for c, (_, row) in enumerate(stages):
             for r, (key, _) in enumerate(COLUMNS):
-                item = QtWidgets.QTableWidgetItem(_cell(row, key))
-                item.setTextAlignment(right)
-                self.table.setItem(r, c, item)
+                text = _cell(row, key)
+                item = self.table.item(r, c)
+                if item is None:
+                    item = QtWidgets.QTableWidgetItem(text)
+                    item.setTextAlignment(right)
+                    self.table.setItem(r, c, item)
+                elif item.text() != text:
+                    item.setText(text)
 
     def value(self, stage: int, key: str) -> str:
         """The text shown for quantity ``key`` (a COLUMNS key) of the stage-th stage."""
@@ -131,17 +166,29 @@ class StatisticsPanel(QtWidgets.QWidget):
     def set_cases(self, counts: dict[str, int] | None) -> None:
         """Inserted points per case (the core's names: "bad-angle", "too-large"), and their
         total; None empties the table."""
-        rows = [(str(case), int(n)) for case, n in (counts or {}).items()]
+        counts = None if counts is None else {str(c): int(n) for c, n in counts.items()}
+        rows = [(case, n) for case, n in (counts or {}).items()
+                if n or case in ALWAYS_SHOWN]
         if counts is not None:
-            rows.append(("total", sum(n for _, n in rows)))
-        self.cases.setRowCount(len(rows))
+            rows.append(("total", sum(counts.values())))
+        if self.cases.rowCount() != len(rows):
+            self.cases.setRowCount(len(rows))
+            self.cases.setFixedHeight(ROW_HEIGHT * max(3, min(len(rows), MAX_CASE_ROWS)) + 26)
+            self.cases.setVerticalScrollBarPolicy(
+                QtCore.Qt.ScrollBarPolicy.ScrollBarAsNeeded if len(rows) > MAX_CASE_ROWS
+                else QtCore.Qt.ScrollBarPolicy.ScrollBarAlwaysOff)
+        right = QtCore.Qt.AlignmentFlag.AlignRight | QtCore.Qt.AlignmentFlag.AlignVCenter
         for r, (case, n) in enumerate(rows):
-            self.cases.setItem(r, 0, QtWidgets.QTableWidgetItem(CASE_TITLES.get(case, case)))
-            item = QtWidgets.QTableWidgetItem(str(n))
-            item.setTextAlignment(QtCore.Qt.AlignmentFlag.AlignRight
-                                  | QtCore.Qt.AlignmentFlag.AlignVCenter)
-            self.cases.setItem(r, 1, item)
-        self.case_counts = dict(rows)
+            for c, text in enumerate((CASE_TITLES.get(case, case), str(n))):
+                item = self.cases.item(r, c)
+                if item is None:
+                    item = QtWidgets.QTableWidgetItem(text)
+                    if c == 1:
+                        item.setTextAlignment(right)
+                    self.cases.setItem(r, c, item)
+                elif item.text() != text:
+                    item.setText(text)
+        self.case_counts = {**(counts or {}), **dict(rows)}
 
     def set_angles(self, min_angles, max_angles, threshold: float = 30.0) -> None:
         edges = np.arange(0, 181, 2.5)
@@ -151,8 +198,7 @@ class StatisticsPanel(QtWidgets.QWidget):
             self.histogram_data = {}
             self.histogram.setYRange(0, 1)
             return
-        h_min, _ = np.histogram(min_angles, bins=edges)
-        h_max, _ = np.histogram(max_angles, bins=edges)
+        h_min, h_max = _counts(min_angles, edges), _counts(max_angles, edges)
         self.min_curve.setData(edges, h_min)
         self.max_curve.setData(edges, h_max)
         self.threshold_line.setValue(threshold)

@@ -248,3 +248,30 @@ def test_screenshot_after_steps(qapp, tmp_path, monkeypatch):
                                         screenshot=str(tmp_path / "x.png"))) == 0
     assert seen["refiner"].n_inserted == 40
     assert seen["step"]["step"] == 41
+
+
+def test_interactive_start_is_ready_to_step(qapp, monkeypatch):
+    """`make run` (leppmesh gui --example spiral): the triangulation with the first step."""
+    from types import SimpleNamespace
+
+    from PySide6 import QtWidgets
+
+    from app import main, main_window
+
+    shown = []
+    monkeypatch.setattr(QtWidgets.QApplication, "exec", lambda self: 0)
+    monkeypatch.setattr(main_window.MainWindow, "offer_recovery", lambda self: False)
+    original_show = main_window.MainWindow.show
+    monkeypatch.setattr(main_window.MainWindow, "show",
+                        lambda self: (shown.append(self), original_show(self)))
+    assert main.run_gui(SimpleNamespace(example="spiral", open=None, steps=None,
+                                        screenshot=None)) == 0
+    window = shown[0]
+    try:
+        r = window.stepper.refiner
+        assert r is not None and r.n_inserted == 0
+        assert window.layers.layers["step"].data["lepp"] == r.peek()["lepp"]
+        assert window.message_label.text().startswith("Next step 1")
+    finally:
+        window.document.undo_stack.setClean()
+        window.close()

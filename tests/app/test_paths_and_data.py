@@ -82,8 +82,6 @@ def test_mesh_data_agrees_with_meshcore(key):
     np.testing.assert_array_equal(ours.triangles, core.triangles)
     np.testing.assert_array_equal(ours.classes, core.classes)
     assert len(data.edges) == len({tuple(sorted(e)) for e in data.edges.tolist()})
-    for min_angle in (20.0, 30.0):
-        assert data.stage_row(min_angle) == quality.stage_row(mesh, min_angle)
 
 
 def test_mesh_data_is_a_snapshot():
@@ -93,3 +91,12 @@ def test_mesh_data_is_a_snapshot():
     refiner.run_steps(30)
     np.testing.assert_array_equal(data.points, points)
     np.testing.assert_array_equal(data.triangles, triangles)
+
+
+def test_histogram_counts_match_numpy():
+    from app.panels.statistics import _counts
+
+    rng = np.random.default_rng(3)
+    edges = np.arange(0, 181, 2.5)
+    values = np.concatenate([rng.uniform(0, 180, 10000), edges, [180.0, 0.0]])
+    np.testing.assert_array_equal(_counts(values, edges), np.histogram(values, edges)[0])

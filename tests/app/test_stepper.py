@@ -68,7 +68,9 @@ def assert_highlights(window):
     np.testing.assert_array_equal(shown, obtuse)
     assert window.stats_panel.histogram_data["min"].sum() == mesh.n_triangles
     panel = window.stats_panel
-    assert panel.value(1, "triangles").split()[0] == str(mesh.n_triangles)
+    # The current mesh is the Lepp column during the Lepp stage, the final one after it.
+    current = 1 if window.stepper.lepp_row is None else 2
+    assert panel.value(current, "triangles").split()[0] == str(mesh.n_triangles)
     assert panel.case_counts["total"] == window.stepper.refiner.n_inserted
 
 
@@ -170,22 +172,40 @@ def test_play_stops_at_the_end(qtbot, window):
     assert "finished" in window.message_label.text()
 
 
-def test_run_to_end_of_phase_then_back(qtbot, spiral):
-    stepper = spiral.stepper
-    press(qtbot, spiral, stepper.step_action)
+def run_and_wait(qtbot, window, action):
+    stepper = window.stepper
     with qtbot.waitSignal(stepper.runFinished, timeout=60000):
-        press(qtbot, spiral, stepper.phase_action)
+        press(qtbot, window, action)
         assert stepper.busy and not stepper.step_action.isEnabled()
-        assert spiral.progress.isVisible() or not stepper.busy
-    r = stepper.refiner
-    assert not stepper.busy and not spiral.progress.isVisible()
-    assert r.peek() is None
+        assert window.progress.isVisible() and window.cancel_button.isVisible()
+    assert not stepper.busy and not window.progress.isVisible()
+    assert stepper.step_action.isEnabled()
+
+
+def test_run_to_end_of_phase_then_to_end_then_back(qtbot, spiral):
+    stepper = spiral.stepper
     batch = mesh_geometry(spiral.document.state.to_geometry(), min_angle=30)
+    press(qtbot, spiral, stepper.step_action)
+    run_and_wait(qtbot, spiral, stepper.phase_action)
+    r = stepper.refiner
+    peek = r.peek()
+    # The Lepp stage is over: done, or the obtuse postprocess is next.
+    assert peek is None or peek["phase"] != "lepp"
+    assert r.mesh.n_vertices == batch.stages["lepp"]["vertices"]
+    assert spiral.stage_rows["lepp"]["vertices"] == batch.stages["lepp"]["vertices"]
+    assert_layers_show(spiral, peek)
+    assert_highlights(spiral)
+    if peek is not None:
+        run_and_wait(qtbot, spiral, stepper.end_action)
+    assert r.peek() is None
     assert r.inserted() == batch.inserted
     assert_same_mesh(r.mesh, batch.mesh.points, batch.mesh.triangles)
     assert_layers_show(spiral, None)
     assert_highlights(spiral)
     assert spiral.stats_panel.value(2, "vertices") == str(batch.mesh.n_vertices)
+    assert spiral.stats_panel.value(2, "boundary_obtuse") == str(
+        batch.stages["final"]["boundary_obtuse"])
+    assert "finished" in spiral.message_label.text()
     # Back works after a run: one step before the end, with that step planned again.
     last = tuple(r.mesh.points[-1])
     press(qtbot, spiral, stepper.back_action)
@@ -299,3 +319,29 @@ def test_run_steps_exactly_inserts_n_points_across_array_growth():
     for _ in range(5174):
         one_by_one.step()
     assert_same_mesh(refiner.mesh, one_by_one.mesh.points, one_by_one.mesh.triangles)
+
+
+def test_step_and_back_across_the_end_of_the_lepp_stage(qtbot, spiral):
+    stepper = spiral.stepper
+    run_and_wait(qtbot, spiral, stepper.phase_action)
+    r = stepper.refiner
+    if r.peek() is None:
+        pytest.skip("the core has no stage after the Lepp stage")
+    end_of_lepp = r.n_inserted
+    at_end = arrays(r.mesh)
+    press(qtbot, spiral, stepper.step_action)
+    after = arrays(r.mesh)
+    assert r.n_inserted == end_of_lepp + 1
+    press(qtbot, spiral, stepper.back_action)
+    assert r.n_inserted == end_of_lepp
+    assert_same_mesh(r.mesh, *at_end)
+    assert spiral.stepper.lepp_row is not None
+    press(qtbot, spiral, stepper.back_action)
+    assert r.n_inserted == end_of_lepp - 1
+    assert r.peek()["phase"] == "lepp" and spiral.stepper.lepp_row is None
+    press(qtbot, spiral, stepper.step_action)
+    press(qtbot, spiral, stepper.step_action)
+    assert r.n_inserted == end_of_lepp + 1
+    assert_same_mesh(r.mesh, *after)
+    assert_layers_show(spiral, r.peek())
+    assert_highlights(spiral)

@@ -27,7 +27,7 @@ def segments_of(geometry):
 @pytest.mark.parametrize("name", PAPER_EXAMPLES)
 def test_paper_examples_reach_30_degrees(name):
     geometry = read_geometry(example_path(name))
-    result = mesh_geometry(geometry, min_angle=30)
+    result = mesh_geometry(geometry, min_angle=30, nonobtuse=False)
     mesh = result.mesh
     check_mesh(mesh, segments=segments_of(geometry))
     check_quality(mesh, 30.0)

@@ -71,7 +71,7 @@ def test_back_undoes_every_kind_of_step_exactly():
     kinds = {where for _, where in seen}
     cases = {case for case, _ in seen}
     assert {"centroid", "terminal-edge", "boundary-edge", "concentric-shell"} <= kinds
-    assert cases == {"bad-angle", "too-large"}
+    assert {"bad-angle", "too-large", "1-edge"} <= cases
 
 
 def test_back_all_the_way_to_the_cdt():
@@ -112,7 +112,7 @@ def test_run_to_end_reports_progress_and_can_be_cancelled():
                        cancel=lambda: len(calls) >= 2, chunk=500)
     assert len(calls) == 2 and calls[-1][0] == 1000
     assert refiner.peek() is not None  # cancelled, work left
-    refiner.run_to_phase_end()
+    refiner.run_to_end()
     assert refiner.peek() is None
     check_mesh(refiner.mesh, area=1.0)
     check_quality(refiner.mesh, 30.0, max_area=1e-4)
@@ -151,3 +151,32 @@ def test_command_line_trace_and_stop_after(tmp_path, capsys):
     assert {(round(x, 12), round(y, 12)) for x, y in ten[cdt.n_vertices:]} == {
         (round(line["x"], 12), round(line["y"], 12)) for line in lines[:10]}
     capsys.readouterr()
+
+
+def test_budgets_are_exact_across_growth_and_the_phase_change():
+    geometry = read_geometry(example_path("circles"))
+    refiner = Refiner(triangulate(geometry), min_angle=30, max_area=0.03)
+    assert refiner.run_steps(5174) == 5174
+    refiner = Refiner(triangulate(read_geometry(example_path("spiral"))))
+    assert refiner.run_to_phase_end() == 127  # the Lepp stage alone
+    assert refiner.peek()["phase"] == "obtuse"
+    for _ in range(2):
+        refiner.step()
+    n = refiner.n_inserted
+    refiner.back()
+    assert refiner.n_inserted == n - 1
+
+
+def test_obtuse_steps_come_after_the_lepp_stage_and_back_crosses_it():
+    refiner = Refiner(triangulate(read_geometry(example_path("spiral"))))
+    phases = []
+    while (event := refiner.step()) is not None:
+        phases.append(event["phase"])
+    first = phases.index("obtuse")
+    assert set(phases[:first]) == {"lepp"} and first == 127
+    end = arrays(refiner.mesh)
+    for _ in range(len(phases) - first + 3):
+        refiner.back()
+    assert refiner.peek()["phase"] == "lepp"
+    refiner.run_to_end()
+    assert_same(end, arrays(refiner.mesh))

@@ -1,0 +1,107 @@
+"""Make the screenshots of docs/: ``python -m app.screenshots [DIR]`` (default docs/).
+
+Each is the whole window at 1280x800, rendered offscreen (QT_QPA_PLATFORM=offscreen):
+
+- screenshot-drawing.png: a geometry being drawn (boundary, a hole, interfaces, two material
+  seeds, a hole half drawn, one problem marked);
+- screenshot-lepp.png: the circles example in the middle of the Lepp stage, with the next
+  step's Lepp path (15 triangles), terminal edge and point drawn;
+- screenshot-final.png: the final mesh of the circles example at 30 degrees, with the Voronoi
+  points (circumcentres) of its boundary triangles.
+"""
+
+from __future__ import annotations
+
+import os
+import pathlib
+import sys
+
+SIZE = (1280, 800)
+
+
+def _window():
+    from PySide6 import QtWidgets
+
+    app = QtWidgets.QApplication.instance() or QtWidgets.QApplication(sys.argv[:1])
+    from .main_window import MainWindow
+
+    window = MainWindow(autosave_seconds=0)
+    window.resize(*SIZE)
+    window.show()
+    app.processEvents()
+    return app, window
+
+
+def _close(app, window) -> None:
+    window.stepper.shutdown()
+    window.document.undo_stack.setClean()
+    window.close()
+    window.deleteLater()
+    app.processEvents()
+
+
+def drawing(path) -> None:
+    from PySide6 import QtCore
+
+    from meshcore.voronoi import HOLE_BOUNDARY, INTERFACE, OUTER_BOUNDARY
+
+    from . import document as doc_ops
+
+    app, window = _window()
+    doc = window.document
+    # The interfaces end on vertices of the boundary (as drawing with snapping does).
+    outer = [(0, 0), (10, 0), (10, 4.2), (10, 6), (6, 6), (6, 8), (0, 8), (0, 5)]
+    doc.push("Draw outer boundary", doc_ops.add_polyline(doc.state, outer, OUTER_BOUNDARY,
+                                                          True))
+    doc.push("Draw hole", doc_ops.add_polyline(doc.state, [(1.5, 1.5), (3.5, 1.5), (3.5, 3.5),
+                                                           (1.5, 3.5)], HOLE_BOUNDARY, True))
+    doc.push("Draw interface", doc_ops.add_polyline(doc.state, [(0, 5), (4, 5.6), (6, 4.2),
+                                                                (10, 4.2)], INTERFACE, False))
+    # A second interface that crosses the first: the problem the checks mark.
+    doc.push("Draw interface", doc_ops.add_polyline(doc.state, [(5.2, 6.6), (7.5, 2.5)],
+                                                    INTERFACE, False))
+    for x, y, rid, name in ((2.5, 6.8, 1, "oxide"), (8, 1.5, 2, "silicon")):
+        doc.push("Place region", doc_ops.add_region(doc.state, x, y, rid, name, "", 0.0))
+    window.canvas.fit((0, 0, 10, 8))
+    window.set_tool("hole")
+    tool = window.tools["hole"]
+    left = QtCore.Qt.MouseButton.LeftButton
+    no_mod = QtCore.Qt.KeyboardModifier.NoModifier
+    for x, y in ((7, 1), (9, 1), (9, 3)):
+        tool.click(x, y, left, no_mod, False)
+    tool.hover(7.6, 3.4)
+    window.save_screenshot(path, SIZE)
+    _close(app, window)
+
+
+def lepp(path, example: str = "circles", steps: int = 14) -> None:
+    app, window = _window()
+    window.open_example(example)
+    window.stepper.advance(steps)
+    # The Voronoi points matter after the refinement; here they would hide the path.
+    window.layers_panel.checkboxes["boundary-centres"].setChecked(False)
+    window.save_screenshot(path, SIZE)
+    _close(app, window)
+
+
+def final(path, example: str = "circles") -> None:
+    app, window = _window()
+    window.open_example(example, step=False)
+    window.mesh_now(synchronous=True)
+    window.save_screenshot(path, SIZE)
+    _close(app, window)
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
+    out = pathlib.Path(argv[0] if argv else "docs")
+    out.mkdir(parents=True, exist_ok=True)
+    drawing(out / "screenshot-drawing.png")
+    lepp(out / "screenshot-lepp.png")
+    final(out / "screenshot-final.png")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

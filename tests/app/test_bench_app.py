@@ -1,0 +1,17 @@
+"""The app benchmark runs (at a small size) and prints its tables; no timing is checked."""
+
+import importlib.util
+import pathlib
+
+
+def test_bench_app_runs_small(qapp, capsys):
+    path = pathlib.Path(__file__).parents[2] / "benchmarks" / "bench_app.py"
+    spec = importlib.util.spec_from_file_location("bench_app", path)
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    assert bench.main(["bench_app.py", "3000"]) == 0
+    out = capsys.readouterr().out
+    assert "Redraw of a new mesh" in out and "Stepping with a redraw" in out
+    rows = [line for line in out.splitlines() if line.startswith("| ") and line[2].isdigit()]
+    assert len(rows) == 2
+    assert int(rows[1].split("|")[2]) == 200  # the stepping table took its 200 steps

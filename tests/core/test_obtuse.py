@@ -1,0 +1,121 @@
+"""The nonobtuse-boundary postprocess (the paper's section 5): every case, and the final mesh."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from meshcheck import check_nonobtuse, check_quality
+from strategies import loop, polygons
+
+from meshcore import Geometry, mesh_geometry
+from meshcore.cdt import build_cdt
+from meshcore.examples import example_path
+from meshcore.io import read_geometry
+from meshcore.refine import Refiner
+
+PAPER_EXAMPLES = ["spiral", "strip", "circles", "angles"]
+TRIANGLE_EXAMPLES = ["A", "box", "double_hex", "double_hex2", "double_hex3", "face", "la",
+                     "square_circle_hole"]
+
+
+@pytest.mark.parametrize("name", PAPER_EXAMPLES)
+def test_paper_examples_end_nonobtuse_and_keep_30_degrees(name):
+    result = mesh_geometry(read_geometry(example_path(name)), min_angle=30)
+    check_nonobtuse(result.mesh)
+    check_quality(result.mesh, 30.0)
+    assert result.stages["final"]["boundary_obtuse"] == 0
+    assert result.stages["lepp"]["vertices"] <= result.stages["final"]["vertices"]
+
+
+@pytest.mark.parametrize("name", TRIANGLE_EXAMPLES)
+def test_triangle_examples_end_nonobtuse(name):
+    triangle = pytest.importorskip("triangle")
+    data = triangle.get_data(name)
+    regions = np.asarray(data.get("regions", np.zeros((0, 4))), float).reshape(-1, 4)
+    geometry = Geometry(data["vertices"], data.get("segments", np.zeros((0, 2))),
+                        holes=data.get("holes", np.zeros((0, 2))), region_points=regions[:, :2],
+                        region_ids=regions[:, 2].astype(int), region_max_areas=regions[:, 3])
+    mesh = mesh_geometry(geometry, min_angle=30, stats=False).mesh
+    check_nonobtuse(mesh)
+    check_quality(mesh, 30.0)
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(polygons())
+def test_random_polygons_with_interfaces_end_nonobtuse(case):
+    geometry, area, n_regions, seg_coords = case
+    mesh = mesh_geometry(geometry, min_angle=30, stats=False, max_points=200_000).mesh
+    check_nonobtuse(mesh)
+    check_quality(mesh, 30.0)
+    assert mesh.area() == pytest.approx(area, rel=1e-9)
+
+
+def test_no_nonobtuse_stops_after_the_lepp_stage():
+    geometry = read_geometry(example_path("spiral"))
+    lepp_only = mesh_geometry(geometry, nonobtuse=False)
+    assert lepp_only.stages["final"]["boundary_obtuse"] > 0
+    assert lepp_only.stages["final"] == lepp_only.stages["lepp"]
+    full = mesh_geometry(geometry)
+    assert full.stages["lepp"] == lepp_only.stages["lepp"]
+
+
+# -- one small geometry per case -----------------------------------------------------------
+
+def _cases_taken(geometry, min_angle=30.0, **kwargs):
+    refiner = Refiner(build_cdt(geometry), min_angle=min_angle, **kwargs)
+    cases = []
+    while (event := refiner.step()) is not None:
+        if event["phase"] == "obtuse":
+            cases.append(event["case"])
+    check_nonobtuse(refiner.mesh)
+    return cases
+
+
+def test_one_edge_case():
+    # The spiral's Lepp mesh has obtuse angles opposite single boundary edges (paper: 28).
+    cases = _cases_taken(read_geometry(example_path("spiral")))
+    assert "1-edge" in cases and set(cases) == {"1-edge"}
+
+
+def test_two_edge_case_with_smallest_and_longest_constrained():
+    # Triangle B-D-C: BD (longest) and BC (smallest) on the boundary, DC interior, and an
+    # obtuse angle at C.
+    v = [(0, 0), (4, 0), (4, 3), (0, 3), (0.3, 0.6)]
+    assert "2-edge" in _cases_taken(Geometry(v, loop(0, 5)), min_angle=0.0)
+
+
+def test_two_edge_isosceles_case():
+    # The circles example: chords meet the outer circle at about 23 degrees, and the CDT's
+    # triangles there are obtuse opposite the arc with an interior smallest edge.
+    cases = _cases_taken(read_geometry(example_path("circles")))
+    assert "2-edge-isosceles" in cases
+    assert cases.count("2-edge-isosceles") == cases.count("2-edge-isosceles-N")
+    # N always follows its M.
+    for i, case in enumerate(cases):
+        if case == "2-edge-isosceles":
+            assert cases[i + 1] == "2-edge-isosceles-N"
+
+
+def test_three_edge_case():
+    # A small obtuse triangle region cut out by interfaces: all three edges constrained.
+    v = [(0, 0), (6, 0), (6, 6), (0, 6), (2, 2), (4, 2), (3, 2.4)]
+    s = loop(0, 4) + [(4, 5), (5, 6), (6, 4)]
+    assert "3-edge" in _cases_taken(Geometry(v, s), min_angle=0.0)
+
+
+def test_interface_case():
+    # An interface across a square, and a lone vertex just above it: the CDT triangle on the
+    # interface is obtuse opposite it. One midpoint fixes both sides.
+    v = [(0, 0), (4, 0), (4, 4), (0, 4), (0, 2), (4, 2), (2, 2.3)]
+    s = [(0, 1), (1, 5), (5, 2), (2, 3), (3, 4), (4, 0), (4, 5)]
+    assert "interface" in _cases_taken(Geometry(v, s), min_angle=0.0)
+
+
+def test_insertion_counts_are_reported():
+    result = mesh_geometry(read_geometry(example_path("circles")))
+    assert result.inserted["2-edge-isosceles"] == result.inserted["2-edge-isosceles-N"] > 0
+    assert set(result.inserted) >= {"bad-angle", "too-large", "1-edge", "2-edge",
+                                    "2-edge-isosceles", "3-edge", "interface"}
