@@ -51,7 +51,7 @@ def main(argv=None) -> None:
     parser.add_argument("--reps", type=int, default=3)
     parser.add_argument("--quick", action="store_true")
     args, _ = parser.parse_known_args(argv)
-    areas = [2e-4] if args.quick else [2e-4, 2e-5]
+    areas = [1.5e-4] if args.quick else [1.5e-4, 1.5e-5]
     print("| triangles | insertions | batch run_to_end (s) | stepped, one call each (s) "
           "| per step (µs) | stepped / batch | same mesh |")
     print("|---:|---:|---:|---:|---:|---:|:---:|")

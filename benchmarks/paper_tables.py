@@ -165,7 +165,8 @@ def vertices_without_shells(geometry) -> int | None:
     saved = refine.SHELL_ANGLE
     try:
         refine.SHELL_ANGLE = 0.0
-        return mesh_geometry(geometry, min_angle=30, max_points=100_000).mesh.n_vertices
+        return mesh_geometry(geometry, min_angle=30, max_points=100_000,
+                             nonobtuse=False).mesh.n_vertices
     except Exception:  # noqa: BLE001 - a diagnostic: any failure just means "no number"
         return None
     finally:
@@ -191,7 +192,8 @@ def collect(names=NAMES) -> dict:
                         raise RuntimeError(f"{name}: the CLI and the API disagree on the "
                                            f"{stage} {key}")
             data[name] = {"stages": stats["stages"], "inserted": stats["inserted"],
-                          "classes": classify_boundary_obtuse(result.mesh),
+                          "classes": classify_boundary_obtuse(mesh_geometry(
+                              geometry, min_angle=30, nonobtuse=False, stats=False).mesh),
                           "triangle": triangle_counts(name),
                           "no_shells": vertices_without_shells(geometry),
                           "where": insertions_by_place(geometry)}
@@ -246,8 +248,8 @@ def stage_table(name: str, entry: dict) -> str:
 def summary_table(data: dict) -> str:
     lines = ["| example | input vertices (paper / ours) | Lepp-stage vertices paper | ours | "
              "ours/paper | ours without shells (diagnostic) | Triangle -pq30 | Triangle -pq30D | "
-             "paper final | b-obtuse after Lepp: paper / ours |",
-             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "paper final | ours final | b-obtuse after Lepp: paper / ours |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for name, entry in data.items():
         ours = entry["stages"]
         paper = PAPER[name]
@@ -258,6 +260,7 @@ def summary_table(data: dict) -> str:
             f"{'n/a' if entry['no_shells'] is None else entry['no_shells']} | "
             f"{entry['triangle']['pq30']['vertices']} | "
             f"{entry['triangle']['pq30D']['vertices']} | {paper['final'][0]} | "
+            f"{ours['final']['vertices']} | "
             f"{paper['lepp'][6]} / {ours['lepp']['boundary_obtuse']} |")
     return "\n".join(lines)
 
@@ -270,8 +273,17 @@ def table5(data: dict) -> str:
         p = PAPER_TABLE5[name]
         c = entry["classes"]
         lines.append(f"| {name} | {p[0]} | {p[1]} | {p[2]} | {p[3]} | {p[4]} | {c['1b']} | "
-                     f"{c['1i']} | {c['2']} | {c['3']} | (postprocess not built) |")
+                     f"{c['1i']} | {c['2']} | {c['3']} | {_postprocess_counts(entry)} |")
     return "\n".join(lines)
+
+
+def _postprocess_counts(entry: dict) -> str:
+    """Our postprocess insertions per case, from the statistics file (0 counts left out)."""
+    lepp_cases = ("bad-angle", "too-large")
+    counts = {k: v for k, v in entry["inserted"].items() if k not in lepp_cases and v}
+    total = sum(counts.values())
+    return f"{total}" + (f" ({', '.join(f'{k} {v}' for k, v in counts.items())})"
+                         if counts else "")
 
 
 def blocks(data: dict) -> dict[str, str]:

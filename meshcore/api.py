@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import dataclass, field
 
 import numpy as np
-from dataclasses import dataclass, field
 
 from .errors import InputError
 from .geometry import Geometry

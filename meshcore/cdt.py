@@ -25,7 +25,6 @@ from .geometry import Geometry
 from .kernels import (
     IN_TRIANGLE,
     LOCATE_FAILED,
-    ON_EDGE,
     ON_VERTEX,
     find_edge,
     flip,
@@ -196,7 +195,8 @@ def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
                 found = True
                 break
             ox = orient2d(ax, ay, points[x, 0], points[x, 1], bx, by)
-            if ox == 0.0 and ((points[x, 0] - ax) * (bx - ax) + (points[x, 1] - ay) * (by - ay)) > 0.0:
+            toward_b = (points[x, 0] - ax) * (bx - ax) + (points[x, 1] - ay) * (by - ay)
+            if ox == 0.0 and toward_b > 0.0:
                 split_at = x
                 break
             if ox > 0.0 and orient2d(ax, ay, points[y, 0], points[y, 1], bx, by) < 0.0:
@@ -270,7 +270,8 @@ def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
             s = ou / (ou - ow)
             px = points[u, 0] + s * (points[w, 0] - points[u, 0])
             py = points[u, 1] + s * (points[w, 1] - points[u, 1])
-            if (px == points[u, 0] and py == points[u, 1]) or (px == points[w, 0] and py == points[w, 1]):
+            if ((px == points[u, 0] and py == points[u, 1])
+                    or (px == points[w, 0] and py == points[w, 1])):
                 return FAILED, n_vertices, n_triangles, n_stack, n_repairs
             p = n_vertices
             n_vertices += 1
@@ -573,7 +574,7 @@ def build_cdt(geometry, progress=None, convex_hull_fallback=True):
     touches_super = ((t3 >= super_v) & (t3 < super_v + 3)).any(axis=1)
     dead[labels[touches_super]] = True
     arrays = (mesh._points, mesh._tri, mesh._twin)
-    for i, (x, y) in enumerate(geometry.holes):
+    for x, y in geometry.holes:
         t = _locate_seed(arrays, n_triangles, x, y)
         if t >= 0:
             dead[labels[t]] = True

@@ -27,7 +27,6 @@ import numpy as np
 
 from .errors import GeometryError
 
-
 COORD_MIN = 1e-40
 COORD_MAX = 1e40
 
@@ -156,9 +155,10 @@ class Geometry:
             bad = np.flatnonzero((s < 0).any(axis=1) | (s >= len(v)).any(axis=1))
             if len(bad):
                 i = int(bad[0])
+                missing = int(s[i].max() if s[i].max() >= len(v) else s[i].min())
                 raise self._error(
-                    f"segment {i} refers to vertex {int(s[i].max() if s[i].max() >= len(v) else s[i].min())}, "
-                    f"which does not exist (there are {len(v)} vertices)", "segment", i)
+                    f"segment {i} refers to vertex {missing}, which does not exist "
+                    f"(there are {len(v)} vertices)", "segment", i)
             same = np.flatnonzero((v[s[:, 0]] == v[s[:, 1]]).all(axis=1))
             if len(same):
                 i = int(same[0])

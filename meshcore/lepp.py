@@ -423,7 +423,8 @@ def seed_queue(points, tri, mk, region, st, queue, params, component_area, apex,
     st[ST_HEAD] = 0
     st[ST_TAIL] = 0
     for t in range(st[ST_NT]):
-        if needs_work(points, tri, mk, region, t, params, component_area, apex, seg_apex) != CASE_NONE:
+        case = needs_work(points, tri, mk, region, t, params, component_area, apex, seg_apex)
+        if case != CASE_NONE:
             queue = _push(queue, st, t, tri)
     st[ST_SEED_DONE] = 1
     return queue

@@ -71,7 +71,8 @@ class Mesh:
     def region_max_area(self) -> dict[int, float]:
         """The area limit per material id (the smallest of its components'), where one is set."""
         out: dict[int, float] = {}
-        for rid, area in zip(self.region_table.tolist(), self.component_max_area.tolist()):
+        ids, areas = self.region_table.tolist(), self.component_max_area.tolist()
+        for rid, area in zip(ids, areas):
             if area < np.inf:
                 out[rid] = min(area, out.get(rid, np.inf))
         return out
@@ -274,7 +275,8 @@ class Mesh:
         if not used.all():
             raise MeshingError(f"vertex {np.flatnonzero(~used)[0]} is in no triangle")
         ve = self._vedge[:n_v]
-        if (ve < 0).any() or (ve >= 3 * n_t).any() or (tri[np.maximum(ve, 0)] != np.arange(n_v)).any():
+        if ((ve < 0).any() or (ve >= 3 * n_t).any()
+                or (tri[np.maximum(ve, 0)] != np.arange(n_v)).any()):
             raise MeshingError("the vertex-to-half-edge map is stale")
         pts = self.points
         order = np.lexsort((pts[:, 1], pts[:, 0]))

@@ -18,7 +18,8 @@ one for the triangles with boundary-constrained angles. A *boundary-constrained 
 angle at a vertex where both edges of the triangle meeting there are constrained (an input
 angle between two segments); a triangle is in the constrained set when it has such an angle
 below ``min_angle``, or when it has an angle below ``min_angle`` and its shortest edge spans a
-narrow input angle (see :func:`left_alone`): the triangles the refinement leaves alone. Then ``stage_row`` computes the four angle keys over the improvable
+narrow input angle (see :func:`left_alone`): the triangles the refinement leaves alone.
+Then ``stage_row`` computes the four angle keys over the improvable
 triangles only, and adds ``"constrained": {"triangles": n, "min_angle": ..., ...}`` over the
 constrained set. Counts (``vertices``, ``triangles``, ``boundary_obtuse``) are always over the
 whole mesh. An angle statistic over no triangles is None.

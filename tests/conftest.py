@@ -1,6 +1,6 @@
 import os
-import sys
 import pathlib
+import sys
 
 # Qt renders without a display in tests.
 os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")

@@ -100,14 +100,15 @@ def _check_segments(mesh, pts, segments, tol):
             cross = (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])
             length2 = (b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2
             slack_x = tol * (hi_x - lo_x + hi_y - lo_y)
-            if (lo_x - slack_x <= p[0] <= hi_x + slack_x and lo_y - slack_x <= p[1] <= hi_y + slack_x
-                    and abs(cross) <= tol * length2):
+            inside_box = (lo_x - slack_x <= p[0] <= hi_x + slack_x
+                          and lo_y - slack_x <= p[1] <= hi_y + slack_x)
+            if inside_box and abs(cross) <= tol * length2:
                 t = (p[0] - a[0]) * (b[0] - a[0]) + (p[1] - a[1]) * (b[1] - a[1])
                 on.append((t, v))
         on.sort()
         chain = [v for _, v in on]
         assert chain[0] == index[a] and chain[-1] == index[b]
-        for u, w in zip(chain[:-1], chain[1:]):
+        for u, w in zip(chain[:-1], chain[1:], strict=False):
             assert (u, w) in constrained, f"segment {a}-{b} is not covered between {u} and {w}"
 
 

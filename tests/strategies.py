@@ -30,7 +30,7 @@ def star(draw, n, r_lo, r_hi):
     angles = sorted(set(anchors + extra))
     angles = [a for i, a in enumerate(angles) if i == 0 or a - angles[i - 1] > 1e-3]
     radii = draw(st.lists(st.floats(r_lo, r_hi), min_size=len(angles), max_size=len(angles)))
-    return [(r * math.cos(a), r * math.sin(a)) for a, r in zip(angles, radii)]
+    return [(r * math.cos(a), r * math.sin(a)) for a, r in zip(angles, radii, strict=False)]
 
 
 @st.composite

@@ -20,7 +20,7 @@ def write_poly(name, comment, vertices, segments, markers=None, holes=(), region
         lines.append(f"{i} {x:.17g} {y:.17g} 0")
     lines.append(f"{len(segments)} 1")
     markers = markers or [1] * len(segments)
-    for i, ((a, b), m) in enumerate(zip(segments, markers)):
+    for i, ((a, b), m) in enumerate(zip(segments, markers, strict=False)):
         lines.append(f"{i} {a} {b} {m}")
     lines.append(f"{len(holes)}")
     for i, (x, y) in enumerate(holes):
@@ -106,7 +106,8 @@ def circles():
     markers += [4, 4]
     write_poly("circles", "two circles with interior interface edges (paper example 3, "
                "Figure 21)", vertices, segments, markers=markers,
-               regions=[(-6.0, 0.0, 1, 0), (2.5, 0.0, 2, 0), (-8.54, 4.16, 3, 0), (-5.99, -7.50, 4, 0)])
+               regions=[(-6.0, 0.0, 1, 0), (2.5, 0.0, 2, 0), (-8.54, 4.16, 3, 0),
+                        (-5.99, -7.50, 4, 0)])
 
 
 def angles():

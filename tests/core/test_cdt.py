@@ -242,7 +242,7 @@ def test_same_area_and_regions_as_triangle(name):
     seeded = set(regions[:, 2].astype(int).tolist())
     centroids = their_points[their_tris].mean(axis=1)
     p = mesh.points[mesh.triangles]
-    for c, theirs_id in zip(centroids, their_regions):
+    for c, theirs_id in zip(centroids, their_regions, strict=False):
         d = [_cross2(p[:, (k + 1) % 3] - p[:, k], c - p[:, k]) for k in range(3)]
         hit = np.flatnonzero((d[0] >= 0) & (d[1] >= 0) & (d[2] >= 0))
         assert len(hit), f"Triangle's centroid {c} is outside our mesh"

@@ -324,3 +324,20 @@ def test_importing_the_command_line_loads_neither_numba_nor_meshio():
     result = _python("-c", "import sys, meshcore.cli; "
                      "print(sorted(m for m in ('numba', 'meshio') if m in sys.modules))")
     assert result.stdout.strip() == "[]", result.stdout + result.stderr
+
+
+TRIANGLE_POLY_EXAMPLES = ["A", "box", "double_hex", "double_hex2", "double_hex3", "face", "la",
+                          "square_circle_hole"]
+
+
+@pytest.mark.parametrize("name", TRIANGLE_POLY_EXAMPLES)
+def test_the_command_line_meshes_every_example_shipped_in_triangle(tmp_path, capsys, name):
+    triangle = pytest.importorskip("triangle")
+    source = os.path.join(os.path.dirname(triangle.__file__), "data", f"{name}.poly")
+    output = tmp_path / f"{name}.vtu"
+    code, out, _ = _run(capsys, "mesh", source, "-o", str(output), "--stats",
+                        str(tmp_path / "s.json"))
+    assert code == 0 and "Lepp-Delaunay" in out
+    stats = json.loads((tmp_path / "s.json").read_text())
+    assert stats["stages"]["final"]["boundary_obtuse"] == 0
+    assert read_mesh(output).n_triangles == stats["stages"]["final"]["triangles"]

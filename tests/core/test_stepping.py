@@ -28,7 +28,7 @@ def arrays(mesh):
 
 def assert_same(a, b):
     assert len(a) == len(b)
-    for x, y in zip(a, b):
+    for x, y in zip(a, b, strict=False):
         assert x.shape == y.shape and np.array_equal(x, y)
 
 
