@@ -5,10 +5,6 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 EXAMPLE ?= spiral
 
-# Debian packages that Qt's offscreen and xcb platforms load at run time.
-QT_DEBS := libgl1 libegl1 libglib2.0-0 libfontconfig1 libxkbcommon0 libdbus-1-3 \
-           libxkbcommon-x11-0 libxcb-cursor0 libxcb-icccm4 libxcb-keysyms1 libxcb-shape0 \
-           libxcb-xinerama0 libxcb-randr0 libxcb-render-util0 libxcb-image0
 
 .PHONY: run test bench lint qt-libs clean
 
@@ -19,8 +15,10 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 # Qt needs a few system libraries; say which are missing, and install them when root.
+# QT_PLATFORMS: the platform plugins to check (offscreen for the tests, xcb for the app).
+QT_PLATFORMS ?= offscreen
 qt-libs: $(STAMP)
-	@missing=$$($(PY) -m meshcore.qtcheck 2>/dev/null); \
+	@missing=$$($(PY) -m meshcore.qtcheck $(QT_PLATFORMS) 2>/dev/null); \
 	if [ -n "$$missing" ]; then \
 	  echo "Qt needs these Debian packages: $$missing"; \
 	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
@@ -32,7 +30,8 @@ qt-libs: $(STAMP)
 	  fi; \
 	fi
 
-run: qt-libs
+run: $(STAMP)
+	$(MAKE) --no-print-directory qt-libs QT_PLATFORMS="offscreen xcb"
 	$(VENV)/bin/leppmesh gui --example $(EXAMPLE)
 
 test: qt-libs

@@ -1,6 +1,8 @@
 """Print the Debian packages that Qt needs here but cannot find (nothing when all is well).
 
-Used by ``make``: PySide6 wheels bring Qt itself, not the system libraries it loads (OpenGL,
+``python -m meshcore.qtcheck PLATFORM...`` checks Qt's GUI library and the named platform
+plugins (``offscreen`` for the headless tests, ``xcb`` for the app on an X display). Used by
+``make``: PySide6 wheels bring Qt itself, not the system libraries it loads (OpenGL,
 fontconfig, xkbcommon, the xcb family). This module never imports Qt, so it runs where Qt
 cannot start.
 """
@@ -45,16 +47,21 @@ PACKAGES = {
     "libICE.so.6": "libice6",
     "libXext.so.6": "libxext6",
     "libXrender.so.1": "libxrender1",
+    "libwayland-cursor.so.0": "libwayland-cursor0",
+    "libwayland-client.so.0": "libwayland-client0",
+    "libwayland-egl.so.1": "libwayland-egl1",
 }
 
 
-def missing_packages() -> list[str]:
+def missing_packages(platforms=("offscreen",)) -> list[str]:
+    """Debian packages providing the libraries that Qt's GUI library and the given platform
+    plugins cannot find (a library with no known package is named as it is)."""
     spec = importlib.util.find_spec("PySide6")
     if spec is None or not spec.submodule_search_locations:
         return []
     root = pathlib.Path(list(spec.submodule_search_locations)[0])
     targets = [root / "Qt" / "lib" / "libQt6Gui.so.6", root / "QtGui.abi3.so"]
-    targets += list((root / "Qt" / "plugins" / "platforms").glob("*.so"))
+    targets += [root / "Qt" / "plugins" / "platforms" / f"libq{name}.so" for name in platforms]
     missing: set[str] = set()
     for target in targets:
         if not target.exists():
@@ -71,7 +78,7 @@ def missing_packages() -> list[str]:
 
 
 if __name__ == "__main__":
-    pkgs = missing_packages()
+    pkgs = missing_packages(tuple(sys.argv[1:]) or ("offscreen",))
     if pkgs:
         print(" ".join(pkgs))
     sys.exit(0)
