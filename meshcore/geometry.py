@@ -176,10 +176,14 @@ def _has_three_noncollinear(v: np.ndarray) -> bool:
     b = v[far]
     if (a == b).all():
         return False
-    # An exact test for each candidate: the filter answers almost all of them at once.
+    # The point farthest from the line ab (in floating point) is almost always the witness:
+    # test it exactly first, then, only when it fails, every point exactly.
     d = (b[0] - a[0]) * (v[:, 1] - a[1]) - (b[1] - a[1]) * (v[:, 0] - a[0])
-    order = np.argsort(-np.abs(d))
-    for i in order[:64]:
-        if orient2d(a[0], a[1], b[0], b[1], v[i, 0], v[i, 1]) != 0.0:
-            return True
-    return any(orient2d(a[0], a[1], b[0], b[1], p[0], p[1]) != 0.0 for p in v[order[64:]])
+    i = int(np.argmax(np.abs(d)))
+    if orient2d(a[0], a[1], b[0], b[1], v[i, 0], v[i, 1]) != 0.0:
+        return True
+    from .predicates import orient2d_many
+
+    n = len(v)
+    signs = orient2d_many(np.broadcast_to(a, (n, 2)), np.broadcast_to(b, (n, 2)), v)
+    return bool((signs != 0.0).any())
