@@ -153,6 +153,20 @@ def _crosses(points, a, b, u, w):
 
 
 @njit(cache=True)
+def _push_halves(seg_stack, n_stack, a, mid, b, m, index):
+    """Replace segment a-b by a-mid and mid-b (a-mid on top, so it is recovered first)."""
+    seg_stack[n_stack, 0] = mid
+    seg_stack[n_stack, 1] = b
+    seg_stack[n_stack, 2] = m
+    seg_stack[n_stack, 3] = index
+    seg_stack[n_stack + 1, 0] = a
+    seg_stack[n_stack + 1, 1] = mid
+    seg_stack[n_stack + 1, 2] = m
+    seg_stack[n_stack + 1, 3] = index
+    return n_stack + 2
+
+
+@njit(cache=True)
 def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
                     seg_stack, n_stack, repairs, n_repairs, vertex_marker):
     """Recover the segments ``seg_stack[:n_stack]`` (rows: a, b, marker, input index).
@@ -211,15 +225,7 @@ def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
         if split_at >= 0:
             n_repairs = _log_repair(repairs, n_repairs, REPAIR_ON_SEGMENT,
                                     points[split_at, 0], points[split_at, 1], index)
-            seg_stack[n_stack, 0] = split_at
-            seg_stack[n_stack, 1] = b
-            seg_stack[n_stack, 2] = m
-            seg_stack[n_stack, 3] = index
-            seg_stack[n_stack + 1, 0] = a
-            seg_stack[n_stack + 1, 1] = split_at
-            seg_stack[n_stack + 1, 2] = m
-            seg_stack[n_stack + 1, 3] = index
-            n_stack += 2
+            n_stack = _push_halves(seg_stack, n_stack, a, split_at, b, m, index)
             continue
         # 2. Walk along the segment, collecting the crossed edges (each runs right -> left).
         h = next_edge(e)
@@ -251,15 +257,7 @@ def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
         if incident == 1:
             n_repairs = _log_repair(repairs, n_repairs, REPAIR_ON_SEGMENT,
                                     points[z, 0], points[z, 1], index)
-            seg_stack[n_stack, 0] = z
-            seg_stack[n_stack, 1] = b
-            seg_stack[n_stack, 2] = m
-            seg_stack[n_stack, 3] = index
-            seg_stack[n_stack + 1, 0] = a
-            seg_stack[n_stack + 1, 1] = z
-            seg_stack[n_stack + 1, 2] = m
-            seg_stack[n_stack + 1, 3] = index
-            n_stack += 2
+            n_stack = _push_halves(seg_stack, n_stack, a, z, b, m, index)
             continue
         if incident == 2:
             # Split both segments where they cross.
@@ -281,15 +279,7 @@ def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
             n_triangles, sp = split_edge(tri, tw, mk, vedge, h, p, n_triangles, stack)
             _, stack, _, _ = legalize(points, tri, tw, mk, vedge, stack, sp, empty_log, 0)
             n_repairs = _log_repair(repairs, n_repairs, REPAIR_CROSSING, px, py, index)
-            seg_stack[n_stack, 0] = p
-            seg_stack[n_stack, 1] = b
-            seg_stack[n_stack, 2] = m
-            seg_stack[n_stack, 3] = index
-            seg_stack[n_stack + 1, 0] = a
-            seg_stack[n_stack + 1, 1] = p
-            seg_stack[n_stack + 1, 2] = m
-            seg_stack[n_stack + 1, 3] = index
-            n_stack += 2
+            n_stack = _push_halves(seg_stack, n_stack, a, p, b, m, index)
             continue
         # 3. Flip the crossed edges away (Sloan). Each pass either flips or defers an edge.
         head = 0

@@ -139,6 +139,16 @@ def _sqlen(points, tri, e):
     return dx * dx + dy * dy
 
 
+@njit(cache=True)
+def _shortest_edge(points, tri, t):
+    """The shortest half-edge of triangle ``t`` (the lower k on ties)."""
+    shortest = 3 * t
+    for k in range(1, 3):
+        if _sqlen(points, tri, 3 * t + k) < _sqlen(points, tri, shortest):
+            shortest = 3 * t + k
+    return shortest
+
+
 def _angle_below_exact(ax, ay, bx, by, cx, cy, cos2):
     """Exact: is the angle at a, between ab and ac, below the threshold with cos^2 = cos2?"""
     ax, ay, bx, by, cx, cy = (Fraction(v) for v in (ax, ay, bx, by, cx, cy))
@@ -182,11 +192,7 @@ def _spans_narrow_angle(points, tri, mk, t, apex, seg_apex):
     segments of one narrow input angle (below the threshold): Shewchuk's rule for
     triangles that no refinement can fix, since splitting them only moves the problem
     toward the apex."""
-    e0 = 3 * t
-    shortest = e0
-    for k in range(1, 3):
-        if _sqlen(points, tri, e0 + k) < _sqlen(points, tri, shortest):
-            shortest = e0 + k
+    shortest = _shortest_edge(points, tri, t)
     if mk[shortest] != 0:
         return False
     p = tri[shortest]
@@ -313,10 +319,7 @@ def encroached_edge(points, tri, tw, mk, terminal, px, py):
             continue
         t = h // 3
         e0 = 3 * t
-        smallest = e0
-        for k in range(1, 3):
-            if _sqlen(points, tri, e0 + k) < _sqlen(points, tri, smallest):
-                smallest = e0 + k
+        smallest = _shortest_edge(points, tri, t)
         for k in range(3):
             e = e0 + k
             if e == h or e == smallest or mk[e] == 0:
@@ -564,10 +567,7 @@ def plan_obtuse(points, tri, tw, mk, apex, t):
     if n_constrained == 3:
         px, py, _ = split_point(points, tri, tw, mk, apex, e_long)
         return CASE_THREE_EDGE, e_long, px, py, -1, -1, 0.0
-    smallest = 3 * t
-    for k in range(1, 3):
-        if _sqlen(points, tri, 3 * t + k) < _sqlen(points, tri, smallest):
-            smallest = 3 * t + k
+    smallest = _shortest_edge(points, tri, t)
     if smallest == e_other:
         px, py, _ = split_point(points, tri, tw, mk, apex, e_long)
         return CASE_TWO_EDGE, e_long, px, py, -1, -1, 0.0
