@@ -61,11 +61,11 @@ ST_OCA = 28
 ST_OCB = 29
 ST_OCC = 30
 ST_COUNT0 = 16     # insertions per case: ST_COUNT0 + case
-ST_PEND_B = 25     # the isosceles construction's second point N, still to insert: on the
-ST_PEND_A = 26     # constrained edge from B toward A, at ST_PEND_Q / 2**40 of its length
-ST_PEND_Q = 27
-ST_LEN = 32
-PEND_SCALE = 2.0**40
+ST_PEND_B = 40     # an isosceles construction under way at vertex B (-1: none): its points
+ST_PEND_R = 41     # N go on B's constrained edges at distance r (float64 bits) from B
+ST_PEND_CASE = 42  # the case of those points (CASE_ISOSCELES_N or CASE_CONVERGENT_N)
+ST_PEND_A = 43     # for CASE_ISOSCELES_N: the far end of the one edge that gets N
+ST_LEN = 48
 
 # Why a target needs work / what kind of point went in.
 CASE_NONE = 0
@@ -77,8 +77,10 @@ CASE_ISOSCELES = 5      # two constrained edges, interior smallest edge: M (Figu
 CASE_ISOSCELES_N = 6    # ... and then N, at |BN| = |BM|
 CASE_THREE_EDGE = 7     # all three edges constrained
 CASE_INTERFACE = 8      # obtuse opposite an interface edge: one midpoint fixes both sides
+CASE_CONVERGENT = 9     # like CASE_ISOSCELES at a vertex where 3+ constrained edges meet
+CASE_CONVERGENT_N = 10  # ... and its points N_j, one on each edge (Figure 18)
 CASE_NAMES = ("none", "bad-angle", "too-large", "1-edge", "2-edge", "2-edge-isosceles",
-              "2-edge-isosceles-N", "3-edge", "interface")
+              "2-edge-isosceles-N", "3-edge", "interface", "convergent", "convergent-N")
 PHASE_NAMES = ("lepp", "obtuse")
 
 # Where the point goes (event field EV_WHERE).
@@ -536,10 +538,11 @@ def _select_obtuse(points, tri, mk, st, queue2):
 
 
 @njit(cache=True)
-def plan_obtuse(points, tri, tw, mk, apex, t):
+def plan_obtuse(points, tri, tw, mk, vedge, apex, t):
     """Section 5's case for an obtuse triangle ``t``: ``(case, half-edge to split, x, y,
-    B, A, ratio)``; B, A and ratio describe the isosceles construction's second point N
-    (B = -1 when there is none).
+    B, A, r)``; for an isosceles construction the points still to come go at distance r
+    from B: on edge BA (A >= 0), or on every constrained edge at B (A = -1, a fan). B = -1
+    when there are none.
 
     ::
 
@@ -547,7 +550,8 @@ def plan_obtuse(points, tri, tw, mk, apex, t):
                 / \\          constrained edge AB (its longest); BC the other
                /   \\         constrained edge, CA the interior smallest edge:
               N     \\        M halves BC, and N on BA has |BN| = |BM|, so B, N, M
-             /       C        make an isosceles triangle (Figure 15).
+             /       C        make an isosceles triangle (Figure 15). Where more
+                              constrained edges meet at B, each gets its N (Figure 18).
             /     M /
            B-------
     """
@@ -571,17 +575,87 @@ def plan_obtuse(points, tri, tw, mk, apex, t):
     if smallest == e_other:
         px, py, _ = split_point(points, tri, tw, mk, apex, e_long)
         return CASE_TWO_EDGE, e_long, px, py, -1, -1, 0.0
-    # The isosceles construction: B is the vertex the two constrained edges share.
+    # The isosceles construction: B is the vertex the two constrained edges share, M halves
+    # BC and N on BA has |BN| = |BM| (Figure 15). Where interfaces converge on B, so that
+    # several of B's triangles have both their edges at B constrained, M halves the
+    # shortest constrained edge at B and every constrained edge at B gets its N_j at the
+    # same distance: the isosceles fan of Figure 18.
     if tri[next_edge(e_other)] == tri[e_long]:
         b = tri[e_long]
         a = tri[next_edge(e_long)]
     else:
         b = tri[next_edge(e_long)]
         a = tri[e_long]
-    px, py, _ = split_point(points, tri, tw, mk, apex, e_other)
-    bm = np.sqrt((px - points[b, 0]) ** 2 + (py - points[b, 1]) ** 2)
-    ba = np.sqrt(_sqlen(points, tri, e_long))
-    return CASE_ISOSCELES, e_other, px, py, b, a, bm / ba
+    e_m = e_other
+    case = CASE_ISOSCELES
+    shortest_at_b, n_two_edge = _fan_census(points, tri, tw, mk, vedge, b)
+    if n_two_edge >= 2 and shortest_at_b >= 0:
+        e_m = shortest_at_b
+        case = CASE_CONVERGENT
+        a = -1
+    px, py, _ = split_point(points, tri, tw, mk, apex, e_m)
+    r = np.sqrt((px - points[b, 0]) ** 2 + (py - points[b, 1]) ** 2)
+    return case, e_m, px, py, b, a, r
+
+
+@njit(cache=True)
+def _fan_start(tw, vedge, b):
+    """Where rotations around vertex ``b`` start: its boundary half-edge when it has one
+    (reached rotating clockwise), any half-edge from it otherwise. From there each triangle
+    at ``b`` is visited counter-clockwise through ``tw[prev_edge(e)]``; on an open fan the
+    last triangle's edge into ``b`` is the other boundary edge."""
+    e = vedge[b]
+    e0 = e
+    while True:
+        g = tw[e]
+        if g < 0:
+            return e
+        e = next_edge(g)
+        if e == e0:
+            return e
+
+
+@njit(cache=True)
+def _fan_census(points, tri, tw, mk, vedge, b):
+    """At vertex ``b``: its shortest constrained edge (a half-edge, or -1) and the number of
+    its triangles whose two edges at ``b`` are both constrained."""
+    best = -1
+    best_len = np.inf
+    n_two_edge = 0
+    e = _fan_start(tw, vedge, b)
+    start = e
+    while True:
+        if mk[e] != 0 and mk[prev_edge(e)] != 0:
+            n_two_edge += 1
+        for h in (e, prev_edge(e)):
+            if mk[h] != 0 and (h == e or tw[prev_edge(e)] < 0):
+                length = _sqlen(points, tri, h)
+                if length < best_len:
+                    best = h
+                    best_len = length
+        g = tw[prev_edge(e)]
+        if g < 0 or g == start:
+            return best, n_two_edge
+        e = g
+
+
+@njit(cache=True)
+def _next_fan_split(points, tri, tw, mk, vedge, b, r):
+    """A constrained edge at ``b`` whose first piece is longer than ``r`` (it still needs its
+    point N at distance r): ``(half-edge, its far vertex)``, or (-1, -1)."""
+    e = _fan_start(tw, vedge, b)
+    start = e
+    while True:
+        for h in (e, prev_edge(e)):
+            if mk[h] == 0 or not (h == e or tw[prev_edge(e)] < 0):
+                continue
+            x = tri[next_edge(h)] if h == e else tri[h]
+            if _sqlen(points, tri, h) > (r * (1.0 + 1e-9)) ** 2:
+                return h, x
+        g = tw[prev_edge(e)]
+        if g < 0 or g == start:
+            return -1, -1
+        e = g
 
 
 @njit(cache=True)
@@ -603,22 +677,40 @@ def advance(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue2, para
         case = CASE_NONE
         pend_b = -1
         pend_a = -1
-        ratio = 0.0
+        pend_r = 0.0
+        stf = st.view(np.float64)
         if st[ST_PEND_B] >= 0:
-            # The second point N of an isosceles construction.
+            # The points N of an isosceles construction, one per constrained edge at B.
             b = st[ST_PEND_B]
-            a = st[ST_PEND_A]
-            e = find_edge(tri, tw, vedge, b, a)
-            if e < 0 or mk[e] == 0:
+            r = stf[ST_PEND_R]
+            if st[ST_PEND_A] >= 0:
+                x = st[ST_PEND_A]
+                e = find_edge(tri, tw, vedge, b, x)
+                if e < 0:
+                    e = find_edge(tri, tw, vedge, x, b)
+                if e >= 0 and (mk[e] == 0 or _sqlen(points, tri, e) <= (r * (1 + 1e-9)) ** 2):
+                    e = -1
+                st[ST_PEND_A] = -1
+                if e < 0:
+                    st[ST_PEND_B] = -1
+                    continue
+                # One N only: the next call finds nothing left to do.
+                st[ST_PEND_A] = -2
+            elif st[ST_PEND_A] == -2:
                 st[ST_PEND_B] = -1
                 continue
-            q = st[ST_PEND_Q] / PEND_SCALE
-            px = points[b, 0] + q * (points[a, 0] - points[b, 0])
-            py = points[b, 1] + q * (points[a, 1] - points[b, 1])
+            else:
+                e, x = _next_fan_split(points, tri, tw, mk, vedge, b, r)
+            if e < 0:
+                st[ST_PEND_B] = -1
+                continue
+            length = np.sqrt(_sqlen(points, tri, e))
+            px = points[b, 0] + r / length * (points[x, 0] - points[b, 0])
+            py = points[b, 1] + r / length * (points[x, 1] - points[b, 1])
             phase = 1
-            case = CASE_ISOSCELES_N
+            case = st[ST_PEND_CASE]
             t = e // 3
-            where = WHERE_TERMINAL
+            where = WHERE_BOUNDARY
             n_path = 1
             path[0] = t
             terminal = e
@@ -636,7 +728,8 @@ def advance(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue2, para
             if t < 0:
                 return DONE, queue, queue2, path, flips, stack
             phase = 1
-            case, e, px, py, pend_b, pend_a, ratio = plan_obtuse(points, tri, tw, mk, apex, t)
+            case, e, px, py, pend_b, pend_a, pend_r = plan_obtuse(points, tri, tw, mk, vedge,
+                                                                  apex, t)
             where = WHERE_TERMINAL if mk[e] == 0 else WHERE_BOUNDARY
             n_path = 1
             path[0] = t
@@ -720,12 +813,11 @@ def advance(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue2, para
         ev[EV_NEW_COUNT] = n_t_new - n_t
         st[ST_STEPS] += 1
         st[ST_COUNT0 + case] += 1
-        if case == CASE_ISOSCELES:
+        if case == CASE_ISOSCELES or case == CASE_CONVERGENT:
             st[ST_PEND_B] = pend_b
             st[ST_PEND_A] = pend_a
-            st[ST_PEND_Q] = int(ratio * PEND_SCALE)
-        elif case == CASE_ISOSCELES_N:
-            st[ST_PEND_B] = -1
+            stf[ST_PEND_R] = pend_r
+            st[ST_PEND_CASE] = CASE_ISOSCELES_N if case == CASE_ISOSCELES else CASE_CONVERGENT_N
         # Queue what the insertion touched: the split triangles and both sides of each flip.
         queue, queue2 = _check_and_push(points, tri, mk, region, st, queue, queue2, params,
                                         component_area, apex, seg_apex, split_t0)

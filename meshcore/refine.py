@@ -424,6 +424,9 @@ def _reason(record, min_angle: float) -> str:
            "2-edge-isosceles": "an obtuse angle opposite one of two boundary edges that "
                                "meet at a small angle (the isosceles construction, point M)",
            "2-edge-isosceles-N": "the second point N of an isosceles construction",
+           "convergent": "an obtuse angle where interfaces converge on a vertex (the "
+                         "isosceles fan of Figure 18, point M)",
+           "convergent-N": "a point N_j of an isosceles fan",
            "3-edge": "an obtuse angle, and all three edges constrained",
            "interface": "an obtuse angle opposite an interface edge"}.get(
         record["case"], record["case"])

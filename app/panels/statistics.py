@@ -12,7 +12,9 @@ CASE_TITLES = {"bad-angle": "an angle below the minimum", "too-large": "an area 
                "1-edge": "obtuse, 1 boundary edge", "2-edge": "obtuse, 2 boundary edges",
                "2-edge-isosceles": "obtuse, isosceles point M",
                "2-edge-isosceles-N": "isosceles point N",
-               "3-edge": "obtuse, 3 boundary edges", "interface": "obtuse at an interface"}
+               "3-edge": "obtuse, 3 boundary edges", "interface": "obtuse at an interface",
+               "convergent": "obtuse, isosceles fan point M",
+               "convergent-N": "isosceles fan point N"}
 # The Lepp stage's cases are always listed; the postprocess's once they happen.
 ALWAYS_SHOWN = ("bad-angle", "too-large")
 MAX_CASE_ROWS = 5

@@ -116,4 +116,37 @@ def test_insertion_counts_are_reported():
     result = mesh_geometry(read_geometry(example_path("circles")))
     assert result.inserted["2-edge-isosceles"] == result.inserted["2-edge-isosceles-N"] > 0
     assert set(result.inserted) >= {"bad-angle", "too-large", "1-edge", "2-edge",
-                                    "2-edge-isosceles", "3-edge", "interface"}
+                                    "2-edge-isosceles", "3-edge", "interface", "convergent",
+                                    "convergent-N"}
+
+
+def test_convergent_interfaces_get_an_isosceles_fan():
+    # Interfaces fan out from A = (0, 0) on the bottom boundary, 10 degrees apart, with
+    # lengths alternating 5 and 3: each wedge is one 2-edge triangle, obtuse opposite its
+    # longer interface, and the wedges are adjacent (Figure 18).
+    import math
+
+    v = [(-8.0, 0.0), (0.0, 0.0), (8.0, 0.0), (8.0, 8.0), (-8.0, 8.0)]
+    s = [(0, 1), (1, 2), (2, 3), (3, 4), (4, 0)]
+    for i, degrees in enumerate(range(60, 130, 10)):
+        length = 5.0 if i % 2 == 0 else 3.0
+        a = math.radians(degrees)
+        v.append((length * math.cos(a), length * math.sin(a)))
+        s.append((1, len(v) - 1))
+    refiner = Refiner(build_cdt(Geometry(v, s)), min_angle=0.0)
+    events = []
+    while (event := refiner.step()) is not None:
+        events.append(event)
+    check_nonobtuse(refiner.mesh)
+    cases = [e["case"] for e in events]
+    assert "convergent" in cases
+    # After the fan's M, every constrained edge at A gets its N_j at the same distance.
+    first = cases.index("convergent")
+    fan = [events[first]]
+    for event in events[first + 1:]:
+        if event["case"] != "convergent-N":
+            break
+        fan.append(event)
+    distances = [math.dist(e["point"], (0.0, 0.0)) for e in fan]
+    assert len(fan) >= 3
+    assert max(distances) == pytest.approx(min(distances), rel=1e-9)
