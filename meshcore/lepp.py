@@ -75,7 +75,7 @@ CASE_ONE_EDGE = 3       # obtuse opposite the only constrained edge (Theorem 6)
 CASE_TWO_EDGE = 4       # two constrained edges, the smallest and the longest: split the longest
 CASE_ISOSCELES = 5      # two constrained edges, interior smallest edge: M (Figure 14)
 CASE_ISOSCELES_N = 6    # ... and then N, at |BN| = |BM|
-CASE_THREE_EDGE = 7     # all three edges constrained
+CASE_THREE_EDGE = 7     # all three edges constrained: an isosceles construction's M
 CASE_INTERFACE = 8      # obtuse opposite an interface edge: one midpoint fixes both sides
 CASE_CONVERGENT = 9     # like CASE_ISOSCELES at a vertex where 3+ constrained edges meet
 CASE_CONVERGENT_N = 10  # ... and its points N_j, one on each edge (Figure 18)
@@ -569,8 +569,18 @@ def plan_obtuse(points, tri, tw, mk, vedge, apex, t):
         px, py, _ = split_point(points, tri, tw, mk, apex, e_long)
         return case, e_long, px, py, -1, -1, 0.0
     if n_constrained == 3:
-        px, py, _ = split_point(points, tri, tw, mk, apex, e_long)
-        return CASE_THREE_EDGE, e_long, px, py, -1, -1, 0.0
+        # All three edges constrained: an isosceles construction at the end of the longest
+        # edge with the smaller angle (M on the shorter edge there, N on the longest); the
+        # loop makes a second one at the other end if the triangle left there is obtuse.
+        p = tri[e_long]
+        q = tri[next_edge(e_long)]
+        if _sqlen(points, tri, next_edge(e_long)) < _sqlen(points, tri, prev_edge(e_long)):
+            b, a, e_m = p, q, prev_edge(e_long)
+        else:
+            b, a, e_m = q, p, next_edge(e_long)
+        px, py, _ = split_point(points, tri, tw, mk, apex, e_m)
+        r = np.sqrt((px - points[b, 0]) ** 2 + (py - points[b, 1]) ** 2)
+        return CASE_THREE_EDGE, e_m, px, py, b, a, r
     smallest = _shortest_edge(points, tri, t)
     if smallest == e_other:
         px, py, _ = split_point(points, tri, tw, mk, apex, e_long)
@@ -813,11 +823,11 @@ def advance(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue2, para
         ev[EV_NEW_COUNT] = n_t_new - n_t
         st[ST_STEPS] += 1
         st[ST_COUNT0 + case] += 1
-        if case == CASE_ISOSCELES or case == CASE_CONVERGENT:
+        if case == CASE_ISOSCELES or case == CASE_CONVERGENT or case == CASE_THREE_EDGE:
             st[ST_PEND_B] = pend_b
             st[ST_PEND_A] = pend_a
             stf[ST_PEND_R] = pend_r
-            st[ST_PEND_CASE] = CASE_ISOSCELES_N if case == CASE_ISOSCELES else CASE_CONVERGENT_N
+            st[ST_PEND_CASE] = CASE_CONVERGENT_N if case == CASE_CONVERGENT else CASE_ISOSCELES_N
         # Queue what the insertion touched: the split triangles and both sides of each flip.
         queue, queue2 = _check_and_push(points, tri, mk, region, st, queue, queue2, params,
                                         component_area, apex, seg_apex, split_t0)

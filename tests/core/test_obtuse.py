@@ -99,9 +99,26 @@ def test_two_edge_isosceles_case():
 
 def test_three_edge_case():
     # A small obtuse triangle region cut out by interfaces: all three edges constrained.
-    v = [(0, 0), (6, 0), (6, 6), (0, 6), (2, 2), (4, 2), (3, 2.4)]
+    # It gets an isosceles construction: M halves a short edge at one end B of the longest
+    # edge, then N goes on the longest edge at |BN| = |BM|.
+    import math
+
+    v = [(0, 0), (6, 0), (6, 6), (0, 6), (2, 2), (4, 2), (3.3, 2.4)]
     s = loop(0, 4) + [(4, 5), (5, 6), (6, 4)]
-    assert "3-edge" in _cases_taken(Geometry(v, s), min_angle=0.0)
+    refiner = Refiner(build_cdt(Geometry(v, s)), min_angle=0.0)
+    events = []
+    while (event := refiner.step()) is not None:
+        events.append(event)
+    check_nonobtuse(refiner.mesh)
+    cases = [e["case"] for e in events]
+    assert "3-edge" in cases
+    i = cases.index("3-edge")
+    assert cases[i + 1] == "2-edge-isosceles-N"
+    m, n = events[i]["point"], events[i + 1]["point"]
+    # B is the end of the longest edge (2, 2)-(4, 2) with the smaller angle: (2, 2), the one
+    # farther from C. The other end gets its own construction later, if it needs one.
+    assert n[1] == pytest.approx(2.0)
+    assert math.dist(m, (2, 2)) == pytest.approx(math.dist(n, (2, 2)), rel=1e-9)
 
 
 def test_interface_case():
