@@ -280,10 +280,13 @@ def table5(data: dict) -> str:
 def _postprocess_counts(entry: dict) -> str:
     """Our postprocess insertions per case, from the statistics file (0 counts left out)."""
     lepp_cases = ("bad-angle", "too-large")
-    counts = {k: v for k, v in entry["inserted"].items() if k not in lepp_cases and v}
+    counts = {k: v for k, v in entry["inserted"].items()
+              if k not in lepp_cases and k != "expected" and v}
     total = sum(counts.values())
-    return f"{total}" + (f" ({', '.join(f'{k} {v}' for k, v in counts.items())})"
+    expected = entry["inserted"].get("expected", {}).get("total")
+    text = f"{total}" + (f" ({', '.join(f'{k} {v}' for k, v in counts.items())})"
                          if counts else "")
+    return text + (f"; expected <= {expected}" if expected is not None else "")
 
 
 def blocks(data: dict) -> dict[str, str]:

@@ -31,6 +31,9 @@ class MeshResult:
     mesh: object
     stages: dict = field(default_factory=dict)
     inserted: dict = field(default_factory=dict)
+    # The paper's expected postprocess insertions for the Lepp-stage mesh (Table 5), see
+    # meshcore.quality.postprocess_bounds; empty without statistics or without postprocess.
+    expected: dict = field(default_factory=dict)
     seconds: dict = field(default_factory=dict)
     stopped_early: bool = False
 
@@ -94,7 +97,10 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
     def lepp_done(r):
         result.seconds["lepp"] = time.perf_counter() - started
         if stats:
+            from .quality import postprocess_bounds
+
             result.stages["lepp"] = stage_row(r.mesh, min_angle)
+            result.expected = postprocess_bounds(r.mesh)
 
     refiner.on_lepp_done = lepp_done
 

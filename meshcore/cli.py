@@ -241,7 +241,11 @@ def _mesh(args) -> int:
     if args.stats is not None:
         from .io.project_json import write_stats
 
-        stats = {"stages": result.stages, "inserted": result.inserted,
+        inserted = dict(result.inserted)
+        if result.expected:
+            # Beside the counts, what the paper's Table 5 expects for this mesh.
+            inserted["expected"] = result.expected
+        stats = {"stages": result.stages, "inserted": inserted,
                  "seconds": {**result.seconds, **seconds}}
         try:
             write_stats(stats, args.stats)

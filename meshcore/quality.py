@@ -222,3 +222,60 @@ def format_table(stages: dict[str, dict]) -> str:
         lines.append("(a - b: a over the Lepp-improvable triangles, b over those with a "
                      "boundary-constrained angle; (n): their number)")
     return "\n".join(lines)
+
+
+# -- the postprocess's expected insertions (the paper's Table 5) ----------------------------
+
+def postprocess_bounds(mesh) -> dict:
+    """The paper's expected number of postprocess insertions for ``mesh`` (the mesh after the
+    Lepp stage), per case, from its boundary- and interface-obtuse triangles:
+
+    - ``1-edge``: N_1b, the 1-edge boundary-obtuse triangles (Corollary 7: one point each);
+    - ``interface``: [N_1i / 2, N_1i] for the 1-edge interface-obtuse ones (Corollary 10);
+    - ``2-edge-isosceles``: at most 2 N_2b + 2 sum ceil(|C M| / |M N|) over the 2-edge
+      triangles with an interior smallest edge (Corollary 9; C the obtuse vertex, M the
+      midpoint of the shorter constrained edge, N the isosceles point on the longer one);
+    - ``total``: the upper bound of Proposition 3 over these cases.
+
+    Counts the triangles of each kind too (``n_1b``, ``n_1i``, ``n_2b``). Our postprocess
+    hands new small angles back to the Lepp stage, whose insertions are not in these bounds.
+    """
+    points = np.asarray(mesh.points, np.float64)
+    tris = np.asarray(mesh.triangles, np.int64)
+    markers = mesh.triangle_edge_markers()
+    twins = mesh.twins.reshape(-1, 3)
+    obtuse = obtuse_corners(points, tris)
+    n_1b = n_1i = n_2b = 0
+    extra = 0
+    for t in np.flatnonzero((np.roll(obtuse, -2, axis=1) & (markers != 0)).any(axis=1)):
+        constrained = markers[t] != 0
+        k_long = int(np.flatnonzero(constrained & np.roll(obtuse[t], -2))[0])
+        n_c = int(constrained.sum())
+        if n_c == 1:
+            if twins[t, k_long] >= 0:
+                n_1i += 1
+            else:
+                n_1b += 1
+            continue
+        if n_c != 2:
+            continue
+        p = points[tris[t]]
+        lengths = ((np.roll(p, -1, axis=0) - p) ** 2).sum(axis=1)
+        k_other = int(np.flatnonzero(constrained & (np.arange(3) != k_long))[0])
+        if int(np.argmin(lengths)) == k_other:
+            continue  # smallest and longest constrained: one midpoint (not in Table 5)
+        n_2b += 1
+        c = p[(k_long + 2) % 3]
+        shared = set(tris[t, [k_long, (k_long + 1) % 3]]) & set(
+            tris[t, [k_other, (k_other + 1) % 3]])
+        b = points[shared.pop()]
+        m = 0.5 * (b + c)
+        a_end = [v for v in tris[t, [k_long, (k_long + 1) % 3]] if not np.array_equal(
+            points[v], b)][0]
+        a = points[a_end]
+        n = b + np.linalg.norm(m - b) / np.linalg.norm(a - b) * (a - b)
+        extra += int(np.ceil(np.linalg.norm(c - m) / max(np.linalg.norm(m - n), 1e-300)))
+    bound_2b = 2 * n_2b + 2 * extra
+    return {"1-edge": n_1b, "interface": [int(np.ceil(n_1i / 2)), n_1i],
+            "2-edge-isosceles": bound_2b, "total": n_1b + n_1i + bound_2b,
+            "n_1b": n_1b, "n_1i": n_1i, "n_2b": n_2b}

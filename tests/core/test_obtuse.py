@@ -167,3 +167,25 @@ def test_convergent_interfaces_get_an_isosceles_fan():
     distances = [math.dist(e["point"], (0.0, 0.0)) for e in fan]
     assert len(fan) >= 3
     assert max(distances) == pytest.approx(min(distances), rel=1e-9)
+
+
+def test_expected_insertions_beside_the_counts(tmp_path):
+    import json
+
+    from meshcore.cli import main
+
+    for name in ("spiral", "circles"):
+        stats_file = tmp_path / f"{name}.json"
+        assert main(["mesh", str(example_path(name)), "-o", str(tmp_path / f"{name}.vtu"),
+                     "--stats", str(stats_file), "-q"]) == 0
+        inserted = json.loads(stats_file.read_text())["inserted"]
+        expected = inserted["expected"]
+        assert {"1-edge", "interface", "2-edge-isosceles", "total"} <= set(expected)
+        if name == "spiral":
+            # Corollary 7: one point per 1-edge boundary-obtuse triangle, exactly.
+            assert expected["n_1b"] == 27 and inserted["1-edge"] == expected["1-edge"]
+        else:
+            # Corollary 9's bound holds for the isosceles constructions (M and N).
+            assert expected["n_2b"] == 4
+            made = inserted["2-edge-isosceles"] + inserted["2-edge-isosceles-N"]
+            assert 2 * expected["n_2b"] <= made <= expected["2-edge-isosceles"]

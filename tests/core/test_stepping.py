@@ -138,7 +138,8 @@ def test_command_line_trace_and_stop_after(tmp_path, capsys):
                  "--stats", str(tmp_path / "s.json"), "-q"]) == 0
     lines = [json.loads(line) for line in trace.read_text().splitlines()]
     stats = json.loads((tmp_path / "s.json").read_text())
-    assert len(lines) == sum(stats["inserted"].values()) > 0
+    counts = {k: v for k, v in stats["inserted"].items() if k != "expected"}
+    assert len(lines) == sum(counts.values()) > 0
     for i, line in enumerate(lines, start=1):
         assert {"step", "phase", "case", "x", "y", "target", "lepp"} <= set(line)
         assert line["step"] == i and len(line["target"]) == 3 and line["lepp"] >= 1
