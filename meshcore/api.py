@@ -42,7 +42,9 @@ class MeshResult:
         return self.mesh.repairs
 
 
-def _check_options(min_angle, max_area):
+def check_options(min_angle, max_area) -> None:
+    """Raise InputError unless the refinement options make sense (the API, the command line
+    and the app all come through here)."""
     if not (isinstance(min_angle, (int, float)) and math.isfinite(min_angle)
             and 0 <= min_angle < 60):
         raise InputError(f"the minimum angle must be a number of degrees from 0 to below 60, "
@@ -73,7 +75,7 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
     from .cdt import build_cdt
     from .quality import stage_row
 
-    _check_options(min_angle, max_area)
+    check_options(min_angle, max_area)
     say = progress or (lambda fraction, message: None)
     result = MeshResult(mesh=None)
     started = time.perf_counter()

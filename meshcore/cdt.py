@@ -28,9 +28,9 @@ from .kernels import (
     ON_VERTEX,
     find_edge,
     flip,
+    grown_to,
     insert_in_triangle,
     legalize,
-    legalize_edges,
     locate,
     split_edge,
 )
@@ -346,13 +346,10 @@ def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
             en = find_edge(tri, tw, vedge, made[i, 0], made[i, 1])
             if en < 0 or mk[en] != 0:
                 continue
-            if sp == stack.shape[0]:
-                bigger32 = np.empty(2 * sp, np.int32)
-                bigger32[:sp] = stack[:sp]
-                stack = bigger32
+            stack = grown_to(stack, sp + 1)
             stack[sp] = en
             sp += 1
-        _, stack = legalize_edges(points, tri, tw, mk, vedge, stack, sp)
+        _, stack, _, _ = legalize(points, tri, tw, mk, vedge, stack, sp, empty_log, 0, True)
     return DONE, n_vertices, n_triangles, n_stack, n_repairs
 
 

@@ -84,46 +84,16 @@ def flip(tri, tw, mk, vedge, e):
 
 
 @njit(cache=True)
-def _corner_angle(points, o, p, q):
-    ux = points[p, 0] - points[o, 0]
-    uy = points[p, 1] - points[o, 1]
-    wx = points[q, 0] - points[o, 0]
-    wy = points[q, 1] - points[o, 1]
-    return np.arctan2(abs(ux * wy - uy * wx), ux * wx + uy * wy)
+def legalize(points, tri, tw, mk, vedge, stack, sp, flip_log, n_logged, all_sides=False):
+    """Lawson's flips from the suspect half-edges ``stack[:sp]``, restoring the constrained
+    Delaunay property (constrained edges never flip).
 
-
-@njit(cache=True)
-def _min_angle(points, a, b, c):
-    return min(_corner_angle(points, a, b, c), _corner_angle(points, b, c, a),
-               _corner_angle(points, c, a, b))
-
-
-@njit(cache=True)
-def _flip_improves(points, a, b, c, d):
-    """For co-circular a, b, c, d (both diagonals Delaunay): whether the diagonal c-d gives a
-    larger smallest angle than a-b. Breaking ties this way keeps the mesh Delaunay and stops
-    regular (say dyadic) point sets from locking refinement into the same bad shapes. The
-    quad must be strictly convex for the flip."""
-    if orient2d(points[c, 0], points[c, 1], points[d, 0], points[d, 1],
-                points[b, 0], points[b, 1]) <= 0.0:
-        return False
-    if orient2d(points[d, 0], points[d, 1], points[c, 0], points[c, 1],
-                points[a, 0], points[a, 1]) <= 0.0:
-        return False
-    before = min(_min_angle(points, a, b, c), _min_angle(points, b, a, d))
-    after = min(_min_angle(points, c, a, d), _min_angle(points, d, b, c))
-    return after > before * (1.0 + 1e-12)
-
-
-@njit(cache=True)
-def legalize(points, tri, tw, mk, vedge, stack, sp, flip_log, n_logged):
-    """Restore the (constrained) Delaunay property after an insertion.
-
-    ``stack[:sp]`` holds half-edges whose opposite vertex is the new point p. Each is flipped
-    when its twin's apex lies strictly inside its circumcircle and it is not constrained; the
-    two edges then facing p are pushed. When ``flip_log`` is not empty, the two triangles of
-    each flip are appended to it from ``n_logged`` on (it grows as needed). Returns
-    ``(n_flips, stack, flip_log, n_logged)``; stack and log may be new, larger arrays.
+    After an insertion the suspects face the new point p, and after a flip only the two edges
+    then facing p can be illegal. With ``all_sides`` (no new point, as after segment
+    recovery) all four outer edges of each flip become suspects. When ``flip_log`` is not
+    empty, the two triangles of each flip are appended to it from ``n_logged`` on (it grows
+    as needed). Returns ``(n_flips, stack, flip_log, n_logged)``; stack and log may be new,
+    larger arrays.
     """
     logging = flip_log.shape[0] > 0
     n_flips = 0
@@ -137,30 +107,37 @@ def legalize(points, tri, tw, mk, vedge, stack, sp, flip_log, n_logged):
         b = tri[next_edge(e)]
         c = tri[prev_edge(e)]
         d = tri[prev_edge(f)]
-        side = incircle(points[a, 0], points[a, 1], points[b, 0], points[b, 1],
-                        points[c, 0], points[c, 1], points[d, 0], points[d, 1])
-        if side < 0.0 or (side == 0.0 and not _flip_improves(points, a, b, c, d)):
+        if incircle(points[a, 0], points[a, 1], points[b, 0], points[b, 1],
+                    points[c, 0], points[c, 1], points[d, 0], points[d, 1]) <= 0.0:
             continue
         flip(tri, tw, mk, vedge, e)
         n_flips += 1
         if logging:
-            if n_logged + 2 > flip_log.shape[0]:
-                longer = np.empty(2 * n_logged + 16, np.int32)
-                longer[:n_logged] = flip_log[:n_logged]
-                flip_log = longer
+            flip_log = grown_to(flip_log, n_logged + 2)
             flip_log[n_logged] = e // 3
             flip_log[n_logged + 1] = f // 3
             n_logged += 2
-        if sp + 2 > stack.shape[0]:
-            bigger = np.empty(2 * stack.shape[0] + 2, np.int32)
-            bigger[:sp] = stack[:sp]
-            stack = bigger
-        # After the flip, t0 = (p, a, d) and t1 = (d, b, p) (p = c): the edges a->d and d->b
-        # face p.
+        stack = grown_to(stack, sp + 4)
+        # After the flip, t0 = (c, a, d) and t1 = (d, b, c): a->d and d->b face c, the new
+        # point when there is one.
         stack[sp] = next_edge(e)
         stack[sp + 1] = f
         sp += 2
+        if all_sides:
+            stack[sp] = e
+            stack[sp + 1] = next_edge(f)
+            sp += 2
     return n_flips, stack, flip_log, n_logged
+
+
+@njit(cache=True)
+def grown_to(a, n):
+    """``a`` (a 1-d int32 array) if it holds ``n`` items, else a copy with room (doubling)."""
+    if n <= a.shape[0]:
+        return a
+    longer = np.empty(max(n, 2 * a.shape[0] + 8), np.int32)
+    longer[: a.shape[0]] = a
+    return longer
 
 
 @njit(cache=True)
@@ -311,42 +288,6 @@ def locate(points, tri, tw, px, py, t, seed):
             if points[v, 0] == px and points[v, 1] == py:
                 return ON_VERTEX, t, e, seed
         return ON_EDGE, t, zero_e, seed
-
-
-@njit(cache=True)
-def legalize_edges(points, tri, tw, mk, vedge, stack, sp):
-    """Lawson's flip algorithm from an arbitrary set of suspect edges ``stack[:sp]``.
-
-    Unlike :func:`legalize`, no new point is assumed: after each flip all four outer edges
-    become suspect. Constrained edges are never flipped, so the result is constrained
-    Delaunay. Returns ``(n_flips, stack)``.
-    """
-    n_flips = 0
-    while sp > 0:
-        sp -= 1
-        e = stack[sp]
-        f = tw[e]
-        if f < 0 or mk[e] != 0:
-            continue
-        a = tri[e]
-        b = tri[next_edge(e)]
-        c = tri[prev_edge(e)]
-        d = tri[prev_edge(f)]
-        if incircle(points[a, 0], points[a, 1], points[b, 0], points[b, 1],
-                    points[c, 0], points[c, 1], points[d, 0], points[d, 1]) <= 0.0:
-            continue
-        flip(tri, tw, mk, vedge, e)
-        n_flips += 1
-        if sp + 4 > stack.shape[0]:
-            bigger = np.empty(2 * stack.shape[0] + 4, np.int32)
-            bigger[:sp] = stack[:sp]
-            stack = bigger
-        stack[sp] = e
-        stack[sp + 1] = next_edge(e)
-        stack[sp + 2] = f
-        stack[sp + 3] = next_edge(f)
-        sp += 4
-    return n_flips, stack
 
 
 @njit(cache=True)

@@ -36,8 +36,8 @@ from fractions import Fraction
 import numpy as np
 from numba import njit, objmode
 
-from .kernels import find_edge, insert_in_triangle, legalize, split_edge
-from .predicates import incircle, orient2d
+from .kernels import find_edge, grown_to, insert_in_triangle, legalize, split_edge
+from .predicates import orient2d
 from .topology import next_edge, prev_edge
 
 # Indices into the int64 state vector.
@@ -52,7 +52,6 @@ ST_NV = 7          # number of vertices
 ST_NT = 8          # number of triangles
 ST_STEPS = 9       # insertions so far
 ST_MAX_POINTS = 10
-ST_SEED_DONE = 11  # 1 once the initial queue has been filled
 ST_PHASE = 12      # 0 while only the Lepp stage has run; 1 once the obtuse postprocess began
 ST_OHEAD = 13      # obtuse work queue: first live entry
 ST_OTAIL = 14      # obtuse work queue: one past the last entry
@@ -87,10 +86,8 @@ PHASE_NAMES = ("lepp", "obtuse")
 WHERE_TERMINAL = 0     # midpoint of the terminal edge
 WHERE_BOUNDARY = 1     # midpoint of a constrained edge of t* (Figure 9's boundary rule)
 WHERE_SHELL = 2        # a constrained edge at a small input angle, split on a concentric shell
-WHERE_NUDGED = 3       # a free edge of a co-circular pair, split a little off its midpoint
-WHERE_CENTROID = 4     # the centroid of the terminal quadrilateral (Lepp-centroid)
-WHERE_NAMES = ("terminal-edge", "boundary-edge", "concentric-shell", "nudged-midpoint",
-               "centroid")
+WHERE_CENTROID = 3     # the centroid of the terminal quadrilateral (Lepp-centroid)
+WHERE_NAMES = ("terminal-edge", "boundary-edge", "concentric-shell", "centroid")
 
 # Kinds of vertex in the apex array: where constrained edges meet at a small angle.
 APEX_NONE = 0
@@ -267,25 +264,17 @@ def lepp_path(points, tri, tw, mk, t, path):
     n = 0
     entry = -1
     while True:
-        if n == path.shape[0]:
-            longer = np.empty(2 * n + 8, np.int32)
-            longer[:n] = path[:n]
-            path = longer
+        path = grown_to(path, n + 2)
         path[n] = t
         n += 1
+        # entry is never the longest here: the previous step saw it was not the neighbour's.
         e = _longest(points, tri, t, entry)
         if mk[e] != 0 or tw[e] < 0:
-            return n, e, path
-        if e == entry:
             return n, e, path
         f = tw[e]
         u = f // 3
         # Terminal pair when the shared edge is also the longest of the neighbour.
         if _longest(points, tri, u, f) == f:
-            if n == path.shape[0]:
-                longer = np.empty(2 * n + 8, np.int32)
-                longer[:n] = path[:n]
-                path = longer
             path[n] = u
             n += 1
             return n, f, path
@@ -342,11 +331,6 @@ def split_point(points, tri, tw, mk, apex, e):
       power of two (times the unit) from the apex comes nearest the midpoint
       (WHERE_SHELL). Points on such concentric shells keep the triangles at a small input
       angle isosceles, so refinement does not cascade into it.
-    - A free edge whose two triangles are co-circular (a rectangle's diagonal, say) is split
-      a sixteenth of its length off the midpoint (WHERE_NUDGED). On regular, axis-aligned
-      point sets the exact midpoint would make the same shapes again forever (Lepp's
-      termination argument needs the Delaunay triangulation to be unique); the nudge breaks
-      the tie, and its side is fixed by the vertex numbers, so runs stay reproducible.
     """
     a = tri[e]
     b = tri[next_edge(e)]
@@ -356,17 +340,7 @@ def split_point(points, tri, tw, mk, apex, e):
     by = points[b, 1]
     mx = 0.5 * (ax + bx)
     my = 0.5 * (ay + by)
-    if mk[e] == 0:
-        f = tw[e]
-        if f >= 0:
-            c = tri[prev_edge(e)]
-            d = tri[prev_edge(f)]
-            if incircle(ax, ay, bx, by, points[c, 0], points[c, 1],
-                        points[d, 0], points[d, 1]) == 0.0:
-                s = 0.5 + (0.0625 if (a + b) % 2 == 0 else -0.0625)
-                return ax + s * (bx - ax), ay + s * (by - ay), WHERE_NUDGED
-        return mx, my, WHERE_TERMINAL
-    if (apex[a] > 0) == (apex[b] > 0):
+    if mk[e] == 0 or (apex[a] > 0) == (apex[b] > 0):
         return mx, my, WHERE_TERMINAL
     if apex[b] > 0:
         a, b = b, a
@@ -431,7 +405,6 @@ def seed_queue(points, tri, mk, region, st, queue, params, component_area, apex,
         case = needs_work(points, tri, mk, region, t, params, component_area, apex, seg_apex)
         if case != CASE_NONE:
             queue = _push(queue, st, t, tri)
-    st[ST_SEED_DONE] = 1
     return queue
 
 

@@ -8,13 +8,13 @@ run, one insertion per call when stepping. ``peek()`` plans the next step withou
 from __future__ import annotations
 
 import math
-import time
 import warnings
 from collections.abc import Mapping
 
 import numpy as np
 
 from . import lepp
+from .api import check_options
 from .errors import InputError, PointLimitError
 
 DEFAULT_MAX_POINTS = 20_000_000
@@ -49,15 +49,11 @@ class Refiner:
     def __init__(self, mesh, *, min_angle: float = 30.0, max_area: float | None = None,
                  max_points: int | None = None, lepp_point: str = "centroid",
                  nonobtuse: bool = True):
-        if not (math.isfinite(min_angle) and 0 <= min_angle < 60):
-            raise InputError(f"the minimum angle must be at least 0 and below 60 degrees, "
-                             f"not {min_angle}")
+        check_options(min_angle, max_area)
         if min_angle > GUARANTEED_MIN_ANGLE:
             warnings.warn(f"a minimum angle of {min_angle} degrees is above "
                           f"{GUARANTEED_MIN_ANGLE}: termination is not guaranteed",
                           stacklevel=2)
-        if max_area is not None and not (math.isfinite(max_area) and max_area > 0):
-            raise InputError(f"the maximum area must be a positive number, not {max_area}")
         self.mesh = mesh.copy()
         self.min_angle = float(min_angle)
         self.max_area = max_area
@@ -98,7 +94,6 @@ class Refiner:
         self.queue = lepp.seed_queue(m._points, m._tri, m._marker, m._region, self.st,
                                      self.queue, self.params, self.component_area, self.apex,
                                      m._vertex_apex)
-        self.finished = False
         self.checkpoint_every = 256
         self._checkpoints = []
         self._checkpoint()
@@ -122,7 +117,6 @@ class Refiner:
             m.n_vertices = int(st[lepp.ST_NV])
             m.n_triangles = int(st[lepp.ST_NT])
             if status == lepp.PHASE_CHANGE:
-                self.lepp_inserted = self.inserted()
                 if self.on_lepp_done is not None:
                     self.on_lepp_done(self)
                 if self._stop_at_phase_change:
@@ -140,7 +134,6 @@ class Refiner:
             if remaining <= 0 and not peek_only:
                 status = lepp.BUDGET_SPENT
                 break
-        self.finished = status == lepp.DONE
         return status
 
     def _raise_point_limit(self):
@@ -303,7 +296,6 @@ class Refiner:
         self.queue2[:n_q2] = queue2
         self.st[lepp.ST_OHEAD] = 0
         self.st[lepp.ST_OTAIL] = n_q2
-        self.finished = False
 
     def _describe(self) -> StepEvent:
         """The event record of the planned insertion (after a peek run of the kernel)."""
@@ -435,23 +427,8 @@ def _reason(record, min_angle: float) -> str:
                             "would encroach on",
            "concentric-shell": "a point on a concentric shell of a constrained edge at a "
                                "small input angle",
-           "nudged-midpoint": "a point just off the midpoint of the terminal edge, whose two "
-                              "triangles are co-circular",
            "centroid": "the centroid of the terminal quadrilateral"}[record["where"]]
     if record["phase"] == "obtuse":
         return f"triangle {record['target']} has {why}; inserting a point on that edge"
     return (f"triangle {record['target']} has {why}; its Lepp has "
             f"{len(record['lepp'])} triangle(s); inserting {how}")
-
-
-def refine(mesh, *, min_angle: float = 30.0, max_area: float | None = None,
-           max_points: int | None = None, lepp_point: str = "centroid", progress=None):
-    """Lepp-Delaunay refinement of ``mesh``; returns ``(refined mesh, inserted per case)``."""
-    refiner = Refiner(mesh, min_angle=min_angle, max_area=max_area, max_points=max_points,
-                      lepp_point=lepp_point)
-    refiner.run_to_end(progress=progress)
-    return refiner.mesh, refiner.inserted()
-
-
-def elapsed(since: float) -> float:
-    return time.perf_counter() - since
