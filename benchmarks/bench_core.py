@@ -405,14 +405,15 @@ def bench_cdt(kind: str = "cdt-circles", size: str = "40", reps: int = 3,
 
 def bench_quality(size: str = "1e5", reps: int = 3, memory: bool = False) -> dict:
     """Quality mesh at 30 degrees with an area limit: vertices, times (with our stage
-    breakdown: CDT, Lepp refinement, statistics), min angles, boundary-obtuse counts."""
+    breakdown: CDT, Lepp refinement and postprocess, statistics), min angles, boundary-obtuse counts."""
     warm_up()
     case = make_case("quality", size)
     area = QUALITY_AREAS.get(size) or float(size)
     best, out, every = time_case(case, reps)
     result, tri_q, tri_d = out["ours"], out["triangle"], out["triangle D"]
     cdt_s = result.seconds.get("delaunay", 0.0)
-    lepp_s = result.seconds.get("lepp", 0.0)
+    # The refinement: the Lepp stage and the nonobtuse postprocess that follows it.
+    lepp_s = result.seconds.get("lepp", 0.0) + result.seconds.get("obtuse", 0.0)
     ours_q = mesh_quality(result.mesh)
     q_q = mesh_quality(triangle_mesh(tri_q))
     d_q = mesh_quality(triangle_mesh(tri_d))
@@ -500,7 +501,7 @@ def format_quality(rows: list[dict]) -> str:
             "triangles ours / -pq30a | min angle ours / -pq30a / -pq30Da | "
             "b-obtuse ours / -pq30a / -pq30Da |",
             "|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
-    times = ["| A | ours (s) | = CDT | + Lepp refinement | + statistics | Triangle -pq30a (s) | "
+    times = ["| A | ours (s) | = CDT | + Lepp and postprocess | + statistics | Triangle -pq30a (s) | "
              "time ratio | ratio without statistics | Triangle -pq30Da (s) | "
              "ratio vs -pq30Da without statistics | peak MB ours / -pq30a / -pq30Da |",
              "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
@@ -584,8 +585,9 @@ def main(argv: list[str] | None = None) -> int:
     print(format_timing(timing))
     print("\n### Quality meshes (min angle 30, area limit A)\n")
     print("Ours is `mesh_geometry(g, min_angle=30, max_area=A)` (statistics on, as the CLI "
-          "and app run it); its time splits into the CDT, the Lepp refinement (including the "
-          "Refiner's set-up and copy of the mesh) and the statistics rows (`stage_row`, twice), "
+          "and app run it); its time splits into the CDT, the Lepp refinement and the nonobtuse "
+          "postprocess (including the Refiner's set-up and copy of the mesh) and the statistics "
+          "(`stage_row` three times, and the postprocess's expected counts), "
           "which Triangle does not compute. Vertex ratio below 1: we use fewer points. Min "
           "angle is over all triangles; b-obtuse counts triangles with an obtuse angle "
           "opposite a boundary or interface edge (our statistics on both tools' meshes).\n")
