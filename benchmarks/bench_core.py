@@ -405,7 +405,8 @@ def bench_cdt(kind: str = "cdt-circles", size: str = "40", reps: int = 3,
 
 def bench_quality(size: str = "1e5", reps: int = 3, memory: bool = False) -> dict:
     """Quality mesh at 30 degrees with an area limit: vertices, times (with our stage
-    breakdown: CDT, Lepp refinement and postprocess, statistics), min angles, boundary-obtuse counts."""
+    breakdown: CDT, Lepp refinement and postprocess, statistics), min angles and
+    boundary-obtuse counts."""
     warm_up()
     case = make_case("quality", size)
     area = QUALITY_AREAS.get(size) or float(size)
@@ -501,8 +502,8 @@ def format_quality(rows: list[dict]) -> str:
             "triangles ours / -pq30a | min angle ours / -pq30a / -pq30Da | "
             "b-obtuse ours / -pq30a / -pq30Da |",
             "|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
-    times = ["| A | ours (s) | = CDT | + Lepp and postprocess | + statistics | Triangle -pq30a (s) | "
-             "time ratio | ratio without statistics | Triangle -pq30Da (s) | "
+    times = ["| A | ours (s) | = CDT | + Lepp and postprocess | + statistics | "
+             "Triangle -pq30a (s) | time ratio | ratio without statistics | Triangle -pq30Da (s) | "
              "ratio vs -pq30Da without statistics | peak MB ours / -pq30a / -pq30Da |",
              "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:

@@ -30,7 +30,7 @@ def _link(tw, mk, x, y, m):
         mk[y] = m
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def flip(tri, tw, mk, vedge, e):
     """Flip the edge of half-edge ``e``, which must have a twin and form a convex quad.
 
@@ -130,7 +130,7 @@ def legalize(points, tri, tw, mk, vedge, stack, sp, flip_log, n_logged, all_side
     return n_flips, stack, flip_log, n_logged
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def grown_to(a, n):
     """``a`` (a 1-d int32 array) if it holds ``n`` items, else a copy with room (doubling)."""
     if n <= a.shape[0]:
@@ -140,7 +140,7 @@ def grown_to(a, n):
     return longer
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def insert_in_triangle(tri, tw, mk, vedge, t, v, n_triangles, stack):
     """Split triangle ``t`` = (a, b, c) into (a, b, v), (b, c, v), (c, a, v).
 
@@ -181,7 +181,7 @@ def insert_in_triangle(tri, tw, mk, vedge, t, v, n_triangles, stack):
     return n_triangles + 2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def split_edge(tri, tw, mk, vedge, e, v, n_triangles, stack):
     """Put vertex ``v`` on the edge of half-edge ``e`` = a->b.
 

@@ -66,6 +66,9 @@ ST_PEND_CASE = 42  # the case of those points (CASE_ISOSCELES_N or CASE_CONVERGE
 ST_PEND_A = 43     # for CASE_ISOSCELES_N: the far end of the one edge that gets N
 ST_LEN = 48
 
+# Columns of a work-queue row: triangle, its three vertices (to tell it still exists), case.
+QUEUE_WIDTH = 5
+
 # Why a target needs work / what kind of point went in.
 CASE_NONE = 0
 CASE_BAD_ANGLE = 1
@@ -129,7 +132,7 @@ PAR_NONOBTUSE = 3   # > 0: after the Lepp stage, remove obtuse angles opposite c
 PAR_LEN = 4
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _sqlen(points, tri, e):
     a = tri[e]
     b = tri[next_edge(e)]
@@ -138,7 +141,7 @@ def _sqlen(points, tri, e):
     return dx * dx + dy * dy
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _shortest_edge(points, tri, t):
     """The shortest half-edge of triangle ``t`` (the lower k on ties)."""
     shortest = 3 * t
@@ -186,12 +189,11 @@ def angle_below(ax, ay, bx, by, cx, cy, cos2):
 
 
 @njit(cache=True)
-def _spans_narrow_angle(points, tri, mk, t, apex, seg_apex):
-    """Whether the shortest edge of ``t`` is free and joins two vertices on different
-    segments of one narrow input angle (below the threshold): Shewchuk's rule for
-    triangles that no refinement can fix, since splitting them only moves the problem
-    toward the apex."""
-    shortest = _shortest_edge(points, tri, t)
+def _spans_narrow_angle(points, tri, mk, shortest, seg_apex):
+    """Whether the shortest edge (half-edge ``shortest``) of a triangle is free and joins two
+    vertices on different segments of one narrow input angle (below the threshold):
+    Shewchuk's rule for triangles that no refinement can fix, since splitting them only moves
+    the problem toward the apex."""
     if mk[shortest] != 0:
         return False
     p = tri[shortest]
@@ -199,7 +201,7 @@ def _spans_narrow_angle(points, tri, mk, t, apex, seg_apex):
     return seg_apex[p] >= 0 and seg_apex[p] == seg_apex[q]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def needs_work(points, tri, mk, region, t, params, component_area, apex, seg_apex):
     """CASE_BAD_ANGLE, CASE_TOO_LARGE or CASE_NONE for triangle ``t``.
 
@@ -212,21 +214,43 @@ def needs_work(points, tri, mk, region, t, params, component_area, apex, seg_ape
     cos2 = params[PAR_COS2]
     e0 = 3 * t
     if cos2 < 1.0:
+        # The smallest angle is opposite the shortest edge: test that one (and any edge tied
+        # with it in floating point, whose angle may be the smaller in exact arithmetic).
+        shortest = _shortest_edge(points, tri, t)
+        shortest_len = _sqlen(points, tri, shortest)
         bad = False
         for k in range(3):
             e = e0 + k
+            if e != shortest and _sqlen(points, tri, e) != shortest_len:
+                continue
+            # The angle opposite e, at the far corner c.
+            c = tri[prev_edge(e)]
             a = tri[e]
             b = tri[next_edge(e)]
-            c = tri[prev_edge(e)]
-            if angle_below(points[a, 0], points[a, 1], points[b, 0], points[b, 1],
-                           points[c, 0], points[c, 1], cos2):
-                if mk[e] != 0 and mk[prev_edge(e)] != 0:
-                    # A boundary-constrained angle below the threshold: the triangle sits in
-                    # a small input angle and is left alone whatever its other angles.
+            if angle_below(points[c, 0], points[c, 1], points[a, 0], points[a, 1],
+                           points[b, 0], points[b, 1], cos2):
+                bad = True
+                break
+        n_constrained = 0
+        for k in range(3):
+            if mk[e0 + k] != 0:
+                n_constrained += 1
+        if bad and n_constrained >= 2:
+            # A boundary-constrained angle below the threshold (both of its edges
+            # constrained: an input angle no insertion can improve) leaves the triangle
+            # alone whatever its other angles.
+            for k in range(3):
+                e = e0 + k
+                if mk[e] == 0 or mk[prev_edge(e)] == 0:
+                    continue
+                a = tri[e]
+                b = tri[next_edge(e)]
+                c = tri[prev_edge(e)]
+                if angle_below(points[a, 0], points[a, 1], points[b, 0], points[b, 1],
+                               points[c, 0], points[c, 1], cos2):
                     bad = False
                     break
-                bad = True
-        if bad and not _spans_narrow_angle(points, tri, mk, t, apex, seg_apex):
+        if bad and not _spans_narrow_angle(points, tri, mk, shortest, seg_apex):
             return CASE_BAD_ANGLE
     limit = min(component_area[region[t]], params[PAR_MAX_AREA])
     if limit < np.inf:
@@ -241,7 +265,7 @@ def needs_work(points, tri, mk, region, t, params, component_area, apex, seg_ape
     return CASE_NONE
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _longest(points, tri, t, entry):
     """Longest half-edge of ``t``; the entry half-edge (or -1) wins ties, then lower k."""
     best = -1
@@ -257,7 +281,7 @@ def _longest(points, tri, t, entry):
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def lepp_path(points, tri, tw, mk, t, path):
     """Fill ``path`` with Lepp(t); returns ``(n_path, terminal half-edge in the last triangle,
     path)`` (path may be a new, longer array)."""
@@ -282,7 +306,7 @@ def lepp_path(points, tri, tw, mk, t, path):
         t = u
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _encroaches(points, tri, e, px, py):
     """Whether (px, py) lies in the closed diametral circle of edge ``e``."""
     a = tri[e]
@@ -291,7 +315,7 @@ def _encroaches(points, tri, e, px, py):
             + (points[a, 1] - py) * (points[b, 1] - py)) <= 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def encroached_edge(points, tri, tw, mk, terminal, px, py):
     """Figure 9's boundary rule: a boundary or interface edge of the terminal triangles, not
     their smallest edge, that would see (px, py) inside its diametral circle (the longest
@@ -310,6 +334,8 @@ def encroached_edge(points, tri, tw, mk, terminal, px, py):
             continue
         t = h // 3
         e0 = 3 * t
+        if mk[e0] == 0 and mk[e0 + 1] == 0 and mk[e0 + 2] == 0:
+            continue
         smallest = _shortest_edge(points, tri, t)
         for k in range(3):
             e = e0 + k
@@ -322,7 +348,7 @@ def encroached_edge(points, tri, tw, mk, terminal, px, py):
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def split_point(points, tri, tw, mk, apex, e):
     """Where to split edge ``e``. Returns ``(x, y, where)``; ``where`` is WHERE_TERMINAL for
     the plain midpoint.
@@ -353,7 +379,7 @@ def split_point(points, tri, tw, mk, apex, e):
     return ax + s * (bx - ax), ay + s * (by - ay), WHERE_SHELL
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _same_triangle(tri, t, a, b, c):
     e0 = 3 * t
     x = tri[e0]
@@ -363,21 +389,25 @@ def _same_triangle(tri, t, a, b, c):
             or (x == c and y == a and z == b))
 
 
-@njit(cache=True)
-def _push(queue, st, t, tri):
-    """Append triangle ``t`` (and its vertices) to the Lepp queue; returns the queue."""
-    return _push_to(queue, st, t, tri, ST_HEAD, ST_TAIL)
+@njit(cache=True, inline="always")
+def _push(queue, st, t, tri, case):
+    """Append triangle ``t``, its vertices and why it needs work to the Lepp queue; returns
+    the queue. While the triangle keeps those vertices, the case stays true: it depends only
+    on the triangle's corners, the markers of its edges and its region, none of which change
+    without the triangle being replaced."""
+    return _push_to(queue, st, t, tri, ST_HEAD, ST_TAIL, case)
 
 
-@njit(cache=True)
-def _push_to(queue, st, t, tri, head_slot, tail_slot):
-    """Append triangle ``t`` to the queue whose ends are ``st[head_slot]``, ``st[tail_slot]``;
-    returns the queue, grown when full (the consumed head is dropped first)."""
+@njit(cache=True, inline="always")
+def _push_to(queue, st, t, tri, head_slot, tail_slot, case):
+    """Append triangle ``t`` (row: t, its three vertices, ``case``) to the queue whose ends
+    are ``st[head_slot]``, ``st[tail_slot]``; returns the queue, grown when full (the consumed
+    head is dropped first)."""
     tail = st[tail_slot]
     if tail == queue.shape[0]:
         head = st[head_slot]
         live = tail - head
-        longer = np.empty((max(2 * live, 64) + 64, 4), np.int32)
+        longer = np.empty((max(2 * live, 64) + 64, QUEUE_WIDTH), np.int32)
         longer[:live] = queue[head:tail]
         queue = longer
         st[head_slot] = 0
@@ -386,11 +416,12 @@ def _push_to(queue, st, t, tri, head_slot, tail_slot):
     queue[tail, 1] = tri[3 * t]
     queue[tail, 2] = tri[3 * t + 1]
     queue[tail, 3] = tri[3 * t + 2]
+    queue[tail, 4] = case
     st[tail_slot] = tail + 1
     return queue
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _room(points, tri, st):
     """Whether one more insertion fits: a vertex and two triangles."""
     return st[ST_NV] + 1 <= points.shape[0] and st[ST_NT] + 2 <= tri.shape[0] // 3
@@ -404,19 +435,17 @@ def seed_queue(points, tri, mk, region, st, queue, params, component_area, apex,
     for t in range(st[ST_NT]):
         case = needs_work(points, tri, mk, region, t, params, component_area, apex, seg_apex)
         if case != CASE_NONE:
-            queue = _push(queue, st, t, tri)
+            queue = _push(queue, st, t, tri, case)
     return queue
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _select(points, tri, mk, region, st, queue, params, component_area, apex, seg_apex):
     """Make ST_CUR the next target that needs work; returns False when there is none."""
     cur = st[ST_CUR]
     if cur >= 0 and _same_triangle(tri, cur, st[ST_CA], st[ST_CB], st[ST_CC]):
-        case = needs_work(points, tri, mk, region, cur, params, component_area, apex, seg_apex)
-        if case != CASE_NONE:
-            st[ST_CASE] = case
-            return True
+        # Unchanged, so it still needs work, for the same reason (see _push).
+        return True
     st[ST_CUR] = -1
     while st[ST_HEAD] < st[ST_TAIL]:
         h = st[ST_HEAD]
@@ -424,14 +453,11 @@ def _select(points, tri, mk, region, st, queue, params, component_area, apex, se
         t = queue[h, 0]
         if t >= st[ST_NT] or not _same_triangle(tri, t, queue[h, 1], queue[h, 2], queue[h, 3]):
             continue
-        case = needs_work(points, tri, mk, region, t, params, component_area, apex, seg_apex)
-        if case == CASE_NONE:
-            continue
         st[ST_CUR] = t
         st[ST_CA] = tri[3 * t]
         st[ST_CB] = tri[3 * t + 1]
         st[ST_CC] = tri[3 * t + 2]
-        st[ST_CASE] = case
+        st[ST_CASE] = queue[h, 4]
         return True
     return False
 
@@ -462,7 +488,7 @@ def obtuse_opposite(points, a, b, c):
     return obtuse
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def obtuse_edge(points, tri, mk, t):
     """The constrained half-edge of ``t`` opposite an obtuse angle, or -1. (A triangle has at
     most one obtuse angle, opposite its longest edge.)"""
@@ -481,7 +507,7 @@ def seed_obtuse_queue(points, tri, mk, st, queue2):
     st[ST_OTAIL] = 0
     for t in range(st[ST_NT]):
         if obtuse_edge(points, tri, mk, t) >= 0:
-            queue2 = _push_to(queue2, st, t, tri, ST_OHEAD, ST_OTAIL)
+            queue2 = _push_to(queue2, st, t, tri, ST_OHEAD, ST_OTAIL, CASE_NONE)
     return queue2
 
 
@@ -581,7 +607,7 @@ def plan_obtuse(points, tri, tw, mk, vedge, apex, t):
     return case, e_m, px, py, b, a, r
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _fan_start(tw, vedge, b):
     """Where rotations around vertex ``b`` start: its boundary half-edge when it has one
     (reached rotating clockwise), any half-edge from it otherwise. From there each triangle
@@ -783,15 +809,12 @@ def advance(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue2, para
             sp = 3
             region[n_t] = region[inside]
             region[n_t + 1] = region[inside]
-            split_t0 = inside
-            split_t1 = -1
         else:
-            n_t_new, sp, split_t0, split_t1 = _split_for_lepp(
+            n_t_new, sp = _split_for_lepp(
                 tri, tw, mk, vedge, region, vmarker, seg_apex, e, v, n_t, stack, ev)
         st[ST_NV] = v + 1
         st[ST_NT] = n_t_new
-        n_flips, stack, flips, n_logged = legalize(points, tri, tw, mk, vedge, stack, sp,
-                                                   flips, 0)
+        n_flips, stack, flips, _ = legalize(points, tri, tw, mk, vedge, stack, sp, flips, 0)
         ev[EV_FLIPS] = n_flips
         ev[EV_NEW_COUNT] = n_t_new - n_t
         st[ST_STEPS] += 1
@@ -801,26 +824,27 @@ def advance(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue2, para
             st[ST_PEND_A] = pend_a
             stf[ST_PEND_R] = pend_r
             st[ST_PEND_CASE] = CASE_CONVERGENT_N if case == CASE_CONVERGENT else CASE_ISOSCELES_N
-        # Queue what the insertion touched: the split triangles and both sides of each flip.
-        queue, queue2 = _check_and_push(points, tri, mk, region, st, queue, queue2, params,
-                                        component_area, apex, seg_apex, split_t0)
-        if split_t1 >= 0:
+        # Queue what the insertion touched. Every flip after an insertion replaces two
+        # triangles by two that have the new vertex as a corner, so the triangles the step
+        # made or changed are exactly the star of v: each is checked once.
+        # A point inside a triangle has a closed star; one on an edge may sit on the boundary.
+        e = vedge[v] if inside >= 0 else _fan_start(tw, vedge, v)
+        start = e
+        while True:
             queue, queue2 = _check_and_push(points, tri, mk, region, st, queue, queue2,
-                                            params, component_area, apex, seg_apex, split_t1)
-        for u in range(n_t, n_t_new):
-            queue, queue2 = _check_and_push(points, tri, mk, region, st, queue, queue2,
-                                            params, component_area, apex, seg_apex, u)
-        for i in range(n_logged):
-            queue, queue2 = _check_and_push(points, tri, mk, region, st, queue, queue2,
-                                            params, component_area, apex, seg_apex, flips[i])
+                                            params, component_area, apex, seg_apex, e // 3)
+            g = tw[prev_edge(e)]
+            if g < 0 or g == start:
+                break
+            e = g
         budget -= 1
         if budget <= 0:
             return BUDGET_SPENT, queue, queue2, path, flips, stack
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _split_for_lepp(tri, tw, mk, vedge, region, vmarker, seg_apex, e, v, n_t, stack, ev):
-    """Put the new vertex v on edge e; returns (n_triangles, n_stack, t0, t1)."""
+    """Put the new vertex v on edge e; returns (n_triangles, n_stack)."""
     vmarker[v] = mk[e]
     seg_apex[v] = -1
     if mk[e] != 0:
@@ -837,17 +861,17 @@ def _split_for_lepp(tri, tw, mk, vedge, region, vmarker, seg_apex, e, v, n_t, st
     region[n_t] = region[split_t0]
     if split_t1 >= 0:
         region[n_t + 1] = region[split_t1]
-    return n_t_new, sp, split_t0, split_t1
+    return n_t_new, sp
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _check_and_push(points, tri, mk, region, st, queue, queue2, params, component_area, apex,
                     seg_apex, t):
-    if needs_work(points, tri, mk, region, t, params, component_area, apex,
-                  seg_apex) != CASE_NONE:
-        queue = _push(queue, st, t, tri)
+    case = needs_work(points, tri, mk, region, t, params, component_area, apex, seg_apex)
+    if case != CASE_NONE:
+        queue = _push(queue, st, t, tri, case)
     if st[ST_PHASE] > 0 and obtuse_edge(points, tri, mk, t) >= 0:
-        queue2 = _push_to(queue2, st, t, tri, ST_OHEAD, ST_OTAIL)
+        queue2 = _push_to(queue2, st, t, tri, ST_OHEAD, ST_OTAIL, CASE_NONE)
     return queue, queue2
 
 

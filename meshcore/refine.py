@@ -84,8 +84,8 @@ class Refiner:
         self.st[lepp.ST_NV] = m.n_vertices
         self.st[lepp.ST_NT] = m.n_triangles
         self.st[lepp.ST_MAX_POINTS] = DEFAULT_MAX_POINTS if max_points is None else int(max_points)
-        self.queue = np.zeros((max(64, m.n_triangles // 4), 4), np.int32)
-        self.queue2 = np.zeros((64, 4), np.int32)
+        self.queue = np.zeros((max(64, m.n_triangles // 4), lepp.QUEUE_WIDTH), np.int32)
+        self.queue2 = np.zeros((64, lepp.QUEUE_WIDTH), np.int32)
         self.event = np.zeros(lepp.EV_LEN, np.int64)
         self.event_point = np.zeros(2)
         self.path = np.zeros(64, np.int32)
@@ -286,13 +286,13 @@ class Refiner:
         self.st[:] = st
         n_q = len(queue)
         if len(self.queue) < n_q + 64:
-            self.queue = np.zeros((n_q + 64, 4), np.int32)
+            self.queue = np.zeros((n_q + 64, lepp.QUEUE_WIDTH), np.int32)
         self.queue[:n_q] = queue
         self.st[lepp.ST_HEAD] = 0
         self.st[lepp.ST_TAIL] = n_q
         n_q2 = len(queue2)
         if len(self.queue2) < n_q2 + 64:
-            self.queue2 = np.zeros((n_q2 + 64, 4), np.int32)
+            self.queue2 = np.zeros((n_q2 + 64, lepp.QUEUE_WIDTH), np.int32)
         self.queue2[:n_q2] = queue2
         self.st[lepp.ST_OHEAD] = 0
         self.st[lepp.ST_OTAIL] = n_q2
