@@ -1,0 +1,186 @@
+"""The whole job against Triangle -pq30DAa: in process, and as a whole command.
+
+The job (issue #8): the unit square holding a circular interface of 64 segments (radius 0.3)
+and one dangling interface segment, with two material regions; constrained Delaunay
+triangulation, Lepp-Delaunay refinement at 30 degrees with an area limit A, the nonobtuse
+postprocess, and a .vtu written. Triangle's peer is ``-pq30DAa<A>`` (conforming Delaunay, so
+no obtuse angle opposite a boundary or interface edge; regional attributes): the same
+guarantees.
+
+Two figures, each side measured alternately (ours first on even repetitions), best of k:
+
+- **in process**: the meshing alone, warm: ``mesh_geometry(g, min_angle=30, max_area=A,
+  stats=False)`` against ``triangle.triangulate(pslg, "pq30DAa<A>")``;
+- **whole process**: wall time of ``leppmesh mesh job.poly -o out.vtu --min-angle 30
+  --max-area A`` against ``python triangle_job.py job.poly out.vtu A``, a script that reads the
+  same .poly with Triangle's own reader, runs Triangle and writes the VTU with meshio (the
+  writer our .vtu goes through too), region ids as cell data. Both start cold, as a user's
+  command does, but with numba's kernel cache already filled (``make`` fills it at set-up).
+
+Peak memory is each whole process's maximum resident set size (``wait4``), imports included.
+No thresholds: this prints numbers, it does not judge them.
+
+Run: ``.venv/bin/python benchmarks/bench_pipeline.py [--reps 3] [--quick]``; prints markdown.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+import numpy as np  # noqa: E402
+
+# Area limits: Triangle -pq30DAa<A> gives about 1e5, 4e5 and 1e6 triangles on the job.
+AREAS = {"1e5": 1.6e-5, "4e5": 4e-6, "1e6": 1.6e-6}
+
+TRIANGLE_JOB = '''\
+"""Read a .poly, run Triangle -pq30DAa<A>, write a .vtu with meshio (region ids as cell data)."""
+import os
+import sys
+
+import meshio
+import numpy as np
+import triangle
+
+poly, out, area = sys.argv[1], sys.argv[2], sys.argv[3]
+pslg = triangle.load(os.path.dirname(poly) or ".", os.path.splitext(os.path.basename(poly))[0])
+mesh = triangle.triangulate(pslg, "pq30DAa" + area)
+points = np.column_stack([mesh["vertices"], np.zeros(len(mesh["vertices"]))])
+regions = mesh["triangle_attributes"].reshape(-1).astype(np.int32)
+meshio.write(out, meshio.Mesh(points, [("triangle", mesh["triangles"])],
+                              cell_data={"region": [regions]}), file_format="vtu")
+'''
+
+
+def job_geometry():
+    """The job's geometry: square (marker 1), circle (marker 2), dangling segment (marker 3);
+    material 1 outside the circle, 2 inside."""
+    from meshcore import Geometry
+
+    n = 64
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    angle = 2 * np.pi * np.arange(n) / n
+    circle = 0.5 + 0.3 * np.stack([np.cos(angle), np.sin(angle)], 1)
+    dangling = np.array([[0.05, 0.1], [0.15, 0.05]])
+    vertices = np.concatenate([square, circle, dangling])
+    segments = ([(i, (i + 1) % 4) for i in range(4)]
+                + [(4 + i, 4 + (i + 1) % n) for i in range(n)] + [(4 + n, 5 + n)])
+    markers = [1] * 4 + [2] * n + [3]
+    return Geometry(vertices=vertices, segments=segments, segment_markers=markers,
+                    region_points=[[0.05, 0.5], [0.5, 0.5]], region_ids=[1, 2])
+
+
+def triangle_input(g) -> dict:
+    regions = np.column_stack([g.region_points, g.region_ids, np.zeros(len(g.region_ids))])
+    return {"vertices": g.vertices, "segments": g.segments,
+            "segment_markers": np.asarray(g.segment_markers).reshape(-1, 1),
+            "regions": regions}
+
+
+def area_switch(area: float) -> str:
+    """Positional digits: Triangle's switch parser reads no exponent."""
+    return np.format_float_positional(area, trim="-")
+
+
+def in_process(area: float, reps: int) -> dict:
+    import triangle as tr
+
+    from meshcore import mesh_geometry
+
+    g = job_geometry()
+    pslg = triangle_input(g)
+    switches = "pq30DAa" + area_switch(area)
+    mesh_geometry(g, min_angle=30, max_area=1e-2, stats=False)  # kernels loaded
+    ours, theirs = [], []
+    for rep in range(reps):
+        for side in (("ours", "triangle") if rep % 2 == 0 else ("triangle", "ours")):
+            started = time.perf_counter()
+            if side == "ours":
+                result = mesh_geometry(g, min_angle=30, max_area=area, stats=False)
+                ours.append(time.perf_counter() - started)
+            else:
+                out = tr.triangulate(pslg, switches)
+                theirs.append(time.perf_counter() - started)
+    return {"ours": min(ours), "triangle": min(theirs),
+            "triangles ours": result.mesh.n_triangles, "triangles triangle": len(out["triangles"]),
+            "vertices ours": result.mesh.n_vertices, "vertices triangle": len(out["vertices"])}
+
+
+def _run_measured(command: list[str]) -> tuple[float, float]:
+    """(wall seconds, peak RSS in MB) of one process."""
+    started = time.perf_counter()
+    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    _, status, usage = os.wait4(process.pid, 0)
+    seconds = time.perf_counter() - started
+    stderr = process.stderr.read().decode(errors="replace")
+    process.stderr.close()
+    if os.waitstatus_to_exitcode(status) != 0:
+        raise RuntimeError(f"{command[0]} failed: {stderr.strip()[-400:]}")
+    return seconds, usage.ru_maxrss / 1024
+
+
+def whole_process(area: float, reps: int, directory: Path) -> dict:
+    from meshcore.io import write_geometry
+
+    poly = directory / "job.poly"
+    write_geometry(job_geometry(), poly)
+    script = directory / "triangle_job.py"
+    script.write_text(TRIANGLE_JOB)
+    leppmesh = str(Path(sys.executable).with_name("leppmesh"))
+    ours_cmd = [leppmesh, "mesh", str(poly), "-o", str(directory / "ours.vtu"),
+                "--min-angle", "30", "--max-area", repr(area), "--quiet"]
+    theirs_cmd = [sys.executable, str(script), str(poly), str(directory / "triangle.vtu"),
+                  area_switch(area)]
+    _run_measured(ours_cmd)  # the kernel cache is filled, the files are in the page cache
+    _run_measured(theirs_cmd)
+    ours, theirs = [], []
+    for rep in range(reps):
+        order = (ours_cmd, theirs_cmd) if rep % 2 == 0 else (theirs_cmd, ours_cmd)
+        for command in order:
+            (ours if command is ours_cmd else theirs).append(_run_measured(command))
+    return {"ours": min(s for s, _ in ours), "triangle": min(s for s, _ in theirs),
+            "mb ours": max(m for _, m in ours), "mb triangle": max(m for _, m in theirs)}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--reps", type=int, default=3)
+    parser.add_argument("--quick", action="store_true", help="the 1e5 size only, 2 reps")
+    args, _ = parser.parse_known_args(argv)
+    sizes = ["1e5"] if args.quick else list(AREAS)
+    reps = 2 if args.quick else args.reps
+    started = time.perf_counter()
+    print("The job: unit square, circular interface (64 segments), one dangling interface "
+          "segment, two materials; 30 degrees, area limit A, obtuse angles opposite boundary "
+          "and interface edges removed, .vtu written. Peer: Triangle `-pq30DAa<A>`. "
+          f"Best of {reps}, alternating. Ratio below 1: we are faster.\n")
+    print("| size | A | triangles ours / Triangle | in process ours (s) | Triangle (s) | "
+          "**ratio** | whole process ours (s) | Triangle (s) | **ratio** | "
+          "peak MB ours / Triangle |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    with tempfile.TemporaryDirectory(prefix="leppmesh-bench-") as directory:
+        for size in sizes:
+            area = AREAS[size]
+            inside = in_process(area, reps)
+            whole = whole_process(area, reps, Path(directory))
+            print(f"| {size} | {area:g} | {inside['triangles ours']:,} / "
+                  f"{inside['triangles triangle']:,} | {inside['ours']:.3f} | "
+                  f"{inside['triangle']:.3f} | **{inside['ours'] / inside['triangle']:.2f}** | "
+                  f"{whole['ours']:.2f} | {whole['triangle']:.2f} | "
+                  f"**{whole['ours'] / whole['triangle']:.2f}** | "
+                  f"{whole['mb ours']:.0f} / {whole['mb triangle']:.0f} |", flush=True)
+    print(f"\n(`bench_pipeline.py` took {time.perf_counter() - started:.0f} s in all.)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
