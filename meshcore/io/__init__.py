@@ -11,6 +11,9 @@ extension  geometry                                 mesh
 ``.ele``                                            read, write (Triangle's .node/.ele/.poly)
 =========  =======================================  ============================================
 
+Every mesh format also keeps *point data*, named arrays with one value per vertex (see
+:func:`write_mesh` and :func:`read_mesh_with_data`).
+
 Each format lives in its own module: :mod:`.poly`, :mod:`.project_json`,
 :mod:`.meshio_bridge`. Every writer is atomic (:mod:`._atomic`): a file is written whole, or
 the destination keeps what it held. Every reader raises :class:`~meshcore.errors.InputError`
@@ -20,9 +23,16 @@ on bad input, naming the file and, for the text formats, the line.
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 from ..errors import InputError
 from ..geometry import Geometry
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from ..mesh import Mesh
 
 GEOMETRY_READERS = (".poly", ".node", ".json")
 GEOMETRY_WRITERS = (".json", ".poly")
@@ -32,6 +42,7 @@ __all__ = [
     "read_geometry",
     "write_geometry",
     "read_mesh",
+    "read_mesh_with_data",
     "write_mesh",
     "mesh_format",
     "GEOMETRY_READERS",
@@ -85,29 +96,38 @@ def write_geometry(geometry: Geometry, path: str | os.PathLike) -> None:
 
 
 def write_mesh(mesh, path: str | os.PathLike, *, geometry: Geometry | None = None,
-               stats: dict | None = None) -> None:
+               stats: dict | None = None, point_data: Mapping | None = None) -> None:
     """Write ``mesh`` to ``path``; the extension decides the format (see the module's table).
 
     ``geometry`` is stored with the mesh in .json, and gives Gmsh its region names in .msh.
     ``stats`` (a JSON-able dict) is stored in .json only.
+
+    ``point_data`` maps a name to an ``(n_vertices,)`` array of integers or floats, written
+    by every format: .vtu point data, .msh ``$NodeData`` views, the ``"point_data"`` object
+    of the .json mesh, the vertex attributes of the .node file (named in a comment). Names
+    are a letter or ``_`` then letters, digits, ``_``, ``-``, ``.``; values finite. Wrong
+    point data raise :class:`ValueError` before anything is written.
     """
     extension = mesh_format(path)
+    from ._point_data import check_point_data
+
+    point_data = check_point_data(point_data, mesh.n_vertices)
     if extension == ".json":
         from .project_json import write_project
 
-        write_project(path, geometry=geometry, mesh=mesh, stats=stats)
+        write_project(path, geometry=geometry, mesh=mesh, stats=stats, point_data=point_data)
     elif extension == ".vtu":
         from .meshio_bridge import write_vtu
 
-        write_vtu(mesh, path)
+        write_vtu(mesh, path, point_data=point_data)
     elif extension == ".msh":
         from .meshio_bridge import write_msh
 
-        write_msh(mesh, path, geometry=geometry)
+        write_msh(mesh, path, geometry=geometry, point_data=point_data)
     else:
         from .poly import write_triangle_mesh
 
-        write_triangle_mesh(mesh, path)
+        write_triangle_mesh(mesh, path, point_data=point_data)
 
 
 def read_mesh(path: str | os.PathLike):
@@ -115,15 +135,25 @@ def read_mesh(path: str | os.PathLike):
 
     Region ids, segment markers and vertex markers come back as they were written.
     """
+    return read_mesh_with_data(path)[0]
+
+
+def read_mesh_with_data(path: str | os.PathLike) -> tuple[Mesh, dict[str, np.ndarray]]:
+    """The mesh in ``path`` and its point data, ``{name: (n_vertices,) array}``.
+
+    Arrays come back int64 or float64 as written, except from .msh, where Gmsh stores doubles:
+    there every array is float64 (integers up to 2**53 exactly). A Triangle .node with
+    attributes but no leppmesh names gives ``attribute_1``, ``attribute_2``, ... (floats).
+    """
     extension = _extension(path, MESH_FORMATS, "read a mesh from")
     if extension == ".json":
-        from .project_json import read_mesh_json
+        from .project_json import read_mesh_json_with_data
 
-        return read_mesh_json(path)
+        return read_mesh_json_with_data(path)
     if extension == ".ele":
-        from .poly import read_triangle_mesh
+        from .poly import read_triangle_mesh_with_data
 
-        return read_triangle_mesh(path)
-    from .meshio_bridge import read_msh, read_vtu
+        return read_triangle_mesh_with_data(path)
+    from .meshio_bridge import read_msh_with_data, read_vtu_with_data
 
-    return (read_vtu if extension == ".vtu" else read_msh)(path)
+    return (read_vtu_with_data if extension == ".vtu" else read_msh_with_data)(path)

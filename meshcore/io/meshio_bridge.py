@@ -8,14 +8,17 @@ cells. What each keeps:
 - cell data ``region`` (int32): the material id of each triangle; 0 on the line cells;
 - cell data ``marker`` (int32): the marker of each segment; 0 on the triangles (VTU wants
   every cell data array on every block, and 0 is the "no marker" value throughout leppmesh);
-- point data ``vertex_marker`` (int32).
+- point data ``vertex_marker`` (int32), and one point data array per entry of
+  ``point_data`` (int64 or float64, as given).
 
 ``.msh`` (Gmsh 2.2, binary, the version Gmsh and most solvers still read):
 
 - each triangle's physical tag *and* elementary (geometrical) tag is its region id, each
   line's is its segment marker: Gmsh shows them as physical groups of dimension 2 and 1;
 - ``$PhysicalNames`` gives each named region (from the geometry's region names);
-- ``$NodeData "vertex_marker"`` holds the vertex markers (a post-processing view in Gmsh).
+- ``$NodeData "vertex_marker"`` holds the vertex markers (a post-processing view in Gmsh),
+  and one more ``$NodeData`` per entry of ``point_data``. Gmsh's node data are doubles, so
+  every array, integer or not, reads back as float64 (integers up to 2**53 exactly).
 
 meshio's binary Gmsh 2.2 writer is correct under numpy 2 (its ASCII writer with extra data is
 not, hence binary only); the tests round-trip both formats.
@@ -42,7 +45,8 @@ def _points3(mesh) -> np.ndarray:
     return np.column_stack([points, np.zeros(len(points))])
 
 
-def write_vtu(mesh, path: str | os.PathLike) -> None:
+def write_vtu(mesh, path: str | os.PathLike, point_data: dict | None = None) -> None:
+    """``point_data``: checked arrays (:func:`._point_data.check_point_data`)."""
     meshio = _meshio()
     triangles = np.asarray(mesh.triangles, np.int32)
     segments = np.asarray(mesh.segments, np.int32).reshape(-1, 2)
@@ -54,13 +58,15 @@ def write_vtu(mesh, path: str | os.PathLike) -> None:
             "region": [np.asarray(mesh.regions, np.int32), np.zeros(s, np.int32)],
             "marker": [np.zeros(t, np.int32), np.asarray(mesh.segment_markers, np.int32)],
         },
-        point_data={"vertex_marker": np.asarray(mesh.vertex_markers, np.int32)},
+        point_data={"vertex_marker": np.asarray(mesh.vertex_markers, np.int32),
+                    **(point_data or {})},
     )
     with atomic_paths(path) as (temporary,):
         meshio.write(temporary, out, file_format="vtu")
 
 
-def write_msh(mesh, path: str | os.PathLike, geometry=None) -> None:
+def write_msh(mesh, path: str | os.PathLike, geometry=None,
+              point_data: dict | None = None) -> None:
     meshio = _meshio()
     triangles = np.asarray(mesh.triangles, np.int32)
     segments = np.asarray(mesh.segments, np.int32).reshape(-1, 2)
@@ -76,7 +82,9 @@ def write_msh(mesh, path: str | os.PathLike, geometry=None) -> None:
         _points3(mesh),
         [("triangle", triangles), ("line", segments)],
         cell_data={"gmsh:physical": [regions, markers], "gmsh:geometrical": [regions, markers]},
-        point_data={"vertex_marker": np.asarray(mesh.vertex_markers, np.float64)},
+        point_data={"vertex_marker": np.asarray(mesh.vertex_markers, np.float64),
+                    **{name: values.astype(np.float64)
+                       for name, values in (point_data or {}).items()}},
         field_data=field_data,
     )
     with atomic_paths(path) as (temporary,):
@@ -139,12 +147,47 @@ def _to_mesh(data, path: str, region_key: str, marker_key: str, vertex_key: str)
     )
 
 
-def read_vtu(path: str | os.PathLike):
+def _point_data(data, n_vertices: int, path: str) -> dict[str, np.ndarray]:
+    """The file's point data except the vertex markers and meshio's own ``gmsh:`` entries.
+
+    A one-component array comes back as (n,); arrays of more components (from other
+    programs) as they are.
+    """
+    out = {}
+    for name, values in data.point_data.items():
+        if name == "vertex_marker" or name.startswith("gmsh:"):
+            continue
+        values = np.asarray(values)
+        if values.ndim == 0 or len(values) != n_vertices:
+            raise InputError(f"point data {name!r} has {values.size} values for "
+                             f"{n_vertices} points", path)
+        if values.ndim == 2 and values.shape[1] == 1:
+            values = values[:, 0]
+        if values.dtype.kind in "iub":
+            values = values.astype(np.int64)
+        elif values.dtype.kind == "f":
+            values = values.astype(np.float64)
+        out[name] = values
+    return out
+
+
+def read_vtu_with_data(path: str | os.PathLike):
     path = os.fspath(path)
-    return _to_mesh(_read(path, "vtu", "VTU"), path, "region", "marker", "vertex_marker")
+    data = _read(path, "vtu", "VTU")
+    mesh = _to_mesh(data, path, "region", "marker", "vertex_marker")
+    return mesh, _point_data(data, mesh.n_vertices, path)
+
+
+def read_msh_with_data(path: str | os.PathLike):
+    path = os.fspath(path)
+    data = _read(path, "gmsh", "a Gmsh mesh")
+    mesh = _to_mesh(data, path, "gmsh:physical", "gmsh:physical", "vertex_marker")
+    return mesh, _point_data(data, mesh.n_vertices, path)
+
+
+def read_vtu(path: str | os.PathLike):
+    return read_vtu_with_data(path)[0]
 
 
 def read_msh(path: str | os.PathLike):
-    path = os.fspath(path)
-    return _to_mesh(_read(path, "gmsh", "a Gmsh mesh"), path, "gmsh:physical",
-                    "gmsh:physical", "vertex_marker")
+    return read_msh_with_data(path)[0]

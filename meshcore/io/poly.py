@@ -40,11 +40,25 @@ A mesh is written as Triangle writes its output: ``base.node`` (vertices with bo
 markers), ``base.ele`` (triangles, the region id as the one triangle attribute) and
 ``base.poly`` (vertex count 0, referring to ``base.node``; the constrained segments with their
 markers; no holes), all numbered from 1.
+
+Point data (named arrays, one value per vertex) are the vertex attributes of ``base.node``,
+in order. Triangle's attributes have no names, so a comment line names them; Triangle and
+other readers skip it as any comment, and :func:`read_triangle_mesh_with_data` reads it::
+
+    # point data: control_volume n_neighbours:int
+    4 2 2 1
+    1 0.0 0.0 0.25 2 1
+    ...
+
+An integer array is marked ``:int`` (its values are written as integers); a name alone is a
+float array. A ``.node`` without this comment (Triangle's own output with attributes) gives
+its attributes the names ``attribute_1``, ``attribute_2``, ... as floats.
 """
 
 from __future__ import annotations
 
 import os
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -52,7 +66,7 @@ import numpy as np
 from ..errors import GeometryError, InputError
 from ..geometry import Geometry, SourceMap
 from ._atomic import atomic_paths
-from ._text import TextSource, require_finite, require_integers
+from ._text import TextSource, read_text, require_finite, require_integers
 
 VERTEX_HEADER = ("vertex count", "dimension", "attribute count", "boundary marker count")
 VERTEX_DEFAULTS = (None, 2, 0, 0)
@@ -298,16 +312,30 @@ def triangle_paths(path: str | os.PathLike) -> tuple[str, str, str]:
     return base + ".node", base + ".ele", base + ".poly"
 
 
-def write_triangle_mesh(mesh, path: str | os.PathLike) -> None:
-    """``base.node``, ``base.ele`` and ``base.poly`` for ``path`` = ``base.ele``."""
+POINT_DATA_COMMENT = "point data:"
+_POINT_DATA_LINE = re.compile(r"\s*#\s*point data:(.*)")
+
+
+def write_triangle_mesh(mesh, path: str | os.PathLike, point_data: dict | None = None) -> None:
+    """``base.node``, ``base.ele`` and ``base.poly`` for ``path`` = ``base.ele``.
+
+    ``point_data``: checked arrays (:func:`._point_data.check_point_data`), written as the
+    vertex attributes of ``base.node`` and named in a comment line.
+    """
     points = np.asarray(mesh.points, np.float64)
     _require_finite_output(points, "mesh point")
     triangles = np.asarray(mesh.triangles, np.int64)
     segments = np.asarray(mesh.segments, np.int64).reshape(-1, 2)
     n, t, s = len(points), len(triangles), len(segments)
     name = os.path.basename(os.path.splitext(os.fspath(path))[0])
-    node_text = (f"# {name}.node, written by leppmesh\n{n} 2 0 1\n"
-                 + _rows(np.arange(1, n + 1), points, np.asarray(mesh.vertex_markers)))
+    point_data = point_data or {}
+    names = " ".join(key + (":int" if values.dtype.kind in "iu" else "")
+                     for key, values in point_data.items())
+    node_text = (f"# {name}.node, written by leppmesh\n"
+                 + (f"# {POINT_DATA_COMMENT} {names}\n" if point_data else "")
+                 + f"{n} 2 {len(point_data)} 1\n"
+                 + _rows(np.arange(1, n + 1), points, *point_data.values(),
+                         np.asarray(mesh.vertex_markers)))
     ele_text = (f"# {name}.ele, written by leppmesh; the attribute is the region id\n"
                 f"{t} 3 1\n"
                 + _rows(np.arange(1, t + 1), triangles + 1, np.asarray(mesh.regions)))
@@ -327,13 +355,52 @@ def read_triangle_mesh(path: str | os.PathLike):
     ``base.poly`` (segments with markers) is optional; without it the mesh has no segments.
     The first triangle attribute, if any, is the region id.
     """
+    return read_triangle_mesh_with_data(path)[0]
+
+
+def _point_data_names(text: str, path: str, n_attributes: int,
+                      header_line: int) -> tuple[list[str], list[bool]]:
+    """The names of the vertex attributes, and whether each is an integer array."""
+    for number, line in enumerate(text.split("\n"), start=1):
+        match = _POINT_DATA_LINE.match(line)
+        if match is None:
+            continue
+        tokens = match.group(1).split()
+        names = [token.partition(":")[0] for token in tokens]
+        kinds = [token.partition(":")[2] for token in tokens]
+        for token, kind in zip(tokens, kinds, strict=True):
+            if kind not in ("", "int", "float"):
+                raise InputError(f"point data {token!r}: the type after ':' must be int or "
+                                 "float", path, number)
+        if len(names) != n_attributes:
+            raise InputError(f"the point data comment names {len(names)} arrays, but the "
+                             f"vertices have {n_attributes} attributes (line {header_line})",
+                             path, number)
+        if len(set(names)) != len(names):
+            raise InputError("the point data comment names an array twice", path, number)
+        return names, [kind == "int" for kind in kinds]
+    return [f"attribute_{a + 1}" for a in range(n_attributes)], [False] * n_attributes
+
+
+def read_triangle_mesh_with_data(path: str | os.PathLike):
+    """:func:`read_triangle_mesh`, and the vertex attributes as point data (by name)."""
     from ..mesh import Mesh
 
     node_path, ele_path, poly_path = triangle_paths(path)
-    node_source = TextSource(node_path)
+    node_text = read_text(node_path)
+    node_source = TextSource(node_path, node_text)
     vertices = read_vertex_section(node_source)
     node_source.expect_end("vertices")
     n, first = len(vertices.points), vertices.first_number
+    names, integer = _point_data_names(node_text, node_path, vertices.attributes.shape[1],
+                                          vertices.header_line)
+    point_data = {}
+    for a, (name, is_integer) in enumerate(zip(names, integer, strict=True)):
+        column = vertices.attributes[:, a]
+        point_data[name] = (require_integers(column, vertices.lines, node_path, "vertex",
+                                             f"attribute {a + 1} ({name}, an integer array)",
+                                             int32=False)
+                            if is_integer else column.copy())
 
     source = TextSource(ele_path)
     (count, per_triangle, n_attributes), header_line = source.header(
@@ -378,12 +445,13 @@ def read_triangle_mesh(path: str | os.PathLike):
         segment_markers = (require_integers(values[:, 3], segment_lines, poly_path, "segment",
                                             "boundary marker")
                            if n_markers else np.ones(s, np.int64))
-    return Mesh.from_arrays(
+    mesh = Mesh.from_arrays(
         vertices.points, (triangles - first).astype(np.int32), regions.astype(np.int32),
         segments=(segments - first).astype(np.int32),
         segment_markers=segment_markers.astype(np.int32),
         vertex_markers=vertices.markers.astype(np.int32),
     )
+    return mesh, point_data
 
 
 def _require_vertices_exist(indices, lines, path, what, first, n) -> None:

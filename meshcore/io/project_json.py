@@ -25,7 +25,10 @@ Format version 1 (``.json``, UTF-8). Indices are 0-based; every key except
         "regions": [id, ...],                   one per triangle (default 0)
         "segments": [[i, j], ...],              the constrained edges
         "segment_markers": [m, ...],            one per segment (default 1)
-        "vertex_markers": [m, ...]              one per point (default 0)
+        "vertex_markers": [m, ...],             one per point (default 0)
+        "point_data": {"name": [v, ...], ...}   named arrays, one number per point; all
+                                                integers (1, not 1.0) read back as int64,
+                                                otherwise float64
       },
       "stats": {...}                            quality statistics (free form; not read back)
     }
@@ -60,7 +63,8 @@ FORMAT_VERSION = 1
 _TOP_KEYS = ("format_version", "name", "vertices", "vertex_markers", "vertex_attributes",
              "segments", "segment_markers", "holes", "regions", "mesh", "stats")
 _REGION_KEYS = ("x", "y", "id", "max_area", "name", "color")
-_MESH_KEYS = ("points", "triangles", "regions", "segments", "segment_markers", "vertex_markers")
+_MESH_KEYS = ("points", "triangles", "regions", "segments", "segment_markers", "vertex_markers",
+              "point_data")
 
 _decoder = json.JSONDecoder()
 _WHITESPACE = " \t\n\r"
@@ -344,6 +348,9 @@ class _Reader:
 
     # -- the mesh ----------------------------------------------------------------------
     def mesh(self):
+        return self.mesh_with_data()[0]
+
+    def mesh_with_data(self):
         from ..mesh import Mesh
 
         block = self.document.get("mesh")
@@ -365,9 +372,33 @@ class _Reader:
                                      "segment marker", size=m)
         vertex_markers = self.array(("mesh", "vertex_markers"), None, np.int32,
                                     "vertex marker", size=n)
-        return Mesh.from_arrays(points, triangles.astype(np.int32), regions,
+        mesh = Mesh.from_arrays(points, triangles.astype(np.int32), regions,
                                 segments=segments, segment_markers=segment_markers,
                                 vertex_markers=vertex_markers)
+        return mesh, self._point_data(n)
+
+    def _point_data(self, n: int) -> dict[str, np.ndarray]:
+        raw = self.document["mesh"].get("point_data")
+        if raw is None:
+            return {}
+        where = ("mesh", "point_data")
+        if not isinstance(raw, dict):
+            raise self.error(f'"point_data" must be an object of named lists, found '
+                             f"{_kind(raw)}", where)
+        out = {}
+        for name, values in raw.items():
+            array = self.array((*where, name), None, np.float64, f"point data {name!r} value")
+            if array is None:
+                raise self.error(f"point data {name!r} must be a list, found null",
+                                 (*where, name))
+            if len(array) != n:
+                raise self.error(f"point data {name!r} has {len(array)} values, expected {n} "
+                                 "(one per point)", (*where, name))
+            integer = all(isinstance(v, int) and not isinstance(v, bool) for v in values)
+            if integer and values and np.all(np.abs(array) <= 2.0**53):
+                array = np.array(values, np.int64)
+            out[name] = array
+        return out
 
     def _require_indices(self, indices: np.ndarray, n: int, where: tuple, what: str) -> None:
         bad = (indices < 0) | (indices >= n)
@@ -396,6 +427,10 @@ def read_geometry_json(path: str | os.PathLike, *, check: bool = True) -> Geomet
 
 def read_mesh_json(path: str | os.PathLike):
     return _Reader(os.fspath(path)).mesh()
+
+
+def read_mesh_json_with_data(path: str | os.PathLike):
+    return _Reader(os.fspath(path)).mesh_with_data()
 
 
 # -- writing -------------------------------------------------------------------------------
@@ -452,32 +487,38 @@ def geometry_members(geometry: Geometry) -> list[tuple[str, str]]:
     return members
 
 
-def mesh_member(mesh) -> tuple[str, str]:
-    block = _object([
+def mesh_member(mesh, point_data: dict | None = None) -> tuple[str, str]:
+    """The "mesh" block; ``point_data``: checked arrays (:mod:`._point_data`)."""
+    members = [
         ("points", _list_block(np.asarray(mesh.points, np.float64), "    ")),
         ("triangles", _list_block(mesh.triangles, "    ")),
         ("regions", _list_block(mesh.regions, "    ")),
         ("segments", _list_block(mesh.segments, "    ")),
         ("segment_markers", _list_block(mesh.segment_markers, "    ")),
         ("vertex_markers", _list_block(mesh.vertex_markers, "    ")),
-    ], "  ")
-    return ("mesh", block)
+    ]
+    if point_data:
+        members.append(("point_data", _object(
+            [(name, _list_block(values, "      ")) for name, values in point_data.items()],
+            "    ")))
+    return ("mesh", _object(members, "  "))
 
 
-def project_text(geometry: Geometry | None = None, mesh=None, stats: dict | None = None) -> str:
+def project_text(geometry: Geometry | None = None, mesh=None, stats: dict | None = None,
+                 point_data: dict | None = None) -> str:
     members = [("format_version", str(FORMAT_VERSION))]
     if geometry is not None:
         members += geometry_members(geometry)
     if mesh is not None:
-        members.append(mesh_member(mesh))
+        members.append(mesh_member(mesh, point_data))
     if stats is not None:
         members.append(("stats", json.dumps(_plain(stats), allow_nan=False)))
     return _object(members, "") + "\n"
 
 
 def write_project(path: str | os.PathLike, geometry: Geometry | None = None, mesh=None,
-                  stats: dict | None = None) -> None:
-    text = project_text(geometry, mesh, stats)
+                  stats: dict | None = None, point_data: dict | None = None) -> None:
+    text = project_text(geometry, mesh, stats, point_data)
     with atomic_paths(path) as (temporary,):
         with open(temporary, "w", encoding="utf-8", newline="\n") as handle:
             handle.write(text)
