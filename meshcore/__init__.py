@@ -25,6 +25,8 @@ __all__ = [
     "GeometryError",
     "MeshingError",
     "PointLimitError",
+    "ControlVolumes",
+    "control_volumes",
 ]
 
 _LAZY = {
@@ -34,6 +36,8 @@ _LAZY = {
     "mesh_geometry": ("meshcore.api", "mesh_geometry"),
     "MeshResult": ("meshcore.api", "MeshResult"),
     "Refiner": ("meshcore.refine", "Refiner"),
+    "ControlVolumes": ("meshcore.control_volumes", "ControlVolumes"),
+    "control_volumes": ("meshcore.control_volumes", "control_volumes"),
 }
 
 
