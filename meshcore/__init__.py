@@ -26,7 +26,6 @@ __all__ = [
     "MeshingError",
     "PointLimitError",
     "ControlVolumes",
-    "control_volumes",
 ]
 
 _LAZY = {
@@ -36,8 +35,10 @@ _LAZY = {
     "mesh_geometry": ("meshcore.api", "mesh_geometry"),
     "MeshResult": ("meshcore.api", "MeshResult"),
     "Refiner": ("meshcore.refine", "Refiner"),
+    # The function control_volumes is not exported here: importing its module sets
+    # meshcore.control_volumes to the module, which would shadow it. Import it from
+    # meshcore.control_volumes.
     "ControlVolumes": ("meshcore.control_volumes", "ControlVolumes"),
-    "control_volumes": ("meshcore.control_volumes", "control_volumes"),
 }
 
 
