@@ -16,7 +16,7 @@ from meshcheck import check_mesh
 import meshcore
 from meshcore.errors import InputError
 from meshcore.geometry import Geometry
-from meshcore.io import MESH_FORMATS, read_mesh, write_mesh
+from meshcore.io import MESH_FORMATS, read_mesh, read_mesh_with_data, write_mesh
 from meshcore.io._atomic import atomic_paths
 from meshcore.mesh import Mesh
 
@@ -243,3 +243,178 @@ def test_a_broken_ele_file_names_its_line(tmp_path):
     with pytest.raises(InputError) as caught:
         read_mesh(tmp_path / "m.ele")
     assert caught.value.line == 4 and "vertex 99" in str(caught.value)
+
+
+# -- point data ----------------------------------------------------------------------------
+
+def _point_data(mesh: Mesh) -> dict:
+    """A float array whose values need all 17 digits, and an integer one with negatives."""
+    n = mesh.n_vertices
+    rng = np.random.default_rng(7)
+    return {"control_volume": rng.random(n) / 3, "n_neighbours": np.arange(n) * 3 - 5}
+
+
+@pytest.mark.parametrize("extension", MESH_FORMATS)
+@pytest.mark.parametrize("name", MESHES)
+def test_point_data_survive_every_format(tmp_path, name, extension):
+    mesh = MESHES[name]()
+    point_data = _point_data(mesh)
+    path = tmp_path / f"out{extension}"
+    write_mesh(mesh, path, point_data=point_data)
+    got, data = read_mesh_with_data(path)
+    assert_same(got, mesh)
+    assert list(data) == list(point_data)
+    for key, values in point_data.items():
+        np.testing.assert_array_equal(data[key], values)
+    # Gmsh's node data are doubles: there integer arrays read back as floats.
+    assert data["n_neighbours"].dtype == (np.float64 if extension == ".msh" else np.int64)
+    assert data["control_volume"].dtype == np.float64
+    assert read_mesh_with_data(tmp_path / f"out{extension}")[0].n_vertices == mesh.n_vertices
+
+
+@pytest.mark.parametrize("extension", MESH_FORMATS)
+def test_no_point_data_reads_back_as_none(tmp_path, extension):
+    write_mesh(_two_squares(), tmp_path / f"m{extension}")
+    assert read_mesh_with_data(tmp_path / f"m{extension}")[1] == {}
+
+
+@pytest.mark.parametrize("extension", [".vtu", ".msh"])
+def test_point_data_as_meshio_reads_them(tmp_path, extension):
+    import meshio
+
+    mesh = _triangulated()
+    point_data = _point_data(mesh)
+    write_mesh(mesh, tmp_path / f"m{extension}", point_data=point_data)
+    data = meshio.read(tmp_path / f"m{extension}")
+    for key, values in point_data.items():
+        np.testing.assert_array_equal(np.asarray(data.point_data[key]).reshape(-1), values)
+    np.testing.assert_array_equal(np.asarray(data.point_data["vertex_marker"]).reshape(-1),
+                                  mesh.vertex_markers)
+
+
+def test_point_data_as_triangles_own_loader_reads_them(tmp_path):
+    triangle = pytest.importorskip("triangle")
+    mesh = _triangulated()
+    point_data = _point_data(mesh)
+    write_mesh(mesh, tmp_path / "m.ele", point_data=point_data)
+    data = triangle.load(str(tmp_path), "m")
+    np.testing.assert_array_equal(data["vertices"], mesh.points)
+    np.testing.assert_array_equal(data["vertex_attributes"],
+                                  np.column_stack(list(point_data.values())))
+    np.testing.assert_array_equal(data["vertex_markers"][:, 0], mesh.vertex_markers)
+    np.testing.assert_array_equal(data["triangle_attributes"][:, 0], mesh.regions)
+    # The names are in a comment, which Triangle skips.
+    assert "# point data: control_volume n_neighbours:int\n" in (tmp_path / "m.node").read_text()
+
+
+def test_point_data_as_the_json_module_reads_them(tmp_path):
+    mesh = _two_squares()
+    point_data = _point_data(mesh)
+    write_mesh(mesh, tmp_path / "m.json", point_data=point_data)
+    block = json.loads((tmp_path / "m.json").read_text())["mesh"]["point_data"]
+    assert block == {key: values.tolist() for key, values in point_data.items()}
+    assert all(isinstance(v, int) for v in block["n_neighbours"])
+
+
+def test_a_node_file_without_names_gives_numbered_attributes(tmp_path):
+    write_mesh(_two_squares(), tmp_path / "m.ele", point_data={"a": np.arange(6) / 7})
+    node = tmp_path / "m.node"
+    node.write_text("".join(line for line in node.read_text().splitlines(True)
+                            if "point data" not in line))
+    _, data = read_mesh_with_data(tmp_path / "m.ele")
+    assert list(data) == ["attribute_1"]
+    np.testing.assert_array_equal(data["attribute_1"], np.arange(6) / 7)
+
+
+@pytest.mark.parametrize("comment, message", [
+    ("# point data: a b", "names 2 arrays, but the vertices have 1 attributes"),
+    ("# point data: a:complex", "must be int or float"),
+])
+def test_a_wrong_point_data_comment_names_its_line(tmp_path, comment, message):
+    write_mesh(_two_squares(), tmp_path / "m.ele", point_data={"a": np.arange(6) / 7})
+    node = tmp_path / "m.node"
+    lines = node.read_text().split("\n")
+    assert lines[1].startswith("# point data:")
+    lines[1] = comment
+    node.write_text("\n".join(lines))
+    with pytest.raises(InputError, match=message) as caught:
+        read_mesh_with_data(tmp_path / "m.ele")
+    assert caught.value.path == str(node) and caught.value.line == 2
+
+
+def test_an_integer_array_with_a_fraction_in_the_node_file_names_its_line(tmp_path):
+    write_mesh(_two_squares(), tmp_path / "m.ele", point_data={"k": np.arange(6)})
+    node = tmp_path / "m.node"
+    lines = node.read_text().split("\n")
+    lines[5] = lines[5].replace(" 2 ", " 2.5 ", 1)
+    node.write_text("\n".join(lines))
+    with pytest.raises(InputError, match="must be an integer") as caught:
+        read_mesh_with_data(tmp_path / "m.ele")
+    assert caught.value.line == 6
+
+
+@pytest.mark.parametrize("point_data, message", [
+    ({"cv": np.ones(5)}, r"shape \(5,\), expected \(6,\)"),
+    ({"cv": np.ones((6, 1))}, r"shape \(6, 1\), expected \(6,\)"),
+    ({"cv": np.array(["a"] * 6)}, "integers or floats"),
+    ({"cv": np.ones(6, bool)}, "integers or floats"),
+    ({"cv": np.r_[np.ones(5), np.nan]}, "non-finite value nan at vertex 5"),
+    ({"cv": np.r_[np.zeros(5, np.int64), 2**53 + 1]}, "beyond 2"),
+    ({"two words": np.ones(6)}, "not allowed"),
+    ({"": np.ones(6)}, "not allowed"),
+    ({"vertex_marker": np.ones(6)}, "reserved"),
+    ([("cv", np.ones(6))], "mapping"),
+])
+@pytest.mark.parametrize("extension", MESH_FORMATS)
+def test_wrong_point_data_write_nothing(tmp_path, extension, point_data, message):
+    with pytest.raises(ValueError, match=message):
+        write_mesh(_two_squares(), tmp_path / f"m{extension}", point_data=point_data)
+    assert not os.listdir(tmp_path)
+
+
+# -- Gmsh itself ---------------------------------------------------------------------------
+
+@pytest.fixture
+def gmsh():
+    gmsh = pytest.importorskip("gmsh")
+    gmsh.initialize(readConfigFiles=False, interruptible=False)
+    gmsh.option.setNumber("General.Terminal", 0)
+    yield gmsh
+    gmsh.finalize()
+
+
+def test_gmsh_opens_our_msh_and_sees_the_physical_groups(tmp_path, gmsh):
+    mesh = _triangulated()
+    geometry = Geometry(vertices=mesh.points, region_points=[[0.2, 0.2], [3, 1]],
+                        region_ids=[11, 12], region_names=["silicon", "oxide"])
+    point_data = _point_data(mesh)
+    write_mesh(mesh, tmp_path / "m.msh", geometry=geometry, point_data=point_data)
+    gmsh.open(str(tmp_path / "m.msh"))
+    groups = gmsh.model.getPhysicalGroups()
+    assert sorted(tag for dim, tag in groups if dim == 2) == sorted(set(mesh.regions.tolist()))
+    assert sorted(tag for dim, tag in groups if dim == 1) == sorted(
+        set(mesh.segment_markers.tolist()))
+    assert gmsh.model.getPhysicalName(2, 11) == "silicon"
+    assert gmsh.model.getPhysicalName(2, 12) == "oxide"
+    node_tags, coordinates, _ = gmsh.model.mesh.getNodes()
+    order = np.argsort(node_tags)
+    np.testing.assert_array_equal(coordinates.reshape(-1, 3)[order, :2], mesh.points)
+    # Each physical group holds exactly the triangles (lines) of that region (marker).
+    for dim, ids, cells in ((2, mesh.regions, mesh.triangles),
+                            (1, mesh.segment_markers, mesh.segments)):
+        for tag in set(ids.tolist()):
+            expected = sorted(tuple(sorted(c)) for c in cells[ids == tag].tolist())
+            got = []
+            for entity in gmsh.model.getEntitiesForPhysicalGroup(dim, tag):
+                _, _, nodes = gmsh.model.mesh.getElements(dim, entity)
+                got += [tuple(sorted(c)) for c in (nodes[0].reshape(-1, dim + 1) - 1).tolist()]
+            assert sorted(got) == expected
+    # The point data are post-processing views, by name, with our values.
+    views = {gmsh.option.getString(f"View[{i}].Name"): tag
+             for i, tag in enumerate(gmsh.view.getTags())}
+    assert set(views) == {"vertex_marker", *point_data}
+    for key, values in point_data.items():
+        _, tags, data, _, _ = gmsh.view.getModelData(views[key], 0)
+        got = np.empty(mesh.n_vertices)
+        got[np.asarray(tags) - 1] = np.asarray(data).reshape(-1)
+        np.testing.assert_array_equal(got, values)
