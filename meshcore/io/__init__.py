@@ -5,6 +5,8 @@ extension  geometry                                 mesh
 =========  =======================================  ============================================
 ``.poly``  read, write (Triangle's .poly)           (written as part of ``.ele``)
 ``.node``  read (points only)                       (written as part of ``.ele``)
+``.dxf``   read (a drawing, through ezdxf)
+``.svg``   read (a drawing)
 ``.json``  read, write (the project format)         read, write (the project format's "mesh")
 ``.vtu``                                            read, write (VTK XML, through meshio)
 ``.msh``                                            read, write (Gmsh 2.2 binary, meshio)
@@ -15,9 +17,11 @@ Every mesh format also keeps *point data*, named arrays with one value per verte
 :func:`write_mesh` and :func:`read_mesh_with_data`).
 
 Each format lives in its own module: :mod:`.poly`, :mod:`.project_json`,
-:mod:`.meshio_bridge`. Every writer is atomic (:mod:`._atomic`): a file is written whole, or
-the destination keeps what it held. Every reader raises :class:`~meshcore.errors.InputError`
-on bad input, naming the file and, for the text formats, the line.
+:mod:`.meshio_bridge`, :mod:`.dxf` and :mod:`.svg` (whose rules for turning a drawing into
+loops, regions, holes and interfaces are in :mod:`.drawing`). Every writer is atomic
+(:mod:`._atomic`): a file is written whole, or the destination keeps what it held. Every
+reader raises :class:`~meshcore.errors.InputError` on bad input, naming the file and, for the
+text formats, the line (for drawings, the entity).
 """
 
 from __future__ import annotations
@@ -34,7 +38,7 @@ if TYPE_CHECKING:
 
     from ..mesh import Mesh
 
-GEOMETRY_READERS = (".poly", ".node", ".json")
+GEOMETRY_READERS = (".poly", ".node", ".json", ".dxf", ".svg")
 GEOMETRY_WRITERS = (".json", ".poly")
 MESH_FORMATS = (".vtu", ".msh", ".ele", ".json")
 
@@ -66,7 +70,7 @@ def mesh_format(path: str | os.PathLike) -> str:
 
 
 def read_geometry(path: str | os.PathLike, *, check: bool = True) -> Geometry:
-    """The geometry in ``path`` (.poly, .node or .json).
+    """The geometry in ``path`` (.poly, .node, .json, or a .dxf or .svg drawing).
 
     With ``check`` (the default) the geometry is also checked (:meth:`Geometry.check`), so a
     geometry no mesher can accept fails here, naming its line. The app passes
@@ -77,6 +81,14 @@ def read_geometry(path: str | os.PathLike, *, check: bool = True) -> Geometry:
         from .project_json import read_geometry_json
 
         return read_geometry_json(path, check=check)
+    if extension == ".dxf":
+        from .dxf import read_dxf
+
+        return read_dxf(path, check=check)
+    if extension == ".svg":
+        from .svg import read_svg
+
+        return read_svg(path, check=check)
     from .poly import read_node, read_poly
 
     return (read_poly if extension == ".poly" else read_node)(path, check=check)
