@@ -7,7 +7,23 @@ from __future__ import annotations
 
 from PySide6 import QtGui, QtWidgets
 
-GEOMETRY_FILTER = "Geometries (*.json *.poly *.node);;Project (*.json);;Triangle poly (*.poly)"
+from meshcore.io import GEOMETRY_READERS
+
+# Names for the Open dialog's filters; an extension without one is listed by itself.
+FORMAT_NAMES = {".json": "Project", ".poly": "Triangle poly", ".node": "Triangle node",
+                ".dxf": "DXF drawing", ".svg": "SVG drawing"}
+
+
+def geometry_filter(extensions=GEOMETRY_READERS) -> str:
+    """The Open dialog's filter: every geometry the core reads, then one filter per format
+    (so an importer added to meshcore.io shows up here by itself)."""
+    patterns = " ".join(f"*{e}" for e in extensions)
+    each = [f"{FORMAT_NAMES.get(e, e.lstrip('.').upper() + ' file')} (*{e})"
+            for e in extensions]
+    return ";;".join([f"Geometries ({patterns})", *each])
+
+
+GEOMETRY_FILTER = geometry_filter()
 SAVE_FILTER = "Project (*.json);;Triangle poly (*.poly)"
 MESH_FILTER = ("VTK XML (*.vtu);;Gmsh 2.2 (*.msh);;Triangle .node/.ele (*.ele);;"
                "Project JSON (*.json)")

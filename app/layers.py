@@ -1,4 +1,5 @@
-"""The canvas's layers: geometry, mesh, highlights, Voronoi points, problems, step marks.
+"""The canvas's layers: geometry, mesh, highlights, Voronoi points, control volumes, problems,
+step marks.
 
 Each layer is a few graphics items fed in bulk from numpy arrays (see :mod:`app.paths`): all
 edges of one colour are one ``QPainterPath`` of line pairs, a set of filled triangles (a
@@ -7,6 +8,12 @@ rim loops, all markers of one class one scatter item. Nothing loops over triangl
 A layer that is switched off is not built: it is marked stale and built when switched on.
 Each layer remembers the arrays it last drew (``layer.data``) so tests can assert on what is
 shown.
+
+The control volumes (boxes) come from meshcore.control_volumes: "cv-all" draws every box edge
+(edge midpoint to circumcentre, one segment per triangle edge) as one path; "cv-cursor" fills
+the box of the vertex nearest the cursor, a shade per region, and reads out its volume. Both
+draw negative parts (the half of a corner quad beyond its edge, where the circumcentre lies
+across that edge: an obtuse angle opposite it) cross-hatched in red.
 """
 
 from __future__ import annotations
@@ -42,6 +49,12 @@ CENTRE_LABELS = {INSIDE_TRIANGLE: "Voronoi point inside its triangle",
 QUALITY_BINS = [(10, "#d7191c"), (20, "#fd8d3c"), (30, "#fed976"), (40, "#d9f0a3"),
                 (50, "#78c679"), (60.001, "#238443")]
 
+CV_EDGE_COLOR = "#b5179e"
+NEGATIVE_COLOR = "#d00000"
+# A box part is negative when its circumcentre lies beyond the edge by more than rounding:
+# at a right angle the distance is zero only to about 1e-16 of the edge length.
+NEGATIVE_RTOL = 1e-9
+
 # Canvas labels stay short; the full message is in the status bar and the marker's tooltip.
 SHORT_PROBLEM = {"crossing-segments": "segments cross", "overlapping-segments": "segments overlap",
                  "vertex-on-segment": "vertex on a segment", "duplicate-vertex": "duplicate vertex",
@@ -54,7 +67,8 @@ def _shorten(text: str, n: int = 40) -> str:
 
 
 Z = {"fill-region": -30, "fill-quality": -29, "small-angles": -20, "boundary-obtuse": -19,
-     "interface-obtuse": -18, "mesh": -10, "voronoi": -5, "constrained": 0, "geometry": 10,
+     "interface-obtuse": -18, "mesh": -10, "voronoi": -5, "cv-all": -4, "cv-cursor": -3,
+     "constrained": 0, "geometry": 10,
      "all-centres": 20, "boundary-centres": 21, "step": 30, "problems": 40}
 
 
@@ -62,7 +76,7 @@ Z = {"fill-region": -30, "fill-quality": -29, "small-angles": -20, "boundary-obt
 class LegendEntry:
     label: str
     color: str
-    style: str = "line"  # "line", "dash", "fill", "hatch", "xhatch", "point"
+    style: str = "line"  # "line", "dash", "fill", "hatch", "xhatch", "cross", "point"
 
 
 @dataclass
@@ -91,6 +105,63 @@ def with_alpha(color: str, alpha: int) -> QtGui.QColor:
     c = QtGui.QColor(color)
     c.setAlpha(alpha)
     return c
+
+
+def part_shade(region_color: str) -> str:
+    """The shade of a box part over its region's fill: the same hue, darker."""
+    return QtGui.QColor(region_color).darker(150).name()
+
+
+def quad_half_areas(quads: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Corner quads (q, 4, 2) = (v, M_next, C, M_prev) are two right triangles each: half 0
+    (v, M_next, C) and half 1 (v, C, M_prev). Returns their signed areas (q, 2) and (q, 2)
+    bool: negative beyond rounding (the circumcentre lies across that half's mesh edge)."""
+    vx, vy = quads[:, 0, 0], quads[:, 0, 1]
+    ax, ay = quads[:, 1, 0] - vx, quads[:, 1, 1] - vy
+    cx, cy = quads[:, 2, 0] - vx, quads[:, 2, 1] - vy
+    bx, by = quads[:, 3, 0] - vx, quads[:, 3, 1] - vy
+    area = np.empty((len(quads), 2))
+    area[:, 0] = 0.5 * (ax * cy - ay * cx)
+    area[:, 1] = 0.5 * (cx * by - cy * bx)
+    # |v M| is half the mesh edge of that half.
+    limit = np.empty((len(quads), 2))
+    limit[:, 0] = ax * ax + ay * ay
+    limit[:, 1] = bx * bx + by * by
+    with np.errstate(invalid="ignore"):
+        negative = area < -NEGATIVE_RTOL * limit
+    return area, negative
+
+
+def quad_half_triangles(quads: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """(k, 3, 2): the halves of the corner quads that ``mask`` (q, 2) picks (see
+    quad_half_areas), in quad order, half 0 before half 1."""
+    q, half = np.nonzero(mask)
+    out = np.empty((len(q), 3, 2))
+    out[:, 0] = quads[q, 0]
+    out[:, 1] = quads[q, np.where(half == 0, 1, 2)]
+    out[:, 2] = quads[q, np.where(half == 0, 2, 3)]
+    return out
+
+
+def box_rim_spokes(quads: np.ndarray, regions: np.ndarray) -> np.ndarray:
+    """(k, 2, 2): the pieces of mesh edges (vertex to midpoint) that bound one vertex's box:
+    those on the rim of the mesh (one quad has them) or on an interface (two quads of
+    different regions). quads (q, 4, 2) and regions (q,) of a single vertex."""
+    mids = np.concatenate([quads[:, 1], quads[:, 3]])
+    if not len(mids):
+        return np.zeros((0, 2, 2))
+    regs = np.concatenate([regions, regions])
+    # Both triangles beside an edge compute its midpoint as the same two numbers summed.
+    unique, inverse, counts = np.unique(mids, axis=0, return_inverse=True,
+                                        return_counts=True)
+    inverse = inverse.reshape(-1)
+    lo = np.full(len(counts), np.iinfo(np.int64).max)
+    hi = np.full(len(counts), np.iinfo(np.int64).min)
+    np.minimum.at(lo, inverse, regs)
+    np.maximum.at(hi, inverse, regs)
+    bounding = unique[(counts == 1) | (lo != hi)]
+    origin = np.broadcast_to(quads[0, 0], bounding.shape)
+    return np.stack([origin, bounding], axis=1)
 
 
 class PathItem(QtWidgets.QGraphicsPathItem):
@@ -291,6 +362,8 @@ class LayerStack(QtCore.QObject):
         self._region_items: dict[int, PathItem] = {}
         self._labels: list[pg.TextItem] = []
         self._problem_labels: list[pg.TextItem] = []
+        self._cv_part_items: dict[int, PathItem] = {}
+        self._cursor: tuple[float, float] | None = None
         self._build()
 
     # -- construction ---------------------------------------------------------------------
@@ -338,6 +411,40 @@ class LayerStack(QtCore.QObject):
         self.voronoi_item = PathItem(pen(with_alpha("#0077b6", 200), 1.0))
         self._add("voronoi", "Voronoi diagram", False,
                   [LegendEntry("Voronoi edge", "#0077b6")], [self.voronoi_item])
+        cross = QtCore.Qt.BrushStyle.DiagCrossPattern
+        self.cv_all_item = PathItem(pen(with_alpha(CV_EDGE_COLOR, 200), 1.0))
+        # Light: inside the mesh a fold is normal (an obtuse triangle's neighbour covers it);
+        # what a solver cannot take, a negative face, is drawn strong.
+        # No pen: a nearly right angle leaves a sliver that a pen would draw as a red line.
+        self.cv_all_negative_item = PathItem(brush=QtGui.QBrush(with_alpha(NEGATIVE_COLOR, 110),
+                                                                cross))
+        self.cv_negative_face_item = PathItem(pen(with_alpha(NEGATIVE_COLOR, 210), 4.0))
+        self.cv_negative_legend = LegendEntry("negative part: circumcentre beyond the edge",
+                                              NEGATIVE_COLOR, "cross")
+        self._add("cv-all", "Control volumes (all boxes)", False,
+                  [LegendEntry("box edge: edge midpoint to circumcentre", CV_EDGE_COLOR),
+                   self.cv_negative_legend,
+                   LegendEntry("edge with a negative face (in a region)", NEGATIVE_COLOR)],
+                  [self.cv_all_negative_item, self.cv_all_item, self.cv_negative_face_item])
+        self.cv_outline_item = PathItem(pen("#212529", 2.0))
+        self.cv_negative_item = PathItem(pen(NEGATIVE_COLOR, 1.0),
+                                         QtGui.QBrush(with_alpha(NEGATIVE_COLOR, 200), cross))
+        self.cv_vertex_item = MarkerItem("#ffffff", size=9, outline="#212529", width=2)
+        self.cv_readout = pg.TextItem("", color="#212529", anchor=(0, 1),
+                                      fill=pg.mkBrush(255, 255, 255, 225),
+                                      border=pg.mkPen("#212529"))
+        self.cv_readout.setAcceptedMouseButtons(QtCore.Qt.MouseButton.NoButton)
+        self._add("cv-cursor", "Control volume under the cursor", False,
+                  [LegendEntry("box of the nearest vertex, shaded by region",
+                               part_shade("#8ecae6"), "fill"),
+                   self.cv_negative_legend, LegendEntry("its outline", "#212529")],
+                  [self.cv_negative_item, self.cv_outline_item, self.cv_vertex_item,
+                   self.cv_readout])
+        # Over the part fills (added later, at the same depth), under the step marks.
+        self.cv_negative_item.setZValue(Z["cv-cursor"] + 0.5)
+        self.cv_outline_item.setZValue(Z["cv-cursor"] + 0.6)
+        self.cv_vertex_item.setZValue(Z["cv-cursor"] + 0.7)
+        self.cv_readout.setZValue(Z["step"] + 1)
         self.constrained_items = {k: PathItem(pen(KIND_COLORS[k], 2.5, KIND_STYLES[k]))
                                   for k in KIND_COLORS}
         self._add("constrained", "Constrained edges", True,
@@ -528,6 +635,20 @@ class LayerStack(QtCore.QObject):
                         self._region_color(int(r)), "fill") for r in data.region_ids]
         self.layers["small-angles"].legend[0].label = (
             f"min angle < {data.angle_threshold:g}\N{DEGREE SIGN}")
+        first = int(data.region_ids[0]) if len(data.region_ids) else 0
+        self.layers["cv-cursor"].legend[0].color = part_shade(self._region_color(first))
+
+    @staticmethod
+    def _region_label(region_id: int, names: dict) -> str:
+        name = names.get(region_id)
+        return f"{region_id}" + (f" {name}" if name else "")
+
+    def _region_names(self) -> dict:
+        state = self._state
+        if state is None:
+            return {}
+        return {int(rid): (state.region_names[i] if i < len(state.region_names) else "")
+                for i, rid in enumerate(state.region_ids)}
 
     def _region_color(self, region_id: int) -> str:
         state = self._state
@@ -538,6 +659,8 @@ class LayerStack(QtCore.QObject):
         for item in layer.items:
             if isinstance(item, PathItem):
                 item.clear()
+            elif isinstance(item, pg.TextItem):
+                item.setText("")
             else:
                 item.setData(pos=np.zeros((0, 2)))
         layer.data = {}
@@ -590,6 +713,118 @@ class LayerStack(QtCore.QObject):
         elif key == "voronoi":
             self.voronoi_item.set_segments(data.voronoi_edges)
             layer.data = {"edges": data.voronoi_edges}
+        elif key == "cv-all":
+            self._draw_all_boxes(data)
+        elif key == "cv-cursor":
+            self._draw_cursor_box(data)
+
+    # -- control volumes ----------------------------------------------------------------------
+    def hover(self, x: float, y: float) -> None:
+        """The cursor is at (x, y): show the box of the vertex nearest it (when that layer is
+        on; otherwise it is redrawn from the last position when switched on)."""
+        self._cursor = (float(x), float(y))
+        data = self.mesh_data
+        if data is None:
+            return
+        if not self.layers["cv-cursor"].visible:
+            self._stale.add("cv-cursor")
+            return
+        if data.nearest_vertex(*self._cursor) != self.layers["cv-cursor"].data.get("vertex"):
+            self._draw("cv-cursor")
+
+    def _draw_all_boxes(self, data) -> None:
+        """Every box edge as one path of segments: corner k of triangle t gives the segment
+        from the midpoint of its edge k to t's circumcentre, so each triangle edge has one
+        per side. Negative parts are filled on top, cross-hatched, and the mesh edges whose
+        Voronoi face is negative within a region (a negative coupling) drawn thick."""
+        quads, _, _ = data.all_corner_quads
+        segments = quads[:, 1:3]
+        finite = np.isfinite(segments).all(axis=(1, 2))
+        self.cv_all_item.set_segments(segments[finite])
+        _, negative = quad_half_areas(quads)
+        negative_halves = quad_half_triangles(quads, negative)
+        self.cv_all_negative_item.set_triangles(negative_halves)
+        cv = data.control_volumes
+        negative_faces = cv.edges[cv.negative_face_mask(NEGATIVE_RTOL)]
+        self.cv_negative_face_item.set_segments(data.points[negative_faces])
+        self.layers["cv-all"].data = {"segments": segments[finite],
+                                      "negative_halves": negative_halves,
+                                      "negative_faces": negative_faces}
+
+    def _cv_part_item(self, region_id: int) -> PathItem:
+        item = self._cv_part_items.get(region_id)
+        if item is None:
+            item = PathItem()
+            item.setZValue(Z["cv-cursor"])
+            self.view_box.addItem(item, ignoreBounds=True)
+            self._cv_part_items[region_id] = item
+            self.layers["cv-cursor"].items.insert(0, item)
+        item.setBrush(QtGui.QBrush(with_alpha(part_shade(self._region_color(region_id)), 170)))
+        item.setVisible(self.layers["cv-cursor"].visible)
+        return item
+
+    def _draw_cursor_box(self, data) -> None:
+        """The box of the vertex nearest the cursor: its positive halves filled per region,
+        its negative halves cross-hatched, its outline (box edges, and the pieces of rim and
+        interface edges that close it), and a readout of its volume per region."""
+        layer = self.layers["cv-cursor"]
+        v = data.nearest_vertex(*self._cursor) if self._cursor is not None else -1
+        quads, _, regions = data.corner_quads([v]) if v >= 0 else (
+            np.zeros((0, 4, 2)), np.zeros(0, np.int64), np.zeros(0, np.int64))
+        if not len(quads):
+            self._clear("cv-cursor")
+            return
+        area, negative = quad_half_areas(quads)
+        positive = np.isfinite(area) & ~negative
+        shown = set()
+        for region_id in np.unique(regions):
+            rid = int(region_id)
+            self._cv_part_item(rid).set_triangles(
+                quad_half_triangles(quads, positive & (regions == region_id)[:, None]))
+            shown.add(rid)
+        for rid, item in self._cv_part_items.items():
+            if rid not in shown:
+                item.clear()
+        negative_halves = quad_half_triangles(quads, negative)
+        self.cv_negative_item.set_triangles(negative_halves)
+        edges = np.concatenate([quads[:, 1:3], quads[:, 2:4], box_rim_spokes(quads, regions)])
+        self.cv_outline_item.set_segments(edges[np.isfinite(edges).all(axis=(1, 2))])
+        self.cv_vertex_item.setData(pos=data.points[[v]])
+        cv = data.control_volumes
+        columns = np.searchsorted(cv.region_ids, np.unique(regions))
+        by_region = {int(cv.region_ids[c]): float(cv.volume_by_region[v, c]) for c in columns}
+        negative_area = float(area[negative].sum())
+        text = self._readout(v, data.points[v], float(cv.volume[v]), by_region, negative_area)
+        self.cv_readout.setText(text)
+        self.cv_readout.setPos(*self._readout_anchor(quads))
+        layer.data = {"vertex": v, "quads": quads, "regions": regions,
+                      "volume": float(cv.volume[v]), "volume_by_region": by_region,
+                      "negative_halves": negative_halves, "negative_area": negative_area,
+                      "outline": edges, "readout": text}
+
+    def _readout(self, v: int, xy, volume: float, by_region: dict,
+                 negative_area: float) -> str:
+        names = self._region_names()
+        lines = [f"vertex {v} ({xy[0]:.5g}, {xy[1]:.5g})", f"box {volume:.6g}"]
+        if len(by_region) > 1:
+            lines += [f"  region {self._region_label(rid, names)}: {part:.6g}"
+                      for rid, part in by_region.items()]
+        elif by_region:
+            lines[-1] += f" (region {self._region_label(next(iter(by_region)), names)})"
+        if negative_area < 0:
+            lines.append(f"  (includes negative parts {negative_area:.3g})")
+        return "\n".join(lines)
+
+    @staticmethod
+    def _readout_anchor(quads: np.ndarray) -> tuple[float, float]:
+        """Above the right of the box: its corner, ignoring circumcentres far out (those of
+        slivers) past twice the reach of its edge midpoints."""
+        v = quads[0, 0]
+        mids = np.concatenate([quads[:, 1], quads[:, 3]])
+        reach = 2 * float(np.abs(mids - v).max())
+        pts = quads.reshape(-1, 2)
+        pts = np.clip(pts[np.isfinite(pts).all(axis=1)], v - reach, v + reach)
+        return float(pts[:, 0].max()), float(pts[:, 1].max())
 
     def _draw_regions(self, data) -> None:
         """One filled outline per material id; the items are kept and reused across meshes."""
@@ -666,5 +901,5 @@ class LayerStack(QtCore.QObject):
 
 
 MESH_LAYERS = ("fill-region", "fill-quality", "small-angles", "boundary-obtuse",
-               "interface-obtuse", "mesh", "voronoi", "constrained", "all-centres",
-               "boundary-centres")
+               "interface-obtuse", "mesh", "voronoi", "cv-all", "cv-cursor", "constrained",
+               "all-centres", "boundary-centres")

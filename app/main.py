@@ -7,7 +7,10 @@ With ``args.screenshot`` the app runs as a script and returns without entering t
 (works under QT_QPA_PLATFORM=offscreen): it loads the geometry, then either meshes it
 (``args.steps`` None: the final mesh) or takes ``args.steps`` real refinement steps from the
 triangulation (the plan of the next step drawn), renders the window at 1280x800 into the PNG
-and returns 0.
+and returns 0. Three more options set up the view first: ``args.layers`` ("cv-all,cv-cursor,
+-boundary-centres": layer keys to switch on, or off with a leading minus), ``args.view``
+("x0,y0,x1,y1": the area to show) and ``args.hover`` ("x,y": where the cursor is, for the layers
+that follow it); a bad one returns 2 with a message on stderr.
 """
 
 from __future__ import annotations
@@ -59,24 +62,77 @@ def run_gui(args) -> int:
     return app.exec()
 
 
+def _numbers(text, n: int, what: str) -> tuple[float, ...]:
+    try:
+        values = tuple(float(part) for part in str(text).split(","))
+    except ValueError:
+        values = ()
+    if len(values) != n:
+        raise ValueError(f"{what} needs {n} numbers separated by commas, got {text!r}")
+    return values
+
+
+def view_options(layers=None, view=None, hover=None, known=()) -> tuple[list, tuple | None,
+                                                                        tuple | None]:
+    """Read the view options: ``layers`` "key,-key" (on, or off with a minus) among the
+    ``known`` keys, ``view`` "x0,y0,x1,y1", ``hover`` "x,y". Returns ([(key, on)], bounds or
+    None, cursor or None); raises ValueError with a message for the user."""
+    switches = []
+    for item in (str(layers).split(",") if layers else []):
+        item = item.strip()
+        key = item.lstrip("+-")
+        if key not in known:
+            raise ValueError(f"no layer {key!r}; layers: " + ", ".join(sorted(known)))
+        switches.append((key, not item.startswith("-")))
+    return (switches, _numbers(view, 4, "--view") if view else None,
+            _numbers(hover, 2, "--hover") if hover else None)
+
+
+def set_up_view(window, switches, bounds=None, cursor=None) -> None:
+    """Switch layers [(key, on)], show the area (x0, y0, x1, y1) and put the cursor at (x, y)
+    (see view_options); None leaves that alone."""
+    panel = window.layers_panel
+    for key, on in switches:
+        panel.checkboxes[key].setChecked(on)
+    if bounds is not None:
+        window.canvas.fit(bounds)
+    QtWidgets.QApplication.processEvents()
+    if cursor is not None:
+        window.layers.hover(*cursor)
+    shown = [panel.checkboxes[key].y() for key, on in switches if on]
+    if shown:
+        # The panel scrolls to the topmost layer switched on, so its legend is in the picture.
+        panel.verticalScrollBar().setValue(min(shown) - 4)
+
+
 def _scripted(app, window, args, screenshot) -> int:
-    window.resize(*SCREENSHOT_SIZE)
-    window.show()
-    _load(window, args)
-    app.processEvents()
-    if not window.document.state.is_empty:
-        steps = getattr(args, "steps", None)
-        if steps is None:
-            window.mesh_now(synchronous=True)
-        elif window.start_stepping():
-            # N real steps of the refinement, then the plan of step N + 1 is drawn.
-            window.stepper.advance(int(steps))
-    ok = window.save_screenshot(screenshot, SCREENSHOT_SIZE)
-    # Nothing was edited: close without prompting and leave no timers or threads behind.
-    window.document.undo_stack.setClean()
-    window.close()
-    window.deleteLater()
-    app.processEvents()
+    try:
+        try:
+            options = view_options(getattr(args, "layers", None), getattr(args, "view", None),
+                                   getattr(args, "hover", None),
+                                   tuple(window.layers_panel.checkboxes))
+        except ValueError as error:
+            print(f"leppmesh: {error}", file=sys.stderr)
+            return 2
+        window.resize(*SCREENSHOT_SIZE)
+        window.show()
+        _load(window, args)
+        app.processEvents()
+        if not window.document.state.is_empty:
+            steps = getattr(args, "steps", None)
+            if steps is None:
+                window.mesh_now(synchronous=True)
+            elif window.start_stepping():
+                # N real steps of the refinement, then the plan of step N + 1 is drawn.
+                window.stepper.advance(int(steps))
+        set_up_view(window, *options)
+        ok = window.save_screenshot(screenshot, SCREENSHOT_SIZE)
+    finally:
+        # Nothing was edited: close without prompting and leave no timers or threads behind.
+        window.document.undo_stack.setClean()
+        window.close()
+        window.deleteLater()
+        app.processEvents()
     if not ok:
         print(f"leppmesh: cannot write the screenshot {screenshot}", file=sys.stderr)
         return 1
@@ -89,6 +145,9 @@ def main(argv=None) -> int:
     parser.add_argument("--open")
     parser.add_argument("--steps", type=int)
     parser.add_argument("--screenshot")
+    parser.add_argument("--layers", help="layers to switch on (key,key) or off (-key)")
+    parser.add_argument("--view", help="area to show: x0,y0,x1,y1")
+    parser.add_argument("--hover", help="cursor position: x,y")
     return run_gui(parser.parse_args(argv))
 
 

@@ -17,6 +17,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 from meshcore import checks
 from meshcore.errors import InputError
+from meshcore.io import GEOMETRY_READERS
 from meshcore.voronoi import HOLE_BOUNDARY, INTERFACE, OUTER_BOUNDARY
 
 from . import config
@@ -87,6 +88,7 @@ class MainWindow(QtWidgets.QMainWindow):
         self.document.pathChanged.connect(self._update_title)
         self.document.dirtyChanged.connect(lambda _dirty: self._update_title())
         self.canvas.mouseMoved.connect(self._show_coordinates)
+        self.canvas.mouseMoved.connect(self.layers.hover)
         self.stepper.meshChanged.connect(self._stepper_mesh)
         self.stepper.peeked.connect(self._stepper_peek)
         self.stepper.message.connect(self.show_message)
@@ -148,7 +150,7 @@ class MainWindow(QtWidgets.QMainWindow):
         self.new_action = self._action("&New", self.new_document, keys.New, "Start an empty "
                                        "geometry", icon=sp.SP_FileIcon)
         self.open_action = self._action("&Open...", self.open_dialog, keys.Open,
-                                        "Open a project (.json) or a .poly file",
+                                        "Open a geometry: " + ", ".join(GEOMETRY_READERS),
                                         icon=sp.SP_DialogOpenButton)
         self.save_action = self._action("&Save", self.save, keys.Save, "Save the geometry",
                                         icon=sp.SP_DialogSaveButton)

@@ -1,8 +1,8 @@
 """Everything the views draw about one mesh, computed once, in bulk, from numpy arrays.
 
 Angles, the edge list, the triangles below the angle threshold, the triangles obtuse opposite a
-boundary or interface edge, the circumcentres and where they fall. Views take their arrays
-from here; nothing loops over triangles in Python.
+boundary or interface edge, the circumcentres and where they fall, the control volumes (boxes)
+of the vertices. Views take their arrays from here; nothing loops over triangles in Python.
 
 A MeshData is a snapshot: it copies the arrays it reads, so the mesh it came from may go on
 changing (a refinement running in a worker thread) while the views still draw this one.
@@ -15,10 +15,23 @@ from functools import cached_property
 import numpy as np
 
 from meshcore import voronoi
+from meshcore.control_volumes import ControlVolumes, control_volumes, corner_quads
 from meshcore.quality import OBTUSE_TOLERANCE
 
 # Above this many (queries x rim edges) the point-in-domain test hands over to the grid locator.
 RAY_CAST_LIMIT = 4_000_000
+
+
+class _MeshView:
+    """The read-only mesh API that meshcore.control_volumes reads, over a MeshData's own
+    copies (the mesh it came from may have moved on)."""
+
+    def __init__(self, points, triangles, regions, neighbors):
+        self.points, self.triangles, self.regions = points, triangles, regions
+        self._neighbors = neighbors
+
+    def neighbors(self) -> np.ndarray:
+        return self._neighbors
 
 
 class MeshData:
@@ -217,6 +230,41 @@ class MeshData:
             x_at = a[:, 0] + (qy - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
         crossings = np.count_nonzero(straddles & (qx < x_at), axis=1)
         return crossings % 2 == 1
+
+    # -- control volumes (meshcore.control_volumes) ---------------------------------------------
+    def _mesh_view(self) -> _MeshView:
+        return _MeshView(self.points, self.triangles, self.regions, self.neighbors)
+
+    @cached_property
+    def control_volumes(self) -> ControlVolumes:
+        """Every vertex's box (total and per region) and every edge's Voronoi face."""
+        return control_volumes(self._mesh_view())
+
+    @cached_property
+    def all_corner_quads(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(quads (3 n_triangles, 4, 2), owner (q,), region (q,)): meshcore's corner_quads of
+        every corner; corner k of triangle t is row 3 t + k."""
+        return corner_quads(self._mesh_view())
+
+    def corner_quads(self, vertices) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The corner quads of the given vertices only (see all_corner_quads)."""
+        return corner_quads(self._mesh_view(), vertices)
+
+    @cached_property
+    def _vertices_in_triangles(self) -> np.ndarray:
+        """(n_in,) ids of the vertices that are corners of a triangle (a vertex left in a
+        hole has no box)."""
+        return np.flatnonzero(np.bincount(self.triangles.reshape(-1),
+                                          minlength=self.n_vertices) > 0)
+
+    def nearest_vertex(self, x: float, y: float) -> int:
+        """The vertex of the mesh nearest (x, y), among those with a box; -1 when none."""
+        ids = self._vertices_in_triangles
+        if not len(ids) or not (np.isfinite(x) and np.isfinite(y)):
+            return -1
+        p = self.points[ids]
+        d2 = (p[:, 0] - x) ** 2 + (p[:, 1] - y) ** 2
+        return int(ids[int(np.argmin(d2))])
 
     @cached_property
     def voronoi_edges(self) -> np.ndarray:

@@ -7,7 +7,10 @@ Each is the whole window at 1280x800, rendered offscreen (QT_QPA_PLATFORM=offscr
 - screenshot-lepp.png: the circles example in the middle of the Lepp stage, with the next
   step's Lepp path (15 triangles), terminal edge and point drawn;
 - screenshot-final.png: the final mesh of the circles example at 30 degrees, with the Voronoi
-  points (circumcentres) of its boundary triangles.
+  points (circumcentres) of its boundary triangles;
+- screenshot-control-volumes.png: the same mesh, zoomed on the inner interface, with every
+  box drawn and the box of an interface vertex under the cursor, its two region parts and
+  its volume per region.
 """
 
 from __future__ import annotations
@@ -92,6 +95,21 @@ def final(path, example: str = "circles") -> None:
     _close(app, window)
 
 
+def control_volumes(path, example: str = "circles", vertex=(2.5, 4.0)) -> None:
+    from .main import set_up_view, view_options
+
+    app, window = _window()
+    window.open_example(example, step=False)
+    window.mesh_now(synchronous=True)
+    x, y = vertex
+    set_up_view(window, *view_options("-boundary-centres,cv-all,cv-cursor",
+                                      f"{x - 3},{y - 2.5},{x + 3},{y + 2.5}",
+                                      f"{x + 0.05},{y + 0.05}",
+                                      tuple(window.layers_panel.checkboxes)))
+    window.save_screenshot(path, SIZE)
+    _close(app, window)
+
+
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
@@ -100,6 +118,7 @@ def main(argv=None) -> int:
     drawing(out / "screenshot-drawing.png")
     lepp(out / "screenshot-lepp.png")
     final(out / "screenshot-final.png")
+    control_volumes(out / "screenshot-control-volumes.png")
     return 0
 
 

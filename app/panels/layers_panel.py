@@ -5,7 +5,8 @@ from __future__ import annotations
 from PySide6 import QtCore, QtGui, QtWidgets
 
 SWATCH = 14
-HATCHES = {"hatch": QtCore.Qt.BrushStyle.BDiagPattern, "xhatch": QtCore.Qt.BrushStyle.FDiagPattern}
+HATCHES = {"hatch": QtCore.Qt.BrushStyle.BDiagPattern, "xhatch": QtCore.Qt.BrushStyle.FDiagPattern,
+           "cross": QtCore.Qt.BrushStyle.DiagCrossPattern}
 
 
 def swatch(color: str, style: str) -> QtGui.QPixmap:
@@ -58,7 +59,7 @@ class LayersPanel(QtWidgets.QScrollArea):
         # What tells about the refinement first: the next step, then the highlights.
         order = ["step", "small-angles", "boundary-obtuse", "interface-obtuse",
                  "boundary-centres", "mesh", "constrained", "fill-region", "fill-quality",
-                 "all-centres", "voronoi", "geometry", "problems"]
+                 "all-centres", "voronoi", "cv-cursor", "cv-all", "geometry", "problems"]
         for key in order:
             layer = self.stack.layers[key]
             box = QtWidgets.QCheckBox(layer.title)
