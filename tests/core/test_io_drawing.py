@@ -292,6 +292,11 @@ def test_the_cli_meshes_a_drawing(tmp_path, capsys):
     assert cli.main(["mesh", str(source), "-o", str(tmp_path / "out.vtu"), "-q"]) == 0
     mesh = read_mesh(tmp_path / "out.vtu")
     assert _areas(mesh) == {1: pytest.approx(2, rel=1e-12)}
+    # As the README shows it, with the region names reaching Gmsh.
+    for name in ("mosfet.dxf", "mosfet.svg"):
+        output = tmp_path / f"{name}.msh"
+        assert cli.main(["mesh", str(EXAMPLES_DIR / name), "-o", str(output), "-q"]) == 0
+        assert b'"n+"' in output.read_bytes() and b'"silicon"' in output.read_bytes()
 
 
 # -- bad drawings --------------------------------------------------------------------------
