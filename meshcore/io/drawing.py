@@ -200,6 +200,9 @@ def geometry_from_curves(curves: list[Curve], path: str, *, tolerance: float | N
     """The geometry of ``curves`` by the rules of this module; ``path`` names the file."""
     if not curves:
         raise InputError("the drawing holds no lines, polylines, curves or shapes", path)
+    for curve in curves:
+        if not curve.pieces:
+            raise _error(curve, path, "has zero length: it has a single point")
     control = np.concatenate([piece.control() for c in curves for piece in c.pieces])
     if not np.isfinite(control).all():
         for curve in curves:

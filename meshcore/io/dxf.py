@@ -4,7 +4,7 @@ Read: LINE, LWPOLYLINE and POLYLINE (with their arcs, the bulges), CIRCLE, ARC, 
 SPLINE, and these inside blocks (INSERT, at the insert's place, scale and rotation; an entity
 of a block on layer ``0`` takes the insert's layer, as in CAD). Everything else (text,
 dimensions, hatches, points, images) is annotation and is skipped. Points are taken in world
-coordinates, and the drawing is seen from above: z is dropped.
+coordinates, in the drawing's own units, and the drawing is seen from above: z is dropped.
 
 The label of an entity is its layer: see :mod:`.drawing` for how labels, loops and open lines
 become regions, holes, interfaces and markers. Errors name the entity by type and handle
@@ -13,6 +13,7 @@ become regions, holes, interfaces and markers. Errors name the entity by type an
 
 from __future__ import annotations
 
+import logging
 import math
 import os
 
@@ -28,6 +29,9 @@ ANNOTATION = {"TEXT", "MTEXT", "DIMENSION", "ARC_DIMENSION", "LARGE_RADIAL_DIMEN
               "3DFACE", "MESH", "XLINE", "RAY", "SHAPE", "UNDERLAY", "PDFUNDERLAY",
               "DWFUNDERLAY", "DGNUNDERLAY", "ACAD_TABLE", "OLE2FRAME", "REGION", "3DSOLID",
               "BODY", "SURFACE", "HELIX", "MLINE"}
+
+
+_QUIET = logging.NullHandler()
 
 
 def read_dxf(path: str | os.PathLike, *, check: bool = True,
@@ -47,6 +51,10 @@ def read_dxf(path: str | os.PathLike, *, check: bool = True,
 
 def _read(path: str):
     import ezdxf
+
+    # ezdxf logs what it repairs in a file; without a handler Python would print that to
+    # stderr, where the command line promises one line per error.
+    logging.getLogger("ezdxf").addHandler(_QUIET)
 
     if not os.path.exists(path):
         raise InputError("cannot read the file: No such file or directory", path)

@@ -37,7 +37,7 @@ INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
 SHAPES = ("path", "polygon", "polyline", "rect", "circle", "ellipse", "line")
 NOT_DRAWN = ("defs", "symbol", "clipPath", "mask", "marker", "pattern", "metadata", "title",
              "desc", "style", "script", "text", "image", "foreignObject", "linearGradient",
-             "radialGradient", "filter", "switch")
+             "radialGradient", "filter")
 _NUMBER = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?"
 _LENGTH = re.compile(rf"\s*({_NUMBER})\s*(px)?\s*\Z")
 _NUMBERS = re.compile(_NUMBER)
@@ -137,7 +137,7 @@ def _walk(element: Element, path: str, matrix: np.ndarray, label: str,
             raise _error(child, path, "a nested <svg> is not read: ungroup it first")
         here = _compose(matrix, _transform(child, path))
         own = child.attributes.get("class", "").strip()
-        if tag in ("g", "a"):
+        if tag in ("g", "a", "switch"):
             layer = own or child.attributes.get(f"{INKSCAPE_NS} label", "").strip()
             _walk(child, path, here, layer or label, curves)
         elif tag in SHAPES:
