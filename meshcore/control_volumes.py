@@ -1,4 +1,4 @@
-"""Voronoi control volumes (boxes) of a mesh, for box-method and finite-volume solvers.
+r"""Voronoi control volumes (boxes) of a mesh, for box-method and finite-volume solvers.
 
 The box method gives each vertex ``v`` a control volume, its Voronoi cell clipped to the
 domain, and couples the two ends of each mesh edge ``ij`` with the coefficient
@@ -9,15 +9,16 @@ and a face have one part per region they lie in.
 The construction, triangle by triangle (``C`` the circumcentre of triangle ``t``, ``M_ij`` the
 midpoint of its edge ``ij``, ``k`` the vertex opposite that edge)::
 
-                      k
-                     / \\
-                    /   \\
-            M_ik   x     \\
-                  / \\     \\
-                 /   C-----x M_jk       h_t(ij): signed distance from C to the line ij,
-                /    |     \\                     > 0 when C is on t's side of ij
-               /     | h    \\
-              i------x-------j
+                     k
+                    / \
+                   /   \
+                  /     \
+          M_ik   x       x   M_jk      C: the circumcentre; the box of i within t is
+                / `.   .' \               the quadrilateral i, M_ij, C, M_ik
+               /    `C'    \
+              /      |      \          h_t(ij): signed distance from C to the line ij,
+             /       | h     \                  > 0 when C is on t's side of ij
+            i--------x--------j
                     M_ij
 
     h_t(ij) = |ij| / 2 * cot(angle at k)      (the central angle over ij is twice that at k)
@@ -41,8 +42,10 @@ cell clipped to each region: every box is positive, every face non-negative, and
 tile the domain. On other meshes (``--no-nonobtuse``, a bare triangulation) the same sums are
 still defined but signed: a face or a per-region box can come out negative.
 
-Everything is one pass of a numba kernel over the triangles (about 10 ms per million
-triangles); :func:`corner_quads` gives the quadrilaterals for drawing.
+Two passes of a numba kernel do it: over the triangles (boxes, and each edge's own side),
+then over the edges (the other side's part of the face), about 0.1 s for 1.4 million
+triangles, most of it waiting on memory; :func:`corner_quads` gives the quadrilaterals for
+drawing.
 """
 
 from __future__ import annotations
@@ -63,7 +66,9 @@ class ControlVolumes:
     array has one column per id, in this order.
     volume: (n_vertices,) float64, the box area of each vertex over all regions.
     volume_by_region: (n_vertices, k) float64.
-    edges: (n_edges, 2) int64, each mesh edge once as its vertex pair, i < j.
+    edges: (n_edges, 2) int (the dtype of the mesh's triangles, int32 for a
+    :class:`~meshcore.mesh.Mesh`), each mesh edge once as its vertex pair, i < j; edges are
+    numbered in the order of their first half-edge.
     edge_length: (n_edges,) float64.
     voronoi_face: (n_edges,) float64, the face length over both sides of the edge.
     face_by_region: (n_edges, k) float64.
@@ -83,7 +88,7 @@ class ControlVolumes:
     def edge_rows(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """One row per (edge, region it borders), ordered by edge then region id.
 
-        Returns (edges (r, 2) int64, edge_length (r,), face (r,) that region's part of the
+        Returns (edges (r, 2) int, edge_length (r,), face (r,) that region's part of the
         Voronoi face, region (r,) int64 id). An edge's parts sum to its total face.
         """
         e, column = np.nonzero(self.edge_region_mask)
@@ -103,100 +108,183 @@ class ControlVolumes:
 def control_volumes(mesh) -> ControlVolumes:
     """The Voronoi boxes of every vertex and the faces of every edge of ``mesh`` (see module).
 
-    ``mesh`` needs ``points``, ``triangles`` (counter-clockwise), ``regions`` and
-    ``neighbors()`` (:class:`meshcore.mesh.Mesh` has them). A vertex in no triangle gets
-    volume 0. A degenerate (zero-area) triangle makes its values infinite or NaN.
+    ``mesh`` needs ``points``, ``triangles`` (counter-clockwise), ``regions`` and either
+    ``twins`` (half-edge twins, as :class:`meshcore.mesh.Mesh` has) or ``neighbors()``. A
+    vertex in no triangle gets volume 0; a degenerate (zero-area) triangle makes its values
+    infinite or NaN.
     """
     points = np.ascontiguousarray(mesh.points, dtype=np.float64).reshape(-1, 2)
-    triangles = np.ascontiguousarray(mesh.triangles, dtype=np.int64).reshape(-1, 3)
-    neighbors = np.ascontiguousarray(mesh.neighbors(), dtype=np.int64).reshape(-1, 3)
-    region_ids, columns = _region_columns(np.asarray(mesh.regions).reshape(-1))
-    volume_by_region, edges, edge_length, face_by_region, edge_region_mask = _boxes(
-        points, triangles, neighbors, columns, len(region_ids))
+    triangles = np.asarray(mesh.triangles).reshape(-1, 3)
+    if triangles.dtype not in (np.int32, np.int64):
+        triangles = triangles.astype(np.int64)
+    triangles = np.ascontiguousarray(triangles)
+    twins = getattr(mesh, "twins", None)
+    if twins is None:
+        twins = _twins_from_neighbors(
+            triangles, np.ascontiguousarray(mesh.neighbors(), dtype=np.int64).reshape(-1, 3))
+    twins = np.ascontiguousarray(twins, dtype=triangles.dtype).reshape(-1)
+    regions = np.ascontiguousarray(mesh.regions).reshape(-1)
+    region_ids, keys, lookup, lowest = _region_lookup(regions)
+    n_regions = len(region_ids)
+    n_edges = _count_edges(twins)
+    # Allocated here rather than in the kernel: numpy asks for huge pages on large arrays,
+    # and first-touch page faults would otherwise cost as much as the arithmetic.
+    parts = np.empty((len(triangles), 4))
+    volume_by_region = np.zeros((len(points), n_regions))
+    edges = np.empty((n_edges, 2), triangles.dtype)
+    edge_length = np.empty(n_edges)
+    face_by_region = np.zeros((n_edges, n_regions))
+    edge_region_mask = np.zeros((n_edges, n_regions), np.bool_)
+    _boxes(points, triangles, twins, keys, lookup, lowest, parts, volume_by_region, edges,
+           edge_length, face_by_region, edge_region_mask)
+    _faces_across(twins, parts, face_by_region, edge_region_mask)
+    if n_regions == 1:
+        volume, voronoi_face = volume_by_region[:, 0], face_by_region[:, 0]
+    else:
+        volume, voronoi_face = volume_by_region.sum(axis=1), face_by_region.sum(axis=1)
     return ControlVolumes(
         region_ids=region_ids,
-        volume=volume_by_region.sum(axis=1),
+        volume=volume,
         volume_by_region=volume_by_region,
         edges=edges,
         edge_length=edge_length,
-        voronoi_face=face_by_region.sum(axis=1),
+        voronoi_face=voronoi_face,
         face_by_region=face_by_region,
         edge_region_mask=edge_region_mask,
     )
 
 
-def _region_columns(regions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(sorted unique region ids (k,) int64, column of each triangle's region (m,) int64).
+def _region_lookup(regions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """(sorted region ids (k,) int64, keys (m,), lookup, lowest): triangle t's column is
+    ``lookup[keys[t] - lowest]``.
 
-    Region ids are a few small integers in practice: a bincount over their range is linear,
-    where np.unique would sort a million entries.
+    Region ids are a few small integers in practice, so the keys are the ids themselves and
+    the lookup spans their range; a pathological spread (ids 0 and 10**9) falls back to
+    np.unique, whose inverse gives the columns directly.
     """
-    regions = regions.astype(np.int64, copy=False)
     if len(regions) == 0:
-        return np.zeros(0, np.int64), np.zeros(0, np.int64)
-    lo, hi = int(regions.min()), int(regions.max())
-    if hi - lo > 4 * len(regions) + 1024:
+        return np.zeros(0, np.int64), regions, np.zeros(1, np.int64), 0
+    lowest, highest = int(regions.min()), int(regions.max())
+    if highest - lowest > 4 * len(regions) + 1024:
         ids, columns = np.unique(regions, return_inverse=True)
-        return ids.astype(np.int64), columns.astype(np.int64).reshape(-1)
-    present = np.bincount(regions - lo, minlength=hi - lo + 1) > 0
-    ids = np.flatnonzero(present).astype(np.int64) + lo
-    column_of = np.cumsum(present) - 1
-    return ids, column_of[regions - lo].astype(np.int64)
+        return (ids.astype(np.int64), columns.astype(np.int64).reshape(-1),
+                np.arange(len(ids), dtype=np.int64), 0)
+    present = _present(regions, lowest, highest - lowest + 1)
+    ids = np.flatnonzero(present).astype(np.int64) + lowest
+    return ids, regions, np.cumsum(present) - 1, lowest
 
 
 @njit(cache=True)
-def _boxes(points, triangles, neighbors, columns, n_regions):
-    """The kernel of :func:`control_volumes`: one pass over the triangles.
+def _present(regions, lowest, span):
+    present = np.zeros(span, np.bool_)
+    for t in range(regions.shape[0]):
+        present[regions[t] - lowest] = True
+    return present
 
-    An edge is numbered when first met from the side with no neighbour or the lower triangle
-    id; its other side (a higher triangle id) finds that number on the neighbour's half-edge
-    running the other way.
-    """
-    n_triangles = triangles.shape[0]
-    n_vertices = points.shape[0]
-    edge_of = np.empty((n_triangles, 3), np.int64)
-    edges = np.empty((3 * n_triangles, 2), np.int64)
-    edge_length = np.empty(3 * n_triangles)
-    face = np.zeros((3 * n_triangles, n_regions))
-    mask = np.zeros((3 * n_triangles, n_regions), np.bool_)
-    volume = np.zeros((n_vertices, n_regions))
+
+@njit(cache=True)
+def _count_edges(twins):
+    """Edges are counted, and numbered, at their owner half-edge: the one without a twin or
+    the lower-numbered of the two."""
     n_edges = 0
-    for t in range(n_triangles):
-        column = columns[t]
+    for e in range(twins.shape[0]):
+        tw = twins[e]
+        n_edges += (tw < 0) | (tw > e)
+    return n_edges
+
+
+@njit(cache=True)
+def _twins_from_neighbors(triangles, neighbors):
+    twins = np.full(3 * triangles.shape[0], -1, np.int64)
+    for t in range(triangles.shape[0]):
         for k in range(3):
+            nb = neighbors[t, k]
+            if nb < 0:
+                continue
             i = triangles[t, k]
             j = triangles[t, (k + 1) % 3]
-            o = triangles[t, (k + 2) % 3]
-            nb = neighbors[t, k]
-            if nb < 0 or t < nb:
-                e = n_edges
-                n_edges += 1
-                edges[e, 0] = min(i, j)
-                edges[e, 1] = max(i, j)
-                dx = points[j, 0] - points[i, 0]
-                dy = points[j, 1] - points[i, 1]
-                edge_length[e] = np.sqrt(dx * dx + dy * dy)
-            else:
-                e = -1
-                for kk in range(3):
-                    if triangles[nb, kk] == j and triangles[nb, (kk + 1) % 3] == i:
-                        e = edge_of[nb, kk]
-                if e < 0:
-                    raise ValueError("neighbors do not match the triangles")
-            edge_of[t, k] = e
-            ux = points[i, 0] - points[o, 0]
-            uy = points[i, 1] - points[o, 1]
-            wx = points[j, 0] - points[o, 0]
-            wy = points[j, 1] - points[o, 1]
-            cot = (ux * wx + uy * wy) / (ux * wy - uy * wx)
-            length = edge_length[e]
-            face[e, column] += 0.5 * length * cot
-            mask[e, column] = True
-            half = 0.125 * length * length * cot
-            volume[i, column] += half
-            volume[j, column] += half
-    return (volume, edges[:n_edges].copy(), edge_length[:n_edges].copy(),
-            face[:n_edges].copy(), mask[:n_edges].copy())
+            for kk in range(3):
+                if triangles[nb, kk] == j and triangles[nb, (kk + 1) % 3] == i:
+                    twins[3 * t + k] = 3 * nb + kk
+            if twins[3 * t + k] < 0:
+                raise ValueError("the neighbours do not match the triangles")
+    return twins
+
+
+@njit(cache=True, inline="always")
+def _own_edge(e, i, j, length, part, column, twins, edges, edge_length, face, mask, n_edges):
+    """Record half-edge e's edge if e owns it (see _count_edges); the next edge number."""
+    tw = twins[e]
+    if 0 <= tw < e:
+        return n_edges
+    edges[n_edges, 0] = min(i, j)
+    edges[n_edges, 1] = max(i, j)
+    edge_length[n_edges] = length
+    face[n_edges, column] = part
+    mask[n_edges, column] = True
+    return n_edges + 1
+
+
+@njit(cache=True)
+def _boxes(points, triangles, twins, keys, lookup, lowest, parts, volume, edges, edge_length,
+           face, mask):
+    """First pass, over the triangles: each corner's box into ``volume``, each edge's face part
+    into ``parts[t, k]`` (with the triangle's column in ``parts[t, 3]``), and each edge with
+    its own side's part, at its owner half-edge."""
+    n_edges = 0
+    for t in range(triangles.shape[0]):
+        column = lookup[keys[t] - lowest]
+        a = triangles[t, 0]
+        b = triangles[t, 1]
+        c = triangles[t, 2]
+        abx = points[b, 0] - points[a, 0]
+        aby = points[b, 1] - points[a, 1]
+        bcx = points[c, 0] - points[b, 0]
+        bcy = points[c, 1] - points[b, 1]
+        cax = points[a, 0] - points[c, 0]
+        cay = points[a, 1] - points[c, 1]
+        # cot(angle at c) = (a - c).(b - c) / cross(a - c, b - c), and the cross product is
+        # twice the area whichever corner it is taken at.
+        inverse = 1.0 / (abx * bcy - aby * bcx)
+        l0 = np.sqrt(abx * abx + aby * aby)
+        l1 = np.sqrt(bcx * bcx + bcy * bcy)
+        l2 = np.sqrt(cax * cax + cay * cay)
+        h0 = -0.5 * l0 * (cax * bcx + cay * bcy) * inverse
+        h1 = -0.5 * l1 * (abx * cax + aby * cay) * inverse
+        h2 = -0.5 * l2 * (bcx * abx + bcy * aby) * inverse
+        parts[t, 0] = h0
+        parts[t, 1] = h1
+        parts[t, 2] = h2
+        parts[t, 3] = column
+        # |e|/2 * h/2 to each end of the edge: corner a gets edges ab and ca.
+        q0 = 0.25 * l0 * h0
+        q1 = 0.25 * l1 * h1
+        q2 = 0.25 * l2 * h2
+        volume[a, column] += q0 + q2
+        volume[b, column] += q0 + q1
+        volume[c, column] += q1 + q2
+        n_edges = _own_edge(3 * t, a, b, l0, h0, column, twins, edges, edge_length, face, mask,
+                            n_edges)
+        n_edges = _own_edge(3 * t + 1, b, c, l1, h1, column, twins, edges, edge_length, face,
+                            mask, n_edges)
+        n_edges = _own_edge(3 * t + 2, c, a, l2, h2, column, twins, edges, edge_length, face,
+                            mask, n_edges)
+
+
+@njit(cache=True)
+def _faces_across(twins, parts, face, mask):
+    """Second pass, over the owner half-edges in the same order: add the twin side's part."""
+    n_edges = 0
+    for e in range(twins.shape[0]):
+        tw = twins[e]
+        if 0 <= tw < e:
+            continue
+        if tw >= 0:
+            t = tw // 3
+            column = int(parts[t, 3])
+            face[n_edges, column] += parts[t, tw - 3 * t]
+            mask[n_edges, column] = True
+        n_edges += 1
 
 
 def corner_quads(mesh, vertices=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
