@@ -384,7 +384,7 @@ def _chain(open_curves: list[Curve], path: str) -> list[Curve]:
             meeting = ends.get(v, [])
             if len(meeting) != 2:
                 break
-            k = meeting[0] if meeting[1] in seen or meeting[0] not in seen else meeting[1]
+            k = meeting[1] if meeting[0] == order[-1] else meeting[0]
             if k in seen:
                 break
             curve = candidates[k]

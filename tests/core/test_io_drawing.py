@@ -15,7 +15,10 @@ import textwrap
 
 import numpy as np
 import pytest
-from meshcheck import check_mesh
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from meshcheck import check_mesh, polygon_area
+from strategies import star
 
 import meshcore
 from meshcore import cli
@@ -261,6 +264,39 @@ def test_svg_paths_with_arcs_subpaths_and_rounded_rects(tmp_path):
     # Two subpaths of one path: two loops, nested, one material (no "hole" label).
     assert areas[ids["ring"]] == pytest.approx(16, rel=1e-12)
     assert areas[ids["closed"]] == pytest.approx(2, rel=1e-12)
+
+
+@settings(max_examples=20, deadline=None)
+@given(data=st.data(), with_hole=st.booleans(), fmt=st.sampled_from(["svg", "dxf"]))
+def test_random_nested_polygons_mesh_to_their_areas(tmp_path_factory, data, with_hole, fmt):
+    """A star-shaped outline holding a ring material, maybe with a hole in it."""
+    outer = star(data.draw, data.draw(st.integers(3, 16)), 0.6, 1.0)
+    ring = star(data.draw, data.draw(st.integers(3, 12)), 0.3, 0.5)
+    hole = star(data.draw, data.draw(st.integers(3, 8)), 0.1, 0.2) if with_hole else None
+    shapes = [("outer", outer), ("ring", ring)] + ([("hole", hole)] if with_hole else [])
+    directory = tmp_path_factory.mktemp("random")
+    if fmt == "svg":
+        body = "\n".join(f'<polygon class="{label}" points="'
+                         + " ".join(f"{x!r},{-y!r}" for x, y in points) + '"/>'
+                         for label, points in shapes)
+        path = _svg(directory, body)
+    else:
+        def draw(msp, _):
+            for label, points in shapes:
+                msp.add_lwpolyline(points, close=True, dxfattribs={"layer": label})
+
+        path = _dxf(directory, draw)
+    geometry, mesh = _mesh(path, min_angle=0)
+    # The vertices are those drawn, exactly (SVG's y flipped back).
+    drawn = sorted(p for _, points in shapes for p in points)
+    assert sorted(map(tuple, geometry.vertices.tolist())) == drawn
+    ids = dict(zip(geometry.region_names, geometry.region_ids.tolist()))
+    areas = _areas(mesh)
+    inner = abs(polygon_area(hole)) if with_hole else 0.0
+    assert areas[ids["outer"]] == pytest.approx(abs(polygon_area(outer))
+                                                - abs(polygon_area(ring)), abs=1e-9)
+    assert areas[ids["ring"]] == pytest.approx(abs(polygon_area(ring)) - inner, abs=1e-9)
+    assert set(areas) == {ids["outer"], ids["ring"]}
 
 
 def test_the_bundled_example_drawings_mesh_alike():
