@@ -351,6 +351,7 @@ class LayerStack(QtCore.QObject):
 
     changed = QtCore.Signal()
     legendChanged = QtCore.Signal()
+    message = QtCore.Signal(str)
 
     def __init__(self, view_box: pg.ViewBox, parent=None):
         super().__init__(parent)
@@ -713,10 +714,12 @@ class LayerStack(QtCore.QObject):
         elif key == "voronoi":
             self.voronoi_item.set_segments(data.voronoi_edges)
             layer.data = {"edges": data.voronoi_edges}
-        elif key == "cv-all":
-            self._draw_all_boxes(data)
-        elif key == "cv-cursor":
-            self._draw_cursor_box(data)
+        elif key in ("cv-all", "cv-cursor"):
+            try:
+                (self._draw_all_boxes if key == "cv-all" else self._draw_cursor_box)(data)
+            except Exception as error:  # noqa: BLE001 - reported; the other layers still draw
+                self._clear(key)
+                self.message.emit(f"Cannot draw the control volumes: {error}")
 
     # -- control volumes ----------------------------------------------------------------------
     def hover(self, x: float, y: float) -> None:
@@ -901,5 +904,5 @@ class LayerStack(QtCore.QObject):
 
 
 MESH_LAYERS = ("fill-region", "fill-quality", "small-angles", "boundary-obtuse",
-               "interface-obtuse", "mesh", "voronoi", "cv-all", "cv-cursor", "constrained",
-               "all-centres", "boundary-centres")
+               "interface-obtuse", "mesh", "voronoi", "constrained", "all-centres",
+               "boundary-centres", "cv-all", "cv-cursor")

@@ -89,6 +89,7 @@ class MainWindow(QtWidgets.QMainWindow):
         self.document.dirtyChanged.connect(lambda _dirty: self._update_title())
         self.canvas.mouseMoved.connect(self._show_coordinates)
         self.canvas.mouseMoved.connect(self.layers.hover)
+        self.layers.message.connect(self.show_message)
         self.stepper.meshChanged.connect(self._stepper_mesh)
         self.stepper.peeked.connect(self._stepper_peek)
         self.stepper.message.connect(self.show_message)

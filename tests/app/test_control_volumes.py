@@ -297,3 +297,24 @@ def test_open_dialog_lists_every_geometry_reader(monkeypatch):
     text = dialogs.geometry_filter((".poly", ".dxf", ".xyz"))
     assert text.split(";;") == ["Geometries (*.poly *.dxf *.xyz)", "Triangle poly (*.poly)",
                                 "DXF drawing (*.dxf)", "XYZ file (*.xyz)"]
+
+
+def test_a_core_failure_is_reported_not_raised(qtbot, window, monkeypatch):
+    from app import mesh_data
+
+    def broken(mesh):
+        raise ValueError("neighbors do not match the triangles")
+
+    monkeypatch.setattr(mesh_data, "control_volumes", broken)
+    for key in ("cv-all", "cv-cursor"):
+        switch(qtbot, window, key)
+    mesh = two_materials(window)
+    hover(qtbot, window, 4, 5.6)
+    assert "Cannot draw the control volumes: neighbors do not match" in (
+        window.message_label.text())
+    layers = window.layers.layers
+    assert layers["cv-all"].data == {} and layers["cv-cursor"].data == {}
+    assert window.layers.cv_all_item.path().isEmpty()
+    # The other layers are drawn all the same.
+    assert layers["mesh"].data["n_triangles"] == mesh.n_triangles
+    assert len(layers["boundary-centres"].data["triangles"]) > 0
