@@ -258,7 +258,10 @@ def geometry_from_curves(curves: list[Curve], path: str, *, tolerance: float | N
     temporary = _temporary_cdt(vertices, segments, owners, curves, loop_keys, path)
     seeds = _face_seeds(temporary)
     areas = np.array([abs(_signed_area(vertices[loop.indices])) for loop in loops])
-    face_loop = _innermost(seeds, [vertices[loop.indices] for loop in loops], areas)
+    holds = np.column_stack([_inside(seeds, vertices[loop.indices]) for loop in loops])
+    _require_nesting(holds, seeds, loops, path)
+    face_loop = np.where(holds.any(axis=1),
+                         np.argmin(np.where(holds, areas, np.inf), axis=1), -1)
 
     holes, region_points, region_ids, region_names = [], [], [], []
     for seed, k in zip(seeds, face_loop, strict=True):
@@ -458,6 +461,23 @@ def _temporary_cdt(vertices, segments, owners, curves, loop_keys, path):
         raise _error(first, path, f"crosses {curves[crossing[1]].where} at {where}: loops "
                      "may touch or nest, not cross")
     return mesh
+
+
+def _require_nesting(holds: np.ndarray, seeds: np.ndarray, loops: list[Curve],
+                     path: str) -> None:
+    """Loops may nest or lie apart, not overlap: no two may each hold a face the other lacks
+    while both hold a third. (Loops that cross between vertices were caught by the CDT; this
+    catches those that cross where a vertex of one lies on the other.)"""
+    inside = holds.astype(np.int64)
+    both = inside.T @ inside
+    only = inside.T @ (1 - inside)
+    overlap = (both > 0) & (only > 0) & (only.T > 0)
+    if overlap.any():
+        a, b = (int(k) for k in np.argwhere(overlap)[0])
+        x, y = seeds[int(np.argmax(holds[:, a] & holds[:, b]))]
+        raise _error(loops[a], path, f"overlaps {loops[b].where} (both hold ({x:.6g}, "
+                     f"{y:.6g})) without one holding the other: loops may touch or nest, "
+                     "not cross")
 
 
 def _distance_to_segments(point, a, b) -> np.ndarray:

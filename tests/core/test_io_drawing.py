@@ -342,6 +342,12 @@ def _crossing(msp, _):
     msp.add_lwpolyline([(1, 1), (3, 1), (3, 3), (1, 3)], close=True)
 
 
+def _crossing_at_vertices(msp, _):
+    msp.add_lwpolyline([(0, 0), (2, 0), (2, 2), (0, 2)], close=True)
+    # Crosses the square only where its own vertices lie on the square's edges.
+    msp.add_lwpolyline([(1, -1), (3, -1), (3, 1), (2, 1), (1, 1), (1, 0)], close=True)
+
+
 def _bow_tie(msp, _):
     msp.add_lwpolyline([(0, 0), (3, 3), (3, 0), (0, 2)], close=True)
 
@@ -371,6 +377,8 @@ def _flat_loop(msp, _):
 
 BAD_DXF = [
     ("crossing loops", _crossing, r"LWPOLYLINE #\w+ on layer '0' crosses LWPOLYLINE #\w+"),
+    ("crossing at vertices", _crossing_at_vertices,
+     r"LWPOLYLINE #\w+ on layer '0' overlaps LWPOLYLINE #\w+ on layer '0' \(both hold"),
     ("bow tie", _bow_tie, r"LWPOLYLINE #\w+ on layer '0' crosses itself at \(1.2, 1.2\)"),
     ("no loop", _line_only, "no closed loop"),
     ("line outside", _line_outside, r"LINE #\w+ on layer '0' lies outside every region"),
