@@ -336,7 +336,9 @@ def _split_at_vertices(curves: list[Curve], vertices: np.ndarray, tolerance: flo
 
     Then an edge that two entities share in part becomes segments they share in full.
     """
-    lo, hi = vertices.min(axis=0), vertices.max(axis=0)
+    # Vertices sorted by x: the candidates for an edge are a slice, found by bisection.
+    by_x = np.argsort(vertices[:, 0], kind="stable")
+    xs = vertices[by_x, 0]
     for curve in curves:
         indices = curve.indices
         n = len(indices)
@@ -346,10 +348,9 @@ def _split_at_vertices(curves: list[Curve], vertices: np.ndarray, tolerance: flo
             out.append(int(a))
             pa, pb = vertices[a], vertices[b]
             box_lo, box_hi = np.minimum(pa, pb) - tolerance, np.maximum(pa, pb) + tolerance
-            if (box_lo > hi).any() or (box_hi < lo).any():
-                continue
-            near = np.flatnonzero(((vertices >= box_lo) & (vertices <= box_hi)).all(axis=1))
-            near = near[(near != a) & (near != b)]
+            near = by_x[np.searchsorted(xs, box_lo[0]):np.searchsorted(xs, box_hi[0], "right")]
+            y = vertices[near, 1]
+            near = near[(y >= box_lo[1]) & (y <= box_hi[1]) & (near != a) & (near != b)]
             if not len(near):
                 continue
             ab = pb - pa
@@ -468,7 +469,7 @@ def _require_nesting(holds: np.ndarray, seeds: np.ndarray, loops: list[Curve],
     """Loops may nest or lie apart, not overlap: no two may each hold a face the other lacks
     while both hold a third. (Loops that cross between vertices were caught by the CDT; this
     catches those that cross where a vertex of one lies on the other.)"""
-    inside = holds.astype(np.int64)
+    inside = holds.astype(np.float64)  # floats, for BLAS: the counts stay exact
     both = inside.T @ inside
     only = inside.T @ (1 - inside)
     overlap = (both > 0) & (only > 0) & (only.T > 0)
