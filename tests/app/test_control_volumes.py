@@ -9,7 +9,7 @@ import numpy as np
 import pyqtgraph as pg
 import pytest
 from conftest import SQUARE, draw
-from PySide6 import QtCore
+from PySide6 import QtCore, QtGui
 
 from app import document as doc_ops
 from meshcore import quality, voronoi
@@ -21,13 +21,18 @@ LEFT = QtCore.Qt.MouseButton.LeftButton
 
 def hover(qtbot, window, x, y):
     """A real mouse move over the canvas to data point (x, y). pyqtgraph's scene drops moves
-    closer together than its rate limit allows, so this one waits that long first."""
+    closer together than its rate limit allows, so this one waits that long first; and a
+    move to where the pointer already is (an earlier test left it there) is no move."""
     canvas = window.canvas
     rate = pg.getConfigOption("mouseRateLimit")
-    qtbot.wait(int(1000 / rate) + 5 if rate > 0 else 0)
+    pause = int(1000 / rate) + 5 if rate > 0 else 0
+    target = canvas.data_to_viewport(x, y)
+    if QtGui.QCursor.pos() == canvas.viewport().mapToGlobal(target):
+        qtbot.mouseMove(canvas.viewport(), target + QtCore.QPoint(3, 3))
+    qtbot.wait(pause)
     reported = []
     canvas.mouseMoved.connect(lambda *xy: reported.append(xy))
-    qtbot.mouseMove(canvas.viewport(), canvas.data_to_viewport(x, y))
+    qtbot.mouseMove(canvas.viewport(), target)
     pixel = canvas.pixel_size()
     assert reported and np.hypot(reported[-1][0] - x, reported[-1][1] - y) < 2 * pixel
 
