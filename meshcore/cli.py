@@ -5,7 +5,11 @@
     leppmesh                                  open the app
     leppmesh gui [--example NAME] [--open FILE] [--steps N] [--screenshot FILE.png]
     leppmesh mesh INPUT -o OUTPUT [--min-angle DEG] [--max-area A] [--max-points N]
-                  [--stats FILE.json] [--quiet] [--debug]
+                  [--stats FILE.json] [--edges FILE.csv] [--quiet] [--debug]
+
+``mesh`` also writes the Voronoi control volume of every vertex as point data
+(``control_volume``, and ``control_volume_region_<id>`` per region), and with ``--edges``
+the edge table of the box method (:mod:`meshcore.control_volumes`).
 
 Exit codes: 0 success; 1 internal error (a bug: the message says so, ``--debug`` shows the
 traceback); 2 bad input or bad usage (one line ``leppmesh: <file>:<line>: <problem>`` on
@@ -20,6 +24,7 @@ numpy, meshio and the compiled kernels load only once a command needs them.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import sys
 import time
@@ -89,6 +94,11 @@ def build_parser() -> argparse.ArgumentParser:
                       "target, lepp, ...)")
     mesh.add_argument("--stats", metavar="FILE.json",
                       help="write the quality statistics of each stage to FILE.json")
+    mesh.add_argument("--edges", metavar="FILE.csv",
+                      help="write the box-method edge table to FILE.csv: columns i,j,length,"
+                      "voronoi_face,region, one row per edge and region it borders (an "
+                      "interface edge has two rows) with that region's part of the edge's "
+                      "Voronoi face; i < j are 0-based vertex numbers in OUTPUT's order")
     mesh.add_argument("-q", "--quiet", action="store_true",
                       help="no warnings, progress or table")
     mesh.add_argument("--debug", action="store_true", help="show tracebacks of errors")
@@ -180,7 +190,9 @@ def _mesh(args) -> int:
         raise InputError("the statistics file must end in .json", args.stats)
     if args.trace is not None and os.path.splitext(args.trace)[1].lower() != ".jsonl":
         raise InputError("the trace file must end in .jsonl", args.trace)
-    for path in (args.output, args.stats, args.trace):
+    if args.edges is not None and os.path.splitext(args.edges)[1].lower() != ".csv":
+        raise InputError("the edge table must end in .csv", args.edges)
+    for path in (args.output, args.stats, args.trace, args.edges):
         if path is not None:
             directory = os.path.dirname(os.path.abspath(path))
             if not os.path.isdir(directory):
@@ -220,13 +232,38 @@ def _mesh(args) -> int:
         for repair in mesh.repairs:
             sys.stderr.write(f"warning: {repair.message}\n")
 
+    from .control_volumes import control_volumes
+
     started = time.perf_counter()
-    try:
-        io.write_mesh(mesh, args.output, geometry=geometry)
-    except OSError as error:
-        # Reported under the name the user gave, not that of the temporary file.
-        raise InputError(f"cannot write the mesh: {error.strerror or error}",
-                         args.output) from None
+    boxes = control_volumes(mesh)
+    seconds["control_volumes"] = time.perf_counter() - started
+    negative = int(boxes.negative_face_mask().sum())
+    if negative and not args.quiet:
+        sys.stderr.write(f"warning: {negative} of {len(boxes.edges)} edges have a negative "
+                         "Voronoi face (obtuse angles opposite boundary or interface edges); "
+                         "the control volumes are written signed\n")
+    point_data = {"control_volume": boxes.volume}
+    for column, region_id in enumerate(boxes.region_ids.tolist()):
+        point_data[f"control_volume_region_{region_id}"] = boxes.volume_by_region[:, column]
+
+    started = time.perf_counter()
+    with contextlib.ExitStack() as pending:
+        # The edge table is renamed into place only once the mesh is written too.
+        if args.edges is not None:
+            from .io._atomic import atomic_paths
+
+            (edges_temporary,) = pending.enter_context(atomic_paths(args.edges))
+            try:
+                _write_edge_table(boxes, edges_temporary)
+            except OSError as error:
+                raise InputError(f"cannot write the edge table: {error.strerror or error}",
+                                 args.edges) from None
+        try:
+            io.write_mesh(mesh, args.output, geometry=geometry, point_data=point_data)
+        except OSError as error:
+            # Reported under the name the user gave, not that of the temporary file.
+            raise InputError(f"cannot write the mesh: {error.strerror or error}",
+                             args.output) from None
     seconds["write"] = time.perf_counter() - started
 
     if trace is not None:
@@ -258,6 +295,18 @@ def _mesh(args) -> int:
             print("inserted: " + ", ".join(f"{k} {v}" for k, v in result.inserted.items()
                                            if v))
     return 0
+
+
+def _write_edge_table(boxes, path: str) -> None:
+    """The --edges CSV: a header, then one row per (edge, region it borders)."""
+    edges, length, face, region = boxes.edge_rows()
+    # "+ 0.0" turns the -0.0 of an exact right angle into 0.0; repr keeps every digit.
+    rows = zip(edges[:, 0].tolist(), edges[:, 1].tolist(), length.tolist(),
+               (face + 0.0).tolist(), region.tolist(), strict=True)
+    with open(path, "w", encoding="utf-8", newline="\n") as handle:
+        handle.write("i,j,length,voronoi_face,region\n")
+        handle.writelines(f"{i},{j},{size!r},{part!r},{region_id}\n"
+                          for i, j, size, part, region_id in rows)
 
 
 class _Trace:

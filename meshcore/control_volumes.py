@@ -37,10 +37,15 @@ No circumcentre is computed: ``h`` comes from a dot and a cross product of edge 
 which is stable for large coordinates and gives ``h = 0`` (to rounding) at a right angle.
 
 On a Delaunay mesh with no obtuse angle opposite a boundary or interface edge (the meshes
-``mesh_geometry`` makes by default) the corners of a vertex piece together its true Voronoi
-cell clipped to each region: every box is positive, every face non-negative, and the boxes
-tile the domain. On other meshes (``--no-nonobtuse``, a bare triangulation) the same sums are
-still defined but signed: a face or a per-region box can come out negative.
+``mesh_geometry`` makes by default) every face is non-negative (each side's part on a
+constrained edge, both sides together on a free one), so every box is positive, and the
+boxes tile the domain and each region. They are then the vertices' Voronoi cells clipped to
+each region, with one exception that is the box method's choice: where a vertex across a
+narrow slit of the outside (or across an interface) lies inside the diametral circle of a
+constrained edge, the plain Voronoi cell of that vertex reaches over into the other side,
+while its box stays on its own side of the edge. On other meshes (``--no-nonobtuse``, a bare
+triangulation) the same sums are still defined but signed: a face or a per-region box can
+come out negative.
 
 Two passes of a numba kernel do it: over the triangles (boxes, and each edge's own side),
 then over the edges (the other side's part of the face), about 0.1 s for 1.4 million
@@ -86,12 +91,14 @@ class ControlVolumes:
     edge_region_mask: np.ndarray
 
     def edge_rows(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """One row per (edge, region it borders), ordered by edge then region id.
+        """One row per (edge, region it borders), sorted by i, then j, then region id.
 
         Returns (edges (r, 2) int, edge_length (r,), face (r,) that region's part of the
         Voronoi face, region (r,) int64 id). An edge's parts sum to its total face.
         """
         e, column = np.nonzero(self.edge_region_mask)
+        order = np.lexsort((column, self.edges[e, 1], self.edges[e, 0]))
+        e, column = e[order], column[order]
         return (self.edges[e], self.edge_length[e], self.face_by_region[e, column],
                 self.region_ids[column])
 
