@@ -48,7 +48,7 @@ triangulation) the same sums are still defined but signed: a face or a per-regio
 come out negative.
 
 Two passes of a numba kernel do it: over the triangles (boxes, and each edge's own side),
-then over the edges (the other side's part of the face), about 0.1 s for 1.4 million
+then over the edges (the other side's part of the face): about 0.15 s for 1.4 million
 triangles, most of it waiting on memory; :func:`corner_quads` gives the quadrilaterals for
 drawing.
 """
