@@ -445,9 +445,12 @@ def test_random_polygons_equal_the_exact_voronoi_cells(case):
     mesh = mesh_geometry(geometry, min_angle=20, stats=False, max_points=200_000).mesh
     if mesh.n_vertices > 50:
         return  # the exact oracle is quadratic in rationals: keep it to small meshes
-    # Where a vertex encroaches on a boundary edge from across a slit, the plain Voronoi cell
-    # reaches across (see the next test): those vertices are left out.
-    check_against_exact(mesh, except_vertices={v for e in encroachments(mesh) for v in e})
+    # Where a vertex encroaches on a constrained edge from across a slit, its plain Voronoi
+    # cell reaches across and takes from the cells there (see the next test): such meshes
+    # are the box method's, not the plain Voronoi diagram's, and are left out.
+    if encroachments(mesh):
+        return
+    check_against_exact(mesh)
 
 
 def test_across_a_slit_the_box_stops_at_the_boundary():
