@@ -5,26 +5,40 @@ extension  geometry                                 mesh
 =========  =======================================  ============================================
 ``.poly``  read, write (Triangle's .poly)           (written as part of ``.ele``)
 ``.node``  read (points only)                       (written as part of ``.ele``)
+``.dxf``   read (a drawing, through ezdxf)
+``.svg``   read (a drawing)
 ``.json``  read, write (the project format)         read, write (the project format's "mesh")
 ``.vtu``                                            read, write (VTK XML, through meshio)
 ``.msh``                                            read, write (Gmsh 2.2 binary, meshio)
 ``.ele``                                            read, write (Triangle's .node/.ele/.poly)
 =========  =======================================  ============================================
 
+Every mesh format also keeps *point data*, named arrays with one value per vertex (see
+:func:`write_mesh` and :func:`read_mesh_with_data`).
+
 Each format lives in its own module: :mod:`.poly`, :mod:`.project_json`,
-:mod:`.meshio_bridge`. Every writer is atomic (:mod:`._atomic`): a file is written whole, or
-the destination keeps what it held. Every reader raises :class:`~meshcore.errors.InputError`
-on bad input, naming the file and, for the text formats, the line.
+:mod:`.meshio_bridge`, :mod:`.dxf` and :mod:`.svg` (whose rules for turning a drawing into
+loops, regions, holes and interfaces are in :mod:`.drawing`). Every writer is atomic
+(:mod:`._atomic`): a file is written whole, or the destination keeps what it held. Every
+reader raises :class:`~meshcore.errors.InputError` on bad input, naming the file and, for the
+text formats, the line (for drawings, the entity).
 """
 
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 from ..errors import InputError
 from ..geometry import Geometry
 
-GEOMETRY_READERS = (".poly", ".node", ".json")
+if TYPE_CHECKING:
+    import numpy as np
+
+    from ..mesh import Mesh
+
+GEOMETRY_READERS = (".poly", ".node", ".json", ".dxf", ".svg")
 GEOMETRY_WRITERS = (".json", ".poly")
 MESH_FORMATS = (".vtu", ".msh", ".ele", ".json")
 
@@ -32,6 +46,7 @@ __all__ = [
     "read_geometry",
     "write_geometry",
     "read_mesh",
+    "read_mesh_with_data",
     "write_mesh",
     "mesh_format",
     "GEOMETRY_READERS",
@@ -55,7 +70,7 @@ def mesh_format(path: str | os.PathLike) -> str:
 
 
 def read_geometry(path: str | os.PathLike, *, check: bool = True) -> Geometry:
-    """The geometry in ``path`` (.poly, .node or .json).
+    """The geometry in ``path`` (.poly, .node, .json, or a .dxf or .svg drawing).
 
     With ``check`` (the default) the geometry is also checked (:meth:`Geometry.check`), so a
     geometry no mesher can accept fails here, naming its line. The app passes
@@ -66,6 +81,14 @@ def read_geometry(path: str | os.PathLike, *, check: bool = True) -> Geometry:
         from .project_json import read_geometry_json
 
         return read_geometry_json(path, check=check)
+    if extension == ".dxf":
+        from .dxf import read_dxf
+
+        return read_dxf(path, check=check)
+    if extension == ".svg":
+        from .svg import read_svg
+
+        return read_svg(path, check=check)
     from .poly import read_node, read_poly
 
     return (read_poly if extension == ".poly" else read_node)(path, check=check)
@@ -85,29 +108,38 @@ def write_geometry(geometry: Geometry, path: str | os.PathLike) -> None:
 
 
 def write_mesh(mesh, path: str | os.PathLike, *, geometry: Geometry | None = None,
-               stats: dict | None = None) -> None:
+               stats: dict | None = None, point_data: Mapping | None = None) -> None:
     """Write ``mesh`` to ``path``; the extension decides the format (see the module's table).
 
     ``geometry`` is stored with the mesh in .json, and gives Gmsh its region names in .msh.
     ``stats`` (a JSON-able dict) is stored in .json only.
+
+    ``point_data`` maps a name to an ``(n_vertices,)`` array of integers or floats, written
+    by every format: .vtu point data, .msh ``$NodeData`` views, the ``"point_data"`` object
+    of the .json mesh, the vertex attributes of the .node file (named in a comment). Names
+    are a letter or ``_`` then letters, digits, ``_``, ``-``, ``.``; values finite. Wrong
+    point data raise :class:`ValueError` before anything is written.
     """
     extension = mesh_format(path)
+    from ._point_data import check_point_data
+
+    point_data = check_point_data(point_data, mesh.n_vertices)
     if extension == ".json":
         from .project_json import write_project
 
-        write_project(path, geometry=geometry, mesh=mesh, stats=stats)
+        write_project(path, geometry=geometry, mesh=mesh, stats=stats, point_data=point_data)
     elif extension == ".vtu":
         from .meshio_bridge import write_vtu
 
-        write_vtu(mesh, path)
+        write_vtu(mesh, path, point_data=point_data)
     elif extension == ".msh":
         from .meshio_bridge import write_msh
 
-        write_msh(mesh, path, geometry=geometry)
+        write_msh(mesh, path, geometry=geometry, point_data=point_data)
     else:
         from .poly import write_triangle_mesh
 
-        write_triangle_mesh(mesh, path)
+        write_triangle_mesh(mesh, path, point_data=point_data)
 
 
 def read_mesh(path: str | os.PathLike):
@@ -115,15 +147,25 @@ def read_mesh(path: str | os.PathLike):
 
     Region ids, segment markers and vertex markers come back as they were written.
     """
+    return read_mesh_with_data(path)[0]
+
+
+def read_mesh_with_data(path: str | os.PathLike) -> tuple[Mesh, dict[str, np.ndarray]]:
+    """The mesh in ``path`` and its point data, ``{name: (n_vertices,) array}``.
+
+    Arrays come back int64 or float64 as written, except from .msh, where Gmsh stores doubles:
+    there every array is float64 (integers up to 2**53 exactly). A Triangle .node with
+    attributes but no leppmesh names gives ``attribute_1``, ``attribute_2``, ... (floats).
+    """
     extension = _extension(path, MESH_FORMATS, "read a mesh from")
     if extension == ".json":
-        from .project_json import read_mesh_json
+        from .project_json import read_mesh_json_with_data
 
-        return read_mesh_json(path)
+        return read_mesh_json_with_data(path)
     if extension == ".ele":
-        from .poly import read_triangle_mesh
+        from .poly import read_triangle_mesh_with_data
 
-        return read_triangle_mesh(path)
-    from .meshio_bridge import read_msh, read_vtu
+        return read_triangle_mesh_with_data(path)
+    from .meshio_bridge import read_msh_with_data, read_vtu_with_data
 
-    return (read_vtu if extension == ".vtu" else read_msh)(path)
+    return (read_vtu_with_data if extension == ".vtu" else read_msh_with_data)(path)
