@@ -69,7 +69,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="save a screenshot of the window and quit")
 
     mesh = commands.add_parser("mesh", help="mesh a geometry file",
-                               description="Mesh INPUT (.poly, .node or .json) into OUTPUT "
+                               description="Mesh INPUT (.poly, .node, .json, .dxf or .svg) into OUTPUT "
                                "(.vtu, .msh, .ele or .json; the extension decides).")
     mesh.add_argument("input", metavar="INPUT")
     mesh.add_argument("-o", "--output", metavar="OUTPUT", required=True)
