@@ -32,6 +32,24 @@ def _cos2(min_angle: float) -> float:
     return math.cos(math.radians(min_angle)) ** 2
 
 
+def _expected_triangles(mesh, max_area: float, max_points: int) -> int:
+    """About how many triangles the area limits alone will make, so that the arrays are sized
+    once instead of doubling (and copying) a dozen times on the way. Lepp-centroid at 30
+    degrees leaves about 1.5 triangles per limit's worth of area (1.48 measured on a square
+    with an interface); capped by the point cap."""
+    n_t = mesh.n_triangles
+    if n_t == 0:
+        return 0
+    p = mesh.points
+    t = mesh.triangles
+    area = 0.5 * np.abs((p[t[:, 1], 0] - p[t[:, 0], 0]) * (p[t[:, 2], 1] - p[t[:, 0], 1])
+                        - (p[t[:, 1], 1] - p[t[:, 0], 1]) * (p[t[:, 2], 0] - p[t[:, 0], 0]))
+    limit = np.minimum(mesh.component_max_area, max_area)[mesh._region[:n_t]]
+    with np.errstate(divide="ignore"):
+        expected = float(np.sum(np.where(limit < np.inf, area / limit, 0.0))) * 1.5
+    return int(min(expected, 2.0 * max_points))
+
+
 class Refiner:
     """Lepp-Delaunay refinement of ``mesh`` (a copy is kept; the caller's mesh is untouched).
 
@@ -71,7 +89,10 @@ class Refiner:
         # Area limit per component (its seed's), as the kernels index it.
         self.component_area = np.ascontiguousarray(self.mesh.component_max_area, np.float64)
         m = self.mesh
-        m.reserve(m.n_vertices + 1024, m.n_triangles + 2048)
+        n_expected = _expected_triangles(m, self.params[lepp.PAR_MAX_AREA],
+                                         int(DEFAULT_MAX_POINTS if max_points is None
+                                             else max_points))
+        m.reserve(m.n_vertices + n_expected // 2 + 1024, m.n_triangles + n_expected + 2048)
         self.apex = lepp.small_angle_apexes(m._points, m._tri, m._twin, m._marker,
                                             m.n_vertices, m._vedge, SHELL_ANGLE,
                                             self.params[lepp.PAR_COS2])
