@@ -12,7 +12,7 @@ Two figures, each side measured alternately (ours first on even repetitions), be
 - **in process**: the meshing alone, warm: ``mesh_geometry(g, min_angle=30, max_area=A,
   stats=False)`` against ``triangle.triangulate(pslg, "pq30DAa<A>")``;
 - **whole process**: wall time of ``leppmesh mesh job.poly -o out.vtu --min-angle 30
-  --max-area A`` against ``python triangle_job.py job.poly out.vtu A``, a script that reads the
+  --max-area A`` (which prints its statistics table, here to /dev/null) against ``python triangle_job.py job.poly out.vtu A``, a script that reads the
   same .poly with Triangle's own reader, runs Triangle and writes the VTU with meshio (the
   writer our .vtu goes through too), region ids as cell data. Both start cold, as a user's
   command does, but with numba's kernel cache already filled (``make`` fills it at set-up).
@@ -137,7 +137,7 @@ def whole_process(area: float, reps: int, directory: Path) -> dict:
     script.write_text(TRIANGLE_JOB)
     leppmesh = str(Path(sys.executable).with_name("leppmesh"))
     ours_cmd = [leppmesh, "mesh", str(poly), "-o", str(directory / "ours.vtu"),
-                "--min-angle", "30", "--max-area", repr(area), "--quiet"]
+                "--min-angle", "30", "--max-area", repr(area)]
     theirs_cmd = [sys.executable, str(script), str(poly), str(directory / "triangle.vtu"),
                   area_switch(area)]
     _run_measured(ours_cmd)  # the kernel cache is filled, the files are in the page cache

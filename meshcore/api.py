@@ -57,7 +57,7 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
                   max_area: float | None = None, max_points: int | None = None,
                   stats: bool = True, progress=None, stop_after: int | None = None,
                   trace=None, lepp_point: str = "centroid",
-                  nonobtuse: bool = True) -> MeshResult:
+                  nonobtuse: bool = True, expected: bool | None = None) -> MeshResult:
     """Constrained Delaunay triangulation, then Lepp-Delaunay refinement, then (unless
     ``nonobtuse`` is False) the postprocess that removes every obtuse angle opposite a
     boundary or interface edge, keeping the angle threshold as it goes.
@@ -68,7 +68,9 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
     whether work was left); ``trace(record)`` is called with the event record of each
     insertion (see :meth:`meshcore.refine.Refiner.step`), which runs the same loop one step at
     a time. ``lepp_point`` is "centroid" (default) or "midpoint" (the paper's), see
-    :class:`meshcore.refine.Refiner`. Raises
+    :class:`meshcore.refine.Refiner`. ``expected`` (default: as ``stats``) also computes the
+    paper's expected postprocess insertions for the Lepp-stage mesh (``result.expected``),
+    which costs about as much as the statistics themselves. Raises
     :class:`~meshcore.errors.InputError` for bad input, and
     :class:`~meshcore.errors.PointLimitError` (carrying the mesh so far) at the point cap.
     """
@@ -99,9 +101,10 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
     def lepp_done(r):
         result.seconds["lepp"] = time.perf_counter() - started
         if stats:
+            result.stages["lepp"] = stage_row(r.mesh, min_angle)
+        if stats if expected is None else expected:
             from .quality import postprocess_bounds
 
-            result.stages["lepp"] = stage_row(r.mesh, min_angle)
             result.expected = postprocess_bounds(r.mesh)
 
     refiner.on_lepp_done = lepp_done

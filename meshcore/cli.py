@@ -216,7 +216,10 @@ def _mesh(args) -> int:
                                max_points=args.max_points, progress=progress,
                                stop_after=args.stop_after, trace=trace,
                                lepp_point=args.lepp_point,
-                               nonobtuse=not args.no_nonobtuse)
+                               nonobtuse=not args.no_nonobtuse,
+                               # Statistics only for the table printed or the file asked for.
+                               stats=not args.quiet or args.stats is not None,
+                               expected=args.stats is not None)
     except PointLimitError as error:
         # Keep what was reached: write it, say so, and exit 3.
         stopped = error

@@ -1,0 +1,58 @@
+"""``python -m meshcore.warmup``: compile every kernel into numba's cache, once, at set-up.
+
+numba compiles a kernel the first time it is called and keeps the machine code in its cache
+(``__pycache__`` beside the sources). Compiling all of them takes a minute or more; loading
+them from the cache takes a fraction of a second. ``make`` runs this after installing, so the
+first ``leppmesh mesh`` and the first app session start at full speed. It runs the paths the
+command line, the API and the app take, on a small bundled example, in a temporary directory.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from pathlib import Path
+
+
+def warm_up() -> float:
+    """Run every compiled path once; returns the seconds it took."""
+    from . import Geometry, delaunay, triangulate
+    from .cli import main
+    from .control_volumes import control_volumes, corner_quads
+    from .examples import example_path
+    from .quality import angle_histogram, stage_row
+    from .refine import Refiner
+    from .voronoi import boundary_centres, voronoi_edges
+
+    started = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="leppmesh-warmup-") as directory:
+        out = Path(directory)
+        for name in ("circles", "angles"):
+            code = main(["mesh", str(example_path(name)), "-o", str(out / f"{name}.vtu"),
+                         "--stats", str(out / f"{name}.json"),
+                         "--edges", str(out / f"{name}.csv"), "--quiet"])
+            if code != 0:
+                raise RuntimeError(f"warm-up meshing of {name} failed with exit code {code}")
+    mesh = triangulate(Geometry(vertices=[[0, 0], [1, 0], [1, 1], [0, 1]],
+                                segments=[[0, 1], [1, 2], [2, 3], [3, 0]]), min_angle=0)
+    refiner = Refiner(mesh, min_angle=30, max_area=0.01)
+    for _ in range(3):
+        refiner.peek()
+        refiner.step()
+    refiner.back()
+    refiner.run_to_phase_end()
+    refiner.run_to_end()
+    final = refiner.mesh
+    stage_row(final, 30)
+    angle_histogram(final)
+    control_volumes(final)
+    corner_quads(final)
+    corner_quads(final, [0, 1])
+    voronoi_edges(final)
+    boundary_centres(final)
+    delaunay([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.3, 0.3]])
+    return time.perf_counter() - started
+
+
+if __name__ == "__main__":
+    print(f"compiled kernels are in numba's cache ({warm_up():.1f} s)")
