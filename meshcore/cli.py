@@ -69,8 +69,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="save a screenshot of the window and quit")
 
     mesh = commands.add_parser("mesh", help="mesh a geometry file",
-                               description="Mesh INPUT (.poly, .node, .json, .dxf or .svg) into OUTPUT "
-                               "(.vtu, .msh, .ele or .json; the extension decides).")
+                               description="Mesh INPUT (.poly, .node, .json, .dxf or .svg) "
+                               "into OUTPUT (.vtu, .msh, .ele or .json; the extension "
+                               "decides).")
     mesh.add_argument("input", metavar="INPUT")
     mesh.add_argument("-o", "--output", metavar="OUTPUT", required=True)
     mesh.add_argument("--min-angle", metavar="DEG", type=_number, default=30.0,
