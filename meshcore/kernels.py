@@ -112,12 +112,15 @@ def legalize(points, tri, tw, mk, vedge, stack, sp, flip_log, n_logged, all_side
             continue
         flip(tri, tw, mk, vedge, e)
         n_flips += 1
+        # Growth guarded here so the common path reassigns no array (no reference counting).
         if logging:
-            flip_log = grown_to(flip_log, n_logged + 2)
+            if n_logged + 2 > flip_log.shape[0]:
+                flip_log = grown_to(flip_log, n_logged + 2)
             flip_log[n_logged] = e // 3
             flip_log[n_logged + 1] = f // 3
             n_logged += 2
-        stack = grown_to(stack, sp + 4)
+        if sp + 4 > stack.shape[0]:
+            stack = grown_to(stack, sp + 4)
         # After the flip, t0 = (c, a, d) and t1 = (d, b, c): a->d and d->b face c, the new
         # point when there is one.
         stack[sp] = next_edge(e)

@@ -213,28 +213,39 @@ def needs_work(points, tri, mk, region, t, params, component_area, apex, seg_ape
     """
     cos2 = params[PAR_COS2]
     e0 = 3 * t
+    a = tri[e0]
+    b = tri[e0 + 1]
+    c = tri[e0 + 2]
+    ax = points[a, 0]
+    ay = points[a, 1]
+    bx = points[b, 0]
+    by = points[b, 1]
+    cx = points[c, 0]
+    cy = points[c, 1]
     if cos2 < 1.0:
+        # Squared lengths of edges k = 0, 1, 2 (a->b, b->c, c->a), as _sqlen computes them.
+        len0 = (bx - ax) * (bx - ax) + (by - ay) * (by - ay)
+        len1 = (cx - bx) * (cx - bx) + (cy - by) * (cy - by)
+        len2 = (ax - cx) * (ax - cx) + (ay - cy) * (ay - cy)
+        shortest = e0
+        shortest_len = len0
+        if len1 < shortest_len:
+            shortest = e0 + 1
+            shortest_len = len1
+        if len2 < shortest_len:
+            shortest = e0 + 2
+            shortest_len = len2
         # The smallest angle is opposite the shortest edge: test that one (and any edge tied
         # with it in floating point, whose angle may be the smaller in exact arithmetic).
-        shortest = _shortest_edge(points, tri, t)
-        shortest_len = _sqlen(points, tri, shortest)
         bad = False
-        for k in range(3):
-            e = e0 + k
-            if e != shortest and _sqlen(points, tri, e) != shortest_len:
-                continue
-            # The angle opposite e, at the far corner c.
-            c = tri[prev_edge(e)]
-            a = tri[e]
-            b = tri[next_edge(e)]
-            if angle_below(points[c, 0], points[c, 1], points[a, 0], points[a, 1],
-                           points[b, 0], points[b, 1], cos2):
-                bad = True
-                break
-        n_constrained = 0
-        for k in range(3):
-            if mk[e0 + k] != 0:
-                n_constrained += 1
+        if len0 == shortest_len and angle_below(cx, cy, ax, ay, bx, by, cos2):
+            bad = True
+        elif len1 == shortest_len and angle_below(ax, ay, bx, by, cx, cy, cos2):
+            bad = True
+        elif len2 == shortest_len and angle_below(bx, by, cx, cy, ax, ay, cos2):
+            bad = True
+        # (int() so that numpy booleans add as numbers under NUMBA_DISABLE_JIT too.)
+        n_constrained = int(mk[e0] != 0) + int(mk[e0 + 1] != 0) + int(mk[e0 + 2] != 0)
         if bad and n_constrained >= 2:
             # A boundary-constrained angle below the threshold (both of its edges
             # constrained: an input angle no insertion can improve) leaves the triangle
@@ -243,22 +254,18 @@ def needs_work(points, tri, mk, region, t, params, component_area, apex, seg_ape
                 e = e0 + k
                 if mk[e] == 0 or mk[prev_edge(e)] == 0:
                     continue
-                a = tri[e]
-                b = tri[next_edge(e)]
-                c = tri[prev_edge(e)]
-                if angle_below(points[a, 0], points[a, 1], points[b, 0], points[b, 1],
-                               points[c, 0], points[c, 1], cos2):
+                p = tri[e]
+                q = tri[next_edge(e)]
+                r = tri[prev_edge(e)]
+                if angle_below(points[p, 0], points[p, 1], points[q, 0], points[q, 1],
+                               points[r, 0], points[r, 1], cos2):
                     bad = False
                     break
         if bad and not _spans_narrow_angle(points, tri, mk, shortest, seg_apex):
             return CASE_BAD_ANGLE
     limit = min(component_area[region[t]], params[PAR_MAX_AREA])
     if limit < np.inf:
-        a = tri[e0]
-        b = tri[e0 + 1]
-        c = tri[e0 + 2]
-        area2 = ((points[b, 0] - points[a, 0]) * (points[c, 1] - points[a, 1])
-                 - (points[b, 1] - points[a, 1]) * (points[c, 0] - points[a, 0]))
+        area2 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
         # Conservative by a hair: a triangle at the limit to rounding is split too.
         if 0.5 * area2 > limit * (1.0 - 1e-12):
             return CASE_TOO_LARGE
@@ -288,7 +295,8 @@ def lepp_path(points, tri, tw, mk, t, path):
     n = 0
     entry = -1
     while True:
-        path = grown_to(path, n + 2)
+        if n + 2 > path.shape[0]:
+            path = grown_to(path, n + 2)
         path[n] = t
         n += 1
         # entry is never the longest here: the previous step saw it was not the neighbour's.
@@ -401,24 +409,36 @@ def _push(queue, st, t, tri, case):
 @njit(cache=True, inline="always")
 def _push_to(queue, st, t, tri, head_slot, tail_slot, case):
     """Append triangle ``t`` (row: t, its three vertices, ``case``) to the queue whose ends
-    are ``st[head_slot]``, ``st[tail_slot]``; returns the queue, grown when full (the consumed
-    head is dropped first)."""
+    are ``st[head_slot]``, ``st[tail_slot]``; returns the queue, grown when full."""
+    if st[tail_slot] == queue.shape[0]:
+        queue = _grown_queue(queue, st, head_slot, tail_slot)
+    _append(queue, st, t, tri, tail_slot, case)
+    return queue
+
+
+@njit(cache=True)
+def _grown_queue(queue, st, head_slot, tail_slot):
+    """A longer copy of the queue's live part (the consumed head is dropped)."""
+    head = st[head_slot]
     tail = st[tail_slot]
-    if tail == queue.shape[0]:
-        head = st[head_slot]
-        live = tail - head
-        longer = np.empty((max(2 * live, 64) + 64, QUEUE_WIDTH), np.int32)
-        longer[:live] = queue[head:tail]
-        queue = longer
-        st[head_slot] = 0
-        tail = live
+    live = tail - head
+    longer = np.empty((max(2 * live, 64) + 64, QUEUE_WIDTH), np.int32)
+    longer[:live] = queue[head:tail]
+    st[head_slot] = 0
+    st[tail_slot] = live
+    return longer
+
+
+@njit(cache=True, inline="always")
+def _append(queue, st, t, tri, tail_slot, case):
+    """Append a row to a queue known to have room."""
+    tail = st[tail_slot]
     queue[tail, 0] = t
     queue[tail, 1] = tri[3 * t]
     queue[tail, 2] = tri[3 * t + 1]
     queue[tail, 3] = tri[3 * t + 2]
     queue[tail, 4] = case
     st[tail_slot] = tail + 1
-    return queue
 
 
 @njit(cache=True, inline="always")
@@ -831,8 +851,14 @@ def advance(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue2, para
         e = vedge[v] if inside >= 0 else _fan_start(tw, vedge, v)
         start = e
         while True:
-            queue, queue2 = _check_and_push(points, tri, mk, region, st, queue, queue2,
-                                            params, component_area, apex, seg_apex, e // 3)
+            # Growth is done here, on its rare path, so that the common one passes the
+            # queues without reference counting.
+            if st[ST_TAIL] == queue.shape[0]:
+                queue = _grown_queue(queue, st, ST_HEAD, ST_TAIL)
+            if st[ST_OTAIL] == queue2.shape[0]:
+                queue2 = _grown_queue(queue2, st, ST_OHEAD, ST_OTAIL)
+            _check_and_push(points, tri, mk, region, st, queue, queue2, params,
+                            component_area, apex, seg_apex, e // 3)
             g = tw[prev_edge(e)]
             if g < 0 or g == start:
                 break
@@ -867,12 +893,12 @@ def _split_for_lepp(tri, tw, mk, vedge, region, vmarker, seg_apex, e, v, n_t, st
 @njit(cache=True, inline="always")
 def _check_and_push(points, tri, mk, region, st, queue, queue2, params, component_area, apex,
                     seg_apex, t):
+    """Queue triangle ``t`` where it needs work; both queues must have room for one more."""
     case = needs_work(points, tri, mk, region, t, params, component_area, apex, seg_apex)
     if case != CASE_NONE:
-        queue = _push(queue, st, t, tri, case)
+        _append(queue, st, t, tri, ST_TAIL, case)
     if st[ST_PHASE] > 0 and obtuse_edge(points, tri, mk, t) >= 0:
-        queue2 = _push_to(queue2, st, t, tri, ST_OHEAD, ST_OTAIL, CASE_NONE)
-    return queue, queue2
+        _append(queue2, st, t, tri, ST_OTAIL, CASE_NONE)
 
 
 @njit(cache=True)
