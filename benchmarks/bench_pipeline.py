@@ -13,10 +13,11 @@ Two figures, each side measured alternately (ours first on even repetitions), be
   stats=False)`` against ``triangle.triangulate(pslg, "pq30DAa<A>")``;
 - **whole process**: wall time of ``leppmesh mesh job.poly -o out.vtu --min-angle 30
   --max-area A`` (which prints its statistics table, here to /dev/null) against ``python
-  triangle_job.py job.poly out.vtu A``, a script that reads the same .poly with Triangle's own
-  reader, runs Triangle and writes the VTU with meshio (the writer our .vtu goes through too),
-  region ids as cell data. Both start cold, as a user's command does, but with numba's
-  kernel cache already filled (``make`` fills it at set-up).
+  triangle_job.py job.poly out.vtu A``, a script that reads the same .poly (a few lines of
+  Python: Triangle's own ``triangle.load`` garbles the regions section), runs Triangle and
+  writes the VTU with meshio (the writer our .vtu goes through too), region ids as cell
+  data. Both start cold, as a user's command does, but with numba's kernel cache already
+  filled (``make`` fills it at set-up).
 
 Peak memory is each whole process's maximum resident set size (``wait4``), imports included.
 No thresholds: this prints numbers, it does not judge them.
@@ -44,8 +45,9 @@ import numpy as np  # noqa: E402
 AREAS = {"1e5": 1.6e-5, "4e5": 4e-6, "1e6": 1.6e-6}
 
 TRIANGLE_JOB = '''\
-"""Read a .poly, run Triangle -pq30DAa<A>, write a .vtu with meshio (region ids as cell data)."""
-import os
+"""Read a .poly, run Triangle -pq30DAa<A>, write a .vtu with meshio (region ids as cell data).
+
+The .poly is read here, not with triangle.load, whose reader garbles the regions section."""
 import sys
 
 import meshio
@@ -53,7 +55,23 @@ import numpy as np
 import triangle
 
 poly, out, area = sys.argv[1], sys.argv[2], sys.argv[3]
-pslg = triangle.load(os.path.dirname(poly) or ".", os.path.splitext(os.path.basename(poly))[0])
+with open(poly) as f:
+    rows = [line.split("#")[0].split() for line in f]
+rows = iter([r for r in rows if r])
+n_vertices, _, n_attributes, n_markers = map(int, next(rows))
+vertex_rows = [next(rows) for _ in range(n_vertices)]
+first = int(vertex_rows[0][0])  # numbering from 0 or 1, as the file's first vertex says
+vertices = np.array([r[1:3] for r in vertex_rows], float)
+n_segments, has_markers = map(int, next(rows))
+segments = [next(rows) for _ in range(n_segments)]
+pslg = {"vertices": vertices,
+        "segments": np.array([s[1:3] for s in segments], int) - first,
+        "segment_markers": np.array([s[3:4] or [0] for s in segments], int)}
+for _ in range(int(next(rows)[0])):
+    next(rows)  # holes: the job has none
+regions = [next(rows)[1:5] for _ in range(int(next(rows)[0]))]
+if regions:
+    pslg["regions"] = np.array(regions, float)
 mesh = triangle.triangulate(pslg, "pq30DAa" + area)
 points = np.column_stack([mesh["vertices"], np.zeros(len(mesh["vertices"]))])
 regions = mesh["triangle_attributes"].reshape(-1).astype(np.int32)

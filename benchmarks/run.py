@@ -27,6 +27,7 @@ TITLES = {
     "bench_core": "Meshing core against Triangle (bench_core.py)",
     "bench_app": "App redraw, offscreen (bench_app.py)",
     "bench_stepping": "Stepping against batch (bench_stepping.py)",
+    "bench_pipeline": "The whole job against Triangle -pq30DAa (bench_pipeline.py)",
 }
 
 

@@ -82,3 +82,18 @@ def test_paper_tables_fill(bench):
     doc = "a\n<!-- generated:strip -->\nold\n<!-- end generated:strip -->\nb\n"
     filled = tables.fill(doc, {"strip": blocks["strip"]})
     assert "old" not in filled and "| vertices | 6 | 6 |" in filled
+
+
+def test_pipeline_small(tmp_path):
+    """The whole-job benchmark at a tiny size: both sides mesh the same job and write a .vtu
+    that meshio reads, ours with the regions and control volumes."""
+    meshio = pytest.importorskip("meshio")
+    pipeline = _load("bench_pipeline")
+    inside = pipeline.in_process(1e-3, reps=1)
+    assert inside["triangles ours"] > 0 and inside["triangles triangle"] > 0
+    whole = pipeline.whole_process(1e-3, 1, tmp_path)
+    assert whole["ours"] > 0 and whole["mb ours"] > 0
+    ours = meshio.read(tmp_path / "ours.vtu")
+    theirs = meshio.read(tmp_path / "triangle.vtu")
+    assert "control_volume" in ours.point_data
+    assert sorted(set(theirs.cell_data["region"][0].tolist())) == [1, 2]
