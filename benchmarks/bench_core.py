@@ -594,7 +594,8 @@ def main(argv: list[str] | None = None) -> int:
           "opposite a boundary or interface edge (our statistics on both tools' meshes).\n")
     print(format_quality(quality))
     print("\n### The paper's four examples (min angle 30)\n")
-    print("Ours is the Lepp stage (the nonobtuse postprocess is not built yet). *Our min angle "
+    print("Ours is the Lepp stage, before the nonobtuse postprocess (the final counts are in "
+          "docs/paper-comparison.md). *Our min angle "
           "is over the Lepp-improvable triangles (the paper's convention); Triangle's is over "
           "all triangles, so it includes the input's own small angles.\n")
     print(format_examples(examples))

@@ -177,7 +177,6 @@ def main(argv: list[str] | None = None) -> int:
     args, _ = parser.parse_known_args(argv)
     sizes = ["1e5"] if args.quick else list(AREAS)
     reps = 2 if args.quick else args.reps
-    started = time.perf_counter()
     print("The job: unit square, circular interface (64 segments), one dangling interface "
           "segment, two materials; 30 degrees, area limit A, obtuse angles opposite boundary "
           "and interface edges removed, .vtu written. Peer: Triangle `-pq30DAa<A>`. "
@@ -197,7 +196,6 @@ def main(argv: list[str] | None = None) -> int:
                   f"{whole['ours']:.2f} | {whole['triangle']:.2f} | "
                   f"**{whole['ours'] / whole['triangle']:.2f}** | "
                   f"{whole['mb ours']:.0f} / {whole['mb triangle']:.0f} |", flush=True)
-    print(f"\n(`bench_pipeline.py` took {time.perf_counter() - started:.0f} s in all.)")
     return 0
 
 

@@ -237,8 +237,9 @@ def stage_table(name: str, entry: dict) -> str:
         f"{tri['pq30']['vertices']} (b-obtuse {tri['pq30']['boundary_obtuse']}), "
         f"Triangle -pq30D {tri['pq30D']['vertices']} (b-obtuse "
         f"{tri['pq30D']['boundary_obtuse']}); the paper's final mesh has "
-        f"{PAPER[name]['final'][0]}. Our Lepp stage inserted "
-        + ", ".join(f"{v} ({k})" for k, v in entry["inserted"].items())
+        f"{PAPER[name]['final'][0]}. In all (Lepp stage and postprocess) we inserted "
+        + ", ".join(f"{v} ({k})" for k, v in entry["inserted"].items()
+                    if k != "expected" and v)
         + (", placed at: " + ", ".join(f"{v} {k}" for k, v in sorted(entry["where"].items()))
            if entry.get("where") else "") + ".",
     ]
