@@ -35,6 +35,7 @@ Refiner calls whose budget the core can overrun (see run_steps_exactly) go throu
 from __future__ import annotations
 
 import inspect
+import time
 
 from PySide6 import QtCore, QtGui, QtWidgets
 
@@ -72,8 +73,11 @@ def describe(event: dict | None) -> str:
 # this many steps Back goes to the worker thread too.
 BACK_IN_THREAD_AFTER = 20_000
 # Insertions between two progress reports of a run in the worker. The compiled loop holds the
-# GIL, so this bounds how long the GUI thread waits (about 10 ms at 4000).
-RUN_CHUNK = 4000
+# GIL, so this bounds how long the GUI thread waits (about 10 ms at 8000).
+RUN_CHUNK = 8000
+# After each chunk the worker sleeps this long (seconds), so that the GUI thread surely gets
+# the GIL: a bare release is often won back by the worker before the GUI thread wakes.
+GUI_TURN = 0.001
 
 
 def _accepts(function, name: str) -> bool:
@@ -173,6 +177,12 @@ class RunJob(QtCore.QThread):
     def cancel(self) -> None:
         self._cancel = True
 
+    def _progress(self, n_inserted: int, n_vertices: int) -> None:
+        self.progressed.emit(int(n_inserted), int(n_vertices))
+        # The compiled chunks hold the GIL; handing it over here, between chunks, is what
+        # lets the GUI thread run (and see Cancel) while the worker refines.
+        time.sleep(GUI_TURN)
+
     def run(self) -> None:
         r = self.refiner
         start = r.n_inserted
@@ -180,8 +190,7 @@ class RunJob(QtCore.QThread):
         try:
             if self.how in ("end", "phase"):
                 kwargs = {"chunk": RUN_CHUNK} if _accepts(r.run_to_end, "chunk") else {}
-                kwargs.update(progress=lambda n, n_v: self.progressed.emit(int(n), int(n_v)),
-                              cancel=lambda: self._cancel)
+                kwargs.update(progress=self._progress, cancel=lambda: self._cancel)
                 if self.how == "phase":
                     run_to_phase_end_exactly(r, self.boundary, **kwargs)
                 else:

@@ -282,7 +282,9 @@ def test_step_without_a_session_starts_one(qtbot, window):
 
 def test_long_run_in_the_worker_keeps_the_window_responsive_and_cancels(qtbot, window):
     window.min_angle_box.setValue(30.0)
-    window.max_area_box.setValue(0.0005)  # the circles example at about 1e6 triangles
+    # The circles example at about 2.5e6 triangles: a run long enough (seconds) to be
+    # cancelled midway, however fast the compiled loop gets.
+    window.max_area_box.setValue(0.0002)
     assert window.open_example("circles")
     stepper = window.stepper
     ticks = []
