@@ -4,6 +4,7 @@
 
     leppmesh                                  open the app
     leppmesh gui [--example NAME] [--open FILE] [--steps N] [--screenshot FILE.png]
+                 [--layers KEY,-KEY] [--view X0,Y0,X1,Y1] [--hover X,Y]
     leppmesh mesh INPUT -o OUTPUT [--min-angle DEG] [--max-area A] [--max-points N]
                   [--stats FILE.json] [--edges FILE.csv] [--quiet] [--debug]
 
@@ -67,6 +68,11 @@ def build_parser() -> argparse.ArgumentParser:
     gui.add_argument("--steps", metavar="N", type=_count, help="run N refinement steps")
     gui.add_argument("--screenshot", metavar="FILE.png",
                      help="save a screenshot of the window and quit")
+    gui.add_argument("--layers", metavar="KEY,-KEY",
+                     help="layers to switch on, or off with a leading minus (cv-all,cv-cursor)")
+    gui.add_argument("--view", metavar="X0,Y0,X1,Y1", help="the area to show")
+    gui.add_argument("--hover", metavar="X,Y", help="where the cursor is (for the layers that "
+                     "follow it)")
 
     mesh = commands.add_parser("mesh", help="mesh a geometry file",
                                description="Mesh INPUT (.poly, .node, .json, .dxf or .svg) "

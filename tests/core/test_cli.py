@@ -241,6 +241,10 @@ def test_no_arguments_opens_the_app(monkeypatch):
     assert calls[-1].example is None and calls[-1].open is None
     assert cli.main(["gui", "--example", "spiral", "--steps", "5", "--screenshot", "s.png"]) == 7
     assert (calls[-1].steps, calls[-1].screenshot) == (5, "s.png")
+    assert cli.main(["gui", "--layers", "cv-all,-mesh", "--view", "0,0,1,1",
+                     "--hover", "0.5,0.5"]) == 0
+    assert (calls[-1].layers, calls[-1].view, calls[-1].hover) == ("cv-all,-mesh", "0,0,1,1",
+                                                                   "0.5,0.5")
 
 
 def test_without_the_app_gui_says_so_and_exits_0(monkeypatch, capsys):
