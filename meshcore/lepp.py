@@ -202,7 +202,7 @@ def _spans_narrow_angle(points, tri, mk, shortest, seg_apex):
 
 
 @njit(cache=True, inline="always")
-def needs_work(points, tri, mk, region, t, params, component_area, apex, seg_apex):
+def needs_work(points, tri, mk, region, t, params, component_area, seg_apex):
     """CASE_BAD_ANGLE, CASE_TOO_LARGE or CASE_NONE for triangle ``t``.
 
     A triangle with a boundary-constrained angle below the threshold (both of its edges at
@@ -448,20 +448,21 @@ def _room(points, tri, st):
 
 
 @njit(cache=True)
-def seed_queue(points, tri, mk, region, st, queue, params, component_area, apex, seg_apex):
+def seed_queue(points, tri, mk, region, st, queue, params, component_area, seg_apex):
     """Queue every triangle that needs work, in index order. Returns the queue."""
     st[ST_HEAD] = 0
     st[ST_TAIL] = 0
     for t in range(st[ST_NT]):
-        case = needs_work(points, tri, mk, region, t, params, component_area, apex, seg_apex)
+        case = needs_work(points, tri, mk, region, t, params, component_area, seg_apex)
         if case != CASE_NONE:
             queue = _push(queue, st, t, tri, case)
     return queue
 
 
 @njit(cache=True, inline="always")
-def _select(points, tri, mk, region, st, queue, params, component_area, apex, seg_apex):
-    """Make ST_CUR the next target that needs work; returns False when there is none."""
+def _select(tri, st, queue):
+    """Make ST_CUR the next target that needs work (every queued triangle does while it
+    exists, see _push); returns False when there is none."""
     cur = st[ST_CUR]
     if cur >= 0 and _same_triangle(tri, cur, st[ST_CA], st[ST_CB], st[ST_CC]):
         # Unchanged, so it still needs work, for the same reason (see _push).
@@ -743,8 +744,7 @@ def advance(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue2, para
             n_path = 1
             path[0] = t
             terminal = e
-        elif _select(points, tri, mk, region, st, queue, params, component_area, apex,
-                     seg_apex):
+        elif _select(tri, st, queue):
             case = st[ST_CASE]
         elif params[PAR_NONOBTUSE] <= 0.0:
             return DONE, queue, queue2, path, flips, stack
@@ -858,7 +858,7 @@ def advance(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue2, para
             if st[ST_OTAIL] == queue2.shape[0]:
                 queue2 = _grown_queue(queue2, st, ST_OHEAD, ST_OTAIL)
             _check_and_push(points, tri, mk, region, st, queue, queue2, params,
-                            component_area, apex, seg_apex, e // 3)
+                            component_area, seg_apex, e // 3)
             g = tw[prev_edge(e)]
             if g < 0 or g == start:
                 break
@@ -891,10 +891,10 @@ def _split_for_lepp(tri, tw, mk, vedge, region, vmarker, seg_apex, e, v, n_t, st
 
 
 @njit(cache=True, inline="always")
-def _check_and_push(points, tri, mk, region, st, queue, queue2, params, component_area, apex,
+def _check_and_push(points, tri, mk, region, st, queue, queue2, params, component_area,
                     seg_apex, t):
     """Queue triangle ``t`` where it needs work; both queues must have room for one more."""
-    case = needs_work(points, tri, mk, region, t, params, component_area, apex, seg_apex)
+    case = needs_work(points, tri, mk, region, t, params, component_area, seg_apex)
     if case != CASE_NONE:
         _append(queue, st, t, tri, ST_TAIL, case)
     if st[ST_PHASE] > 0 and obtuse_edge(points, tri, mk, t) >= 0:

@@ -113,7 +113,7 @@ class Refiner:
         self.flips = np.zeros(256, np.int32)
         self.stack = np.zeros(256, np.int32)
         self.queue = lepp.seed_queue(m._points, m._tri, m._marker, m._region, self.st,
-                                     self.queue, self.params, self.component_area, self.apex,
+                                     self.queue, self.params, self.component_area,
                                      m._vertex_apex)
         self.checkpoint_every = 256
         self._checkpoints = []
