@@ -18,10 +18,10 @@ The steps, each a compiled kernel over the half-edge arrays:
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from .errors import GeometryError, MeshingError
 from .geometry import Geometry
+from .jit import njit
 from .kernels import (
     IN_TRIANGLE,
     LOCATE_FAILED,

@@ -58,7 +58,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+
+from .jit import njit
 
 __all__ = ["ControlVolumes", "control_volumes", "corner_quads"]
 

@@ -9,8 +9,8 @@ The same source runs under ``NUMBA_DISABLE_JIT=1``.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from .jit import njit
 from .predicates import incircle, orient2d
 from .topology import next_edge, prev_edge
 

@@ -34,8 +34,8 @@ from __future__ import annotations
 from fractions import Fraction
 
 import numpy as np
-from numba import njit, objmode
 
+from .jit import interpreted, njit
 from .kernels import find_edge, grown_to, insert_in_triangle, legalize, split_edge
 from .predicates import orient2d
 from .topology import next_edge, prev_edge
@@ -151,6 +151,7 @@ def _shortest_edge(points, tri, t):
     return shortest
 
 
+@interpreted("boolean(float64, float64, float64, float64, float64, float64, float64)")
 def _angle_below_exact(ax, ay, bx, by, cx, cy, cos2):
     """Exact: is the angle at a, between ab and ac, below the threshold with cos^2 = cos2?"""
     ax, ay, bx, by, cx, cy = (Fraction(v) for v in (ax, ay, bx, by, cx, cy))
@@ -183,9 +184,7 @@ def angle_below(ax, ay, bx, by, cx, cy, cos2):
         return False
     if lhs < rhs * (1.0 - 1e-12):
         return False
-    with objmode(below="boolean"):
-        below = _angle_below_exact(ax, ay, bx, by, cx, cy, cos2)
-    return below
+    return _angle_below_exact(ax, ay, bx, by, cx, cy, cos2)
 
 
 @njit(cache=True)
@@ -483,6 +482,7 @@ def _select(tri, st, queue):
     return False
 
 
+@interpreted("boolean(float64, float64, float64, float64, float64, float64)")
 def _obtuse_exact(ax, ay, bx, by, cx, cy):
     """Exact: is the angle at c, between ca and cb, above 90 degrees?"""
     ax, ay, bx, by, cx, cy = (Fraction(v) for v in (ax, ay, bx, by, cx, cy))
@@ -503,10 +503,8 @@ def obtuse_opposite(points, a, b, c):
         return True
     if dot > 1e-12 * scale:
         return False
-    with objmode(obtuse="boolean"):
-        obtuse = _obtuse_exact(points[a, 0], points[a, 1], points[b, 0], points[b, 1],
-                               points[c, 0], points[c, 1])
-    return obtuse
+    return _obtuse_exact(points[a, 0], points[a, 1], points[b, 0], points[b, 1],
+                         points[c, 0], points[c, 1])
 
 
 @njit(cache=True, inline="always")

@@ -29,9 +29,10 @@ Over- and underflow, which plain expansion arithmetic does not survive:
   ``2**-450`` (orient2d) or ``2**-200`` (incircle, about 6e-61) times the largest one of the
   call, whatever their absolute scale (1e-300 and 1e300 included).
 - Coordinates spread wider than that (a 5e-324 next to a 1.0, say) fall back to rational
-  arithmetic in Python (``fractions``, through numba's ``objmode``): slow, but exact, and
-  practically never needed. So the sign is exact for any finite doubles; Shewchuk's code, which
-  has neither the scaling nor the fallback, can be wrong there.
+  arithmetic in Python (``fractions``, called from compiled code through
+  :func:`meshcore.jit.interpreted`): slow, but exact, and practically never needed. So the
+  sign is exact for any finite doubles; Shewchuk's code, which has neither the scaling nor the
+  fallback, can be wrong there.
 
 Only the sign is guaranteed. The magnitude is approximate: the exact stage gives it to a
 relative 1e-15 or so (saturating at +-inf and +-5e-324 rather than losing the sign); the
@@ -49,9 +50,10 @@ import math
 from fractions import Fraction
 
 import numpy as np
-from numba import njit, objmode
 
 from meshcore.errors import InputError
+
+from .jit import interpreted, njit
 
 # Half an ulp of 1.0: the relative error of one rounded operation (Shewchuk's epsilon).
 _EPSILON = 2.0**-53
@@ -295,12 +297,14 @@ def _saturated_float(value):
     return result if result != 0.0 else direction * _SMALLEST_SUBNORMAL
 
 
+@interpreted("float64(float64, float64, float64, float64, float64, float64)")
 def _orient2d_rational(ax, ay, bx, by, cx, cy):
     """orient2d in rational arithmetic (plain Python; the fallback for wide-spread input)."""
     ax, ay, bx, by, cx, cy = map(Fraction, (ax, ay, bx, by, cx, cy))
     return _saturated_float((ax - cx) * (by - cy) - (ay - cy) * (bx - cx))
 
 
+@interpreted("float64(float64, float64, float64, float64, float64, float64, float64, float64)")
 def _incircle_rational(ax, ay, bx, by, cx, cy, dx, dy):
     """incircle in rational arithmetic (plain Python; the fallback for wide-spread input)."""
     ax, ay, bx, by, cx, cy, dx, dy = map(Fraction, (ax, ay, bx, by, cx, cy, dx, dy))
@@ -342,9 +346,7 @@ def orient2d_exact(ax, ay, bx, by, cx, cy):
     shift = _scale_shift(largest)
     smallest = _smallest_nonzero_magnitude((ax, ay, bx, by, cx, cy))
     if math.ldexp(smallest, shift) < _ORIENT2D_SMALLEST:
-        with objmode(result="float64"):
-            result = _orient2d_rational(ax, ay, bx, by, cx, cy)
-        return result
+        return _orient2d_rational(ax, ay, bx, by, cx, cy)
     work = np.empty(_ORIENT_WORK)
     # work[0:12]: the determinant; work[12:32]: scratch of _orientation_expansion.
     n = _orientation_expansion(
@@ -397,9 +399,7 @@ def incircle_exact(ax, ay, bx, by, cx, cy, dx, dy):
     shift = _scale_shift(largest)
     smallest = _smallest_nonzero_magnitude((ax, ay, bx, by, cx, cy, dx, dy))
     if math.ldexp(smallest, shift) < _INCIRCLE_SMALLEST:
-        with objmode(result="float64"):
-            result = _incircle_rational(ax, ay, bx, by, cx, cy, dx, dy)
-        return result
+        return _incircle_rational(ax, ay, bx, by, cx, cy, dx, dy)
     ax = math.ldexp(ax, shift)
     ay = math.ldexp(ay, shift)
     bx = math.ldexp(bx, shift)

@@ -31,7 +31,7 @@ opposite it is ``triangles[t, (k + 2) % 3]``.
 
 from __future__ import annotations
 
-from numba import njit
+from .jit import njit
 
 
 @njit(cache=True, inline="always")

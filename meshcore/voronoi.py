@@ -25,7 +25,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+
+from .jit import njit
 
 INSIDE_TRIANGLE = 0
 INSIDE_REGION = 1

@@ -1,0 +1,364 @@
+"""Compiled kernels without numba's start-up: the ahead-of-time module when it is fresh, numba's
+JIT otherwise. The kernel modules decorate with :func:`njit` from here, not from numba.
+
+Loading numba and its cached kernels costs a whole command about 0.7 s. :mod:`meshcore.aot`
+compiles the kernels that Python code calls (its ``EXPORTS``) with ``numba.pycc`` into the
+extension module ``meshcore._aot``, from the very same source, and records a digest of the
+files it was built from. At the first kernel import this module decides, once per process:
+
+- **AOT**: ``meshcore._aot`` loads and its digest matches the current sources (so an edited
+  kernel never runs stale code). :func:`njit` then returns a :class:`Kernel`, a plain Python
+  object that calls the module's export when the arguments have exactly the types it was
+  compiled for, and numba is never imported;
+- **JIT** otherwise (no module, a stale or broken one, ``LEPPMESH_AOT=0``, or
+  ``NUMBA_DISABLE_JIT=1``): :func:`njit` is numba's own, with its options (``cache=True``,
+  ``inline="always"``, explicit signatures) as written.
+
+An AOT process switches to the JIT for good, by :func:`require_jit`, the first time
+
+- a kernel is called from Python with arguments no export matches (a kernel that is not
+  exported, other dtypes, a non-contiguous or read-only array);
+- numba types a :class:`Kernel` (numba code calls one: ``_numba_type_`` below);
+- any code calls :func:`require_jit` itself.
+
+The switch imports numba, makes each kernel's dispatcher, and rebinds every module global
+that holds a :class:`Kernel` (``from .kernels import legalize`` included) to its dispatcher:
+numba resolves a callee through its caller's globals when it compiles the caller, and inlines
+it (``inline="always"``) only when it finds a real dispatcher there. From then on the
+kernels are numba's dispatchers, exactly as in a JIT process.
+
+**Numba code of your own that calls meshcore's kernels** (a module that defines a structref,
+say, and calls ``lepp.advance`` from an ``@njit`` function) should call :func:`require_jit`
+before importing them::
+
+    from meshcore import jit
+    jit.require_jit()
+    from meshcore.lepp import advance   # now numba's dispatcher
+
+Without it, it still works (typing a :class:`Kernel` switches to the JIT and hands numba the
+dispatcher), but the kernels it references directly are not inlined.
+
+A :class:`Kernel` kept elsewhere (``from meshcore.lepp import advance`` in a module loaded
+before the switch, a reference in a list) still works after it: called from Python it calls
+the dispatcher, and numba typing it gets the dispatcher.
+
+Compiled code that must call back into the interpreter (the exact rational fallbacks of the
+predicates, say) uses :func:`interpreted` instead of numba's ``objmode``: pycc refuses an
+``objmode`` block in an exported function, and one in a function it calls crashes the module
+when it runs (its numba environment is missing there).
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import importlib
+import importlib.util
+import os
+import sys
+import threading
+from pathlib import Path
+
+import numpy as np
+
+PACKAGE_DIR = Path(__file__).resolve().parent
+
+# Set by _decide(): "aot" or "jit".
+_mode: str | None = None
+# Every Kernel made so far, in definition order, and every interpreted function.
+_kernels: list[Kernel] = []
+_interpreted: list[tuple] = []
+# The loaded meshcore._aot in AOT mode.
+_aot_module = None
+# Held while the process decides or switches (the app calls kernels from a worker thread).
+_lock = threading.RLock()
+
+
+def _env_flag(name: str, default: int) -> int:
+    """An integer environment setting, read the way numba reads its own (``int(value)``)."""
+    value = os.environ.get(name, "").strip()
+    try:
+        return int(value) if value else default
+    except ValueError:
+        return default
+
+
+def numba_identity() -> bytes:
+    """Bytes that change with the installed numba (its version file), found without importing
+    it; empty when numba is not installed."""
+    spec = importlib.util.find_spec("numba")
+    if spec is None or not spec.submodule_search_locations:
+        return b""
+    version_file = Path(list(spec.submodule_search_locations)[0]) / "_version.py"
+    try:
+        return version_file.read_bytes()
+    except OSError:
+        return b""
+
+
+def source_digest(files: list[str], root: Path = PACKAGE_DIR) -> str:
+    """SHA-256 over the named package files (paths relative to ``root``, the package) and
+    numba's identity: what the AOT module's machine code was made from."""
+    digest = hashlib.sha256()
+    for name in sorted(files):
+        digest.update(name.encode() + b"\0")
+        try:
+            digest.update((root / name).read_bytes())
+        except OSError:
+            digest.update(b"<missing>")
+        digest.update(b"\0")
+    digest.update(numba_identity())
+    return digest.hexdigest()
+
+
+def load_aot():
+    """The ``meshcore._aot`` module if it loads and was built from the current sources, else
+    None (never raises: any failure means the JIT)."""
+    try:
+        _aot = importlib.import_module(f"{__package__}._aot")
+    except Exception:
+        return None
+    try:
+        files = _aot.source_files().split(",")
+        if _aot.source_digest() != source_digest(files):
+            return None
+    except Exception:
+        return None
+    return _aot
+
+
+def _decide() -> str:
+    global _mode, _aot_module
+    if _mode is None:
+        with _lock:
+            if _mode is None:
+                if _env_flag("NUMBA_DISABLE_JIT", 0) or not _env_flag("LEPPMESH_AOT", 1):
+                    _mode = "jit"
+                else:
+                    _aot_module = load_aot()
+                    _mode = "jit" if _aot_module is None else "aot"
+    return _mode
+
+
+def mode() -> str:
+    """``"aot"`` while the kernels run from ``meshcore._aot``, ``"jit"`` once (or when) they
+    are numba's dispatchers."""
+    return _decide()
+
+
+def njit(*args, **options):
+    """numba's ``njit``, with the same arguments; in an AOT process, a :class:`Kernel`."""
+    if _decide() == "jit":
+        import numba
+
+        return numba.njit(*args, **options)
+    if args and callable(args[0]):
+        return Kernel(args[0], args[1:], options)
+    return lambda function: Kernel(function, args, options)
+
+
+class Kernel:
+    """A kernel in an AOT process: calls the matching export of ``meshcore._aot``, or switches
+    the process to numba (see the module docstring) and calls the dispatcher."""
+
+    def __init__(self, py_func, numba_args, numba_options):
+        functools.update_wrapper(self, py_func)
+        self.py_func = py_func
+        self._numba_args = numba_args
+        self._numba_options = numba_options
+        self._exports = None      # [(argument checks, compiled function)], bound on first call
+        self.dispatcher = None    # numba's, once the process has switched
+        _kernels.append(self)
+
+    def __call__(self, *args, **kwargs):
+        if self.dispatcher is None:
+            if self._exports is None:
+                self._exports = _bound_exports(self.py_func)
+            if not kwargs:
+                for checks, compiled in self._exports:
+                    if len(args) == len(checks) and all(map(_accepts, checks, args)):
+                        return compiled(*args)
+            _record_miss(self.py_func, args)
+            require_jit()
+        return self.dispatcher(*args, **kwargs)
+
+    @property
+    def _numba_type_(self):
+        # numba asks for this when it types a Kernel: some numba code calls it.
+        require_jit()
+        from numba.core import types
+
+        return types.Dispatcher(self.dispatcher)
+
+    def _make_dispatcher(self, numba):
+        self.dispatcher = numba.njit(*self._numba_args, **self._numba_options)(self.py_func)
+
+    def __repr__(self):
+        return f"<meshcore kernel {self.py_func.__module__}.{self.py_func.__qualname__}>"
+
+
+def require_jit() -> None:
+    """Make every kernel numba's dispatcher from now on (a no-op in a JIT process): imports
+    numba, makes the dispatchers, registers the interpreted functions and rebinds the
+    globals of every loaded module that hold a :class:`Kernel`. Called before any kernel
+    module is imported, it just keeps the process on the JIT (the AOT module is not loaded)."""
+    global _mode
+    if _mode == "jit":
+        return
+    with _lock:
+        if _mode is None:
+            _mode = "jit"
+        if _mode == "jit":
+            return
+        import numba
+
+        for kernel in _kernels:
+            kernel._make_dispatcher(numba)
+        for entry in _interpreted:
+            _register_interpreted(*entry)
+        _mode = "jit"
+        for module in list(sys.modules.values()):
+            namespace = getattr(module, "__dict__", None)
+            if not isinstance(namespace, dict):
+                continue
+            for name, value in list(namespace.items()):
+                if isinstance(value, Kernel):
+                    namespace[name] = value.dispatcher
+
+
+# -- matching arguments to the exports --------------------------------------------------------
+
+_SCALARS = {"int64": (int,), "float64": (float,), "boolean": (bool,)}
+# numpy's flag bits: C-contiguous, aligned, writeable (what numba's typeof calls "C", mutable,
+# aligned: anything else is another numba type, hence another compiled function).
+_C_ALIGNED_WRITEABLE = 0x0001 | 0x0100 | 0x0400
+
+
+def parse_argument_type(text: str):
+    """A check for one argument type in numba's notation, the subset the exports use:
+    ``int64``, ``float64``, ``boolean`` or ``<dtype>[::1]`` / ``<dtype>[:, ::1]`` (C arrays)."""
+    text = text.replace(" ", "")
+    if "[" not in text:
+        python_type = _SCALARS[text][0]
+        numpy_type = {"int64": np.int64, "float64": np.float64, "boolean": np.bool_}[text]
+        return ("scalar", (python_type, numpy_type))
+    dtype, dims = text.split("[", 1)
+    if not dims.endswith("::1]"):
+        raise ValueError(f"only C-contiguous arrays are exported, not {text!r}")
+    ndim = dims.count(":") - 1
+    return ("array", (np.dtype("bool" if dtype == "boolean" else dtype), ndim))
+
+
+def _accepts(check, value) -> bool:
+    """Whether numba's typeof(value) is the type ``check`` stands for."""
+    kind, spec = check
+    if kind == "array":
+        dtype, ndim = spec
+        return (type(value) is np.ndarray and value.ndim == ndim and value.dtype == dtype
+                and value.flags.num & _C_ALIGNED_WRITEABLE == _C_ALIGNED_WRITEABLE)
+    python_type, numpy_type = spec
+    kind_of_value = type(value)
+    if kind_of_value is numpy_type:
+        return True
+    if kind_of_value is not python_type:
+        return False
+    # numba types a Python int outside int64 as uint64 (or not at all).
+    return python_type is not int or -(2**63) <= value < 2**63
+
+
+def _bound_exports(py_func):
+    """[(argument checks, compiled function)] of the exports of ``py_func`` in the module."""
+    from .aot import export_name, exports_of
+
+    bound = []
+    for index, argument_types in enumerate(exports_of(py_func.__module__, py_func.__name__)):
+        compiled = getattr(_aot_module, export_name(py_func.__module__, py_func.__name__, index))
+        bound.append(([parse_argument_type(t) for t in argument_types], compiled))
+    return bound
+
+
+# Calls no export served, as "module.kernel(numba types)", when LEPPMESH_AOT_MISSES names a
+# file to append them to (the instrumentation that keeps meshcore.aot.EXPORTS complete).
+def _record_miss(py_func, args) -> None:
+    path = os.environ.get("LEPPMESH_AOT_MISSES")
+    if not path:
+        return
+    import numba
+
+    types = ", ".join(str(numba.typeof(a)) for a in args)
+    with open(path, "a") as out:
+        out.write(f"{py_func.__module__}.{py_func.__name__}({types})\n")
+
+
+# -- calling the interpreter from compiled code -----------------------------------------------
+
+
+def interpreted(signature: str):
+    """Declare a module-level Python function callable from compiled kernels, where it runs in
+    the interpreter: numba's ``objmode`` for one call, in a form ``numba.pycc`` compiles too.
+
+    ``signature`` is numba's, e.g. ``"boolean(float64, float64)"``; compiled callers convert
+    their arguments to it. Python callers, and kernels under ``NUMBA_DISABLE_JIT=1``, just
+    call the function. In compiled code the call holds the GIL, finds the function by module
+    and name, and lets an exception it raises propagate out of the kernel.
+    """
+
+    def declare(function):
+        if "." in function.__qualname__:
+            raise TypeError(f"{function.__qualname__} must be a module-level function")
+        entry = (function, signature)
+        _interpreted.append(entry)
+        if _decide() == "jit" and not _env_flag("NUMBA_DISABLE_JIT", 0):
+            _register_interpreted(*entry)
+        return function
+
+    return declare
+
+
+def _register_interpreted(function, signature: str) -> None:
+    """Teach numba the type of ``function`` and how to call it through the Python C API."""
+    from numba.core import cgutils, sigutils
+    from numba.core.imputils import lower_builtin
+    from numba.core.typing.templates import AbstractTemplate, infer_global
+
+    argument_types, return_type = sigutils.normalize_signature(signature)
+    typed = return_type(*argument_types)
+    module_name, name = function.__module__, function.__qualname__
+
+    # An explicit key: numba's default (the function itself) wants it bound in its module
+    # already, and the decorator runs before that.
+    key = f"meshcore.jit.interpreted:{module_name}.{name}"
+
+    @infer_global(function, typing_key=key)
+    class _Typing(AbstractTemplate):
+        def generic(self, args, kws):
+            return typed
+
+    @lower_builtin(key, *argument_types)
+    def _call(context, builder, sig, args):
+        pyapi = context.get_python_api(builder)
+        gil = pyapi.gil_ensure()
+        module = pyapi.import_module(context.insert_const_string(builder.module, module_name))
+        with cgutils.if_unlikely(builder, cgutils.is_null(builder, module)):
+            pyapi.gil_release(gil)
+            context.call_conv.return_exc(builder)
+        callee = pyapi.object_getattr_string(module, name)
+        pyapi.decref(module)
+        with cgutils.if_unlikely(builder, cgutils.is_null(builder, callee)):
+            pyapi.gil_release(gil)
+            context.call_conv.return_exc(builder)
+        boxed = [pyapi.from_native_value(t, v) for t, v in zip(argument_types, args)]
+        result = pyapi.call_function_objargs(callee, boxed)
+        for obj in boxed:
+            pyapi.decref(obj)
+        pyapi.decref(callee)
+        with cgutils.if_unlikely(builder, cgutils.is_null(builder, result)):
+            pyapi.gil_release(gil)
+            context.call_conv.return_exc(builder)
+        native = pyapi.to_native_value(return_type, result)
+        pyapi.decref(result)
+        with cgutils.if_unlikely(builder, native.is_error):
+            pyapi.gil_release(gil)
+            context.call_conv.return_exc(builder)
+        pyapi.gil_release(gil)
+        return native.value
