@@ -6,14 +6,22 @@ STAMP  := $(VENV)/.installed
 EXAMPLE ?= spiral
 
 
-.PHONY: run test bench lint qt-libs clean
+.PHONY: run test bench lint qt-libs aot clean
 
+# The ahead-of-time kernels (python -m meshcore.aot) spare each command numba's start-up;
+# without a C compiler they are not built, one line says so, and numba's JIT serves.
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[test]'
+	$(PY) -m meshcore.aot || true
 	$(PY) -m meshcore.warmup
 	touch $(STAMP)
+
+# Rebuild the ahead-of-time kernels when a kernel's source changed since they were built (the
+# module's own digest decides, as at run time).
+aot: $(STAMP)
+	@$(PY) -m meshcore.aot --if-stale || true
 
 # Qt needs a few system libraries; say which are missing, and install them when root.
 # QT_PLATFORMS: the platform plugins to check (offscreen for the tests, xcb for the app).
@@ -35,15 +43,15 @@ run: $(STAMP)
 	$(MAKE) --no-print-directory qt-libs QT_PLATFORMS="offscreen xcb"
 	$(VENV)/bin/leppmesh gui --example $(EXAMPLE)
 
-test: qt-libs
+test: qt-libs aot
 	QT_QPA_PLATFORM=offscreen $(PY) -m pytest -q
 	QT_QPA_PLATFORM=offscreen NUMBA_DISABLE_JIT=1 $(PY) -m pytest -q -m nojit
 
-bench: $(STAMP)
+bench: aot
 	$(PY) benchmarks/run.py
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
 
 clean:
-	rm -rf $(VENV) .pytest_cache
+	rm -rf $(VENV) .pytest_cache meshcore/_aot.*

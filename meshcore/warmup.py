@@ -5,6 +5,9 @@ numba compiles a kernel the first time it is called and keeps the machine code i
 them from the cache takes a fraction of a second. ``make`` runs this after installing, so the
 first ``leppmesh mesh`` and the first app session start at full speed. It runs the paths the
 command line, the API and the app take, on a small bundled example, in a temporary directory.
+It runs them on numba's JIT even where the ahead-of-time kernels (:mod:`meshcore.aot`) are
+fresh: the JIT serves whenever those do not (numba code calling the kernels, other argument
+types, a kernel edited since the last build).
 """
 
 from __future__ import annotations
@@ -16,6 +19,9 @@ from pathlib import Path
 
 def warm_up() -> float:
     """Run every compiled path once; returns the seconds it took."""
+    from . import jit
+
+    jit.require_jit()
     from . import Geometry, delaunay, triangulate
     from .cli import main
     from .control_volumes import control_volumes, corner_quads
