@@ -1,0 +1,261 @@
+"""The ahead-of-time kernels (meshcore.aot, meshcore.jit): the same meshes as numba's JIT, no
+numba in a command's process, the JIT whenever the module is stale or cannot serve a call."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from meshcore import aot, jit
+
+ROOT = Path(__file__).resolve().parents[2]
+EXAMPLES = ROOT / "resources" / "examples"
+JOB_AREA = 4e-5  # about 34,000 triangles of the benchmark job (benchmarks/bench_pipeline.py)
+
+# Meshes every case with the API and saves its arrays; prints the kernel mode it ran in and
+# whether numba was loaded. argv: output directory, then "stale" to fake a stale module.
+MESH_CASES = textwrap.dedent("""
+    import json, math, sys
+    from pathlib import Path
+    import numpy as np
+    import meshcore.jit
+    if sys.argv[2:] == ["stale"]:
+        meshcore.jit.source_digest = lambda files, root=None: "edited since the build"
+    sys.path.insert(0, str(Path(%(root)r) / "benchmarks"))
+    from bench_pipeline import job_geometry
+    from meshcore import Geometry, mesh_geometry
+    from meshcore.io import read_geometry
+    cases = {p.name: read_geometry(p) for p in sorted(Path(%(examples)r).iterdir())
+             if p.suffix in (".poly", ".dxf", ".svg")}
+    # A 30-60-90 triangle: its angles sit on the threshold, so the exact (interpreted)
+    # fallbacks of the angle and obtuseness tests run.
+    cases["30-60-90"] = Geometry(vertices=[[0, 0], [math.sqrt(3), 0], [0, 1]],
+                                 segments=[[0, 1], [1, 2], [2, 0]])
+    out = Path(sys.argv[1])
+    for name, geometry in cases.items():
+        mesh = mesh_geometry(geometry, min_angle=30, max_area=0.05 if name == "30-60-90"
+                             else None).mesh
+        np.savez(out / (name + ".npz"), points=mesh.points, triangles=mesh.triangles,
+                 markers=mesh.triangle_edge_markers(), regions=mesh.regions)
+    mesh = mesh_geometry(job_geometry(), min_angle=30, max_area=%(area)r).mesh
+    np.savez(out / "job.npz", points=mesh.points, triangles=mesh.triangles,
+             markers=mesh.triangle_edge_markers(), regions=mesh.regions)
+    print(json.dumps({"mode": meshcore.jit.mode(), "numba": "numba" in sys.modules}))
+""") % {"root": str(ROOT), "examples": str(EXAMPLES), "area": JOB_AREA}
+
+
+def _python(*args, env=None, **kwargs):
+    environment = dict(os.environ, **(env or {}))
+    environment.pop("NUMBA_DISABLE_JIT", None)
+    return subprocess.run([sys.executable, *args], capture_output=True, text=True,
+                          env=environment, timeout=900, **kwargs)
+
+
+@pytest.fixture(scope="module")
+def fresh_aot():
+    if jit.load_aot() is None:
+        pytest.skip("meshcore._aot is missing or stale (make builds it; it needs a C "
+                    "compiler): the AOT-specific tests need it")
+
+
+def _mesh_cases(directory: Path, *extra, env=None) -> dict:
+    directory.mkdir()
+    result = _python("-c", MESH_CASES, str(directory), *extra, env=env)
+    assert result.returncode == 0, result.stderr[-3000:]
+    return json.loads(result.stdout.strip().splitlines()[-1])
+
+
+@pytest.fixture(scope="module")
+def jit_meshes(tmp_path_factory):
+    directory = tmp_path_factory.mktemp("meshes") / "jit"
+    run = _mesh_cases(directory, env={"LEPPMESH_AOT": "0"})
+    assert run == {"mode": "jit", "numba": True}
+    return directory
+
+
+def _assert_same_meshes(left: Path, right: Path) -> None:
+    names = sorted(p.name for p in left.glob("*.npz"))
+    assert len(names) >= 8 and names == sorted(p.name for p in right.glob("*.npz"))
+    for name in names:
+        with np.load(left / name) as a, np.load(right / name) as b:
+            for key in ("points", "triangles", "markers", "regions"):
+                assert a[key].dtype == b[key].dtype and a[key].shape == b[key].shape, (name, key)
+                # Bit for bit: the bytes, so that -0.0 and 0.0 differ too.
+                assert a[key].tobytes() == b[key].tobytes(), (name, key)
+
+
+def test_aot_and_jit_give_bit_identical_meshes(fresh_aot, jit_meshes, tmp_path):
+    run = _mesh_cases(tmp_path / "aot", env={"LEPPMESH_AOT_MISSES": str(tmp_path / "misses")})
+    assert run == {"mode": "aot", "numba": False}
+    assert not (tmp_path / "misses").exists(), (tmp_path / "misses").read_text()
+    _assert_same_meshes(jit_meshes, tmp_path / "aot")
+
+
+def test_a_stale_module_falls_back_to_the_jit_with_the_same_meshes(fresh_aot, jit_meshes,
+                                                                   tmp_path):
+    run = _mesh_cases(tmp_path / "stale", "stale")
+    assert run == {"mode": "jit", "numba": True}
+    _assert_same_meshes(jit_meshes, tmp_path / "stale")
+
+
+def test_the_mesh_command_does_not_import_numba(fresh_aot, tmp_path):
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        from bench_pipeline import job_geometry
+    finally:
+        sys.path.remove(str(ROOT / "benchmarks"))
+    from meshcore.io import write_geometry
+
+    write_geometry(job_geometry(), tmp_path / "job.poly")
+    command = Path(sys.executable).with_name("leppmesh")
+    entry = [str(command)] if command.exists() else [sys.executable, "-m", "meshcore"]
+    environment = dict(os.environ, PYTHONPROFILEIMPORTTIME="1",
+                       LEPPMESH_AOT_MISSES=str(tmp_path / "misses"))
+    environment.pop("NUMBA_DISABLE_JIT", None)
+    result = subprocess.run(
+        [*entry, "mesh", str(tmp_path / "job.poly"), "-o", str(tmp_path / "job.vtu"),
+         "--min-angle", "30", "--max-area", str(JOB_AREA), "--stats", str(tmp_path / "s.json"),
+         "--edges", str(tmp_path / "edges.csv")],
+        capture_output=True, text=True, env=environment, timeout=900)
+    assert result.returncode == 0, result.stderr[-3000:]
+    # -X importtime lists every module imported, one per line ("import time: ... | name").
+    imported = {line.rsplit("|", 1)[-1].strip() for line in result.stderr.splitlines()
+                if line.startswith("import time:")}
+    assert "meshcore.lepp" in imported and "numba" not in imported
+    assert not (tmp_path / "misses").exists(), (tmp_path / "misses").read_text()
+    assert "Final" in result.stdout and (tmp_path / "job.vtu").is_file()
+
+
+def test_numba_code_calling_a_kernel_switches_the_process_to_the_jit(fresh_aot):
+    script = textwrap.dedent("""
+        import sys
+        from meshcore import jit, lepp, topology
+        from meshcore.predicates import orient2d
+        before = (jit.mode(), type(lepp.advance).__name__, "numba" in sys.modules)
+        import numba
+
+        @numba.njit
+        def twice_the_area_and_next(e):
+            return orient2d(0.0, 0.0, 1.0, 0.0, 0.0, 1.0), topology.next_edge(e)
+
+        print(before, twice_the_area_and_next(2), jit.mode(),
+              type(lepp.advance).__name__, type(sys.modules["meshcore.lepp"].legalize).__name__,
+              type(orient2d).__name__)
+    """)
+    result = _python("-c", script)
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert result.stdout.split() == ["('aot',", "'Kernel',", "False)", "(1.0,", "0)", "jit",
+                                     "CPUDispatcher", "CPUDispatcher", "CPUDispatcher"]
+
+
+def test_require_jit_first_makes_the_kernels_dispatchers(fresh_aot):
+    script = textwrap.dedent("""
+        from meshcore import jit
+        jit.require_jit()
+        from meshcore.lepp import advance
+        print(jit.mode(), type(advance).__name__)
+    """)
+    result = _python("-c", script)
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert result.stdout.split() == ["jit", "CPUDispatcher"]
+
+
+def test_a_call_no_export_matches_runs_on_the_jit(fresh_aot):
+    script = textwrap.dedent("""
+        import sys
+        import numpy as np
+        from meshcore import jit
+        from meshcore.predicates import orient2d, orient2d_many
+        exported = orient2d(0.0, 0.0, 1.0, 0.0, 0.0, 1.0)
+        assert jit.mode() == "aot" and "numba" not in sys.modules
+        a = np.array([[0.0, 0.0], [1.0, 1.0]])
+        signs = orient2d_many(a, a[::-1], np.array([[1.0, 0.0], [0.0, 1.0]]))
+        print(exported, signs.tolist(), jit.mode(), "numba" in sys.modules)
+    """)
+    result = _python("-c", script, env={"LEPPMESH_AOT_MISSES": os.devnull})
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert result.stdout.split() == ["1.0", "[-1.0,", "-1.0]", "jit", "True"]
+
+
+def test_the_interpreted_fallbacks_run_compiled_ahead_of_time(fresh_aot):
+    script = textwrap.dedent("""
+        import sys
+        from meshcore import jit
+        from meshcore.predicates import _orient2d_rational, orient2d
+        # Coordinates spread too wide for the expansions: the rational fallback decides.
+        wide = (5e-324, 1e300, -1.0, 2.5, 2.0, 2.0)
+        print(orient2d(*wide) == _orient2d_rational(*wide), jit.mode(), "numba" in sys.modules)
+        try:
+            orient2d(5e-324, float("inf"), 1.0, 1.0, 2.0, 2.0)
+        except OverflowError:
+            print("raised")
+    """)
+    result = _python("-c", script)
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert result.stdout.split() == ["True", "aot", "False", "raised"]
+
+
+def test_numba_disable_jit_keeps_plain_python_kernels():
+    script = ("from meshcore import jit, lepp; "
+              "print(jit.mode(), type(lepp.advance).__name__, type(lepp.angle_below).__name__)")
+    result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                            env=dict(os.environ, NUMBA_DISABLE_JIT="1"), timeout=300)
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert result.stdout.split() == ["jit", "function", "function"]
+
+
+def test_the_digest_changes_when_a_kernel_source_does(tmp_path):
+    files = ["lepp.py", "kernels.py", "jit.py"]
+    for name in files:
+        shutil.copy(jit.PACKAGE_DIR / name, tmp_path / name)
+    assert jit.source_digest(files, tmp_path) == jit.source_digest(files)
+    with open(tmp_path / "lepp.py", "a") as source:
+        source.write("\n# edited\n")
+    assert jit.source_digest(files, tmp_path) != jit.source_digest(files)
+
+
+def test_a_module_that_fails_to_load_means_the_jit(monkeypatch):
+    monkeypatch.setitem(sys.modules, "meshcore._aot", None)  # importing it raises ImportError
+    assert jit.load_aot() is None
+
+
+def test_the_argument_checks_follow_numbas_types():
+    check = jit.parse_argument_type
+    assert jit._accepts(check("int64"), 3) and jit._accepts(check("int64"), np.int64(3))
+    assert not jit._accepts(check("int64"), True)
+    assert not jit._accepts(check("int64"), np.int32(3))
+    assert not jit._accepts(check("int64"), 2**63)
+    assert jit._accepts(check("float64"), 0.5) and not jit._accepts(check("float64"), 1)
+    assert jit._accepts(check("boolean"), False) and not jit._accepts(check("boolean"), 0)
+    rows = check("int32[:, ::1]")
+    a = np.zeros((4, 5), np.int32)
+    assert jit._accepts(rows, a)
+    assert not jit._accepts(rows, a[:, ::2])                     # not contiguous
+    assert not jit._accepts(rows, a.astype(np.int64))             # another dtype
+    assert not jit._accepts(rows, a[0])                           # another ndim
+    frozen = a.copy()
+    frozen.flags.writeable = False
+    assert not jit._accepts(rows, frozen)                         # read-only
+    assert not jit._accepts(check("boolean[::1]"), np.zeros(3, np.int8))
+    assert jit._accepts(check("boolean[::1]"), np.zeros(3, bool))
+
+
+def test_every_export_names_a_kernel_with_as_many_parameters():
+    import importlib
+    import inspect
+
+    for (module, name), signatures in aot.EXPORTS.items():
+        kernel = getattr(importlib.import_module(module), name)
+        n_parameters = len(inspect.signature(kernel.py_func).parameters)
+        for argument_types in signatures:
+            assert len(argument_types) == n_parameters, (module, name)
+            for text in argument_types:
+                jit.parse_argument_type(text)
