@@ -2,7 +2,8 @@
 the nonobtuse-boundary postprocess, over half-edge arrays compiled with numba. No Qt here.
 
 Names are loaded on first use, so ``import meshcore`` stays cheap (numba loads only when a
-kernel is needed).
+kernel is needed, and not even then while the ahead-of-time kernels are fresh: see
+:mod:`meshcore.jit`).
 """
 
 from __future__ import annotations
