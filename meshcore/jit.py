@@ -70,8 +70,10 @@ _kernels: list[Kernel] = []
 _interpreted: list[tuple] = []
 # The loaded meshcore._aot in AOT mode.
 _aot_module = None
-# Held while the process decides or switches (the app calls kernels from a worker thread).
+# Held while the process decides or switches (the app calls kernels from a worker thread);
+# _switching is true while require_jit() runs.
 _lock = threading.RLock()
+_switching = False
 
 
 def _env_flag(name: str, default: int) -> int:
@@ -171,7 +173,7 @@ class Kernel:
         _kernels.append(self)
 
     def __call__(self, *args, **kwargs):
-        if self.dispatcher is None:
+        if _mode != "jit":
             if self._exports is None:
                 self._exports = _bound_exports(self.py_func)
             if not kwargs:
@@ -191,7 +193,20 @@ class Kernel:
         return types.Dispatcher(self.dispatcher)
 
     def _make_dispatcher(self, numba):
-        self.dispatcher = numba.njit(*self._numba_args, **self._numba_options)(self.py_func)
+        # Without the signatures, which numba would compile at once (see require_jit).
+        self.dispatcher = numba.njit(**self._numba_options)(self.py_func)
+
+    def _compile_signatures(self):
+        """What ``numba.njit(signatures)`` does after making the dispatcher."""
+        if not self._numba_args:
+            return
+        from numba.core import typeinfer
+
+        signatures = self._numba_args[0]
+        with typeinfer.register_dispatcher(self.dispatcher):
+            for signature in [signatures] if isinstance(signatures, str) else signatures:
+                self.dispatcher.compile(signature)
+        self.dispatcher.disable_compile()
 
     def __repr__(self):
         return f"<meshcore kernel {self.py_func.__module__}.{self.py_func.__qualname__}>"
@@ -202,33 +217,44 @@ def require_jit() -> None:
     numba, makes the dispatchers, registers the interpreted functions and rebinds the
     globals of every loaded module that hold a :class:`Kernel`. Called before any kernel
     module is imported, it just keeps the process on the JIT (the AOT module is not loaded)."""
-    global _mode
+    global _mode, _switching
     if _mode == "jit":
         return
     with _lock:
         if _mode is None:
             _mode = "jit"
-        if _mode == "jit":
+        if _mode == "jit" or _switching:
+            # _switching: numba, compiling a kernel below, typed a Kernel held somewhere the
+            # rebinding does not reach; its dispatcher exists already.
             return
-        import numba
+        _switching = True
+        try:
+            import numba
 
-        for kernel in _kernels:
-            kernel._make_dispatcher(numba)
-        for entry in _interpreted:
-            _register_interpreted(*entry)
-        _mode = "jit"
-        for module in list(sys.modules.values()):
-            namespace = getattr(module, "__dict__", None)
-            if not isinstance(namespace, dict):
-                continue
-            for name, value in list(namespace.items()):
-                if isinstance(value, Kernel):
-                    namespace[name] = value.dispatcher
+            # Every dispatcher and every global first, compilation last: a kernel with an
+            # explicit signature compiles at once, and its callees must be dispatchers then.
+            for kernel in _kernels:
+                kernel._make_dispatcher(numba)
+            for entry in _interpreted:
+                _register_interpreted(*entry)
+            for module in list(sys.modules.values()):
+                namespace = getattr(module, "__dict__", None)
+                if not isinstance(namespace, dict):
+                    continue
+                for name, value in list(namespace.items()):
+                    if isinstance(value, Kernel):
+                        namespace[name] = value.dispatcher
+            for kernel in _kernels:
+                kernel._compile_signatures()
+            _mode = "jit"
+        finally:
+            _switching = False
 
 
 # -- matching arguments to the exports --------------------------------------------------------
 
-_SCALARS = {"int64": (int,), "float64": (float,), "boolean": (bool,)}
+# The Python and numpy types numba's typeof calls int64, float64 and boolean.
+_SCALARS = {"int64": (int, np.int64), "float64": (float, np.float64), "boolean": (bool, np.bool_)}
 # numpy's flag bits: C-contiguous, aligned, writeable (what numba's typeof calls "C", mutable,
 # aligned: anything else is another numba type, hence another compiled function).
 _C_ALIGNED_WRITEABLE = 0x0001 | 0x0100 | 0x0400
@@ -239,9 +265,7 @@ def parse_argument_type(text: str):
     ``int64``, ``float64``, ``boolean`` or ``<dtype>[::1]`` / ``<dtype>[:, ::1]`` (C arrays)."""
     text = text.replace(" ", "")
     if "[" not in text:
-        python_type = _SCALARS[text][0]
-        numpy_type = {"int64": np.int64, "float64": np.float64, "boolean": np.bool_}[text]
-        return ("scalar", (python_type, numpy_type))
+        return ("scalar", _SCALARS[text])
     dtype, dims = text.split("[", 1)
     if not dims.endswith("::1]"):
         raise ValueError(f"only C-contiguous arrays are exported, not {text!r}")
@@ -285,7 +309,13 @@ def _record_miss(py_func, args) -> None:
         return
     import numba
 
-    types = ", ".join(str(numba.typeof(a)) for a in args)
+    def numba_type(value) -> str:
+        try:
+            return str(numba.typeof(value))
+        except Exception:  # a value numba has no type for: its Python type says enough
+            return type(value).__name__
+
+    types = ", ".join(map(numba_type, args))
     with open(path, "a") as out:
         out.write(f"{py_func.__module__}.{py_func.__name__}({types})\n")
 
