@@ -134,26 +134,32 @@ def test_the_mesh_command_does_not_import_numba(fresh_aot, tmp_path):
     assert "Final" in result.stdout and (tmp_path / "job.vtu").is_file()
 
 
-def test_numba_code_calling_a_kernel_switches_the_process_to_the_jit(fresh_aot):
+def test_numba_code_calling_a_kernel_switches_the_process_to_the_jit(fresh_aot, tmp_path):
+    # An empty numba cache, so that the switch also compiles: orient2d has an explicit
+    # signature (compiled as its dispatcher is made) and angle_below at the threshold calls
+    # its interpreted exact test.
     script = textwrap.dedent("""
-        import sys
+        import math, sys
         from meshcore import jit, lepp, topology
         from meshcore.predicates import orient2d
         before = (jit.mode(), type(lepp.advance).__name__, "numba" in sys.modules)
         import numba
 
         @numba.njit
-        def twice_the_area_and_next(e):
-            return orient2d(0.0, 0.0, 1.0, 0.0, 0.0, 1.0), topology.next_edge(e)
+        def area_next_and_angle(e):
+            return (orient2d(0.0, 0.0, 1.0, 0.0, 0.0, 1.0), topology.next_edge(e),
+                    lepp.angle_below(math.sqrt(3), 0.0, 0.0, 0.0, 0.0, 1.0, 0.75))
 
-        print(before, twice_the_area_and_next(2), jit.mode(),
+        exact = lepp._angle_below_exact(math.sqrt(3), 0.0, 0.0, 0.0, 0.0, 1.0, 0.75)
+        print(before, area_next_and_angle(2), exact, jit.mode(),
               type(lepp.advance).__name__, type(sys.modules["meshcore.lepp"].legalize).__name__,
               type(orient2d).__name__)
     """)
-    result = _python("-c", script)
+    result = _python("-c", script, env={"NUMBA_CACHE_DIR": str(tmp_path)})
     assert result.returncode == 0, result.stderr[-3000:]
-    assert result.stdout.split() == ["('aot',", "'Kernel',", "False)", "(1.0,", "0)", "jit",
-                                     "CPUDispatcher", "CPUDispatcher", "CPUDispatcher"]
+    assert result.stdout.split() == ["('aot',", "'Kernel',", "False)", "(1.0,", "0,", "False)",
+                                     "False", "jit", "CPUDispatcher", "CPUDispatcher",
+                                     "CPUDispatcher"]
 
 
 def test_require_jit_first_makes_the_kernels_dispatchers(fresh_aot):
