@@ -16,8 +16,9 @@ Two figures, each side measured alternately (ours first on even repetitions), be
   triangle_job.py job.poly out.vtu A``, a script that reads the same .poly (a few lines of
   Python: Triangle's own ``triangle.load`` garbles the regions section), runs Triangle and
   writes the VTU with meshio (the writer our .vtu goes through too), region ids as cell
-  data. Both start cold, as a user's command does, but with numba's kernel cache already
-  filled (``make`` fills it at set-up).
+  data. Both start cold, as a user's command does, but with what ``make`` sets up: the
+  ahead-of-time kernels built (``meshcore/_aot``, so no numba is loaded) and numba's kernel
+  cache filled (for the JIT, where no C compiler built those).
 
 Peak memory is each whole process's maximum resident set size (``wait4``), imports included.
 No thresholds: this prints numbers, it does not judge them.
