@@ -1,8 +1,10 @@
 """Stepping against batch: the same refinement, one call per insertion or all at once.
 
-The app and ``--trace`` drive :class:`meshcore.refine.Refiner` through ``step()`` (a peek to
-plan, then one insertion, then the event record); batch runs call ``run_to_end()``. Both run
-the same compiled loop, so the results are checked equal, bit for bit. Prints markdown.
+The app and ``--trace`` drive :class:`meshcore.refine.Refiner` through ``step()`` (one
+insertion and its event record per call); batch runs call ``run_to_end()``. Both run the same
+compiled loop, so the results are checked equal, bit for bit. A step calls the loop with its
+state packed in one struct (meshcore.packed), so the call costs well under the insertion; the
+issue's bar is a stepped run within 3x the batch run. Prints markdown.
 """
 
 from __future__ import annotations
@@ -28,7 +30,11 @@ def square_with_circle(n_circle: int = 64) -> Geometry:
 
 def run(max_area: float, reps: int) -> dict:
     cdt = triangulate(square_with_circle())
-    Refiner(cdt, min_angle=30, max_area=max_area).run_to_end()  # compile once
+    # Load both paths' kernels before timing.
+    Refiner(cdt, min_angle=30, max_area=max_area).run_to_end()
+    warm = Refiner(cdt, min_angle=30, max_area=max_area)
+    while warm.step() is not None:
+        pass
     batch_times, step_times = [], []
     for _ in range(reps):
         batch = Refiner(cdt, min_angle=30, max_area=max_area)

@@ -124,6 +124,15 @@ EV_SPLIT_V = 17     # 17, 18: the split edge's vertices
 EV_PHASE = 19
 EV_LEN = 20
 
+# The record of a step or a peek (int64, see write_record): the state's counters after it,
+# the event (EV_*), the point (float64 bits), the Lepp path and the flips.
+REC_STEPS = 0      # insertions so far
+REC_NV = 1         # number of vertices
+REC_NT = 2         # number of triangles
+REC_EV = 3         # EV_LEN fields
+REC_POINT = REC_EV + EV_LEN   # x, y
+REC_PATH = REC_POINT + 2      # the path (EV_PATH_LEN triangles), then 2 triangles per flip
+
 # Float parameters.
 PAR_COS2 = 0        # cos^2 of the angle threshold
 PAR_MAX_AREA = 1    # global area limit (inf: none)
@@ -866,6 +875,30 @@ def advance(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue2, para
         budget -= 1
         if budget <= 0:
             return BUDGET_SPENT, queue, queue2, path, flips, stack
+
+
+@njit(cache=True, inline="always")
+def write_record(st, ev, evf, path, flips, record):
+    """Write the record of the step (or peek) just made into ``record`` (see ``REC_*``);
+    returns False, having written only the counters, when it needs more room than that."""
+    record[REC_STEPS] = st[ST_STEPS]
+    record[REC_NV] = st[ST_NV]
+    record[REC_NT] = st[ST_NT]
+    n_path = ev[EV_PATH_LEN]
+    n_flips = 2 * ev[EV_FLIPS]
+    if REC_PATH + n_path + n_flips > record.shape[0]:
+        return False
+    # Element by element: slice assignments would cost more than the step.
+    for k in range(EV_LEN):
+        record[REC_EV + k] = ev[k]
+    point = record[REC_POINT: REC_PATH].view(np.float64)
+    point[0] = evf[0]
+    point[1] = evf[1]
+    for k in range(n_path):
+        record[REC_PATH + k] = path[k]
+    for k in range(n_flips):
+        record[REC_PATH + n_path + k] = flips[k]
+    return True
 
 
 @njit(cache=True, inline="always")

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import warnings
+import weakref
 from collections.abc import Mapping
 
 import numpy as np
@@ -17,11 +18,19 @@ from . import lepp
 from .api import check_options
 from .errors import InputError, PointLimitError
 
+BUDGET_SPENT = lepp.BUDGET_SPENT
 DEFAULT_MAX_POINTS = 20_000_000
+# int64 slots given to a step's record (header, event, point, Lepp path, flips): room for
+# all but rare steps, which get theirs built at their size.
+RECORD_ROOM = 256
 GUARANTEED_MIN_ANGLE = 30.0
 # Input angles narrower than this get their segments split on concentric shells.
 SHELL_ANGLE = 60.0
 LEPP_POINTS = ("centroid", "midpoint")
+
+
+def _nobody():
+    return None
 
 
 def _cos2(min_angle: float) -> float:
@@ -115,23 +124,38 @@ class Refiner:
         self.queue = lepp.seed_queue(m._points, m._tri, m._marker, m._region, self.st,
                                      self.queue, self.params, self.component_area,
                                      m._vertex_apex)
+        # The packed state and the compiled call that steps it (see meshcore.packed); None
+        # until the first step, and again whenever an array is replaced here.
+        self._packed = None
+        self._step_call = None
+        # The record buffer steps write into, reused while no event holds it.
+        self._spare_record = np.empty(RECORD_ROOM, np.int64)
+        self._record_holder = _nobody
+        # Steps between checkpoints, at least (see _plan_checkpoint).
         self.checkpoint_every = 256
         self._checkpoints = []
         self._checkpoint()
 
     # -- the loop ---------------------------------------------------------------------------
-    def _run(self, budget: int, peek_only: bool) -> int:
-        # Kept lean: the stepping interface calls this once per insertion.
+    def _run(self, budget: int, peek_only: bool, status: int | None = None) -> int:
+        """Run the loop for ``budget`` insertions (or a peek), through growth and the phase
+        change. ``status``: what a call just made by the caller returned, to be handled
+        before calling again."""
         m = self.mesh
         st = self.st
-        at_entry = int(st[lepp.ST_STEPS])
+        at_entry = int(st[lepp.ST_STEPS]) if status is None else int(st[lepp.ST_STEPS]) - (
+            1 if status == lepp.BUDGET_SPENT else 0)
         remaining = budget
+        # Arrays are replaced below, so a packed state would be stale.
+        self._packed = None
         while True:
-            status, self.queue, self.queue2, self.path, self.flips, self.stack = lepp.advance(
-                m._points, m._tri, m._twin, m._marker, m._region, m._vedge, m._vertex_marker,
-                st, self.queue, self.queue2, self.params, self.component_area, self.apex,
-                m._vertex_apex, remaining, peek_only, self.event, self.event_point, self.path,
-                self.flips, self.stack)
+            if status is None:
+                status, self.queue, self.queue2, self.path, self.flips, self.stack = (
+                    lepp.advance(m._points, m._tri, m._twin, m._marker, m._region, m._vedge,
+                                 m._vertex_marker, st, self.queue, self.queue2, self.params,
+                                 self.component_area, self.apex, m._vertex_apex, remaining,
+                                 peek_only, self.event, self.event_point, self.path,
+                                 self.flips, self.stack))
             # A restart (after growing, or at the end of the Lepp stage) gets what is left of
             # the budget, not all of it again.
             remaining = budget - (int(st[lepp.ST_STEPS]) - at_entry)
@@ -145,6 +169,7 @@ class Refiner:
                 if remaining <= 0 and not peek_only:
                     status = lepp.BUDGET_SPENT
                     break
+                status = None
                 continue
             if status != lepp.NEED_ROOM:
                 break
@@ -155,6 +180,7 @@ class Refiner:
             if remaining <= 0 and not peek_only:
                 status = lepp.BUDGET_SPENT
                 break
+            status = None
         return status
 
     def _raise_point_limit(self):
@@ -217,12 +243,14 @@ class Refiner:
     # -- stepping ---------------------------------------------------------------------------
     def peek(self) -> StepEvent | None:
         """What the next step will do, without doing it; None when refinement is done."""
-        status = self._run(1, True)
-        if status == lepp.DONE:
-            return None
-        if status == lepp.POINT_LIMIT:
-            return None
-        return self._describe()
+        record = np.empty(RECORD_ROOM, np.int64)
+        code, _ = self._call(True, record)
+        if code != lepp.PEEKED:
+            status = self._run(1, True, self._took(code))
+            if status in (lepp.DONE, lepp.POINT_LIMIT):
+                return None
+            record = self._record()
+        return StepEvent(self, record, False)
 
     def step(self) -> StepEvent | None:
         """Insert exactly one point (with its flips); returns the event record, or None when
@@ -230,17 +258,71 @@ class Refiner:
 
         The record (a read-only mapping) holds what :meth:`peek` said, plus ``flips`` (how
         many) and ``new_triangles`` (every triangle the insertion created or changed)."""
-        status = self._run(1, False)
-        if status == lepp.DONE:
-            return None
-        if status == lepp.POINT_LIMIT:
-            self._raise_point_limit()
-        if self.n_inserted % self.checkpoint_every == 0:
+        # Kept lean: stepping runs this once per insertion, and the call itself costs less
+        # than the insertion. Growth, the phase change and the end go through _run.
+        record = self._spare_record
+        if self._record_holder() is not None:
+            # The last step's event still reads this record: give this step a new one.
+            record = self._spare_record = np.empty(RECORD_ROOM, np.int64)
+        state = self._packed
+        code, n_triangles = (self._step_call(state, 1, False, record) if state is not None
+                             else self._call(False, record))
+        m = self.mesh
+        if code == BUDGET_SPENT:
+            # One insertion: one vertex more.
+            m.n_vertices += 1
+            m.n_triangles = n_triangles
+        else:
+            status = self._run(1, False, self._took(code))
+            if status == lepp.DONE:
+                return None
+            if status == lepp.POINT_LIMIT:
+                self._raise_point_limit()
+            record = self._record()
+        if m.n_vertices >= self._next_checkpoint:
             self._checkpoint()
-        n_flips = int(self.event[lepp.EV_FLIPS])
-        return StepEvent(self, self.event.copy(), self.event_point.copy(),
-                         self.path[: int(self.event[lepp.EV_PATH_LEN])].copy(),
-                         self.flips[: 2 * n_flips].copy(), self.n_inserted, done=True)
+        event = StepEvent(self, record, True)
+        self._record_holder = weakref.ref(event)
+        return event
+
+    def _call(self, peek_only: bool, record) -> tuple[int, int]:
+        """One call of the loop, budget one, on the packed state (packed first when needed);
+        returns its code (see meshcore.packed) and triangle count, or (-1, -1) where packing
+        is not available."""
+        if self._packed is None:
+            from . import packed
+
+            if not packed.AVAILABLE:
+                return -1, -1
+            if self._step_call is None:
+                self._step_call = packed.entry_point()
+            m = self.mesh
+            self._packed = packed.pack(
+                m._points, m._tri, m._twin, m._marker, m._region, m._vedge, m._vertex_marker,
+                self.st, self.queue, self.queue2, self.params, self.component_area,
+                self.apex, m._vertex_apex, self.event, self.event_point, self.path,
+                self.flips, self.stack)
+        return self._step_call(self._packed, 1, peek_only, record)
+
+    def _took(self, code: int) -> int | None:
+        """Take back what a packed call that returned ``code`` changed; returns its status
+        for _run (None: no call was made)."""
+        if code < 0:
+            return None
+        from . import packed
+
+        if code & packed.REPLACED:
+            self.queue, self.queue2, self.path, self.flips, self.stack = packed.work_arrays(
+                self._packed)
+        return code & ~(packed.REPLACED | packed.NO_RECORD)
+
+    def _record(self):
+        """The record of the latest step or peek, from the refiner's arrays."""
+        ev = self.event
+        record = np.empty(lepp.REC_PATH + int(ev[lepp.EV_PATH_LEN]) + 2 * int(ev[lepp.EV_FLIPS]),
+                          np.int64)
+        lepp.write_record(self.st, ev, self.event_point, self.path, self.flips, record)
+        return record
 
     def back(self) -> bool:
         """Undo the last step exactly (returns False when there is none).
@@ -260,12 +342,14 @@ class Refiner:
             if target - steps >= self.checkpoint_every:
                 # The next back() need not replay all of that again.
                 self._checkpoint()
+        self._plan_checkpoint()
         return True
 
     def reset(self) -> None:
         """Back to the triangulation this refiner started from."""
         del self._checkpoints[1:]
         self._restore(self._checkpoints[0][1])
+        self._plan_checkpoint()
 
     def _snapshot(self):
         m = self.mesh
@@ -277,9 +361,19 @@ class Refiner:
                 self.queue2[self.st[lepp.ST_OHEAD]: self.st[lepp.ST_OTAIL]].copy())
 
     def _checkpoint(self):
-        if self._checkpoints and self._checkpoints[-1][0] == self.n_inserted:
-            return
-        self._checkpoints.append((self.n_inserted, self._snapshot()))
+        if not (self._checkpoints and self._checkpoints[-1][0] == self.n_inserted):
+            self._checkpoints.append((self.n_inserted, self._snapshot()))
+        self._plan_checkpoint()
+
+    def _plan_checkpoint(self):
+        """Steps take the next snapshot when the mesh reaches ``_next_checkpoint`` vertices:
+        ``checkpoint_every`` steps after the last one, or an eighth of its triangle count on
+        bigger meshes. A snapshot copies the mesh, so this keeps its share of a step small
+        at any size (and the memory they take linear in the steps); back() replays at most
+        that many steps, at batch speed."""
+        _, snapshot = self._checkpoints[-1]
+        n_vertices, n_triangles = len(snapshot[0]), len(snapshot[4])
+        self._next_checkpoint = n_vertices + max(self.checkpoint_every, n_triangles // 8)
 
     def _restore(self, snapshot):
         points, tri, twin, marker, region, vedge, vmarker, seg_apex, st, queue, queue2 = snapshot
@@ -304,6 +398,7 @@ class Refiner:
         m._vedge[n_v:] = -1
         m._vertex_marker[n_v:] = 0
         m.n_vertices, m.n_triangles = n_v, n_t
+        self._packed = None
         self.st[:] = st
         n_q = len(queue)
         if len(self.queue) < n_q + 64:
@@ -317,12 +412,6 @@ class Refiner:
         self.queue2[:n_q2] = queue2
         self.st[lepp.ST_OHEAD] = 0
         self.st[lepp.ST_OTAIL] = n_q2
-
-    def _describe(self) -> StepEvent:
-        """The event record of the planned insertion (after a peek run of the kernel)."""
-        return StepEvent(self, self.event.copy(), self.event_point.copy(),
-                         self.path[: int(self.event[lepp.EV_PATH_LEN])].copy(),
-                         np.zeros(0, np.int32), self.n_inserted + 1, done=False)
 
     @property
     def n_inserted(self) -> int:
@@ -355,15 +444,17 @@ class StepEvent(Mapping):
                 "lepp", "terminal_edge", "split_edge", "where", "point", "vertex", "reason")
     _DONE = (*_PLANNED, "flips", "new_triangles")
 
-    def __init__(self, refiner, ev, point, path, flips, step, done):
+    __slots__ = ("_refiner", "_record", "_done", "_values", "__weakref__")
+
+    def __init__(self, refiner, record, done):
+        # record: see lepp.write_record; read only when a value is asked for.
         self._refiner = refiner
-        self._ev = ev
-        self._point = point
-        self._path = path
-        self._flip_triangles = flips
-        self._step = step
+        self._record = record
         self._done = done
-        self._values = {}
+        self._values = None
+
+    def _ev(self, field: int) -> int:
+        return int(self._record[lepp.REC_EV + field])
 
     def _keys(self):
         return self._DONE if self._done else self._PLANNED
@@ -377,6 +468,8 @@ class StepEvent(Mapping):
     def __getitem__(self, key):
         if key not in self._keys():
             raise KeyError(key)
+        if self._values is None:
+            self._values = {}
         if key not in self._values:
             self._values[key] = self._compute(key)
         return self._values[key]
@@ -392,40 +485,45 @@ class StepEvent(Mapping):
         return f"StepEvent({dict(self.items())!r})"
 
     def _compute(self, key):
+        record = self._record
         ev = self._ev
         if key == "step":
-            return self._step
+            # A planned step is the next one.
+            return int(record[lepp.REC_STEPS]) + (0 if self._done else 1)
         if key == "phase":
-            return lepp.PHASE_NAMES[int(ev[lepp.EV_PHASE])]
+            return lepp.PHASE_NAMES[ev(lepp.EV_PHASE)]
         if key == "case":
-            return lepp.CASE_NAMES[int(ev[lepp.EV_CASE])]
+            return lepp.CASE_NAMES[ev(lepp.EV_CASE)]
         if key == "target":
-            return int(ev[lepp.EV_TARGET])
+            return ev(lepp.EV_TARGET)
         if key == "target_vertices":
-            return [int(v) for v in ev[lepp.EV_TARGET_V: lepp.EV_TARGET_V + 3]]
+            return [ev(lepp.EV_TARGET_V + k) for k in range(3)]
         if key == "target_coordinates":
             points = self._refiner.mesh._points
             return [[float(points[v, 0]), float(points[v, 1])] for v in self["target_vertices"]]
+        n_path = ev(lepp.EV_PATH_LEN)
         if key == "lepp":
-            return [int(t) for t in self._path]
+            return [int(t) for t in record[lepp.REC_PATH: lepp.REC_PATH + n_path]]
         if key == "terminal_edge":
-            return (int(ev[lepp.EV_TERMINAL_V]), int(ev[lepp.EV_TERMINAL_V + 1]))
+            return (ev(lepp.EV_TERMINAL_V), ev(lepp.EV_TERMINAL_V + 1))
         if key == "split_edge":
-            return (int(ev[lepp.EV_SPLIT_V]), int(ev[lepp.EV_SPLIT_V + 1]))
+            return (ev(lepp.EV_SPLIT_V), ev(lepp.EV_SPLIT_V + 1))
         if key == "where":
-            return lepp.WHERE_NAMES[int(ev[lepp.EV_WHERE])]
+            return lepp.WHERE_NAMES[ev(lepp.EV_WHERE)]
         if key == "point":
-            return (float(self._point[0]), float(self._point[1]))
+            x, y = record[lepp.REC_POINT: lepp.REC_PATH].view(np.float64)
+            return (float(x), float(y))
         if key == "vertex":
-            return int(ev[lepp.EV_VERTEX])
+            return ev(lepp.EV_VERTEX)
         if key == "reason":
             return _reason(self, self._refiner.min_angle)
         if key == "flips":
-            return int(ev[lepp.EV_FLIPS])
+            return ev(lepp.EV_FLIPS)
         # new_triangles
-        touched = {int(ev[lepp.EV_NEW_T0]) + i for i in range(int(ev[lepp.EV_NEW_COUNT]))}
-        touched |= {int(t) for t in (ev[lepp.EV_SPLIT_T0], ev[lepp.EV_SPLIT_T1]) if t >= 0}
-        touched |= {int(t) for t in self._flip_triangles}
+        touched = {ev(lepp.EV_NEW_T0) + i for i in range(ev(lepp.EV_NEW_COUNT))}
+        touched |= {t for t in (ev(lepp.EV_SPLIT_T0), ev(lepp.EV_SPLIT_T1)) if t >= 0}
+        flips = record[lepp.REC_PATH + n_path: lepp.REC_PATH + n_path + 2 * ev(lepp.EV_FLIPS)]
+        touched |= {int(t) for t in flips}
         return sorted(touched)
 
 

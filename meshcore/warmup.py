@@ -42,6 +42,11 @@ def warm_up() -> float:
     refiner.back()
     refiner.run_to_phase_end()
     refiner.run_to_end()
+    # Stepping to the end passes the growth of the work arrays and the phase change: the rare
+    # paths of stepping.
+    stepper = Refiner(mesh, min_angle=30, max_area=0.001)
+    while stepper.step() is not None:
+        pass
     final = refiner.mesh
     stage_row(final, 30)
     angle_histogram(final)

@@ -181,3 +181,76 @@ def test_obtuse_steps_come_after_the_lepp_stage_and_back_crosses_it():
     assert refiner.peek()["phase"] == "lepp"
     refiner.run_to_end()
     assert_same(end, arrays(refiner.mesh))
+
+
+def event_dicts(refiner, n):
+    """The events of the next n steps, each read as soon as it is returned."""
+    return [dict(refiner.step().items()) for _ in range(n)]
+
+
+def test_events_kept_across_later_steps_stay_true():
+    # Steps reuse a record buffer while no event holds it: kept events must not change.
+    read_now = event_dicts(Refiner(cdt_of("circles"), max_area=0.05), 400)
+    refiner = Refiner(cdt_of("circles"), max_area=0.05)
+    kept = [refiner.step() for _ in range(400)]
+    assert [dict(event.items()) for event in kept] == read_now
+    assert [e["step"] for e in kept] == list(range(1, 401))
+
+
+def test_events_too_big_for_the_step_record_are_built_whole(monkeypatch):
+    # A record with room for no event at all sends every step down the slow path.
+    import meshcore.refine as refine
+
+    expected = event_dicts(Refiner(cdt_of("spiral")), 120)
+    batch = Refiner(cdt_of("spiral"))
+    batch.run_to_end()
+    monkeypatch.setattr(refine, "RECORD_ROOM", refine.lepp.REC_PATH)
+    refiner = Refiner(cdt_of("spiral"))
+    assert event_dicts(refiner, 120) == expected
+    plan = dict(refiner.peek().items())
+    done = dict(refiner.step().items())
+    assert {key: done[key] for key in plan} == plan and plan["step"] == 121
+    while refiner.step() is not None:
+        pass
+    assert_same(arrays(batch.mesh), arrays(refiner.mesh))
+
+
+def test_checkpoints_grow_apart_with_the_mesh():
+    # A snapshot copies the mesh, so on a big mesh they are an eighth of its triangles
+    # apart: their memory stays linear in the steps taken.
+    refiner = Refiner(triangulate(Geometry([(0, 0), (1, 0), (1, 1), (0, 1)],
+                                           [(0, 1), (1, 2), (2, 3), (3, 0)])),
+                      min_angle=30, max_area=2e-5)
+    refiner.run_steps(20000)
+    n_triangles = refiner.mesh.n_triangles
+    before = len(refiner._checkpoints)
+    for _ in range(12000):
+        refiner.step()
+    taken = len(refiner._checkpoints) - before
+    # Every 256 steps would be 46.
+    assert 1 <= taken <= 12000 // (n_triangles // 8) + 1
+    end = arrays(refiner.mesh)
+    for _ in range(2):
+        refiner.back()
+    refiner.step()
+    refiner.step()
+    assert_same(end, arrays(refiner.mesh))
+
+
+@pytest.mark.nojit
+def test_stepping_without_jit_equals_a_batch_run():
+    # Without numba the state is not packed: steps take the unpacked call.
+    cdt = triangulate(Geometry([(0, 0), (4, 0), (4, 1), (0, 1)], loop_segments(4)))
+    batch = Refiner(cdt, min_angle=30)
+    batch.run_to_end()
+    stepped = Refiner(cdt, min_angle=30)
+    events = list(iter(stepped.step, None))
+    assert [e["step"] for e in events] == list(range(1, batch.n_inserted + 1))
+    assert events[0]["point"] == tuple(stepped.mesh.points[cdt.n_vertices])
+    stepped.back()
+    stepped.step()
+    assert_same(arrays(batch.mesh), arrays(stepped.mesh))
+
+
+def loop_segments(n):
+    return [(i, (i + 1) % n) for i in range(n)]

@@ -1,0 +1,127 @@
+"""The refinement state packed into one compiled object, so that a step costs one cheap call.
+
+Stepping calls the refinement loop once per insertion. Passed as 21 separate arrays, the
+state costs numba about 60 ns per array to unbox, several microseconds a call: more than the
+insertion itself. Packed here into a numba structref (one pointer to unbox), and called
+through the compiled entry point for that one signature, a call costs about 0.3 µs. The loop
+is the same :func:`meshcore.lepp.advance` that batch runs use; this module only carries its
+arguments.
+
+The struct holds references to the refiner's arrays, not copies: the kernel's writes are the
+refiner's. The loop may replace the growable work arrays (queues, path, flips, stack) by
+longer ones; the status says so, and the refiner then takes them back with
+:func:`work_arrays`. When the refiner replaces an array itself (growing the mesh, restoring a
+checkpoint) it packs a new struct.
+
+Not available under ``NUMBA_DISABLE_JIT=1`` (``AVAILABLE`` is False): the refiner then steps
+through the unpacked call, which runs the same Python source.
+"""
+
+from __future__ import annotations
+
+from numba import config, njit, types
+from numba.experimental import structref
+
+from . import lepp
+
+AVAILABLE = not config.DISABLE_JIT
+
+@structref.register
+class _RefineStateType(types.StructRef):
+    def preprocess_fields(self, fields):
+        return tuple((name, types.unliteral(typ)) for name, typ in fields)
+
+
+class RefineState(structref.StructRefProxy):
+    """The Python handle of a packed state (its fields are read in compiled code only)."""
+
+
+structref.define_boxing(_RefineStateType, RefineState)
+
+_I32 = types.int32[::1]
+_F64 = types.float64[::1]
+_QUEUE = types.int32[:, ::1]
+STATE_TYPE = _RefineStateType([
+    ("points", types.float64[:, ::1]), ("tri", _I32), ("tw", _I32), ("mk", _I32),
+    ("region", _I32), ("vedge", _I32), ("vmarker", _I32), ("st", types.int64[::1]),
+    ("queue", _QUEUE), ("queue2", _QUEUE), ("params", _F64), ("component_area", _F64),
+    ("apex", types.int8[::1]), ("seg_apex", _I32), ("ev", types.int64[::1]), ("evf", _F64),
+    ("path", _I32), ("flips", _I32), ("stack", _I32)])
+
+
+@njit(cache=True)
+def pack(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue2, params,
+         component_area, apex, seg_apex, ev, evf, path, flips, stack):
+    """The state of :func:`meshcore.lepp.advance`, its arguments in its order, in one struct."""
+    s = structref.new(STATE_TYPE)
+    s.points = points
+    s.tri = tri
+    s.tw = tw
+    s.mk = mk
+    s.region = region
+    s.vedge = vedge
+    s.vmarker = vmarker
+    s.st = st
+    s.queue = queue
+    s.queue2 = queue2
+    s.params = params
+    s.component_area = component_area
+    s.apex = apex
+    s.seg_apex = seg_apex
+    s.ev = ev
+    s.evf = evf
+    s.path = path
+    s.flips = flips
+    s.stack = stack
+    return s
+
+
+# Flags added to the status advance_packed returns.
+REPLACED = 8      # the loop replaced some work array: take them back with work_arrays
+NO_RECORD = 16    # the record did not fit (or there was no step to record)
+
+
+@njit(cache=True)
+def advance_packed(s, budget, peek_only, record):
+    """:func:`meshcore.lepp.advance` on a packed state; writes the event into ``record``
+    (see :func:`meshcore.lepp.write_record`). Returns ``(code, n_triangles)``: the status
+    with the flags above, and the triangle count after the call."""
+    status, queue, queue2, path, flips, stack = lepp.advance(
+        s.points, s.tri, s.tw, s.mk, s.region, s.vedge, s.vmarker, s.st, s.queue, s.queue2,
+        s.params, s.component_area, s.apex, s.seg_apex, budget, peek_only, s.ev, s.evf,
+        s.path, s.flips, s.stack)
+    flags = 0
+    # A replaced array can have the old one's length (a queue regrown after its head was
+    # consumed), so compare addresses.
+    if (queue.ctypes.data != s.queue.ctypes.data or queue2.ctypes.data != s.queue2.ctypes.data
+            or path.ctypes.data != s.path.ctypes.data
+            or flips.ctypes.data != s.flips.ctypes.data
+            or stack.ctypes.data != s.stack.ctypes.data):
+        s.queue = queue
+        s.queue2 = queue2
+        s.path = path
+        s.flips = flips
+        s.stack = stack
+        flags |= REPLACED
+    made = status == lepp.BUDGET_SPENT or status == lepp.PEEKED
+    if not (made and lepp.write_record(s.st, s.ev, s.evf, s.path, s.flips, record)):
+        flags |= NO_RECORD
+    return status | flags, s.st[lepp.ST_NT]
+
+
+@njit(cache=True)
+def work_arrays(s):
+    """The work arrays the loop may have replaced: (queue, queue2, path, flips, stack)."""
+    return s.queue, s.queue2, s.path, s.flips, s.stack
+
+
+def entry_point():
+    """The compiled entry of :func:`advance_packed`, called as ``entry(state, budget,
+    peek_only, record)`` with exactly those types (a :class:`RefineState`, an int, a bool,
+    a contiguous int64 array).
+
+    Calling it skips the dispatcher's type resolution, which for a structref runs in Python
+    on every call (about 0.7 µs, twice the call itself). Loaded from numba's cache, or
+    compiled, once.
+    """
+    return advance_packed.compile((STATE_TYPE, types.int64, types.boolean, types.int64[::1]))
