@@ -124,7 +124,8 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
             refiner.run_steps(stop_after)
         else:
             refiner.run_to_end(progress=report if progress else None)
-        result.stopped_early = refiner.peek() is not None
+        # Only a stopped run can have work left (a peek would also load the stepping kernels).
+        result.stopped_early = stop_after is not None and refiner.peek() is not None
     finally:
         total = time.perf_counter() - started
         if "lepp" in result.seconds:

@@ -254,3 +254,13 @@ def test_stepping_without_jit_equals_a_batch_run():
 
 def loop_segments(n):
     return [(i, (i + 1) % n) for i in range(n)]
+
+
+def test_mesh_geometry_says_whether_a_stopped_run_left_work():
+    geometry = read_geometry(example_path("spiral"))
+    assert mesh_geometry(geometry, stop_after=10, stats=False).stopped_early
+    assert not mesh_geometry(geometry, stop_after=10**6, stats=False).stopped_early
+    assert not mesh_geometry(geometry, stats=False).stopped_early
+    records = []
+    assert mesh_geometry(geometry, stop_after=5, trace=records.append).stopped_early
+    assert len(records) == 5
