@@ -95,7 +95,7 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
 
     started = time.perf_counter()
     refiner = Refiner(mesh, min_angle=min_angle, max_area=max_area, max_points=max_points,
-                      lepp_point=lepp_point, nonobtuse=nonobtuse)
+                      lepp_point=lepp_point, nonobtuse=nonobtuse, checkpoints=False)
     n_start = mesh.n_vertices
 
     def lepp_done(r):

@@ -44,8 +44,10 @@ def _cos2(min_angle: float) -> float:
 def _expected_triangles(mesh, max_area: float, max_points: int) -> int:
     """About how many triangles the area limits alone will make, so that the arrays are sized
     once instead of doubling (and copying) a dozen times on the way. Lepp-centroid at 30
-    degrees leaves about 1.5 triangles per limit's worth of area (1.48 measured on a square
-    with an interface); capped by the point cap."""
+    degrees leaves about 1.5 triangles per limit's worth of area: 1.48 measured on a square
+    with an interface at 1e6 triangles, 1.58 at 1e5, where the boundary weighs more. 1.7
+    covers both, since a late doubling (copying, and touching twice the memory) costs more
+    than the slack. Capped by the point cap."""
     n_t = mesh.n_triangles
     if n_t == 0:
         return 0
@@ -55,7 +57,7 @@ def _expected_triangles(mesh, max_area: float, max_points: int) -> int:
                         - (p[t[:, 1], 1] - p[t[:, 0], 1]) * (p[t[:, 2], 0] - p[t[:, 0], 0]))
     limit = np.minimum(mesh.component_max_area, max_area)[mesh._region[:n_t]]
     with np.errstate(divide="ignore"):
-        expected = float(np.sum(np.where(limit < np.inf, area / limit, 0.0))) * 1.5
+        expected = float(np.sum(np.where(limit < np.inf, area / limit, 0.0))) * 1.7
     return int(min(expected, 2.0 * max_points))
 
 
@@ -71,11 +73,15 @@ class Refiner:
     our examples the centroid needs fewer points, and it ends on axis-aligned inputs (a
     square with an area limit) where the exact midpoints keep re-making the same
     29.7-degree shapes at 30 degrees (see the README, "The algorithm").
+
+    ``checkpoints=False`` keeps only the snapshot of the start, for runs nobody steps back
+    through (each snapshot copies the mesh); :meth:`back` still works, by replaying from
+    the start.
     """
 
     def __init__(self, mesh, *, min_angle: float = 30.0, max_area: float | None = None,
                  max_points: int | None = None, lepp_point: str = "centroid",
-                 nonobtuse: bool = True):
+                 nonobtuse: bool = True, checkpoints: bool = True):
         check_options(min_angle, max_area)
         if min_angle > GUARANTEED_MIN_ANGLE:
             warnings.warn(f"a minimum angle of {min_angle} degrees is above "
@@ -133,6 +139,7 @@ class Refiner:
         self._record_holder = _nobody
         # Steps between checkpoints, at least (see _plan_checkpoint).
         self.checkpoint_every = 256
+        self._keep_checkpoints = checkpoints
         self._checkpoints = []
         self._checkpoint()
 
@@ -361,6 +368,9 @@ class Refiner:
                 self.queue2[self.st[lepp.ST_OHEAD]: self.st[lepp.ST_OTAIL]].copy())
 
     def _checkpoint(self):
+        if self._checkpoints and not self._keep_checkpoints:
+            self._next_checkpoint = 1 << 62
+            return
         if not (self._checkpoints and self._checkpoints[-1][0] == self.n_inserted):
             self._checkpoints.append((self.n_inserted, self._snapshot()))
         self._plan_checkpoint()

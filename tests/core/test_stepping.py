@@ -264,3 +264,18 @@ def test_mesh_geometry_says_whether_a_stopped_run_left_work():
     records = []
     assert mesh_geometry(geometry, stop_after=5, trace=records.append).stopped_early
     assert len(records) == 5
+
+
+def test_a_refiner_without_checkpoints_still_steps_back_exactly():
+    kept = Refiner(cdt_of("circles"), max_area=0.05)
+    bare = Refiner(cdt_of("circles"), max_area=0.05, checkpoints=False)
+    for refiner in (kept, bare):
+        refiner.run_steps(300)
+        for _ in range(600):
+            refiner.step()
+        refiner.back()
+    assert len(bare._checkpoints) == 1 and len(kept._checkpoints) > 1
+    assert_same(arrays(kept.mesh), arrays(bare.mesh))
+    bare.run_to_end()
+    kept.run_to_end()
+    assert_same(arrays(kept.mesh), arrays(bare.mesh))
