@@ -15,8 +15,8 @@ Two figures, each side measured alternately (ours first on even repetitions), be
   --max-area A`` (which prints its statistics table, here to /dev/null) against ``python
   triangle_job.py job.poly out.vtu A``, a script that reads the same .poly (a few lines of
   Python: Triangle's own ``triangle.load`` garbles the regions section), runs Triangle and
-  writes the VTU with meshio (the writer our .vtu goes through too), region ids as cell
-  data. Both start cold, as a user's command does, but with numba's kernel cache already
+  writes the VTU with meshio (ours has its own writer, :mod:`meshcore.io.vtu`), region ids
+  as cell data. Both start cold, as a user's command does, but with numba's kernel cache already
   filled (``make`` fills it at set-up).
 
 Peak memory is each whole process's maximum resident set size (``wait4``), imports included.

@@ -8,7 +8,7 @@ extension  geometry                                 mesh
 ``.dxf``   read (a drawing, through ezdxf)
 ``.svg``   read (a drawing)
 ``.json``  read, write (the project format)         read, write (the project format's "mesh")
-``.vtu``                                            read, write (VTK XML, through meshio)
+``.vtu``                                            read (meshio), write (VTK XML, binary)
 ``.msh``                                            read, write (Gmsh 2.2 binary, meshio)
 ``.ele``                                            read, write (Triangle's .node/.ele/.poly)
 =========  =======================================  ============================================
@@ -16,7 +16,7 @@ extension  geometry                                 mesh
 Every mesh format also keeps *point data*, named arrays with one value per vertex (see
 :func:`write_mesh` and :func:`read_mesh_with_data`).
 
-Each format lives in its own module: :mod:`.poly`, :mod:`.project_json`,
+Each format lives in its own module: :mod:`.poly`, :mod:`.project_json`, :mod:`.vtu`,
 :mod:`.meshio_bridge`, :mod:`.dxf` and :mod:`.svg` (whose rules for turning a drawing into
 loops, regions, holes and interfaces are in :mod:`.drawing`). Every writer is atomic
 (:mod:`._atomic`): a file is written whole, or the destination keeps what it held. Every
@@ -129,7 +129,7 @@ def write_mesh(mesh, path: str | os.PathLike, *, geometry: Geometry | None = Non
 
         write_project(path, geometry=geometry, mesh=mesh, stats=stats, point_data=point_data)
     elif extension == ".vtu":
-        from .meshio_bridge import write_vtu
+        from .vtu import write_vtu
 
         write_vtu(mesh, path, point_data=point_data)
     elif extension == ".msh":

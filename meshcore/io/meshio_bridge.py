@@ -1,17 +1,10 @@
-"""VTU and Gmsh 2.2 (binary) meshes, through meshio.
+"""Gmsh 2.2 (binary) meshes through meshio, and VTU meshes read through meshio.
 
-Both formats hold two cell blocks: the triangles, and the constrained segments as ``line``
-cells. What each keeps:
+.vtu files are written by :mod:`.vtu` (faster, and without meshio's import); meshio reads
+them, and any other program's, back here.
 
-``.vtu`` (VTK XML unstructured grid; points get z = 0):
-
-- cell data ``region`` (int32): the material id of each triangle; 0 on the line cells;
-- cell data ``marker`` (int32): the marker of each segment; 0 on the triangles (VTU wants
-  every cell data array on every block, and 0 is the "no marker" value throughout leppmesh);
-- point data ``vertex_marker`` (int32), and one point data array per entry of
-  ``point_data`` (int64 or float64, as given).
-
-``.msh`` (Gmsh 2.2, binary, the version Gmsh and most solvers still read):
+``.msh`` holds two cell blocks: the triangles, and the constrained segments as ``line`` cells
+(Gmsh 2.2, binary, the version Gmsh and most solvers still read):
 
 - each triangle's physical tag *and* elementary (geometrical) tag is its region id, each
   line's is its segment marker: Gmsh shows them as physical groups of dimension 2 and 1;
@@ -43,26 +36,6 @@ def _meshio():
 def _points3(mesh) -> np.ndarray:
     points = np.asarray(mesh.points, np.float64)
     return np.column_stack([points, np.zeros(len(points))])
-
-
-def write_vtu(mesh, path: str | os.PathLike, point_data: dict | None = None) -> None:
-    """``point_data``: checked arrays (:func:`._point_data.check_point_data`)."""
-    meshio = _meshio()
-    triangles = np.asarray(mesh.triangles, np.int32)
-    segments = np.asarray(mesh.segments, np.int32).reshape(-1, 2)
-    t, s = len(triangles), len(segments)
-    out = meshio.Mesh(
-        _points3(mesh),
-        [("triangle", triangles), ("line", segments)],
-        cell_data={
-            "region": [np.asarray(mesh.regions, np.int32), np.zeros(s, np.int32)],
-            "marker": [np.zeros(t, np.int32), np.asarray(mesh.segment_markers, np.int32)],
-        },
-        point_data={"vertex_marker": np.asarray(mesh.vertex_markers, np.int32),
-                    **(point_data or {})},
-    )
-    with atomic_paths(path) as (temporary,):
-        meshio.write(temporary, out, file_format="vtu")
 
 
 def write_msh(mesh, path: str | os.PathLike, geometry=None,

@@ -210,14 +210,26 @@ def test_the_point_cap_writes_the_mesh_so_far_and_exits_3(tmp_path, capsys):
 
 
 def test_a_write_failure_is_one_line_and_leaves_nothing(tmp_path, capsys, monkeypatch):
-    import meshio
+    from meshcore.io import vtu
 
-    def full_disk(path, *args, **kwargs):
-        with open(path, "wb") as handle:
-            handle.write(b"<VTKFile")
-        raise OSError(28, "No space left on device")
+    class FullDisk:
+        """A file on a disk that fills up after the XML."""
 
-    monkeypatch.setattr(meshio, "write", full_disk)
+        def __init__(self, path, mode):
+            self.handle = open(path, mode)
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            self.handle.close()
+
+        def write(self, data):
+            if self.handle.tell():
+                raise OSError(28, "No space left on device")
+            self.handle.write(data)
+
+    monkeypatch.setattr(vtu, "open", FullDisk, raising=False)
     code, _, err = _run(capsys, *_square(tmp_path))
     assert code == 2 and err.count("\n") == 1
     assert err == (f"leppmesh: {tmp_path / 's.vtu'}: cannot write the mesh: "
@@ -329,6 +341,31 @@ def test_importing_the_command_line_loads_neither_numba_nor_meshio():
                      "print(sorted(m for m in ('numba', 'meshio') if m in sys.modules))")
     assert result.stdout.strip() == "[]", result.stdout + result.stderr
 
+
+def test_meshing_to_vtu_never_loads_meshio(tmp_path):
+    """meshio takes about 0.1 s to import; the .vtu writer does not need it."""
+    (tmp_path / "s.poly").write_text(SQUARE)
+    result = _python("-c", "import sys; from meshcore.cli import main; "
+                     f"code = main(['mesh', {str(tmp_path / 's.poly')!r}, '-o', "
+                     f"{str(tmp_path / 's.vtu')!r}, '--max-area', '0.01']); "
+                     "print(code, 'meshio' in sys.modules)")
+    assert result.stdout.split()[-2:] == ["0", "False"], result.stdout + result.stderr
+
+
+def test_a_file_size_limit_hit_mid_write_is_one_line_and_leaves_nothing(tmp_path):
+    """A real failed write (the file-size limit, as a full disk): exit 2, one line, and
+    neither the output nor a temporary left."""
+    (tmp_path / "s.poly").write_text(SQUARE)
+    output = tmp_path / "s.vtu"
+    script = ("import resource, signal, sys; from meshcore.cli import main; "
+              "signal.signal(signal.SIGXFSZ, signal.SIG_IGN); "
+              "resource.setrlimit(resource.RLIMIT_FSIZE, (30000, 30000)); "
+              f"sys.exit(main(['mesh', {str(tmp_path / 's.poly')!r}, '-o', {str(output)!r}, "
+              "'--max-area', '0.0002', '-q']))")
+    result = _python("-c", script)
+    assert result.returncode == 2, result.stderr
+    assert result.stderr == f"leppmesh: {output}: cannot write the mesh: File too large\n"
+    assert sorted(os.listdir(tmp_path)) == ["s.poly"]
 
 TRIANGLE_POLY_EXAMPLES = ["A", "box", "double_hex", "double_hex2", "double_hex3", "face", "la",
                           "square_circle_hole"]

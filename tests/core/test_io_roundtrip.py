@@ -187,16 +187,17 @@ def test_a_failed_write_leaves_the_old_file_and_no_temporary(tmp_path, failure):
 
 
 def test_a_failing_meshio_write_leaves_nothing(tmp_path, monkeypatch):
+    """.msh goes through meshio (.vtu has its own writer: see test_io_vtu.py)."""
     import meshio
 
     def broken(path, *args, **kwargs):
         with open(path, "wb") as handle:
-            handle.write(b"<VTKFile partial")
+            handle.write(b"$MeshFormat partial")
         raise OSError(28, "No space left on device")
 
     monkeypatch.setattr(meshio, "write", broken)
     with pytest.raises(OSError):
-        write_mesh(_two_squares(), tmp_path / "mesh.vtu")
+        write_mesh(_two_squares(), tmp_path / "mesh.msh")
     assert not os.listdir(tmp_path)
 
 
