@@ -13,16 +13,24 @@ def row_sums(points, tri, mk, apex, n_triangles, min_angle, obtuse_tolerance):
     the largest angles, their sum; then the number of boundary-obtuse triangles.
 
     Returns a (3, 5) float64 array: rows improvable, left alone, and [b-obtuse, 0, 0, 0, 0].
-    The sets are those of :func:`meshcore.quality.left_alone`."""
+    The sets are those of :func:`meshcore.quality.left_alone`. ``obtuse_tolerance`` >= 0.
+
+    The angle at corner k is degrees(atan2(|u x w|, u . w)) of its two edge vectors, as in
+    :func:`meshcore.quality.triangle_angles`, and the results are bit for bit those of
+    computing all three; but atan2 is most of the cost, so it is computed for the smallest
+    and largest corners only (and for a corner between two constrained edges, which decides
+    "left alone"), found by comparing the (dot, |cross|) pairs directly, see _surely_below.
+    Where two angles are too close to order that way (0.07% of the triangles of a refined
+    mesh) all three are computed.
+    """
     out = np.zeros((3, 5))
     out[0, 1] = np.inf
     out[1, 1] = np.inf
     out[0, 3] = -np.inf
     out[1, 3] = -np.inf
-    angles = np.empty(3)
     dots = np.empty(3)
-    norms = np.empty(3)
-    lengths = np.empty(3)
+    crosses = np.empty(3)
+    angles = np.empty(3)
     for t in range(n_triangles):
         for k in range(3):
             o = tri[3 * t + k]
@@ -32,35 +40,70 @@ def row_sums(points, tri, mk, apex, n_triangles, min_angle, obtuse_tolerance):
             uy = points[p, 1] - points[o, 1]
             wx = points[q, 0] - points[o, 0]
             wy = points[q, 1] - points[o, 1]
-            dot = ux * wx + uy * wy
-            angles[k] = np.degrees(np.arctan2(abs(ux * wy - uy * wx), dot))
-            dots[k] = dot
-            norms[k] = np.hypot(ux, uy) * np.hypot(wx, wy)
-            lengths[k] = ux * ux + uy * uy
-        any_small = False
+            dots[k] = ux * wx + uy * wy
+            crosses[k] = abs(ux * wy - uy * wx)
+            angles[k] = np.nan
+        below01, sure01 = _surely_below(dots, crosses, 0, 1)
+        below12, sure12 = _surely_below(dots, crosses, 1, 2)
+        below02, sure02 = _surely_below(dots, crosses, 0, 2)
+        if sure01 and sure12 and sure02:
+            if below01 and below02:
+                lo = 0
+            elif not below01 and below12:
+                lo = 1
+            else:
+                lo = 2
+            if not below01 and not below02:
+                hi = 0
+            elif below01 and not below12:
+                hi = 1
+            else:
+                hi = 2
+            angles[lo] = np.degrees(np.arctan2(crosses[lo], dots[lo]))
+            angles[hi] = np.degrees(np.arctan2(crosses[hi], dots[hi]))
+            smallest = angles[lo]
+            largest = angles[hi]
+        else:
+            for k in range(3):
+                angles[k] = np.degrees(np.arctan2(crosses[k], dots[k]))
+            smallest = min(angles[0], angles[1], angles[2])
+            largest = max(angles[0], angles[1], angles[2])
         stuck = False
         obtuse = False
         for k in range(3):
-            small = angles[k] < min_angle
-            any_small = any_small or small
-            if small and mk[3 * t + k] != 0 and mk[3 * t + (k + 2) % 3] != 0:
-                stuck = True
-            # The corner opposite edge k is k + 2.
+            if mk[3 * t + k] != 0 and mk[3 * t + (k + 2) % 3] != 0:
+                if np.isnan(angles[k]):
+                    angles[k] = np.degrees(np.arctan2(crosses[k], dots[k]))
+                if angles[k] < min_angle:
+                    stuck = True
+            # The corner opposite edge k is k + 2. Its edge lengths are only needed when
+            # the edge is constrained and the angle not acute (the tolerance is >= 0).
             c = (k + 2) % 3
-            if mk[3 * t + k] != 0 and dots[c] < -obtuse_tolerance * norms[c]:
-                obtuse = True
-        if any_small and not stuck:
+            if mk[3 * t + k] != 0 and dots[c] < 0.0:
+                o = tri[3 * t + c]
+                p = tri[3 * t + (c + 1) % 3]
+                q = tri[3 * t + (c + 2) % 3]
+                norm = (np.hypot(points[p, 0] - points[o, 0], points[p, 1] - points[o, 1])
+                        * np.hypot(points[q, 0] - points[o, 0], points[q, 1] - points[o, 1]))
+                if dots[c] < -obtuse_tolerance * norm:
+                    obtuse = True
+        if smallest < min_angle and not stuck:
             shortest = 0
-            for k in range(1, 3):
-                if lengths[k] < lengths[shortest]:
+            shortest_length = np.inf
+            for k in range(3):
+                o = tri[3 * t + k]
+                p = tri[3 * t + (k + 1) % 3]
+                ux = points[p, 0] - points[o, 0]
+                uy = points[p, 1] - points[o, 1]
+                length = ux * ux + uy * uy
+                if length < shortest_length:
+                    shortest_length = length
                     shortest = k
             a = apex[tri[3 * t + shortest]]
             b = apex[tri[3 * t + (shortest + 1) % 3]]
             if mk[3 * t + shortest] == 0 and a >= 0 and a == b:
                 stuck = True
         row = 1 if stuck else 0
-        smallest = min(angles[0], angles[1], angles[2])
-        largest = max(angles[0], angles[1], angles[2])
         out[row, 0] += 1
         out[row, 1] = min(out[row, 1], smallest)
         out[row, 2] += smallest
@@ -69,3 +112,20 @@ def row_sums(points, tri, mk, apex, n_triangles, min_angle, obtuse_tolerance):
         if obtuse:
             out[2, 0] += 1
     return out
+
+
+@njit(cache=True, inline="always")
+def _surely_below(dots, crosses, i, j):
+    """(is the angle at corner i below that at j, is that sure), from (dot, |cross|) alone.
+
+    With x = dot and y = |cross| >= 0 the angle is atan2(y, x) in [0, pi], and for two such
+    angles sin(theta_j - theta_i) = (x_i y_j - y_i x_j) / (r_i r_j). When the computed
+    numerator d exceeds 1e-12 (|x_i| + y_i)(|x_j| + y_j) in magnitude, its rounding error
+    (under 4e-16 of that) cannot flip its sign, and the angles differ by more than 1e-12 rad
+    (the L1 norms bound r_i r_j): thousands of times the error of atan2 and of the degrees,
+    so the computed angles are in the same strict order. Otherwise (near-equal angles, a
+    degenerate triangle, overflow to inf or NaN) it says it is not sure.
+    """
+    d = dots[i] * crosses[j] - crosses[i] * dots[j]
+    margin = 1e-12 * (abs(dots[i]) + crosses[i]) * (abs(dots[j]) + crosses[j])
+    return d > margin, abs(d) > margin

@@ -1,11 +1,13 @@
-"""The compiled statistics pass agrees with the vectorised numpy definitions."""
+"""The compiled statistics pass agrees with the vectorised numpy definitions, and with the
+plain loop it shortcuts."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from numba import njit
 
-from meshcore import mesh_geometry
+from meshcore import Geometry, mesh_geometry
 from meshcore.examples import example_path
 from meshcore.io import read_geometry
 from meshcore.quality import (
@@ -37,3 +39,78 @@ def test_stage_row_matches_the_numpy_definitions(name, min_angle):
             for key in ANGLE_KEYS:
                 assert stats[key] == pytest.approx(expected[key], rel=1e-12, abs=1e-12)
         assert np.count_nonzero(stuck) == row.get("constrained", {}).get("triangles", 0)
+
+
+@njit(cache=True)
+def _row_sums_every_angle(points, tri, mk, apex, n_triangles, min_angle, obtuse_tolerance):
+    """The same sums, computing all three angles of every triangle: the plain loop that the
+    kernel's shortcut (atan2 for the smallest and largest corner only) must equal bit for
+    bit."""
+    out = np.zeros((3, 5))
+    out[0, 1] = out[1, 1] = np.inf
+    out[0, 3] = out[1, 3] = -np.inf
+    angles = np.empty(3)
+    dots = np.empty(3)
+    norms = np.empty(3)
+    lengths = np.empty(3)
+    for t in range(n_triangles):
+        for k in range(3):
+            o, p, q = tri[3 * t + k], tri[3 * t + (k + 1) % 3], tri[3 * t + (k + 2) % 3]
+            ux, uy = points[p, 0] - points[o, 0], points[p, 1] - points[o, 1]
+            wx, wy = points[q, 0] - points[o, 0], points[q, 1] - points[o, 1]
+            dots[k] = ux * wx + uy * wy
+            angles[k] = np.degrees(np.arctan2(abs(ux * wy - uy * wx), dots[k]))
+            norms[k] = np.hypot(ux, uy) * np.hypot(wx, wy)
+            lengths[k] = ux * ux + uy * uy
+        small = angles < min_angle
+        stuck = obtuse = False
+        for k in range(3):
+            if small[k] and mk[3 * t + k] != 0 and mk[3 * t + (k + 2) % 3] != 0:
+                stuck = True
+            c = (k + 2) % 3
+            if mk[3 * t + k] != 0 and dots[c] < -obtuse_tolerance * norms[c]:
+                obtuse = True
+        if small.any() and not stuck:
+            k = np.argmin(lengths)
+            a, b = apex[tri[3 * t + k]], apex[tri[3 * t + (k + 1) % 3]]
+            stuck = mk[3 * t + k] == 0 and a >= 0 and a == b
+        row = 1 if stuck else 0
+        out[row, 0] += 1
+        out[row, 1] = min(out[row, 1], angles.min())
+        out[row, 2] += angles.min()
+        out[row, 3] = max(out[row, 3], angles.max())
+        out[row, 4] += angles.max()
+        out[2, 0] += obtuse
+    return out
+
+
+def _meshes_with_ties_and_narrow_angles():
+    """Right isosceles triangles everywhere (a grid: equal angles, where the shortcut gives
+    up), the examples (narrow input angles: corners between two segments), and point clouds
+    from 1e-6 to 1e6 in size."""
+    grid = np.stack(np.meshgrid(np.arange(20.0), np.arange(20.0)), -1).reshape(-1, 2)
+    yield "grid", mesh_geometry(Geometry(vertices=grid), min_angle=0, stats=False).mesh
+    for name in ("spiral", "angles", "circles"):
+        geometry = read_geometry(example_path(name))
+        for min_angle in (0, 30):
+            yield name, mesh_geometry(geometry, min_angle=min_angle, stats=False).mesh
+    rng = np.random.default_rng(11)
+    for scale in (1e-6, 1.0, 1e6):
+        points = rng.random((200, 2)) * scale
+        yield f"cloud {scale:g}", mesh_geometry(Geometry(vertices=points), min_angle=0,
+                                                stats=False).mesh
+
+
+def test_the_kernel_equals_the_plain_loop_bit_for_bit():
+    from meshcore._quality_kernel import row_sums
+    from meshcore.quality import OBTUSE_TOLERANCE
+
+    for name, mesh in _meshes_with_ties_and_narrow_angles():
+        arguments = (np.ascontiguousarray(mesh.points, np.float64),
+                     np.ascontiguousarray(mesh.triangles, np.int64).reshape(-1),
+                     np.ascontiguousarray(mesh.markers, np.int64),
+                     np.ascontiguousarray(mesh.vertex_apex, np.int64), mesh.n_triangles)
+        for min_angle in (0.0, 20.0, 30.0):
+            expected = _row_sums_every_angle(*arguments, min_angle, OBTUSE_TOLERANCE)
+            got = row_sums(*arguments, min_angle, OBTUSE_TOLERANCE)
+            np.testing.assert_array_equal(got, expected, err_msg=f"{name} at {min_angle}")
