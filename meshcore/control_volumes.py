@@ -108,8 +108,13 @@ class ControlVolumes:
         ``rtol`` absorbs rounding: at a right angle ``h`` is zero only to about 1e-16 of the
         edge length.
         """
-        limit = -rtol * self.edge_length[:, None]
-        return (self.edge_region_mask & (self.face_by_region < limit)).any(axis=1)
+        limit = -rtol * self.edge_length
+        negative = np.zeros(len(limit), np.bool_)
+        # A column at a time: numpy's any(axis=1) over a row of a few is slow.
+        for column in range(self.face_by_region.shape[1]):
+            negative |= self.edge_region_mask[:, column] & (self.face_by_region[:, column]
+                                                            < limit)
+        return negative
 
 
 def control_volumes(mesh) -> ControlVolumes:
@@ -148,7 +153,7 @@ def control_volumes(mesh) -> ControlVolumes:
     if n_regions == 1:
         volume, voronoi_face = volume_by_region[:, 0], face_by_region[:, 0]
     else:
-        volume, voronoi_face = volume_by_region.sum(axis=1), face_by_region.sum(axis=1)
+        volume, voronoi_face = _sum_rows(volume_by_region), _sum_rows(face_by_region)
     return ControlVolumes(
         region_ids=region_ids,
         volume=volume,
@@ -159,6 +164,19 @@ def control_volumes(mesh) -> ControlVolumes:
         face_by_region=face_by_region,
         edge_region_mask=edge_region_mask,
     )
+
+
+def _sum_rows(by_region: np.ndarray) -> np.ndarray:
+    """``by_region.sum(axis=1)``, bit for bit, a column at a time: numpy's reduction over
+    rows of a few values is 20 times slower. Below 8 columns numpy adds a row's values in
+    order, starting from 0.0 (which the tests check); from 8 on it pairs them, and that
+    is left to numpy."""
+    if not 0 < by_region.shape[1] < 8:
+        return by_region.sum(axis=1)
+    total = by_region[:, 0] + 0.0
+    for column in range(1, by_region.shape[1]):
+        total += by_region[:, column]
+    return total
 
 
 def _region_lookup(regions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:

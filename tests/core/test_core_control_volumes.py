@@ -376,6 +376,30 @@ def test_region_ids_spread_far_apart():
     assert cv.volume_by_region[1].tolist() == [0.25, 0]
 
 
+@pytest.mark.parametrize("n_regions", range(0, 11))
+def test_totals_over_regions_are_numpys_sums_bit_for_bit(n_regions):
+    """control_volumes adds the region columns one at a time (faster): the same bits as
+    numpy's sum over each row, signed zeros included."""
+    from meshcore.control_volumes import _sum_rows
+
+    rng = np.random.default_rng(n_regions)
+    by_region = rng.standard_normal((5000, n_regions)) * 10.0 ** rng.integers(
+        -8, 8, (5000, n_regions))
+    by_region[rng.random(by_region.shape) < 0.3] = -0.0
+    by_region[rng.random(by_region.shape) < 0.2] = 0.0
+    assert _sum_rows(by_region).tobytes() == by_region.sum(axis=1).tobytes()
+
+
+def test_the_negative_face_mask_is_its_definition():
+    mesh = mesh_geometry(read_geometry(examples.example_path("spiral")), nonobtuse=False).mesh
+    cv = control_volumes(mesh)
+    for rtol in (0.0, 1e-9, 1e-2):
+        limit = -rtol * cv.edge_length[:, None]
+        definition = (cv.edge_region_mask & (cv.face_by_region < limit)).any(axis=1)
+        assert definition.any()
+        np.testing.assert_array_equal(cv.negative_face_mask(rtol), definition)
+
+
 @pytest.mark.nojit
 def test_hand_case_without_the_jit():
     # Runs also under NUMBA_DISABLE_JIT=1 (make test), through the kernels' Python path.
