@@ -13,7 +13,7 @@ arrays):
 - point data ``vertex_marker`` (Int32), then each ``point_data`` array (Int64 or Float64).
 
 The layout, chosen for speed (meshio took 0.64 s to write 4e5 triangles, most of it in zlib
-at level 6; this writer takes about 0.12 s on 2 cores):
+at level 6; this writer takes about 0.05 s on 2 cores):
 
 - every array is binary, in one ``<AppendedData encoding="raw">`` section after the XML: no
   base64, which costs time and a third more bytes. The arrays' data are appended last to
@@ -21,10 +21,12 @@ at level 6; this writer takes about 0.12 s on 2 cores):
 - ``compressor="vtkZLibDataCompressor"``, VTK's blocked layout: each array is cut into blocks
   of :data:`BLOCK_SIZE` bytes, each block a zlib stream of its own, after a header of UInt32s
   ``[n_blocks, BLOCK_SIZE, size of the last block if partial (else 0), compressed size of
-  each block...]``. zlib level 1 gives files within 0.5% of level 6's at a third of the
-  time; 32 KiB blocks (VTK's own default) compress faster than larger ones, which spill out
-  of the cache;
-- blocks are compressed in threads, one per core (zlib releases the GIL);
+  each block...]``; 32 KiB blocks (VTK's own default): zlib compresses them faster than
+  larger ones, which spill out of the cache, and ISA-L as fast;
+- the streams come from ISA-L (the ``isal`` package) at level 1 where it is installed: on
+  4e5 triangles 40 ms of CPU for 9.5 MB, where zlib takes 190 ms at level 1 for 8.7 MB and
+  590 ms at level 6 for 8.7 MB; without it, from zlib at level 1. Any zlib reads both;
+- blocks are compressed in threads, one per core (both libraries release the GIL);
 - an array whose first block deflates by less than 1/8 (a control volume per vertex: doubles
   whose low bytes are noise, about 10%) is stored (zlib level 0, still a zlib stream), which
   costs a copy instead of a compression.
@@ -43,6 +45,11 @@ import zlib
 import numpy as np
 
 from ._atomic import atomic_paths
+
+try:
+    from isal.isal_zlib import compress as _compress
+except ImportError:  # a platform without its wheel: the standard library's, 4 times slower
+    from zlib import compress as _compress
 
 BLOCK_SIZE = 1 << 15
 LEVEL = 1
@@ -155,11 +162,11 @@ def _encode(arrays: list[_Array]) -> list[tuple[bytes, list[bytes]]]:
     blocks = [_blocks(array) for array in arrays]
     # First blocks first: how much each one shrinks decides how the rest of its array goes.
     probed = [k for k, array_blocks in enumerate(blocks) if array_blocks]
-    firsts = _map_in_threads(_deflate, [(blocks[k][0], LEVEL) for k in probed])
+    firsts = _map_in_threads(_deflate, [(blocks[k][0], False) for k in probed])
     tasks, places = [], []
     for k, first in zip(probed, firsts, strict=True):
-        level = 0 if len(first) > STORE_ABOVE * len(blocks[k][0]) else LEVEL
-        tasks += [(block, level) for block in blocks[k][1:]]
+        store = len(first) > STORE_ABOVE * len(blocks[k][0])
+        tasks += [(block, store) for block in blocks[k][1:]]
         places += [(k, b) for b in range(1, len(blocks[k]))]
         blocks[k][0] = first
     for (k, b), block in zip(places, _map_in_threads(_deflate, tasks), strict=True):
@@ -173,13 +180,14 @@ def _encode(arrays: list[_Array]) -> list[tuple[bytes, list[bytes]]]:
 
 
 def _deflate(task: tuple) -> bytes:
-    block, level = task
-    return zlib.compress(block, level)
+    """One block as a zlib stream: stored (``task[1]``) or compressed at LEVEL."""
+    block, store = task
+    return zlib.compress(block, 0) if store else _compress(block, LEVEL)
 
 
 def _map_in_threads(function, items: list) -> list:
     """``[function(item) for item in items]``, spread over the cores: ``function`` must
-    release the GIL for the threads to help (zlib does)."""
+    release the GIL for the threads to help (zlib and ISA-L do)."""
     n_threads = min(_n_cores(), MAX_THREADS, len(items))
     if n_threads <= 1:
         return [function(item) for item in items]

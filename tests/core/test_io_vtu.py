@@ -147,8 +147,19 @@ def block_size(request, monkeypatch):
     return vtu.BLOCK_SIZE
 
 
+@pytest.fixture(params=["isal", "zlib"])
+def compressor(request, monkeypatch):
+    """ISA-L where installed, the standard library's zlib otherwise: test both."""
+    if request.param == "zlib":
+        monkeypatch.setattr(vtu, "_compress", zlib.compress)
+    else:
+        isal_zlib = pytest.importorskip("isal.isal_zlib")
+        monkeypatch.setattr(vtu, "_compress", isal_zlib.compress)
+    return request.param
+
+
 @pytest.mark.parametrize("name", MESHES)
-def test_the_file_holds_what_was_meant(tmp_path, name, block_size):
+def test_the_file_holds_what_was_meant(tmp_path, name, block_size, compressor):
     mesh = MESHES[name]()
     data = point_data(mesh)
     write_mesh(mesh, tmp_path / "m.vtu", point_data=data)
@@ -169,7 +180,7 @@ def test_the_file_holds_what_was_meant(tmp_path, name, block_size):
     assert os.listdir(tmp_path) == ["m.vtu"]
 
 
-def test_incompressible_arrays_are_stored_and_the_rest_compressed(tmp_path):
+def test_incompressible_arrays_are_stored_and_the_rest_compressed(tmp_path, compressor):
     mesh = _refined()
     write_mesh(mesh, tmp_path / "m.vtu", point_data=point_data(mesh))
     _, _, blocks = parse_vtu(tmp_path / "m.vtu")
@@ -247,7 +258,7 @@ def _write_as_meshio_did(mesh: Mesh, path, data: dict) -> None:
 
 
 @pytest.mark.parametrize("name", MESHES)
-def test_meshio_reads_what_was_meant(tmp_path, name, block_size):
+def test_meshio_reads_what_was_meant(tmp_path, name, block_size, compressor):
     import meshio
 
     mesh = MESHES[name]()
@@ -346,7 +357,7 @@ def _vtk_matches(path, expected: dict) -> None:
 
 
 @pytest.mark.parametrize("name", MESHES)
-def test_vtk_reads_what_was_meant(tmp_path, name, block_size):
+def test_vtk_reads_what_was_meant(tmp_path, name, block_size, compressor):
     mesh = MESHES[name]()
     data = point_data(mesh)
     write_mesh(mesh, tmp_path / "m.vtu", point_data=data)
