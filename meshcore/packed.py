@@ -22,7 +22,12 @@ from __future__ import annotations
 from numba import config, njit, types
 from numba.experimental import structref
 
-from . import lepp
+from . import jit, lepp
+
+# advance_packed calls lepp's kernels from numba code: make them numba's dispatchers (not the
+# ahead-of-time module's, see meshcore.jit) before anything here compiles, so that those it
+# references are inlined as they are written to be.
+jit.require_jit()
 
 AVAILABLE = not config.DISABLE_JIT
 
