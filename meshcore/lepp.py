@@ -698,6 +698,18 @@ def _next_fan_split(points, tri, tw, mk, vedge, b, r):
 @njit(cache=True)
 def advance(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue2, params,
             component_area, apex, seg_apex, budget, peek_only, ev, evf, path, flips, stack):
+    """The loop, :func:`advance_inline`, compiled on its own: the batch runs' entry."""
+    return advance_inline(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue2,
+                          params, component_area, apex, seg_apex, budget, peek_only, ev, evf,
+                          path, flips, stack)
+
+
+# Also inlined into the stepping call (meshcore.packed), where the inner call and its
+# returned tuple cost a tenth of a step.
+@njit(cache=True, inline="always")
+def advance_inline(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue2, params,
+                   component_area, apex, seg_apex, budget, peek_only, ev, evf, path, flips,
+                   stack):
     """Run up to ``budget`` insertions: the Lepp stage, then (with PAR_NONOBTUSE) the obtuse
     postprocess, whose insertions may hand new work back to the Lepp stage, which always
     goes first. Returns ``(status, queue, queue2, path, flips, stack)`` (arrays may have been

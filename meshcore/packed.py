@@ -51,13 +51,14 @@ STATE_TYPE = _RefineStateType([
     ("region", _I32), ("vedge", _I32), ("vmarker", _I32), ("st", types.int64[::1]),
     ("queue", _QUEUE), ("queue2", _QUEUE), ("params", _F64), ("component_area", _F64),
     ("apex", types.int8[::1]), ("seg_apex", _I32), ("ev", types.int64[::1]), ("evf", _F64),
-    ("path", _I32), ("flips", _I32), ("stack", _I32)])
+    ("path", _I32), ("flips", _I32), ("stack", _I32), ("record", types.int64[::1])])
 
 
 @njit(cache=True)
 def pack(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue2, params,
-         component_area, apex, seg_apex, ev, evf, path, flips, stack):
-    """The state of :func:`meshcore.lepp.advance`, its arguments in its order, in one struct."""
+         component_area, apex, seg_apex, ev, evf, path, flips, stack, record):
+    """The state of :func:`meshcore.lepp.advance`, its arguments in its order, in one struct,
+    with the buffer each call writes its record into (see :func:`advance_packed`)."""
     s = structref.new(STATE_TYPE)
     s.points = points
     s.tri = tri
@@ -78,6 +79,7 @@ def pack(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue2, params,
     s.path = path
     s.flips = flips
     s.stack = stack
+    s.record = record
     return s
 
 
@@ -87,11 +89,11 @@ NO_RECORD = 16    # the record did not fit (or there was no step to record)
 
 
 @njit(cache=True)
-def advance_packed(s, budget, peek_only, record):
-    """:func:`meshcore.lepp.advance` on a packed state; writes the event into ``record``
-    (see :func:`meshcore.lepp.write_record`). Returns ``(code, n_triangles)``: the status
+def advance_packed(s, budget, peek_only):
+    """:func:`meshcore.lepp.advance` on a packed state; writes the event into its record
+    buffer (see :func:`meshcore.lepp.write_record`). Returns ``(code, n_triangles)``: the status
     with the flags above, and the triangle count after the call."""
-    status, queue, queue2, path, flips, stack = lepp.advance(
+    status, queue, queue2, path, flips, stack = lepp.advance_inline(
         s.points, s.tri, s.tw, s.mk, s.region, s.vedge, s.vmarker, s.st, s.queue, s.queue2,
         s.params, s.component_area, s.apex, s.seg_apex, budget, peek_only, s.ev, s.evf,
         s.path, s.flips, s.stack)
@@ -109,7 +111,7 @@ def advance_packed(s, budget, peek_only, record):
         s.stack = stack
         flags |= REPLACED
     made = status == lepp.BUDGET_SPENT or status == lepp.PEEKED
-    if not (made and lepp.write_record(s.st, s.ev, s.evf, s.path, s.flips, record)):
+    if not (made and lepp.write_record(s.st, s.ev, s.evf, s.path, s.flips, s.record)):
         flags |= NO_RECORD
     return status | flags, s.st[lepp.ST_NT]
 
@@ -122,11 +124,10 @@ def work_arrays(s):
 
 def entry_point():
     """The compiled entry of :func:`advance_packed`, called as ``entry(state, budget,
-    peek_only, record)`` with exactly those types (a :class:`RefineState`, an int, a bool,
-    a contiguous int64 array).
+    peek_only)`` with exactly those types (a :class:`RefineState`, an int, a bool).
 
     Calling it skips the dispatcher's type resolution, which for a structref runs in Python
     on every call (about 0.7 µs, twice the call itself). Loaded from numba's cache, or
     compiled, once.
     """
-    return advance_packed.compile((STATE_TYPE, types.int64, types.boolean, types.int64[::1]))
+    return advance_packed.compile((STATE_TYPE, types.int64, types.boolean))

@@ -134,9 +134,10 @@ class Refiner:
         # until the first step, and again whenever an array is replaced here.
         self._packed = None
         self._step_call = None
-        # The record buffer steps write into, reused while no event holds it.
-        self._spare_record = np.empty(RECORD_ROOM, np.int64)
-        self._record_holder = _nobody
+        # The buffer packed calls write their record into, and the event that reads it (a
+        # weak reference): before the buffer is rewritten, a live event takes a copy.
+        self._record_buffer = np.empty(RECORD_ROOM, np.int64)
+        self._last_event = _nobody
         # Steps between checkpoints, at least (see _plan_checkpoint).
         self.checkpoint_every = 256
         self._keep_checkpoints = checkpoints
@@ -250,14 +251,17 @@ class Refiner:
     # -- stepping ---------------------------------------------------------------------------
     def peek(self) -> StepEvent | None:
         """What the next step will do, without doing it; None when refinement is done."""
-        record = np.empty(RECORD_ROOM, np.int64)
-        code, _ = self._call(True, record)
+        self._detach_last_event()
+        code, _ = self._call(True)
+        record = self._record_buffer
         if code != lepp.PEEKED:
             status = self._run(1, True, self._took(code))
             if status in (lepp.DONE, lepp.POINT_LIMIT):
                 return None
             record = self._record()
-        return StepEvent(self, record, False)
+        event = StepEvent(self, record, False)
+        self._last_event = weakref.ref(event)
+        return event
 
     def step(self) -> StepEvent | None:
         """Insert exactly one point (with its flips); returns the event record, or None when
@@ -267,18 +271,19 @@ class Refiner:
         many) and ``new_triangles`` (every triangle the insertion created or changed)."""
         # Kept lean: stepping runs this once per insertion, and the call itself costs less
         # than the insertion. Growth, the phase change and the end go through _run.
-        record = self._spare_record
-        if self._record_holder() is not None:
-            # The last step's event still reads this record: give this step a new one.
-            record = self._spare_record = np.empty(RECORD_ROOM, np.int64)
+        last = self._last_event()
+        if last is not None:
+            # The call below rewrites the record buffer that event reads.
+            last._detach()
         state = self._packed
-        code, n_triangles = (self._step_call(state, 1, False, record) if state is not None
-                             else self._call(False, record))
+        code, n_triangles = (self._step_call(state, 1, False) if state is not None
+                             else self._call(False))
         m = self.mesh
         if code == BUDGET_SPENT:
             # One insertion: one vertex more.
             m.n_vertices += 1
             m.n_triangles = n_triangles
+            record = self._record_buffer
         else:
             status = self._run(1, False, self._took(code))
             if status == lepp.DONE:
@@ -289,13 +294,18 @@ class Refiner:
         if m.n_vertices >= self._next_checkpoint:
             self._checkpoint()
         event = StepEvent(self, record, True)
-        self._record_holder = weakref.ref(event)
+        self._last_event = weakref.ref(event)
         return event
 
-    def _call(self, peek_only: bool, record) -> tuple[int, int]:
+    def _detach_last_event(self):
+        last = self._last_event()
+        if last is not None:
+            last._detach()
+
+    def _call(self, peek_only: bool) -> tuple[int, int]:
         """One call of the loop, budget one, on the packed state (packed first when needed);
         returns its code (see meshcore.packed) and triangle count, or (-1, -1) where packing
-        is not available."""
+        is not available. The call writes its record into ``_record_buffer``."""
         if self._packed is None:
             from . import packed
 
@@ -308,8 +318,8 @@ class Refiner:
                 m._points, m._tri, m._twin, m._marker, m._region, m._vedge, m._vertex_marker,
                 self.st, self.queue, self.queue2, self.params, self.component_area,
                 self.apex, m._vertex_apex, self.event, self.event_point, self.path,
-                self.flips, self.stack)
-        return self._step_call(self._packed, 1, peek_only, record)
+                self.flips, self.stack, self._record_buffer)
+        return self._step_call(self._packed, 1, peek_only)
 
     def _took(self, code: int) -> int | None:
         """Take back what a packed call that returned ``code`` changed; returns its status
@@ -462,6 +472,10 @@ class StepEvent(Mapping):
         self._record = record
         self._done = done
         self._values = None
+
+    def _detach(self):
+        """Keep a copy of the record: the refiner is about to rewrite the buffer read so far."""
+        self._record = self._record.copy()
 
     def _ev(self, field: int) -> int:
         return int(self._record[lepp.REC_EV + field])
