@@ -4,8 +4,8 @@ Stepping calls the refinement loop once per insertion. Passed as 21 separate arr
 state costs numba about 60 ns per array to unbox, several microseconds a call: more than the
 insertion itself. Packed here into a numba structref (one pointer to unbox), and called
 through the compiled entry point for that one signature, a call costs about 0.3 µs. The loop
-is the same :func:`meshcore.lepp.advance` that batch runs use; this module only carries its
-arguments.
+is the one batch runs use (:func:`meshcore.lepp.advance_inline`, which
+:func:`meshcore.lepp.advance` wraps), inlined here; this module only carries its arguments.
 
 The struct holds references to the refiner's arrays, not copies: the kernel's writes are the
 refiner's. The loop may replace the growable work arrays (queues, path, flips, stack) by
@@ -30,6 +30,7 @@ from . import jit, lepp
 jit.require_jit()
 
 AVAILABLE = not config.DISABLE_JIT
+
 
 @structref.register
 class _RefineStateType(types.StructRef):
@@ -91,8 +92,8 @@ NO_RECORD = 16    # the record did not fit (or there was no step to record)
 @njit(cache=True)
 def advance_packed(s, budget, peek_only):
     """:func:`meshcore.lepp.advance` on a packed state; writes the event into its record
-    buffer (see :func:`meshcore.lepp.write_record`). Returns ``(code, n_triangles)``: the status
-    with the flags above, and the triangle count after the call."""
+    buffer (see :func:`meshcore.lepp.write_record`). Returns ``(code, n_triangles)``: the
+    status with the flags above, and the triangle count after the call."""
     status, queue, queue2, path, flips, stack = lepp.advance_inline(
         s.points, s.tri, s.tw, s.mk, s.region, s.vedge, s.vmarker, s.st, s.queue, s.queue2,
         s.params, s.component_area, s.apex, s.seg_apex, budget, peek_only, s.ev, s.evf,
