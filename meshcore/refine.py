@@ -252,7 +252,9 @@ class Refiner:
     def peek(self) -> StepEvent | None:
         """What the next step will do, without doing it; None when refinement is done."""
         self._detach_last_event()
-        code, _ = self._call(True)
+        # Only a refiner already stepping peeks through the packed state: a lone peek (after a
+        # batch run) need not load the stepping kernels (nor numba, see meshcore.jit).
+        code, _ = self._call(True) if self._packed is not None else (-1, -1)
         record = self._record_buffer
         if code != lepp.PEEKED:
             status = self._run(1, True, self._took(code))

@@ -106,7 +106,8 @@ def test_a_stale_module_falls_back_to_the_jit_with_the_same_meshes(fresh_aot, ji
     _assert_same_meshes(jit_meshes, tmp_path / "stale")
 
 
-def test_the_mesh_command_does_not_import_numba(fresh_aot, tmp_path):
+@pytest.mark.parametrize("stop", [[], ["--stop-after", "50"]], ids=["whole", "stopped"])
+def test_the_mesh_command_does_not_import_numba(fresh_aot, tmp_path, stop):
     sys.path.insert(0, str(ROOT / "benchmarks"))
     try:
         from bench_pipeline import job_geometry
@@ -123,7 +124,7 @@ def test_the_mesh_command_does_not_import_numba(fresh_aot, tmp_path):
     result = subprocess.run(
         [*entry, "mesh", str(tmp_path / "job.poly"), "-o", str(tmp_path / "job.vtu"),
          "--min-angle", "30", "--max-area", str(JOB_AREA), "--stats", str(tmp_path / "s.json"),
-         "--edges", str(tmp_path / "edges.csv")],
+         "--edges", str(tmp_path / "edges.csv"), *stop],
         capture_output=True, text=True, env=environment, timeout=900)
     assert result.returncode == 0, result.stderr[-3000:]
     # -X importtime lists every module imported, one per line ("import time: ... | name").
