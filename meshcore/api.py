@@ -98,8 +98,11 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
                       lepp_point=lepp_point, nonobtuse=nonobtuse, checkpoints=False)
     n_start = mesh.n_vertices
 
+    lepp_inserted = []
+
     def lepp_done(r):
         result.seconds["lepp"] = time.perf_counter() - started
+        lepp_inserted.append(r.n_inserted)
         if stats:
             result.stages["lepp"] = stage_row(r.mesh, min_angle)
         if stats if expected is None else expected:
@@ -135,7 +138,11 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
         result.inserted = refiner.inserted()
         result.mesh = refiner.mesh
     if stats:
-        result.stages["final"] = stage_row(refiner.mesh, min_angle)
+        if lepp_inserted == [refiner.n_inserted] and "lepp" in result.stages:
+            # The postprocess inserted nothing: the final mesh is the Lepp stage's.
+            result.stages["final"] = result.stages["lepp"]
+        else:
+            result.stages["final"] = stage_row(refiner.mesh, min_angle)
         result.stages.setdefault("lepp", result.stages["final"])
     say(1.0, "done")
     return result

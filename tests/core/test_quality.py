@@ -161,3 +161,17 @@ def test_statistics_of_a_mesh_without_triangles_are_empty():
     row = stage_row(Mesh.from_arrays(np.zeros((0, 2)), np.zeros((0, 3), int)), 30)
     assert row["triangles"] == 0 and row["min_angle"] is None
     assert "n/a" in format_table({"delaunay": row})
+
+
+@pytest.mark.parametrize("name", ["strip", "spiral"])
+def test_the_final_row_is_the_final_meshs(name):
+    # strip's postprocess inserts nothing (its final row is the Lepp stage's, not recomputed);
+    # spiral's inserts 27 points.
+    from meshcore import mesh_geometry
+    from meshcore.examples import example_path
+    from meshcore.io import read_geometry
+    from meshcore.quality import stage_row
+
+    result = mesh_geometry(read_geometry(example_path(name)))
+    assert (result.stages["final"] is result.stages["lepp"]) == (name == "strip")
+    assert result.stages["final"] == stage_row(result.mesh, 30.0)
