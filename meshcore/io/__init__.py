@@ -8,7 +8,7 @@ extension  geometry                                 mesh
 ``.dxf``   read (a drawing, through ezdxf)
 ``.svg``   read (a drawing)
 ``.json``  read, write (the project format)         read, write (the project format's "mesh")
-``.vtu``                                            read (meshio), write (VTK XML, binary)
+``.vtu``                                            read, write (VTK XML, binary)
 ``.msh``                                            read, write (Gmsh 2.2 binary, meshio)
 ``.ele``                                            read, write (Triangle's .node/.ele/.poly)
 =========  =======================================  ============================================
@@ -166,6 +166,10 @@ def read_mesh_with_data(path: str | os.PathLike) -> tuple[Mesh, dict[str, np.nda
         from .poly import read_triangle_mesh_with_data
 
         return read_triangle_mesh_with_data(path)
-    from .meshio_bridge import read_msh_with_data, read_vtu_with_data
+    if extension == ".vtu":
+        from .vtu import read_vtu_with_data
 
-    return (read_vtu_with_data if extension == ".vtu" else read_msh_with_data)(path)
+        return read_vtu_with_data(path)
+    from .meshio_bridge import read_msh_with_data
+
+    return read_msh_with_data(path)

@@ -1,7 +1,7 @@
 """Gmsh 2.2 (binary) meshes through meshio, and VTU meshes read through meshio.
 
-.vtu files are written by :mod:`.vtu` (faster, and without meshio's import); meshio reads
-them, and any other program's, back here.
+.vtu files are written and read by :mod:`.vtu` (faster, and without meshio's import); a
+.vtu that reader leaves alone (ASCII, other compressors, other cell types) is read here.
 
 ``.msh`` holds two cell blocks: the triangles, and the constrained segments as ``line`` cells
 (Gmsh 2.2, binary, the version Gmsh and most solvers still read):
@@ -80,14 +80,6 @@ def _read(path: str, file_format: str, label: str):
 
 
 def _to_mesh(data, path: str, region_key: str, marker_key: str, vertex_key: str):
-    from ..mesh import Mesh
-
-    points = np.asarray(data.points, np.float64)
-    if points.ndim != 2 or points.shape[1] not in (2, 3):
-        raise InputError("the points are not 2- or 3-D", path)
-    if points.shape[1] == 3 and np.any(points[:, 2] != 0):
-        raise InputError("the mesh is not planar (some points have z != 0); leppmesh reads "
-                         "2-D meshes in the plane z = 0", path)
     triangles, regions, segments, markers = [], [], [], []
     for k, block in enumerate(data.cells):
         cell_data = {key: np.asarray(values[k]).reshape(-1)
@@ -98,6 +90,24 @@ def _to_mesh(data, path: str, region_key: str, marker_key: str, vertex_key: str)
         elif block.type == "line":
             segments.append(block.data)
             markers.append(cell_data.get(marker_key, np.ones(len(block.data))))
+    return mesh_from_cells(data.points, triangles, regions, segments, markers,
+                           data.point_data.get(vertex_key), path)
+
+
+def mesh_from_cells(points, triangles: list, regions: list, segments: list, markers: list,
+                    vertex_markers, path: str):
+    """The mesh a file holds, from its cells as read: ``triangles`` and ``segments`` lists
+    of (k, 3) and (k, 2) blocks, ``regions`` and ``markers`` one array per block;
+    ``vertex_markers`` None where the file has none. Shared by every reader of cell-based
+    files (meshio's, and the .vtu reader of :mod:`.vtu`), so they build the same mesh."""
+    from ..mesh import Mesh
+
+    points = np.asarray(points, np.float64)
+    if points.ndim != 2 or points.shape[1] not in (2, 3):
+        raise InputError("the points are not 2- or 3-D", path)
+    if points.shape[1] == 3 and np.any(points[:, 2] != 0):
+        raise InputError("the mesh is not planar (some points have z != 0); leppmesh reads "
+                         "2-D meshes in the plane z = 0", path)
     if not triangles:
         raise InputError("the file holds no triangles", path)
     triangles = np.concatenate(triangles).astype(np.int64)
@@ -108,7 +118,6 @@ def _to_mesh(data, path: str, region_key: str, marker_key: str, vertex_key: str)
                 else np.zeros((0, 2), np.int64))
     if len(segments) and (segments.min() < 0 or segments.max() >= n):
         raise InputError("a segment refers to a point that does not exist", path)
-    vertex_markers = data.point_data.get(vertex_key)
     vertex_markers = (np.zeros(n, np.int32) if vertex_markers is None
                       else np.asarray(vertex_markers).reshape(-1).astype(np.int32))
     return Mesh.from_arrays(
@@ -120,14 +129,15 @@ def _to_mesh(data, path: str, region_key: str, marker_key: str, vertex_key: str)
     )
 
 
-def _point_data(data, n_vertices: int, path: str) -> dict[str, np.ndarray]:
-    """The file's point data except the vertex markers and meshio's own ``gmsh:`` entries.
+def point_data_from(point_data: dict, n_vertices: int, path: str) -> dict[str, np.ndarray]:
+    """The file's point data (``{name: array}`` as read) except the vertex markers and
+    meshio's own ``gmsh:`` entries.
 
     A one-component array comes back as (n,); arrays of more components (from other
     programs) as they are.
     """
     out = {}
-    for name, values in data.point_data.items():
+    for name, values in point_data.items():
         if name == "vertex_marker" or name.startswith("gmsh:"):
             continue
         values = np.asarray(values)
@@ -148,14 +158,14 @@ def read_vtu_with_data(path: str | os.PathLike):
     path = os.fspath(path)
     data = _read(path, "vtu", "VTU")
     mesh = _to_mesh(data, path, "region", "marker", "vertex_marker")
-    return mesh, _point_data(data, mesh.n_vertices, path)
+    return mesh, point_data_from(data.point_data, mesh.n_vertices, path)
 
 
 def read_msh_with_data(path: str | os.PathLike):
     path = os.fspath(path)
     data = _read(path, "gmsh", "a Gmsh mesh")
     mesh = _to_mesh(data, path, "gmsh:physical", "gmsh:physical", "vertex_marker")
-    return mesh, _point_data(data, mesh.n_vertices, path)
+    return mesh, point_data_from(data.point_data, mesh.n_vertices, path)
 
 
 def read_vtu(path: str | os.PathLike):

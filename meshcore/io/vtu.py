@@ -32,7 +32,11 @@ at level 6; this writer takes about 0.05 s on 2 cores):
   costs a copy instead of a compression.
 
 The file is written atomically (:mod:`._atomic`). Readers: ParaView and VTK (the tests read
-our files with VTK's own XML reader), meshio, and :func:`meshcore.io.read_mesh`.
+our files with VTK's own XML reader), meshio, and :func:`read_vtu_with_data` here (what
+:func:`meshcore.io.read_mesh` uses), which reads this layout and other binary ones without
+meshio and builds the same mesh as meshio's path: on 1e6 triangles about 1.4 s instead of 2.3 s,
+most of it now in :meth:`Mesh.from_arrays <meshcore.mesh.Mesh.from_arrays>` (matching the
+twins), the file itself taking about 0.15 s (2 cores).
 """
 
 from __future__ import annotations
@@ -262,3 +266,290 @@ def _xml_head(arrays: list[_Array], offsets: list[int], n_points: int, n_cells: 
 def _attribute(text: str) -> str:
     return (text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
             .replace('"', "&quot;"))
+
+
+# -- reading -------------------------------------------------------------------------------
+
+try:
+    from isal.isal_zlib import decompress as _decompress
+    from isal.isal_zlib import error as _InflateError
+except ImportError:  # inflating is slower without it, but not by much
+    from zlib import decompress as _decompress
+    from zlib import error as _InflateError
+
+_NUMPY_TYPES = {name: dtype for dtype, name in _VTK_TYPES.items()}
+_HEADER_TYPES = {"UInt32": np.dtype(np.uint32), "UInt64": np.dtype(np.uint64)}
+# Points per cell of the cell types the mesh is made of; any other type goes to meshio.
+_CELL_SIZES = {VTK_TRIANGLE: 3, VTK_LINE: 2}
+
+
+class _NotOurs(Exception):
+    """A layout the fast reader does not read (it leaves the file to meshio)."""
+
+
+class _Corrupt(Exception):
+    """A file in a layout the fast reader reads, whose data do not add up."""
+
+
+def read_vtu_with_data(path: str | os.PathLike):
+    """The mesh in the .vtu ``path`` and its point data, as
+    :func:`.meshio_bridge.read_vtu_with_data` gives them, read faster.
+
+    Reads binary data, raw appended or inline base64, uncompressed or in VTK's blocked
+    zlib layout (vtkZLibDataCompressor), with UInt32 or UInt64 headers, of one piece of
+    triangles and lines; the blocks are inflated in threads. Anything else (ASCII, other
+    compressors, other cell types) goes to meshio, as before. A file whose data do not add
+    up raises :class:`~meshcore.errors.InputError`.
+    """
+    from ..errors import InputError
+    from . import meshio_bridge
+
+    path = os.fspath(path)
+    try:
+        with open(path, "rb") as handle:
+            raw = handle.read()
+    except OSError:  # meshio's path names the problem as it always has
+        return meshio_bridge.read_vtu_with_data(path)
+    try:
+        arrays, n_points, n_cells = _read_arrays(raw)
+        cells = _cells(arrays, n_cells)
+        point_data = {key[1]: array.shaped() for key, array in arrays.items()
+                      if isinstance(key, tuple) and key[0] == "PointData"}
+    except _NotOurs:
+        return meshio_bridge.read_vtu_with_data(path)
+    except _Corrupt as error:
+        raise InputError(f"cannot read as VTU: {error}", path) from None
+    points = arrays["Points"]
+    if len(points.values) != 3 * n_points or points.components != 3:
+        raise InputError(f"cannot read as VTU: the points hold {len(points.values)} values "
+                         f"for {n_points} points", path)
+    triangles, regions, segments, markers = cells
+    vertex_markers = arrays.get(("PointData", "vertex_marker"))
+    mesh = meshio_bridge.mesh_from_cells(
+        points.values.reshape(-1, 3), triangles, regions, segments, markers,
+        None if vertex_markers is None else vertex_markers.values, path)
+    return mesh, meshio_bridge.point_data_from(point_data, mesh.n_vertices, path)
+
+
+class _ReadArray:
+    """A DataArray as read: its values (flat, in the file's dtype and byte order) and
+    components (None where the file gives none)."""
+
+    def __init__(self, values: np.ndarray, components: int | None):
+        self.values = values
+        self.components = components
+
+    def shaped(self) -> np.ndarray:
+        """As meshio gives it: (n, components) where the file gives the components."""
+        if self.components is None:
+            return self.values
+        if self.components < 1 or len(self.values) % self.components:
+            raise _NotOurs  # meshio warns and skips such an array
+        return self.values.reshape(-1, self.components)
+
+
+def _read_arrays(raw: bytes) -> tuple[dict, int, int]:
+    """({"Points": ..., "connectivity": ..., ..., (section, name): ...}, number of points,
+    of cells): the points and cell arrays by name, the cell and point data by (section,
+    name)."""
+    import xml.etree.ElementTree as ET
+
+    appended = raw.find(b"<AppendedData")
+    try:
+        # The raw bytes are no XML: parse what comes before them.
+        root = ET.fromstring(raw[:appended] + b"</VTKFile>" if appended >= 0 else raw)
+    except ET.ParseError:
+        raise _NotOurs from None
+    if root.tag != "VTKFile" or root.get("type") != "UnstructuredGrid":
+        raise _NotOurs
+    compressor = root.get("compressor")
+    header_type = _HEADER_TYPES.get(root.get("header_type", "UInt32"))
+    byte_order = {"LittleEndian": "<", "BigEndian": ">"}.get(root.get("byte_order"))
+    if (compressor not in (None, "vtkZLibDataCompressor") or header_type is None
+            or byte_order is None or root.get("version", "0.1") not in ("0.1", "1.0")):
+        raise _NotOurs
+    header_type = header_type.newbyteorder(byte_order)
+    grid = root.find("UnstructuredGrid")
+    pieces = [] if grid is None else list(grid)
+    if len(pieces) != 1 or pieces[0].tag != "Piece":
+        raise _NotOurs
+    piece = pieces[0]
+    data = _appended_data(raw, appended) if appended >= 0 else None
+    jobs, elements = [], []
+    for section in piece:
+        if section.tag not in ("Points", "Cells", "PointData", "CellData"):
+            raise _NotOurs
+        for element in section:
+            if element.tag != "DataArray" or element.get("type") not in _NUMPY_TYPES:
+                raise _NotOurs
+            fmt = element.get("format")
+            if fmt == "appended" and data is not None:
+                payload = _at_offset(data, element.get("offset"))
+            elif fmt == "binary":
+                payload = _Base64(element.text or "")
+            else:
+                raise _NotOurs
+            jobs.append(_split(payload, compressor is not None, header_type))
+            elements.append((section.tag, element))
+    # Every block of every array, inflated in threads.
+    blocks = [block for job in jobs if job[0] for block in job[1]]
+    inflated = iter(_map_in_threads(_inflate, blocks))
+    arrays = {}
+    for (section, element), (compressed, parts, sizes) in zip(elements, jobs, strict=True):
+        parts = [next(inflated) for _ in parts] if compressed else parts
+        if [len(part) for part in parts] != sizes:
+            raise _Corrupt(f"array {element.get('Name')!r} does not inflate to the sizes "
+                           "its header gives")
+        dtype = _NUMPY_TYPES[element.get("type")].newbyteorder(byte_order)
+        joined = parts[0] if len(parts) == 1 else b"".join(parts)
+        if len(joined) % dtype.itemsize:
+            raise _Corrupt(f"array {element.get('Name')!r} holds a part of a value")
+        components = element.get("NumberOfComponents")
+        try:
+            components = int(components) if components else None
+        except ValueError:
+            raise _NotOurs from None
+        array = _ReadArray(np.frombuffer(joined, dtype), components)
+        key = {"Points": "Points", "Cells": element.get("Name")}.get(
+            section, (section, element.get("Name")))
+        if key in arrays:  # meshio's error
+            raise _NotOurs
+        arrays[key] = array
+    try:
+        n_points = int(piece.get("NumberOfPoints"))
+        n_cells = int(piece.get("NumberOfCells"))
+    except (TypeError, ValueError):
+        raise _NotOurs from None
+    return arrays, n_points, n_cells
+
+
+def _appended_data(raw: bytes, appended: int) -> memoryview:
+    """The bytes after the ``_`` of a raw ``<AppendedData>``, up to the end of the file."""
+    tag_end = raw.find(b">", appended)
+    tag = raw[appended:tag_end]
+    if tag_end < 0 or b'encoding="raw"' not in tag:
+        raise _NotOurs
+    underscore = raw.find(b"_", tag_end)
+    if underscore < 0 or raw[tag_end + 1:underscore].strip():
+        raise _NotOurs
+    if not raw.rstrip().endswith(b"</VTKFile>"):
+        raise _Corrupt("the file is truncated (it does not end with </VTKFile>)")
+    return memoryview(raw)[underscore + 1:]
+
+
+def _at_offset(data: memoryview, offset) -> memoryview:
+    try:
+        offset = int(offset)
+    except (TypeError, ValueError):
+        raise _NotOurs from None
+    if not 0 <= offset <= len(data):
+        raise _Corrupt(f"an array's offset {offset} is past the end of the data")
+    return data[offset:]
+
+
+class _Base64:
+    """Inline base64 data, decoded piece by piece (VTK encodes the header on its own)."""
+
+    def __init__(self, text: str):
+        self.text = "".join(text.split())
+
+
+def _split(payload, compressed: bool, header_type: np.dtype) -> tuple[bool, list, list]:
+    """(compressed, the array's blocks, the size each one inflates to); uncompressed
+    data come as one block, which needs no inflating."""
+    import binascii
+
+    word = header_type.itemsize
+    if isinstance(payload, _Base64):
+        text = payload.text
+        try:
+            if not compressed:
+                # The size, then the data: encoded together, or the size on its own.
+                decoded = binascii.a2b_base64(text)
+                if len(decoded) == word:
+                    decoded += binascii.a2b_base64(text[_base64_length(word):])
+                payload = memoryview(decoded)
+            else:
+                n_blocks = _words(binascii.a2b_base64(text[:_base64_length(word)]), word,
+                                  header_type, 1)[0]
+                length = _base64_length((3 + n_blocks) * word)
+                payload = memoryview(binascii.a2b_base64(text[:length])[:(3 + n_blocks) * word]
+                                     + binascii.a2b_base64(text[length:]))
+        except binascii.Error as error:
+            raise _Corrupt(f"bad base64 data ({error})") from None
+    if not compressed:
+        (size,) = _words(payload, word, header_type, 1)
+        if len(payload) < word + size:
+            raise _Corrupt("the file is truncated")
+        return False, [payload[word:word + size]], [size]
+    n_blocks, block_size, last_size = _words(payload, word, header_type, 3)
+    compressed_sizes = _words(payload[3 * word:], word, header_type, n_blocks)
+    ends = np.cumsum([(3 + n_blocks) * word, *compressed_sizes]).tolist()
+    if ends[-1] > len(payload):
+        raise _Corrupt("the file is truncated")
+    blocks = [payload[start:end] for start, end in zip(ends[:-1], ends[1:], strict=True)]
+    sizes = [block_size] * n_blocks
+    if n_blocks and last_size:
+        sizes[-1] = last_size
+    return True, blocks, sizes
+
+
+def _base64_length(n_bytes: int) -> int:
+    return -(-n_bytes // 3) * 4
+
+
+def _words(data, word: int, header_type: np.dtype, count: int) -> list[int]:
+    """The first ``count`` header words of ``data``, or _Corrupt if it is shorter."""
+    if count < 0 or len(data) < count * word:
+        raise _Corrupt("the file is truncated")
+    return np.frombuffer(data, header_type, count).tolist()
+
+
+def _inflate(block) -> bytes:
+    try:
+        return _decompress(block, 15, BLOCK_SIZE)
+    except (_InflateError, zlib.error) as error:
+        raise _Corrupt(f"a zlib block is corrupt ({error})") from None
+
+
+def _cells(arrays: dict, n_cells: int) -> tuple[list, list, list, list]:
+    """([triangles], [regions], [segments], [markers]) as meshio's path gathers them: the
+    triangles (lines) in file order, with the ``region`` (``marker``) cell data."""
+    try:
+        connectivity = arrays["connectivity"].values
+        offsets = arrays["offsets"].values
+        types = arrays["types"].values
+    except KeyError:
+        raise _NotOurs from None
+    if len(offsets) != n_cells or len(types) != n_cells:
+        raise _NotOurs  # meshio's error
+    triangle_mask = types == VTK_TRIANGLE
+    line_mask = types == VTK_LINE
+    if not (triangle_mask | line_mask).all():
+        raise _NotOurs
+    sizes = np.where(triangle_mask, 3, 2)
+    ends = np.cumsum(sizes)
+    if not np.array_equal(offsets, ends) or (len(ends) and ends[-1] != len(connectivity)):
+        raise _NotOurs
+    n_triangles = int(triangle_mask.sum())
+    if triangle_mask[:n_triangles].all():  # triangles first, as we write them
+        triangles = connectivity[:3 * n_triangles].reshape(-1, 3)
+        segments = connectivity[3 * n_triangles:].reshape(-1, 2)
+    else:
+        starts = ends - sizes
+        triangles = connectivity[starts[triangle_mask, None] + np.arange(3)]
+        segments = connectivity[starts[line_mask, None] + np.arange(2)]
+
+    def cell_values(name: str, mask: np.ndarray, default: int) -> np.ndarray:
+        array = arrays.get(("CellData", name))
+        if array is None:
+            return np.full(int(mask.sum()), default)
+        if array.components not in (None, 1) or len(array.values) != n_cells:
+            raise _NotOurs
+        return array.values[mask]
+
+    regions = cell_values("region", triangle_mask, 0)
+    markers = cell_values("marker", line_mask, 1)
+    # meshio gives a block per run of one type; an empty file, no block at all.
+    return ([triangles] if n_triangles else [], [regions] if n_triangles else [],
+            [segments] if len(segments) else [], [markers] if len(segments) else [])

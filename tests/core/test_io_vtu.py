@@ -415,3 +415,126 @@ def test_a_full_disk_leaves_nothing(tmp_path, monkeypatch):
     with pytest.raises(OSError, match="No space left"):
         write_mesh(_refined(), tmp_path / "m.vtu")
     assert not os.listdir(tmp_path)
+
+
+# -- the fast reader -----------------------------------------------------------------------
+
+def _read_both(path) -> tuple[tuple, tuple]:
+    """(the fast reader's mesh and point data, meshio's path's)."""
+    from meshcore.io import meshio_bridge
+
+    return vtu.read_vtu_with_data(path), meshio_bridge.read_vtu_with_data(path)
+
+
+def _assert_same_read(got: tuple, expected: tuple) -> None:
+    (mesh, data), (expected_mesh, expected_data) = got, expected
+    for name in ("points", "triangles", "regions", "segments", "segment_markers",
+                 "vertex_markers"):
+        values, expected_values = getattr(mesh, name), getattr(expected_mesh, name)
+        assert values.dtype == expected_values.dtype, name
+        np.testing.assert_array_equal(values, expected_values, err_msg=name)
+    assert list(data) == list(expected_data)
+    for name, values in expected_data.items():
+        assert data[name].dtype == values.dtype, name
+        np.testing.assert_array_equal(data[name], values, err_msg=name)
+
+
+def _no_meshio(monkeypatch) -> None:
+    """The fast reader must not fall back (to meshio) on this file."""
+    from meshcore.io import meshio_bridge
+
+    def refuse(path):
+        raise AssertionError("fell back to meshio")
+
+    monkeypatch.setattr(meshio_bridge, "read_vtu_with_data", refuse)
+
+
+@pytest.mark.parametrize("name", MESHES)
+def test_the_fast_reader_reads_what_meshio_reads(tmp_path, name, block_size, compressor,
+                                                 monkeypatch):
+    mesh = MESHES[name]()
+    write_mesh(mesh, tmp_path / "m.vtu", point_data=point_data(mesh))
+    expected = _read_both(tmp_path / "m.vtu")[1]
+    _no_meshio(monkeypatch)
+    if compressor == "zlib":  # and inflate with the standard library's zlib too
+        monkeypatch.setattr(vtu, "_decompress", zlib.decompress)
+    got = read_mesh_with_data(tmp_path / "m.vtu")
+    _assert_same_read(got, expected)
+    # Stored arrays (the noise) read like compressed ones, and every array is there.
+    assert "noise" in got[1] and "control_volume" in got[1]
+
+
+@pytest.mark.parametrize("options", [{"binary": True}, {"binary": True, "compression": None},
+                                     {"binary": True, "header_type": "UInt64"}],
+                         ids=["zlib", "uncompressed", "UInt64 header"])
+def test_the_fast_reader_reads_meshio_binary_files(tmp_path, options, monkeypatch):
+    """meshio writes inline base64 (zlib or not): the fast reader reads those too."""
+    import meshio
+
+    mesh = _refined()
+    data = point_data(mesh)
+    data["pairs"] = np.column_stack([np.arange(mesh.n_vertices)] * 2)  # two components
+    out = meshio.Mesh(np.column_stack([mesh.points, np.zeros(mesh.n_vertices)]),
+                      [("triangle", mesh.triangles), ("line", mesh.segments)],
+                      cell_data={"region": [mesh.regions, np.zeros(mesh.n_segments, np.int32)],
+                                 "marker": [np.zeros(mesh.n_triangles, np.int32),
+                                            mesh.segment_markers]},
+                      point_data={"vertex_marker": mesh.vertex_markers, **data})
+    meshio.write(tmp_path / "m.vtu", out, file_format="vtu", **options)
+    expected = _read_both(tmp_path / "m.vtu")[1]
+    _no_meshio(monkeypatch)
+    _assert_same_read(read_mesh_with_data(tmp_path / "m.vtu"), expected)
+
+
+def test_other_layouts_fall_back_to_meshio(tmp_path, monkeypatch):
+    """ASCII is meshio's to read; the result is as before."""
+    from meshcore.io import meshio_bridge
+
+    mesh = _refined()
+    data = point_data(mesh)
+    _write_as_meshio_did(mesh, str(tmp_path / "ascii.vtu"), data)
+    import meshio
+
+    meshio.write(tmp_path / "ascii.vtu", meshio.read(tmp_path / "ascii.vtu"), binary=False)
+    assert b'format="ascii"' in (tmp_path / "ascii.vtu").read_bytes()
+    expected = meshio_bridge.read_vtu_with_data(tmp_path / "ascii.vtu")
+    calls = []
+    real = meshio_bridge.read_vtu_with_data
+    monkeypatch.setattr(meshio_bridge, "read_vtu_with_data",
+                        lambda path: calls.append(path) or real(path))
+    _assert_same_read(read_mesh_with_data(tmp_path / "ascii.vtu"), expected)
+    assert calls == [str(tmp_path / "ascii.vtu")]
+    np.testing.assert_array_equal(expected[0].triangles, mesh.triangles)
+
+
+def _damaged(tmp_path, how: str):
+    mesh = _refined()
+    write_mesh(mesh, tmp_path / "m.vtu", point_data=point_data(mesh))
+    raw = bytearray((tmp_path / "m.vtu").read_bytes())
+    if how == "truncated":
+        raw = raw[:len(raw) // 2]
+    elif how == "truncated after the data":
+        raw = raw[:-len(TAIL) + 1]
+    elif how == "a corrupt block":
+        middle = len(raw) // 2
+        raw[middle:middle + 64] = bytes(64)
+    elif how == "a block size":
+        # The first array appended is the last listed: its header follows the underscore.
+        start = raw.index(b'encoding="raw">\n   _') + len(b'encoding="raw">\n   _')
+        raw[start + 12:start + 16] = np.uint32(5).tobytes()
+    path = tmp_path / "bad.vtu"
+    path.write_bytes(bytes(raw))
+    return path
+
+
+@pytest.mark.parametrize("how", ["truncated", "truncated after the data", "a corrupt block",
+                                 "a block size"])
+def test_a_damaged_file_is_an_input_error(tmp_path, how):
+    from meshcore.errors import InputError
+
+    path = _damaged(tmp_path, how)
+    with pytest.raises(InputError) as caught:
+        read_mesh_with_data(path)
+    assert caught.value.path == str(path)
+    message = str(caught.value)
+    assert message.startswith(f"{path}: cannot read as VTU: ") and "\n" not in message
