@@ -41,6 +41,10 @@ BOOL_ROWS = "boolean[:, ::1]"
 
 EXPORTS: dict[tuple[str, str], list[tuple[str, ...]]] = {
     ("meshcore.predicates", "orient2d"): [("float64",) * 6],
+    ("meshcore.kernels", "half_edges_by_origin"): [(INT32S, "int64")],
+    ("meshcore.kernels", "match_twins"): [(INT32S, INT64S, INT64S)],
+    ("meshcore.kernels", "mark_segments"): [
+        (INT32S, INT64S, INT64S, INT64_ROWS, INT32S, INT32S)],
     ("meshcore.kernels", "locate"): [
         (POINTS, INT32S, INT32S, "float64", "float64", "int64", "int64")],
     ("meshcore.cdt", "_hilbert_keys"): [(POINTS, "int64")],

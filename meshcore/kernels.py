@@ -319,3 +319,48 @@ def find_edge(tri, tw, vedge, u, w):
             return -1
         if tri[next_edge(e)] == w:
             return e
+
+
+@njit(cache=True)
+def half_edges_by_origin(tri, n_vertices):
+    """The half-edges grouped by origin vertex: those leaving v are
+    ``order[start[v]:start[v + 1]]``, in increasing order (a counting sort)."""
+    start = np.zeros(n_vertices + 1, np.int64)
+    for e in range(tri.shape[0]):
+        start[tri[e] + 1] += 1
+    for v in range(n_vertices):
+        start[v + 1] += start[v]
+    fill = start[:-1].copy()
+    order = np.empty(tri.shape[0], np.int64)
+    for e in range(tri.shape[0]):
+        order[fill[tri[e]]] = e
+        fill[tri[e]] += 1
+    return start, order
+
+
+@njit(cache=True)
+def match_twins(tri, start, order):
+    """The twin of every half-edge u -> w: the first half-edge w -> u leaving w (-1: none).
+    ``start``, ``order``: :func:`half_edges_by_origin`."""
+    twin = np.full(tri.shape[0], -1, np.int32)
+    for e in range(tri.shape[0]):
+        u = tri[e]
+        w = tri[next_edge(e)]
+        for k in range(start[w], start[w + 1]):
+            f = order[k]
+            if tri[next_edge(f)] == u:
+                twin[e] = f
+                break
+    return twin
+
+
+@njit(cache=True)
+def mark_segments(tri, start, order, segments, markers, marker):
+    """Give each half-edge along segment s (either way) the marker ``markers[s]``; a later
+    segment on the same edge wins, and a segment that is no edge marks nothing."""
+    for s in range(segments.shape[0]):
+        for a, b in ((segments[s, 0], segments[s, 1]), (segments[s, 1], segments[s, 0])):
+            for k in range(start[a], start[a + 1]):
+                e = order[k]
+                if tri[next_edge(e)] == b:
+                    marker[e] = markers[s]

@@ -95,6 +95,7 @@ class Mesh:
         ``triangles`` (n, 3) are reoriented counter-clockwise where needed; ``segments``
         (k, 2) mark constrained edges with ``segment_markers`` (default 1).
         """
+        from .kernels import half_edges_by_origin, mark_segments, match_twins
         from .predicates import orient2d_many
 
         points = np.ascontiguousarray(np.asarray(points, np.float64).reshape(-1, 2))
@@ -106,22 +107,19 @@ class Mesh:
         clockwise = orient2d_many(p[:, 0], p[:, 1], p[:, 2]) < 0
         triangles[clockwise] = triangles[clockwise][:, ::-1]
         tri = triangles.reshape(-1).copy()
-        twin = _match_twins(tri, n_v)
+        # Counting sorts by vertex, compiled: sorting edge keys took a second per 1e6
+        # triangles.
+        start, order = half_edges_by_origin(tri, n_v)
+        twin = match_twins(tri, start, order)
         marker = np.zeros(3 * n_t, np.int32)
         if segments is not None and len(segments):
-            segments = np.asarray(segments, np.int64).reshape(-1, 2)
+            segments = np.ascontiguousarray(np.asarray(segments, np.int64).reshape(-1, 2))
             markers = (np.ones(len(segments), np.int32) if segment_markers is None
-                       else np.asarray(segment_markers, np.int32))
-            markers = np.where(markers == 0, 1, markers)
-            key = _edge_keys(tri, n_v)
-            order = np.argsort(key)
-            seg_key = np.minimum(segments[:, 0], segments[:, 1]) * n_v + np.maximum(
-                segments[:, 0], segments[:, 1])
-            pos = np.searchsorted(key[order], seg_key)
-            for s, ps in enumerate(pos):
-                while ps < len(order) and key[order[ps]] == seg_key[s]:
-                    marker[order[ps]] = markers[s]
-                    ps += 1
+                       else np.asarray(segment_markers, np.int32).reshape(-1))
+            markers = np.ascontiguousarray(np.where(markers == 0, 1, markers), np.int32)
+            if len(segments) and (segments.min() < 0 or segments.max() >= n_v):
+                raise MeshingError("segment refers to a vertex that does not exist")
+            mark_segments(tri, start, order, segments, markers, marker)
         region = (np.zeros(n_t, np.int32) if regions is None
                   else np.asarray(regions, np.int32).reshape(-1).copy())
         vedge = np.full(n_v, -1, np.int32)
@@ -298,19 +296,3 @@ def _edge_keys(tri: np.ndarray, n_v: int) -> np.ndarray:
     w = tri[nxt].astype(np.int64)
     return np.minimum(u, w) * n_v + np.maximum(u, w)
 
-
-def _match_twins(tri: np.ndarray, n_v: int) -> np.ndarray:
-    """Twin of every half-edge by sorting directed edge keys (vectorised)."""
-    n = len(tri)
-    e = np.arange(n)
-    nxt = np.where(e % 3 == 2, e - 2, e + 1)
-    u = tri.astype(np.int64)
-    w = tri[nxt].astype(np.int64)
-    fwd = u * n_v + w
-    rev = w * n_v + u
-    order = np.argsort(fwd)
-    pos = np.searchsorted(fwd[order], rev)
-    pos = np.minimum(pos, n - 1)
-    cand = order[pos] if n else pos
-    twin = np.where((n > 0) & (fwd[cand] == rev), cand, -1).astype(np.int32)
-    return twin

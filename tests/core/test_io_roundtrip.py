@@ -419,3 +419,20 @@ def test_gmsh_opens_our_msh_and_sees_the_physical_groups(tmp_path, gmsh):
         got = np.empty(mesh.n_vertices)
         got[np.asarray(tags) - 1] = np.asarray(data).reshape(-1)
         np.testing.assert_array_equal(got, values)
+
+
+def test_mesh_from_arrays_rebuilds_the_refiners_twins_and_markers():
+    # The refined mesh's own arrays are the oracle: same triangles, so the same half-edges.
+    from meshcore import mesh_geometry
+    from meshcore.examples import example_path
+    from meshcore.io import read_geometry
+    from meshcore.mesh import Mesh
+
+    for name in ("circles", "angles", "spiral"):
+        mesh = mesh_geometry(read_geometry(example_path(name)), stats=False).mesh
+        rebuilt = Mesh.from_arrays(mesh.points, mesh.triangles, mesh.regions, mesh.segments,
+                                   mesh.segment_markers, mesh.vertex_markers)
+        assert np.array_equal(rebuilt.twins, mesh.twins)
+        assert np.array_equal(rebuilt.markers, mesh.markers)
+        assert np.array_equal(rebuilt.triangles, mesh.triangles)
+        rebuilt.validate()
