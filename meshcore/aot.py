@@ -41,6 +41,7 @@ BOOL_ROWS = "boolean[:, ::1]"
 
 EXPORTS: dict[tuple[str, str], list[tuple[str, ...]]] = {
     ("meshcore.predicates", "orient2d"): [("float64",) * 6],
+    ("meshcore.predicates", "_orient2d_many"): [(POINTS, POINTS, POINTS)],
     ("meshcore.kernels", "half_edges_by_origin"): [(INT32S, "int64")],
     ("meshcore.kernels", "match_twins"): [(INT32S, INT64S, INT64S)],
     ("meshcore.kernels", "mark_segments"): [

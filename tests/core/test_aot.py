@@ -180,16 +180,17 @@ def test_a_call_no_export_matches_runs_on_the_jit(fresh_aot):
         import sys
         import numpy as np
         from meshcore import jit
-        from meshcore.predicates import orient2d, orient2d_many
+        from meshcore.kernels import grown_to
+        from meshcore.predicates import orient2d
         exported = orient2d(0.0, 0.0, 1.0, 0.0, 0.0, 1.0)
         assert jit.mode() == "aot" and "numba" not in sys.modules
-        a = np.array([[0.0, 0.0], [1.0, 1.0]])
-        signs = orient2d_many(a, a[::-1], np.array([[1.0, 0.0], [0.0, 1.0]]))
-        print(exported, signs.tolist(), jit.mode(), "numba" in sys.modules)
+        # grown_to is called from compiled code only: it is not exported.
+        longer = grown_to(np.array([-1, 1], np.int32), 3)
+        print(exported, longer[:2].tolist(), jit.mode(), "numba" in sys.modules)
     """)
     result = _python("-c", script, env={"LEPPMESH_AOT_MISSES": os.devnull})
     assert result.returncode == 0, result.stderr[-3000:]
-    assert result.stdout.split() == ["1.0", "[-1.0,", "-1.0]", "jit", "True"]
+    assert result.stdout.split() == ["1.0", "[-1,", "1]", "jit", "True"]
 
 
 def test_the_interpreted_fallbacks_run_compiled_ahead_of_time(fresh_aot):
@@ -266,3 +267,22 @@ def test_every_export_names_a_kernel_with_as_many_parameters():
             assert len(argument_types) == n_parameters, (module, name)
             for text in argument_types:
                 jit.parse_argument_type(text)
+
+
+def test_reading_mesh_files_does_not_import_numba(fresh_aot, tmp_path):
+    from meshcore import mesh_geometry
+    from meshcore.examples import example_path
+    from meshcore.io import read_geometry, write_mesh
+
+    mesh = mesh_geometry(read_geometry(example_path("circles")), stats=False).mesh
+    paths = [tmp_path / f"circles{ext}" for ext in (".vtu", ".msh", ".ele", ".json")]
+    for path in paths:
+        write_mesh(mesh, path)
+    script = ("import sys, json\nfrom meshcore.io import read_mesh\n"
+              "meshes = [read_mesh(p) for p in sys.argv[1:]]\n"
+              "print(json.dumps([m.n_triangles for m in meshes] + ['numba' in sys.modules]))")
+    result = _python("-c", script, *map(str, paths),
+                     env={"LEPPMESH_AOT_MISSES": str(tmp_path / "misses")})
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert json.loads(result.stdout) == [mesh.n_triangles] * len(paths) + [False]
+    assert not (tmp_path / "misses").exists(), (tmp_path / "misses").read_text()
