@@ -754,13 +754,22 @@ class LayerStack(QtCore.QObject):
                                       "negative_halves": negative_halves,
                                       "negative_faces": negative_faces}
 
+    def _kept_item(self, items: dict[int, PathItem], region_id: int,
+                   layer: str) -> tuple[PathItem, bool]:
+        """The path item kept in ``items`` for a region, and whether it was just made (at
+        ``layer``'s depth): items are reused across meshes."""
+        item = items.get(region_id)
+        if item is not None:
+            return item, False
+        item = PathItem()
+        item.setZValue(Z[layer])
+        self.view_box.addItem(item, ignoreBounds=True)
+        items[region_id] = item
+        return item, True
+
     def _cv_part_item(self, region_id: int) -> PathItem:
-        item = self._cv_part_items.get(region_id)
-        if item is None:
-            item = PathItem()
-            item.setZValue(Z["cv-cursor"])
-            self.view_box.addItem(item, ignoreBounds=True)
-            self._cv_part_items[region_id] = item
+        item, made = self._kept_item(self._cv_part_items, region_id, "cv-cursor")
+        if made:
             self.layers["cv-cursor"].items.insert(0, item)
         item.setBrush(QtGui.QBrush(with_alpha(part_shade(self._region_color(region_id)), 170)))
         item.setVisible(self.layers["cv-cursor"].visible)
@@ -836,12 +845,7 @@ class LayerStack(QtCore.QObject):
         for region_id in ids:
             rid = int(region_id)
             color = self._region_color(rid)
-            item = self._region_items.get(rid)
-            if item is None:
-                item = PathItem()
-                item.setZValue(Z["fill-region"])
-                self.view_box.addItem(item, ignoreBounds=True)
-                self._region_items[rid] = item
+            item, _ = self._kept_item(self._region_items, rid, "fill-region")
             item.setBrush(QtGui.QBrush(with_alpha(color, 150)))
             item.set_triangle_set(data, data.regions == region_id)
             item.setVisible(layer.visible)

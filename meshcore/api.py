@@ -98,11 +98,12 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
                       lepp_point=lepp_point, nonobtuse=nonobtuse, checkpoints=False)
     n_start = mesh.n_vertices
 
-    lepp_inserted = []
+    lepp_inserted = None
 
     def lepp_done(r):
+        nonlocal lepp_inserted
         result.seconds["lepp"] = time.perf_counter() - started
-        lepp_inserted.append(r.n_inserted)
+        lepp_inserted = r.n_inserted
         if stats:
             result.stages["lepp"] = stage_row(r.mesh, min_angle)
         if stats if expected is None else expected:
@@ -138,7 +139,7 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
         result.inserted = refiner.inserted()
         result.mesh = refiner.mesh
     if stats:
-        if lepp_inserted == [refiner.n_inserted] and "lepp" in result.stages:
+        if lepp_inserted == refiner.n_inserted and "lepp" in result.stages:
             # The postprocess inserted nothing: the final mesh is the Lepp stage's.
             result.stages["final"] = result.stages["lepp"]
         else:

@@ -129,15 +129,65 @@ def load_aot():
     return _aot
 
 
+# Beside numba's cache files: the digest of the kernel sources they were compiled from.
+CACHE_STAMP = "numba-sources.sha256"
+
+
+def kernel_sources(root: Path = PACKAGE_DIR) -> list[str]:
+    """The package's modules that define kernels (a line starting ``@njit``), and this one."""
+    names = []
+    for path in sorted(root.glob("*.py")):
+        text = path.read_text(encoding="utf-8", errors="replace")
+        if path.name == "jit.py" or "\n@njit" in text:
+            names.append(path.name)
+    return names
+
+
+def freshen_numba_cache(root: Path = PACKAGE_DIR) -> bool:
+    """Empty numba's cache of the package when a kernel source changed since it was filled;
+    returns whether it did.
+
+    numba keys a cached function on its own file only, but a kernel's machine code holds the
+    kernels it inlines or calls from other files (lepp's loop holds kernels.py's flips, the
+    stepping call holds lepp's loop): editing one of those would leave stale code in the
+    cache, run without a word. So the whole cache goes when any kernel source changes; a
+    cache numba keeps elsewhere (``NUMBA_CACHE_DIR``, or a read-only package) is left alone.
+    """
+    cache = root / "__pycache__"
+    if os.environ.get("NUMBA_CACHE_DIR") or not cache.is_dir():
+        return False
+    digest = source_digest(kernel_sources(root), root)
+    stamp = cache / CACHE_STAMP
+    try:
+        if stamp.read_text().strip() == digest:
+            return False
+    except OSError:
+        pass
+    try:
+        for path in [*cache.glob("*.nbi"), *cache.glob("*.nbc")]:
+            path.unlink(missing_ok=True)
+        temporary = cache / f"{CACHE_STAMP}.{os.getpid()}"
+        temporary.write_text(digest + "\n")
+        os.replace(temporary, stamp)
+    except OSError:
+        return False
+    return True
+
+
 def _decide() -> str:
     global _mode, _aot_module
     if _mode is None:
         with _lock:
             if _mode is None:
-                if _env_flag("NUMBA_DISABLE_JIT", 0) or not _env_flag("LEPPMESH_AOT", 1):
+                if _env_flag("NUMBA_DISABLE_JIT", 0):
+                    _mode = "jit"
+                elif not _env_flag("LEPPMESH_AOT", 1):
+                    freshen_numba_cache()
                     _mode = "jit"
                 else:
                     _aot_module = load_aot()
+                    if _aot_module is None:
+                        freshen_numba_cache()
                     _mode = "jit" if _aot_module is None else "aot"
     return _mode
 
@@ -222,6 +272,8 @@ def require_jit() -> None:
         return
     with _lock:
         if _mode is None:
+            if not _env_flag("NUMBA_DISABLE_JIT", 0):
+                freshen_numba_cache()
             _mode = "jit"
         if _mode == "jit" or _switching:
             # _switching: numba, compiling a kernel below, typed a Kernel held somewhere the
@@ -229,6 +281,7 @@ def require_jit() -> None:
             return
         _switching = True
         try:
+            freshen_numba_cache()
             import numba
 
             # Every dispatcher and every global first, compilation last: a kernel with an

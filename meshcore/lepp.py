@@ -124,12 +124,10 @@ EV_SPLIT_V = 17     # 17, 18: the split edge's vertices
 EV_PHASE = 19
 EV_LEN = 20
 
-# The record of a step or a peek (int64, see write_record): the state's counters after it,
+# The record of a step or a peek (int64, see write_record): the step count after it,
 # the event (EV_*), the point (float64 bits), the Lepp path and the flips.
 REC_STEPS = 0      # insertions so far
-REC_NV = 1         # number of vertices
-REC_NT = 2         # number of triangles
-REC_EV = 3         # EV_LEN fields
+REC_EV = 1         # EV_LEN fields
 REC_POINT = REC_EV + EV_LEN   # x, y
 REC_PATH = REC_POINT + 2      # the path (EV_PATH_LEN triangles), then 2 triangles per flip
 
@@ -890,10 +888,8 @@ def advance_inline(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue
 @njit(cache=True, inline="always")
 def write_record(st, ev, evf, path, flips, record):
     """Write the record of the step (or peek) just made into ``record`` (see ``REC_*``);
-    returns False, having written only the counters, when it needs more room than that."""
+    returns False, having written only the step count, when it needs more room than that."""
     record[REC_STEPS] = st[ST_STEPS]
-    record[REC_NV] = st[ST_NV]
-    record[REC_NT] = st[ST_NT]
     n_path = ev[EV_PATH_LEN]
     n_flips = 2 * ev[EV_FLIPS]
     if REC_PATH + n_path + n_flips > record.shape[0]:

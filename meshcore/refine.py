@@ -151,8 +151,8 @@ class Refiner:
         before calling again."""
         m = self.mesh
         st = self.st
-        at_entry = int(st[lepp.ST_STEPS]) if status is None else int(st[lepp.ST_STEPS]) - (
-            1 if status == lepp.BUDGET_SPENT else 0)
+        # A call the caller made counts against the budget when it inserted.
+        at_entry = int(st[lepp.ST_STEPS]) - (1 if status == lepp.BUDGET_SPENT else 0)
         remaining = budget
         # Arrays are replaced below, so a packed state would be stale.
         self._packed = None

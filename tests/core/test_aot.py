@@ -286,3 +286,31 @@ def test_reading_mesh_files_does_not_import_numba(fresh_aot, tmp_path):
     assert result.returncode == 0, result.stderr[-3000:]
     assert json.loads(result.stdout) == [mesh.n_triangles] * len(paths) + [False]
     assert not (tmp_path / "misses").exists(), (tmp_path / "misses").read_text()
+
+
+def test_numba_cache_is_emptied_when_a_kernel_source_changes(tmp_path, monkeypatch):
+    # numba keys a cached function on its own file, but its code holds what it inlined from
+    # other files: any kernel edit must empty the cache.
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    (tmp_path / "kernels.py").write_text("from .jit import njit\n\n@njit\ndef f():\n    pass\n")
+    (tmp_path / "cli.py").write_text("print('no kernels here')\n")
+    cache = tmp_path / "__pycache__"
+    cache.mkdir()
+
+    def fill():
+        for name in ("lepp.advance-1.py311.nbi", "lepp.advance-1.py311.1.nbc"):
+            (cache / name).write_bytes(b"machine code")
+
+    assert jit.kernel_sources(tmp_path) == ["kernels.py"]
+    fill()
+    assert jit.freshen_numba_cache(tmp_path)  # no stamp yet: unknown sources
+    assert not list(cache.glob("*.nb?"))
+    fill()
+    assert not jit.freshen_numba_cache(tmp_path)
+    (tmp_path / "cli.py").write_text("print('still none')\n")
+    assert not jit.freshen_numba_cache(tmp_path) and len(list(cache.glob("*.nb?"))) == 2
+    (tmp_path / "kernels.py").write_text("from .jit import njit\n\n@njit\ndef f():\n    return 1\n")
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "elsewhere"))
+    assert not jit.freshen_numba_cache(tmp_path)
+    monkeypatch.delenv("NUMBA_CACHE_DIR")
+    assert jit.freshen_numba_cache(tmp_path) and not list(cache.glob("*.nb?"))
