@@ -154,7 +154,12 @@ def freshen_numba_cache(root: Path = PACKAGE_DIR) -> bool:
     cache numba keeps elsewhere (``NUMBA_CACHE_DIR``, or a read-only package) is left alone.
     """
     cache = root / "__pycache__"
-    if os.environ.get("NUMBA_CACHE_DIR") or not cache.is_dir():
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        return False
+    try:
+        # Stamped before numba fills it, so that the next process does not empty it again.
+        cache.mkdir(exist_ok=True)
+    except OSError:
         return False
     digest = source_digest(kernel_sources(root), root)
     stamp = cache / CACHE_STAMP
