@@ -9,6 +9,8 @@ from PySide6 import QtGui, QtWidgets
 
 from meshcore.io import GEOMETRY_READERS
 
+from .widgets import AreaBox
+
 # Names for the Open dialog's filters; an extension without one is listed by itself.
 FORMAT_NAMES = {".json": "Project", ".poly": "Triangle poly", ".node": "Triangle node",
                 ".dxf": "DXF drawing", ".svg": "SVG drawing"}
@@ -27,6 +29,29 @@ GEOMETRY_FILTER = geometry_filter()
 SAVE_FILTER = "Project (*.json);;Triangle poly (*.poly)"
 MESH_FILTER = ("VTK XML (*.vtu);;Gmsh 2.2 (*.msh);;Triangle .node/.ele (*.ele);;"
                "Project JSON (*.json)")
+
+
+def filter_suffixes(file_filter: str) -> list[str]:
+    """The extensions a filter names, in order: "VTK XML (*.vtu);;Gmsh (*.msh)" ->
+    [".vtu", ".msh"]."""
+    out = []
+    for part in file_filter.split(";;"):
+        inside = part[part.rfind("(") + 1:part.rfind(")")] if "(" in part else ""
+        out += [p[1:] for p in inside.split() if p.startswith("*.") and p[1:] not in out]
+    return out
+
+
+def with_suffix(path: str, file_filter: str, chosen_filter: str = "") -> tuple[str, str]:
+    """``path`` with the extension of the chosen filter (else the first) when it has none, as
+    Save As does; returns (path, the extension added or "")."""
+    import pathlib
+
+    if not path or pathlib.Path(path).suffix:
+        return path, ""
+    suffixes = filter_suffixes(chosen_filter) or filter_suffixes(file_filter)
+    if not suffixes:
+        return path, ""
+    return path + suffixes[0], suffixes[0]
 
 
 class Dialogs:
@@ -50,9 +75,9 @@ class Dialogs:
         return path or None
 
     def save_path(self, caption: str, file_filter: str, suggested: str = "") -> str | None:
-        path, _ = QtWidgets.QFileDialog.getSaveFileName(self.parent, caption, suggested,
-                                                        file_filter)
-        return path or None
+        path, chosen = QtWidgets.QFileDialog.getSaveFileName(self.parent, caption, suggested,
+                                                             file_filter)
+        return with_suffix(path, file_filter, chosen)[0] or None
 
     def region_properties(self, region_id: int, name: str, color: str,
                           max_area: float) -> tuple[int, str, str, float] | None:
@@ -74,23 +99,45 @@ class Dialogs:
                 color_button.setText(c.name())
 
         color_button.clicked.connect(pick)
-        area_box = QtWidgets.QDoubleSpinBox()
-        area_box.setDecimals(6)
-        area_box.setRange(0, 1e12)
-        area_box.setValue(max_area)
-        area_box.setSpecialValueText("none")
+        area_box = AreaBox(max_area)
+        area_reason = QtWidgets.QLabel()
+        area_reason.setStyleSheet("color: #d00000")
+        area_reason.setWordWrap(True)
+        area_reason.setVisible(False)
         form.addRow("material id", id_box)
         form.addRow("name", name_box)
         form.addRow("colour", color_button)
         form.addRow("max triangle area", area_box)
+        form.addRow(area_reason)
         buttons = QtWidgets.QDialogButtonBox(QtWidgets.QDialogButtonBox.StandardButton.Ok
                                              | QtWidgets.QDialogButtonBox.StandardButton.Cancel)
         buttons.accepted.connect(dialog.accept)
         buttons.rejected.connect(dialog.reject)
+        ok = buttons.button(QtWidgets.QDialogButtonBox.StandardButton.Ok)
+
+        def area_checked(_text=""):
+            area_reason.setText(area_box.error or "")
+            area_reason.setVisible(bool(area_box.error))
+            ok.setEnabled(not area_box.error)
+
+        area_box.textChanged.connect(area_checked)
         form.addRow(buttons)
         if dialog.exec() != QtWidgets.QDialog.DialogCode.Accepted:
             return None
         return id_box.value(), name_box.text(), chosen["color"], area_box.value()
+
+    def record_options(self, at_step: int):
+        """The Record dialog: a :class:`app.record.RecordOptions`, or None."""
+        from .record import ask_options
+
+        return ask_options(self.parent, at_step)
+
+    def record_progress(self):
+        """A progress window for a recording (its Cancel stops it), or None for none."""
+        dialog = QtWidgets.QProgressDialog("Recording...", "Stop here", 0, 0, self.parent)
+        dialog.setWindowTitle("Record steps")
+        dialog.setMinimumDuration(500)
+        return dialog
 
     def ask_recover(self, description: str) -> bool:
         answer = QtWidgets.QMessageBox.question(

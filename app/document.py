@@ -30,6 +30,14 @@ KIND_NAMES = {OUTER_BOUNDARY: "outer boundary", HOLE_BOUNDARY: "hole boundary",
 KIND_BY_NAME = {"outer": OUTER_BOUNDARY, "hole": HOLE_BOUNDARY, "interface": INTERFACE}
 # Markers given to newly drawn segments, by kind (Triangle's convention: 1 on the boundary).
 DEFAULT_MARKERS = {OUTER_BOUNDARY: 1, HOLE_BOUNDARY: 2, INTERFACE: 3}
+# Problems of the outlines (meshcore.checks kinds) that meshing heals: the planar
+# arrangement splits crossings and overlaps, and merges points closer than its tolerance.
+HEALED_PROBLEMS = frozenset({"crossing-segments", "overlapping-segments", "vertex-on-segment",
+                             "duplicate-vertex", "zero-length-segment"})
+# The problem kind (and so the short label on the canvas) of each repair of the outlines.
+REPAIR_PROBLEM_KIND = {"crossing": "crossing-segments", "self-crossing": "crossing-segments",
+                       "vertex-near-edge": "vertex-on-segment", "zero-length":
+                       "zero-length-segment"}
 # Region colours by material id (id modulo the length); none is close to the highlight
 # colours (yellow: small angles, red: boundary-obtuse, purple: interface-obtuse).
 REGION_PALETTE = ["#cdb4db", "#8ecae6", "#b5e48c", "#f4a3c0", "#a0c4ff", "#ffd6a5",
@@ -53,7 +61,9 @@ class GeometryState:
     vertices (n, 2) float64; vertex_markers (n,) int32; vertex_attributes (n, k) float64;
     segments (m, 2) int64; segment_kinds (m,) int8; segment_markers (m,) int32;
     holes (h, 2) float64; region_points (r, 2) float64, region_ids (r,) int64,
-    region_max_areas (r,) float64, region_names / region_colors tuples of str.
+    region_max_areas (r,) float64, region_names / region_colors tuples of str;
+    marker_names ((marker, name), ...) sorted by marker: the names of segment groups
+    (contacts, interfaces; see app/contacts.py).
     """
 
     vertices: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
@@ -69,6 +79,7 @@ class GeometryState:
     region_names: tuple[str, ...] = ()
     region_colors: tuple[str, ...] = ()
     name: str = ""
+    marker_names: tuple[tuple[int, str], ...] = ()
 
     @property
     def n_vertices(self) -> int:
@@ -100,6 +111,7 @@ class GeometryState:
         return REGION_PALETTE[int(region_id) % len(REGION_PALETTE)]
 
     def to_geometry(self) -> Geometry:
+        """The geometry as drawn (what is saved)."""
         return Geometry(
             vertices=self.vertices.copy(), segments=self.segments.copy(),
             segment_markers=self.segment_markers.copy(), holes=self.holes.copy(),
@@ -108,7 +120,54 @@ class GeometryState:
             vertex_markers=self.vertex_markers.copy(),
             vertex_attributes=self.vertex_attributes.copy(),
             region_names=list(self.region_names), region_colors=list(self.region_colors),
+            name=self.name, marker_names=dict(self.marker_names))
+
+    def geometry_to_mesh(self) -> Geometry:
+        """The geometry to mesh: the outlines healed into a planar arrangement
+        (:func:`meshcore.arrangement.heal_graph`) where they cross or touch between vertices,
+        so that outer boundaries drawn over each other mesh as their union."""
+        return self.healed_geometry()[0]
+
+    def _healed(self):
+        if self.n_segments and np.isfinite(self.vertices).all():
+            from meshcore.arrangement import heal_graph
+
+            return heal_graph(self.vertices, self.segments, self.segment_markers)
+        return self.vertices, self.segments, self.segment_markers, []
+
+    def outline_repairs(self) -> list:
+        """The repairs meshing will make to the outlines (crossings split, ...), each with
+        its position: what the problems view marks."""
+        return self._healed()[3]
+
+    def healed_geometry(self):
+        """(the geometry to mesh, the repairs made to the outlines, with their positions)."""
+        vertices, segments, markers, repairs = self._healed()
+        same = len(vertices) == self.n_vertices and np.array_equal(vertices, self.vertices)
+        # Vertex markers and attributes belong to the vertices drawn; healing keeps every
+        # vertex drawn (merging only ones closer than the tolerance), so carry them over by
+        # position and give new vertices zeros.
+        if same:
+            vertex_markers, attributes = self.vertex_markers.copy(), \
+                self.vertex_attributes.copy()
+        else:
+            vertex_markers = np.zeros(len(vertices), np.int32)
+            attributes = np.zeros((len(vertices), self.vertex_attributes.shape[1]))
+            lookup = {tuple(p): i for i, p in enumerate(self.vertices.tolist())}
+            for j, p in enumerate(vertices.tolist()):
+                i = lookup.get(tuple(p))
+                if i is not None:
+                    vertex_markers[j] = self.vertex_markers[i]
+                    attributes[j] = self.vertex_attributes[i]
+        geometry = Geometry(
+            vertices=np.array(vertices, copy=True), segments=np.array(segments, copy=True),
+            segment_markers=np.array(markers, copy=True), holes=self.holes.copy(),
+            region_points=self.region_points.copy(), region_ids=self.region_ids.copy(),
+            region_max_areas=self.region_max_areas.copy(), vertex_markers=vertex_markers,
+            vertex_attributes=attributes,
+            region_names=list(self.region_names), region_colors=list(self.region_colors),
             name=self.name)
+        return geometry, repairs
 
     # -- serialisation of the recovery file (app-internal; keeps the segment kinds) --------
     def to_json(self) -> dict:
@@ -123,6 +182,7 @@ class GeometryState:
             "region_ids": self.region_ids.tolist(),
             "region_max_areas": self.region_max_areas.tolist(),
             "region_names": list(self.region_names), "region_colors": list(self.region_colors),
+            "marker_names": [list(item) for item in self.marker_names],
         }
 
     @classmethod
@@ -140,7 +200,8 @@ class GeometryState:
             region_max_areas=_f(data.get("region_max_areas", []), 0),
             region_names=tuple(data.get("region_names", [])),
             region_colors=tuple(data.get("region_colors", [])),
-            name=data.get("name", ""))
+            name=data.get("name", ""),
+            marker_names=tuple((int(m), str(n)) for m, n in data.get("marker_names", [])))
 
 
 def state_from_geometry(geometry: Geometry, kinds: np.ndarray | None = None) -> GeometryState:
@@ -157,7 +218,8 @@ def state_from_geometry(geometry: Geometry, kinds: np.ndarray | None = None) -> 
         region_points=geometry.region_points.copy(), region_ids=geometry.region_ids.copy(),
         region_max_areas=geometry.region_max_areas.copy(),
         region_names=tuple(geometry.region_names or [""] * r),
-        region_colors=tuple(geometry.region_colors or [""] * r), name=geometry.name)
+        region_colors=tuple(geometry.region_colors or [""] * r), name=geometry.name,
+        marker_names=tuple(sorted(geometry.marker_names.items())))
 
 
 def infer_segment_kinds(geometry: Geometry) -> np.ndarray:
@@ -301,7 +363,14 @@ def add_polyline(state: GeometryState, points, kind: int, closed: bool) -> Geome
     pairs = np.stack([ids[:-1], ids[1:]], axis=1)
     if closed and len(ids) >= 3:
         pairs = np.vstack([pairs, [[ids[-1], ids[0]]]])
+    first_new = state.n_vertices
     state = _append_vertices(state, new)
+    # A point snapped onto a segment (between its ends) splits it there: a T-junction drawn
+    # on purpose, not a problem to report.
+    for v in range(first_new, state.n_vertices):
+        s = _segment_under(state, state.vertices[v])
+        if s >= 0:
+            state = _split_segment(state, s, v)
     k = len(pairs)
     state = replace(
         state,
@@ -389,8 +458,48 @@ def set_segment_marker(state: GeometryState, s: int, marker: int) -> GeometrySta
     return replace(state, segment_markers=markers)
 
 
+def _on_segment_tolerance(state: GeometryState) -> float:
+    """The distance under which a point counts as on a segment: that of the problem checks
+    (1e-10 of the geometry's size), so a point split in is never reported as on it."""
+    v = state.vertices
+    extent = float(np.max(v.max(axis=0) - v.min(axis=0)))
+    return 1e-10 * max(extent, float(np.abs(v).max()), 1e-300)
+
+
+def _segment_under(state: GeometryState, point: np.ndarray) -> int:
+    """The segment whose inside (not its ends) the point lies on, or -1."""
+    if not state.n_segments:
+        return -1
+    a = state.vertices[state.segments[:, 0]]
+    b = state.vertices[state.segments[:, 1]]
+    distance, u, _ = geom_ops.project_on_segments(point[0], point[1], a, b)
+    at_end = (a == point).all(axis=1) | (b == point).all(axis=1)
+    hits = np.flatnonzero((distance <= _on_segment_tolerance(state)) & (u > 0) & (u < 1)
+                          & ~at_end)
+    return int(hits[np.argmin(distance[hits])]) if len(hits) else -1
+
+
+def _split_segment(state: GeometryState, s: int, v: int) -> GeometryState:
+    """Segment s becomes two, through vertex v, with its kind and marker."""
+    a, b = state.segments[s]
+    segments = state.segments.copy()
+    segments[s] = (a, v)
+    segments = np.insert(segments, s + 1, (v, b), axis=0)
+    kinds = np.insert(state.segment_kinds, s + 1, state.segment_kinds[s])
+    markers = np.insert(state.segment_markers, s + 1, state.segment_markers[s])
+    return replace(state, segments=segments, segment_kinds=kinds, segment_markers=markers)
+
+
 def insert_vertex(state: GeometryState, s: int, x: float, y: float) -> GeometryState:
-    """Split segment s at (x, y) into two segments of the same kind and marker."""
+    """Split segment s at (x, y) into two segments of the same kind and marker. A vertex
+    already there (an interface's end snapped onto the segment) is used, not doubled."""
+    point = np.array([x, y], np.float64)
+    tolerance = _on_segment_tolerance(state) if state.n_vertices else 0.0
+    if state.n_vertices:
+        distance = np.hypot(*(state.vertices - point).T)
+        near = int(np.argmin(distance))
+        if distance[near] <= tolerance and near not in state.segments[s]:
+            return _split_segment(state, s, near)
     state = _append_vertices(state, np.array([[x, y]]))
     v = state.n_vertices - 1
     a, b = state.segments[s]

@@ -73,3 +73,21 @@ def interior_point(polygon: np.ndarray) -> tuple[float, float]:
         c = p.mean(axis=0)
         return float(c[0]), float(c[1])
     return best
+
+
+def points_in_domain(points: np.ndarray, vertices: np.ndarray, segments: np.ndarray,
+                     boundary_mask: np.ndarray) -> np.ndarray:
+    """(k,) bool: which points lie inside the domain the boundary segments (outer and hole
+    boundaries, not interfaces) enclose, by the even-odd rule: inside an outer boundary and
+    outside its holes. With no boundary segment every point counts as inside."""
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    s = np.asarray(segments, dtype=np.int64).reshape(-1, 2)[np.asarray(boundary_mask, bool)]
+    if not len(s):
+        return np.ones(len(p), bool)
+    a, b = vertices[s[:, 0]], vertices[s[:, 1]]
+    x, y = p[:, :1], p[:, 1:]
+    crosses = (a[None, :, 1] > y) != (b[None, :, 1] > y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xs = a[None, :, 0] + (y - a[None, :, 1]) * (b[None, :, 0] - a[None, :, 0]) / (
+            b[None, :, 1] - a[None, :, 1])
+    return np.count_nonzero(crosses & (xs > x), axis=1) % 2 == 1

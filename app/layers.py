@@ -1,13 +1,18 @@
 """The canvas's layers: geometry, mesh, highlights, Voronoi points, control volumes, problems,
 step marks.
 
-Each layer is a few graphics items fed in bulk from numpy arrays (see :mod:`app.paths`): all
-edges of one colour are one ``QPainterPath`` of line pairs, a set of filled triangles (a
-region, a quality class, the triangles below the angle threshold) is one path of the set's
-rim loops, all markers of one class one scatter item. Nothing loops over triangles in Python.
-A layer that is switched off is not built: it is marked stale and built when switched on.
-Each layer remembers the arrays it last drew (``layer.data``) so tests can assert on what is
-shown.
+Each layer is a few graphics items fed in bulk from numpy arrays. The dense layers, with a
+fill or an edge per triangle (fill by region, fill by quality, the triangles below the angle
+threshold, the mesh edges), are raster items (:class:`RasterItem`): the compiled rasteriser of
+:mod:`app.raster` draws them into an image of the view's pixels, whole when the view changes
+and, after a refinement step, only over the area of the triangles the step changed (the
+window hands the stack a MeshData made by MeshData.after_change, which says which); SVG
+export gets them as vector paths. The sparse layers are painter paths built straight from
+the arrays (see :mod:`app.paths`): edges of one colour one ``QPainterPath`` of line pairs, a
+set of filled triangles one path of the set's rim loops, markers one item per class.
+Nothing loops over triangles in Python. A layer that is switched off is not built: it is
+marked stale and built when switched on. Each layer remembers the arrays it last drew
+(``layer.data``) so tests can assert on what is shown.
 
 The control volumes (boxes) come from meshcore.control_volumes: "cv-all" draws every box edge
 (edge midpoint to circumcentre, one segment per triangle edge) as one path; "cv-cursor" fills
@@ -33,7 +38,7 @@ from meshcore.voronoi import (
     OUTSIDE_REGION,
 )
 
-from . import paths
+from . import paths, raster
 
 KIND_COLORS = {OUTER_BOUNDARY: "#1d3557", HOLE_BOUNDARY: "#c1121f", INTERFACE: "#2a9d8f"}
 KIND_STYLES = {OUTER_BOUNDARY: QtCore.Qt.PenStyle.SolidLine,
@@ -49,6 +54,14 @@ CENTRE_LABELS = {INSIDE_TRIANGLE: "Voronoi point inside its triangle",
 QUALITY_BINS = [(10, "#d7191c"), (20, "#fd8d3c"), (30, "#fed976"), (40, "#d9f0a3"),
                 (50, "#78c679"), (60.001, "#238443")]
 
+REGION_ALPHA = 150
+QUALITY_ALPHA = 200
+# The small-angle set: its fill, and the pen of its outline (colour, alpha).
+SMALL_COLOURS = (("#ffba08", 90), ("#e85d04", 160))
+SMALL_FILL = raster.premultiplied(*SMALL_COLOURS[0])
+SMALL_PEN = raster.premultiplied(*SMALL_COLOURS[1])
+MESH_COLOUR = ("#495057", 200)
+
 CV_EDGE_COLOR = "#b5179e"
 NEGATIVE_COLOR = "#d00000"
 # A box part is negative when its circumcentre lies beyond the edge by more than rounding:
@@ -59,7 +72,8 @@ NEGATIVE_RTOL = 1e-9
 SHORT_PROBLEM = {"crossing-segments": "segments cross", "overlapping-segments": "segments overlap",
                  "vertex-on-segment": "vertex on a segment", "duplicate-vertex": "duplicate vertex",
                  "unclosed-boundary": "boundary not closed", "dangling-end": "dangling end",
-                 "zero-length-segment": "zero-length segment"}
+                 "zero-length-segment": "zero-length segment",
+                 "seed-outside": "seed outside the domain"}
 
 
 def _shorten(text: str, n: int = 40) -> str:
@@ -175,10 +189,19 @@ class PathItem(QtWidgets.QGraphicsPathItem):
 
     def __init__(self, pen_=None, brush=None):
         super().__init__()
+        # The path's control-point rectangle (None: empty), and the pixel size by scale:
+        # Qt asks for the bounds several times per paint.
+        self._rect = None
+        self._scale_key = None
+        self._pixel_size = 0.0
         self.setPen(pen_ if pen_ is not None else QtGui.QPen(QtCore.Qt.PenStyle.NoPen))
         self.setBrush(brush if brush is not None else QtGui.QBrush(QtCore.Qt.BrushStyle.NoBrush))
         self.setAcceptedMouseButtons(QtCore.Qt.MouseButton.NoButton)
         self.setAcceptHoverEvents(False)
+
+    def setPath(self, path: QtGui.QPainterPath) -> None:
+        self._rect = None if path.isEmpty() else path.controlPointRect()
+        super().setPath(path)
 
     def _pixel(self) -> float:
         """Item units per screen pixel (0 when not in a view)."""
@@ -186,15 +209,20 @@ class PathItem(QtWidgets.QGraphicsPathItem):
         views = scene.views() if scene is not None else []
         if not views:
             return 0.0
-        t = self.deviceTransform(views[0].viewportTransform())
-        scale = float(np.hypot(t.m11(), t.m12()))
-        return 1.0 / scale if scale > 0 else 0.0
+        view = views[0].viewportTransform()
+        own = self.sceneTransform()
+        key = (view.m11(), view.m12(), own.m11(), own.m12(), own.m21(), own.m22())
+        if key != self._scale_key:
+            t = self.deviceTransform(view)
+            scale = float(np.hypot(t.m11(), t.m12()))
+            self._scale_key = key
+            self._pixel_size = 1.0 / scale if scale > 0 else 0.0
+        return self._pixel_size
 
     def boundingRect(self) -> QtCore.QRectF:
-        path = self.path()
-        if path.isEmpty():
+        rect = self._rect
+        if rect is None:
             return QtCore.QRectF()
-        rect = path.controlPointRect()
         pen = self.pen()
         width = 0.0 if pen.style() == QtCore.Qt.PenStyle.NoPen else max(pen.widthF(), 1.0)
         pad = (width / 2 + 1) * self._pixel()
@@ -326,6 +354,150 @@ class MarkerItem(pg.GraphicsObject):
         painter.setTransform(t)
 
 
+# Paint engines that record drawing commands rather than pixels: a raster layer paints into
+# them with Qt's own paths, so an SVG or PDF export stays vector graphics.
+VECTOR_ENGINES = {QtGui.QPaintEngine.Type.SVG, QtGui.QPaintEngine.Type.Picture,
+                  QtGui.QPaintEngine.Type.Pdf, QtGui.QPaintEngine.Type.MacPrinter}
+# Pixels added around a changed area before it is redrawn (lines reach the pixels that hold
+# their ends).
+DIRTY_PAD = 2
+
+
+class RasterItem(pg.GraphicsObject):
+    """A dense mesh layer (fills, edges) drawn by the compiled rasteriser of
+    :mod:`app.raster` into an image of the view's pixels, kept between paints.
+
+    The image is redrawn whole when the view transform or the widget size changes, and
+    only where the data changed otherwise: :meth:`invalidate` with the data-space bounds of
+    what a refinement step changed marks that rectangle, and the next paint clears and
+    redraws just those pixels (exactly what a whole redraw would put there, see
+    app.raster). ``render(image, sx, sy, ox, oy, x0, y0, x1, y1)`` draws the layer into
+    ``image`` (h, w, 4) uint8 within the clip [x0, x1) x [y0, y1); ``vector(painter)``
+    draws it with Qt paths, for vector devices (SVG export) and rotated views.
+    ``frames`` counts the whole redraws, ``partial_frames`` the partial ones, and ``drawn``
+    is what the last whole redraw's render returned (for tests).
+    """
+
+    def __init__(self, render=None, vector=None):
+        super().__init__()
+        self.render, self.vector = render, vector
+        self._bounds = QtCore.QRectF()
+        self._image = None
+        self._qimage = None
+        self._key = None
+        self._dirty: list[tuple[float, float, float, float]] = []
+        self._whole = True
+        self.frames = 0
+        self.partial_frames = 0
+        # What the last whole redraw returned (triangles filled, edges drawn).
+        self.drawn = 0
+        self.setAcceptedMouseButtons(QtCore.Qt.MouseButton.NoButton)
+        self.setAcceptHoverEvents(False)
+
+    def set_source(self, render, vector, bounds) -> None:
+        """New content: redrawn whole at the next paint. ``bounds`` (x0, y0, x1, y1) in data
+        coordinates, or None when empty."""
+        self.prepareGeometryChange()
+        self.render, self.vector = render, vector
+        self._bounds = (QtCore.QRectF() if bounds is None else
+                        QtCore.QRectF(bounds[0], bounds[1], bounds[2] - bounds[0],
+                                      bounds[3] - bounds[1]))
+        self._whole = True
+        self._dirty = []
+        self.update()
+
+    def invalidate(self, render, vector, area) -> None:
+        """Content changed within ``area`` (x0, y0, x1, y1, data coordinates) only."""
+        self.render, self.vector = render, vector
+        if area is not None:
+            self._dirty.append(area)
+        self.update()
+
+    def clear(self) -> None:
+        self.set_source(None, None, None)
+
+    def viewTransformChanged(self):
+        self.prepareGeometryChange()
+        self._pad = None
+
+    def boundingRect(self) -> QtCore.QRectF:
+        if self._bounds.isNull():
+            return QtCore.QRectF()
+        if getattr(self, "_pad", None) is None:
+            vx, vy = self.pixelVectors()
+            if vx is None:
+                return self._bounds
+            self._pad = (DIRTY_PAD + 1) * max(abs(vx.x()), abs(vx.y()), abs(vy.x()),
+                                              abs(vy.y()))
+        pad = self._pad
+        return self._bounds.adjusted(-pad, -pad, pad, pad)
+
+    def image(self) -> np.ndarray | None:
+        """The pixels as last painted ((h, w, 4) premultiplied B, G, R, A), or None."""
+        return self._image
+
+    def paint(self, painter, option, widget=None) -> None:
+        if self.render is None:
+            return
+        t = painter.transform()
+        engine = painter.paintEngine()
+        if (t.m12() != 0 or t.m21() != 0 or engine is None
+                or engine.type() in VECTOR_ENGINES):
+            if self.vector is not None:
+                self.vector(painter)
+            return
+        device = painter.device()
+        ratio = float(device.devicePixelRatioF()) if widget is not None else 1.0
+        width = int(np.ceil(device.width() * ratio))
+        height = int(np.ceil(device.height() * ratio))
+        if width <= 0 or height <= 0:
+            return
+        sx, sy = t.m11() * ratio, t.m22() * ratio
+        ox, oy = t.dx() * ratio, t.dy() * ratio
+        key = (sx, sy, ox, oy, width, height)
+        if self._image is None or self._image.shape[:2] != (height, width):
+            self._image = np.zeros((height, width, 4), np.uint8)
+            self._qimage = pg.functions.ndarray_to_qimage(
+                self._image, QtGui.QImage.Format.Format_ARGB32_Premultiplied)
+            self._whole = True
+        if self._whole or key != self._key:
+            self._image[:] = 0
+            self.drawn = self.render(self._image, sx, sy, ox, oy, 0, 0, width, height)
+            self.frames += 1
+        else:
+            for x0, y0, x1, y1 in self._dirty:
+                xs = sorted((sx * x0 + ox, sx * x1 + ox))
+                ys = sorted((sy * y0 + oy, sy * y1 + oy))
+                if not (np.isfinite(xs).all() and np.isfinite(ys).all()):
+                    continue
+                i0 = int(max(0, np.floor(xs[0]) - DIRTY_PAD))
+                i1 = int(min(width, np.ceil(xs[1]) + DIRTY_PAD + 1))
+                j0 = int(max(0, np.floor(ys[0]) - DIRTY_PAD))
+                j1 = int(min(height, np.ceil(ys[1]) + DIRTY_PAD + 1))
+                if i0 >= i1 or j0 >= j1:
+                    continue
+                self._image[j0:j1, i0:i1] = 0
+                self.render(self._image, sx, sy, ox, oy, i0, j0, i1, j1)
+                self.partial_frames += 1
+        self._key, self._whole, self._dirty = key, False, []
+        # Only the part of the image the layer covers is composited (the rest is empty).
+        b = self._bounds
+        xs = sorted((sx * b.left() + ox, sx * b.right() + ox))
+        ys = sorted((sy * b.top() + oy, sy * b.bottom() + oy))
+        i0 = int(max(0, np.floor(xs[0]) - DIRTY_PAD))
+        i1 = int(min(width, np.ceil(xs[1]) + DIRTY_PAD + 1))
+        j0 = int(max(0, np.floor(ys[0]) - DIRTY_PAD))
+        j1 = int(min(height, np.ceil(ys[1]) + DIRTY_PAD + 1))
+        if i0 >= i1 or j0 >= j1:
+            return
+        painter.save()
+        painter.resetTransform()
+        painter.drawImage(QtCore.QRectF(i0 / ratio, j0 / ratio, (i1 - i0) / ratio,
+                                        (j1 - j0) / ratio),
+                          self._qimage, QtCore.QRectF(i0, j0, i1 - i0, j1 - j0))
+        painter.restore()
+
+
 def _star_path(radius: float) -> QtGui.QPainterPath:
     """A five-pointed star centred on the origin, tip up (y down, as on screen)."""
     angles = np.pi / 2 + np.arange(10) * np.pi / 5
@@ -365,6 +537,10 @@ class LayerStack(QtCore.QObject):
         self._problem_labels: list[pg.TextItem] = []
         self._cv_part_items: dict[int, PathItem] = {}
         self._cursor: tuple[float, float] | None = None
+        # During set_mesh of a MeshData derived from the one shown: (that one, the triangles
+        # changed, the data-space area they cover); None otherwise.
+        self._change = None
+        self._kept: dict[str, tuple] = {}
         self._build()
 
     # -- construction ---------------------------------------------------------------------
@@ -378,19 +554,18 @@ class LayerStack(QtCore.QObject):
         return layer
 
     def _build(self) -> None:
-        self.region_fill_items: list[PathItem] = []
-        self._add("fill-region", "Fill by region", True, [], [])
-        self.quality_items = [PathItem(brush=QtGui.QBrush(with_alpha(c, 200)))
-                              for _, c in QUALITY_BINS]
+        # The dense layers (a fill or an edge per triangle) are rasterised (RasterItem).
+        self.region_item_raster = RasterItem()
+        self._add("fill-region", "Fill by region", True, [], [self.region_item_raster])
+        self.quality_item = RasterItem()
         lows = [0] + [b for b, _ in QUALITY_BINS[:-1]]
         self._add("fill-quality", "Fill by quality (min angle)", False,
                   [LegendEntry(f"{lo:g}-{min(hi, 60):g}\N{DEGREE SIGN}", c, "fill")
                    for lo, (hi, c) in zip(lows, QUALITY_BINS, strict=True)],
-                  self.quality_items)
+                  [self.quality_item])
         # Light, so the region colours still show through: in a Delaunay mesh most
         # triangles are below the threshold.
-        self.small_item = PathItem(pen(with_alpha("#e85d04", 160), 1.0),
-                                   QtGui.QBrush(with_alpha("#ffba08", 90)))
+        self.small_item = RasterItem()
         self._add("small-angles", "Angles below threshold", True,
                   [LegendEntry("min angle < threshold", "#ffba08", "fill")], [self.small_item])
         # Hatched, so the fills beneath (region, small angles) still show through.
@@ -406,7 +581,7 @@ class LayerStack(QtCore.QObject):
         self._add("interface-obtuse", "Interface-obtuse triangles", True,
                   [LegendEntry("obtuse opposite an interface edge", "#7b2cbf", "xhatch")],
                   [self.i_obtuse_item])
-        self.mesh_item = PathItem(pen(with_alpha("#495057", 200), 1.0))
+        self.mesh_item = RasterItem()
         self._add("mesh", "Mesh edges", True, [LegendEntry("triangle edge", "#495057")],
                   [self.mesh_item])
         self.voronoi_item = PathItem(pen(with_alpha("#0077b6", 200), 1.0))
@@ -592,6 +767,15 @@ class LayerStack(QtCore.QObject):
         legend_before = self._legend_signature()
         if data is not None and data.n_triangles == 0:
             data = None
+        prior = self.mesh_data
+        derived = getattr(data, "changed_from", None)
+        if data is not None and prior is not None and derived is not None and (
+                derived[0]() is prior):
+            # A step (or its undo) from what is shown: the dense layers redraw the area it
+            # changed only (see _show_raster).
+            changed = derived[1]
+            area = _union(data.triangle_bounds(changed), prior.triangle_bounds(changed))
+            self._change = (prior, changed, area)
         self.mesh_data = data
         self._state = state
         self._stale = set(MESH_LAYERS) if data is not None else set()
@@ -602,6 +786,7 @@ class LayerStack(QtCore.QObject):
                 self._draw(key)
             else:
                 self.layers[key].data = {}
+        self._change = None
         if data is not None:
             self._update_legends(data, state)
         else:
@@ -658,7 +843,7 @@ class LayerStack(QtCore.QObject):
     def _clear(self, key: str) -> None:
         layer = self.layers[key]
         for item in layer.items:
-            if isinstance(item, PathItem):
+            if isinstance(item, (PathItem, RasterItem)):
                 item.clear()
             elif isinstance(item, pg.TextItem):
                 item.setText("")
@@ -678,13 +863,21 @@ class LayerStack(QtCore.QObject):
         if key == "fill-region":
             self._draw_regions(data)
         elif key == "fill-quality":
-            bins = np.digitize(data.min_angles, [b for b, _ in QUALITY_BINS[:-1]])
-            for i, item in enumerate(self.quality_items):
-                item.set_triangle_set(data, bins == i)
+            bins = self._quality_bins(data)
+            palette = np.stack([raster.premultiplied(c, QUALITY_ALPHA) for _, c in QUALITY_BINS])
+            colours = [with_alpha(c, QUALITY_ALPHA) for _, c in QUALITY_BINS]
+            self._show_raster(self.quality_item, data,
+                              _fill_render(data, bins, palette),
+                              _sets_vector(data, [bins == i for i in range(len(colours))],
+                                           colours))
             layer.data = {"bins": bins}
         elif key == "small-angles":
             small = data.small_angle_mask
-            self.small_item.set_triangle_set(data, small)
+            index = small.astype(np.int32) - 1
+            self._show_raster(self.small_item, data,
+                              _fill_render(data, index, SMALL_FILL[None, :], small, SMALL_PEN),
+                              _sets_vector(data, [small], [with_alpha(*SMALL_COLOURS[0])],
+                                           pen(with_alpha(*SMALL_COLOURS[1]), 1.0)))
             layer.data = {"triangles": np.flatnonzero(small),
                           "threshold": data.angle_threshold}
         elif key == "boundary-obtuse":
@@ -694,8 +887,10 @@ class LayerStack(QtCore.QObject):
             self.i_obtuse_item.set_triangle_set(data, data.interface_obtuse_mask)
             layer.data = {"triangles": np.flatnonzero(data.interface_obtuse_mask)}
         elif key == "mesh":
-            self.mesh_item.set_segments(p[data.edges])
-            layer.data = {"edges": data.edges, "n_triangles": data.n_triangles}
+            self._show_raster(self.mesh_item, data, _edges_render(data),
+                              _edges_vector(data))
+            layer.data = LazyData({"n_triangles": data.n_triangles},
+                                  edges=lambda: data.edges)
         elif key == "constrained":
             edges, kinds = data.constrained
             for kind, item in self.constrained_items.items():
@@ -839,23 +1034,56 @@ class LayerStack(QtCore.QObject):
         return float(pts[:, 0].max()), float(pts[:, 1].max())
 
     def _draw_regions(self, data) -> None:
-        """One filled outline per material id; the items are kept and reused across meshes."""
+        """A fill per material id, in its colour."""
         layer = self.layers["fill-region"]
         ids = data.region_ids
-        for region_id in ids:
-            rid = int(region_id)
-            color = self._region_color(rid)
-            item, _ = self._kept_item(self._region_items, rid, "fill-region")
-            item.setBrush(QtGui.QBrush(with_alpha(color, 150)))
-            item.set_triangle_set(data, data.regions == region_id)
-            item.setVisible(layer.visible)
-        wanted = {int(r) for r in ids}
-        for rid, item in self._region_items.items():
-            if rid not in wanted:
-                item.clear()
-        self.region_fill_items = [self._region_items[int(r)] for r in ids]
-        layer.items = list(self._region_items.values())
+        colours = [self._region_color(int(r)) for r in ids]
+        palette = (np.stack([raster.premultiplied(c, REGION_ALPHA) for c in colours])
+                   if len(colours) else np.zeros((0, 4), np.uint8))
+        index = self._region_index(data)
+        self._show_raster(self.region_item_raster, data, _fill_render(data, index, palette),
+                          _sets_vector(data, [index == i for i in range(len(ids))],
+                                       [with_alpha(c, REGION_ALPHA) for c in colours]))
         layer.data = {"region_ids": ids, "regions": data.regions}
+
+    # -- rasterised layers --------------------------------------------------------------------
+    def _show_raster(self, item: RasterItem, data, render, vector) -> None:
+        """Hand a raster item its new content: only the area the current change touched
+        when the item shows the mesh that change started from, all of it otherwise."""
+        change = self._change
+        if change is not None and getattr(item, "drawn_for", None) is change[0]:
+            item.invalidate(render, vector, change[2])
+        else:
+            item.set_source(render, vector, _bounds(data))
+        item.drawn_for = data
+
+    def _per_triangle(self, name: str, data, compute):
+        """A per-triangle array of ``data`` kept by the stack: after a change only the
+        changed rows are computed (``compute(data, rows)``), from the previous one's."""
+        kept = self._kept.get(name)
+        change = self._change
+        if kept is not None and kept[0] is data:
+            return kept[1]
+        if change is not None and kept is not None and kept[0] is change[0]:
+            values = np.empty(data.n_triangles, kept[1].dtype)
+            n = min(len(kept[1]), data.n_triangles)
+            values[:n] = kept[1][:n]
+            rows = change[1][(change[1] >= 0) & (change[1] < data.n_triangles)]
+            values[rows] = compute(data, rows)
+        else:
+            values = compute(data, slice(None))
+        self._kept[name] = (data, values)
+        return values
+
+    def _region_index(self, data) -> np.ndarray:
+        """(n_triangles,) int32: each triangle's region's place in data.region_ids."""
+        return self._per_triangle("region-index", data, lambda d, rows: np.searchsorted(
+            d.region_ids, d.regions[rows]).astype(np.int32))
+
+    def _quality_bins(self, data) -> np.ndarray:
+        edges = [b for b, _ in QUALITY_BINS[:-1]]
+        return self._per_triangle("quality-bins", data, lambda d, rows: np.digitize(
+            d.min_angles[rows], edges).astype(np.int32))
 
     def show_layer(self, key: str, visible: bool) -> None:
         """Switch a layer, building it first when it becomes visible and is stale."""
@@ -910,3 +1138,93 @@ class LayerStack(QtCore.QObject):
 MESH_LAYERS = ("fill-region", "fill-quality", "small-angles", "boundary-obtuse",
                "interface-obtuse", "mesh", "voronoi", "constrained", "all-centres",
                "boundary-centres", "cv-all", "cv-cursor")
+
+
+class LazyData(dict):
+    """A layer's ``data`` whose costly entries (``name=callable``) are computed when first
+    read: the mesh layer's edge list, which a raster redraw does not need."""
+
+    def __init__(self, values, **lazy):
+        super().__init__(values)
+        self._lazy = lazy
+
+    def __missing__(self, key):
+        if key not in self._lazy:
+            raise KeyError(key)
+        value = self[key] = self._lazy.pop(key)()
+        return value
+
+
+def _bounds(data) -> tuple[float, float, float, float] | None:
+    if data is None or not data.n_triangles:
+        return None
+    return data.bounds
+
+
+def _union(a, b):
+    if a is None or b is None:
+        return a if b is None else b
+    return min(a[0], b[0]), min(a[1], b[1]), max(a[2], b[2]), max(a[3], b[3])
+
+
+_NO_MASK = np.zeros(0, np.bool_)
+
+
+def _fill_render(data, index, palette, rim_mask=None, rim_colour=None):
+    """A RasterItem render: triangle t filled with palette[index[t]] (none where negative),
+    then, with ``rim_mask``, the outline of that set of triangles in ``rim_colour``."""
+    points, triangles, twins = data.points, data.triangles, data.twins
+    index = np.ascontiguousarray(index)
+    palette = np.ascontiguousarray(palette, np.uint8)
+
+    def render(image, sx, sy, ox, oy, x0, y0, x1, y1):
+        xs, ys = raster.device_coordinates(points, sx, sy, ox, oy)
+        count = raster.fill_triangles(image, xs, ys, triangles, index, palette, x0, y0, x1, y1)
+        if rim_mask is not None:
+            raster.draw_edges(image, xs, ys, triangles, twins, rim_mask, True, rim_colour,
+                              x0, y0, x1, y1)
+        return count
+
+    return render
+
+
+def _edges_render(data):
+    """A RasterItem render of every mesh edge, once."""
+    points, triangles, twins = data.points, data.triangles, data.twins
+    colour = raster.premultiplied(*MESH_COLOUR)
+
+    def render(image, sx, sy, ox, oy, x0, y0, x1, y1):
+        xs, ys = raster.device_coordinates(points, sx, sy, ox, oy)
+        return raster.draw_edges(image, xs, ys, triangles, twins, _NO_MASK, False, colour,
+                                 x0, y0, x1, y1)
+
+    return render
+
+
+def _sets_vector(data, masks, colours, outline=None):
+    """The vector drawing of filled sets of triangles (for SVG export): each mask's rim
+    loops, filled with its colour, stroked with ``outline`` when given."""
+
+    def vector(painter):
+        painter.save()
+        painter.setPen(outline if outline is not None
+                       else QtGui.QPen(QtCore.Qt.PenStyle.NoPen))
+        for mask, colour in zip(masks, colours, strict=True):
+            if np.any(mask):
+                painter.setBrush(QtGui.QBrush(colour))
+                painter.drawPath(paths.outline_path(data.points, data.triangles,
+                                                    data.neighbors, mask))
+        painter.restore()
+
+    return vector
+
+
+def _edges_vector(data):
+    def vector(painter):
+        painter.save()
+        painter.setPen(pen(with_alpha(*MESH_COLOUR), 1.0))
+        painter.setBrush(QtGui.QBrush(QtCore.Qt.BrushStyle.NoBrush))
+        painter.drawPath(paths.segments_path(data.points[data.edges]))
+        painter.restore()
+
+    return vector

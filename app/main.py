@@ -11,11 +11,17 @@ and returns 0. Three more options set up the view first: ``args.layers`` ("cv-al
 -boundary-centres": layer keys to switch on, or off with a leading minus), ``args.view``
 ("x0,y0,x1,y1": the area to show) and ``args.hover`` ("x,y": where the cursor is, for the layers
 that follow it); a bad one returns 2 with a message on stderr.
+
+With ``args.record`` (a .gif, .png or .mp4 file) and ``args.steps`` "A:B" it runs the same way
+(offscreen when there is no display): A steps at batch speed, the view set up, then the steps
+to B (a step number, "phase" or "end") recorded by :mod:`app.record` at ``args.size`` ("WxH"),
+``args.fps`` frames per second, ``args.every`` steps per frame.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 from PySide6 import QtWidgets
@@ -46,20 +52,54 @@ def _load(window, args) -> bool:
     return window.open_path(path, ask=False)
 
 
+def _headless_unless_shown() -> None:
+    """A scripted run needs no screen: offscreen when there is none (and none was chosen)."""
+    if not (os.environ.get("QT_QPA_PLATFORM") or os.environ.get("DISPLAY")
+            or os.environ.get("WAYLAND_DISPLAY")) and QtWidgets.QApplication.instance() is None:
+        os.environ["QT_QPA_PLATFORM"] = "offscreen"
+
+
 def run_gui(args) -> int:
-    """Open the main window (scripted when ``args.screenshot`` is set); returns an exit code."""
+    """Open the main window (scripted when ``args.screenshot`` or ``args.record`` is set);
+    returns an exit code."""
+    screenshot = getattr(args, "screenshot", None)
+    recording = getattr(args, "record", None)
+    if screenshot and recording:
+        print("leppmesh: --screenshot and --record: one at a time", file=sys.stderr)
+        return 2
+    steps = getattr(args, "steps", None)
+    if isinstance(steps, str) and not recording:
+        print(f"leppmesh: --steps {steps}: a range A:B is for --record; give a number of "
+              "steps", file=sys.stderr)
+        return 2
+    if screenshot or recording:
+        _headless_unless_shown()
     app = _application()
+    from .compile_notice import show_compiles_in
     from .main_window import MainWindow
 
-    screenshot = getattr(args, "screenshot", None)
-    window = MainWindow(autosave_seconds=0 if screenshot else None)
+    window = MainWindow(autosave_seconds=0 if screenshot or recording else None)
+    show_compiles_in(window)
+    if recording:
+        return _scripted(app, window, args, None, recording)
     if screenshot:
         return _scripted(app, window, args, screenshot)
     window.show()
     window.offer_recovery()
+    if window.document.state.is_empty:
+        # The compiled kernels load in a background thread (app.warmup): the example opens
+        # once they are in, so the window answers meanwhile instead of freezing on them.
+        from . import warmup
+
+        window.show_message("Loading the compiled kernels...")
+        warmup.when_ready(lambda: _open_at_start(window, args))
+    return app.exec()
+
+
+def _open_at_start(window, args) -> None:
+    """Open the example (or file) asked for, ready to step, unless the user began drawing."""
     if window.document.state.is_empty and _load(window, args):
         window.start_stepping()  # ready to step: the triangulation and the first step shown
-    return app.exec()
 
 
 def _numbers(text, n: int, what: str) -> tuple[float, ...]:
@@ -105,19 +145,43 @@ def set_up_view(window, switches, bounds=None, cursor=None) -> None:
         panel.verticalScrollBar().setValue(min(shown) - 4)
 
 
-def _scripted(app, window, args, screenshot) -> int:
+def _record_options(args, path):
+    from .record import RecordOptions, parse_size, parse_steps
+
+    steps = getattr(args, "steps", None)
+    if steps is None:
+        raise ValueError("--record needs --steps A:B (steps A to B; B may be 'phase' or "
+                         "'end')")
+    start, stop = parse_steps(str(steps))
+    return start, RecordOptions(str(path), stop, parse_size(getattr(args, "size", "640x480")),
+                                float(getattr(args, "fps", 10.0)),
+                                int(getattr(args, "every", 1)))
+
+
+def _scripted(app, window, args, screenshot, recording=None) -> int:
+    from .record import RecordError
+
+    ok = False
     try:
         try:
             options = view_options(getattr(args, "layers", None), getattr(args, "view", None),
                                    getattr(args, "hover", None),
                                    tuple(window.layers_panel.checkboxes))
-        except ValueError as error:
+            if recording:
+                start, record_options = _record_options(args, recording)
+                record_options.check()
+        except (ValueError, RecordError) as error:
             print(f"leppmesh: {error}", file=sys.stderr)
             return 2
         window.resize(*SCREENSHOT_SIZE)
         window.show()
         _load(window, args)
         app.processEvents()
+        if recording:
+            if window.document.state.is_empty:
+                print("leppmesh: nothing to record: no geometry", file=sys.stderr)
+                return 2
+            return _record(window, start, record_options, options)
         if not window.document.state.is_empty:
             steps = getattr(args, "steps", None)
             if steps is None:
@@ -139,12 +203,38 @@ def _scripted(app, window, args, screenshot) -> int:
     return 0
 
 
+def _record(window, start: int, record_options, view) -> int:
+    """Step to ``start`` at batch speed, set up the view, record (app/record.py)."""
+    from .record import RecordError, record
+
+    if not window.start_stepping():
+        print(f"leppmesh: cannot step: {window.message_label.fullText()}", file=sys.stderr)
+        return 2
+    if start:
+        window.stepper.advance(start)
+    set_up_view(window, *view)
+    try:
+        result = record(window, record_options)
+    except (RecordError, OSError) as error:
+        print(f"leppmesh: cannot record {record_options.path}: {error}", file=sys.stderr)
+        return 2
+    print(f"recorded steps {result.first_step} to {result.last_step}: {result.frames} frames, "
+          f"{record_options.size[0]}x{record_options.size[1]}, {record_options.fps:g}/s, to "
+          f"{result.path}")
+    return 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="leppmesh-gui")
     parser.add_argument("--example")
     parser.add_argument("--open")
-    parser.add_argument("--steps", type=int)
+    parser.add_argument("--steps", type=lambda t: t if ":" in t else int(t))
     parser.add_argument("--screenshot")
+    parser.add_argument("--record", help="record --steps A:B as an animation (.gif, .png, "
+                        ".mp4)")
+    parser.add_argument("--size", default="640x480")
+    parser.add_argument("--fps", type=float, default=10.0)
+    parser.add_argument("--every", type=int, default=1)
     parser.add_argument("--layers", help="layers to switch on (key,key) or off (-key)")
     parser.add_argument("--view", help="area to show: x0,y0,x1,y1")
     parser.add_argument("--hover", help="cursor position: x,y")

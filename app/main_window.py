@@ -10,29 +10,35 @@ from __future__ import annotations
 import os
 import pathlib
 import time
+import warnings
 
+import numpy as np
 import pyqtgraph as pg
 import pyqtgraph.exporters  # noqa: F401 - registers the exporters used below
 from PySide6 import QtCore, QtGui, QtWidgets
 
 from meshcore import checks
-from meshcore.errors import InputError
+from meshcore.errors import InputError, RepairWarning
 from meshcore.io import GEOMETRY_READERS
 from meshcore.voronoi import HOLE_BOUNDARY, INTERFACE, OUTER_BOUNDARY
 
-from . import config
+from . import config, contacts, geom_ops
 from . import document as doc_ops
 from .canvas import Canvas
-from .dialogs import MESH_FILTER, SAVE_FILTER, Dialogs
-from .document import Document, GeometryState
+from .dialogs import MESH_FILTER, SAVE_FILTER, Dialogs, with_suffix
+from .document import HEALED_PROBLEMS, REPAIR_PROBLEM_KIND, Document, GeometryState
 from .layers import LayerStack
 from .mesh_data import MeshData
 from .meshing import MeshJob, run_meshing
+from .outdated import OutdatedMark
 from .panels import LayersPanel, StatisticsPanel, VertexTable
 from .stepper import Stepper
 from .tools import InsertVertexTool, PolylineTool, RegionTool, SelectTool
+from .widgets import AreaBox, ElidedLabel
 
 AUTOSAVE_SECONDS = 60
+OUTDATED_STATUS = ("the mesh shown is out of date: Mesh (Ctrl+M) or Step starts again from the "
+                   "edited geometry; Undo or Redo back to the mesh's geometry makes it current")
 
 
 def _example_path(name: str):
@@ -44,6 +50,26 @@ def _example_path(name: str):
         return example_path(name)
     except Exception:  # noqa: BLE001 - a missing example is reported by the caller
         return None
+
+
+def _unique_keys(*keys) -> list[QtGui.QKeySequence]:
+    """Key sequences for setShortcuts: standard keys expanded, each sequence once."""
+    out: list[QtGui.QKeySequence] = []
+    for key in keys:
+        sequences = (QtGui.QKeySequence.keyBindings(key)
+                     if isinstance(key, QtGui.QKeySequence.StandardKey)
+                     else [QtGui.QKeySequence(key)])
+        out.extend(q for q in sequences if not q.isEmpty() and q not in out)
+    return out
+
+
+def _empty_path(item) -> bool:
+    """Whether a scene item is a path item with an empty path."""
+    try:
+        path = item.path()
+    except (AttributeError, TypeError):
+        return False
+    return isinstance(path, QtGui.QPainterPath) and path.isEmpty()
 
 
 def _example_names() -> list[str]:
@@ -66,6 +92,7 @@ class MainWindow(QtWidgets.QMainWindow):
         self.document = Document(self)
         self.selection: set[tuple[str, int]] = set()
         self.problems: list = []
+        self.repairs: list = []      # what meshing will heal in the outlines, marked
         self.mesh = None
         self.mesh_data: MeshData | None = None
         self.stage_rows: dict = {}
@@ -73,9 +100,14 @@ class MainWindow(QtWidgets.QMainWindow):
         self.job: MeshJob | None = None
         self._cdt_row = None
         self._drag_base: tuple[int, GeometryState] | None = None
+        # The geometry the mesh on screen (and the stepping session) was made from: an edit
+        # marks them out of date rather than dropping them (see app/outdated.py).
+        self.mesh_state: GeometryState | None = None
+        self._last_peek = None
 
         self.canvas = Canvas(self.document)
         self.layers = LayerStack(self.canvas.view_box, self)
+        self.outdated_mark = OutdatedMark(self.canvas, self.layers)
         self.setCentralWidget(self.canvas)
         self.stepper = Stepper(self, refiner_factory)
         self._build_tools()
@@ -96,9 +128,11 @@ class MainWindow(QtWidgets.QMainWindow):
         self.stepper.statsChanged.connect(self._stepper_stats)
         self.stepper.busyChanged.connect(self._stepper_busy)
         self.stepper.progressed.connect(self._stepper_progress)
+        self.stepper.runFinished.connect(self._stepper_run_finished)
+        self.stepper.outdated = self._mesh_outdated
         self.stepper.start_callback = self.start_stepping
         self.stepper.can_start = lambda: self.document.state.n_vertices >= 3
-        self.stepper.settings = self.mesh_settings
+        self.stepper.settings = self._checked_settings
 
         self.autosave_timer = QtCore.QTimer(self)
         self.autosave_timer.timeout.connect(self.autosave)
@@ -162,12 +196,18 @@ class MainWindow(QtWidgets.QMainWindow):
                                               lambda: self.export_view_dialog("png"))
         self.export_svg_action = self._action("Export view as S&VG...",
                                               lambda: self.export_view_dialog("svg"))
+        self.record_action = self._action(
+            "&Record steps...", self.record_dialog, "Ctrl+Shift+R",
+            "Record the steps from here to a chosen step, or to the end of the phase, as an "
+            "animation (GIF, animated PNG, MP4) with each step's description as a caption")
         self.quit_action = self._action("&Quit", self.close, keys.Quit)
         self.undo_action = self.document.undo_stack.createUndoAction(self, "&Undo")
         self.undo_action.setShortcut(keys.Undo)
         self.undo_action.setIcon(self.style().standardIcon(sp.SP_ArrowBack))
         self.redo_action = self.document.undo_stack.createRedoAction(self, "&Redo")
-        self.redo_action.setShortcut(keys.Redo)
+        # Ctrl+Shift+Z and Ctrl+Y whatever the platform's standard key (Ctrl+Y alone on
+        # some), as the drawing programs people know have it.
+        self.redo_action.setShortcuts(_unique_keys(keys.Redo, "Ctrl+Shift+Z", "Ctrl+Y"))
         self.redo_action.setIcon(self.style().standardIcon(sp.SP_ArrowForward))
         self.delete_action = self._action("&Delete", self.delete_selection, keys.Delete,
                                           "Delete the selected items")
@@ -228,7 +268,9 @@ class MainWindow(QtWidgets.QMainWindow):
 
     def _build_status_bar(self) -> None:
         bar = self.statusBar()
-        self.message_label = QtWidgets.QLabel()
+        # Elided with the whole text in its tooltip: a step's description can be longer than
+        # the window is wide.
+        self.message_label = ElidedLabel()
         # A new message must not re-lay out the window (one arrives with every step).
         self.message_label.setSizePolicy(QtWidgets.QSizePolicy.Policy.Ignored,
                                          QtWidgets.QSizePolicy.Policy.Preferred)
@@ -261,12 +303,12 @@ class MainWindow(QtWidgets.QMainWindow):
         file_menu.addActions([self.save_action, self.save_as_action])
         file_menu.addSeparator()
         file_menu.addActions([self.export_mesh_action, self.export_png_action,
-                              self.export_svg_action])
+                              self.export_svg_action, self.record_action])
         file_menu.addSeparator()
         file_menu.addAction(self.quit_action)
         edit_menu = menu.addMenu("&Edit")
         edit_menu.addActions([self.undo_action, self.redo_action, self.delete_action,
-                              self.region_props_action])
+                              self.region_props_action, contacts.install(self)])
         edit_menu.addSeparator()
         edit_menu.addActions([self.snap_grid_action, self.snap_vertex_action,
                               self.snap_segment_action])
@@ -276,6 +318,8 @@ class MainWindow(QtWidgets.QMainWindow):
         mesh_menu.addActions([self.mesh_action, self.cancel_action, self.clear_mesh_action])
         step_menu = menu.addMenu("&Step")
         step_menu.addActions(self.stepper.actions)
+        step_menu.addSeparator()
+        step_menu.addAction(self.record_action)
         view_menu = menu.addMenu("&View")
         view_menu.addAction(self.fit_action)
         for dock in self.docks.values():
@@ -309,12 +353,12 @@ class MainWindow(QtWidgets.QMainWindow):
                                       "Delaunay triangulation)")
         meshing.addWidget(self.min_angle_box)
         meshing.addWidget(QtWidgets.QLabel(" max area "))
-        self.max_area_box = QtWidgets.QDoubleSpinBox()
-        self.max_area_box.setRange(0.0, 1e12)
-        self.max_area_box.setDecimals(4)
-        self.max_area_box.setSpecialValueText("none")
-        self.max_area_box.setToolTip("Largest triangle area (none: no limit)")
+        self.max_area_box = AreaBox()
         self.max_area_box.setFixedWidth(96)
+        self.max_area_box.invalid.connect(self.show_message)
+        self.max_area_box.valueChanged.connect(lambda _v: self._settings_changed("max area"))
+        self.max_area_box.editingFinished.connect(self._area_edited)
+        self.min_angle_box.valueChanged.connect(lambda _v: self._settings_changed("min angle"))
         meshing.addWidget(self.max_area_box)
         meshing.addAction(self.mesh_action)
         meshing.addSeparator()
@@ -325,8 +369,10 @@ class MainWindow(QtWidgets.QMainWindow):
 
     # -- status -----------------------------------------------------------------------------
     def show_message(self, text: str) -> None:
+        # A hovered action's status tip covers the label until the pointer leaves it, and a
+        # modal dialog (a file dialog) can leave one standing: a new message clears it.
+        self.statusBar().clearMessage()
         self.message_label.setText(text)
-        self.message_label.setToolTip(text)
 
     def _show_coordinates(self, x: float, y: float) -> None:
         self.coords_label.setText(f"x {x:.6g}   y {y:.6g}")
@@ -337,8 +383,20 @@ class MainWindow(QtWidgets.QMainWindow):
 
     # -- tools and editing ------------------------------------------------------------------
     def set_tool(self, key: str) -> None:
+        previous = self.canvas.tool
         self.tool_actions[key].setChecked(True)
         self.canvas.set_tool(self.tools[key])
+        pending = getattr(previous, "pending", lambda: "")() if previous is not None else ""
+        if pending and previous is not self.tools[key]:
+            back = self.tool_actions[previous.name]
+            self.show_message(f"{self.tool_actions[key].text()} tool. Kept {pending}: "
+                              f"{back.text()} ({back.shortcut().toString()}) goes on with it, "
+                              "Esc there drops it")
+
+    def _drop_drawings(self) -> None:
+        """A new or opened geometry: half-drawn outlines of the old one go."""
+        for tool in self.tools.values():
+            tool.cancel()
 
     def _snap_changed(self) -> None:
         self.canvas.snap_to_grid = self.snap_grid_action.isChecked()
@@ -353,6 +411,9 @@ class MainWindow(QtWidgets.QMainWindow):
 
     def place_region(self, x: float, y: float) -> None:
         state = self.document.state
+        if not self._seeds_inside(np.array([[x, y]]))[0]:
+            self.show_message("That point is outside the domain: a region seed there is "
+                              "ignored when meshing (it is kept, to be dragged inside)")
         region_id = doc_ops.next_region_id(state)
         answer = self.dialogs.region_properties(region_id, f"material {region_id}", "", 0.0)
         if answer is None:
@@ -360,6 +421,28 @@ class MainWindow(QtWidgets.QMainWindow):
         region_id, name, color, max_area = answer
         self.document.push("Place region", doc_ops.add_region(state, x, y, region_id, name,
                                                               color, max_area))
+        if not self._seeds_inside(np.array([[x, y]]))[0]:
+            # Kept, with the id chosen: dragged inside (Select tool), it seeds that material.
+            self.show_message(f"This region seed (material {region_id}) is outside the domain: "
+                              "meshing ignores it. Drag it inside with the Select tool (S), "
+                              "or Undo")
+
+    def _seeds_inside(self, points) -> np.ndarray:
+        state = self.document.state
+        return geom_ops.points_in_domain(points, state.vertices, state.segments,
+                                         state.segment_kinds != INTERFACE)
+
+    def _outside_seed_problems(self) -> list:
+        """A problem mark at each region seed outside the domain."""
+        state = self.document.state
+        if not len(state.region_points):
+            return []
+        inside = self._seeds_inside(state.region_points)
+        return [checks.Problem(
+            "seed-outside", f"region seed {i} (material {int(state.region_ids[i])}) is "
+            "outside the domain: meshing ignores it; drag it inside",
+            float(state.region_points[i, 0]), float(state.region_points[i, 1]))
+            for i in np.flatnonzero(~inside)]
 
     def edit_selected_region(self) -> None:
         regions = [i for kind, i in self.selection if kind == "region"]
@@ -380,6 +463,8 @@ class MainWindow(QtWidgets.QMainWindow):
         kind, i = item
         if kind == "region":
             self._edit_region(i)
+        elif kind == "segment":
+            contacts.name_selected_segments(self, extra=i)
         elif kind == "vertex":
             self.docks["vertices"].raise_()
             self.vertex_table.selectRow(i)
@@ -444,17 +529,73 @@ class MainWindow(QtWidgets.QMainWindow):
             "vertex": state.n_vertices, "segment": state.n_segments, "hole": len(state.holes),
             "region": len(state.region_points)}[k]}
         self.layers.set_geometry(state, self.selection)
-        self.problems = checks.find_problems(state.vertices, state.segments,
-                                             open_segment_mask=state.segment_kinds == INTERFACE)
-        self.layers.set_problems(self.problems)
+        # What the arrangement heals (meshcore.arrangement.heal_graph: crossings, vertices on
+        # segments, duplicates) is a repair, marked on the canvas; the rest are problems.
+        found = checks.find_problems(state.vertices, state.segments,
+                                     open_segment_mask=state.segment_kinds == INTERFACE)
+        # Only outlines with something to heal are healed here (a big drawing opened clean
+        # costs nothing per edit).
+        repairs = state.outline_repairs() if any(
+            p.kind in HEALED_PROBLEMS for p in found) else []
+        self.problems = [p for p in found if p.kind not in HEALED_PROBLEMS]
+        self.problems += self._outside_seed_problems()
+        before = len(self.repairs)
+        self.repairs = [checks.Problem(REPAIR_PROBLEM_KIND.get(r.kind, r.kind),
+                                       f"repaired: {r.message}", r.x, r.y) for r in repairs]
+        self.layers.set_problems([*self.problems, *self.repairs])
         self.vertex_table.vertex_model.set_state(state)
-        if self.mesh is not None or self.stepper.has_session:
-            self.clear_mesh()
+        self._geometry_edited()
         self.stepper.update_enabled()
         if self.problems:
             first = self.problems[0]
             more = f" (and {len(self.problems) - 1} more)" if len(self.problems) > 1 else ""
             self.show_message(f"Problem: {first.message}{more}")
+        elif len(self.repairs) > before:
+            # Said once, when the edit makes it; the mark on the canvas stays.
+            self.show_message(f"Meshing will heal this: {self.repairs[-1].message[10:]}")
+
+    # -- a mesh out of date ---------------------------------------------------------------------
+    def _mesh_outdated(self) -> bool:
+        """Whether a mesh or a stepping session is there, made from another geometry than the
+        one being edited."""
+        return ((self.mesh is not None or self.stepper.has_session)
+                and self.mesh_state is not self.document.state)
+
+    def _geometry_edited(self) -> None:
+        """After an edit: keep the mesh and the session, marked out of date (a run or Play in
+        progress stops, saying so); Undo/Redo back to their geometry unmarks them."""
+        if self.mesh is None and not self.stepper.has_session:
+            return
+        was_marked = self.outdated_mark.shown
+        if not self._mesh_outdated():
+            self._update_outdated_mark()
+            if was_marked:
+                self.show_message("Back at the geometry the mesh was made from: it is up to "
+                                  "date again")
+            return
+        stopped = ""
+        if self.stepper.busy:
+            self.stepper.cancel()
+            stopped = "Geometry changed, the run is stopping: "
+        elif self.stepper.playing:
+            self.stepper.stop()
+            stopped = "Geometry changed, Play paused: "
+        self._update_outdated_mark()
+        if not was_marked or stopped:
+            self.show_message(f"{stopped or 'Geometry changed: '}{OUTDATED_STATUS}")
+
+    def _update_outdated_mark(self) -> None:
+        outdated = self._mesh_outdated()
+        if outdated != self.outdated_mark.shown:
+            self.outdated_mark.show(outdated)
+            # The plan of the next step belongs to the old geometry's session.
+            self._show_peek(None if outdated else self._last_peek)
+
+    def _stepper_run_finished(self) -> None:
+        if self._mesh_outdated():
+            r = self.stepper.refiner
+            at = f" at step {r.n_inserted}" if r is not None else ""
+            self.show_message(f"Run stopped{at}, the geometry changed: {OUTDATED_STATUS}")
 
     # -- files --------------------------------------------------------------------------------
     def maybe_save(self) -> bool:
@@ -470,6 +611,8 @@ class MainWindow(QtWidgets.QMainWindow):
     def new_document(self) -> None:
         if not self.maybe_save():
             return
+        self._drop_drawings()
+        self.clear_mesh()  # another document's mesh: nothing to keep
         self.document.reset(GeometryState())
         self.canvas.fit()
         self.show_message("New geometry: draw the outer boundary (B)")
@@ -502,17 +645,29 @@ class MainWindow(QtWidgets.QMainWindow):
         try:
             from meshcore.io import read_geometry
 
-            geometry = read_geometry(path, check=False)
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always", RepairWarning)
+                geometry = read_geometry(path, check=False)
         except (InputError, OSError, ImportError) as error:
             self.show_message(f"Cannot open {path.name}: {error}")
             self.dialogs.error("Cannot open file", str(error))
             return False
         state = doc_ops.state_from_geometry(geometry)
+        self._drop_drawings()
+        self.clear_mesh()
         self.document.reset(state, path)
         self.canvas.fit()
         self._rebuild_recent_menu(config.add_recent_file(str(path)))
+        # A drawing healed while it was read: each repair marked where it was made.
+        healed = [w.message for w in caught if issubclass(w.category, RepairWarning)]
+        self.repairs += [checks.Problem(doc_ops.REPAIR_PROBLEM_KIND.get(r.kind, r.kind),
+                                        f"repaired: {r.message}", *r.location)
+                         for r in healed if r.location is not None]
+        self.layers.set_problems([*self.problems, *self.repairs])
         self.show_message(f"Opened {path.name}: {state.n_vertices} vertices, "
-                          f"{state.n_segments} segments")
+                          f"{state.n_segments} segments"
+                          + (f"; {len(healed)} repairs made in reading it (marked)"
+                             if healed else ""))
         if self.problems:
             self._document_changed()
         return True
@@ -608,6 +763,36 @@ class MainWindow(QtWidgets.QMainWindow):
         max_area = self.max_area_box.value()
         return self.min_angle_box.value(), (max_area if max_area > 0 else None)
 
+    def _checked_settings(self) -> tuple[float, float | None] | None:
+        """The settings, or None (with the reason in the status bar) while the max area box
+        holds text it refused."""
+        if self.max_area_box.error:
+            self.show_message(f"Max area refused: {self.max_area_box.error}; fix it first")
+            self.max_area_box.setFocus()
+            return None
+        return self.mesh_settings()
+
+    def _area_edited(self) -> None:
+        if self.max_area_box.error:
+            self.show_message(f"Max area refused: {self.max_area_box.error}")
+
+    def _settings_changed(self, what: str) -> None:
+        """A setting changed while a stepping session runs with the old one: say when it
+        takes effect (a session keeps the settings it started with)."""
+        stepper = self.stepper
+        if not stepper.has_session or self._mesh_outdated():
+            return
+        angle, area = self.mesh_settings()
+        now = {"min angle": f"{angle:g}\N{DEGREE SIGN}",
+               "max area": f"{area:g}" if area else "none"}[what]
+        was = {"min angle": f"{stepper.min_angle:g}\N{DEGREE SIGN}",
+               "max area": f"{stepper.max_area:g}" if stepper.max_area else "none"}[what]
+        if now == was:
+            return
+        self.show_message(f"{what.capitalize()} set to {now}: the refinement on screen keeps "
+                          f"{was}; Reset (Ctrl+R) restarts the stepping with {now}, Mesh "
+                          "(Ctrl+M) meshes with it")
+
     @property
     def busy(self) -> bool:
         return self.job is not None or self.stepper.busy
@@ -623,8 +808,12 @@ class MainWindow(QtWidgets.QMainWindow):
             self.show_message("Nothing to mesh: draw the outer boundary first (B)")
             self.meshFinished.emit(False)
             return
-        geometry = state.to_geometry()
-        min_angle, max_area = self.mesh_settings()
+        settings = self._checked_settings()
+        if settings is None:
+            self.meshFinished.emit(False)
+            return
+        geometry = state.geometry_to_mesh()
+        min_angle, max_area = settings
         self.show_message("Meshing...")
         if synchronous:
             try:
@@ -677,6 +866,7 @@ class MainWindow(QtWidgets.QMainWindow):
             return
         min_angle, max_area = self.mesh_settings()
         inserted = dict(result.inserted or {})
+        self.mesh_state = state if state is not None else self.document.state
         self.set_mesh(result.mesh, result.stages, inserted, threshold=min_angle)
         summary = self.mesh_data.summary() if self.mesh_data is not None else {}
         final = self.stage_rows.get("final") or {}
@@ -693,8 +883,12 @@ class MainWindow(QtWidgets.QMainWindow):
         repairs = list(getattr(result.mesh, "repairs", []) or [])
         if repairs:
             text += f"; {len(repairs)} repairs made (marked)"
+        outside = sum(p.kind == "seed-outside" for p in self.problems)
+        if outside:
+            text += f"; {outside} region seed{'s' if outside > 1 else ''} outside the domain " \
+                    "ignored (marked)"
         self.stepper.start(geometry=geometry if geometry is not None
-                           else self.document.state.to_geometry(),
+                           else self.document.state.geometry_to_mesh(),
                            min_angle=min_angle, max_area=max_area,
                            end_steps=sum(inserted.values()))
         self.show_message(text + "; Back steps back from the end")
@@ -707,7 +901,7 @@ class MainWindow(QtWidgets.QMainWindow):
             self.set_mesh(partial)
         location = getattr(error, "location", None)
         if location is not None:
-            self.layers.set_problems([*self.problems, checks.Problem(
+            self.layers.set_problems([*self.problems, *self.repairs, checks.Problem(
                 "meshing", str(getattr(error, "message", error)), float(location[0]),
                 float(location[1]))])
         self.meshFinished.emit(False)
@@ -721,10 +915,10 @@ class MainWindow(QtWidgets.QMainWindow):
         """Show a mesh (None clears), its layers, the histogram, and the statistics: ``rows``
         maps "delaunay", "lepp", "final" to meshcore.quality.stage_row dicts (None: the
         mesh's own row), ``inserted`` counts inserted points per case."""
-        from meshcore.quality import stage_row
-
         self.mesh = mesh
         if mesh is None:
+            self.mesh_state = None
+            self._update_outdated_mark()
             self.mesh_data = None
             self.stage_rows, self.inserted = {}, {}
             self.layers.set_mesh(None)
@@ -739,15 +933,16 @@ class MainWindow(QtWidgets.QMainWindow):
         self.mesh_data = MeshData(mesh, threshold)
         self.layers.set_mesh(self.mesh_data, self.document.state)
         self.layers.set_step(None)
-        self.stage_rows = dict(rows) if rows else {"final": stage_row(mesh, threshold)}
+        self.stage_rows = dict(rows) if rows else {"final": self.mesh_data.stage_row(threshold)}
         self.inserted = dict(inserted or {})
         self._show_rows()
         self.stats_panel.set_cases(self.inserted if inserted is not None else None)
         self.stats_panel.set_angles(self.mesh_data.min_angles, self.mesh_data.max_angles,
                                     threshold)
+        self._update_outdated_mark()
         repairs = list(getattr(mesh, "repairs", []) or [])
         if repairs:
-            self.layers.set_problems([*self.problems, *(checks.Problem(
+            self.layers.set_problems([*self.problems, *self.repairs, *(checks.Problem(
                 r.kind, f"repaired: {r.message}", r.x, r.y) for r in repairs)])
 
     def _show_rows(self, titles: dict | None = None) -> None:
@@ -772,26 +967,39 @@ class MainWindow(QtWidgets.QMainWindow):
         if state.n_vertices < 3:
             self.show_message("Nothing to step: draw the outer boundary first (B)")
             return False
+        settings = self._checked_settings()
+        if settings is None:
+            return False
         try:
             from meshcore.cdt import build_cdt
 
-            cdt = build_cdt(state.to_geometry())
+            cdt = build_cdt(state.geometry_to_mesh())
         except Exception as error:  # noqa: BLE001 - reported, never a crash
             self._mesh_failed(error)
             return False
-        min_angle, max_area = self.mesh_settings()
+        min_angle, max_area = settings
+        self.mesh_state = state
         self.stepper.start(cdt, min_angle, max_area)  # shows the triangulation and the plan
         return True
 
     def _stepper_mesh(self, mesh) -> None:
         threshold = self.stepper.min_angle
         self.mesh = mesh.copy()
-        self.mesh_data = MeshData(self.mesh, threshold if threshold > 0 else 30.0)
+        # Only the triangles the step changed are recomputed and redrawn (issue 15).
+        self.mesh_data = MeshData.after_change(self.mesh_data, self.mesh,
+                                               self.stepper.last_change,
+                                               threshold if threshold > 0 else 30.0)
         self.layers.set_mesh(self.mesh_data, self.document.state)
         self.stats_panel.set_angles(self.mesh_data.min_angles, self.mesh_data.max_angles,
                                     self.mesh_data.angle_threshold)
+        self._last_peek = None  # this mesh's plan follows (peeked)
+        self._update_outdated_mark()
 
     def _stepper_peek(self, event) -> None:
+        self._last_peek = event
+        self._show_peek(None if self._mesh_outdated() else event)
+
+    def _show_peek(self, event) -> None:
         data = self.mesh_data
         if data is None or event is None:
             self.layers.set_step(None)
@@ -808,8 +1016,9 @@ class MainWindow(QtWidgets.QMainWindow):
                                 or self._cdt_row[1] != self.stepper.min_angle):
             self._cdt_row = (cdt, self.stepper.min_angle, stage_row(cdt,
                                                                     self.stepper.min_angle))
-        current = (stage_row(self.mesh, self.stepper.min_angle)
-                   if self.mesh is not None else None)
+        # From the arrays just drawn, patched per step (equal to stage_row(self.mesh)).
+        current = (self.mesh_data.stage_row(self.stepper.min_angle)
+                   if self.mesh_data is not None else None)
         n, done, lepp_row = stats.get("n_inserted", 0), stats.get("done"), stats.get("lepp_row")
         titles = {"delaunay": "Delaunay", "lepp": "Lepp-Delaunay", "final": "Final"}
         if lepp_row is None:
@@ -831,6 +1040,8 @@ class MainWindow(QtWidgets.QMainWindow):
         self._set_busy(busy or self.job is not None, determinate=False)
 
     def _stepper_progress(self, n_inserted: int, n_vertices: int) -> None:
+        if not self.stepper.busy or self._mesh_outdated():
+            return  # a run that was stopped or dropped: its late reports say nothing true
         self.show_message(f"Refining: {n_inserted} points inserted, {n_vertices} vertices")
 
     # -- export -----------------------------------------------------------------------------------
@@ -841,11 +1052,18 @@ class MainWindow(QtWidgets.QMainWindow):
         suggested = str(self.document.path.with_suffix(".vtu")) if self.document.path else ""
         path = self.dialogs.save_path("Export mesh", MESH_FILTER, suggested)
         if path:
-            self.export_mesh(path)
+            path, added = with_suffix(path, MESH_FILTER)
+            if self.export_mesh(path) and added:
+                self.show_message(f"Mesh written to {path} ({added} added: no extension was "
+                                  "given)")
 
     def export_mesh(self, path) -> bool:
         if self.mesh is None:
             self.show_message("No mesh to export: mesh first (Ctrl+M)")
+            return False
+        if self._mesh_outdated():
+            self.show_message("The mesh is out of date (the geometry changed): mesh again "
+                              "(Ctrl+M) before exporting it")
             return False
         try:
             from meshcore.io import write_mesh
@@ -867,9 +1085,15 @@ class MainWindow(QtWidgets.QMainWindow):
         filters = {"png": "PNG image (*.png)", "svg": "SVG drawing (*.svg)"}
         path = self.dialogs.save_path(f"Export view as {kind.upper()}", filters[kind])
         if path:
-            if not path.lower().endswith("." + kind):
+            if pathlib.Path(path).suffix.lower() != "." + kind:
                 path += "." + kind
             self.export_view(path)
+
+    def record_dialog(self) -> bool:
+        """File > Record steps... (app/record.py)."""
+        from .record import record_from_window
+
+        return record_from_window(self)
 
     def export_view(self, path) -> bool:
         path = os.fspath(path)
@@ -888,7 +1112,15 @@ class MainWindow(QtWidgets.QMainWindow):
 
     def _export_svg(self, path: str) -> None:
         """The plot as vector graphics. pyqtgraph's SVGExporter cannot parse the SVG that Qt
-        writes for plain path items (it fails on them), so Qt's own generator paints the view."""
+        writes for plain path items (it fails on them), so Qt's own generator paints the view.
+
+        Three things make that SVG line up, load cleanly and look like the view: the
+        generator's resolution is the canvas's (the axes are replayed from a QPicture, which
+        QSvgGenerator's default 72 dpi scales by 72/96: a matrix(0.75, ...) on every axis
+        item), and empty path items
+        (a layer with nothing to show) are hidden while painting (Qt writes them as
+        ``d=""``, which QtSvg then reports as "Invalid path data"), and scatter items paint in
+        pyqtgraph's export mode (see below)."""
         from PySide6 import QtSvg
 
         generator = QtSvg.QSvgGenerator()
@@ -896,12 +1128,28 @@ class MainWindow(QtWidgets.QMainWindow):
         size = self.canvas.viewport().size()
         generator.setSize(size)
         generator.setViewBox(QtCore.QRect(QtCore.QPoint(0, 0), size))
+        generator.setResolution(self.canvas.logicalDpiX())
         generator.setTitle(self.windowTitle())
+        items = self.canvas.scene().items()
+        hidden = [item for item in items if item.isVisible() and _empty_path(item)]
+        for item in hidden:
+            item.setVisible(False)
+        # Scatter items otherwise stamp their symbols from an atlas with drawPixmapFragments,
+        # which QSvgGenerator writes as the whole atlas at every point; in export mode they
+        # draw each symbol as vector paths.
+        scatters = [item for item in items if isinstance(item, pg.ScatterPlotItem)]
         painter = QtGui.QPainter(generator)
+        for item in scatters:
+            item.setExportMode(True, {"antialias": True, "resolutionScale": 1.0,
+                                      "painter": painter})
         try:
             self.canvas.render(painter)
         finally:
             painter.end()
+            for item in hidden:
+                item.setVisible(True)
+            for item in scatters:
+                item.setExportMode(False)
         if not os.path.exists(path):
             raise OSError(f"could not write {path}")
 

@@ -6,20 +6,36 @@ of the vertices. Views take their arrays from here; nothing loops over triangles
 
 A MeshData is a snapshot: it copies the arrays it reads, so the mesh it came from may go on
 changing (a refinement running in a worker thread) while the views still draw this one.
+After a refinement step, :meth:`MeshData.after_change` makes the next snapshot from the one
+before and the step's record of the triangles it made or changed: only those rows (and the
+neighbours' links) are recomputed, and the result equals a snapshot made from scratch
+(tests/app/test_incremental_redraw.py).
 """
 
 from __future__ import annotations
 
+import weakref
+from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 
-from meshcore import voronoi
+from meshcore import quality, voronoi
 from meshcore.control_volumes import ControlVolumes, control_volumes, corner_quads
 from meshcore.quality import OBTUSE_TOLERANCE
 
 # Above this many (queries x rim edges) the point-in-domain test hands over to the grid locator.
 RAY_CAST_LIMIT = 4_000_000
+
+
+@dataclass(frozen=True)
+class MeshChange:
+    """What one refinement step (or its undo) changed: the states before and after (keys the
+    stepper gives them) and every triangle slot whose corners differ between the two."""
+
+    from_key: object
+    to_key: object
+    triangles: np.ndarray
 
 
 class _MeshView:
@@ -49,6 +65,41 @@ class MeshData:
         self.regions = np.array(mesh.regions).reshape(-1)
         self.edge_markers = np.array(mesh.triangle_edge_markers()).reshape(-1, 3)
         self.neighbors = np.where(self.twins >= 0, self.twins // 3, -1).reshape(-1, 3)
+        self.vertex_apex = _vertex_apex(mesh)
+        # Who made this snapshot, and of what state (see after_change); None: unknown.
+        self.key = None
+        # (weak reference to the previous MeshData, triangles changed since it) when made by
+        # after_change (weak: a chain of snapshots must not keep every earlier one alive).
+        self.changed_from: tuple[weakref.ref, np.ndarray] | None = None
+
+    @classmethod
+    def after_change(cls, previous: MeshData | None, mesh, change,
+                     angle_threshold: float = 30.0) -> MeshData:
+        """The MeshData of ``mesh``, computed from ``previous`` where that is the snapshot of
+        the state ``change`` started from: only the rows of the triangles the change made or
+        altered are recomputed (a refinement step changes a handful of them).
+
+        ``change`` has ``from_key``, ``to_key`` (the states before and after, whatever the
+        caller uses to name them) and ``triangles``: every triangle slot whose corners differ
+        between the two meshes (a step's ``new_triangles``; for an undone step, the same list,
+        slots past the end included). With no change, or one that does not start from
+        ``previous``, a MeshData is built from scratch. Either way the result's ``key`` is
+        ``change.to_key``, and a derived one has ``changed_from = (weakref.ref(previous),
+        triangles)``.
+        The result equals ``MeshData(mesh, angle_threshold)`` array for array (tested).
+        """
+        key = getattr(change, "to_key", None)
+        if (previous is None or change is None or change.from_key is None
+                or previous.key != change.from_key
+                or previous.angle_threshold != float(angle_threshold)):
+            data = cls(mesh, angle_threshold)
+            data.key = key
+            return data
+        data = _derived(previous, mesh, np.asarray(change.triangles, np.int64))
+        if data is None:
+            data = cls(mesh, angle_threshold)
+        data.key = key
+        return data
 
     @property
     def n_triangles(self) -> int:
@@ -62,60 +113,70 @@ class MeshData:
     # The arithmetic is meshcore.quality's, operation for operation (a difference negated is
     # the reversed difference, exactly), so angles and obtuse tests agree to the last bit.
     @cached_property
-    def _corners(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(dot, cross, lengths), each (n_triangles, 3): dot[t, k] and |cross[t, k]| of the
-        two edge vectors leaving corner k; lengths[t, k] of edge k (corner k to k + 1).
-        Column by column on contiguous arrays, which numpy does fastest."""
-        px = np.ascontiguousarray(self.points[:, 0])
-        py = np.ascontiguousarray(self.points[:, 1])
-        x = [px[self.triangles[:, k]] for k in range(3)]
-        y = [py[self.triangles[:, k]] for k in range(3)]
-        dx = [x[1] - x[0], x[2] - x[1], x[0] - x[2]]    # edge k: corner k -> corner k + 1
-        dy = [y[1] - y[0], y[2] - y[1], y[0] - y[2]]
+    def _corner_pass(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(dot, cross, lengths, angles), each (n_triangles, 3), from one compiled pass (see
+        app.raster.triangle_angles): dot[t, k] and |cross[t, k]| of the two edge vectors
+        leaving corner k, lengths[t, k] of edge k (corner k to k + 1), angles[t, k] in
+        degrees."""
         n = self.n_triangles
-        dot, cross, lengths = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
-        for k in range(3):
-            bx, by = -dx[k - 1], -dy[k - 1]             # corner k -> corner k - 1
-            dot[:, k] = dx[k] * bx + dy[k] * by
-            cross[:, k] = np.abs(dx[k] * by - dy[k] * bx)
-            lengths[:, k] = np.hypot(dx[k], dy[k])
-        return dot, cross, lengths
+        out = tuple(np.empty((n, 3)) for _ in range(4))
+        _corner_rows(self, np.arange(n), *out)
+        return out
+
+    @property
+    def _corners(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(dot, cross, lengths), each (n_triangles, 3), see _corner_pass."""
+        return self._corner_pass[:3]
 
     @cached_property
     def angles(self) -> np.ndarray:
         """(n_triangles, 3) degrees; column k is the angle at triangles[:, k]."""
-        dot, cross, _ = self._corners
-        return np.degrees(np.arctan2(cross, dot))
+        return self._corner_pass[3]
+
+    @cached_property
+    def _extremes(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(min_angles, max_angles, _obtuse_opposite) from one compiled pass that skips the
+        angle arrays (app.raster.triangle_extremes), or from the angles when they exist."""
+        if "angles" in self.__dict__ or "_corner_pass" in self.__dict__:
+            a = self.angles
+            dot, _, lengths = self._corners
+            obtuse = dot < -OBTUSE_TOLERANCE * (lengths * lengths[:, [2, 0, 1]])
+            return (np.minimum(np.minimum(a[:, 0], a[:, 1]), a[:, 2]),
+                    np.maximum(np.maximum(a[:, 0], a[:, 1]), a[:, 2]), obtuse[:, [2, 0, 1]])
+        from . import raster
+
+        n = self.n_triangles
+        smallest, largest = np.empty(n), np.empty(n)
+        opposite = np.empty((n, 3), np.bool_)
+        raster.triangle_extremes(self.points, self.triangles, smallest, largest, opposite,
+                                 OBTUSE_TOLERANCE)
+        return smallest, largest, opposite
 
     @cached_property
     def min_angles(self) -> np.ndarray:
-        a = self.angles
-        return np.minimum(np.minimum(a[:, 0], a[:, 1]), a[:, 2])
+        return self._extremes[0]
 
     @cached_property
     def max_angles(self) -> np.ndarray:
-        a = self.angles
-        return np.maximum(np.maximum(a[:, 0], a[:, 1]), a[:, 2])
+        return self._extremes[1]
 
     @cached_property
     def _obtuse_opposite(self) -> np.ndarray:
         """(n_triangles, 3) bool: the angle opposite edge k (at corner k + 2) is obtuse, beyond
         rounding (the test of meshcore.quality.obtuse_corners)."""
-        dot, _, lengths = self._corners
-        obtuse = dot < -OBTUSE_TOLERANCE * (lengths * lengths[:, [2, 0, 1]])
-        return obtuse[:, [2, 0, 1]]
+        return self._extremes[2]
 
     @cached_property
     def boundary_obtuse_mask(self) -> np.ndarray:
         """Triangles with an obtuse angle opposite an edge of the outer or a hole boundary."""
         rim = (self.edge_markers != 0) & (self.neighbors < 0)
-        return (self._obtuse_opposite & rim).any(axis=1)
+        return _any3(self._obtuse_opposite & rim)
 
     @cached_property
     def interface_obtuse_mask(self) -> np.ndarray:
         """Triangles with an obtuse angle opposite an interface edge."""
         inner = (self.edge_markers != 0) & (self.neighbors >= 0)
-        return (self._obtuse_opposite & inner).any(axis=1)
+        return _any3(self._obtuse_opposite & inner)
 
     @cached_property
     def small_angle_mask(self) -> np.ndarray:
@@ -145,6 +206,12 @@ class MeshData:
         return edges, kinds
 
     @cached_property
+    def _constrained_keys(self) -> np.ndarray:
+        """Which half-edge (3 t + k) each constrained edge came from, in their order (for
+        after_change, which patches both)."""
+        return _owner_keys(self.neighbors, _edge_kinds_known(self))
+
+    @cached_property
     def region_ids(self) -> np.ndarray:
         return np.unique(self.regions)
 
@@ -165,7 +232,10 @@ class MeshData:
         falls in a few steps; the core's grid locator is built (for the whole mesh) only for
         the rare centre a walk cannot settle.
         """
-        ids = np.flatnonzero((self.edge_markers != 0).any(axis=1))
+        return self._boundary_centres_of(np.flatnonzero((self.edge_markers != 0).any(axis=1)))
+
+    def _boundary_centres_of(self, ids: np.ndarray) -> voronoi.BoundaryCentres:
+        """boundary_centres over the given boundary triangles only."""
         tri = self.triangles[ids]
         centres = voronoi.circumcentres(self.points, tri)
         inside_triangle = voronoi.nonobtuse_mask(self.points, tri)
@@ -271,6 +341,89 @@ class MeshData:
         return voronoi.voronoi_edges_of(self.points, self.triangles, self.neighbors,
                                         self.edge_markers, self.centres)
 
+    @cached_property
+    def bounds(self) -> tuple[float, float, float, float]:
+        """(x0, y0, x1, y1) of the points (refinement adds points inside them only)."""
+        x, y = self.points[:, 0], self.points[:, 1]
+        return float(x.min()), float(y.min()), float(x.max()), float(y.max())
+
+    def triangle_bounds(self, ids) -> tuple[float, float, float, float] | None:
+        """(x0, y0, x1, y1) around the given triangles, or None when there are none."""
+        ids = np.asarray(ids, np.int64)
+        ids = ids[(ids >= 0) & (ids < self.n_triangles)]
+        if not len(ids):
+            return None
+        xy = self.points[self.triangles[ids].reshape(-1)]
+        lo, hi = xy.min(axis=0), xy.max(axis=0)
+        return float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])
+
+    # -- the paper's table row (meshcore.quality.stage_row), from the arrays above ------------
+    def _left_alone_rows(self, rows, min_angle: float, angles=None) -> np.ndarray:
+        """meshcore.quality.left_alone of the given triangles (``angles``: theirs, when
+        known); of all of them for a slice, computed on the candidates only."""
+        if isinstance(rows, slice):
+            return self._left_alone_all(min_angle)
+        if angles is None:
+            angles = self._angles_of(rows)
+        return quality.left_alone(_RowsView(self, rows), min_angle, angles)
+
+    def _angles_of(self, rows: np.ndarray) -> np.ndarray:
+        if "angles" in self.__dict__:
+            return self.angles[rows]
+        from . import raster
+
+        dot, cross, lengths, angles = (np.empty((len(rows), 3)) for _ in range(4))
+        raster.triangle_angles(self.points, self.triangles[rows], np.arange(len(rows)), dot,
+                               cross, lengths, angles)
+        return angles
+
+    def _left_alone_all(self, min_angle: float) -> np.ndarray:
+        """left_alone of every triangle, from the few that can be left alone: those with a
+        corner between two constrained edges, or with two corners on a narrow input angle's
+        segments (left_alone's two reasons; it decides each triangle by its own rows)."""
+        constrained = self.edge_markers != 0
+        corner = _any3(constrained & constrained[:, [2, 0, 1]])
+        on_apex = self.vertex_apex[self.triangles] >= 0
+        two = (on_apex[:, 0] & on_apex[:, 1]) | (on_apex[:, 1] & on_apex[:, 2]) | (
+            on_apex[:, 2] & on_apex[:, 0])
+        rows = np.flatnonzero(corner | two)
+        mask = np.zeros(self.n_triangles, bool)
+        if len(rows):
+            mask[rows] = quality.left_alone(_RowsView(self, rows), min_angle,
+                                            self._angles_of(rows))
+        return mask
+
+    def left_alone_mask(self, min_angle: float) -> np.ndarray:
+        """(n_triangles,) bool: the triangles the refinement leaves alone at ``min_angle``
+        (meshcore.quality.left_alone); kept, and patched by after_change."""
+        cached = self.__dict__.get("_left_alone")
+        if cached is None or cached[0] != min_angle:
+            cached = (float(min_angle), self._left_alone_rows(slice(None), min_angle))
+            self.__dict__["_left_alone"] = cached
+        return cached[1]
+
+    def stage_row(self, min_angle: float = 30.0) -> dict:
+        """meshcore.quality.stage_row of the mesh, equal to it key for key and bit for bit
+        (tested), from the per-triangle arrays kept here (the smallest and largest angles,
+        the obtuse flags, the left-alone mask): no second pass over the angles, and after a
+        step only the changed triangles' entries were recomputed; what is left is a pass of
+        sums."""
+        from . import raster
+
+        n_t = self.n_triangles
+        row = {"vertices": self.n_vertices, "triangles": n_t}
+        if n_t:
+            sums = raster.set_sums(self.left_alone_mask(min_angle), self.min_angles,
+                                   self.max_angles)
+        else:
+            sums = np.zeros((2, 5))
+        row.update(_angle_keys(sums[0]))
+        row["boundary_obtuse"] = int(np.count_nonzero(self.boundary_obtuse_mask
+                                                      | self.interface_obtuse_mask))
+        if sums[1][0] > 0:
+            row["constrained"] = {"triangles": int(sums[1][0]), **_angle_keys(sums[1])}
+        return row
+
     def summary(self) -> dict:
         """Counts and extremes for the status bar and the statistics panel."""
         if not self.n_triangles:
@@ -286,3 +439,227 @@ class MeshData:
             "boundary_obtuse": int(np.count_nonzero(self.boundary_obtuse_mask)),
             "interface_obtuse": int(np.count_nonzero(self.interface_obtuse_mask)),
         }
+
+
+def _corner_rows(data: MeshData, ids: np.ndarray, dot, cross, lengths, angles) -> None:
+    from . import raster
+
+    raster.triangle_angles(data.points, data.triangles, np.ascontiguousarray(ids, np.int64),
+                           dot, cross, lengths, angles)
+
+
+def _resized(array: np.ndarray, n: int) -> np.ndarray:
+    """A copy of ``array`` with n rows: cut, or grown by uninitialised rows."""
+    if n <= len(array):
+        return array[:n].copy()
+    out = np.empty((n, *array.shape[1:]), array.dtype)
+    out[: len(array)] = array
+    return out
+
+
+# Cached arrays of a MeshData that after_change recomputes from scratch when asked (they are
+# not per-triangle rows, or cheap enough); everything else cached is patched row by row.
+_DROPPED = ("edges", "edge_kinds", "centres", "locator", "control_volumes",
+            "all_corner_quads", "voronoi_edges", "_vertices_in_triangles")
+
+
+def _derived(previous: MeshData, mesh, changed: np.ndarray) -> MeshData | None:
+    """MeshData.after_change's patch; None when the change does not account for the
+    difference (slots appended that it does not list), so the caller builds from scratch."""
+    n_t, n_v = int(mesh.n_triangles), int(mesh.n_vertices)
+    n_before = previous.n_triangles
+    changed = np.unique(changed)
+    live = changed[(changed >= 0) & (changed < n_t)]
+    if n_t > n_before and np.count_nonzero(live >= n_before) != n_t - n_before:
+        return None
+    if n_t == 0:
+        return None
+    data = object.__new__(MeshData)
+    data.angle_threshold = previous.angle_threshold
+    data.points = np.array(mesh.points, dtype=np.float64, order="C")
+    tri_all = mesh.triangles
+    data.triangles = _resized(previous.triangles, n_t)
+    data.triangles[live] = tri_all[live]
+    twins = mesh.twins.reshape(-1, 3)
+    # Rows whose neighbours may have changed: the changed triangles and those beside them
+    # (a neighbour of the cavity keeps its corners but its twin across the cavity's rim moves).
+    beside = twins[live].reshape(-1)
+    rows = np.unique(np.concatenate([live, beside[beside >= 0] // 3]))
+    data.twins = _resized(previous.twins.reshape(-1, 3), n_t)
+    data.twins[rows] = twins[rows]
+    data.twins = data.twins.reshape(-1)
+    data.regions = _resized(previous.regions, n_t)
+    data.regions[live] = mesh.region_table[mesh.components[live]]
+    data.edge_markers = _resized(previous.edge_markers, n_t)
+    data.edge_markers[rows] = mesh.triangle_edge_markers()[rows]
+    data.neighbors = _resized(previous.neighbors, n_t)
+    tw = data.twins.reshape(-1, 3)[rows]
+    data.neighbors[rows] = np.where(tw >= 0, tw // 3, -1)
+    data.vertex_apex = _vertex_apex(mesh)
+    data.key = None
+    data.changed_from = (weakref.ref(previous), changed)
+    if not len(data.points) or n_v != len(data.points):
+        return None
+    cache = previous.__dict__
+    new = data.__dict__
+    if any(name in cache for name in ("angles", "min_angles", "max_angles",
+                                      "_obtuse_opposite", "_left_alone")):
+        # The changed rows' corners; the dot products and lengths of the others are not
+        # kept (only the masks made from them are), so a step copies one (n, 3) array.
+        local = np.arange(len(live))
+        rows_data = _RowsView(data, live)
+        dot, cross, lengths, angles = (np.empty((len(live), 3)) for _ in range(4))
+        from . import raster
+
+        raster.triangle_angles(data.points, rows_data.triangles, local, dot, cross, lengths,
+                               angles)
+        if "angles" in cache:
+            new["angles"] = _resized(cache["angles"], n_t)
+            new["angles"][live] = angles
+        if "min_angles" in cache:
+            new["min_angles"] = _resized(cache["min_angles"], n_t)
+            new["min_angles"][live] = np.minimum(np.minimum(angles[:, 0], angles[:, 1]),
+                                                 angles[:, 2])
+        if "max_angles" in cache:
+            new["max_angles"] = _resized(cache["max_angles"], n_t)
+            new["max_angles"][live] = np.maximum(np.maximum(angles[:, 0], angles[:, 1]),
+                                                 angles[:, 2])
+        if "_obtuse_opposite" in cache:
+            obtuse = dot < -OBTUSE_TOLERANCE * (lengths * lengths[:, [2, 0, 1]])
+            new["_obtuse_opposite"] = _resized(cache["_obtuse_opposite"], n_t)
+            new["_obtuse_opposite"][live] = obtuse[:, [2, 0, 1]]
+            opposite = new["_obtuse_opposite"][rows]
+            marked = data.edge_markers[rows] != 0
+            rim = data.neighbors[rows] < 0
+            for name, where in (("boundary_obtuse_mask", marked & rim),
+                                ("interface_obtuse_mask", marked & ~rim)):
+                if name in cache:
+                    new[name] = _resized(cache[name], n_t)
+                    new[name][rows] = (opposite & where).any(axis=1)
+        if "small_angle_mask" in cache and "min_angles" in new:
+            new["small_angle_mask"] = _resized(cache["small_angle_mask"], n_t)
+            new["small_angle_mask"][live] = new["min_angles"][live] < data.angle_threshold
+    if "_left_alone" in cache:
+        min_angle, mask = cache["_left_alone"]
+        mask = _resized(mask, n_t)
+        mask[live] = data._left_alone_rows(live, min_angle, angles)
+        new["_left_alone"] = (min_angle, mask)
+    if "bounds" in cache and n_v >= previous.n_vertices:
+        new["bounds"] = _union_bounds(cache["bounds"], data.points[previous.n_vertices:])
+    if "region_ids" in cache:
+        new["region_ids"] = cache["region_ids"]
+    if "constrained" in cache:
+        patched = _patched_constrained(data, cache["constrained"], previous._constrained_keys,
+                                       rows)
+        if patched is not None:
+            new["constrained"], new["_constrained_keys"] = patched
+    if "boundary_centres" in cache:
+        new["boundary_centres"] = _patched_centres(data, cache["boundary_centres"], changed,
+                                                   live)
+    return data
+
+
+def _patched_centres(data: MeshData, before: voronoi.BoundaryCentres, changed: np.ndarray,
+                     live: np.ndarray) -> voronoi.BoundaryCentres:
+    """MeshData.boundary_centres after a change: the entries of the triangles it left alone
+    are kept (where a circumcentre falls depends on its triangle and on the regions, which
+    refinement does not move), those of the changed triangles computed afresh."""
+    keep = ~np.isin(before.triangles, changed) & (before.triangles < data.n_triangles)
+    ids = live[(data.edge_markers[live] != 0).any(axis=1)]
+    fresh = data._boundary_centres_of(ids)
+    merged = [np.concatenate([getattr(before, name)[keep], getattr(fresh, name)])
+              for name in ("triangles", "centres", "inside_triangle_mask", "inside_region_mask",
+                           "classes")]
+    order = np.argsort(merged[0], kind="stable")
+    return voronoi.BoundaryCentres(*(m[order] for m in merged))
+
+
+class _RowsView:
+    """Some triangles of a MeshData as the mesh API meshcore.quality.left_alone reads."""
+
+    def __init__(self, data: MeshData, rows):
+        self.points = data.points
+        self.triangles = data.triangles[rows]
+        self.vertex_apex = data.vertex_apex
+        self._markers = data.edge_markers[rows]
+
+    def triangle_edge_markers(self) -> np.ndarray:
+        return self._markers
+
+
+def _vertex_apex(mesh) -> np.ndarray:
+    apex = getattr(mesh, "vertex_apex", None)
+    if apex is None:
+        return np.full(int(mesh.n_vertices), -1, np.int32)
+    return np.array(apex)
+
+
+def _angle_keys(sums) -> dict:
+    """The angle keys of a stage row from (count, min of mins, sum of mins, max of maxes,
+    sum of maxes), as meshcore.quality computes them."""
+    count = int(sums[0])
+    if count == 0:
+        return dict.fromkeys(quality.ANGLE_KEYS)
+    return {"min_angle": float(sums[1]), "mean_min_angle": float(sums[2] / count),
+            "max_angle": float(sums[3]), "mean_max_angle": float(sums[4] / count)}
+
+
+def _union_bounds(bounds, points: np.ndarray):
+    if not len(points):
+        return bounds
+    x, y = points[:, 0], points[:, 1]
+    return (min(bounds[0], float(x.min())), min(bounds[1], float(y.min())),
+            max(bounds[2], float(x.max())), max(bounds[3], float(y.max())))
+
+
+def _any3(mask: np.ndarray) -> np.ndarray:
+    """mask.any(axis=1) of an (n, 3) bool array, column by column (numpy reduces a short
+    last axis slowly)."""
+    return mask[:, 0] | mask[:, 1] | mask[:, 2]
+
+
+def _edge_kinds_known(data: MeshData) -> np.ndarray:
+    """(n, 3) bool: the edges meshcore.voronoi gives a kind (constrained with a triangle on
+    both sides: an interface; or on the rim)."""
+    return ((data.edge_markers != 0) & (data.neighbors >= 0)) | (data.neighbors < 0)
+
+
+def _owner_keys(neighbors: np.ndarray, known: np.ndarray) -> np.ndarray:
+    """3 t + k of the half-edges voronoi.constrained_edges_of lists, in its order."""
+    t = np.arange(len(neighbors))[:, None]
+    once = known & ((neighbors < 0) | (t < neighbors))
+    return np.flatnonzero(once.reshape(-1))
+
+
+def _patched_constrained(data: MeshData, before, keys: np.ndarray, rows: np.ndarray):
+    """MeshData.constrained after a change, from the one before: the entries of the rows
+    around the change are made afresh. A new rim edge takes the kind (outer or hole) of the
+    rim loop its old end lies on. None when that cannot be told (then it is recomputed)."""
+    edges, kinds = before
+    n_t = data.n_triangles
+    owner = keys // 3
+    keep = ~np.isin(owner, rows) & (owner < n_t)
+    # (Back removes a vertex: the entries before may name it.)
+    vertex_kind = np.full(max(data.n_vertices, int(edges.max()) + 1 if len(edges) else 0), -1,
+                          np.int8)
+    rim = kinds != voronoi.INTERFACE
+    vertex_kind[edges[rim, 0]] = kinds[rim]
+    vertex_kind[edges[rim, 1]] = kinds[rim]
+    nb = data.neighbors[rows]
+    known = _edge_kinds_known(data)[rows]
+    once = known & ((nb < 0) | (rows[:, None] < nb))
+    r, k = np.nonzero(once)
+    t = rows[r]
+    a = data.triangles[t, k]
+    b = data.triangles[t, (k + 1) % 3]
+    interface = data.neighbors[t, k] >= 0
+    kind_a, kind_b = vertex_kind[a], vertex_kind[b]
+    rim_kind = np.where(kind_a >= 0, kind_a, kind_b)
+    if np.any(~interface & (rim_kind < 0)):
+        return None
+    new_kinds = np.where(interface, voronoi.INTERFACE, rim_kind).astype(np.int8)
+    all_keys = np.concatenate([keys[keep], 3 * t + k])
+    order = np.argsort(all_keys, kind="stable")
+    all_edges = np.concatenate([edges[keep], np.stack([a, b], axis=1).astype(edges.dtype)])
+    all_kinds = np.concatenate([kinds[keep], new_kinds])
+    return (all_edges[order], all_kinds[order]), all_keys[order]

@@ -3,12 +3,18 @@
 The job calls ``meshcore.mesh_geometry`` (the same entry point as the command line): the
 constrained Delaunay triangulation, then the Lepp-Delaunay refinement. Cancel is
 cooperative: the progress callback raises when the user has cancelled, which unwinds the core
-at its next report; a result that arrives after a cancel is dropped.
+at its next report (the refinement reports every 10 ms or so); a result that arrives after a
+cancel is dropped.
 """
 
 from __future__ import annotations
 
+import time
+
 from PySide6 import QtCore
+
+# How long the worker sleeps at each progress report (seconds), so the GUI thread runs.
+GUI_TURN = 0.001
 
 
 class Cancelled(Exception):
@@ -46,6 +52,10 @@ class MeshJob(QtCore.QThread):
         if self._cancel:
             raise Cancelled()
         self.progressed.emit(float(fraction), str(message))
+        # The core calls this between chunks of about 10 ms, each holding the GIL: a short
+        # sleep hands it over for sure (a bare release is often won back by this thread
+        # before the GUI thread wakes).
+        time.sleep(GUI_TURN)
 
     def run(self) -> None:
         try:

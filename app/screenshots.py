@@ -10,7 +10,8 @@ Each is the whole window at 1280x800, rendered offscreen (QT_QPA_PLATFORM=offscr
   points (circumcentres) of its boundary triangles;
 - screenshot-control-volumes.png: the same mesh, zoomed on the inner interface, with every
   box drawn and the box of an interface vertex under the cursor, its two region parts and
-  its volume per region.
+  its volume per region;
+- record-circles.png: an animated PNG of steps 10 to 16 of the circles example (app.record).
 """
 
 from __future__ import annotations
@@ -110,6 +111,19 @@ def control_volumes(path, example: str = "circles", vertex=(2.5, 4.0)) -> None:
     _close(app, window)
 
 
+def recording(path, example: str = "circles", steps=(10, 16)) -> None:
+    """The animated PNG of the README: steps 10 to 16 of the example at 480x360, 2 frames per
+    second (the same as ``leppmesh gui --example circles --record PATH --steps 10:16 --size
+    480x360 --fps 2``)."""
+    from .record import RecordOptions, record
+
+    app, window = _window()
+    window.open_example(example)
+    window.stepper.advance(steps[0])
+    record(window, RecordOptions(str(path), steps[1], (480, 360), 2.0))
+    _close(app, window)
+
+
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
@@ -119,6 +133,7 @@ def main(argv=None) -> int:
     lepp(out / "screenshot-lepp.png")
     final(out / "screenshot-final.png")
     control_volumes(out / "screenshot-control-volumes.png")
+    recording(out / "record-circles.png")
     return 0
 
 

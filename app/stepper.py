@@ -37,7 +37,10 @@ from __future__ import annotations
 import inspect
 import time
 
+import numpy as np
 from PySide6 import QtCore, QtGui, QtWidgets
+
+from .mesh_data import MeshChange
 
 STEP_API = ("peek", "step", "back", "reset", "run_steps", "run_to_phase_end", "run_to_end",
             "stats", "inserted")
@@ -78,6 +81,11 @@ RUN_CHUNK = 8000
 # After each chunk the worker sleeps this long (seconds), so that the GUI thread surely gets
 # the GIL: a bare release is often won back by the worker before the GUI thread wakes.
 GUI_TURN = 0.001
+# Steps whose changed triangles are kept, so that Back can redraw only what it undoes.
+UNDO_RECORDS = 10_000
+# Play catches up with the rate set by taking at most this many steps in one tick (then one
+# redraw): a late timer tick, or a slow redraw, does not slow the refinement down.
+PLAY_CATCH_UP = 4
 
 
 def _accepts(function, name: str) -> bool:
@@ -131,14 +139,18 @@ def run_steps_exactly(refiner, n: int, boundary=None) -> int:
     return refiner.n_inserted - start
 
 
-def back_exactly(refiner, boundary=None) -> bool:
+def back_exactly(refiner, boundary=None, progress=None) -> bool:
     """``Refiner.back()``, checked: its replay runs across the end of the Lepp stage with the
     same overshoot (see run_steps_exactly); when it lands elsewhere than one step back, the
-    state is replayed from the start exactly."""
+    state is replayed from the start exactly. ``progress``: called between chunks of the
+    replay, where the core's back() takes it (a worker thread hands over the GIL there)."""
     target = refiner.n_inserted - 1
     if target < 0:
         return False
-    refiner.back()
+    if progress is not None and _accepts(refiner.back, "progress"):
+        refiner.back(progress=progress, chunk=RUN_CHUNK)
+    else:
+        refiner.back()
     if refiner.n_inserted != target:
         refiner.reset()
         run_steps_exactly(refiner, target, boundary)
@@ -152,6 +164,31 @@ def run_to_phase_end_exactly(refiner, boundary=None, **kwargs) -> None:
     end_of_lepp = _known(boundary)
     while end_of_lepp is not None and refiner.n_inserted > end_of_lepp:
         back_exactly(refiner, boundary)
+
+
+def _hand_over(_n_replayed: int, _n_vertices: int) -> None:
+    """Between chunks of a replay in the worker: let the GUI thread have the GIL."""
+    time.sleep(GUI_TURN)
+
+
+def prepare_back(refiner, boundary=None):
+    """After a run to the end: step back once and forward again, in the worker thread, so
+    that the refiner keeps a checkpoint one step before the end (its back() replays from the
+    nearest checkpoint, which after a long run lies up to an eighth of the mesh behind) and
+    the last step's record is known. Back from the end then restores that checkpoint at once
+    and redraws only what the last step changed. Returns (n_inserted, the triangles the last
+    step made or changed), or None when it could not be done (the refiner is left as it
+    was: at the end)."""
+    end = refiner.n_inserted
+    if end <= 0 or not back_exactly(refiner, boundary, _hand_over):
+        return None
+    event = refiner.step()
+    if event is None or refiner.n_inserted != end:
+        # Not the same last step: get back to the end exactly.
+        refiner.reset()
+        run_steps_exactly(refiner, end, boundary)
+        return None
+    return end, np.asarray(event["new_triangles"], np.int64)
 
 
 class RunJob(QtCore.QThread):
@@ -173,6 +210,8 @@ class RunJob(QtCore.QThread):
         self.n = n
         self.boundary = boundary
         self._cancel = False
+        # (n_inserted, triangles) of the last step, after a run to the end (prepare_back).
+        self.last_step = None
 
     def cancel(self) -> None:
         self._cancel = True
@@ -195,10 +234,12 @@ class RunJob(QtCore.QThread):
                     run_to_phase_end_exactly(r, self.boundary, **kwargs)
                 else:
                     r.run_to_end(**kwargs)
+                    if not self._cancel and r.n_inserted > start:
+                        self.last_step = prepare_back(r, self.boundary)
             elif self.how == "steps":
                 run_steps_exactly(r, self.n, self.boundary)
             else:
-                back_exactly(r, self.boundary)
+                back_exactly(r, self.boundary, _hand_over)
         except Exception as exc:  # noqa: BLE001 - reported in the status bar, never a crash
             error = exc
         self.done.emit({"job": self, "how": self.how, "inserted": r.n_inserted - start,
@@ -234,11 +275,29 @@ class Stepper(QtCore.QObject):
         self.start_callback = None
         self.can_start = lambda: False
         self.settings = None
+        # Set by the window: whether the session belongs to a geometry since edited (then
+        # Step, Play, the runs and Reset start a new session from the edited geometry).
+        self.outdated = lambda: False
         self._orphans: list[RunJob] = []
+        # Names of refinement states (state_key), what the last change was (last_change, a
+        # MeshChange, read by the window when meshChanged arrives), and the triangles each
+        # recent step changed (for Back).
+        self._generation = 0
+        self.last_change: MeshChange | None = None
+        self._undo: list[tuple[int, np.ndarray]] = []
+        self._pending_back = None
+        self._play_start = None
+        self._play_taken = 0
         self.timer = QtCore.QTimer(self)
+        self.timer.setTimerType(QtCore.Qt.TimerType.PreciseTimer)
         self.timer.timeout.connect(self._tick)
         self._build_actions()
         self.update_enabled()
+        if self.available:
+            # The kernels the first session calls, loaded while the window is idle.
+            from . import warmup
+
+            warmup.start()
 
     def _build_actions(self) -> None:
         icons = QtWidgets.QStyle.StandardPixmap
@@ -355,7 +414,27 @@ class Stepper(QtCore.QObject):
             self.cdt = build_cdt(self.geometry)
         return self.cdt
 
+    def state_key(self):
+        """A name for the refinement state now (None without a refiner): equal keys, equal
+        meshes. A MeshData made of the mesh carries it (see MeshData.after_change)."""
+        if self.refiner is None:
+            return None
+        return (id(self), self._generation, self.refiner.n_inserted)
+
+    def _wholesale(self) -> None:
+        """The mesh changed by more than recorded steps (a new refiner, a run, a replay)."""
+        self._generation += 1
+        self._undo = []
+        self.last_change = None
+
+    def _record_step(self, before, event) -> None:
+        triangles = np.asarray(event["new_triangles"], np.int64)
+        self._undo.append((self.refiner.n_inserted, triangles))
+        del self._undo[:-UNDO_RECORDS]
+        self.last_change = MeshChange(before, self.state_key(), triangles)
+
     def _new_refiner(self):
+        self._wholesale()
         refiner = self.factory(self._base(), min_angle=self.min_angle, max_area=self.max_area)
         self.lepp_end = None
         if hasattr(refiner, "on_lepp_done"):
@@ -387,6 +466,8 @@ class Stepper(QtCore.QObject):
         or the session is at the end of a batch Mesh)."""
         if self.busy or not self.available:
             return ""
+        if self.has_session and self.outdated():
+            self.clear()
         if self.refiner is not None:
             return "ready"
         if self.pending_end:
@@ -402,7 +483,11 @@ class Stepper(QtCore.QObject):
     def _after(self) -> None:
         r = self.refiner
         peek = r.peek()
+        key = self.state_key()
+        if self.last_change is None or self.last_change.to_key != key:
+            self.last_change = MeshChange(None, key, None)
         self.meshChanged.emit(r.mesh)
+        self.last_change = None
         self.peeked.emit(peek)
         self.statsChanged.emit({"inserted": r.inserted(), "n_inserted": r.n_inserted,
                                 "done": peek is None, "lepp_row": self.lepp_row,
@@ -424,6 +509,7 @@ class Stepper(QtCore.QObject):
             if not got and self.pending_end:
                 self._finished_message()
             return None
+        before = self.state_key()
         try:
             event = self.refiner.step()
         except Exception as error:  # noqa: BLE001 - PointLimitError and the like: reported
@@ -433,8 +519,35 @@ class Stepper(QtCore.QObject):
         if event is None:
             self._finished_message()
             return None
+        self._record_step(before, event)
         self._after()
         return event
+
+    def _steps(self, n: int) -> int:
+        """Take up to ``n`` steps with one redraw at the end (Play catching up); returns how
+        many were taken. The redraw covers the triangles any of them changed."""
+        if self._ensure() != "ready":
+            return 0
+        before = self.state_key()
+        changed = []
+        taken = 0
+        try:
+            for _ in range(n):
+                key = self.state_key()
+                event = self.refiner.step()
+                if event is None:
+                    break
+                self._record_step(key, event)
+                changed.append(self._undo[-1][1])
+                taken += 1
+        except Exception as error:  # noqa: BLE001 - PointLimitError and the like: reported
+            self.stop()
+            self.message.emit(f"Step failed: {error}")
+        if taken:
+            self.last_change = MeshChange(before, self.state_key(), np.unique(
+                np.concatenate(changed)))
+            self._after()
+        return taken
 
     def advance(self, n: int) -> int:
         """Take ``n`` steps through the same loop at batch speed, then redraw once (for
@@ -442,6 +555,7 @@ class Stepper(QtCore.QObject):
         if not self._ensure() or n <= 0:
             return 0
         taken = run_steps_exactly(self.refiner, int(n), self._end_of_lepp)
+        self._wholesale()
         self._after()
         return taken
 
@@ -449,6 +563,11 @@ class Stepper(QtCore.QObject):
         if self.busy or not self.available:
             return False
         self.stop()
+        if self.has_session and self.outdated():
+            self.message.emit("The refinement on screen is of the geometry before the edit: "
+                              "Undo or Redo brings it back, Step or Reset starts again from the "
+                              "edited geometry")
+            return False
         if self.refiner is None and self.pending_end:
             if self.end_steps <= 0:
                 self.message.emit("At the constrained Delaunay triangulation: no step to undo")
@@ -462,11 +581,18 @@ class Stepper(QtCore.QObject):
         if self.refiner.n_inserted == 0:
             self.message.emit("At the constrained Delaunay triangulation: no step to undo")
             return False
-        if self.refiner.n_inserted > BACK_IN_THREAD_AFTER:
-            self._start_job("back", f"Stepping back (replaying up to "
-                                    f"{self.refiner.n_inserted - 1} steps)")
+        n = self.refiner.n_inserted
+        undone = self._undo.pop()[1] if self._undo and self._undo[-1][0] == n else None
+        if undone is None:
+            self._undo = []
+        before = self.state_key()
+        if n > BACK_IN_THREAD_AFTER:
+            self._pending_back = (before, undone)
+            self._start_job("back", f"Stepping back (replaying up to {n - 1} steps)")
             return True
         back_exactly(self.refiner, self._end_of_lepp)
+        if undone is not None:
+            self.last_change = MeshChange(before, self.state_key(), undone)
         self._after()
         return True
 
@@ -475,11 +601,14 @@ class Stepper(QtCore.QObject):
         if self.busy or not self.available:
             return
         self.stop()
-        if not self.has_session:
+        if not self.has_session or self.outdated():
             self._ensure()
             return
         if callable(self.settings):
-            self.min_angle, self.max_area = self.settings()
+            settings = self.settings()
+            if settings is None:  # refused (the window says why)
+                return
+            self.min_angle, self.max_area = settings
         self.pending_end = False
         self.refiner = self._new_refiner()
         self._after()
@@ -526,6 +655,15 @@ class Stepper(QtCore.QObject):
         self.busyChanged.emit(False)
         self.update_enabled()
         how = outcome["how"]
+        pending, self._pending_back = self._pending_back, None
+        if how == "back" and outcome["error"] is None and pending is not None and (
+                pending[1] is not None):
+            self.last_change = MeshChange(pending[0], self.state_key(), pending[1])
+        elif how != "back" or outcome["error"] is not None:
+            self._wholesale()
+        if how == "end" and job.last_step is not None and self.refiner is not None and (
+                job.last_step[0] == self.refiner.n_inserted):
+            self._undo = [job.last_step]
         if how == "steps" and outcome["cancelled"]:
             self.refiner = None  # the replay is dropped: the final mesh is still on screen
             self.message.emit("Cancelled: still at the end of the refinement")
@@ -554,6 +692,8 @@ class Stepper(QtCore.QObject):
             if self.pending_end and not self.busy:
                 self._finished_message()
             return
+        self._play_start = time.perf_counter()
+        self._play_taken = 0
         self.timer.start()
         self.play_action.setChecked(True)
         self.play_action.setText("Pause")
@@ -572,9 +712,25 @@ class Stepper(QtCore.QObject):
             QtWidgets.QStyle.StandardPixmap.SP_MediaPlay))
 
     def _speed_changed(self, steps_per_second: int) -> None:
-        self.timer.setInterval(max(1, round(1000 / max(1, steps_per_second))))
+        self.timer.setInterval(max(1, int(1000 / max(1, steps_per_second))))
         self.speed_label.setText(f" {steps_per_second}/s")
+        self._play_start = time.perf_counter()
+        self._play_taken = 0
 
     def _tick(self) -> None:
-        if self.step() is None:
+        """Take the steps due by now at the rate set (none yet, one, or a few at most when
+        behind), then redraw once."""
+        rate = max(1, self.speed.value())
+        if self._play_start is None:
+            self._play_start, self._play_taken = time.perf_counter(), 0
+        due = int((time.perf_counter() - self._play_start) * rate) - self._play_taken
+        if due <= 0:
+            return
+        if due > PLAY_CATCH_UP:
+            # Far behind (a long redraw): do not try to make it all up.
+            self._play_start = time.perf_counter() - (self._play_taken + PLAY_CATCH_UP) / rate
+            due = PLAY_CATCH_UP
+        taken = int(self.step() is not None) if due == 1 else self._steps(due)
+        self._play_taken += taken
+        if not taken:
             self.stop()

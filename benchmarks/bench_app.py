@@ -1,19 +1,26 @@
-"""The app's speed, offscreen: redrawing a large mesh, and stepping with a redraw per step.
+"""The app's speed, offscreen, in one process: every row of issue 15's table.
 
 Prints markdown tables:
 
-1. Redraw of a mesh of about 1e5 triangles (best of 5): the display arrays (MeshData: angles,
-   highlights, edges, constrained edges, the Voronoi points of boundary triangles), the layer
-   paths (LayerStack.set_mesh), the statistics (the paper's row and the histogram), and one
-   paint of the canvas; the total is what a new mesh costs before it is on screen.
-2. Stepping on a mesh of about 1e4 triangles (the circles example refined to that size):
-   Stepper.step() (refiner.step, peek, redraw of every visible layer, statistics) followed by
-   processing the paint events, repeated; steps per second, and the time per step split up.
-3. A long run in the worker thread (Run to end, about 1e6 triangles): the longest pause of the
-   GUI thread's event loop while it runs, and the cost of Back afterwards.
+1. A new mesh on screen (best of 5), at about 1e5 and 1e6 triangles: the display arrays
+   (MeshData), the layers (LayerStack.set_mesh), the statistics, one paint of the canvas; the
+   total of window.set_mesh + paint is what a new mesh costs before it is on screen, and the
+   longest pause is the longest the event loop went without a turn while it was shown.
+2. Stepping with a redraw after each step, on meshes of about 1e4 and 1e5 triangles (the
+   circles example refined to that size): Stepper.step() (refiner.step, peek, redraw of every
+   visible layer, statistics) followed by processing the paint events, repeated; steps per
+   second, and the time per step split up.
+3. Play at 60 steps/s for 2 s on the 1e4 mesh: the rate achieved.
+4. A long run in the worker thread (Run to end, about 1e6 triangles): the longest pause of the
+   GUI thread's event loop while it runs, and Back afterwards (the refiner's undo and the
+   redraw, until the view is painted).
+5. The first example opened in a fresh process (a subprocess: python -m app's window, then
+   open_example): the longest pause of its event loop, and the time until it is on screen.
 
 Run: QT_QPA_PLATFORM=offscreen .venv/bin/python benchmarks/bench_app.py [n_triangles]
-The 1e5 test mesh comes from the `triangle` package (a benchmark-only dependency).
+(n_triangles: the size of the large "new mesh", default 1e6; the 1e5 rows run at a tenth of
+it, and the long run and the 1e5 stepping row only at the default size.)
+The test meshes of table 1 come from the `triangle` package (a benchmark-only dependency).
 """
 
 from __future__ import annotations
@@ -53,48 +60,42 @@ def best(f, reps=5):
     return min(times)
 
 
-def redraw(app, window, n_target: int) -> list[str]:
-    from app.mesh_data import MeshData
-    from meshcore import quality
+class PauseMeter:
+    """Ticks of a 5 ms timer while the event loop runs: the longest gap between two is the
+    longest the GUI thread went without a turn."""
 
-    mesh = disc_mesh(n_target)
-    small = disc_mesh(2000)
-    window.set_mesh(small)  # warm up the compiled kernels
-    window.canvas.fit((-1.05, -1.05, 1.05, 1.05))
-    app.processEvents()
-    holder = {}
+    def __init__(self):
+        from PySide6 import QtCore
 
-    def arrays():
-        data = MeshData(mesh)
-        _ = (data.small_angle_mask, data.boundary_obtuse_mask, data.interface_obtuse_mask,
-             data.edges, data.constrained, data.boundary_centres, data.region_ids)
-        holder["data"] = data
+        self.ticks = []
+        self.timer = QtCore.QTimer()
+        self.timer.setInterval(5)
+        self.timer.timeout.connect(lambda: self.ticks.append(time.perf_counter()))
 
-    def layers():
-        window.layers.set_mesh(holder["data"], window.document.state)
+    def run(self, app, action, until, timeout=60.0):
+        """Run ``action`` from the event loop, spin it until ``until()``; returns (seconds
+        from the action to until(), the longest pause in seconds)."""
+        from PySide6 import QtCore
 
-    def stats():
-        data = holder["data"]
-        window.stats_panel.set_stages([("Final", quality.stage_row(mesh, 30.0))])
-        window.stats_panel.set_angles(data.min_angles, data.max_angles, 30.0)
+        self.ticks = []
+        self.timer.start()
+        start = [0.0]
 
-    def render():
-        window.canvas.viewport().repaint()
+        def go():
+            start[0] = time.perf_counter()
+            action()
 
-    t_arrays = best(arrays)
-    t_layers = best(layers)
-    t_stats = best(stats)
-    t_render = best(render)
-    t_whole = best(lambda: (window.set_mesh(mesh), window.canvas.viewport().repaint()))
-    total = t_arrays + t_layers + t_stats + t_render
-    return [
-        "| triangles | display arrays (ms) | layer paths (ms) | statistics (ms) | "
-        "paint (ms) | sum (ms) | window.set_mesh + paint (ms) |",
-        "|---:|---:|---:|---:|---:|---:|---:|",
-        f"| {mesh.n_triangles} | {1e3 * t_arrays:.1f} | {1e3 * t_layers:.1f} | "
-        f"{1e3 * t_stats:.1f} | {1e3 * t_render:.1f} | {1e3 * total:.1f} | "
-        f"{1e3 * t_whole:.1f} |",
-    ]
+        QtCore.QTimer.singleShot(0, go)
+        deadline = time.perf_counter() + timeout
+        while (not start[0] or not until()) and time.perf_counter() < deadline:
+            app.processEvents(QtCore.QEventLoop.ProcessEventsFlag.AllEvents, 5)
+        end = time.perf_counter()
+        # One more turn, so that the last pause ends with a tick.
+        app.processEvents(QtCore.QEventLoop.ProcessEventsFlag.AllEvents, 5)
+        self.timer.stop()
+        ticks = [t for t in self.ticks if t >= start[0]]
+        gaps = np.diff([start[0], *ticks, max(end, ticks[-1] if ticks else end)])
+        return end - start[0], float(gaps.max()) if len(gaps) else 0.0
 
 
 class PaintCounter:
@@ -112,64 +113,148 @@ class PaintCounter:
         widget.installEventFilter(self.filter)
 
 
-def stepping(app, window, n_steps: int = 200) -> list[str]:
+def redraw(app, window, sizes) -> list[str]:
+    from app.mesh_data import MeshData
+
+    small = disc_mesh(2000)
+    window.set_mesh(small)  # warm up the compiled kernels
+    window.canvas.fit((-1.05, -1.05, 1.05, 1.05))
+    app.processEvents()
+    painted = PaintCounter(window.canvas.viewport())
+    meter = PauseMeter()
+    lines = ["| triangles | display arrays (ms) | layers (ms) | statistics (ms) | "
+             "paint (ms) | window.set_mesh + paint (ms) | longest pause (ms) |",
+             "|---:|---:|---:|---:|---:|---:|---:|"]
+    for n_target in sizes:
+        mesh = disc_mesh(n_target)
+        reps = 5 if n_target <= 200_000 else 3
+        holder = {}
+
+        def arrays(mesh=mesh, holder=holder):
+            data = MeshData(mesh)
+            _ = (data.small_angle_mask, data.boundary_obtuse_mask, data.interface_obtuse_mask,
+                 data.constrained, data.boundary_centres, data.region_ids)
+            holder["data"] = data
+
+        def layers(holder=holder):
+            window.layers.set_mesh(holder["data"], window.document.state)
+
+        def stats(mesh=mesh, holder=holder):
+            data = holder["data"]
+            window.stats_panel.set_stages([("Final", data.stage_row(30.0))])
+            window.stats_panel.set_angles(data.min_angles, data.max_angles, 30.0)
+
+        def render():
+            window.canvas.viewport().repaint()
+
+        t_arrays = best(arrays, reps)
+        t_layers = best(lambda: (window.set_mesh(small), layers()), reps)
+        t_stats = best(stats, reps)
+        t_render = best(lambda: (window.canvas.view_box.update(), render()), reps)
+        t_whole = best(lambda mesh=mesh: (window.set_mesh(small), render(),
+                                          window.set_mesh(mesh), render()), reps)
+        t_small = best(lambda: (window.set_mesh(small), render()), reps)
+        window.set_mesh(small)
+        app.processEvents()
+        count = painted.count
+        _, pause = meter.run(app, lambda mesh=mesh: window.set_mesh(mesh),
+                             lambda count=count: painted.count > count)
+        lines.append(f"| {mesh.n_triangles} | {1e3 * t_arrays:.1f} | {1e3 * t_layers:.1f} | "
+                     f"{1e3 * t_stats:.1f} | {1e3 * t_render:.1f} | "
+                     f"{1e3 * max(t_whole - t_small, 0):.1f} | {1e3 * pause:.0f} |")
+    return lines
+
+
+def prepare_stepping(app, window, n_triangles: int, max_area: float):
     from meshcore.cdt import build_cdt
     from meshcore.refine import Refiner
 
     window.min_angle_box.setValue(30.0)
-    window.max_area_box.setValue(0.03)
+    window.max_area_box.setValue(max_area)
     window.open_example("circles")
     stepper = window.stepper
-    # Advance (at batch speed) to about 1e4 triangles, then step with a redraw each time.
-    probe = Refiner(build_cdt(window.document.state.to_geometry()), max_area=0.03)
-    while probe.mesh.n_triangles < 10_000 and probe.peek() is not None:
-        probe.run_steps(200)
+    # Advance (at batch speed) to the size, then step with a redraw each time.
+    probe = Refiner(build_cdt(window.document.state.to_geometry()), max_area=max_area)
+    while probe.mesh.n_triangles < n_triangles and probe.peek() is not None:
+        probe.run_steps(max(200, n_triangles // 100))
     stepper.advance(probe.n_inserted)
     app.processEvents()
-    painted = PaintCounter(window.canvas.viewport())
-    n_triangles = stepper.refiner.mesh.n_triangles
-    parts = {"refiner": 0.0, "window": 0.0, "paint": 0.0}
-    r = stepper.refiner
-    original_step, original_peek = r.step, r.peek
+    return stepper
 
-    def timed(f, key):
-        def g(*a, **k):
-            t0 = time.perf_counter()
-            out = f(*a, **k)
-            parts[key] += time.perf_counter() - t0
-            return out
-        return g
 
-    r.step, r.peek = timed(original_step, "refiner"), timed(original_peek, "refiner")
+def stepping(app, window, targets, n_steps: int = 200) -> list[str]:
+    lines = ["| triangles | steps | steps/s | refiner step+peek (ms) | redraw and statistics "
+             "(ms) | paint (ms) | canvas paints |",
+             "|---:|---:|---:|---:|---:|---:|---:|"]
+    for n_target, max_area in targets:
+        stepper = prepare_stepping(app, window, n_target, max_area)
+        for _ in range(3):  # the first steps of a session pack the refiner's state
+            stepper.step()
+            app.processEvents()
+        painted = PaintCounter(window.canvas.viewport())
+        n_triangles = stepper.refiner.mesh.n_triangles
+        parts = {"refiner": 0.0, "window": 0.0, "paint": 0.0}
+        r = stepper.refiner
+        original_step, original_peek = r.step, r.peek
+
+        def timed(f, key, parts=parts):
+            def g(*args, **kwargs):
+                t0 = time.perf_counter()
+                out = f(*args, **kwargs)
+                parts[key] += time.perf_counter() - t0
+                return out
+            return g
+
+        r.step, r.peek = timed(original_step, "refiner"), timed(original_peek, "refiner")
+        t0 = time.perf_counter()
+        taken = 0
+        for _ in range(n_steps):
+            t1 = time.perf_counter()
+            if stepper.step() is None:
+                break
+            taken += 1
+            t2 = time.perf_counter()
+            parts["window"] += t2 - t1
+            app.processEvents()
+            parts["paint"] += time.perf_counter() - t2
+        elapsed = time.perf_counter() - t0
+        del r.step, r.peek
+        parts["window"] -= parts["refiner"]
+        per = {k: 1e3 * v / max(taken, 1) for k, v in parts.items()}
+        lines.append(f"| {n_triangles} | {taken} | {taken / elapsed:.0f} | "
+                     f"{per['refiner']:.2f} | {per['window']:.1f} | {per['paint']:.1f} | "
+                     f"{painted.count} |")
+    return lines
+
+
+def play(app, window, n_target: int, max_area: float, rate: int = 60,
+         seconds: float = 2.0) -> list[str]:
+    from PySide6 import QtCore
+
+    stepper = prepare_stepping(app, window, n_target, max_area)
+    stepper.step()
+    app.processEvents()
+    stepper.speed.setValue(rate)
+    start = stepper.refiner.n_inserted
     t0 = time.perf_counter()
-    taken = 0
-    for _ in range(n_steps):
-        t1 = time.perf_counter()
-        if stepper.step() is None:
-            break
-        taken += 1
-        t2 = time.perf_counter()
-        parts["window"] += t2 - t1
-        app.processEvents()
-        parts["paint"] += time.perf_counter() - t2
+    stepper.toggle_play(True)
+    while time.perf_counter() - t0 < seconds and stepper.playing:
+        app.processEvents(QtCore.QEventLoop.ProcessEventsFlag.AllEvents, 5)
     elapsed = time.perf_counter() - t0
-    r.step, r.peek = original_step, original_peek
-    parts["window"] -= parts["refiner"]
-    per = {k: 1e3 * v / max(taken, 1) for k, v in parts.items()}
-    return [
-        "| triangles | steps | steps/s | refiner step+peek (ms) | redraw and statistics (ms) "
-        "| paint (ms) | canvas paints |",
-        "|---:|---:|---:|---:|---:|---:|---:|",
-        f"| {n_triangles} | {taken} | {taken / elapsed:.0f} | {per['refiner']:.2f} | "
-        f"{per['window']:.1f} | {per['paint']:.1f} | {painted.count} |",
-    ]
+    stepper.stop()
+    taken = stepper.refiner.n_inserted - start
+    stepper.speed.setValue(10)
+    return ["| triangles | rate set (steps/s) | steps | seconds | rate achieved (steps/s) |",
+            "|---:|---:|---:|---:|---:|",
+            f"| {stepper.refiner.mesh.n_triangles} | {rate} | {taken} | {elapsed:.2f} | "
+            f"{taken / elapsed:.1f} |"]
 
 
-def long_run(app, window) -> list[str]:
+def long_run(app, window, max_area: float = 0.00045) -> list[str]:
     from PySide6 import QtCore
 
     window.min_angle_box.setValue(30.0)
-    window.max_area_box.setValue(0.0005)
+    window.max_area_box.setValue(max_area)
     window.open_example("circles")
     stepper = window.stepper
     ticks = []
@@ -190,23 +275,141 @@ def long_run(app, window) -> list[str]:
     during = [t for t in ticks if t <= idle[0]]
     gaps = np.diff([t0, *during, idle[0]])
     n_triangles = stepper.refiner.mesh.n_triangles
-    t1 = time.perf_counter()
-    stepper.back()
-    while stepper.busy:
-        app.processEvents(QtCore.QEventLoop.ProcessEventsFlag.AllEvents, 5)
-    back = time.perf_counter() - t1
+    app.processEvents()
+    painted = PaintCounter(window.canvas.viewport())
+    target = stepper.refiner.n_inserted - 1
+    back, back_pause = PauseMeter().run(
+        app, stepper.back, lambda: (not stepper.busy and stepper.refiner.n_inserted == target
+                                    and painted.count > 0))
     window.max_area_box.setValue(0.0)
     return [
         "| triangles | run to end in the worker (s) | longest GUI pause meanwhile (ms) "
-        "| median tick gap (ms) | redraw of the result (s) | Back after it (s) |",
-        "|---:|---:|---:|---:|---:|---:|",
+        "| median tick gap (ms) | redraw of the result (s) | Back after it, on screen (ms) "
+        "| longest pause in Back (ms) |",
+        "|---:|---:|---:|---:|---:|---:|---:|",
         f"| {n_triangles} | {idle[0] - t0:.2f} | {1e3 * gaps.max():.0f} | "
-        f"{1e3 * np.median(gaps):.1f} | {done[0] - idle[0]:.2f} | {back:.2f} |",
+        f"{1e3 * np.median(gaps):.1f} | {done[0] - idle[0]:.2f} | {1e3 * back:.0f} | "
+        f"{1e3 * back_pause:.0f} |",
     ]
 
 
+FRESH = """
+import json, os, sys, time
+t_start = time.perf_counter()
+sys.path.insert(0, {root!r})
+from PySide6 import QtCore, QtWidgets
+app = QtWidgets.QApplication([])
+from app.main_window import MainWindow
+window = MainWindow(autosave_seconds=0)
+window.resize(1280, 800)
+window.show()
+app.processEvents()
+t_window = time.perf_counter()
+try:
+    from app import warmup
+except ImportError:  # an app without one (the script also times older versions)
+    warmup = None
+if {wait!r} and warmup is not None:
+    ready = []
+    warmup.when_ready(lambda: ready.append(time.perf_counter()))
+    while not ready:
+        app.processEvents(QtCore.QEventLoop.ProcessEventsFlag.AllEvents, 20)
+t_ready = time.perf_counter()
+sys.path.insert(0, {bench!r})
+from bench_app import PauseMeter, PaintCounter
+painted = PaintCounter(window.canvas.viewport())
+shown = []
+def action():
+    window.open_example({name!r})
+    shown.append(painted.count)
+on_screen, pause = PauseMeter().run(
+    app, action, lambda: bool(shown) and painted.count > shown[0]
+    and window.stepper.refiner is not None)
+window.stepper.shutdown()
+window.document.undo_stack.setClean()
+print(json.dumps({{"window": t_window - t_start, "ready": t_ready - t_window,
+                  "on_screen": on_screen, "pause": pause}}))
+"""
+
+
+GUI_START = """
+import json, sys, time
+sys.path.insert(0, {root!r})
+from types import SimpleNamespace
+import numpy as np
+from PySide6 import QtCore, QtWidgets
+app = QtWidgets.QApplication([])
+t_start = time.perf_counter()
+ticks, shown = [], []
+
+
+def event_loop():
+    # app.exec's stand-in: the event loop for 8 s, timing its pauses and the example's arrival.
+    timer = QtCore.QTimer()
+    timer.setInterval(5)
+    timer.timeout.connect(lambda: ticks.append(time.perf_counter()))
+    timer.start()
+    window = [w for w in app.topLevelWidgets() if type(w).__name__ == "MainWindow"][0]
+    t0 = time.perf_counter()
+    while time.perf_counter() - t0 < 8.0:
+        app.processEvents(QtCore.QEventLoop.ProcessEventsFlag.AllEvents, 5)
+        if not shown and window.stepper.refiner is not None:
+            shown.append(time.perf_counter())
+    window.stepper.shutdown()
+    window.document.undo_stack.setClean()
+    gaps = np.diff([t0, *ticks])
+    print(json.dumps({{"window": t0 - t_start, "on_screen": (shown[0] - t0) if shown else -1,
+                      "pause": float(gaps.max())}}))
+    return 0
+
+
+app.exec = event_loop
+from app.main import run_gui
+run_gui(SimpleNamespace(example={name!r}, open=None, steps=None, screenshot=None, record=None,
+                        layers=None, view=None, hover=None))
+"""
+
+
+def _warmup():
+    """app.warmup, or None in an app without it (the script also times older versions)."""
+    try:
+        from app import warmup
+    except ImportError:
+        return None
+    return warmup
+
+
+def fresh_process(name: str = "spiral") -> list[str]:
+    """The example opened at once when the window is up, opened once the background warm-up
+    (app.warmup) is done, and opened as ``leppmesh gui --example`` opens it (app.main.run_gui,
+    its event loop timed for 8 s), each in a fresh process."""
+    import json
+    import subprocess
+
+    root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
+    lines = ["| example | opened | window up (s) | warm-up after it (s) | example on screen, "
+             "ready to step (ms) | longest pause (ms) |",
+             "|---|---|---:|---:|---:|---:|"]
+    for wait in (False, True, "gui"):
+        code = (GUI_START.format(root=root, name=name) if wait == "gui" else
+                FRESH.format(root=root, bench=os.path.dirname(os.path.abspath(__file__)),
+                             name=name, wait=wait))
+        env = {**os.environ, "QT_QPA_PLATFORM": "offscreen"}
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                             env=env, timeout=600)
+        if out.returncode != 0:
+            raise RuntimeError(out.stderr.strip().splitlines()[-1] if out.stderr
+                               else "failed")
+        got = json.loads(out.stdout.strip().splitlines()[-1])
+        how = {False: "at once", True: "after the warm-up", "gui": "by leppmesh gui"}[wait]
+        ready = f"{got['ready']:.2f}" if "ready" in got else "-"
+        lines.append(f"| {name} | {how} | {got['window']:.2f} | {ready} | "
+                     f"{1e3 * got['on_screen']:.0f} | {1e3 * got['pause']:.0f} |")
+    return lines
+
+
 def main(argv: list[str]) -> int:
-    n_target = int(argv[1]) if len(argv) > 1 else 100_000
+    n_target = int(argv[1]) if len(argv) > 1 else 1_000_000
     from PySide6 import QtWidgets
 
     app = QtWidgets.QApplication.instance() or QtWidgets.QApplication([])
@@ -216,10 +419,28 @@ def main(argv: list[str]) -> int:
     window.resize(1280, 800)
     window.show()
     app.processEvents()
-    lines = ["Redraw of a new mesh (best of 5):", "", *redraw(app, window, n_target), ""]
-    lines += ["Stepping with a redraw after each step:", "", *stepping(app, window), ""]
-    if n_target >= 100_000:
-        lines += ["A long run in the worker thread:", "", *long_run(app, window)]
+    # The background warm-up (app.warmup) would share the CPU with the first rows.
+    warmup = _warmup()
+    while warmup is not None and not warmup.done():
+        app.processEvents()
+        time.sleep(0.01)
+    full = n_target >= 1_000_000
+    from meshcore import jit
+
+    load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
+    aot = "present" if jit.load_aot() is not None else "absent (numba's JIT serves)"
+    lines = [f"Load average at the start: {load} (2 cores, shared); the ahead-of-time "
+             f"module meshcore._aot: {aot}.", "",
+             "A new mesh on screen (best of 5; of 3 above 2e5 triangles):", "",
+             *redraw(app, window, [n_target // 10, n_target]), ""]
+    targets = [(10_000, 0.03)] + ([(100_000, 0.003)] if full else [])
+    lines += ["Stepping with a redraw after each step:", "", *stepping(app, window, targets),
+              ""]
+    lines += ["Play (at the rate set, for 2 s):", "", *play(app, window, 10_000, 0.03), ""]
+    if full:
+        lines += ["A long run in the worker thread, then Back:", "", *long_run(app, window),
+                  ""]
+    lines += ["The first example opened in a fresh process:", "", *fresh_process()]
     print("\n".join(lines))
     window.stepper.shutdown()
     window.document.undo_stack.setClean()

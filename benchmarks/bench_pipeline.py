@@ -20,7 +20,8 @@ Two figures, each side measured alternately (ours first on even repetitions), be
   the ahead-of-time kernels built (``meshcore/_aot``, so no numba is loaded) and numba's
   kernel cache filled (for the JIT, where no C compiler built those).
 
-Peak memory is each whole process's maximum resident set size (``wait4``), imports included.
+Peak memory is each whole process's maximum resident set size (``wait4``), imports included,
+measured through a small launcher process (Linux carries a parent's peak across fork and exec).
 No thresholds: this prints numbers, it does not judge them.
 
 Run: ``.venv/bin/python benchmarks/bench_pipeline.py [--reps 3] [--quick]``; prints markdown.
@@ -29,7 +30,6 @@ Run: ``.venv/bin/python benchmarks/bench_pipeline.py [--reps 3] [--quick]``; pri
 from __future__ import annotations
 
 import argparse
-import os
 import subprocess
 import sys
 import tempfile
@@ -135,17 +135,31 @@ def in_process(area: float, reps: int) -> dict:
             "vertices ours": result.mesh.n_vertices, "vertices triangle": len(out["vertices"])}
 
 
+# Linux keeps a process's peak RSS across fork and exec, so a command started straight from this
+# (large) benchmark process would report this process's peak as its own. A small launcher
+# process starts it instead and reports its child's peak on its own stdout.
+_LAUNCHER = """
+import os, sys
+pid = os.fork()
+if pid == 0:
+    os.dup2(os.open(os.devnull, os.O_WRONLY), 1)
+    os.execv(sys.argv[1], sys.argv[1:])
+_, status, usage = os.wait4(pid, 0)
+print(usage.ru_maxrss)
+sys.exit(os.waitstatus_to_exitcode(status))
+"""
+
+
 def _run_measured(command: list[str]) -> tuple[float, float]:
-    """(wall seconds, peak RSS in MB) of one process."""
+    """(wall seconds, peak RSS in MB) of one process, measured in its own process."""
     started = time.perf_counter()
-    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    _, status, usage = os.wait4(process.pid, 0)
+    process = subprocess.run([sys.executable, "-S", "-c", _LAUNCHER, *command],
+                             stdin=subprocess.DEVNULL, capture_output=True)
     seconds = time.perf_counter() - started
-    stderr = process.stderr.read().decode(errors="replace")
-    process.stderr.close()
-    if os.waitstatus_to_exitcode(status) != 0:
+    if process.returncode != 0:
+        stderr = process.stderr.decode(errors="replace")
         raise RuntimeError(f"{command[0]} failed: {stderr.strip()[-400:]}")
-    return seconds, usage.ru_maxrss / 1024
+    return seconds, int(process.stdout.split()[-1]) / 1024
 
 
 def whole_process(area: float, reps: int, directory: Path) -> dict:

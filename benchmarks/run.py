@@ -28,6 +28,8 @@ TITLES = {
     "bench_app": "App redraw, offscreen (bench_app.py)",
     "bench_stepping": "Stepping against batch (bench_stepping.py)",
     "bench_pipeline": "The whole job against Triangle -pq30DAa (bench_pipeline.py)",
+    "bench_io": "The .msh writer against meshio's (bench_io.py)",
+    "bench_heal": "Healing a damaged drawing against GEOS (bench_heal.py)",
 }
 
 

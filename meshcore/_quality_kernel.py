@@ -8,7 +8,9 @@ import numpy as np
 from .jit import njit
 
 
-@njit(cache=True)
+# nogil: a pass over millions of triangles takes a few hundred ms, which the app's GUI
+# thread need not wait for.
+@njit(cache=True, nogil=True)
 def row_sums(points, tri, mk, apex, n_triangles, min_angle, obtuse_tolerance):
     """Per set (improvable, left alone): count, min of the smallest angles, their sum, max of
     the largest angles, their sum; then the number of boundary-obtuse triangles.

@@ -55,7 +55,8 @@ EXPORTS: dict[tuple[str, str], list[tuple[str, ...]]] = {
         (POINTS, INT64S, INT32S, INT32S, INT32S, INT32S, INT64S, "int64")],
     ("meshcore.cdt", "insert_segments"): [
         (POINTS, "int64", INT32S, INT32S, INT32S, INT32S, "int64", INT64_ROWS, "int64", POINTS,
-         "int64", INT32S)],
+         "int64", INT32S, "float64")],
+    ("meshcore.cdt", "_cluster_close"): [(POINTS, INT64S, FLOATS, "float64")],
     ("meshcore.cdt", "label_components"): [(INT32S, INT32S, INT32S, "int64")],
     ("meshcore.cdt", "_compact_kernel"): [
         (INT32S, INT32S, INT32S, POINTS, INT32S, "int64", "int64", BOOLS, INT32S)],
@@ -76,6 +77,9 @@ EXPORTS: dict[tuple[str, str], list[tuple[str, ...]]] = {
         (POINTS, INT32_ROWS, INT32S, INT32S, INT64S, "int64", POINTS, POINTS, INT32_ROWS,
          FLOATS, POINTS, BOOL_ROWS)],
     ("meshcore.control_volumes", "_faces_across"): [(INT32S, POINTS, POINTS, BOOL_ROWS)],
+    # The text of Gmsh ASCII files (meshcore.io.gmsh.text_rows).
+    ("meshcore._text_kernel", "format_rows"): [
+        (INT64_ROWS, "float64[:, ::1]", INT64_ROWS, "uint8[::1]", "uint8[::1]")],
 }
 
 
@@ -146,7 +150,10 @@ def build(output_dir: Path | None = None, verbose: bool = False) -> Path:
     try:
         cc = CC(MODULE_NAME, source_module=__name__)
         cc.output_dir = str(scratch)
-        cc.target_cpu = "host"  # built on the machine that runs it
+        # Built on the machine that runs it, unless a wheel for others is wanted (setup.py).
+        cc.target_cpu = os.environ.get("LEPPMESH_AOT_CPU", "").strip() or "host"
+        if cc.target_cpu == "generic":
+            cc.target_cpu = ""  # pycc's own default: no CPU-specific instructions
         cc.verbose = verbose
         for (module, name), signatures in EXPORTS.items():
             dispatcher = getattr(importlib.import_module(module), name)

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import InputError
-from .geometry import Geometry
+from .geometry import SNAP_DEFAULT, Geometry
 
 
 @dataclass
@@ -57,7 +57,8 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
                   max_area: float | None = None, max_points: int | None = None,
                   stats: bool = True, progress=None, stop_after: int | None = None,
                   trace=None, lepp_point: str = "centroid",
-                  nonobtuse: bool = True, expected: bool | None = None) -> MeshResult:
+                  nonobtuse: bool = True, expected: bool | None = None,
+                  snap: float = SNAP_DEFAULT) -> MeshResult:
     """Constrained Delaunay triangulation, then Lepp-Delaunay refinement, then (unless
     ``nonobtuse`` is False) the postprocess that removes every obtuse angle opposite a
     boundary or interface edge, keeping the angle threshold as it goes.
@@ -70,7 +71,10 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
     a time. ``lepp_point`` is "centroid" (default) or "midpoint" (the paper's), see
     :class:`meshcore.refine.Refiner`. ``expected`` (default: as ``stats``) also computes the
     paper's expected postprocess insertions for the Lepp-stage mesh (``result.expected``),
-    which costs about as much as the statistics themselves. Raises
+    which costs about as much as the statistics themselves. ``snap`` is the snapping
+    tolerance relative to the bounding box diagonal (0: the input exactly as given; see
+    :func:`meshcore.cdt.build_cdt`); refinement never makes an edge shorter than it, and
+    reports the targets it left alone for that in ``result.repairs``. Raises
     :class:`~meshcore.errors.InputError` for bad input, and
     :class:`~meshcore.errors.PointLimitError` (carrying the mesh so far) at the point cap.
     """
@@ -81,7 +85,7 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
     say = progress or (lambda fraction, message: None)
     result = MeshResult(mesh=None)
     started = time.perf_counter()
-    mesh = build_cdt(geometry, progress=lambda f, m: say(0.2 * f, m))
+    mesh = build_cdt(geometry, progress=lambda f, m: say(0.2 * f, m), snap=snap)
     result.seconds["delaunay"] = time.perf_counter() - started
     result.mesh = mesh
     if stats:
@@ -91,11 +95,15 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
             result.stages["lepp"] = result.stages["final"] = result.stages["delaunay"]
         return result
 
-    from .refine import Refiner
+    from .errors import PointLimitError
+    from .refine import Refiner, check_feature_budget, closest_features
 
+    # Features too close for the cap are refused at once, not after filling it.
+    needed = check_feature_budget(mesh, geometry, max_points)
     started = time.perf_counter()
     refiner = Refiner(mesh, min_angle=min_angle, max_area=max_area, max_points=max_points,
-                      lepp_point=lepp_point, nonobtuse=nonobtuse, checkpoints=False)
+                      lepp_point=lepp_point, nonobtuse=nonobtuse, checkpoints=False,
+                      snap=snap)
     n_start = mesh.n_vertices
 
     lepp_inserted = None
@@ -113,8 +121,15 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
 
     refiner.on_lepp_done = lepp_done
 
+    # The vertices to expect: what the area limits make, or what the features need (the
+    # estimate is a quarter of that, see meshcore.refine.VERTICES_PER_LFS_AREA).
+    from .refine import VERTICES_PER_LFS_AREA
+
+    expected_vertices = max(refiner.expected_vertices, needed / VERTICES_PER_LFS_AREA,
+                            n_start + 1)
+
     def report(n_inserted, n_vertices):
-        say(min(0.95, 0.2 + 0.75 * (1 - n_start / max(n_vertices, 1))),
+        say(min(0.95, 0.2 + 0.75 * n_vertices / expected_vertices),
             f"Lepp refinement: {n_vertices} vertices")
 
     try:
@@ -127,9 +142,20 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
         elif stop_after is not None:
             refiner.run_steps(stop_after)
         else:
-            refiner.run_to_end(progress=report if progress else None)
+            # With a progress callback (the app's worker, the command line), chunks of
+            # about 10 ms: the compiled loop holds the GIL, and the caller's other threads
+            # wait at most that long.
+            refiner.run_to_end(progress=report if progress else None,
+                               seconds=0.01 if progress else None)
         # Only a stopped run can have work left (a peek would also load the stepping kernels).
         result.stopped_early = stop_after is not None and refiner.peek() is not None
+    except PointLimitError as error:
+        names, distance, (x, y) = closest_features(mesh, geometry)
+        if names:
+            raise PointLimitError(f"{error}; the closest features of the input are {names}, "
+                                  f"{distance:.3g} apart at ({x:.6g}, {y:.6g})",
+                                  mesh=error.mesh) from None
+        raise
     finally:
         total = time.perf_counter() - started
         if "lepp" in result.seconds:
@@ -138,6 +164,7 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
             result.seconds["lepp"] = total
         result.inserted = refiner.inserted()
         result.mesh = refiner.mesh
+        _report_refused(refiner)
     if stats:
         if lepp_inserted == refiner.n_inserted and "lepp" in result.stages:
             # The postprocess inserted nothing: the final mesh is the Lepp stage's.
@@ -149,17 +176,40 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
     return result
 
 
+def _report_refused(refiner) -> None:
+    """Say where refinement left targets alone rather than make an edge shorter than the
+    snapping distance (features closer than that cannot be refined apart)."""
+    from .mesh import Repair
+
+    refused = refiner.refused()
+    if refused is None:
+        return
+    x, y = refused["point"]
+    vx, vy = refused["vertex_point"]
+    count = refused["count"]
+    refiner.mesh.repairs.append(Repair(
+        "unrefinable",
+        f"{count} triangle{'s' if count > 1 else ''} left unrefined (first at ({x:.6g}, "
+        f"{y:.6g}), by the vertex at ({vx:.6g}, {vy:.6g})): the input has features there "
+        f"closer than the shortest edge allowed, {refiner.min_edge:.3g} (the snapping "
+        f"tolerance, --snap), or triangles too thin to split in floating point", x, y))
+
+
 def triangulate(geometry: Geometry, *, min_angle: float = 0.0, max_area: float | None = None,
-                max_points: int | None = None, progress=None):
+                max_points: int | None = None, progress=None, snap: float = SNAP_DEFAULT):
     """Mesh ``geometry`` and return the :class:`~meshcore.mesh.Mesh` alone.
 
     ``min_angle`` 0 (the default) gives the constrained Delaunay triangulation, refined only
     where an area limit asks for it.
     """
     return mesh_geometry(geometry, min_angle=min_angle, max_area=max_area,
-                         max_points=max_points, stats=False, progress=progress).mesh
+                         max_points=max_points, stats=False, progress=progress,
+                         snap=snap).mesh
 
 
-def delaunay(points):
-    """The Delaunay triangulation of a point set (its convex hull edges are the boundary)."""
-    return triangulate(Geometry(vertices=points))
+def delaunay(points, snap: float = 0.0):
+    """The Delaunay triangulation of a point set (its convex hull edges are the boundary).
+
+    Every point is kept as given (``snap`` 0): a point set has no segments to heal, and
+    merging close points would change the set asked for."""
+    return triangulate(Geometry(vertices=points), snap=snap)

@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import GeometryError, MeshingError
-from .geometry import Geometry
+from .geometry import SNAP_DEFAULT, Geometry, snap_distance
 from .jit import njit
 from .kernels import (
     IN_TRIANGLE,
@@ -34,6 +34,7 @@ from .kernels import (
     locate,
     split_edge,
 )
+from .lepp import legalize_spokes
 from .predicates import orient2d
 from .topology import next_edge, prev_edge
 
@@ -41,7 +42,13 @@ from .topology import next_edge, prev_edge
 REPAIR_DUPLICATE = 0
 REPAIR_CROSSING = 1
 REPAIR_ON_SEGMENT = 2
-REPAIR_KINDS = ("duplicate-vertex", "crossing-segments", "vertex-on-segment")
+REPAIR_NEAR_SEGMENT = 3   # a vertex within the snapping distance of a segment splits it
+REPAIR_NEAR_END = 4       # a segment crosses another within the snapping distance of its end
+REPAIR_KINDS = ("duplicate-vertex", "crossing-segments", "vertex-on-segment",
+                "vertex-on-segment", "vertex-on-segment")
+# Columns of the repair log: kind, x, y, input segment (-1: a piece of one split by snapping),
+# vertex (-1: none), distance.
+REPAIR_WIDTH = 6
 
 # Status of the resumable segment kernel.
 DONE = 0
@@ -131,13 +138,48 @@ def _mark(tw, mk, e, m):
 
 
 @njit(cache=True)
-def _log_repair(repairs, n_repairs, kind, x, y, index):
+def _log_repair(repairs, n_repairs, kind, x, y, index, vertex=-1, distance=0.0):
     if n_repairs < repairs.shape[0]:
         repairs[n_repairs, 0] = kind
         repairs[n_repairs, 1] = x
         repairs[n_repairs, 2] = y
         repairs[n_repairs, 3] = index
+        repairs[n_repairs, 4] = vertex
+        repairs[n_repairs, 5] = distance
     return n_repairs + 1
+
+
+@njit(cache=True, inline="always")
+def _near_segment(points, ax, ay, bx, by, length2, tol_area, q):
+    """Whether vertex ``q`` lies within the snapping distance of segment a-b (``tol_area`` is
+    that distance times |ab|: twice the area of a triangle a, b, q that thin) and projects
+    inside it. Tolerances decide what the user meant, in floating point; the exact
+    predicates still decide the topology."""
+    o = orient2d(ax, ay, bx, by, points[q, 0], points[q, 1])
+    along = (points[q, 0] - ax) * (bx - ax) + (points[q, 1] - ay) * (by - ay)
+    return abs(o) < tol_area and 0.0 < along < length2
+
+
+@njit(cache=True)
+def _split_keeps_orientation(points, tri, tw, h, px, py):
+    """Whether putting (px, py) on the edge of half-edge h = u->w leaves the (two or) four
+    triangles it makes counter-clockwise (a crossing computed in floating point lies off
+    both segments by rounding, which can fold a triangle when it lands on a vertex)."""
+    u = tri[h]
+    w = tri[next_edge(h)]
+    c = tri[prev_edge(h)]
+    if orient2d(points[u, 0], points[u, 1], px, py, points[c, 0], points[c, 1]) <= 0.0:
+        return False
+    if orient2d(px, py, points[w, 0], points[w, 1], points[c, 0], points[c, 1]) <= 0.0:
+        return False
+    f = tw[h]
+    if f >= 0:
+        d = tri[prev_edge(f)]
+        if orient2d(points[w, 0], points[w, 1], px, py, points[d, 0], points[d, 1]) <= 0.0:
+            return False
+        if orient2d(px, py, points[u, 0], points[u, 1], points[d, 0], points[d, 1]) <= 0.0:
+            return False
+    return True
 
 
 @njit(cache=True)
@@ -167,9 +209,25 @@ def _push_halves(seg_stack, n_stack, a, mid, b, m, index):
 
 
 @njit(cache=True)
+def _log_on_segment(points, repairs, n_repairs, ax, ay, bx, by, length2, z, index):
+    """Log vertex z found on (exactly) or beside (within the snapping distance) segment a-b."""
+    o = orient2d(ax, ay, bx, by, points[z, 0], points[z, 1])
+    if o == 0.0:
+        return _log_repair(repairs, n_repairs, REPAIR_ON_SEGMENT, points[z, 0], points[z, 1],
+                           index, z, 0.0)
+    return _log_repair(repairs, n_repairs, REPAIR_NEAR_SEGMENT, points[z, 0], points[z, 1],
+                       index, z, abs(o) / np.sqrt(length2))
+
+
+@njit(cache=True)
 def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
-                    seg_stack, n_stack, repairs, n_repairs, vertex_marker):
+                    seg_stack, n_stack, repairs, n_repairs, vertex_marker, tol):
     """Recover the segments ``seg_stack[:n_stack]`` (rows: a, b, marker, input index).
+
+    ``tol`` is the snapping distance (0: exact). A vertex within it of a segment splits the
+    segment there; a crossing within it of a vertex of the two segments is that vertex (the
+    segment it ends near is split at it), so no repair makes an edge shorter than ``tol``.
+    Crossings that rounding would put onto a vertex are snapped so even at ``tol`` 0.
 
     Resumable: returns ``(status, n_vertices, n_triangles, n_stack, n_repairs)`` with status
     NEED_ROOM when fewer than 8 free vertex or triangle slots remain (grow, call again) and
@@ -195,6 +253,8 @@ def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
         ay = points[a, 1]
         bx = points[b, 0]
         by = points[b, 1]
+        length2 = (bx - ax) * (bx - ax) + (by - ay) * (by - ay)
+        tol_area = tol * np.sqrt(length2)
         # 1. The triangle around a that the segment leaves a through.
         e0 = vedge[a]
         e = e0
@@ -213,6 +273,9 @@ def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
             if ox == 0.0 and toward_b > 0.0:
                 split_at = x
                 break
+            if tol_area > 0.0 and abs(ox) < tol_area and 0.0 < toward_b < length2:
+                split_at = x
+                break
             if ox > 0.0 and orient2d(ax, ay, points[y, 0], points[y, 1], bx, by) < 0.0:
                 break
             g = tw[prev_edge(e)]
@@ -223,8 +286,8 @@ def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
         if found:
             continue
         if split_at >= 0:
-            n_repairs = _log_repair(repairs, n_repairs, REPAIR_ON_SEGMENT,
-                                    points[split_at, 0], points[split_at, 1], index)
+            n_repairs = _log_on_segment(points, repairs, n_repairs, ax, ay, bx, by, length2,
+                                        split_at, index)
             n_stack = _push_halves(seg_stack, n_stack, a, split_at, b, m, index)
             continue
         # 2. Walk along the segment, collecting the crossed edges (each runs right -> left).
@@ -233,6 +296,16 @@ def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
         incident = 0  # 0 none, 1 vertex on the segment, 2 constrained edge crossed
         z = -1
         while True:
+            if tol_area > 0.0:
+                # A vertex of a crossed edge within the snapping distance of the segment.
+                if _near_segment(points, ax, ay, bx, by, length2, tol_area, tri[h]):
+                    z = tri[h]
+                    incident = 1
+                    break
+                if _near_segment(points, ax, ay, bx, by, length2, tol_area, tri[next_edge(h)]):
+                    z = tri[next_edge(h)]
+                    incident = 1
+                    break
             if mk[h] != 0:
                 incident = 2
                 break
@@ -255,8 +328,8 @@ def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
                 break
             h = next_edge(f) if oz > 0.0 else prev_edge(f)
         if incident == 1:
-            n_repairs = _log_repair(repairs, n_repairs, REPAIR_ON_SEGMENT,
-                                    points[z, 0], points[z, 1], index)
+            n_repairs = _log_on_segment(points, repairs, n_repairs, ax, ay, bx, by, length2,
+                                        z, index)
             n_stack = _push_halves(seg_stack, n_stack, a, z, b, m, index)
             continue
         if incident == 2:
@@ -268,9 +341,51 @@ def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
             s = ou / (ou - ow)
             px = points[u, 0] + s * (points[w, 0] - points[u, 0])
             py = points[u, 1] + s * (points[w, 1] - points[u, 1])
-            if ((px == points[u, 0] and py == points[u, 1])
-                    or (px == points[w, 0] and py == points[w, 1])):
-                return FAILED, n_vertices, n_triangles, n_stack, n_repairs
+            # The crossing within the snapping distance of an end of either segment is that
+            # end; so is one that rounding would put onto a vertex or fold a triangle with.
+            nearest = -1
+            nearest_d2 = tol * tol
+            for k in range(4):
+                q = u if k == 0 else (w if k == 1 else (a if k == 2 else b))
+                d2 = (points[q, 0] - px) ** 2 + (points[q, 1] - py) ** 2
+                if d2 < nearest_d2 or (nearest < 0 and d2 == 0.0):
+                    nearest = q
+                    nearest_d2 = d2
+            if nearest < 0 and not _split_keeps_orientation(points, tri, tw, h, px, py):
+                nearest_d2 = np.inf
+                for k in range(4):
+                    q = u if k == 0 else (w if k == 1 else (a if k == 2 else b))
+                    d2 = (points[q, 0] - px) ** 2 + (points[q, 1] - py) ** 2
+                    if d2 < nearest_d2:
+                        nearest = q
+                        nearest_d2 = d2
+            if nearest == u or nearest == w:
+                # An end of the crossed segment lies (all but) on this one: split this one.
+                n_repairs = _log_on_segment(points, repairs, n_repairs, ax, ay, bx, by,
+                                            length2, nearest, index)
+                n_stack = _push_halves(seg_stack, n_stack, a, nearest, b, m, index)
+                continue
+            if nearest >= 0:
+                # This segment ends (all but) on the crossed one: split that one at the end,
+                # then recover this one again.
+                m2 = mk[h]
+                _mark(tw, mk, h, 0)
+                stack[0] = h
+                _, stack, _, _ = legalize(points, tri, tw, mk, vedge, stack, 1, empty_log, 0,
+                                          True)
+                d = abs(orient2d(points[u, 0], points[u, 1], points[w, 0], points[w, 1],
+                                 points[nearest, 0], points[nearest, 1]))
+                d /= np.sqrt((points[w, 0] - points[u, 0]) ** 2
+                             + (points[w, 1] - points[u, 1]) ** 2)
+                n_repairs = _log_repair(repairs, n_repairs, REPAIR_NEAR_END,
+                                        points[nearest, 0], points[nearest, 1], index,
+                                        nearest, d)
+                seg_stack[n_stack, 0] = a
+                seg_stack[n_stack, 1] = b
+                seg_stack[n_stack, 2] = m
+                seg_stack[n_stack, 3] = index
+                n_stack = _push_halves(seg_stack, n_stack + 1, u, nearest, w, m2, -1)
+                continue
             p = n_vertices
             n_vertices += 1
             points[p, 0] = px
@@ -278,6 +393,10 @@ def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
             vertex_marker[p] = mk[h]
             n_triangles, sp = split_edge(tri, tw, mk, vedge, h, p, n_triangles, stack)
             _, stack, _, _ = legalize(points, tri, tw, mk, vedge, stack, sp, empty_log, 0)
+            if orient2d(points[u, 0], points[u, 1], points[w, 0], points[w, 1], px, py) != 0.0:
+                # The crossing, rounded, is off the edge it split.
+                _, stack, _, _ = legalize_spokes(points, tri, tw, mk, vedge, p, stack,
+                                                 empty_log, 0)
             n_repairs = _log_repair(repairs, n_repairs, REPAIR_CROSSING, px, py, index)
             n_stack = _push_halves(seg_stack, n_stack, a, p, b, m, index)
             continue
@@ -440,6 +559,69 @@ def _hull_candidates(points):
     return np.flatnonzero(keep)
 
 
+@njit(cache=True)
+def _cluster_close(points, order, column, tol):
+    """Union-find over the vertex pairs closer than ``tol`` but not coincident (coincident
+    ones merge as the Delaunay triangulation is built). ``order`` sorts the points by
+    ``column`` (x in cells of width tol), then y; a close pair lies in one column or two
+    neighbouring ones. Returns each vertex's cluster root, the lowest index in its cluster."""
+    n = order.shape[0]
+    parent = np.arange(points.shape[0])
+    tol2 = tol * tol
+    for ii in range(n):
+        i = order[ii]
+        ci = column[i]
+        yi = points[i, 1]
+        for step in range(2):
+            if step == 0:
+                jj = ii + 1
+            else:
+                # The first point of the next column at or above yi - tol.
+                lo = ii + 1
+                hi = n
+                while lo < hi:
+                    mid = (lo + hi) // 2
+                    j = order[mid]
+                    if column[j] < ci + 1 or (column[j] == ci + 1 and points[j, 1] < yi - tol):
+                        lo = mid + 1
+                    else:
+                        hi = mid
+                jj = lo
+            while jj < n:
+                j = order[jj]
+                if column[j] != ci + step or points[j, 1] > yi + tol:
+                    break
+                jj += 1
+                d2 = (points[j, 0] - points[i, 0]) ** 2 + (points[j, 1] - points[i, 1]) ** 2
+                if d2 >= tol2 or d2 == 0.0:
+                    continue
+                ri = i
+                while parent[ri] != ri:
+                    ri = parent[ri]
+                rj = j
+                while parent[rj] != rj:
+                    rj = parent[rj]
+                if ri != rj:
+                    parent[max(ri, rj)] = min(ri, rj)
+    for v in range(points.shape[0]):
+        r = v
+        while parent[r] != r:
+            r = parent[r]
+        parent[v] = r
+    return parent
+
+
+def close_vertex_roots(vertices: np.ndarray, tol: float) -> np.ndarray:
+    """For each vertex, the lowest-numbered vertex it merges with at snapping distance
+    ``tol`` (itself when none): vertices closer than ``tol`` merge, transitively."""
+    n = len(vertices)
+    if tol <= 0 or n < 2:
+        return np.arange(n)
+    column = np.floor((vertices[:, 0] - vertices[:, 0].min()) / tol)
+    order = np.lexsort((vertices[:, 1], column)).astype(np.int64)
+    return _cluster_close(vertices, order, column, float(tol))
+
+
 def _hull_segments(vertices: np.ndarray) -> np.ndarray:
     candidates = _hull_candidates(vertices)
     sub = vertices[candidates]
@@ -470,14 +652,20 @@ def _locate_seed(mesh_arrays, n_triangles, x, y):
     return int(hit[0]) if len(hit) else -1
 
 
-def build_cdt(geometry, progress=None, convex_hull_fallback=True):
+def build_cdt(geometry, progress=None, convex_hull_fallback=True, snap=SNAP_DEFAULT):
     """The constrained Delaunay triangulation of ``geometry``, as a compact :class:`Mesh`.
 
-    Raises :class:`GeometryError` for input that no repair can make meshable.
+    ``snap`` is the snapping tolerance relative to the bounding box's diagonal (0: take the
+    input exactly): vertices closer than it merge, a vertex closer than it to a segment
+    splits the segment, a crossing closer than it to an end of the two segments is that end,
+    and segments that become shorter vanish; each repair is reported in ``mesh.repairs``, and
+    none leaves an edge shorter than the tolerance. Raises :class:`GeometryError` for input
+    that no repair can make meshable.
     """
     from .mesh import Mesh, Repair
 
     geometry.check()
+    tol = snap_distance(geometry.vertices, snap)
     say = progress or (lambda fraction, message: None)
     vertices = geometry.vertices
     n = len(vertices)
@@ -502,13 +690,29 @@ def build_cdt(geometry, progress=None, convex_hull_fallback=True):
     say(0.0, "Delaunay triangulation")
     order = hilbert_order(vertices).astype(np.int64)
     duplicate_of = np.arange(n + 3, dtype=np.int64)
+    roots = close_vertex_roots(vertices, tol)
+    snapped = np.flatnonzero(roots != np.arange(n))
+    if len(snapped):
+        # Vertices snapped onto another are not inserted: segments use that one instead.
+        duplicate_of[snapped] = roots[snapped]
+        order = order[roots[order] == order]
     n_triangles, ok = build_delaunay(mesh._points, order, mesh._tri, mesh._twin, mesh._marker,
                                      mesh._vedge, duplicate_of, super_v)
     if not ok:
         raise MeshingError("point location failed while building the Delaunay triangulation")
     n_vertices = n + 3
     repairs = []
-    dups = np.flatnonzero(duplicate_of[:n] != np.arange(n))
+    for v in snapped:
+        w = int(roots[v])
+        distance = float(np.hypot(*(vertices[v] - vertices[w])))
+        repairs.append(Repair("duplicate-vertex",
+                              f"vertex {_where(geometry, 'vertex', int(v))} lies {distance:.3g} "
+                              f"from vertex {_where(geometry, 'vertex', w)} at "
+                              f"{_fmt(vertices[w])}, within the snapping tolerance; merged",
+                              float(vertices[w, 0]), float(vertices[w, 1])))
+    # Vertices snapped onto a vertex that itself coincides with another follow it there.
+    duplicate_of[:n] = duplicate_of[duplicate_of[:n]]
+    dups = np.flatnonzero((duplicate_of[:n] != np.arange(n)) & (roots == np.arange(n)))
     for v in dups:
         w = int(duplicate_of[v])
         repairs.append(Repair("duplicate-vertex",
@@ -519,20 +723,29 @@ def build_cdt(geometry, progress=None, convex_hull_fallback=True):
     say(0.5, "recovering segments")
     canonical = duplicate_of[:n]
     segs = canonical[segments]
+    if len(snapped):
+        for i in np.flatnonzero((segs[:, 0] == segs[:, 1])
+                                & (segments[:, 0] != segments[:, 1])):
+            a, b = vertices[segments[i, 0]], vertices[segments[i, 1]]
+            repairs.append(Repair(
+                "zero-length-segment",
+                f"segment {_where(geometry, 'segment', int(i))} is {float(np.hypot(*(a - b))):.3g} "
+                f"long at {_fmt(a)}, below the snapping tolerance; its ends merge and it is "
+                f"dropped", float(a[0]), float(a[1])))
     n_stack = len(segs)
     seg_stack = np.zeros((max(2 * n_stack, 64), 4), np.int64)
     seg_stack[:n_stack, 0] = segs[::-1, 0]
     seg_stack[:n_stack, 1] = segs[::-1, 1]
     seg_stack[:n_stack, 2] = seg_markers[::-1]
     seg_stack[:n_stack, 3] = np.arange(n_stack)[::-1]
-    repair_log = np.zeros((1024, 4))
+    repair_log = np.zeros((1024, REPAIR_WIDTH))
     n_repairs = 0
     while True:
         status, n_vertices, n_triangles, n_stack, n_repairs = insert_segments(
             mesh._points, n_vertices, mesh._tri, mesh._twin, mesh._marker, mesh._vedge,
-            n_triangles, seg_stack, n_stack, repair_log, n_repairs, mesh._vertex_marker)
+            n_triangles, seg_stack, n_stack, repair_log, n_repairs, mesh._vertex_marker, tol)
         if n_repairs > len(repair_log):
-            repair_log = np.resize(repair_log, (2 * n_repairs, 4))
+            repair_log = np.resize(repair_log, (2 * n_repairs, REPAIR_WIDTH))
             # Repairs past the log's end were counted, not stored: those are summarised below.
         if status == DONE:
             break
@@ -542,12 +755,22 @@ def build_cdt(geometry, progress=None, convex_hull_fallback=True):
         if n_stack + 4 > len(seg_stack):
             seg_stack = np.resize(seg_stack, (2 * len(seg_stack), 4))
     stored = min(n_repairs, len(repair_log))
-    for kind, x, y, index in repair_log[:stored]:
-        s = _where(geometry, "segment", int(index))
+    for kind, x, y, index, vertex, distance in repair_log[:stored]:
+        s = _where(geometry, "segment", int(index)) if index >= 0 else None
         if int(kind) == REPAIR_CROSSING:
-            msg = f"segment {s} crosses another segment at {_fmt((x, y))}; both split there"
+            msg = f"segment {s or '(a piece of a split one)'} crosses another segment at " \
+                  f"{_fmt((x, y))}; both split there"
+        elif int(kind) == REPAIR_NEAR_SEGMENT:
+            msg = (f"{_vertex_name(geometry, int(vertex), n)} lies {distance:.3g} from "
+                   f"{'segment ' + s if s else 'a segment'} at {_fmt((x, y))}, within the "
+                   f"snapping tolerance; the segment is split there")
+        elif int(kind) == REPAIR_NEAR_END:
+            msg = (f"{'segment ' + s if s else 'a segment'} ends {distance:.3g} from another "
+                   f"segment at {_fmt((x, y))} ({_vertex_name(geometry, int(vertex), n)}), "
+                   f"within the snapping tolerance; that segment is split there")
         else:
-            msg = f"a vertex lies on segment {s} at {_fmt((x, y))}; the segment is split there"
+            msg = (f"a vertex lies on {'segment ' + s if s else 'a segment'} at "
+                   f"{_fmt((x, y))}; the segment is split there")
         repairs.append(Repair(REPAIR_KINDS[int(kind)], msg, float(x), float(y)))
     if n_repairs > stored:
         repairs.append(Repair("vertex-on-segment", f"{n_repairs - stored} more segment repairs",
@@ -590,8 +813,9 @@ def build_cdt(geometry, progress=None, convex_hull_fallback=True):
                 np.concatenate([geometry.segment_markers, np.ones(len(hull), np.int32)]),
                 geometry.holes, geometry.region_points, geometry.region_ids,
                 geometry.region_max_areas, geometry.vertex_markers, geometry.vertex_attributes,
-                geometry.region_names, geometry.region_colors, geometry.name, geometry.source)
-            out = build_cdt(closed, progress, convex_hull_fallback=False)
+                geometry.region_names, geometry.region_colors, geometry.name, geometry.source,
+                geometry.marker_names)
+            out = build_cdt(closed, progress, convex_hull_fallback=False, snap=snap)
             out.repairs.insert(0, Repair(
                 "open-boundary", "the segments enclose no area (the outer boundary is not "
                 "closed); meshing the convex hull instead", float(vertices[0, 0]),
@@ -609,6 +833,7 @@ def build_cdt(geometry, progress=None, convex_hull_fallback=True):
     out.region_table = label_id[live_labels].astype(np.int32)
     out.component_max_area = label_area[live_labels]
     out.repairs = repairs
+    out.take_names(geometry)
     say(1.0, "done")
     return out
 
@@ -682,6 +907,13 @@ def _compact_kernel(tri_in, tw_in, mk_in, points_in, vm_in, n_vertices, n_triang
 def _where(geometry, kind: str, index: int) -> str:
     line = geometry.source.line(kind, index) if geometry.source else None
     return f"{index} (line {line})" if line else str(index)
+
+
+def _vertex_name(geometry, v: int, n_input: int) -> str:
+    """An input vertex by number and line, or a crossing made during recovery."""
+    if 0 <= v < n_input:
+        return f"vertex {_where(geometry, 'vertex', v)}"
+    return "a crossing point"
 
 
 def _fmt(p) -> str:

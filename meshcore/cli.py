@@ -5,6 +5,8 @@
     leppmesh                                  open the app
     leppmesh gui [--example NAME] [--open FILE] [--steps N] [--screenshot FILE.png]
                  [--layers KEY,-KEY] [--view X0,Y0,X1,Y1] [--hover X,Y]
+    leppmesh gui --record FILE.gif|.png|.mp4 --steps A:B [--size WxH] [--fps N]
+                 [--every K] [--example NAME] [--open FILE] [--layers ...] [--view ...]
     leppmesh mesh INPUT -o OUTPUT [--min-angle DEG] [--max-area A] [--max-points N]
                   [--stats FILE.json] [--edges FILE.csv] [--quiet] [--debug]
 
@@ -29,6 +31,7 @@ import contextlib
 import os
 import sys
 import time
+import warnings
 
 PROGRAM = "leppmesh"
 
@@ -65,9 +68,20 @@ def build_parser() -> argparse.ArgumentParser:
     gui = commands.add_parser("gui", help="open the app (the default with no command)")
     gui.add_argument("--example", metavar="NAME", help="open a bundled example geometry")
     gui.add_argument("--open", metavar="FILE", help="open a geometry file")
-    gui.add_argument("--steps", metavar="N", type=_count, help="run N refinement steps")
+    gui.add_argument("--steps", metavar="N|A:B", type=_steps,
+                     help="run N refinement steps; with --record, record steps A to B (B a "
+                     "step number, 'phase': the end of the phase, or 'end')")
     gui.add_argument("--screenshot", metavar="FILE.png",
                      help="save a screenshot of the window and quit")
+    gui.add_argument("--record", metavar="FILE",
+                     help="record the steps (--steps A:B) as an animation (.gif, .png: "
+                     "animated PNG, .mp4 with an encoder installed) and quit")
+    gui.add_argument("--size", metavar="WxH", default="640x480",
+                     help="frame size of the recording, in pixels (default 640x480)")
+    gui.add_argument("--fps", metavar="N", type=float, default=10.0,
+                     help="frames per second of the recording (default 10)")
+    gui.add_argument("--every", metavar="K", type=_count, default=1,
+                     help="steps per frame of the recording (default 1)")
     gui.add_argument("--layers", metavar="KEY,-KEY",
                      help="layers to switch on, or off with a leading minus (cv-all,cv-cursor)")
     gui.add_argument("--view", metavar="X0,Y0,X1,Y1", help="the area to show")
@@ -86,6 +100,11 @@ def build_parser() -> argparse.ArgumentParser:
     mesh.add_argument("--max-area", metavar="A", type=_number, help="largest triangle area")
     mesh.add_argument("--max-points", metavar="N", type=_count,
                       help="stop with an error rather than exceed N points")
+    mesh.add_argument("--snap", metavar="TOL", type=_number,
+                      help="snapping tolerance, relative to the bounding box diagonal "
+                      "(default 1e-10; 0: take the input exactly): closer vertices merge, a "
+                      "vertex closer to a segment splits it, a crossing closer to a vertex "
+                      "is that vertex, and no edge shorter than it is made")
     mesh.add_argument("--lepp-point", choices=("centroid", "midpoint"), default="centroid",
                       help="point inserted for an interior terminal pair: the terminal "
                       "quadrilateral's centroid (default) or the terminal edge's midpoint, "
@@ -106,6 +125,18 @@ def build_parser() -> argparse.ArgumentParser:
                       "voronoi_face,region, one row per edge and region it borders (an "
                       "interface edge has two rows) with that region's part of the edge's "
                       "Voronoi face; i < j are 0-based vertex numbers in OUTPUT's order")
+    mesh.add_argument("--msh-version", choices=("2.2", "4.1"), default="2.2",
+                      help="the Gmsh format of a .msh OUTPUT (default 2.2, which DEVSIM and "
+                      "FiPy read; 4.1 is Gmsh's current one)")
+    mesh.add_argument("--msh-binary", action="store_true",
+                      help="write a .msh OUTPUT in Gmsh's binary form (default: ASCII)")
+    mesh.add_argument("--msh-data", action="store_true",
+                      help="add the vertex markers and control volumes to a .msh OUTPUT as "
+                      "$NodeData views (which DEVSIM's reader refuses)")
+    mesh.add_argument("--strict", action="store_true",
+                      help="take a drawing (.dxf, .svg) exactly as drawn: refuse loops that "
+                      "cross or overlap, gaps, zero-length and outside lines instead of "
+                      "healing them")
     mesh.add_argument("-q", "--quiet", action="store_true",
                       help="no warnings, progress or table")
     mesh.add_argument("--debug", action="store_true", help="show tracebacks of errors")
@@ -127,6 +158,11 @@ def _count(text: str) -> int:
     if value < 0:
         raise argparse.ArgumentTypeError(f"must not be negative: {text!r}")
     return value
+
+
+def _steps(text: str) -> int | str:
+    """``--steps``: a count N, or a range A:B (read by the app's recorder)."""
+    return text if ":" in text else _count(text)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -188,8 +224,11 @@ def _report(args, message: str) -> None:
 
 
 def _mesh(args) -> int:
-    from . import io
-    from .errors import InputError
+    from . import io, jit
+    from .errors import InputError, RepairWarning
+
+    # Where numba must compile kernels (no AOT module, a cold cache), it says so on stderr.
+    jit.set_compile_notice(None if args.quiet else sys.stderr)
 
     # Refuse a bad output name before spending time on meshing.
     io.mesh_format(args.output)
@@ -208,11 +247,25 @@ def _mesh(args) -> int:
 
     seconds = {}
     started = time.perf_counter()
-    geometry = io.read_geometry(args.input)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", RepairWarning)
+        geometry = io.read_geometry(args.input, strict=args.strict)
+    if not args.quiet:
+        for warning in caught:
+            if issubclass(warning.category, RepairWarning):
+                sys.stderr.write(f"warning: {warning.message}\n")
+    for warning in caught:
+        if not issubclass(warning.category, RepairWarning):
+            warnings.showwarning(warning.message, warning.category, warning.filename,
+                                 warning.lineno)
     seconds["read"] = time.perf_counter() - started
+    from .io.names import check_geometry_names
+
+    check_geometry_names(geometry, args.output)  # a bad name stops the run before meshing
 
     from .api import mesh_geometry
     from .errors import PointLimitError
+    from .geometry import SNAP_DEFAULT
 
     progress = _Progress(enabled=not args.quiet)
     started = time.perf_counter()
@@ -226,7 +279,8 @@ def _mesh(args) -> int:
                                nonobtuse=not args.no_nonobtuse,
                                # Statistics only for the table printed or the file asked for.
                                stats=not args.quiet or args.stats is not None,
-                               expected=args.stats is not None)
+                               expected=args.stats is not None,
+                               snap=SNAP_DEFAULT if args.snap is None else args.snap)
     except PointLimitError as error:
         # Keep what was reached: write it, say so, and exit 3.
         stopped = error
@@ -269,7 +323,9 @@ def _mesh(args) -> int:
                 raise InputError(f"cannot write the edge table: {error.strerror or error}",
                                  args.edges) from None
         try:
-            io.write_mesh(mesh, args.output, geometry=geometry, point_data=point_data)
+            io.write_mesh(mesh, args.output, geometry=geometry, point_data=point_data,
+                          msh_version=args.msh_version, msh_binary=args.msh_binary,
+                          msh_data=args.msh_data)
         except OSError as error:
             # Reported under the name the user gave, not that of the temporary file.
             raise InputError(f"cannot write the mesh: {error.strerror or error}",

@@ -123,8 +123,8 @@ def control_volumes(mesh) -> ControlVolumes:
 
     ``mesh`` needs ``points``, ``triangles`` (counter-clockwise), ``regions`` and either
     ``twins`` (half-edge twins, as :class:`meshcore.mesh.Mesh` has) or ``neighbors()``. A
-    vertex in no triangle gets volume 0; a degenerate (zero-area) triangle makes its values
-    infinite or NaN.
+    vertex in no triangle gets volume 0, and so does a triangle whose area is 0 in floating
+    point (degenerate, or too thin to tell) add nothing to any box or face.
     """
     points = np.ascontiguousarray(mesh.points, dtype=np.float64).reshape(-1, 2)
     triangles = np.asarray(mesh.triangles).reshape(-1, 3)
@@ -271,7 +271,10 @@ def _boxes(points, triangles, twins, keys, lookup, lowest, parts, volume, edges,
         cay = points[a, 1] - points[c, 1]
         # cot(angle at c) = (a - c).(b - c) / cross(a - c, b - c), and the cross product is
         # twice the area whichever corner it is taken at.
-        inverse = 1.0 / (abx * bcy - aby * bcx)
+        cross = abx * bcy - aby * bcx
+        # A triangle whose area is 0 in floating point (degenerate, or too thin to tell)
+        # has no circumcentre to speak of: it adds nothing, rather than infinities.
+        inverse = 1.0 / cross if cross != 0.0 else 0.0
         l0 = np.sqrt(abx * abx + aby * aby)
         l1 = np.sqrt(bcx * bcx + bcy * bcy)
         l2 = np.sqrt(cax * cax + cay * cay)

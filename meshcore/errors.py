@@ -54,6 +54,28 @@ class GeometryError(InputError):
     """The input parses but does not describe a meshable domain."""
 
 
+class GroupNameError(InputError):
+    """A physical group (a region, a segment marker) has a name a mesh file cannot carry:
+    shared with another group, empty, or with a quote or a line break in it."""
+class RepairWarning(UserWarning):
+    """A repair made to the input (a drawing healed), naming the entity and where.
+
+    ``kind`` says what was repaired ("crossing", "gap", "duplicate", ...), ``location`` is
+    the point (x, y) to mark, ``path`` and ``line`` locate the entity in its file.
+    ``str(warning)`` is the line the command line prints.
+    """
+
+    def __init__(self, message: str, path: str | None = None, line: int | None = None,
+                 kind: str = "", location: tuple[float, float] | None = None):
+        self.message = message
+        self.path = path
+        self.line = line
+        self.kind = kind
+        self.location = location
+        where = "" if path is None else str(path) + (f":{line}" if line is not None else "")
+        super().__init__(f"{where}: {message}" if where else message)
+
+
 class MeshingError(LeppmeshError):
     """An internal failure of the algorithm (a bug, not bad input)."""
 

@@ -6,7 +6,11 @@ import pathlib
 
 from .errors import InputError
 
+# In a source tree, resources/examples; in an installed wheel, the copy its build made
+# (setup.py) inside the package.
 EXAMPLES_DIR = pathlib.Path(__file__).resolve().parent.parent / "resources" / "examples"
+if not EXAMPLES_DIR.is_dir():
+    EXAMPLES_DIR = pathlib.Path(__file__).resolve().parent / "examples_data"
 _SUFFIXES = (".json", ".poly")
 
 

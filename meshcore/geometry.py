@@ -16,6 +16,8 @@ Conventions (those of Triangle's .poly format, with 0-based indices):
 - ``region_points`` (r, 2) float64, ``region_ids`` (r,) int64, ``region_max_areas`` (r,)
   float64: region seeds with a material id and a maximum triangle area (0 or NaN: none);
   ``region_names`` and ``region_colors`` (lists of str, "" when unset) are for display.
+- ``marker_names``: dict int -> str, a name for each segment marker that has one (a contact,
+  an interface, a boundary part); writers name the rest ``boundary_<marker>``.
 - ``vertex_markers``: (n,) int32, ``vertex_attributes``: (n, k) float64, carried through.
 """
 
@@ -29,6 +31,27 @@ from .errors import GeometryError
 
 COORD_MIN = 1e-40
 COORD_MAX = 1e40
+
+# The snapping tolerance, relative to the diagonal of the input's bounding box: what the
+# mesher takes for the same place (vertices closer merge, a vertex closer to a segment splits
+# it, a crossing closer to a vertex is that vertex). Every path (files, drawings, the app, the
+# API) defaults to it; 0 takes the input exactly as given.
+SNAP_DEFAULT = 1e-10
+
+
+def snap_distance(vertices: np.ndarray, snap: float | None) -> float:
+    """The absolute snapping distance for ``vertices``: ``snap`` (None: SNAP_DEFAULT) times
+    the diagonal of their bounding box."""
+    from .errors import InputError
+
+    snap = SNAP_DEFAULT if snap is None else snap
+    if not (isinstance(snap, (int, float)) and np.isfinite(snap) and 0 <= snap < 1e-2):
+        raise InputError(f"the snapping tolerance must be a number from 0 to below 0.01 "
+                         f"(relative to the bounding box diagonal), not {snap}")
+    if snap == 0 or len(vertices) == 0:
+        return 0.0
+    span = vertices.max(axis=0) - vertices.min(axis=0)
+    return float(snap * np.hypot(span[0], span[1]))
 
 
 @dataclass
@@ -70,6 +93,7 @@ class Geometry:
     region_colors: list[str] | None = None
     name: str = ""
     source: SourceMap | None = None
+    marker_names: dict[int, str] | None = None
 
     def __post_init__(self):
         self.vertices = _as_array(self.vertices, np.float64, (2,))
@@ -97,6 +121,7 @@ class Geometry:
         )
         self.region_names = list(self.region_names or [""] * r)
         self.region_colors = list(self.region_colors or [""] * r)
+        self.marker_names = {int(k): str(v) for k, v in (self.marker_names or {}).items() if v}
         for name, arr, size in (
             ("region_names", self.region_names, r),
             ("region_colors", self.region_colors, r),

@@ -37,7 +37,7 @@ import numpy as np
 
 from .jit import interpreted, njit
 from .kernels import find_edge, grown_to, insert_in_triangle, legalize, split_edge
-from .predicates import orient2d
+from .predicates import incircle, orient2d
 from .topology import next_edge, prev_edge
 
 # Indices into the int64 state vector.
@@ -64,6 +64,10 @@ ST_PEND_B = 40     # an isosceles construction under way at vertex B (-1: none):
 ST_PEND_R = 41     # N go on B's constrained edges at distance r (float64 bits) from B
 ST_PEND_CASE = 42  # the case of those points (CASE_ISOSCELES_N or CASE_CONVERGENT_N)
 ST_PEND_A = 43     # for CASE_ISOSCELES_N: the far end of the one edge that gets N
+ST_REFUSED = 44    # targets left as they are: their point would come too near a vertex
+ST_REFUSED_X = 45  # the first such point (float64 bits)
+ST_REFUSED_Y = 46
+ST_REFUSED_V = 47  # and the vertex it would come too near
 ST_LEN = 48
 
 # Columns of a work-queue row: triangle, its three vertices (to tell it still exists), case.
@@ -136,7 +140,8 @@ PAR_COS2 = 0        # cos^2 of the angle threshold
 PAR_MAX_AREA = 1    # global area limit (inf: none)
 PAR_CENTROID = 2    # > 0: insert the terminal quadrilateral's centroid (Lepp-centroid)
 PAR_NONOBTUSE = 3   # > 0: after the Lepp stage, remove obtuse angles opposite constrained edges
-PAR_LEN = 4
+PAR_MIN_EDGE2 = 4   # squared shortest edge an insertion may make (the snapping distance)
+PAR_LEN = 5
 
 
 @njit(cache=True, inline="always")
@@ -391,6 +396,173 @@ def split_point(points, tri, tw, mk, apex, e):
         return mx, my, WHERE_TERMINAL
     s = shell / length
     return ax + s * (bx - ax), ay + s * (by - ay), WHERE_SHELL
+
+
+@njit(cache=True, inline="always")
+def _edge_dist2(points, tri, h, px, py):
+    """Squared distance from (px, py) to the edge of half-edge ``h``."""
+    a = tri[h]
+    b = tri[next_edge(h)]
+    ux = points[b, 0] - points[a, 0]
+    uy = points[b, 1] - points[a, 1]
+    wx = px - points[a, 0]
+    wy = py - points[a, 1]
+    length2 = ux * ux + uy * uy
+    s = 0.0 if length2 <= 0.0 else min(max((wx * ux + wy * uy) / length2, 0.0), 1.0)
+    dx = wx - s * ux
+    dy = wy - s * uy
+    return dx * dx + dy * dy
+
+
+@njit(cache=True)
+def _near_beyond(points, tri, tw, mk, t0, t1, px, py, min2):
+    """A vertex nearer (px, py) than sqrt(min2) beyond the triangles t0 and t1 (-1: none)
+    that the point could be joined to: the segment to it crosses only free edges within that
+    distance of the point, so a search across such edges finds it. Rarely called: only when
+    the point is that close to an outer edge of t0 or t1."""
+    stack = np.empty(64, np.int64)
+    seen = np.empty(256, np.int64)
+    n_seen = 0
+    sp = 0
+    for i in range(2):
+        t = t0 if i == 0 else t1
+        if t >= 0:
+            seen[n_seen] = t
+            n_seen += 1
+            stack[sp] = t
+            sp += 1
+    while sp > 0 and n_seen < seen.shape[0]:
+        sp -= 1
+        t = stack[sp]
+        for k in range(3):
+            h = 3 * t + k
+            f = tw[h]
+            if f < 0 or mk[h] != 0 or _edge_dist2(points, tri, h, px, py) >= min2:
+                continue
+            u = f // 3
+            known = False
+            for i in range(n_seen):
+                if seen[i] == u:
+                    known = True
+                    break
+            if known:
+                continue
+            v = tri[prev_edge(f)]
+            if (points[v, 0] - px) ** 2 + (points[v, 1] - py) ** 2 < min2:
+                return v
+            if n_seen == seen.shape[0] or sp == stack.shape[0]:
+                # So many tiny triangles near one point: take it as too close.
+                return v
+            seen[n_seen] = u
+            n_seen += 1
+            stack[sp] = u
+            sp += 1
+    return -1
+
+
+@njit(cache=True, inline="always")
+def _thin(points, x, y, z):
+    """Whether triangle x, y, z is so flat (height below 1e-6 of its longest edge) that a
+    point rounded near one of its edges may fall outside it: only then do the exact checks
+    below need to run (a midpoint is off its edge's line by rounding, so the exact test of
+    that would take the slow path at every split)."""
+    ux = points[y, 0] - points[x, 0]
+    uy = points[y, 1] - points[x, 1]
+    wx = points[z, 0] - points[x, 0]
+    wy = points[z, 1] - points[x, 1]
+    area2 = abs(ux * wy - uy * wx)
+    longest = max(ux * ux + uy * uy, wx * wx + wy * wy,
+                  (wx - ux) * (wx - ux) + (wy - uy) * (wy - uy))
+    return area2 <= 1e-6 * longest
+
+
+@njit(cache=True)
+def _folds(points, a, b, c, d, px, py, centroid):
+    """The exact checks of :func:`_unsafe_point` for thin triangles (a, b, c) and (b, a, d)
+    (d = -1: none): a corner of the triangle the point would fold or spoil, or -1."""
+    side = 0.0
+    if centroid:
+        side = orient2d(points[a, 0], points[a, 1], points[b, 0], points[b, 1], px, py)
+    if side > 0.0:
+        # Inside (a, b, c): the other two edges must see it on their left.
+        if (orient2d(points[b, 0], points[b, 1], points[c, 0], points[c, 1], px, py) <= 0.0
+                or orient2d(points[c, 0], points[c, 1], points[a, 0], points[a, 1],
+                            px, py) <= 0.0):
+            return c
+        return -1
+    if side < 0.0:
+        if (orient2d(points[a, 0], points[a, 1], points[d, 0], points[d, 1], px, py) <= 0.0
+                or orient2d(points[d, 0], points[d, 1], points[b, 0], points[b, 1],
+                            px, py) <= 0.0):
+            return d
+        return -1
+    # On the edge: the two (or four) triangles it makes must keep their orientation.
+    if (orient2d(points[a, 0], points[a, 1], px, py, points[c, 0], points[c, 1]) <= 0.0
+            or orient2d(px, py, points[b, 0], points[b, 1], points[c, 0], points[c, 1]) <= 0.0):
+        return c
+    if d >= 0 and (orient2d(points[b, 0], points[b, 1], px, py, points[d, 0],
+                            points[d, 1]) <= 0.0
+                   or orient2d(px, py, points[a, 0], points[a, 1], points[d, 0],
+                               points[d, 1]) <= 0.0):
+        return d
+    # Rounded off the edge's line, the point makes a new edge to the apex on the far side
+    # that is locally Delaunay for a point on the line, but need not be for one off it (the
+    # legalization after a split checks only the edges facing the point).
+    off = orient2d(points[a, 0], points[a, 1], points[b, 0], points[b, 1], px, py)
+    if off > 0.0 and d >= 0 and incircle(points[b, 0], points[b, 1], px, py, points[d, 0],
+                                         points[d, 1], points[a, 0], points[a, 1]) > 0.0:
+        return d
+    if off < 0.0 and incircle(points[a, 0], points[a, 1], px, py, points[c, 0], points[c, 1],
+                              points[b, 0], points[b, 1]) > 0.0:
+        return c
+    return -1
+
+
+@njit(cache=True, inline="always")
+def _unsafe_point(points, tri, tw, mk, e, px, py, min2, centroid):
+    """Whether inserting (px, py) into the triangles at half-edge ``e`` (on the edge, or, for
+    a ``centroid``, inside the triangle on its side of it) would make an edge shorter than
+    sqrt(min2), or a triangle that rounding folds (a point computed in floating point lies
+    off a thin triangle's edge by more than its width), or, split onto the edge off its
+    line, a new edge that is not locally Delaunay. Returns a vertex it comes too near (or a
+    corner of the triangle it would spoil), or -1 when the insertion is safe."""
+    a = tri[e]
+    b = tri[next_edge(e)]
+    c = tri[prev_edge(e)]
+    f = tw[e]
+    d = tri[prev_edge(f)] if f >= 0 else -1
+    if _thin(points, a, b, c) or (d >= 0 and _thin(points, b, a, d)):
+        v = _folds(points, a, b, c, d, px, py, centroid)
+        if v >= 0:
+            return v
+    for i in range(4):
+        v = a if i == 0 else (b if i == 1 else (c if i == 2 else d))
+        if v >= 0 and (points[v, 0] - px) ** 2 + (points[v, 1] - py) ** 2 < min2:
+            return v
+    # A vertex beyond those two triangles can only get an edge to the point through their
+    # outer edges, and a short one only through an outer edge that near the point.
+    t0 = e // 3
+    t1 = f // 3 if f >= 0 else -1
+    r = np.sqrt(min2)
+    for i in range(2):
+        t = t0 if i == 0 else t1
+        if t < 0:
+            continue
+        for k in range(3):
+            h = 3 * t + k
+            if h == e or h == f or tw[h] < 0 or mk[h] != 0:
+                continue
+            x0 = points[tri[h], 0]
+            x1 = points[tri[next_edge(h)], 0]
+            y0 = points[tri[h], 1]
+            y1 = points[tri[next_edge(h)], 1]
+            # Far from the edge's bounding box (nearly always): not near the edge.
+            if (px < min(x0, x1) - r or px > max(x0, x1) + r or py < min(y0, y1) - r
+                    or py > max(y0, y1) + r):
+                continue
+            if _edge_dist2(points, tri, h, px, py) < min2:
+                return _near_beyond(points, tri, tw, mk, t0, t1, px, py, min2)
+    return -1
 
 
 @njit(cache=True, inline="always")
@@ -651,6 +823,27 @@ def _fan_start(tw, vedge, b):
 
 
 @njit(cache=True)
+def legalize_spokes(points, tri, tw, mk, vedge, v, stack, flips, n_logged):
+    """Lawson flips from the free edges at vertex ``v``, for a point put on an edge it is
+    not exactly on (a midpoint or a crossing computed in floating point): there the edges
+    at ``v`` need not be locally Delaunay, as they are for a point exactly on the edge.
+    Returns ``(n_flips, stack, flips, n_logged)`` as :func:`legalize` does."""
+    e = _fan_start(tw, vedge, v)
+    start = e
+    sp = 0
+    while True:
+        if mk[e] == 0 and tw[e] >= 0:
+            stack = grown_to(stack, sp + 1)
+            stack[sp] = e
+            sp += 1
+        g = tw[prev_edge(e)]
+        if g < 0 or g == start:
+            break
+        e = g
+    return legalize(points, tri, tw, mk, vedge, stack, sp, flips, n_logged, True)
+
+
+@njit(cache=True)
 def _fan_census(points, tri, tw, mk, vedge, b):
     """At vertex ``b``: its shortest constrained edge (a half-edge, or -1) and the number of
     its triangles whose two edges at ``b`` are both constrained."""
@@ -693,7 +886,9 @@ def _next_fan_split(points, tri, tw, mk, vedge, b, r):
         e = g
 
 
-@njit(cache=True)
+# nogil: the loop touches no Python object (the exact fallbacks take the GIL for their
+# call), so other threads (the app's GUI) run while it does.
+@njit(cache=True, nogil=True)
 def advance(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue2, params,
             component_area, apex, seg_apex, budget, peek_only, ev, evf, path, flips, stack):
     """The loop, :func:`advance_inline`, compiled on its own: the batch runs' entry."""
@@ -721,6 +916,7 @@ def advance_inline(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue
     """
     while True:
         phase = 0
+        pending = False
         case = CASE_NONE
         pend_b = -1
         pend_a = -1
@@ -755,6 +951,7 @@ def advance_inline(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue
             px = points[b, 0] + r / length * (points[x, 0] - points[b, 0])
             py = points[b, 1] + r / length * (points[x, 1] - points[b, 1])
             phase = 1
+            pending = True
             case = st[ST_PEND_CASE]
             t = e // 3
             where = WHERE_BOUNDARY
@@ -805,6 +1002,24 @@ def advance_inline(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue
                 px, py, where = split_point(points, tri, tw, mk, apex, e)
                 if where == WHERE_TERMINAL:
                     where = WHERE_BOUNDARY
+        near = _unsafe_point(points, tri, tw, mk, e, px, py, params[PAR_MIN_EDGE2],
+                             where == WHERE_CENTROID)
+        if near >= 0:
+            # The point would make an edge shorter than the snapping distance (or than
+            # rounding can resolve), or a triangle that rounding folds: features that close
+            # cannot be refined apart, so the target is left as it is, and counted.
+            if st[ST_REFUSED] == 0:
+                stf[ST_REFUSED_X] = px
+                stf[ST_REFUSED_Y] = py
+                st[ST_REFUSED_V] = near
+            st[ST_REFUSED] += 1
+            if pending:
+                st[ST_PEND_B] = -1
+            elif phase == 0:
+                st[ST_CUR] = -1
+            else:
+                st[ST_OCUR] = -1
+            continue
         ev[EV_PHASE] = phase
         ev[EV_CASE] = case
         ev[EV_TARGET] = t

@@ -38,6 +38,10 @@ class Mesh:
     constrained edges bound, numbered from 0. ``region_table[c]`` is component c's material id
     (what :attr:`regions` shows) and ``component_max_area[c]`` its area limit (inf: none), so
     two seeds with the same material id can still ask for different sizes.
+
+    ``region_names`` (material id -> name) and ``marker_names`` (segment marker -> name) hold
+    the names given to them, by the geometry it was meshed from or the file it was read
+    from; the writers name the rest (:mod:`meshcore.io.names`).
     """
 
     def __init__(self, points, tri, twin, marker, region, vedge, vertex_marker,
@@ -66,6 +70,8 @@ class Mesh:
         if component_max_area is None:
             component_max_area = np.full(len(self.region_table), np.inf)
         self.component_max_area = np.asarray(component_max_area, np.float64)
+        self.region_names: dict[int, str] = {}
+        self.marker_names: dict[int, str] = {}
 
     @property
     def region_max_area(self) -> dict[int, float]:
@@ -129,11 +135,23 @@ class Mesh:
         return cls(points.copy(), tri, twin, marker, region, vedge, vm, n_v, n_t)
 
     def copy(self) -> Mesh:
-        return Mesh(self._points.copy(), self._tri.copy(), self._twin.copy(),
-                    self._marker.copy(), self._region.copy(), self._vedge.copy(),
-                    self._vertex_marker.copy(), self.n_vertices, self.n_triangles, self.repairs,
-                    self.region_table.copy(), self.component_max_area.copy(),
-                    self._vertex_apex.copy())
+        out = Mesh(self._points.copy(), self._tri.copy(), self._twin.copy(),
+                   self._marker.copy(), self._region.copy(), self._vedge.copy(),
+                   self._vertex_marker.copy(), self.n_vertices, self.n_triangles, self.repairs,
+                   self.region_table.copy(), self.component_max_area.copy(),
+                   self._vertex_apex.copy())
+        out.region_names = dict(self.region_names)
+        out.marker_names = dict(self.marker_names)
+        return out
+
+    def take_names(self, geometry) -> None:
+        """Name the regions and segment markers as ``geometry`` names them (the first name
+        given to a material id, where its seeds name it more than once)."""
+        self.region_names = {}
+        for region_id, name in zip(geometry.region_ids.tolist(), geometry.region_names):
+            if name:
+                self.region_names.setdefault(int(region_id), name)
+        self.marker_names = dict(geometry.marker_names)
 
     def reserve(self, n_vertices: int, n_triangles: int) -> None:
         """Make room for at least this many vertices and triangles (capacity doubles)."""
@@ -208,6 +226,14 @@ class Mesh:
         tri = self._tri
         nxt = np.where(e % 3 == 2, e - 2, e + 1)
         return np.stack([tri[e], tri[nxt]], axis=1).astype(np.int32)
+
+    def segments_with_markers(self) -> tuple[np.ndarray, np.ndarray]:
+        """(:attr:`segments`, :attr:`segment_markers`) from one scan of the half-edges."""
+        e = self._segment_half_edges()
+        tri = self._tri
+        nxt = np.where(e % 3 == 2, e - 2, e + 1)
+        return (np.stack([tri[e], tri[nxt]], axis=1).astype(np.int32),
+                self.markers[e].astype(np.int32))
 
     @property
     def segment_markers(self) -> np.ndarray:

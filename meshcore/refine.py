@@ -8,6 +8,7 @@ run, one insertion per call when stepping. ``peek()`` plans the next step withou
 from __future__ import annotations
 
 import math
+import time
 import warnings
 import weakref
 from collections.abc import Mapping
@@ -17,6 +18,7 @@ import numpy as np
 from . import lepp
 from .api import check_options
 from .errors import InputError, PointLimitError
+from .geometry import SNAP_DEFAULT, snap_distance
 
 BUDGET_SPENT = lepp.BUDGET_SPENT
 DEFAULT_MAX_POINTS = 20_000_000
@@ -27,6 +29,10 @@ GUARANTEED_MIN_ANGLE = 30.0
 # Input angles narrower than this get their segments split on concentric shells.
 SHELL_ANGLE = 60.0
 LEPP_POINTS = ("centroid", "midpoint")
+# Below this many times the largest coordinate magnitude (about 4500 units in the last
+# place), an edge is too short to refine around whatever the snapping tolerance: midpoints
+# and centroids would round onto their corners.
+RESOLUTION_FLOOR = 1e-12
 
 
 def _nobody():
@@ -77,11 +83,17 @@ class Refiner:
     ``checkpoints=False`` keeps only the snapshot of the start, for runs nobody steps back
     through (each snapshot copies the mesh); :meth:`back` still works, by replaying from
     the start.
+
+    ``snap`` (relative to the bounding box diagonal, as for :func:`meshcore.cdt.build_cdt`)
+    is the shortest edge an insertion may make: a target whose point would come nearer a
+    vertex than that is left as it is (see :meth:`refused`), so features closer than the
+    tolerance, or than rounding can resolve, never start a runaway refinement.
     """
 
     def __init__(self, mesh, *, min_angle: float = 30.0, max_area: float | None = None,
                  max_points: int | None = None, lepp_point: str = "centroid",
-                 nonobtuse: bool = True, checkpoints: bool = True):
+                 nonobtuse: bool = True, checkpoints: bool = True,
+                 snap: float = SNAP_DEFAULT):
         check_options(min_angle, max_area)
         if min_angle > GUARANTEED_MIN_ANGLE:
             warnings.warn(f"a minimum angle of {min_angle} degrees is above "
@@ -98,6 +110,10 @@ class Refiner:
                              f"not {lepp_point!r}")
         self.params[lepp.PAR_CENTROID] = 1.0 if lepp_point == "centroid" else 0.0
         self.params[lepp.PAR_NONOBTUSE] = 1.0 if nonobtuse else 0.0
+        points = mesh.points
+        floor = RESOLUTION_FLOOR * float(np.abs(points).max()) if len(points) else 0.0
+        self.min_edge = max(snap_distance(points, snap), floor)
+        self.params[lepp.PAR_MIN_EDGE2] = self.min_edge ** 2
         # Called with this refiner when the Lepp stage ends, before the first obtuse step.
         self.on_lepp_done = None
         self._stop_at_phase_change = False
@@ -108,6 +124,8 @@ class Refiner:
                                          int(DEFAULT_MAX_POINTS if max_points is None
                                              else max_points))
         m.reserve(m.n_vertices + n_expected // 2 + 1024, m.n_triangles + n_expected + 2048)
+        # What the area limits alone will make, about (for progress reports).
+        self.expected_vertices = m.n_vertices + n_expected // 2
         self.apex = lepp.small_angle_apexes(m._points, m._tri, m._twin, m._marker,
                                             m.n_vertices, m._vedge, SHELL_ANGLE,
                                             self.params[lepp.PAR_COS2])
@@ -196,16 +214,26 @@ class Refiner:
             f"refinement stopped at the point cap of {int(self.st[lepp.ST_MAX_POINTS])} "
             f"vertices (--max-points) with work left", mesh=self.mesh)
 
-    def run_to_end(self, progress=None, cancel=None, chunk: int = 20000) -> int:
+    def run_to_end(self, progress=None, cancel=None, chunk: int = 20000,
+                   seconds: float | None = None) -> int:
         """Insert points until no target is left; returns the number inserted.
 
         ``progress(n_inserted, n_vertices)`` is called between chunks of insertions, and
-        ``cancel()`` returning True stops the run there (it can be resumed later). Raises
-        :class:`PointLimitError` when the point cap is reached, with the mesh so far.
+        ``cancel()`` returning True stops the run there (it can be resumed later). With
+        ``seconds``, chunks are sized as the run goes to take about that long each (a chunk
+        holds the GIL, so this bounds how long another thread waits, at any mesh size);
+        otherwise they are ``chunk`` insertions. Raises :class:`PointLimitError` when the
+        point cap is reached, with the mesh so far.
         """
         start = self.n_inserted
+        if seconds is not None:
+            chunk = 1000
         while True:
+            started = time.perf_counter()
             status = self._run(chunk if (progress or cancel) else 1 << 62, False)
+            if seconds is not None:
+                elapsed = max(time.perf_counter() - started, 1e-5)
+                chunk = int(min(max(chunk * seconds / elapsed, 100), 4 * chunk, 1_000_000))
             if status == lepp.POINT_LIMIT:
                 self._raise_point_limit()
             if progress:
@@ -343,12 +371,14 @@ class Refiner:
         lepp.write_record(self.st, ev, self.event_point, self.path, self.flips, record)
         return record
 
-    def back(self) -> bool:
+    def back(self, progress=None, chunk: int = 20000) -> bool:
         """Undo the last step exactly (returns False when there is none).
 
         The state is restored from the nearest checkpoint at or before the step before, and
         the steps from there are replayed: the same input and the same steps give the same
-        arrays, bit for bit."""
+        arrays, bit for bit. With ``progress``, the replay runs in chunks of ``chunk`` steps
+        and ``progress(n_replayed, n_vertices)`` is called after each (as in run_to_end), so
+        that a caller in a worker thread can let other threads run."""
         target = self.n_inserted - 1
         if target < 0:
             return False
@@ -356,8 +386,14 @@ class Refiner:
             self._checkpoints.pop()
         steps, snapshot = self._checkpoints[-1]
         self._restore(snapshot)
+        while self.n_inserted < target:
+            left = target - self.n_inserted
+            self._run(left if progress is None else min(chunk, left), False)
+            if self.n_inserted == target - left:
+                break  # nothing replayed: cannot happen with the same steps; never loop
+            if progress is not None:
+                progress(self.n_inserted - steps, self.mesh.n_vertices)
         if target > steps:
-            self._run(target - steps, False)
             if target - steps >= self.checkpoint_every:
                 # The next back() need not replay all of that again.
                 self._checkpoint()
@@ -438,6 +474,19 @@ class Refiner:
     @property
     def n_inserted(self) -> int:
         return int(self.st[lepp.ST_STEPS])
+
+    def refused(self) -> dict | None:
+        """The targets left as they are because their point would come nearer a vertex than
+        :attr:`min_edge`: ``{"count", "point": (x, y), "vertex", "vertex_point"}`` (the first
+        such point and the vertex it came near), or None when there were none."""
+        count = int(self.st[lepp.ST_REFUSED])
+        if count == 0:
+            return None
+        stf = self.st.view(np.float64)
+        v = int(self.st[lepp.ST_REFUSED_V])
+        return {"count": count,
+                "point": (float(stf[lepp.ST_REFUSED_X]), float(stf[lepp.ST_REFUSED_Y])),
+                "vertex": v, "vertex_point": tuple(float(c) for c in self.mesh._points[v])}
 
     def inserted(self) -> dict[str, int]:
         """Insertions per case so far."""
@@ -577,3 +626,155 @@ def _reason(record, min_angle: float) -> str:
         return f"triangle {record['target']} has {why}; inserting a point on that edge"
     return (f"triangle {record['target']} has {why}; its Lepp has "
             f"{len(record['lepp'])} triangle(s); inserting {how}")
+
+
+# Vertices a 30-degree Lepp mesh puts per unit of the integral of 1 / lfs^2 (lfs the local
+# feature size), measured on our examples (see tests/core/test_runaway.py), divided by 4 so
+# the estimate stays below what refinement really makes: a run is refused up front only when
+# it cannot fit under the cap.
+VERTICES_PER_LFS_AREA = 0.25
+
+
+def feature_sizes(mesh) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The local feature size at each vertex of a constrained triangulation, estimated from
+    its star: the distance to the nearest other vertex joined to it, or to a constrained edge
+    opposite it. Returns (lfs (n_vertices,), kind (0: a vertex, 1: a constrained edge), which
+    (the vertex, or the constrained half-edge))."""
+    p = mesh.points
+    t = mesh.triangles.astype(np.int64)
+    n = len(p)
+    lfs = np.full(n, np.inf)
+    kind = np.zeros(n, np.int8)
+    which = np.full(n, -1, np.int64)
+    if len(t) == 0:
+        return lfs, kind, which
+    markers = mesh.markers.reshape(-1, 3)
+    # Candidates (vertex, distance, kind, which): each edge for both its ends, and each
+    # constrained edge for the vertex opposite it; the nearest per vertex wins.
+    cand_v, cand_d, cand_kind, cand_which = [], [], [], []
+    for k in range(3):
+        i, j, o = t[:, k], t[:, (k + 1) % 3], t[:, (k + 2) % 3]
+        d = np.hypot(*(p[j] - p[i]).T)
+        cand_v += [i, j]
+        cand_d += [d, d]
+        cand_kind += [np.zeros(len(t), np.int8)] * 2
+        cand_which += [j, i]
+        c = np.flatnonzero(markers[:, k] != 0)
+        if len(c):
+            pi, pj, po = p[i[c]], p[j[c]], p[o[c]]
+            u = pj - pi
+            s = np.clip(((po - pi) * u).sum(axis=1) / (u * u).sum(axis=1), 0.0, 1.0)
+            cand_v.append(o[c])
+            cand_d.append(np.hypot(*(po - pi - s[:, None] * u).T))
+            cand_kind.append(np.ones(len(c), np.int8))
+            cand_which.append(3 * c + k)
+    v, d = np.concatenate(cand_v), np.concatenate(cand_d)
+    order = np.lexsort((d, v))
+    first = order[np.r_[True, v[order][1:] != v[order][:-1]]]
+    lfs[v[first]] = d[first]
+    kind[v[first]] = np.concatenate(cand_kind)[first]
+    which[v[first]] = np.concatenate(cand_which)[first]
+    return lfs, kind, which
+
+
+def estimated_vertices(mesh, lfs=None) -> float:
+    """About how many vertices a quality mesh of this triangulation needs for its features
+    alone (area limits aside): VERTICES_PER_LFS_AREA times the integral of 1 / lfs^2 over
+    the domain, with lfs interpolated linearly over each triangle from its corners. The
+    integral of f^-2 over a triangle of area A with corner values f1, f2, f3 is 2 A times
+    the second divided difference of -log at (f1, f2, f3) (Hermite-Genocchi)."""
+    if lfs is None:
+        lfs, _, _ = feature_sizes(mesh)
+    t = mesh.triangles.astype(np.int64)
+    if len(t) == 0:
+        return 0.0
+    p = mesh.points
+    area = 0.5 * np.abs((p[t[:, 1], 0] - p[t[:, 0], 0]) * (p[t[:, 2], 1] - p[t[:, 0], 1])
+                        - (p[t[:, 1], 1] - p[t[:, 0], 1]) * (p[t[:, 2], 0] - p[t[:, 0], 0]))
+    f = np.sort(lfs[t], axis=1)
+    f = np.maximum(f, np.finfo(float).tiny)
+    a, b, c = f[:, 0], f[:, 1], f[:, 2]
+
+    def first(x, y):
+        # -(log y - log x) / (y - x), stable as y approaches x (then -1/x).
+        gap = y - x
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out = -np.log1p(gap / x) / gap
+        return np.where(gap > 1e-9 * y, out, -1.0 / np.sqrt(x * y))
+
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        second = (first(b, c) - first(a, b)) / (c - a)
+    close = (c - a) <= 1e-3 * c
+    # Nearly constant: the integrand is 1 / f^2 (and the divided difference 1 / (2 f^2)).
+    second = np.where(close, 1.0 / (2.0 * a * c), second)
+    integral = 2.0 * area * np.maximum(second, 0.0)
+    return float(VERTICES_PER_LFS_AREA * np.sum(integral))
+
+
+def closest_features(mesh, geometry) -> tuple[str, float, tuple[float, float]]:
+    """The two closest features of a constrained triangulation of ``geometry`` (a vertex and
+    a vertex or a segment, named by input number and line where they are input items): a
+    phrase naming them, their distance, and where."""
+    lfs, kind, which = feature_sizes(mesh)
+    if not np.isfinite(lfs).any():
+        return "", float("inf"), (float("nan"), float("nan"))
+    v = int(np.argmin(lfs))
+    p = mesh.points
+    first = _input_vertex_name(geometry, p[v])
+    if kind[v] == 0:
+        second = _input_vertex_name(geometry, p[which[v]])
+    else:
+        e = int(which[v])
+        t, k = divmod(e, 3)
+        tri = mesh.triangles[t]
+        second = _input_segment_name(geometry, p[tri[k]], p[tri[(k + 1) % 3]])
+    where = (float(p[v, 0]), float(p[v, 1]))
+    return f"{first} and {second}", float(lfs[v]), where
+
+
+def _line_note(geometry, kind: str, index: int) -> str:
+    line = geometry.source.line(kind, index) if geometry.source else None
+    return f" (line {line})" if line else ""
+
+
+def _input_vertex_name(geometry, point) -> str:
+    hit = np.flatnonzero((geometry.vertices == point).all(axis=1))
+    if len(hit) == 0:
+        return f"the crossing point ({point[0]:.6g}, {point[1]:.6g})"
+    i = int(hit[0])
+    return f"vertex {i}{_line_note(geometry, 'vertex', i)}"
+
+
+def _input_segment_name(geometry, a, b) -> str:
+    """The input segment that the mesh edge a-b is a piece of (the nearest to both ends)."""
+    s = geometry.segments
+    if len(s) == 0:
+        return "the convex hull"
+    p, q = geometry.vertices[s[:, 0]], geometry.vertices[s[:, 1]]
+    u = q - p
+    length2 = np.maximum((u * u).sum(axis=1), np.finfo(float).tiny)
+
+    def distance(x):
+        f = np.clip(((x - p) * u).sum(axis=1) / length2, 0.0, 1.0)
+        return np.hypot(*(x - p - f[:, None] * u).T)
+
+    i = int(np.argmin(np.maximum(distance(a), distance(b))))
+    return f"segment {i}{_line_note(geometry, 'segment', i)}"
+
+
+def check_feature_budget(mesh, geometry, max_points: int | None) -> float:
+    """Raise :class:`PointLimitError` (with ``mesh``, the triangulation) before refining
+    when the input's features alone need more vertices than the cap: two features so close
+    that the mesh between them would not fit (see :func:`estimated_vertices`). Returns the
+    estimate otherwise."""
+    cap = DEFAULT_MAX_POINTS if max_points is None else int(max_points)
+    lfs, _, _ = feature_sizes(mesh)
+    needed = estimated_vertices(mesh, lfs)
+    if needed <= cap:
+        return needed
+    names, distance, (x, y) = closest_features(mesh, geometry)
+    raise PointLimitError(
+        f"the input's features need at least about {needed:.2g} vertices, more than the "
+        f"point cap of {cap} (--max-points): {names} are only {distance:.3g} apart at "
+        f"({x:.6g}, {y:.6g}); move them apart, or snap them together with a larger --snap",
+        mesh=mesh)

@@ -28,7 +28,7 @@ def warm_up() -> float:
     from .examples import example_path
     from .quality import angle_histogram, stage_row
     from .refine import Refiner
-    from .voronoi import boundary_centres, voronoi_edges
+    from .voronoi import TriangleLocator, boundary_centres, triangle_edge_kinds, voronoi_edges
 
     started = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="leppmesh-warmup-") as directory:
@@ -61,9 +61,36 @@ def warm_up() -> float:
     corner_quads(final, [0, 1])
     voronoi_edges(final)
     boundary_centres(final)
+    # What the app's document runs on every geometry it opens, to tell boundary segments
+    # from interfaces (app/document.py): without these, its first step compiled them.
+    triangle_edge_kinds(final)
+    TriangleLocator(final.points, final.triangles).locate(final.points[:4] + 1e-3)
     delaunay([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.3, 0.3]])
     return time.perf_counter() - started
 
 
+def record_compile() -> None:
+    """Keep the count and time of a full compile beside numba's cache, for the estimate of
+    the compile notice (:func:`meshcore.jit.compile_record`); only a warm-up that compiled
+    most kernels (not one that found them cached) measures that."""
+    import json
+    import os
+
+    from . import jit
+
+    compiled, seconds = jit.compile_counts()
+    if os.environ.get("NUMBA_CACHE_DIR") or compiled < jit.compile_record()["functions"] // 2:
+        return
+    path = jit.PACKAGE_DIR / "__pycache__" / jit.COMPILE_RECORD
+    try:
+        temporary = path.with_name(f"{path.name}.{os.getpid()}")
+        temporary.write_text(json.dumps({"functions": compiled, "seconds": round(seconds, 1)}))
+        os.replace(temporary, path)
+    except OSError:
+        pass
+
+
 if __name__ == "__main__":
-    print(f"compiled kernels are in numba's cache ({warm_up():.1f} s)")
+    seconds = warm_up()
+    record_compile()
+    print(f"compiled kernels are in numba's cache ({seconds:.1f} s)")

@@ -112,6 +112,19 @@ def _check_segments(mesh, pts, segments, tol):
             assert (u, w) in constrained, f"segment {a}-{b} is not covered between {u} and {w}"
 
 
+def check_min_edge(mesh, input_vertices, snap: float = 1e-10):
+    """Assert that no mesh edge is shorter than the snapping tolerance (``snap`` times the
+    input's bounding box diagonal; 1e-10 is meshcore's default): neither the repairs nor the
+    refinement may make one."""
+    v = np.asarray(input_vertices, dtype=np.float64).reshape(-1, 2)
+    span = v.max(axis=0) - v.min(axis=0)
+    tol = snap * float(np.hypot(span[0], span[1]))
+    p, t = np.asarray(mesh.points), np.asarray(mesh.triangles)
+    edges = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+    shortest = float(np.hypot(*(p[edges[:, 0]] - p[edges[:, 1]]).T).min())
+    assert shortest >= tol, f"a mesh edge is {shortest:.3g} long, below the tolerance {tol:.3g}"
+
+
 def polygon_area(coords) -> float:
     c = np.asarray(coords, float)
     x, y = c[:, 0], c[:, 1]

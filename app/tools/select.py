@@ -2,7 +2,9 @@
 
 Click selects what lies under the pointer (Shift or Ctrl adds to the selection); dragging a
 vertex or seed moves it (and the rest of the selection with it), snapped to other vertices,
-segments or the grid; a drag elsewhere pans the view.
+segments or the grid; a drag elsewhere pans the view. Selected boundary or interface
+segments become a named contact (a marker and a name, app/contacts.py) with Ctrl+K or a
+double click on a segment.
 """
 
 from __future__ import annotations
@@ -35,7 +37,8 @@ class SelectTool(Tool):
     def activate(self, canvas) -> None:
         super().activate(canvas)
         self.message.emit("Click to select (Shift adds), drag vertices or seeds to move them, "
-                          "Delete removes the selection")
+                          "Delete removes the selection, Ctrl+K names the selected segments "
+                          "as a contact")
 
     def click(self, x, y, button, modifiers, double) -> None:
         if button != QtCore.Qt.MouseButton.LeftButton:

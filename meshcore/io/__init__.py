@@ -9,16 +9,21 @@ extension  geometry                                 mesh
 ``.svg``   read (a drawing)
 ``.json``  read, write (the project format)         read, write (the project format's "mesh")
 ``.vtu``                                            read, write (VTK XML, binary)
-``.msh``                                            read, write (Gmsh 2.2 binary, meshio)
+``.msh``                                            read, write (Gmsh 2.2 ASCII; binary, 4.1)
 ``.ele``                                            read, write (Triangle's .node/.ele/.poly)
 =========  =======================================  ============================================
 
 Every mesh format also keeps *point data*, named arrays with one value per vertex (see
 :func:`write_mesh` and :func:`read_mesh_with_data`).
 
+Every mesh format names every physical group, each region and each segment marker
+(:mod:`.names`): Gmsh's ``$PhysicalNames``, the .vtu's field data, the comments of Triangle's
+files, the .json mesh.
+
 Each format lives in its own module: :mod:`.poly`, :mod:`.project_json`, :mod:`.vtu`,
-:mod:`.meshio_bridge`, :mod:`.dxf` and :mod:`.svg` (whose rules for turning a drawing into
-loops, regions, holes and interfaces are in :mod:`.drawing`). Every writer is atomic
+:mod:`.gmsh` (written; read through :mod:`.meshio_bridge`), :mod:`.dxf` and :mod:`.svg`
+(whose rules for turning a drawing into loops, regions, holes and interfaces are in
+:mod:`.drawing`). Every writer is atomic
 (:mod:`._atomic`): a file is written whole, or the destination keeps what it held. Every
 reader raises :class:`~meshcore.errors.InputError` on bad input, naming the file and, for the
 text formats, the line (for drawings, the entity).
@@ -69,12 +74,15 @@ def mesh_format(path: str | os.PathLike) -> str:
     return _extension(path, MESH_FORMATS, "write a mesh to")
 
 
-def read_geometry(path: str | os.PathLike, *, check: bool = True) -> Geometry:
+def read_geometry(path: str | os.PathLike, *, check: bool = True,
+                  strict: bool = False) -> Geometry:
     """The geometry in ``path`` (.poly, .node, .json, or a .dxf or .svg drawing).
 
     With ``check`` (the default) the geometry is also checked (:meth:`Geometry.check`), so a
     geometry no mesher can accept fails here, naming its line. The app passes
-    ``check=False`` to open a broken file and let the user fix it.
+    ``check=False`` to open a broken file and let the user fix it. Drawings (.dxf, .svg)
+    are healed, each repair issued as a :class:`~meshcore.errors.RepairWarning`, unless
+    ``strict`` (then what cannot be taken as drawn is an error).
     """
     extension = _extension(path, GEOMETRY_READERS, "read a geometry from")
     if extension == ".json":
@@ -84,11 +92,11 @@ def read_geometry(path: str | os.PathLike, *, check: bool = True) -> Geometry:
     if extension == ".dxf":
         from .dxf import read_dxf
 
-        return read_dxf(path, check=check)
+        return read_dxf(path, check=check, strict=strict)
     if extension == ".svg":
         from .svg import read_svg
 
-        return read_svg(path, check=check)
+        return read_svg(path, check=check, strict=strict)
     from .poly import read_node, read_poly
 
     return (read_poly if extension == ".poly" else read_node)(path, check=check)
@@ -108,38 +116,51 @@ def write_geometry(geometry: Geometry, path: str | os.PathLike) -> None:
 
 
 def write_mesh(mesh, path: str | os.PathLike, *, geometry: Geometry | None = None,
-               stats: dict | None = None, point_data: Mapping | None = None) -> None:
+               stats: dict | None = None, point_data: Mapping | None = None,
+               msh_version: str = "2.2", msh_binary: bool = False,
+               msh_data: bool | None = None) -> None:
     """Write ``mesh`` to ``path``; the extension decides the format (see the module's table).
 
-    ``geometry`` is stored with the mesh in .json, and gives Gmsh its region names in .msh.
-    ``stats`` (a JSON-able dict) is stored in .json only.
+    ``geometry`` is stored with the mesh in .json, and names the regions and segment groups
+    (otherwise the mesh's own names do: :mod:`.names`). ``stats`` (a JSON-able dict) is
+    stored in .json only. ``msh_version`` ("2.2" or "4.1") and ``msh_binary`` choose the
+    Gmsh flavour of a .msh (default: 2.2 ASCII, which DEVSIM and FiPy read). ``msh_data``:
+    whether a .msh holds ``$NodeData`` views, the vertex markers and the point data (default:
+    when point data are given). DEVSIM's reader refuses any section but the mesh's own, so a
+    .msh for DEVSIM has none.
 
     ``point_data`` maps a name to an ``(n_vertices,)`` array of integers or floats, written
     by every format: .vtu point data, .msh ``$NodeData`` views, the ``"point_data"`` object
     of the .json mesh, the vertex attributes of the .node file (named in a comment). Names
     are a letter or ``_`` then letters, digits, ``_``, ``-``, ``.``; values finite. Wrong
-    point data raise :class:`ValueError` before anything is written.
+    point data raise :class:`ValueError` before anything is written; a group name no file
+    can carry (shared by two groups, empty, with a quote or a line break) raises
+    :class:`~meshcore.errors.GroupNameError`, also before anything is written.
     """
     extension = mesh_format(path)
     from ._point_data import check_point_data
+    from .names import physical_groups
 
     point_data = check_point_data(point_data, mesh.n_vertices)
+    groups = physical_groups(mesh, geometry, os.fspath(path))
     if extension == ".json":
         from .project_json import write_project
 
-        write_project(path, geometry=geometry, mesh=mesh, stats=stats, point_data=point_data)
+        write_project(path, geometry=geometry, mesh=mesh, stats=stats, point_data=point_data,
+                      groups=groups)
     elif extension == ".vtu":
         from .vtu import write_vtu
 
-        write_vtu(mesh, path, point_data=point_data)
+        write_vtu(mesh, path, point_data=point_data, groups=groups)
     elif extension == ".msh":
-        from .meshio_bridge import write_msh
+        from .gmsh import write_gmsh
 
-        write_msh(mesh, path, geometry=geometry, point_data=point_data)
+        write_gmsh(mesh, path, groups, point_data, version=msh_version, binary=msh_binary,
+                   node_data=bool(point_data) if msh_data is None else msh_data)
     else:
         from .poly import write_triangle_mesh
 
-        write_triangle_mesh(mesh, path, point_data=point_data)
+        write_triangle_mesh(mesh, path, point_data=point_data, groups=groups)
 
 
 def read_mesh(path: str | os.PathLike):

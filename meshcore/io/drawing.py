@@ -2,8 +2,11 @@
 
 A reader (:mod:`.dxf`, :mod:`.svg`) turns each drawn entity into a :class:`Curve` (straight
 pieces, circular or elliptic arcs, Bézier curves, each with a label and a description for
-error messages); :func:`geometry_from_curves` turns the curves into a
-:class:`~meshcore.geometry.Geometry` by these rules:
+error messages); :func:`geometry_from_curves` samples the curves (by the rule for curves
+below) and builds the planar arrangement of them (:mod:`meshcore.arrangement`, whose rules
+heal crossings, overlaps, gaps and duplicates, each repair a warning). With ``strict``
+(``leppmesh mesh --strict``) the drawing is taken exactly as drawn, by these rules, and what
+they do not allow is an error:
 
 **Curves.** Arcs, circles, ellipses and Bézier curves become straight segments no farther
 than ``tolerance`` from the curve (default: 1/1000 of the drawing's bounding-box diagonal),
@@ -50,7 +53,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import GeometryError, InputError
+from ..errors import GeometryError, InputError, RepairWarning
 from ..geometry import Geometry, SourceMap
 
 CURVE_TOLERANCE = 1e-3   # of the bounding-box diagonal: the largest distance chord to curve
@@ -196,8 +199,65 @@ def is_role(label: str, role: str) -> bool:
 # -- from curves to a geometry --------------------------------------------------------------
 
 def geometry_from_curves(curves: list[Curve], path: str, *, tolerance: float | None = None,
-                         check: bool = True) -> Geometry:
-    """The geometry of ``curves`` by the rules of this module; ``path`` names the file."""
+                         check: bool = True, strict: bool = False) -> Geometry:
+    """The geometry of ``curves``; ``path`` names the file.
+
+    By default the drawing is healed (:func:`meshcore.arrangement.arrange`: crossings split,
+    overlaps stacked, gaps closed, duplicates dropped), and each repair is issued as a
+    :class:`~meshcore.errors.RepairWarning` naming the entity. With ``strict`` it is taken
+    exactly as drawn, by the rules of this module, and anything those rules refuse is an
+    error.
+    """
+    if strict:
+        return _strict_geometry(curves, path, tolerance=tolerance, check=check)
+    from ..arrangement import Entity, arrange
+
+    if not curves:
+        raise InputError("the drawing holds no lines, polylines, curves or shapes", path)
+    control = [np.concatenate([piece.control() for piece in c.pieces]) for c in curves
+               if c.pieces]
+    for curve in curves:
+        if not all(np.isfinite(p.control()).all() for p in curve.pieces):
+            raise _error(curve, path, "has a coordinate that is not a finite number")
+    if not control:
+        raise InputError("the drawing holds no points", path)
+    control = np.concatenate(control)
+    diagonal = float(np.linalg.norm(control.max(axis=0) - control.min(axis=0)))
+    if diagonal == 0:
+        raise _error(curves[0], path, "is a single point: the drawing has no extent")
+    if tolerance is None:
+        tolerance = CURVE_TOLERANCE * diagonal
+    elif not (math.isfinite(tolerance) and tolerance > 0):
+        raise ValueError(f"the curve tolerance must be a positive number, found {tolerance}")
+    entities = []
+    for curve in curves:
+        points = (np.concatenate([piece.sample(tolerance) for piece in curve.pieces])
+                  if curve.pieces else np.zeros((0, 2)))
+        entities.append(Entity(points, curve.closed, curve.label, curve.where, curve.line))
+    result = arrange(entities, path, name=os.path.splitext(os.path.basename(path))[0],
+                     tolerance=MERGE_TOLERANCE * diagonal)
+    emit_repairs(result.repairs, path)
+    geometry = result.geometry
+    if check:
+        try:
+            geometry.check()
+        except GeometryError as error:
+            raise error.with_path(path) from None
+    return geometry
+
+
+def emit_repairs(repairs, path: str | None) -> None:
+    """Issue each repair as a :class:`~meshcore.errors.RepairWarning`."""
+    import warnings
+
+    for repair in repairs:
+        warnings.warn(RepairWarning(repair.message, path, repair.line, repair.kind,
+                                    (repair.x, repair.y)), stacklevel=3)
+
+
+def _strict_geometry(curves: list[Curve], path: str, *, tolerance: float | None = None,
+                     check: bool = True) -> Geometry:
+    """The geometry of ``curves`` exactly as drawn (``--strict``): the rules of this module."""
     if not curves:
         raise InputError("the drawing holds no lines, polylines, curves or shapes", path)
     for curve in curves:
@@ -287,6 +347,10 @@ def geometry_from_curves(curves: list[Curve], path: str, *, tolerance: float | N
         region_ids=np.array(region_ids, np.int64), region_names=region_names,
         name=os.path.splitext(os.path.basename(path))[0],
         source=SourceMap(path=path, segment_lines=lines if None not in lines else None),
+        # A label that names a material names its regions; its outline keeps the default
+        # name (boundary_<marker>): a physical group's name is unique across dimensions.
+        marker_names={number: label for label, number in labels.items()
+                      if label and label not in region_names},
     )
     if check:
         try:

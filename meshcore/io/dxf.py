@@ -35,18 +35,20 @@ _QUIET = logging.NullHandler()
 
 
 def read_dxf(path: str | os.PathLike, *, check: bool = True,
-             tolerance: float | None = None) -> Geometry:
+             tolerance: float | None = None, strict: bool = False) -> Geometry:
     """The geometry drawn in the DXF file ``path`` (see :mod:`.drawing` for the rules).
 
     ``tolerance``: the largest distance between a curve and its segments (default 1/1000 of
-    the drawing's size).
+    the drawing's size). The drawing is healed, each repair a warning, unless ``strict``
+    (see :func:`.drawing.geometry_from_curves`).
     """
     path = os.fspath(path)
     document = _read(path)
     curves: list[Curve] = []
     for entity in document.modelspace():
         curves.extend(_curves(entity, path, where=None, layer=None))
-    return geometry_from_curves(curves, path, tolerance=tolerance, check=check)
+    return geometry_from_curves(curves, path, tolerance=tolerance, check=check,
+                                strict=strict)
 
 
 def _read(path: str):

@@ -1,20 +1,15 @@
-"""Gmsh 2.2 (binary) meshes through meshio, and VTU meshes read through meshio.
+"""Gmsh meshes read through meshio, and VTU meshes read through meshio.
 
-.vtu files are written and read by :mod:`.vtu` (faster, and without meshio's import); a
-.vtu that reader leaves alone (ASCII, other compressors, other cell types) is read here.
+.msh files are written by :mod:`.gmsh` (Gmsh 2.2 ASCII by default, 2.2 binary, 4.1) and read
+here, every version and flavour meshio reads. .vtu files are written and read by :mod:`.vtu`
+(faster, and without meshio's import); a .vtu that reader leaves alone (ASCII, other
+compressors, other cell types) is read here.
 
-``.msh`` holds two cell blocks: the triangles, and the constrained segments as ``line`` cells
-(Gmsh 2.2, binary, the version Gmsh and most solvers still read):
-
-- each triangle's physical tag *and* elementary (geometrical) tag is its region id, each
-  line's is its segment marker: Gmsh shows them as physical groups of dimension 2 and 1;
-- ``$PhysicalNames`` gives each named region (from the geometry's region names);
-- ``$NodeData "vertex_marker"`` holds the vertex markers (a post-processing view in Gmsh),
-  and one more ``$NodeData`` per entry of ``point_data``. Gmsh's node data are doubles, so
-  every array, integer or not, reads back as float64 (integers up to 2**53 exactly).
-
-meshio's binary Gmsh 2.2 writer is correct under numpy 2 (its ASCII writer with extra data is
-not, hence binary only); the tests round-trip both formats.
+A mesh read back has the region ids and segment markers as its triangles' and lines'
+physical tags (``gmsh:physical``; the .vtu's ``region`` and ``marker``), the vertex markers
+from the ``vertex_marker`` node data, the other node data as point data (float64: Gmsh stores
+doubles), and the names of its groups from the physical names (the .vtu's field data) as
+:attr:`Mesh.region_names <meshcore.mesh.Mesh.region_names>` and ``marker_names``.
 """
 
 from __future__ import annotations
@@ -24,44 +19,12 @@ import os
 import numpy as np
 
 from ..errors import InputError
-from ._atomic import atomic_paths
 
 
 def _meshio():
     import meshio  # loaded on first use: it is slow to import
 
     return meshio
-
-
-def _points3(mesh) -> np.ndarray:
-    points = np.asarray(mesh.points, np.float64)
-    return np.column_stack([points, np.zeros(len(points))])
-
-
-def write_msh(mesh, path: str | os.PathLike, geometry=None,
-              point_data: dict | None = None) -> None:
-    meshio = _meshio()
-    triangles = np.asarray(mesh.triangles, np.int32)
-    segments = np.asarray(mesh.segments, np.int32).reshape(-1, 2)
-    regions = np.asarray(mesh.regions, np.int32)
-    markers = np.asarray(mesh.segment_markers, np.int32)
-    field_data = {}
-    if geometry is not None:
-        for region_id, name in zip(geometry.region_ids, geometry.region_names, strict=True):
-            name = name.replace('"', "'").strip()
-            if name and name not in field_data:
-                field_data[name] = np.array([int(region_id), 2])
-    out = meshio.Mesh(
-        _points3(mesh),
-        [("triangle", triangles), ("line", segments)],
-        cell_data={"gmsh:physical": [regions, markers], "gmsh:geometrical": [regions, markers]},
-        point_data={"vertex_marker": np.asarray(mesh.vertex_markers, np.float64),
-                    **{name: values.astype(np.float64)
-                       for name, values in (point_data or {}).items()}},
-        field_data=field_data,
-    )
-    with atomic_paths(path) as (temporary,):
-        meshio.write(temporary, out, file_format="gmsh22", binary=True)
 
 
 def _read(path: str, file_format: str, label: str):
@@ -90,8 +53,24 @@ def _to_mesh(data, path: str, region_key: str, marker_key: str, vertex_key: str)
         elif block.type == "line":
             segments.append(block.data)
             markers.append(cell_data.get(marker_key, np.ones(len(block.data))))
-    return mesh_from_cells(data.points, triangles, regions, segments, markers,
+    mesh = mesh_from_cells(data.points, triangles, regions, segments, markers,
                            data.point_data.get(vertex_key), path)
+    take_group_names(mesh, data.field_data)
+    return mesh
+
+
+def take_group_names(mesh, field_data: dict) -> None:
+    """Name the mesh's regions and segment markers from meshio-style field data,
+    ``{name: [id, dimension]}`` (Gmsh's physical names, the .vtu's field data)."""
+    for name, value in field_data.items():
+        value = np.asarray(value).reshape(-1)
+        if len(value) != 2 or value.dtype.kind not in "iu":
+            continue
+        group_id, dimension = int(value[0]), int(value[1])
+        if dimension == 2:
+            mesh.region_names[group_id] = str(name)
+        elif dimension == 1:
+            mesh.marker_names[group_id] = str(name)
 
 
 def mesh_from_cells(points, triangles: list, regions: list, segments: list, markers: list,

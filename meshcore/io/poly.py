@@ -148,10 +148,32 @@ def read_node(path: str | os.PathLike, *, check: bool = True) -> Geometry:
     return geometry
 
 
+# The names of regions and segment groups, one comment line each at the end (Triangle skips
+# comments): "# region 3: silicon" (a material id) in a geometry's .poly and a mesh's .ele,
+# "# segment marker 2: gate" in either .poly.
+_REGION_NAME_LINE = re.compile(r"^[ \t]*#[ \t]*region (-?\d+): (.*\S)[ \t]*$", re.M)
+_MARKER_NAME_LINE = re.compile(r"^[ \t]*#[ \t]*segment marker (-?\d+): (.*\S)[ \t]*$", re.M)
+
+
+def _group_names(text: str, pattern: re.Pattern, word: str) -> dict[int, str]:
+    """{id: name} from the comment lines of a file written by leppmesh (``word`` starts
+    them: a substring test first spares a large file without them the regular expression)."""
+    if word not in text:
+        return {}
+    return {int(match.group(1)): match.group(2) for match in pattern.finditer(text)}
+
+
+def _name_comments(regions, markers) -> str:
+    return ("".join(f"# region {rid}: {label}\n" for rid, label in regions)
+            + "".join(f"# segment marker {marker}: {label}\n" for marker, label in markers))
+
+
 def read_poly(path: str | os.PathLike, *, check: bool = True) -> Geometry:
-    """A geometry from a Triangle ``.poly`` file (and its ``.node`` when it has no vertices)."""
+    """A geometry from a Triangle ``.poly`` file (and its ``.node`` when it has no vertices);
+    the names of its regions and segment markers from leppmesh's comment lines."""
     path = os.fspath(path)
-    source = TextSource(path)
+    text = read_text(path)
+    source = TextSource(path, text)
     vertices = read_vertex_section(source)
     vertex_lines: list[int] | None = vertices.lines.tolist()
     if len(vertices.points) == 0:
@@ -226,6 +248,7 @@ def read_poly(path: str | os.PathLike, *, check: bool = True) -> Geometry:
         region_max_areas = np.where(no_limit, 0.0, region_max_areas)
         source.expect_end("regions")
 
+    region_names = _group_names(text, _REGION_NAME_LINE, "region ")
     geometry = Geometry(
         vertices.points,
         segments=ends - first,
@@ -236,6 +259,8 @@ def read_poly(path: str | os.PathLike, *, check: bool = True) -> Geometry:
         region_max_areas=region_max_areas,
         vertex_markers=vertices.markers,
         vertex_attributes=vertices.attributes,
+        region_names=[region_names.get(rid, "") for rid in region_ids.tolist()],
+        marker_names=_group_names(text, _MARKER_NAME_LINE, "segment marker "),
         name=_stem(path),
         source=SourceMap(path=path, vertex_lines=vertex_lines,
                          segment_lines=segment_lines.tolist(), hole_lines=hole_lines.tolist(),
@@ -297,6 +322,12 @@ def poly_text(geometry: Geometry) -> str:
         areas = np.where(geometry.region_max_areas > 0, geometry.region_max_areas, -1.0)
         parts += [f"{r}\n", _rows(np.arange(1, r + 1), geometry.region_points,
                                   geometry.region_ids, areas)]
+    # The names last, so that a line number of the file is what it always was.
+    named = {}
+    for rid, label in zip(geometry.region_ids.tolist(), geometry.region_names):
+        if label:
+            named.setdefault(rid, label)
+    parts.append(_name_comments(sorted(named.items()), sorted(geometry.marker_names.items())))
     return "".join(parts)
 
 
@@ -316,12 +347,21 @@ POINT_DATA_COMMENT = "point data:"
 _POINT_DATA_LINE = re.compile(r"\s*#\s*point data:(.*)")
 
 
-def write_triangle_mesh(mesh, path: str | os.PathLike, point_data: dict | None = None) -> None:
+
+
+def write_triangle_mesh(mesh, path: str | os.PathLike, point_data: dict | None = None,
+                        groups=None) -> None:
     """``base.node``, ``base.ele`` and ``base.poly`` for ``path`` = ``base.ele``.
 
     ``point_data``: checked arrays (:func:`._point_data.check_point_data`), written as the
-    vertex attributes of ``base.node`` and named in a comment line.
+    vertex attributes of ``base.node`` and named in a comment line. ``groups``: the checked
+    :class:`~meshcore.io.names.PhysicalGroups`, each named in a comment line of the .ele
+    (regions) or the .poly (segment markers); the mesh's own when None.
     """
+    if groups is None:
+        from .names import physical_groups
+
+        groups = physical_groups(mesh, path=os.fspath(path))
     points = np.asarray(mesh.points, np.float64)
     _require_finite_output(points, "mesh point")
     triangles = np.asarray(mesh.triangles, np.int64)
@@ -336,13 +376,16 @@ def write_triangle_mesh(mesh, path: str | os.PathLike, point_data: dict | None =
                  + f"{n} 2 {len(point_data)} 1\n"
                  + _rows(np.arange(1, n + 1), points, *point_data.values(),
                          np.asarray(mesh.vertex_markers)))
+    # The names come last, so that a line number of the file is what it always was.
     ele_text = (f"# {name}.ele, written by leppmesh; the attribute is the region id\n"
                 f"{t} 3 1\n"
-                + _rows(np.arange(1, t + 1), triangles + 1, np.asarray(mesh.regions)))
+                + _rows(np.arange(1, t + 1), triangles + 1, np.asarray(mesh.regions))
+                + _name_comments(groups.regions, ()))
     poly_text_ = (f"# {name}.poly, written by leppmesh; the vertices are in {name}.node\n"
                   f"0 2 0 1\n{s} 1\n"
                   + _rows(np.arange(1, s + 1), segments + 1, np.asarray(mesh.segment_markers))
-                  + "0\n")
+                  + "0\n"
+                  + _name_comments((), groups.markers))
     with atomic_paths(*triangle_paths(path)) as temporaries:
         for temporary, text in zip(temporaries, (node_text, ele_text, poly_text_), strict=True):
             with open(temporary, "w", encoding="utf-8", newline="\n") as handle:
@@ -402,7 +445,9 @@ def read_triangle_mesh_with_data(path: str | os.PathLike):
                                              int32=False)
                             if is_integer else column.copy())
 
-    source = TextSource(ele_path)
+    ele_text = read_text(ele_path)
+    source = TextSource(ele_path, ele_text)
+    region_names = _group_names(ele_text, _REGION_NAME_LINE, "region ")
     (count, per_triangle, n_attributes), header_line = source.header(
         "triangle count", ("triangle count", "nodes per triangle", "attribute count"),
         (None, 3, 0))
@@ -425,8 +470,11 @@ def read_triangle_mesh_with_data(path: str | os.PathLike):
 
     segments = np.zeros((0, 2), np.int64)
     segment_markers = np.zeros(0, np.int64)
+    marker_names = {}
     if os.path.exists(poly_path):
-        poly_source = TextSource(poly_path)
+        poly_text = read_text(poly_path)
+        poly_source = TextSource(poly_path, poly_text)
+        marker_names = _group_names(poly_text, _MARKER_NAME_LINE, "segment marker ")
         (poly_vertices, *_), header = poly_source.header("vertex count", VERTEX_HEADER,
                                                          VERTEX_DEFAULTS)
         if poly_vertices:
@@ -451,6 +499,7 @@ def read_triangle_mesh_with_data(path: str | os.PathLike):
         segment_markers=segment_markers.astype(np.int32),
         vertex_markers=vertices.markers.astype(np.int32),
     )
+    mesh.region_names, mesh.marker_names = region_names, marker_names
     return mesh, point_data
 
 

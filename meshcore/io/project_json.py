@@ -1,16 +1,19 @@
 """The leppmesh project format: a geometry, and optionally its mesh, in one JSON file.
 
-Format version 1 (``.json``, UTF-8). Indices are 0-based; every key except
-``format_version`` is optional unless said otherwise::
+Format version 2 (``.json``, UTF-8; version 1 files, which have no names of segment markers,
+are read as well). Indices are 0-based; every key except ``format_version`` is optional unless
+said otherwise::
 
     {
-      "format_version": 1,                      required; readers refuse other versions
+      "format_version": 2,                      required; readers refuse versions after 2
       "name": "spiral",                         display name (default: the file's stem)
       "vertices": [[x, y], ...],                required for a geometry; finite numbers
       "vertex_markers": [m, ...],               one integer per vertex (default 0)
       "vertex_attributes": [[a, ...], ...],     the same number of numbers per vertex
       "segments": [[i, j], ...],                vertex indices
       "segment_markers": [m, ...],              one integer per segment (default 1)
+      "marker_names": {"2": "gate", ...},       a name per segment marker: contacts,
+                                                interfaces (version 2; default: none)
       "holes": [[x, y], ...],                   seed points of holes
       "regions": [                              seed points of material regions
         {"x": 0.5, "y": 0.5,                    required
@@ -26,6 +29,8 @@ Format version 1 (``.json``, UTF-8). Indices are 0-based; every key except
         "segments": [[i, j], ...],              the constrained edges
         "segment_markers": [m, ...],            one per segment (default 1)
         "vertex_markers": [m, ...],             one per point (default 0)
+        "region_names": {"3": "silicon", ...},  the name of every region and segment group
+        "marker_names": {"2": "gate", ...},     (:mod:`.names`; version 2)
         "point_data": {"name": [v, ...], ...}   named arrays, one number per point; all
                                                 integers (1, not 1.0) read back as int64,
                                                 otherwise float64
@@ -58,13 +63,16 @@ from ..geometry import Geometry, SourceMap
 from ._atomic import atomic_paths
 from ._text import read_text
 
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+# Version 1 is version 2 without any names of segment markers.
+READ_VERSIONS = (1, 2)
 
 _TOP_KEYS = ("format_version", "name", "vertices", "vertex_markers", "vertex_attributes",
-             "segments", "segment_markers", "holes", "regions", "mesh", "stats")
+             "segments", "segment_markers", "marker_names", "holes", "regions", "mesh",
+             "stats")
 _REGION_KEYS = ("x", "y", "id", "max_area", "name", "color")
 _MESH_KEYS = ("points", "triangles", "regions", "segments", "segment_markers", "vertex_markers",
-              "point_data")
+              "region_names", "marker_names", "point_data")
 
 _decoder = json.JSONDecoder()
 _WHITESPACE = " \t\n\r"
@@ -176,11 +184,11 @@ class _Reader:
         if not isinstance(version, int) or isinstance(version, bool):
             raise self.error(f'"format_version" must be an integer, found {version!r}',
                              ("format_version",))
-        if version != FORMAT_VERSION:
+        if version not in READ_VERSIONS:
             newer = version > FORMAT_VERSION
             raise self.error(
                 f"format_version {version} is {'newer than' if newer else 'not'} what this "
-                f"leppmesh reads (version {FORMAT_VERSION})"
+                f"leppmesh reads (versions {READ_VERSIONS[0]} to {FORMAT_VERSION})"
                 + ("; upgrade leppmesh to read it" if newer else ""), ("format_version",))
 
     def _check_keys(self, obj: dict, known: Sequence[str], where: tuple) -> None:
@@ -290,6 +298,7 @@ class _Reader:
                                      size=m)
         holes = self.array(("holes",), 2, np.float64, "hole")
         region_points, ids, areas, names, colors = self._regions()
+        marker_names = self.names(("marker_names",), "segment marker")
         name = d.get("name", None)
         if name is not None and not isinstance(name, str):
             raise self.error(f'"name" must be a string, found {_kind(name)}', ("name",))
@@ -298,12 +307,35 @@ class _Reader:
                 vertices, segments=segments, segment_markers=segment_markers, holes=holes,
                 region_points=region_points, region_ids=ids, region_max_areas=areas,
                 vertex_markers=vertex_markers, vertex_attributes=attributes,
-                region_names=names, region_colors=colors,
+                region_names=names, region_colors=colors, marker_names=marker_names,
                 name=name or os.path.splitext(os.path.basename(self.path))[0],
                 source=JsonSourceMap(self.path, self.text),
             )
         except GeometryError as error:
             raise error.with_path(self.path) from None
+
+    def names(self, where: tuple, what: str) -> dict[int, str]:
+        """A ``{"<id>": "name"}`` object as {id: name}."""
+        obj = self.document
+        for key in where:
+            obj = obj.get(key) if isinstance(obj, dict) else None
+        if obj is None:
+            return {}
+        if not isinstance(obj, dict):
+            raise self.error(f"{_where(where)} must be an object like {{\"2\": \"gate\"}}, "
+                             f"found {_kind(obj)}", where)
+        out = {}
+        for key, value in obj.items():
+            try:
+                group_id = int(key)
+            except ValueError:
+                raise self.error(f"{_where(where)}: {key!r} is not a {what} (an integer)",
+                                 (*where, key)) from None
+            if not isinstance(value, str):
+                raise self.error(f"{_where(where)}: the name of {what} {key} must be a "
+                                 f"string, found {_kind(value)}", (*where, key))
+            out[group_id] = value
+        return out
 
     def _regions(self):
         raw = self.document.get("regions")
@@ -375,6 +407,8 @@ class _Reader:
         mesh = Mesh.from_arrays(points, triangles.astype(np.int32), regions,
                                 segments=segments, segment_markers=segment_markers,
                                 vertex_markers=vertex_markers)
+        mesh.region_names = self.names(("mesh", "region_names"), "region")
+        mesh.marker_names = self.names(("mesh", "marker_names"), "segment marker")
         return mesh, self._point_data(n)
 
     def _point_data(self, n: int) -> dict[str, np.ndarray]:
@@ -472,8 +506,10 @@ def geometry_members(geometry: Geometry) -> list[tuple[str, str]]:
     if geometry.vertex_attributes.shape[1]:
         members.append(("vertex_attributes", _list_block(geometry.vertex_attributes, "  ")))
     members += [("segments", _list_block(geometry.segments, "  ")),
-                ("segment_markers", _list_block(geometry.segment_markers, "  ")),
-                ("holes", _list_block(geometry.holes, "  "))]
+                ("segment_markers", _list_block(geometry.segment_markers, "  "))]
+    if geometry.marker_names:
+        members.append(("marker_names", _names(geometry.marker_names)))
+    members.append(("holes", _list_block(geometry.holes, "  ")))
     regions = []
     for r in range(len(geometry.region_points)):
         region = {"x": float(geometry.region_points[r, 0]),
@@ -487,8 +523,17 @@ def geometry_members(geometry: Geometry) -> list[tuple[str, str]]:
     return members
 
 
-def mesh_member(mesh, point_data: dict | None = None) -> tuple[str, str]:
-    """The "mesh" block; ``point_data``: checked arrays (:mod:`._point_data`)."""
+def _names(names: dict[int, str]) -> str:
+    return json.dumps({str(k): v for k, v in sorted(names.items())}, ensure_ascii=False)
+
+
+def mesh_member(mesh, point_data: dict | None = None, groups=None) -> tuple[str, str]:
+    """The "mesh" block; ``point_data``: checked arrays (:mod:`._point_data`); ``groups``:
+    the checked :class:`~meshcore.io.names.PhysicalGroups` (the mesh's own when None)."""
+    if groups is None:
+        from .names import physical_groups
+
+        groups = physical_groups(mesh)
     members = [
         ("points", _list_block(np.asarray(mesh.points, np.float64), "    ")),
         ("triangles", _list_block(mesh.triangles, "    ")),
@@ -496,6 +541,8 @@ def mesh_member(mesh, point_data: dict | None = None) -> tuple[str, str]:
         ("segments", _list_block(mesh.segments, "    ")),
         ("segment_markers", _list_block(mesh.segment_markers, "    ")),
         ("vertex_markers", _list_block(mesh.vertex_markers, "    ")),
+        ("region_names", _names(groups.region_names())),
+        ("marker_names", _names(groups.marker_names())),
     ]
     if point_data:
         members.append(("point_data", _object(
@@ -505,20 +552,21 @@ def mesh_member(mesh, point_data: dict | None = None) -> tuple[str, str]:
 
 
 def project_text(geometry: Geometry | None = None, mesh=None, stats: dict | None = None,
-                 point_data: dict | None = None) -> str:
+                 point_data: dict | None = None, groups=None) -> str:
     members = [("format_version", str(FORMAT_VERSION))]
     if geometry is not None:
         members += geometry_members(geometry)
     if mesh is not None:
-        members.append(mesh_member(mesh, point_data))
+        members.append(mesh_member(mesh, point_data, groups))
     if stats is not None:
         members.append(("stats", json.dumps(_plain(stats), allow_nan=False)))
     return _object(members, "") + "\n"
 
 
 def write_project(path: str | os.PathLike, geometry: Geometry | None = None, mesh=None,
-                  stats: dict | None = None, point_data: dict | None = None) -> None:
-    text = project_text(geometry, mesh, stats, point_data)
+                  stats: dict | None = None, point_data: dict | None = None,
+                  groups=None) -> None:
+    text = project_text(geometry, mesh, stats, point_data, groups)
     with atomic_paths(path) as (temporary,):
         with open(temporary, "w", encoding="utf-8", newline="\n") as handle:
             handle.write(text)

@@ -56,11 +56,12 @@ class Element:
 
 
 def read_svg(path: str | os.PathLike, *, check: bool = True,
-             tolerance: float | None = None) -> Geometry:
+             tolerance: float | None = None, strict: bool = False) -> Geometry:
     """The geometry drawn in the SVG file ``path`` (see :mod:`.drawing` for the rules).
 
     ``tolerance``: the largest distance between a curve and its segments (default 1/1000 of
-    the drawing's size).
+    the drawing's size). The drawing is healed, each repair a warning, unless ``strict``
+    (see :func:`.drawing.geometry_from_curves`).
     """
     path = os.fspath(path)
     root = _parse(path)
@@ -69,7 +70,8 @@ def read_svg(path: str | os.PathLike, *, check: bool = True,
     # The y flip comes last: every other transform is the file's own.
     _walk(root, path, _compose(np.array([1.0, 0.0, 0.0, -1.0, 0.0, 0.0]), identity), "",
           curves)
-    return geometry_from_curves(curves, path, tolerance=tolerance, check=check)
+    return geometry_from_curves(curves, path, tolerance=tolerance, check=check,
+                                strict=strict)
 
 
 # -- XML, with line numbers -----------------------------------------------------------------

@@ -10,7 +10,10 @@ arrays):
   256);
 - cell data ``region`` (Int32): the material id of each triangle, 0 on the lines; ``marker``
   (Int32): each segment's marker, 0 on the triangles (a cell data array covers every cell);
-- point data ``vertex_marker`` (Int32), then each ``point_data`` array (Int64 or Float64).
+- point data ``vertex_marker`` (Int32), then each ``point_data`` array (Int64 or Float64);
+- field data naming every physical group (:mod:`.names`), meshio's layout: one Int32 array
+  of two values ``[id, dimension]`` per group, named by the group's name (``silicon``:
+  ``[3, 2]``, region 3; ``gate``: ``[2, 1]``, segment marker 2), inline ASCII.
 
 The layout, chosen for speed (meshio took 0.64 s to write 4e5 triangles, most of it in zlib
 at level 6; this writer takes about 0.05 s on 2 cores):
@@ -87,18 +90,24 @@ class _Array:
         self.n_bytes = sum(piece.nbytes for piece in self.pieces)
 
 
-def write_vtu(mesh, path: str | os.PathLike, point_data: dict | None = None) -> None:
+def write_vtu(mesh, path: str | os.PathLike, point_data: dict | None = None,
+              groups=None) -> None:
     """Write ``mesh`` to ``path`` as a .vtu (see the module docstring for the contents).
 
     ``point_data``: checked arrays (:func:`._point_data.check_point_data`), one value per
-    vertex.
+    vertex. ``groups``: the checked :class:`~meshcore.io.names.PhysicalGroups` (the mesh's
+    own when None).
     """
+    if groups is None:
+        from .names import physical_groups
+
+        groups = physical_groups(mesh, path=os.fspath(path))
     arrays, n_points, n_cells = _arrays(mesh, point_data or {})
     encoded = _encode(arrays)
     # The appended data hold the arrays last to first (see _xml_head for why).
     sizes = [len(header) + sum(map(len, blocks)) for header, blocks in encoded]
     offsets = np.concatenate([[0], np.cumsum(sizes[::-1])])[-2::-1].tolist()
-    head = _xml_head(arrays, offsets, n_points, n_cells)
+    head = _xml_head(arrays, offsets, n_points, n_cells, groups.field_data())
     with atomic_paths(path) as (temporary,):
         with open(temporary, "wb") as handle:
             handle.write(head)
@@ -230,7 +239,8 @@ def _n_cores() -> int:
         return os.cpu_count() or 1
 
 
-def _xml_head(arrays: list[_Array], offsets: list[int], n_points: int, n_cells: int) -> bytes:
+def _xml_head(arrays: list[_Array], offsets: list[int], n_points: int, n_cells: int,
+              field_data: dict | None = None) -> bytes:
     """The XML up to the raw data; ``offsets[k]``: where array k starts in the appended data.
 
     The arrays are listed in the usual order (points, cells, cell data, point data) and their
@@ -245,8 +255,14 @@ def _xml_head(arrays: list[_Array], offsets: list[int], n_points: int, n_cells: 
     lines = ['<?xml version="1.0"?>',
              f'<VTKFile type="UnstructuredGrid" version="0.1" byte_order="{byte_order}" '
              'header_type="UInt32" compressor="vtkZLibDataCompressor">',
-             "  <UnstructuredGrid>",
-             f'    <Piece NumberOfPoints="{n_points}" NumberOfCells="{n_cells}">']
+             "  <UnstructuredGrid>"]
+    if field_data:
+        lines.append("    <FieldData>")
+        lines += [f'      <DataArray type="Int32" Name="{_attribute(name)}" NumberOfTuples="2" '
+                  f'format="ascii">{group_id} {dimension}</DataArray>'
+                  for name, (group_id, dimension) in field_data.items()]
+        lines.append("    </FieldData>")
+    lines.append(f'    <Piece NumberOfPoints="{n_points}" NumberOfCells="{n_cells}">')
     section = None
     for array, offset in zip(arrays, offsets, strict=True):
         if array.section != section:
@@ -328,6 +344,7 @@ def read_vtu_with_data(path: str | os.PathLike):
     mesh = meshio_bridge.mesh_from_cells(
         points.values.reshape(-1, 3), triangles, regions, segments, markers,
         None if vertex_markers is None else vertex_markers.values, path)
+    meshio_bridge.take_group_names(mesh, arrays["FieldData"])
     return mesh, meshio_bridge.point_data_from(point_data, mesh.n_vertices, path)
 
 
@@ -370,9 +387,10 @@ def _read_arrays(raw: bytes) -> tuple[dict, int, int]:
         raise _NotOurs
     header_type = header_type.newbyteorder(byte_order)
     grid = root.find("UnstructuredGrid")
-    pieces = [] if grid is None else list(grid)
+    pieces = [] if grid is None else [e for e in grid if e.tag != "FieldData"]
     if len(pieces) != 1 or pieces[0].tag != "Piece":
         raise _NotOurs
+    field_data = _field_data(grid)
     piece = pieces[0]
     data = _appended_data(raw, appended) if appended >= 0 else None
     jobs, elements = [], []
@@ -420,7 +438,24 @@ def _read_arrays(raw: bytes) -> tuple[dict, int, int]:
         n_cells = int(piece.get("NumberOfCells"))
     except (TypeError, ValueError):
         raise _NotOurs from None
+    arrays["FieldData"] = field_data
     return arrays, n_points, n_cells
+
+
+def _field_data(grid) -> dict[str, list[int]]:
+    """The grid's field data arrays that hold integers in ASCII, ``{name: values}`` (the
+    names of the physical groups are among them; see the module)."""
+    out = {}
+    for block in grid.findall("FieldData"):
+        for element in block.findall("DataArray"):
+            if element.get("format") != "ascii" or not element.get("type", "").startswith(
+                    ("Int", "UInt")):
+                continue
+            try:
+                out[element.get("Name")] = [int(v) for v in (element.text or "").split()]
+            except ValueError:
+                continue
+    return out
 
 
 def _appended_data(raw: bytes, appended: int) -> memoryview:

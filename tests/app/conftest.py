@@ -19,6 +19,7 @@ class ScriptedDialogs:
         self.save_path_answer = None
         self.region_answer = None  # None: accept the proposed values
         self.recover_answer = True
+        self.record_answer = None  # an app.record.RecordOptions, or None: cancelled
         self.asked: list[str] = []
         self.errors: list[tuple[str, str]] = []
 
@@ -37,6 +38,13 @@ class ScriptedDialogs:
     def region_properties(self, region_id, name, color, max_area):
         self.asked.append("region")
         return self.region_answer or (region_id, name, color, max_area)
+
+    def record_options(self, at_step):
+        self.asked.append("record")
+        return self.record_answer
+
+    def record_progress(self):
+        return None
 
     def ask_recover(self, description):
         self.asked.append("recover")

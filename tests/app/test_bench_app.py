@@ -11,7 +11,10 @@ def test_bench_app_runs_small(qapp, capsys):
     spec.loader.exec_module(bench)
     assert bench.main(["bench_app.py", "3000"]) == 0
     out = capsys.readouterr().out
-    assert "Redraw of a new mesh" in out and "Stepping with a redraw" in out
+    assert "A new mesh on screen" in out and "Stepping with a redraw" in out
+    assert "Play" in out and "fresh process" in out
     rows = [line for line in out.splitlines() if line.startswith("| ") and line[2].isdigit()]
-    assert len(rows) == 2
-    assert int(rows[1].split("|")[2]) == 200  # the stepping table took its 200 steps
+    # Two mesh sizes, one stepping size, Play (the long run is left out at this size).
+    assert len(rows) == 4
+    assert int(rows[2].split("|")[2]) == 200  # the stepping table took its 200 steps
+    assert "| spiral |" in out

@@ -228,7 +228,10 @@ def test_no_crash_without_a_mesh_or_after_undo(qtbot, window):
     window.mesh_now(synchronous=True)
     hover(qtbot, window, 1.2, 1.1)
     assert window.layers.layers["cv-cursor"].data["vertex"] == 0
-    window.undo_action.trigger()  # the geometry changes: the mesh goes
+    window.undo_action.trigger()  # the geometry changes: the mesh stays, out of date
+    assert window.mesh is not None and window.outdated_mark.shown
+    hover(qtbot, window, 5, 5)
+    window.clear_mesh_action.trigger()  # now the mesh goes
     assert window.mesh is None
     for key in ("cv-all", "cv-cursor"):
         assert window.layers.layers[key].data == {}

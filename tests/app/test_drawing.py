@@ -1,5 +1,7 @@
 """Drawing and editing with simulated mouse clicks; assertions on the model and the layers."""
 
+import numpy as np
+import pytest
 from conftest import HOLE, SQUARE, assert_points, click, draw
 from PySide6 import QtCore
 
@@ -39,8 +41,55 @@ def test_draw_open_interface_ends_with_enter(qtbot, window):
     ends = state.vertices[state.segments[interface]].reshape(-1, 2)
     left, right = state.vertices[0, 0], state.vertices[1, 0]
     assert ends[:, 0].min() == left and ends[:, 0].max() == right
-    # Open interface ends are fine; the T-junctions with the boundary are reported.
-    assert {p.kind for p in window.problems} == {"vertex-on-segment"}
+    # Open interface ends are fine, and a snapped end is a normal split (issue 15, bug 5):
+    # the boundary's segments were split there, so nothing is reported.
+    assert window.problems == [] and window.repairs == []
+    assert state.n_segments == 4 + 2 + 2
+    assert "Problem" not in window.message_label.text()
+
+
+def test_insert_vertex_on_a_snapped_end_makes_no_duplicate(qtbot, window):
+    """The old advice ("split the segment there") followed with Insert vertex: the vertex
+    already there is used, not doubled, and no problem appears."""
+    from app import document as doc_ops
+
+    draw(qtbot, window, "outer", SQUARE)
+    state = window.document.state
+    # As before the fix: an end on the boundary's segment 0 without splitting it.
+    on = tuple(state.vertices[state.segments[0]].mean(axis=0).tolist())
+    state = doc_ops.replace(state, vertices=np.vstack([state.vertices, [on, (5, 5)]]),
+                            segments=np.vstack([state.segments, [[4, 5]]]),
+                            segment_kinds=np.r_[state.segment_kinds, [INTERFACE]].astype(np.int8),
+                            segment_markers=np.r_[state.segment_markers, [3]].astype(np.int32))
+    window.document.push("Unsplit", state)
+    # Exactly on the segment: meshing splits it there, so it is no problem and no repair.
+    assert window.problems == [] and window.repairs == []
+    window.insert_vertex(0, *on)
+    state = window.document.state
+    assert state.n_vertices == 6 and len(np.unique(state.vertices, axis=0)) == 6
+    assert window.problems == [] and window.repairs == []
+
+
+def test_overlapping_outer_boundaries_mesh_as_their_union(qtbot, window):
+    """Issue 13's drawing: a bow tie (1,1)-(8,8)-(8,1)-(1,8) and a square whose first corner
+    snapped onto its diagonal. Their union is meshed; the crossings are repairs, marked."""
+    import shapely
+    from meshcheck import check_mesh
+    from test_files_and_mesh import mesh_and_wait
+
+    draw(qtbot, window, "outer", [(1, 1), (8, 8), (8, 1), (1, 8)])
+    draw(qtbot, window, "outer", [(5, 5), (10, 5), (10, 10), (5, 10)])
+    assert window.problems == []
+    assert "crossing-segments" in {r.kind for r in window.repairs}
+    marks = window.layers.layers["problems"].data
+    assert len(marks["locations"]) == len(window.repairs)
+    assert mesh_and_wait(qtbot, window), window.message_label.text()
+    check_mesh(window.mesh)
+    # The shapes as clicked (a click lands near, not on, the point asked for).
+    v = window.document.state.vertices
+    bow = shapely.make_valid(shapely.Polygon(v[:4]))
+    union = shapely.union_all([bow, shapely.Polygon(v[4:8])])
+    assert window.mesh.area() == pytest.approx(union.area, rel=1e-9)
 
 
 def test_snapping_reuses_existing_vertices(qtbot, window):
@@ -152,3 +201,22 @@ def test_grid_snap(qtbot, window):
     window.canvas.grid_step = 1.0
     draw(qtbot, window, "outer", [(1.2, 0.9), (8.8, 1.1), (9.1, 8.7), (0.8, 9.2)])
     assert window.document.state.vertices.tolist() == [[1, 1], [9, 1], [9, 9], [1, 9]]
+
+
+def test_a_drawing_healed_in_reading_shows_its_repairs(qtbot, window, tmp_path):
+    """Opening a DXF whose squares cross: the crossings are repairs, marked where they are."""
+    ezdxf = pytest.importorskip("ezdxf")
+    document = ezdxf.new("R2010")
+    msp = document.modelspace()
+    msp.add_lwpolyline([(0, 0), (2, 0), (2, 2), (0, 2)], close=True, dxfattribs={"layer": "a"})
+    msp.add_lwpolyline([(1, 1), (3, 1), (3, 3), (1, 3)], close=True, dxfattribs={"layer": "b"})
+    path = tmp_path / "crossing.dxf"
+    document.saveas(path)
+    assert window.open_path(path)
+    crossings = [r for r in window.repairs if r.kind == "crossing-segments"]
+    assert crossings and "LWPOLYLINE #" in crossings[0].message
+    assert {(round(r.x, 9), round(r.y, 9)) for r in crossings} <= {(2.0, 1.0), (1.0, 2.0)}
+    marks = window.layers.layers["problems"].data
+    assert len(marks["locations"]) == len(window.problems) + len(window.repairs)
+    assert "repairs made in reading it" in window.message_label.text()
+    assert window.problems == []

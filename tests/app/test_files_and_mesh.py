@@ -96,8 +96,9 @@ def test_mesh_shows_layers_and_statistics(qtbot, window):
     assert (constrained["kinds"] == HOLE_BOUNDARY).sum() == 4
     centres = window.layers.layers["boundary-centres"].data
     assert len(centres["triangles"]) > 0
-    # The mesh path holds exactly the edge list (two points per edge).
-    assert window.layers.mesh_item.path().elementCount() == 2 * len(drawn["edges"])
+    # The mesh layer (rasterised, issue 15) draws exactly the edge list, each edge once.
+    window.canvas.viewport().repaint()
+    assert window.layers.mesh_item.drawn == len(drawn["edges"])
     # Three stages (at 0 degrees all three are the triangulation), inserted points per case.
     panel = window.stats_panel
     assert panel.table.columnCount() == 3

@@ -274,9 +274,10 @@ def test_step_without_a_session_starts_one(qtbot, window):
     assert_layers_show(window, r.peek())
     press(qtbot, window, stepper.step_action)
     assert r.n_inserted == 1
-    # Editing the geometry ends the session.
+    # Editing the geometry keeps the session and its mesh, marked out of date (issue 15, 6);
+    # the plan of its next step is not drawn meanwhile.
     window.document.undo_stack.undo()
-    assert stepper.refiner is None and window.mesh is None
+    assert stepper.refiner is r and window.mesh is not None and window.outdated_mark.shown
     assert window.layers.layers["step"].data == {}
 
 
@@ -294,7 +295,19 @@ def test_long_run_in_the_worker_keeps_the_window_responsive_and_cancels(qtbot, w
     timer.start()
     press(qtbot, window, stepper.end_action)
     assert stepper.busy and window.cancel_button.isVisible()
-    qtbot.waitUntil(lambda: stepper.refiner.n_inserted > 0 or not stepper.busy, timeout=30000)
+    mid_run = []
+
+    def gui_ran_mid_run():
+        # Read in the GUI thread: it sees the worker's thread still running, points inserted
+        # and its own timer ticking, only if it runs between the worker's chunks. (Cancelling
+        # at the first points inserted raced the timer: the run could end before two ticks.)
+        n_inserted = stepper.refiner.n_inserted
+        if (n_inserted > 0 and len(ticks) >= 2 and stepper.job is not None
+                and stepper.job.isRunning()):
+            mid_run.append(n_inserted)
+        return bool(mid_run) or not stepper.busy
+
+    qtbot.waitUntil(gui_ran_mid_run, timeout=30000)
     with qtbot.waitSignal(stepper.runFinished, timeout=60000):
         qtbot.mouseClick(window.cancel_button, LEFT)
     timer.stop()
@@ -304,8 +317,10 @@ def test_long_run_in_the_worker_keeps_the_window_responsive_and_cancels(qtbot, w
     assert "Cancelled" in window.message_label.text()
     assert window.layers.layers["mesh"].data["n_triangles"] == r.mesh.n_triangles
     assert len(ticks) >= 2
-    # The GUI thread kept running: the longest pause is one chunk of the compiled loop.
-    assert np.diff(ticks).max() < 2.0
+    # The GUI thread kept running: it saw the worker between two chunks of the compiled loop,
+    # points inserted and more to come. (Once: its longest pause under 2 s, which a loaded
+    # machine broke, 2.8 s, in a fresh-clone `make test`: a time, not the behaviour.)
+    assert mid_run, "the GUI thread did not run while the worker refined"
 
 
 def test_run_steps_exactly_inserts_n_points_across_array_growth():

@@ -314,3 +314,29 @@ def test_numba_cache_is_emptied_when_a_kernel_source_changes(tmp_path, monkeypat
     assert not jit.freshen_numba_cache(tmp_path)
     monkeypatch.delenv("NUMBA_CACHE_DIR")
     assert jit.freshen_numba_cache(tmp_path) and not list(cache.glob("*.nb?"))
+
+
+# Compiles one kernel of its own (cache=True, in the directory given), then prints how many
+# functions numba compiled in this process.
+COMPILE_ONE = textwrap.dedent("""
+    import sys
+    sys.path.insert(0, sys.argv[1])
+    from meshcore import jit
+    import tiny_kernel
+    print(tiny_kernel.twice(21), jit.compile_counts()[0])
+""")
+
+
+def test_numba_compiling_says_so_and_a_cache_load_does_not(tmp_path):
+    (tmp_path / "tiny_kernel.py").write_text(
+        "from meshcore.jit import njit\n\n@njit(cache=True)\ndef twice(x):\n    return 2 * x\n")
+    environment = {"LEPPMESH_AOT": "0", "NUMBA_CACHE_DIR": str(tmp_path / "cache"),
+                   "LEPPMESH_COMPILE_NOTICE": "1"}
+    first = _python("-c", COMPILE_ONE, str(tmp_path), env=environment)
+    assert first.returncode == 0, first.stderr[-3000:]
+    assert first.stdout.split()[0] == "42" and int(first.stdout.split()[1]) >= 1
+    assert first.stderr.startswith("leppmesh: compiling the numba kernels, once for this "
+                                   "installation (about "), first.stderr
+    again = _python("-c", COMPILE_ONE, str(tmp_path), env=environment)
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert again.stdout.split() == ["42", "0"] and again.stderr == ""

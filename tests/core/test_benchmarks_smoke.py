@@ -97,3 +97,12 @@ def test_pipeline_small(tmp_path):
     theirs = meshio.read(tmp_path / "triangle.vtu")
     assert "control_volume" in ours.point_data
     assert sorted(set(theirs.cell_data["region"][0].tolist())) == [1, 2]
+
+
+def test_msh_writer_bench_small(tmp_path):
+    bench_io = _load("bench_io")
+    rows = bench_io.bench(2000, reps=1, directory=tmp_path)
+    assert [row["flavour"] for row in rows] == list(bench_io.FLAVOURS)
+    for row in rows:
+        assert row["exact"] and row["read_triangles"] == row["triangles"] > 0
+    assert "| 2.2 ASCII |" in bench_io.format_rows(rows)

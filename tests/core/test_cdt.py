@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from meshcheck import check_mesh, polygon_area
+from meshcheck import check_mesh, check_min_edge, polygon_area
 from strategies import loop, polygons, sane_floats
 
 from meshcore import Geometry, GeometryError, delaunay, triangulate
@@ -118,6 +118,7 @@ def test_random_polygons_with_holes_and_interfaces(case):
     geometry, area, n_regions, seg_coords = case
     mesh = triangulate(geometry)
     check_mesh(mesh, area=area, rel_area_tol=1e-9, segments=seg_coords)
+    check_min_edge(mesh, geometry.vertices)
     assert len(np.unique(mesh.regions)) == n_regions
     assert not mesh.repairs
 

@@ -375,6 +375,8 @@ def _flat_loop(msp, _):
     msp.add_lwpolyline([(0.5, 1), (1, 1), (1.5, 1)], close=True)
 
 
+# Drawings that are refused as drawn (``--strict``); all but "no loop" and "only holes" are
+# healed by default (tests/core/test_arrangement.py checks the result of each repair).
 BAD_DXF = [
     ("crossing loops", _crossing, r"LWPOLYLINE #\w+ on layer '0' crosses LWPOLYLINE #\w+"),
     ("crossing at vertices", _crossing_at_vertices,
@@ -388,9 +390,9 @@ BAD_DXF = [
 ]
 
 
-def _one_line_error(capsys, tmp_path, source):
+def _one_line_error(capsys, tmp_path, source, *options):
     output = tmp_path / "out.vtu"
-    code = cli.main(["mesh", str(source), "-o", str(output)])
+    code = cli.main(["mesh", str(source), "-o", str(output), *options])
     err = capsys.readouterr().err
     assert code == 2
     assert err.count("\n") == 1 and "Traceback" not in err
@@ -398,12 +400,33 @@ def _one_line_error(capsys, tmp_path, source):
     return err
 
 
+REFUSED_EVEN_HEALED = ("no loop", "only holes")
+
+
 @pytest.mark.parametrize("what, draw, message", BAD_DXF, ids=[c[0] for c in BAD_DXF])
 def test_a_bad_dxf_exits_2_naming_the_entity(tmp_path, capsys, what, draw, message):
     source = _dxf(tmp_path, draw)
-    err = _one_line_error(capsys, tmp_path, source)
+    err = _one_line_error(capsys, tmp_path, source, "--strict")
     assert err.startswith(f"leppmesh: {source}: ")
     assert re.search(message, err), err
+
+
+@pytest.mark.parametrize("what, draw, message", BAD_DXF, ids=[c[0] for c in BAD_DXF])
+def test_a_damaged_dxf_is_healed_with_a_warning_naming_the_entity(tmp_path, capsys, what,
+                                                                  draw, message):
+    source = _dxf(tmp_path, draw)
+    if what in REFUSED_EVEN_HEALED:
+        err = _one_line_error(capsys, tmp_path, source)
+        assert re.search(message, err), err
+        return
+    output = tmp_path / "out.vtu"
+    assert cli.main(["mesh", str(source), "-o", str(output), "--min-angle", "20"]) == 0
+    err = capsys.readouterr().err
+    warnings = [line for line in err.splitlines() if line.startswith("warning: ")]
+    assert warnings and all(re.match(rf"warning: {re.escape(str(source))}: "
+                                     r"(LINE|LWPOLYLINE) #\w+ on layer '0' ", line)
+                            for line in warnings), err
+    check_mesh(read_mesh(output))
 
 
 def test_the_handle_in_a_dxf_error_is_the_entity_s(tmp_path):
@@ -414,7 +437,7 @@ def test_the_handle_in_a_dxf_error_is_the_entity_s(tmp_path):
         handles["line"] = msp.add_line((3, 0), (3, 2), dxfattribs={"layer": "x"}).dxf.handle
 
     with pytest.raises(InputError, match=f"LINE #{handles.get('line', '')}") as caught:
-        read_geometry(_dxf(tmp_path, draw))
+        read_geometry(_dxf(tmp_path, draw), strict=True)
     assert f"#{handles['line']} " in str(caught.value)
 
 
@@ -446,7 +469,8 @@ def test_a_bad_svg_exits_2_naming_the_element_and_line(tmp_path, capsys, what, b
     source = tmp_path / "bad.svg"
     source.write_text('<svg xmlns="http://www.w3.org/2000/svg">\n' + body
                       + ("\n</svg>\n" if what != "not XML" else "\n"))
-    err = _one_line_error(capsys, tmp_path, source)
+    err = _one_line_error(capsys, tmp_path, source, *(["--strict"] if what == "crossing"
+                                                      else []))
     assert err.startswith(f"leppmesh: {source}:{line}: "), err
     assert re.search(message, err), err
 
@@ -457,3 +481,20 @@ def test_a_file_that_is_not_svg_is_an_input_error(tmp_path):
     with pytest.raises(InputError, match="not an SVG file"):
         read_geometry(source)
     assert os.listdir(tmp_path) == ["x.svg"]
+
+
+def test_markers_are_named_by_their_labels_healed_or_strict(tmp_path):
+    def draw(msp, _):
+        msp.add_lwpolyline([(0, 0), (2, 0), (2, 1), (0, 1)], close=True,
+                           dxfattribs={"layer": "si"})
+        msp.add_line((0, 0), (1, 0), dxfattribs={"layer": "contact"})
+
+    source = _dxf(tmp_path, draw)
+    for strict in (False, True):
+        geometry = read_geometry(source, strict=strict)
+        # "si" names the material, so its outline keeps the default name: a physical
+        # group's name is unique across dimensions (issue 14).
+        assert geometry.marker_names == {2: "contact"}
+        named = {geometry.marker_names.get(m, f"boundary_{m}")
+                 for m in geometry.segment_markers.tolist()}
+        assert named == {"boundary_1", "contact"}

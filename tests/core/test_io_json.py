@@ -108,7 +108,7 @@ BAD = [
     ("truncated", '{"format_version": 1,\n "vertices": [[0, 0],\n', 3, "invalid JSON"),
     ("not an object", "[1, 2, 3]", 1, "JSON object"),
     ("no version", '{"vertices": []}', 1, "format_version"),
-    ("future version", '{\n"format_version": 2, "vertices": []}', 2, "newer"),
+    ("future version", '{\n"format_version": 3, "vertices": []}', 2, "newer"),
     ("version not a number", '{\n"format_version": "1"}', 2, "must be an integer"),
     ("unknown key", V + ' "segmnets": []}', 7, "unknown key 'segmnets'"),
     ("vertex not a pair", V.replace("[1, 0]", "[1, 0, 2]") + ' "holes": []}', 4,

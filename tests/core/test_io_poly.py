@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import os
 import textwrap
-import time
 import tracemalloc
 
 import numpy as np
 import pytest
+from pywork import python_calls
 
 from meshcore.errors import GeometryError, InputError
 from meshcore.io import read_geometry, write_geometry
@@ -357,23 +357,26 @@ def _big_poly(tmp_path, n: int) -> str:
     return str(path)
 
 
-def test_a_large_file_reads_quickly(tmp_path):
+def test_a_large_file_reads_with_little_python_work_per_line(tmp_path):
+    # Once a time bound (1.5 s), which a loaded machine broke: the work is counted instead.
+    # The reader makes about 2 calls a line (the line's split and its conversion); a reader
+    # doing several times the work per line fails here.
     path = _big_poly(tmp_path, 100_000)
-    started = time.perf_counter()
-    geometry = read_geometry(path, check=False)
-    elapsed = time.perf_counter() - started
+    geometry, calls = python_calls(read_geometry, path, check=False)
     assert geometry.n_vertices == 100_000
-    assert elapsed < 1.5, elapsed   # about 0.15 s on a slow machine
+    assert calls < 6 * 100_000, calls
 
 
 @pytest.mark.slow
-def test_a_million_vertices_read_in_about_a_second(tmp_path):
+def test_a_million_vertices_read_exactly(tmp_path):
+    # Once a time bound (4 s), which a loaded machine broke (5.4 s): see the test above for
+    # the work per line; here, a million vertices come back exactly, markers included.
     path = _big_poly(tmp_path, 1_000_000)
-    started = time.perf_counter()
     geometry = read_geometry(path, check=False)
-    elapsed = time.perf_counter() - started
     assert geometry.n_vertices == 1_000_000
-    assert elapsed < 4.0, elapsed
+    points = np.random.default_rng(1).random((1_000_000, 2))
+    assert np.array_equal(geometry.vertices, points)
+    assert np.array_equal(geometry.vertex_markers, np.arange(1_000_000) % 3)
 
 
 def test_errors_in_a_large_file_still_name_the_line(tmp_path):

@@ -59,8 +59,10 @@ MESHES = {"two squares": _two_squares, "triangulated": _triangulated}
 
 
 def roundtrip(mesh: Mesh, path) -> Mesh:
-    """Write ``mesh`` to ``path`` and read it back with our own reader."""
-    write_mesh(mesh, path)
+    """Write ``mesh`` to ``path`` and read it back with our own reader. A .msh keeps the
+    vertex markers in a $NodeData view, written only when asked since issue 14 (DEVSIM
+    refuses the section)."""
+    write_mesh(mesh, path, **({"msh_data": True} if str(path).endswith(".msh") else {}))
     return read_mesh(path)
 
 
@@ -120,16 +122,37 @@ def test_vtu_as_meshio_reads_it(tmp_path):
     np.testing.assert_array_equal(data.points[:, 2], 0)
 
 
-def test_msh_is_gmsh_22_binary_with_physical_tags(tmp_path):
-    import meshio
+# The .msh flavours: (msh_version, msh_binary); the first is the default.
+MSH_FLAVOURS = {"2.2 ASCII": ("2.2", False), "2.2 binary": ("2.2", True),
+                "4.1 ASCII": ("4.1", False), "4.1 binary": ("4.1", True)}
 
+
+def _named_two_squares():
     mesh = _two_squares()
     geometry = Geometry(vertices=mesh.points, region_points=[[0.5, 0.5], [1.5, 0.5]],
-                        region_ids=[3, 4], region_names=["silicon", "oxide"])
+                        region_ids=[3, 4], region_names=["silicon", "oxide"],
+                        marker_names={9: "interface", 2: "drain"})
+    return mesh, geometry
+
+
+NAMED_GROUPS = (b'$PhysicalNames\n7\n2 3 "silicon"\n2 4 "oxide"\n1 1 "boundary_1"\n'
+                b'1 2 "drain"\n1 7 "boundary_7"\n1 8 "boundary_8"\n1 9 "interface"\n'
+                b"$EndPhysicalNames\n")
+
+
+def test_msh_is_gmsh_22_ascii_with_every_group_named(tmp_path):
+    """The default: Gmsh 2.2 ASCII (changed from binary by issue 14: DEVSIM and FiPy read
+    ASCII only), every region and segment group named."""
+    import meshio
+
+    mesh, geometry = _named_two_squares()
     write_mesh(mesh, tmp_path / "m.msh", geometry=geometry)
     raw = (tmp_path / "m.msh").read_bytes()
-    assert raw.startswith(b"$MeshFormat\n2.2 1 8\n\x01\x00\x00\x00\n$EndMeshFormat\n")
-    assert b'$PhysicalNames\n2\n2 3 "silicon"\n2 4 "oxide"\n$EndPhysicalNames' in raw
+    assert raw.startswith(b"$MeshFormat\n2.2 0 8\n$EndMeshFormat\n" + NAMED_GROUPS
+                          + b"$Nodes\n6\n1 0 0 0\n2 1 0 0\n")
+    # Each element: number, type, 2 tags (physical, elementary), nodes.
+    assert b"$Elements\n11\n1 2 2 3 3 1 2 5\n" in raw and b"\n6 1 2 9 9 2 5\n" in raw
+    raw.decode("ascii")
     data = meshio.read(tmp_path / "m.msh")
     types = [block.type for block in data.cells]
     assert types == ["triangle", "line"]
@@ -137,6 +160,126 @@ def test_msh_is_gmsh_22_binary_with_physical_tags(tmp_path):
         np.testing.assert_array_equal(data.cell_data[key][0], mesh.regions)
         np.testing.assert_array_equal(data.cell_data[key][1], mesh.segment_markers)
     assert data.field_data["silicon"].tolist() == [3, 2]
+    assert data.field_data["boundary_7"].tolist() == [7, 1]
+    assert data.field_data["interface"].tolist() == [9, 1]
+
+
+def test_msh_binary_is_gmsh_22_binary_with_physical_tags(tmp_path):
+    import meshio
+
+    mesh, geometry = _named_two_squares()
+    write_mesh(mesh, tmp_path / "m.msh", geometry=geometry, msh_binary=True)
+    raw = (tmp_path / "m.msh").read_bytes()
+    assert raw.startswith(b"$MeshFormat\n2.2 1 8\n\x01\x00\x00\x00\n$EndMeshFormat\n"
+                          + NAMED_GROUPS)
+    data = meshio.read(tmp_path / "m.msh")
+    assert [block.type for block in data.cells] == ["triangle", "line"]
+    for key in ("gmsh:physical", "gmsh:geometrical"):
+        np.testing.assert_array_equal(data.cell_data[key][0], mesh.regions)
+        np.testing.assert_array_equal(data.cell_data[key][1], mesh.segment_markers)
+    assert data.field_data["drain"].tolist() == [2, 1]
+
+
+@pytest.mark.parametrize("binary", [False, True], ids=["ASCII", "binary"])
+def test_msh_41_puts_the_physical_tags_on_entities(tmp_path, binary):
+    import meshio
+
+    mesh, geometry = _named_two_squares()
+    write_mesh(mesh, tmp_path / "m.msh", geometry=geometry, msh_version="4.1",
+               msh_binary=binary)
+    raw = (tmp_path / "m.msh").read_bytes()
+    assert raw.startswith(f"$MeshFormat\n4.1 {int(binary)} 8\n".encode())
+    assert NAMED_GROUPS in raw
+    if not binary:
+        # No points, 5 curves (one per marker), 2 surfaces (one per region), each carrying
+        # its physical tag and a bounding box.
+        assert (b"$Entities\n0 5 2 0\n1 0.0 0.0 0.0 2.0 0.0 0.0 1 1 0\n" in raw
+                and b"\n1 0.0 0.0 0.0 1.0 1.0 0.0 1 3 0\n2 1.0 0.0 0.0 2.0 1.0 0.0 1 4 0\n"
+                in raw)
+    data = meshio.read(tmp_path / "m.msh")
+    regions = np.concatenate([data.cell_data["gmsh:physical"][k]
+                              for k, b in enumerate(data.cells) if b.type == "triangle"])
+    markers = np.concatenate([data.cell_data["gmsh:physical"][k]
+                              for k, b in enumerate(data.cells) if b.type == "line"])
+    assert sorted(regions.tolist()) == sorted(mesh.regions.tolist())
+    assert sorted(markers.tolist()) == sorted(mesh.segment_markers.tolist())
+    assert data.field_data["oxide"].tolist() == [4, 2]
+
+
+@pytest.mark.parametrize("flavour", MSH_FLAVOURS)
+@pytest.mark.parametrize("name", MESHES)
+def test_every_msh_flavour_round_trips(tmp_path, name, flavour):
+    version, binary = MSH_FLAVOURS[flavour]
+    mesh = MESHES[name]()
+    point_data = _point_data(mesh)
+    path = tmp_path / "m.msh"
+    write_mesh(mesh, path, point_data=point_data, msh_version=version, msh_binary=binary)
+    got, data = read_mesh_with_data(path)
+    check_mesh(got)
+    np.testing.assert_array_equal(got.points, mesh.points)
+    np.testing.assert_array_equal(got.vertex_markers, mesh.vertex_markers)
+    # 4.1 groups the triangles by region: compare them as sets.
+    assert _triangle_set(got) == _triangle_set(mesh)
+    assert _segment_set(got.points, got.segments, got.segment_markers) == _segment_set(
+        mesh.points, mesh.segments, mesh.segment_markers)
+    for key, values in point_data.items():
+        np.testing.assert_array_equal(data[key], values)
+    assert got.region_names == {r: f"region_{r}" for r in set(mesh.regions.tolist())}
+    assert got.marker_names == {m: f"boundary_{m}" for m in set(mesh.segment_markers.tolist())}
+
+
+def _triangle_set(mesh) -> set:
+    return {(tuple(sorted(map(tuple, mesh.points[t].tolist()))), int(r))
+            for t, r in zip(mesh.triangles, mesh.regions, strict=True)}
+
+
+@pytest.mark.parametrize("flavour", MSH_FLAVOURS)
+def test_msh_coordinates_read_back_bit_for_bit(tmp_path, flavour):
+    """Every double our ASCII writer prints reads back as itself: awkward values (subnormals,
+    the largest double, minus zero, values next to powers of two and ten, 17-digit ones)."""
+    version, binary = MSH_FLAVOURS[flavour]
+    rng = np.random.default_rng(3)
+    bits = rng.integers(0, 2**64 - 1, 3000, dtype=np.uint64, endpoint=True)
+    awkward = bits.view(np.float64)
+    awkward = awkward[np.isfinite(awkward)]
+    special = np.array([0.0, -0.0, 5e-324, 2.2250738585072014e-308, 1.7976931348623157e308,
+                        0.1, 1 / 3, 1e16, 9.999999999999999e22, 1e23, 1e-5, 9.99999e-6,
+                        2.0**-1022, 2.0**52, 2.0**53 + 2, 123456789.125])
+    with np.errstate(over="ignore"):  # past the largest double: inf, dropped below
+        values = np.concatenate([awkward, special, np.nextafter(special, np.inf),
+                                 np.nextafter(special, -np.inf), rng.random(3000)])
+    values = values[np.isfinite(values)]
+    mesh = _two_squares()
+    path = tmp_path / "m.msh"
+    point_data = {f"v{k}": values[k::6][:6] for k in range(6)
+                  if len(values[k::6]) >= 6}
+    write_mesh(mesh, path, point_data=point_data, msh_version=version, msh_binary=binary)
+    _, data = read_mesh_with_data(path)
+    for key, expected in point_data.items():
+        assert data[key].tobytes() == expected.tobytes(), key
+    import meshio
+
+    read = meshio.read(path)
+    for key, expected in point_data.items():
+        assert np.asarray(read.point_data[key]).reshape(-1).tobytes() == expected.tobytes()
+
+
+def test_ascii_doubles_read_back_bit_for_bit_in_bulk():
+    """The formatter itself, on 200,000 doubles of every exponent, as Python reads them."""
+    from meshcore.io.gmsh import text_rows
+
+    rng = np.random.default_rng(11)
+    values = rng.integers(0, 2**64 - 1, 200_000, dtype=np.uint64, endpoint=True).view(
+        np.float64)
+    values = values[np.isfinite(values)]
+    values = np.concatenate([values, np.nextafter(values, 0), rng.random(50_000),
+                             np.round(rng.random(1000), 3), np.arange(-500, 500) * 0.25])
+    tokens = bytes(text_rows([values])).split()
+    back = np.array([float(token) for token in tokens])
+    assert back.tobytes() == values.tobytes()
+    # Short where a short decimal is exact: as Python's repr, but integers without ".0".
+    assert bytes(text_rows([np.array([0.1, 0.25, 3.0, -2.5e-7, 1e22, 1.5e300])])) == (
+        b"0.1\n0.25\n3\n-2.5e-07\n1e+22\n1.5e+300\n")
 
 
 def test_ele_as_triangles_own_loader_reads_it(tmp_path):
@@ -186,16 +329,26 @@ def test_a_failed_write_leaves_the_old_file_and_no_temporary(tmp_path, failure):
     assert os.listdir(tmp_path) == ["mesh.vtu"]
 
 
-def test_a_failing_meshio_write_leaves_nothing(tmp_path, monkeypatch):
-    """.msh goes through meshio (.vtu has its own writer: see test_io_vtu.py)."""
-    import meshio
+def test_a_failing_msh_write_leaves_nothing(tmp_path, monkeypatch):
+    """Our Gmsh writer, failing half-way through the file (.vtu: see test_io_vtu.py). It
+    replaced meshio's (issue 14), whose failure this test faked before."""
+    from meshcore.io import gmsh as gmsh_writer
 
-    def broken(path, *args, **kwargs):
-        with open(path, "wb") as handle:
-            handle.write(b"$MeshFormat partial")
-        raise OSError(28, "No space left on device")
+    class Full:
+        def __init__(self, path, mode):
+            self.handle = open(path, mode)
 
-    monkeypatch.setattr(meshio, "write", broken)
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            self.handle.close()
+
+        def writelines(self, pieces):
+            self.handle.write(b"$MeshFormat partial")
+            raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(gmsh_writer, "open", Full, raising=False)
     with pytest.raises(OSError):
         write_mesh(_two_squares(), tmp_path / "mesh.msh")
     assert not os.listdir(tmp_path)

@@ -106,7 +106,8 @@ def parse_vtu(path) -> tuple[ET.Element, dict[str, np.ndarray], dict[str, list[t
     arrays, blocks = {}, {}
     position = 0
     # The arrays follow one another in the appended data, in any order (ours: last first).
-    elements = list(root.iter("DataArray"))
+    # The field data (the names of the groups, issue 14) are inline, not appended.
+    elements = list(root.find("UnstructuredGrid/Piece").iter("DataArray"))
     for element in sorted(elements, key=lambda e: int(e.get("offset"))):
         assert element.get("format") == "appended"
         assert int(element.get("offset")) == position, element.get("Name")

@@ -8,7 +8,7 @@ import warnings
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
-from meshcheck import check_mesh, check_quality
+from meshcheck import check_mesh, check_min_edge, check_quality
 from strategies import loop, polygons
 
 from meshcore import Geometry, PointLimitError, mesh_geometry, triangulate
@@ -61,6 +61,7 @@ def test_random_polygons_with_interfaces_reach_30_degrees(case):
     mesh = mesh_geometry(geometry, min_angle=30, stats=False, max_points=200_000).mesh
     check_mesh(mesh, area=area, segments=seg_coords)
     check_quality(mesh, 30.0)
+    check_min_edge(mesh, geometry.vertices)
     assert len(np.unique(mesh.regions)) == n_regions
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
-from meshcheck import check_nonobtuse, check_quality
+from meshcheck import check_min_edge, check_nonobtuse, check_quality
 from strategies import loop, polygons
 
 from meshcore import Geometry, mesh_geometry
@@ -48,6 +48,7 @@ def test_random_polygons_with_interfaces_end_nonobtuse(case):
     mesh = mesh_geometry(geometry, min_angle=30, stats=False, max_points=200_000).mesh
     check_nonobtuse(mesh)
     check_quality(mesh, 30.0)
+    check_min_edge(mesh, geometry.vertices)
     assert mesh.area() == pytest.approx(area, rel=1e-9)
 
 

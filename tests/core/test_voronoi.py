@@ -1,10 +1,10 @@
 """meshcore.voronoi: circumcentres, point location, boundary Voronoi points, dual edges."""
 
-import time
 
 import numpy as np
 import pytest
 import triangle as tr
+from pywork import python_calls
 
 from meshcore import voronoi as vor
 
@@ -182,18 +182,24 @@ def test_constrained_edge_kinds():
 
 
 @pytest.mark.slow
-def test_100k_triangles_fast():
+def test_100k_triangles_without_python_work_per_triangle():
+    # Once a time bound (1 s), which a loaded machine can break: the Python work is counted
+    # instead. The per-triangle loops are compiled, so the count stays a few hundred calls
+    # whatever the mesh size; a Python loop over the triangles would make 100,000s.
     angle = np.linspace(0, 2 * np.pi, 400, endpoint=False)
     v = np.stack([np.cos(angle), np.sin(angle)], 1)
     s = np.stack([np.arange(400), (np.arange(400) + 1) % 400], 1)
     mesh = make_mesh(v, s, opts="pnq20a0.00003A")
     assert mesh.triangles.shape[0] > 8e4
     vor.boundary_centres(mesh)  # compile
-    start = time.perf_counter()
-    loc = vor.TriangleLocator(mesh.points, mesh.triangles)
-    loc.locate(vor.circumcentres(mesh.points, mesh.triangles))
-    bc = vor.boundary_centres(mesh, loc)
     vor.voronoi_edges(mesh)
-    elapsed = time.perf_counter() - start
-    assert elapsed < 1.0
+
+    def everything():
+        loc = vor.TriangleLocator(mesh.points, mesh.triangles)
+        loc.locate(vor.circumcentres(mesh.points, mesh.triangles))
+        vor.voronoi_edges(mesh)
+        return vor.boundary_centres(mesh, loc)
+
+    bc, calls = python_calls(everything)
+    assert calls < 5000, calls
     assert len(bc.triangles) >= 400

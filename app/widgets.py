@@ -1,0 +1,119 @@
+"""Small widgets: a number box that keeps what was typed, a label that elides with a tooltip.
+
+:class:`AreaBox` replaces a QDoubleSpinBox for an area limit: a spin box rounds to its decimals
+(``1e-9`` became 0, shown as "none") and reads an ``e`` as a stray character (``1e-9`` became
+19). This box accepts any positive number Python's ``float`` reads (``1e-9``, ``0.000000001``,
+``2.5E3``), shows it exactly as typed, reads an empty box or "none" as no limit, and refuses
+anything else visibly: the box turns red and ``invalid(reason)`` says why (the window puts it
+in the status bar); the last valid value stays in force until the text is valid again.
+"""
+
+from __future__ import annotations
+
+import math
+
+from PySide6 import QtCore, QtGui, QtWidgets
+
+NO_LIMIT_WORDS = ("", "none", "no limit", "-")
+INVALID_STYLE = "QLineEdit { background: #ffd6d6; border: 1px solid #d00000; }"
+
+
+def parse_area(text: str) -> float:
+    """The area a text stands for: 0.0 for no limit; ValueError with a reason otherwise."""
+    cleaned = text.strip()
+    if cleaned.lower() in NO_LIMIT_WORDS:
+        return 0.0
+    try:
+        value = float(cleaned)
+    except ValueError:
+        raise ValueError(f"{cleaned!r} is not a number (examples: 0.01, 1e-9, 2.5E3; "
+                         "empty or none: no limit)") from None
+    if not math.isfinite(value):
+        raise ValueError(f"{cleaned!r} is not a finite number")
+    if value < 0:
+        raise ValueError(f"{cleaned!r} is negative: an area limit must be positive "
+                         "(empty or none: no limit)")
+    if value == 0:
+        raise ValueError(f"{cleaned!r} is zero: an area limit must be positive "
+                         "(empty or none: no limit)")
+    return value
+
+
+class AreaBox(QtWidgets.QLineEdit):
+    """An area limit as typed. ``value()`` is the limit in force (0.0: none), ``error`` the
+    reason the text is refused (None when it is valid). Signals: ``valueChanged(float)`` when
+    the limit in force changes, ``invalid(str)`` when the text becomes invalid."""
+
+    valueChanged = QtCore.Signal(float)
+    invalid = QtCore.Signal(str)
+
+    def __init__(self, value: float = 0.0, parent=None):
+        super().__init__(parent)
+        self._value = 0.0
+        self.error: str | None = None
+        self.setPlaceholderText("none")
+        self.textChanged.connect(self._check)
+        self.setValue(value)
+
+    def value(self) -> float:
+        return self._value
+
+    def setValue(self, value: float) -> None:  # noqa: N802 - QDoubleSpinBox's name
+        value = float(value)
+        self.setText(_format(value) if value > 0 else "")
+
+    def _check(self, text: str) -> None:
+        try:
+            value = parse_area(text)
+        except ValueError as error:
+            self.error = str(error)
+            self.setStyleSheet(INVALID_STYLE)
+            self.setToolTip(f"Refused: {error}")
+            self.invalid.emit(f"Max area refused: {error}")
+            return
+        self.error = None
+        self.setStyleSheet("")
+        self.setToolTip("Largest triangle area, in any notation (0.01, 1e-9, 2.5E3); "
+                        "empty or none: no limit")
+        if value != self._value:
+            self._value = value
+            self.valueChanged.emit(value)
+
+
+def _format(value: float) -> str:
+    """The shortest text that reads back as the same float (repr), without a trailing .0."""
+    text = repr(value)
+    return text[:-2] if text.endswith(".0") else text
+
+
+class ElidedLabel(QtWidgets.QLabel):
+    """A one-line label that shows as much of its text as fits, ending in an ellipsis, with the
+    whole text in its tooltip. ``fullText()`` is the text set."""
+
+    def __init__(self, text: str = "", parent=None):
+        super().__init__(parent)
+        self._full = ""
+        self.setText(text)
+
+    def fullText(self) -> str:  # noqa: N802 - Qt's naming
+        return self._full
+
+    def setText(self, text: str) -> None:  # noqa: N802 - QLabel's name
+        self._full = text
+        self.setToolTip(text)
+        self._elide()
+
+    def _elide(self) -> None:
+        metrics = QtGui.QFontMetrics(self.font())
+        width = max(0, self.contentsRect().width())
+        super().setText(metrics.elidedText(self._full, QtCore.Qt.TextElideMode.ElideRight,
+                                           width) if width > 0 else self._full)
+
+    def resizeEvent(self, event) -> None:  # noqa: N802 - Qt's name
+        super().resizeEvent(event)
+        self._elide()
+
+    def minimumSizeHint(self) -> QtCore.QSize:  # noqa: N802 - Qt's name
+        # The text never asks for room: the status bar lays out once, not per message.
+        hint = super().minimumSizeHint()
+        return QtCore.QSize(0, hint.height())

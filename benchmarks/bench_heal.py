@@ -1,0 +1,119 @@
+"""Healing a damaged drawing of 1e5 segments: ours (meshcore.arrangement) against GEOS.
+
+The drawing is a map drawn as a soup of LINEs: an n x n grid of cells with jittered corners,
+every border a separate LINE in random order and direction, with the damage real drawings
+have: one border in 200 drawn twice, one in 500 missing its end by a gap of 1e-5 of the size,
+one in 1000 drawn again as a zero-length LINE, and one corner in 200 drawn off by a hair
+(1e-9 of the size) in some of the borders that end there (merged back, as rounding).
+
+Ours: ``arrange(entities)``, everything that makes the geometry (merging, gap closing,
+noding, faces by a constrained Delaunay triangulation, materials, markers), warm (every kernel
+run once first). The peer: GEOS through shapely 2, ``node`` then ``polygonize`` of the same
+lines (what a GIS does to assemble cells; it closes no gaps and assigns nothing). Best of
+``--reps``, alternating. No thresholds: this prints numbers.
+
+Run: ``.venv/bin/python benchmarks/bench_heal.py [--reps 3] [--sizes 1e4,1e5]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+import numpy as np
+
+
+def damaged_map(n_segments: int, seed: int = 0):
+    """LINE endpoints (m, 2, 2) of a damaged map with about ``n_segments`` borders."""
+    rng = np.random.default_rng(seed)
+    n = max(2, int(round((n_segments / 2) ** 0.5)))
+    corners = np.stack(np.meshgrid(np.arange(n + 1.0), np.arange(n + 1.0), indexing="ij"),
+                       axis=-1)
+    corners[1:-1, 1:-1] += rng.uniform(-0.3, 0.3, (n - 1, n - 1, 2))
+    size = n * np.sqrt(2)
+    hair = rng.random((n + 1, n + 1)) < 1 / 200
+    hair[[0, -1], :] = hair[:, [0, -1]] = False
+    shifted = corners.copy()
+    shifted[hair] += 1e-9 * size
+    lines = []
+    for i in range(n + 1):
+        for j in range(n + 1):
+            if i < n:
+                lines.append((corners[i, j], shifted[i + 1, j]))
+            if j < n:
+                lines.append((shifted[i, j], corners[i, j + 1]))
+    lines = np.array(lines)
+    k = len(lines)
+    extra = [lines[rng.random(k) < 1 / 200]]                      # drawn twice
+    gap = rng.random(k) < 1 / 500
+    lines[gap, 1] += (lines[gap, 0] - lines[gap, 1]) * (1e-5 * size
+                                                      / np.linalg.norm(lines[gap, 1]
+                                                                       - lines[gap, 0],
+                                                                       axis=1))[:, None]
+    zero = lines[rng.random(k) < 1 / 1000][:, [0, 0]]
+    extra.append(zero)
+    lines = np.concatenate([lines, *extra])
+    flip = rng.random(len(lines)) < 0.5
+    lines[flip] = lines[flip][:, ::-1]
+    return lines[rng.permutation(len(lines))]
+
+
+def ours(lines):
+    from meshcore.arrangement import Entity, arrange
+
+    entities = [Entity(line, False, "map", f"LINE {k}") for k, line in enumerate(lines)]
+    return arrange(entities)
+
+
+def geos(lines):
+    import shapely
+
+    noded = shapely.node(shapely.multilinestrings(shapely.linestrings(lines)))
+    return shapely.polygonize(list(shapely.get_parts(noded)))
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--reps", type=int, default=3)
+    parser.add_argument("--sizes", default="1e4,1e5")
+    args = parser.parse_args(argv)
+    sizes = [int(float(s)) for s in args.sizes.split(",")]
+    ours(damaged_map(200))   # warm: load every kernel
+    rows = []
+    for size in sizes:
+        lines = damaged_map(size)
+        best_ours = best_geos = np.inf
+        result = cells = None
+        for rep in range(args.reps):
+            for who in ((0, 1) if rep % 2 == 0 else (1, 0)):
+                started = time.perf_counter()
+                if who == 0:
+                    result = ours(lines)
+                    best_ours = min(best_ours, time.perf_counter() - started)
+                else:
+                    cells = geos(lines)
+                    best_geos = min(best_geos, time.perf_counter() - started)
+        kinds: dict[str, int] = {}
+        for repair in result.repairs:
+            if not repair.message.startswith("... and "):
+                kinds[repair.kind] = kinds.get(repair.kind, 0) + 1
+        rows.append((size, len(lines), best_ours, best_geos, len(result.geometry.region_points),
+                     len(result.geometry.segments), len(cells.geoms), kinds))
+    print("### Healing a damaged LINE-soup map (bench_heal.py)\n")
+    print("Ours: `meshcore.arrangement.arrange` (merge, close gaps, node, faces, materials, "
+          "markers); GEOS: shapely `node` + `polygonize` of the same lines. Best of "
+          f"{args.reps}, warm, alternating in one process. Ratio below 1: we are faster.\n")
+    print("| borders | LINEs | ours (s) | GEOS node+polygonize (s) | ratio | regions ours | "
+          "segments ours | cells GEOS | repairs reported (first 50 of a kind) |")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---|")
+    for size, n_lines, t_ours, t_geos, regions, segments, n_cells, kinds in rows:
+        listed = ", ".join(f"{k} {v}" for k, v in sorted(kinds.items()))
+        print(f"| {size:,} | {n_lines:,} | {t_ours:.3f} | {t_geos:.3f} | "
+              f"**{t_ours / t_geos:.2f}** | {regions:,} | {segments:,} | {n_cells:,} | "
+              f"{listed} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

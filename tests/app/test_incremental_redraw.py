@@ -1,0 +1,261 @@
+"""The redraw after a step covers only what the step changed (issue 15): it must give the same
+data and the same pixels as drawing the whole mesh afresh, after steps, Play and Back."""
+
+import re
+import time
+
+import numpy as np
+import pytest
+from PySide6 import QtCore
+
+from app.mesh_data import MeshChange, MeshData
+from meshcore import quality
+from meshcore.cdt import build_cdt
+from meshcore.examples import example_path
+from meshcore.io import read_geometry
+from meshcore.refine import Refiner
+
+ROW_ARRAYS = ("points", "triangles", "twins", "regions", "edge_markers", "neighbors",
+              "angles", "min_angles", "max_angles", "small_angle_mask",
+              "boundary_obtuse_mask", "interface_obtuse_mask", "_obtuse_opposite")
+RASTER_LAYERS = ("fill-region", "fill-quality", "small-angles", "mesh")
+
+
+def full_data(mesh, threshold=30.0):
+    data = MeshData(mesh.copy(), threshold)
+    for name in ("small_angle_mask", "boundary_obtuse_mask", "interface_obtuse_mask",
+                 "constrained", "boundary_centres", "region_ids", "max_angles"):
+        getattr(data, name)
+    return data
+
+
+def assert_same_data(derived, fresh):
+    for name in ROW_ARRAYS:
+        a, b = getattr(derived, name), getattr(fresh, name)
+        assert a.shape == b.shape and a.dtype == b.dtype, name
+        np.testing.assert_array_equal(a, b, err_msg=name)
+    for a, b in zip(derived.constrained, fresh.constrained, strict=True):
+        np.testing.assert_array_equal(a, b)
+    for name in ("triangles", "centres", "inside_triangle_mask", "inside_region_mask",
+                 "classes"):
+        np.testing.assert_array_equal(getattr(derived.boundary_centres, name),
+                                      getattr(fresh.boundary_centres, name), err_msg=name)
+    np.testing.assert_array_equal(derived.region_ids, fresh.region_ids)
+    np.testing.assert_array_equal(derived.edges, fresh.edges)
+
+
+@pytest.mark.parametrize("name", ["circles", "spiral"])
+def test_mesh_data_after_steps_and_backs_equals_a_fresh_one(name):
+    refiner = Refiner(build_cdt(read_geometry(example_path(name))), max_area=0.05)
+    refiner.run_steps(20)
+    data = full_data(refiner.mesh)
+    data.key = refiner.n_inserted
+    undo = []
+    for i in range(250):
+        event = refiner.step()
+        if event is None:
+            break
+        undo.append(np.asarray(event["new_triangles"]))
+        data = MeshData.after_change(data, refiner.mesh.copy(), MeshChange(
+            refiner.n_inserted - 1, refiner.n_inserted, undo[-1]))
+        assert data.changed_from is not None  # patched, not rebuilt
+        if i % 50 == 0:
+            assert_same_data(data, full_data(refiner.mesh))
+            for angle in (30.0, 20.0):
+                assert data.stage_row(angle) == quality.stage_row(refiner.mesh, angle)
+    assert_same_data(data, full_data(refiner.mesh))
+    for _ in range(30):
+        refiner.back()
+        data = MeshData.after_change(data, refiner.mesh.copy(), MeshChange(
+            refiner.n_inserted + 1, refiner.n_inserted, undo.pop()))
+        assert data.changed_from is not None
+        assert_same_data(data, full_data(refiner.mesh))
+        assert data.stage_row(30.0) == quality.stage_row(refiner.mesh, 30.0)
+
+
+def test_change_from_another_state_builds_afresh():
+    refiner = Refiner(build_cdt(read_geometry(example_path("circles"))), max_area=0.05)
+    data = full_data(refiner.mesh)
+    data.key = "somewhere else"
+    event = refiner.step()
+    derived = MeshData.after_change(data, refiner.mesh.copy(), MeshChange(
+        0, 1, np.asarray(event["new_triangles"])))
+    assert derived.changed_from is None and derived.key == 1
+    assert_same_data(derived, full_data(refiner.mesh))
+
+
+def repaint(window):
+    window.canvas.viewport().repaint()
+    QtCore.QCoreApplication.processEvents()
+
+
+def layer_images(window):
+    layers = window.layers
+    items = {"fill-region": layers.region_item_raster, "fill-quality": layers.quality_item,
+             "small-angles": layers.small_item, "mesh": layers.mesh_item}
+    return {key: item.image().copy() for key, item in items.items()}
+
+
+def assert_same_as_full_redraw(window):
+    """The window's raster layers and layer data against a whole redraw of the same mesh."""
+    repaint(window)
+    shown = layer_images(window)
+    data = {key: dict(window.layers.layers[key].data) for key in
+            ("small-angles", "fill-quality", "boundary-obtuse", "interface-obtuse",
+             "constrained", "boundary-centres")}
+    edges = window.layers.layers["mesh"].data["edges"]
+    fresh = MeshData(window.mesh.copy(), window.mesh_data.angle_threshold)
+    window.layers.set_mesh(fresh, window.document.state)
+    repaint(window)
+    again = layer_images(window)
+    for key in RASTER_LAYERS:
+        assert shown[key].any(), key
+        np.testing.assert_array_equal(shown[key], again[key], err_msg=key)
+    for key, values in data.items():
+        now = window.layers.layers[key].data
+        assert set(now) == set(values), key
+        for name, value in values.items():
+            np.testing.assert_array_equal(np.asarray(value), np.asarray(now[name]),
+                                          err_msg=f"{key}: {name}")
+    np.testing.assert_array_equal(edges, window.layers.layers["mesh"].data["edges"])
+
+
+@pytest.fixture
+def stepping(window):
+    window.max_area_box.setValue(0.05)
+    window.min_angle_box.setValue(30.0)
+    assert window.open_example("circles")
+    for key in RASTER_LAYERS:
+        window.layers_panel.checkboxes[key].setChecked(True)
+    window.canvas.fit()
+    repaint(window)
+    return window
+
+
+def test_incremental_redraw_after_steps_and_back_is_the_full_redraw(stepping):
+    window = stepping
+    stepper = window.stepper
+    mesh_item = window.layers.mesh_item
+    for _ in range(5):
+        stepper.step()
+        repaint(window)
+    whole, partial = mesh_item.frames, mesh_item.partial_frames
+    for _ in range(40):
+        assert stepper.step() is not None
+        repaint(window)
+    # The steps redrew parts of the image, never the whole of it.
+    assert mesh_item.frames == whole and mesh_item.partial_frames >= partial + 40
+    assert window.mesh_data.changed_from is not None
+    assert_same_as_full_redraw(window)
+    for _ in range(3):
+        stepper.step()
+        repaint(window)
+    for _ in range(5):
+        assert stepper.back()
+        repaint(window)
+        assert window.mesh_data.changed_from is not None
+    assert mesh_item.partial_frames > partial + 40
+    assert_same_as_full_redraw(window)
+
+
+def test_zoom_redraws_whole_and_stays_exact(stepping):
+    window = stepping
+    stepper = window.stepper
+    for _ in range(10):
+        stepper.step()
+        repaint(window)
+    window.canvas.view_box.scaleBy((0.5, 0.5))
+    repaint(window)
+    frames = window.layers.mesh_item.frames
+    for _ in range(10):
+        stepper.step()
+        repaint(window)
+    assert window.layers.mesh_item.frames == frames
+    assert_same_as_full_redraw(window)
+
+
+def test_play_takes_several_steps_per_redraw_exactly(qtbot, stepping):
+    """Play catches up with its rate by taking a few steps before one redraw; that redraw
+    covers all their triangles."""
+    window = stepper_window = stepping
+    stepper = stepper_window.stepper
+    stepper.step()
+    start = stepper.refiner.n_inserted
+    assert stepper._steps(3) == 3
+    repaint(window)
+    assert stepper.refiner.n_inserted == start + 3
+    assert window.mesh_data.changed_from is not None
+    assert_same_as_full_redraw(window)
+    # Back undoes them one at a time, each redrawn from its own record.
+    for _ in range(3):
+        assert stepper.back()
+        repaint(window)
+        assert window.mesh_data.changed_from is not None
+    assert stepper.refiner.n_inserted == start
+    assert_same_as_full_redraw(window)
+
+
+def test_back_after_run_to_end_redraws_what_the_last_step_changed(qtbot, stepping):
+    window = stepping
+    stepper = window.stepper
+    stepper.run_to_end()
+    qtbot.waitUntil(lambda: not stepper.busy, timeout=60000)
+    repaint(window)
+    end = stepper.refiner.n_inserted
+    assert end > 0 and stepper.refiner.peek() is None
+    assert stepper.back()
+    qtbot.waitUntil(lambda: not stepper.busy, timeout=60000)
+    assert stepper.refiner.n_inserted == end - 1
+    assert window.mesh_data.changed_from is not None
+    assert_same_as_full_redraw(window)
+    # The same mesh as a refiner stepped there directly.
+    direct = Refiner(build_cdt(window.document.state.to_geometry()), min_angle=30.0,
+                     max_area=0.05)
+    direct.run_steps(end - 1)
+    np.testing.assert_array_equal(direct.mesh.triangles, stepper.refiner.mesh.triangles)
+    np.testing.assert_array_equal(direct.mesh.points, stepper.refiner.mesh.points)
+
+
+def test_vector_export_draws_the_dense_layers_as_paths(stepping, tmp_path):
+    """An SVG export gets the rasterised layers as vector paths, not as an image."""
+    window = stepping
+    window.stepper.step()
+    path = tmp_path / "view.svg"
+    assert window.export_view(path)
+    text = path.read_text()
+    # Images only for the markers (sprites a few pixels wide), none the size of the view.
+    widths = [float(w) for w in re.findall(r'<image[^>]* width="([0-9.]+)"', text)]
+    assert all(w <= 64 for w in widths), widths
+    assert text.count("<path") > 10
+
+
+def test_gui_start_opens_the_example_once_the_kernels_are_loaded(qapp, monkeypatch):
+    """leppmesh gui: the window comes up at once and the example opens when app.warmup is
+    done (not before: the kernels would load in the GUI thread), ready to step."""
+    from types import SimpleNamespace
+
+    from app import main, warmup
+
+    seen = {}
+    earlier = {id(w) for w in qapp.topLevelWidgets()}
+
+    def event_loop():
+        window = next(w for w in qapp.topLevelWidgets()
+                      if type(w).__name__ == "MainWindow" and id(w) not in earlier)
+        seen["before"] = window.document.state.is_empty or warmup.done()
+        deadline = time.perf_counter() + 120
+        while window.stepper.refiner is None and time.perf_counter() < deadline:
+            qapp.processEvents(QtCore.QEventLoop.ProcessEventsFlag.AllEvents, 20)
+        seen["done"] = warmup.done()
+        seen["vertices"] = window.document.state.n_vertices
+        seen["stepping"] = window.stepper.refiner is not None
+        window.stepper.shutdown()
+        window.document.undo_stack.setClean()
+        window.close()
+        return 0
+
+    monkeypatch.setattr(qapp, "exec", event_loop)
+    assert main.run_gui(SimpleNamespace(example="spiral", open=None, steps=None,
+                                        screenshot=None, record=None, layers=None, view=None,
+                                        hover=None)) == 0
+    assert seen["before"] and seen["done"] and seen["stepping"] and seen["vertices"] > 0

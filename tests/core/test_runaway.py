@@ -1,0 +1,241 @@
+"""Runaway refinement is impossible, and no input gives an internal error (issue 13, part 1).
+
+Features closer than the snapping tolerance are snapped; refinement never makes an edge
+shorter than it (a target whose point would is left alone and reported); an input whose
+features alone need more vertices than the cap stops before refining, with one line naming
+the two closest features; a cap reached in the loop names them too.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import math
+import os
+import tempfile
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from meshcheck import check_mesh
+
+from meshcore import Geometry, mesh_geometry
+from meshcore.cdt import build_cdt
+from meshcore.cli import main
+from meshcore.errors import PointLimitError
+from meshcore.geometry import SNAP_DEFAULT, snap_distance
+from meshcore.io import read_mesh
+from meshcore.refine import VERTICES_PER_LFS_AREA, estimated_vertices
+
+
+def run(*args) -> tuple[int, str]:
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        code = main(list(args))
+    return code, err.getvalue()
+
+
+def poly_text(vertices, segments, holes=()) -> str:
+    lines = [f"{len(vertices)} 2 0 0"]
+    lines += [f"{i + 1} {x!r} {y!r}" for i, (x, y) in enumerate(vertices)]
+    lines.append(f"{len(segments)} 0")
+    lines += [f"{i + 1} {a + 1} {b + 1}" for i, (a, b) in enumerate(segments)]
+    lines.append(f"{len(holes)}")
+    lines += [f"{i + 1} {x!r} {y!r}" for i, (x, y) in enumerate(holes)]
+    return "\n".join(lines) + "\n"
+
+
+SQUARE = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]
+LOOP = [(0, 1), (1, 2), (2, 3), (3, 0)]
+
+
+def edge_lengths(mesh) -> np.ndarray:
+    p, t = mesh.points, mesh.triangles
+    e = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+    return np.hypot(*(p[e[:, 0]] - p[e[:, 1]]).T)
+
+
+def parallel_gap(gap: float) -> Geometry:
+    """Two interfaces 0.8 long, ``gap`` apart: the mesh between them needs about 0.8 / gap
+    vertices."""
+    return Geometry(SQUARE + [(0.1, 0.5), (0.9, 0.5), (0.1, 0.5 + gap), (0.9, 0.5 + gap)],
+                    LOOP + [(4, 5), (6, 7)])
+
+
+def point_gap(gap: float) -> Geometry:
+    """An interface whose end is ``gap`` from the boundary edge x = 1."""
+    return Geometry(SQUARE + [(0.5, 0.5), (1.0 - gap, 0.3)], LOOP + [(4, 5)])
+
+
+@pytest.mark.parametrize("gap", [1e-9, 1e-7])
+def test_a_point_feature_above_the_tolerance_is_refined_around(gap):
+    # A graded mesh around one small feature needs only about log(size / gap) rings.
+    result = mesh_geometry(point_gap(gap), stats=False)
+    check_mesh(result.mesh, area=1.0)
+    assert result.mesh.n_vertices < 5000
+    assert edge_lengths(result.mesh).min() >= snap_distance(np.array(SQUARE), SNAP_DEFAULT)
+
+
+@pytest.mark.parametrize("snap", [SNAP_DEFAULT, 0.0])
+def test_a_point_feature_below_the_tolerance_ends_with_a_valid_mesh(snap):
+    # 1e-13 of the size: snapped onto the boundary by default; kept with snap 0, where the
+    # refinement stops short of what rounding can resolve and says so.
+    result = mesh_geometry(point_gap(1e-13), stats=False, snap=snap)
+    check_mesh(result.mesh, area=1.0)
+    kinds = {r.kind for r in result.repairs}
+    if snap:
+        assert "vertex-on-segment" in kinds and edge_lengths(result.mesh).min() > 1e-3
+    else:
+        assert "unrefinable" in kinds, [r.message for r in result.repairs]
+        assert result.mesh.n_vertices < 5000
+
+
+@pytest.mark.parametrize("gap", [1e-9, 1e-13])
+def test_features_too_close_for_the_cap_stop_before_refining(tmp_path, gap):
+    path = tmp_path / "gap.poly"
+    geometry = parallel_gap(gap)
+    path.write_text(poly_text(geometry.vertices.tolist(), geometry.segments.tolist()))
+    output = tmp_path / "gap.vtu"
+    code, err = run("mesh", str(path), "-o", str(output), "--snap", "0")
+    assert code == 3, err
+    lines = [line for line in err.splitlines() if line.startswith("leppmesh:")
+             and "%" not in line]
+    assert len(lines) == 1, err
+    line = lines[0]
+    # The two features, by input number and line, how close, and where.
+    assert "vertex 4 (line 6) and vertex 6 (line 8)" in line, line
+    assert f"{gap:.3g} apart at (0.1, 0.5)" in line and "--max-points" in line, line
+    # Stopped before refining: what was written is the triangulation itself.
+    mesh = read_mesh(output)
+    assert mesh.n_vertices == build_cdt(geometry, snap=0).n_vertices
+    check_mesh(mesh)
+
+
+def test_the_estimate_stays_below_what_refinement_makes():
+    # The up-front refusal only fires when the cap cannot hold the mesh: the estimate is a
+    # fraction of the real count on these inputs.
+    for geometry in (parallel_gap(1e-2), parallel_gap(1e-3), point_gap(1e-6)):
+        cdt = build_cdt(geometry)
+        real = mesh_geometry(geometry, stats=False).mesh.n_vertices
+        assert estimated_vertices(cdt) < real
+        assert estimated_vertices(cdt) > 0.1 * VERTICES_PER_LFS_AREA * real
+
+
+def test_a_gap_that_fits_under_the_cap_is_meshed():
+    result = mesh_geometry(parallel_gap(1e-3), stats=False)
+    check_mesh(result.mesh, area=1.0)
+
+
+def test_a_cap_reached_in_the_loop_names_the_closest_features():
+    with pytest.raises(PointLimitError) as caught:
+        mesh_geometry(parallel_gap(1e-3), stats=False, max_points=1500)
+    message = str(caught.value)
+    assert "point cap of 1500" in message and "closest features" in message
+    assert "0.001 apart" in message
+    check_mesh(caught.value.mesh, area=1.0)
+
+
+def test_the_reported_runaway_stops_quickly_at_a_small_cap(tmp_path):
+    # The bow-tie whose square corner sits one ulp off the diagonal ran past ten million
+    # points; now it needs a few dozen, with snapping or without.
+    from test_snap import BOWTIE, BOWTIE_AREA, ULP_OFF
+
+    path = tmp_path / "bowtie.poly"
+    path.write_text(BOWTIE.format(x=ULP_OFF, y=5))
+    for snap in ("1e-10", "0"):
+        code, err = run("mesh", str(path), "-o", str(tmp_path / "b.vtu"), "--snap", snap,
+                        "--max-points", "2000")
+        assert code == 0, err
+        mesh = read_mesh(tmp_path / "b.vtu")
+        check_mesh(mesh, area=BOWTIE_AREA)
+        assert mesh.n_vertices < 2000
+
+
+# -- damaged geometry, thrown at the command line ---------------------------------------------
+
+
+def ulps(x: float, k: int) -> float:
+    for _ in range(abs(k)):
+        x = math.nextafter(x, math.inf if k > 0 else -math.inf)
+    return x
+
+
+@st.composite
+def damaged(draw):
+    """A polygon with a few kinds of damage: near-coincident points, points a few ulps onto
+    segments or onto each other, crossing segments, collinear overlaps, tiny features."""
+    n = draw(st.integers(3, 7))
+    angles = sorted(draw(st.lists(st.floats(0, 2 * math.pi), min_size=n, max_size=n,
+                                  unique=True)))
+    radii = draw(st.lists(st.floats(0.5, 1.0), min_size=n, max_size=n))
+    vertices = [(r * math.cos(a), r * math.sin(a)) for a, r in zip(angles, radii, strict=True)]
+    segments = [(i, (i + 1) % n) for i in range(n)]
+    for _ in range(draw(st.integers(1, 6))):
+        kind = draw(st.sampled_from(["near-point", "ulp-on-segment", "ulp-on-point",
+                                     "crossing", "overlap", "tiny-loop", "duplicate"]))
+        m = len(vertices)
+        if kind == "near-point":
+            base = vertices[draw(st.integers(0, m - 1))]
+            scale = 10.0 ** -draw(st.integers(7, 16))
+            vertices.append((base[0] + scale * draw(st.floats(-1, 1)),
+                             base[1] + scale * draw(st.floats(-1, 1))))
+            segments.append((m, draw(st.integers(0, m - 1))))
+        elif kind in ("ulp-on-segment", "overlap"):
+            a, b = segments[draw(st.integers(0, len(segments) - 1))]
+            pa, pb = vertices[a], vertices[b]
+            for _ in range(2 if kind == "overlap" else 1):
+                t = draw(st.floats(0.05, 0.95))
+                vertices.append((ulps(pa[0] + t * (pb[0] - pa[0]), draw(st.integers(-3, 3))),
+                                 ulps(pa[1] + t * (pb[1] - pa[1]), draw(st.integers(-3, 3)))))
+            if kind == "overlap":
+                segments.append((m, m + 1))
+            else:
+                segments.append((m, draw(st.integers(0, m - 1))))
+        elif kind == "ulp-on-point":
+            base = vertices[draw(st.integers(0, m - 1))]
+            vertices.append((ulps(base[0], draw(st.integers(-3, 3))),
+                             ulps(base[1], draw(st.integers(-3, 3)))))
+            segments.append((m, draw(st.integers(0, m - 1))))
+        elif kind == "crossing":
+            for _ in range(2):
+                vertices.append((draw(st.floats(-1.2, 1.2)), draw(st.floats(-1.2, 1.2))))
+            segments.append((m, m + 1))
+        elif kind == "tiny-loop":
+            cx, cy = draw(st.floats(-0.5, 0.5)), draw(st.floats(-0.5, 0.5))
+            size = 10.0 ** -draw(st.integers(6, 15))
+            vertices += [(cx, cy), (cx + size, cy), (cx, cy + size)]
+            segments += [(m, m + 1), (m + 1, m + 2), (m + 2, m)]
+        else:
+            segments.append(segments[draw(st.integers(0, len(segments) - 1))])
+    # Segments joining a vertex to itself are refused by the reader (exit 2): keep some.
+    return vertices, segments
+
+
+@settings(max_examples=60, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(geometry=damaged(), snap=st.sampled_from([None, "0", "1e-6"]),
+       options=st.sampled_from([[], ["--min-angle", "0"], ["--no-nonobtuse"]]))
+def test_damaged_geometry_never_gives_an_internal_error(geometry, snap, options):
+    vertices, segments = geometry
+    with tempfile.TemporaryDirectory() as directory:
+        source = os.path.join(directory, "damaged.poly")
+        output = os.path.join(directory, "out.vtu")
+        with open(source, "w") as f:
+            f.write(poly_text(vertices, segments))
+        args = ["mesh", source, "-o", output, "--max-points", "1500", *options]
+        if snap is not None:
+            args += ["--snap", snap]
+        code, err = run(*args)
+        assert code in (0, 2, 3), err
+        assert "Traceback" not in err and "internal error" not in err, err
+        if code in (0, 3):
+            mesh = read_mesh(output)
+            check_mesh(mesh)
+            if snap is None:
+                # No repair nor refinement made an edge shorter than the tolerance (the
+                # input's own vertices are all at least that far apart once snapped).
+                tol = snap_distance(np.array(vertices), SNAP_DEFAULT)
+                assert edge_lengths(mesh).min() >= tol
+        else:
+            assert not os.path.exists(output)
