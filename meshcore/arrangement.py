@@ -13,15 +13,18 @@ bounding-box diagonal) are one vertex: the earliest in the drawing stays where i
 later ones move onto it. A vertex closer than that to an edge splits the edge there; crossing
 points within it of a vertex, or of each other, are that vertex. An open end that meets
 nothing is joined to the nearest other vertex within ``gap`` (default :data:`GAP_TOLERANCE`,
-1e-4 of the diagonal): lines whose ends almost meet close into loops.
+1e-4 of the diagonal): lines whose ends almost meet close into loops. Ends are joined in
+drawing order; an end that an earlier one was joined onto meets it, and stays.
 
 **Dropped.** An entity whose points all merge into one (zero length), and an entity that
 repeats an earlier one with the same label (the same points, in either direction).
 
 **Noding.** Edges are split where they cross (each other, or their own entity) and where a
 vertex lies on them, so that what is left is a planar straight-line graph: candidate pairs
-come from GEOS's STRtree (through shapely), crossings are decided with the exact predicates
-(:mod:`meshcore.predicates`).
+come from a spatial hash (or GEOS's STRtree, through shapely, where the hash would do much
+more work than it finds), crossings are decided with the exact predicates
+(:mod:`meshcore.predicates`). Everything is done on arrays of all the entities at once:
+a drawing of 1e5 LINEs is healed in about a second (benchmarks/bench_heal.py).
 
 **Faces.** Every bounded face of the arrangement is meshed (or is a hole). Its material comes
 from the *shapes* that cover it: each closed entity (a self-crossing one made valid by GEOS:
@@ -128,6 +131,15 @@ class _Report:
                                           float(point[1]),
                                           entity.line if entity is not None else None))
 
+    def add_each(self, kind: str, items, repair) -> None:
+        """Count a repair of ``kind`` for each of ``items``, and make the message (``repair``
+        of the item: entity, message, point) only for those that will be listed."""
+        items = np.asarray(items).tolist()
+        room = max(0, MAX_REPORTS_PER_KIND - self.counts.get(kind, 0))
+        for item in items[:room]:
+            self.add(kind, *repair(item))
+        self.counts[kind] = self.counts.get(kind, 0) + len(items) - min(room, len(items))
+
     def finish(self) -> list[DrawingRepair]:
         for kind, count in self.counts.items():
             if count > MAX_REPORTS_PER_KIND:
@@ -152,16 +164,19 @@ def merge_points(points: np.ndarray, tolerance: float) -> tuple[np.ndarray, np.n
     a clean drawing keeps its coordinates exactly.
     """
 
-    points = np.asarray(points, np.float64).reshape(-1, 2) + 0.0   # -0.0 is 0.0
-    if not len(points):
+    points = np.ascontiguousarray(np.asarray(points, np.float64).reshape(-1, 2) + 0.0)
+    if not len(points):                                        # (+ 0.0: -0.0 is 0.0)
         return points.copy(), np.zeros(0, np.int64)
-    unique, first, inverse = np.unique(points, axis=0, return_index=True, return_inverse=True)
+    # The distinct points, as complex numbers: one sort of 1-D keys, where np.unique with
+    # axis=0 sorts rows through a structured view, three times slower.
+    _, first, inverse = np.unique(points.view(np.complex128).reshape(-1), return_index=True,
+                                  return_inverse=True)
     inverse = inverse.reshape(-1)
     # Number the distinct points in order of first appearance.
     order = np.argsort(first, kind="stable")
     rank = np.empty(len(order), np.int64)
     rank[order] = np.arange(len(order))
-    unique = unique[order]
+    unique = points[first[order]]
     inverse = rank[inverse]
     label = np.arange(len(unique))
     if tolerance > 0 and len(unique) > 1:
@@ -170,6 +185,14 @@ def merge_points(points: np.ndarray, tolerance: float) -> tuple[np.ndarray, np.n
     # Each group's vertex is its earliest point (the smallest rank, which is the label).
     groups, vertex_of = np.unique(label, return_inverse=True)
     return unique[groups], vertex_of.reshape(-1)[inverse]
+
+
+def _runs(first: np.ndarray, count: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For runs ``first[r] .. first[r] + count[r] - 1``: the run of each member, and the
+    member (``first[run] + offset``)."""
+    run = np.repeat(np.arange(len(count)), count)
+    offset = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
+    return run, np.repeat(first, count) + offset
 
 
 def _near_pairs(points: np.ndarray, tolerance: float) -> tuple[np.ndarray, np.ndarray]:
@@ -196,12 +219,12 @@ def _near_pairs(points: np.ndarray, tolerance: float) -> tuple[np.ndarray, np.nd
     sorted_key = key[order]
     found_i, found_j = [], []
     for dx, dy in ((0, 0), (0, 1), (1, -1), (1, 0), (1, 1)):
-        target = key + dx * width + dy
+        # Looked up in sorted order: the bisections then walk the keys in one direction.
+        target = sorted_key + (dx * width + dy)
         first = np.searchsorted(sorted_key, target, "left")
         count = np.searchsorted(sorted_key, target, "right") - first
-        i = np.repeat(np.arange(len(points)), count)
-        offset = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
-        j = order[np.repeat(first, count) + offset]
+        i, j = _runs(first, count)
+        i, j = order[i], order[j]
         if dx == dy == 0:
             keep = i < j
             i, j = i[keep], j[keep]
@@ -214,74 +237,177 @@ def _near_pairs(points: np.ndarray, tolerance: float) -> tuple[np.ndarray, np.nd
     return np.minimum(i, j), np.maximum(i, j)
 
 
+def _points_within(queries: np.ndarray, points: np.ndarray, distance: float):
+    """The pairs (query, point) at most ``distance`` apart, and that distance.
+
+    The points in cells ``distance`` wide, sorted by cell: a query's partners lie in its
+    cell or the eight around it. When the cells would be too many to number, GEOS's STRtree
+    finds the candidates instead.
+    """
+    origin = points.min(axis=0) - distance
+    extent = (points.max(axis=0) - origin) / distance
+    if not (extent < 2.0**30).all():
+        import shapely
+
+        q, j = shapely.STRtree(shapely.points(points)).query(
+            _boxes(queries - distance, queries + distance))
+    else:
+        width = int(extent[1]) + 3
+        cell = np.floor((points - origin) / distance).astype(np.int64)
+        key = cell[:, 0] * width + cell[:, 1]
+        order = np.argsort(key, kind="stable")
+        sorted_key = key[order]
+        cell = np.floor((queries - origin) / distance).astype(np.int64)
+        query_key = cell[:, 0] * width + cell[:, 1]
+        found_q, found_j = [], []
+        for dx in (-1, 0, 1):
+            for dy in (-1, 0, 1):
+                target = query_key + (dx * width + dy)
+                first = np.searchsorted(sorted_key, target, "left")
+                count = np.searchsorted(sorted_key, target, "right") - first
+                q, j = _runs(first, count)
+                found_q.append(q)
+                found_j.append(order[j])
+        q, j = np.concatenate(found_q), np.concatenate(found_j)
+    d = np.hypot(*(points[j] - queries[q]).T)
+    near = d <= distance
+    return q[near], j[near], d[near]
+
+
 class _Grid:
-    """Square cells over the plane, for finding boxes that overlap and points in boxes
-    with array operations (a spatial hash): each box is entered in every cell it covers."""
+    """Boxes (closed, axis-aligned), and the queries the noding makes of them: which pairs
+    overlap, which meet other boxes, which hold given points.
+
+    A spatial hash answers with array operations: square cells as wide as the median box,
+    each box entered in every cell it covers. Where that would do much more work than it
+    finds (boxes far bigger than the cells: long diagonal edges among many short ones; or
+    many boxes crowded in a few cells: a dense detail in a sparse drawing), GEOS's STRtree
+    answers instead, which takes O(log n) per box wherever the boxes lie.
+    """
+
+    # Work (entries, candidate pairs) allowed per box before the tree answers instead.
+    WORK_PER_BOX = 32
 
     def __init__(self, lo: np.ndarray, hi: np.ndarray):
-        size = np.max(hi - lo, axis=1)
+        self.lo, self.hi = lo, hi
+        self.x0, self.y0 = np.ascontiguousarray(lo[:, 0]), np.ascontiguousarray(lo[:, 1])
+        self.x1, self.y1 = np.ascontiguousarray(hi[:, 0]), np.ascontiguousarray(hi[:, 1])
+        self._tree = None
+        size = np.maximum(self.x1 - self.x0, self.y1 - self.y0)
         self.cell = float(np.median(size)) if len(size) else 1.0
         extent = float(np.max(hi.max(axis=0) - lo.min(axis=0))) if len(lo) else 1.0
         if not self.cell > 0:
             self.cell = extent / max(1.0, np.sqrt(len(lo))) or 1.0
         self.origin = lo.min(axis=0) if len(lo) else np.zeros(2)
-        self.lo, self.hi = lo, hi
-        c0, c1 = self.cells(lo), self.cells(hi)
-        self.width = int(max(c1[:, 1].max(initial=0), 0)) + 2
-        nx, ny = c1[:, 0] - c0[:, 0] + 1, c1[:, 1] - c0[:, 1] + 1
+        self.cx0, self.cy0 = self._cell(self.x0, 0), self._cell(self.y0, 1)
+        cx1, cy1 = self._cell(self.x1, 0), self._cell(self.y1, 1)
+        self.width = int(cy1.max(initial=0)) + 2
+        self.top = (int(cx1.max(initial=0)), int(cy1.max(initial=0)))   # the last cells
+        nx, ny = cx1 - self.cx0 + 1, cy1 - self.cy0 + 1
         count = nx * ny
         self.n_entries = int(count.sum())
-        # Boxes far bigger than the cells (long diagonal edges among many short ones) would
-        # fill too many cells: then the caller asks GEOS's STRtree instead.
-        self.ok = self.n_entries <= 16 * len(lo) + 100_000
+        self.ok = self.n_entries <= self._budget(len(lo))
         if not self.ok:
             return
-        box = np.repeat(np.arange(len(lo)), count)
-        t = np.arange(self.n_entries) - np.repeat(np.cumsum(count) - count, count)
-        cx = c0[box, 0] + t % nx[box]
-        cy = c0[box, 1] + t // nx[box]
-        key = cx * self.width + cy
-        order = np.lexsort((box, key))
+        box, t = _runs(np.zeros(len(lo), np.int64), count)
+        key = (self.cx0[box] + t % nx[box]) * self.width + self.cy0[box] + t // nx[box]
+        order = np.argsort(key, kind="stable")     # by cell, then by box
         self.key, self.box = key[order], box[order]
 
+    def _budget(self, n: int) -> int:
+        return self.WORK_PER_BOX * (len(self.lo) + n) + 100_000
+
+    def _cell(self, coordinate: np.ndarray, axis: int) -> np.ndarray:
+        return np.floor((coordinate - self.origin[axis]) / self.cell).astype(np.int64)
+
     def cells(self, points: np.ndarray) -> np.ndarray:
-        return np.floor((points - self.origin) / self.cell).astype(np.int64)
+        return np.stack([self._cell(points[:, 0], 0), self._cell(points[:, 1], 1)], axis=1)
+
+    def tree(self):
+        import shapely
+
+        if self._tree is None:
+            self._tree = shapely.STRtree(_boxes(self.lo, self.hi))
+        return self._tree
+
+    def _meet(self, i: np.ndarray, x0, y0, x1, y1) -> np.ndarray:
+        """Whether box ``i[k]`` overlaps box (x0, y0, x1, y1)[k]."""
+        return ((self.x0[i] <= x1) & (x0 <= self.x1[i]) & (self.y0[i] <= y1)
+                & (y0 <= self.y1[i]))
 
     def overlapping(self) -> tuple[np.ndarray, np.ndarray]:
-        """The pairs i < j of boxes that overlap (closed boxes: touching counts)."""
-        key, box = self.key, self.box
-        start = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
-        size = np.diff(np.r_[start, len(key)])
-        group_end = np.repeat(start + size, size)
-        partners = group_end - np.arange(len(key)) - 1
-        first = np.repeat(np.arange(len(key)), partners)
-        offset = np.arange(int(partners.sum())) - np.repeat(np.cumsum(partners) - partners,
-                                                             partners)
-        second = first + 1 + offset
-        i, j = box[first], box[second]
-        lo, hi = self.lo, self.hi
-        # A pair shares several cells when both boxes are big: keep it in one, the cell of
-        # the corner where their overlap starts.
-        corner = self.cells(np.maximum(lo[i], lo[j]))
-        here = corner[:, 0] * self.width + corner[:, 1] == key[first]
-        i, j = i[here], j[here]
-        meet = ((lo[i] <= hi[j]) & (lo[j] <= hi[i])).all(axis=1)
-        i, j = i[meet], j[meet]
-        return np.minimum(i, j), np.maximum(i, j)
+        """The pairs i < j of boxes that overlap (touching counts)."""
+        if self.ok:
+            key, box = self.key, self.box
+            start = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
+            size = np.diff(np.r_[start, len(key)])
+            # Each entry pairs with the entries after it in its cell (boxes ascending).
+            partners = np.repeat(start + size, size) - np.arange(len(key)) - 1
+            if int(partners.sum()) <= self._budget(0):
+                first, second = _runs(np.arange(1, len(key) + 1), partners)
+                i, j = box[first], box[second]
+                # A pair shares several cells when both boxes are big: keep it in one, the
+                # cell of the corner where their overlap starts.
+                here = (np.maximum(self.cx0[i], self.cx0[j]) * self.width
+                        + np.maximum(self.cy0[i], self.cy0[j])) == key[first]
+                i, j = i[here], j[here]
+                meet = self._meet(i, self.x0[j], self.y0[j], self.x1[j], self.y1[j])
+                return i[meet], j[meet]
+        i, j = self.tree().query(_boxes(self.lo, self.hi))
+        keep = i < j
+        return i[keep], j[keep]
+
+    def meeting(self, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The pairs (query, box) of query boxes ``lo``-``hi`` and boxes that overlap."""
+        if not len(lo):
+            return np.zeros(0, np.int64), np.zeros(0, np.int64)
+        if self.ok:
+            qx0, qy0 = self._cell(lo[:, 0], 0), self._cell(lo[:, 1], 1)
+            c0x, c0y = np.maximum(qx0, 0), np.maximum(qy0, 0)
+            nx = np.maximum(np.minimum(self._cell(hi[:, 0], 0), self.top[0]) - c0x + 1, 0)
+            ny = np.maximum(np.minimum(self._cell(hi[:, 1], 1), self.top[1]) - c0y + 1, 0)
+            count = nx * ny
+            if int(count.sum()) <= self._budget(len(lo)):
+                query, t = _runs(np.zeros(len(lo), np.int64), count)
+                key = (c0x[query] + t % nx[query]) * self.width + c0y[query] + t // nx[query]
+                first = np.searchsorted(self.key, key, "left")
+                found = np.searchsorted(self.key, key, "right") - first
+                if int(found.sum()) <= self._budget(len(lo)):
+                    entry, member = _runs(first, found)
+                    q, b = query[entry], self.box[member]
+                    # Each pair once: in the cell where their overlap starts.
+                    here = (np.maximum(qx0[q], self.cx0[b]) * self.width
+                            + np.maximum(qy0[q], self.cy0[b])) == key[entry]
+                    q, b = q[here], b[here]
+                    meet = self._meet(b, lo[q, 0], lo[q, 1], hi[q, 0], hi[q, 1])
+                    return q[meet], b[meet]
+        q, b = self.tree().query(_boxes(lo, hi))
+        return q, b
 
     def containing(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The pairs (point, box) with the point in the (closed) box."""
-        c = self.cells(points)
-        inside = (c >= 0).all(axis=1) & (c[:, 1] < self.width)
-        key = np.where(inside, c[:, 0] * self.width + c[:, 1], -1)
-        first = np.searchsorted(self.key, key, "left")
-        count = np.where(inside, np.searchsorted(self.key, key, "right") - first, 0)
-        point = np.repeat(np.arange(len(points)), count)
-        offset = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
-        box = self.box[np.repeat(first, count) + offset]
-        p = points[point]
-        keep = ((self.lo[box] <= p) & (p <= self.hi[box])).all(axis=1)
-        return point[keep], box[keep]
+        if self.ok:
+            x, y = points[:, 0], points[:, 1]
+            cx, cy = self._cell(x, 0), self._cell(y, 1)
+            inside = (cx >= 0) & (cy >= 0) & (cy < self.width)
+            key = np.where(inside, cx * self.width + cy, -1)
+            first = np.searchsorted(self.key, key, "left")
+            count = np.where(inside, np.searchsorted(self.key, key, "right") - first, 0)
+            if int(count.sum()) <= self._budget(len(points)):
+                point, member = _runs(first, count)
+                box = self.box[member]
+                px, py = x[point], y[point]
+                keep = self._meet(box, px, py, px, py)
+                return point[keep], box[keep]
+        import shapely
+
+        return self.tree().query(shapely.points(points))
+
+
+def _boxes(lo: np.ndarray, hi: np.ndarray):
+    import shapely
+
+    return shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
 
 
 def _components(n: int, i: np.ndarray, j: np.ndarray) -> np.ndarray:
@@ -299,57 +425,46 @@ def _components(n: int, i: np.ndarray, j: np.ndarray) -> np.ndarray:
             return label
 
 
-# -- the chains of vertices of each entity ------------------------------------------------------
+# -- the chains of vertices of the entities -----------------------------------------------------
+#
+# All entities' chains are held together, flat: ``flat`` the vertex of each point, ``owner``
+# its entity (ascending: each entity's points in a run, in order), ``closed`` per entity.
 
-def _chains(chains, closed, ks) -> None:
-    """Each chain of ``ks`` without repeated vertices, in place: a chain whose last vertex is
-    its first is closed (and loses the repeat); a closed chain of fewer than three vertices
-    is open. Vectorised over all of them."""
-    ks = [k for k in ks if chains[k] is not None and len(chains[k])]
-    if not ks:
-        return
-    lengths = np.array([len(chains[k]) for k in ks])
-    flat = np.concatenate([chains[k] for k in ks])
-    owner = np.repeat(np.arange(len(ks)), lengths)
-    starts = np.concatenate([[0], np.cumsum(lengths)[:-1]])
+def _runs_of(owner: np.ndarray, n_entities: int) -> tuple[np.ndarray, np.ndarray]:
+    """The start and length of each entity's run in the flat chains."""
+    lengths = np.bincount(owner, minlength=n_entities)
+    return np.cumsum(lengths) - lengths, lengths
+
+
+def _clean_chains(flat, owner, closed):
+    """The chains without repeated vertices: a chain whose last vertex is its first is
+    closed (and loses the repeat); a closed chain of fewer than three vertices is open."""
     keep = np.ones(len(flat), bool)
     keep[1:] = (flat[1:] != flat[:-1]) | (owner[1:] != owner[:-1])
     flat, owner = flat[keep], owner[keep]
-    lengths = np.bincount(owner, minlength=len(ks))
-    starts = np.concatenate([[0], np.cumsum(lengths)[:-1]])
+    starts, lengths = _runs_of(owner, len(closed))
     last = starts + lengths - 1
-    loops = (lengths > 1) & (flat[starts] == flat[last])
+    loops = lengths > 1
+    loops[loops] = flat[starts[loops]] == flat[last[loops]]
     keep = np.ones(len(flat), bool)
     keep[last[loops]] = False
-    flat, owner = flat[keep], owner[keep]
-    lengths = np.bincount(owner, minlength=len(ks))
-    ends = np.cumsum(lengths)
-    for position, k in enumerate(ks):
-        chains[k] = flat[ends[position] - lengths[position]:ends[position]]
-        closed[k] = bool((closed[k] or loops[position]) and lengths[position] >= 3)
+    lengths = lengths - loops
+    return flat[keep], owner[keep], (closed | loops) & (lengths >= 3)
 
 
-def _edges_of(indices: np.ndarray, closed: bool) -> np.ndarray:
-    if closed:
-        return np.stack([indices, np.roll(indices, -1)], axis=1)
-    return np.stack([indices[:-1], indices[1:]], axis=1)
-
-
-def _all_edges(chains, closed, ks) -> tuple[np.ndarray, np.ndarray]:
-    """The edges (k, 2) of the chains of entities ``ks``, and the entity of each."""
-    if not ks:
-        return np.zeros((0, 2), np.int64), np.zeros(0, np.int64)
-    lengths = np.array([len(chains[k]) for k in ks])
-    is_closed = np.array([closed[k] for k in ks], bool)
-    flat = np.concatenate([chains[k] for k in ks])
-    entity = np.repeat(np.asarray(ks, np.int64), lengths)
-    starts = np.concatenate([[0], np.cumsum(lengths)[:-1]])
+def _chain_edges(flat, owner, closed, take=None) -> tuple[np.ndarray, np.ndarray]:
+    """The edges (k, 2) of the chains (of the entities where ``take``), and the entity of
+    each: a closed chain's last edge returns to its start."""
+    starts, lengths = _runs_of(owner, len(closed))
     following = np.arange(1, len(flat) + 1)
-    last = starts + lengths - 1
-    following[last] = starts          # a closed chain's last edge returns to its start
+    drawn = lengths > 0
+    last = (starts + lengths - 1)[drawn]
+    following[last] = starts[drawn]
     keep = np.ones(len(flat), bool)
-    keep[last[~is_closed]] = False
-    return np.stack([flat[keep], flat[following[keep]]], axis=1), entity[keep]
+    keep[last[~closed[drawn]]] = False
+    if take is not None:
+        keep &= take[owner]
+    return np.stack([flat[keep], flat[following[keep]]], axis=1), owner[keep]
 
 
 def _canonical(indices: np.ndarray, closed: bool) -> tuple:
@@ -360,6 +475,36 @@ def _canonical(indices: np.ndarray, closed: bool) -> tuple:
         backward = [forward[0]] + forward[1:][::-1]
         return ("closed", *min(forward, backward))
     return ("open", *min(seq, seq[::-1]))
+
+
+def _duplicates(flat, owner, closed, label_code, live) -> tuple[np.ndarray, np.ndarray]:
+    """The entities (among ``live``) that repeat an earlier one with the same label (the
+    same vertices, in either direction, from any start if closed), and the earlier one."""
+    starts, lengths = _runs_of(owner, len(closed))
+    # LINEs (two vertices, open), the bulk of a LINE soup, by sorting their keys.
+    line = np.flatnonzero(live & (lengths == 2) & ~closed)
+    a, b = flat[starts[line]], flat[starts[line] + 1]
+    lo, hi, code = np.minimum(a, b), np.maximum(a, b), label_code[line]
+    order = np.lexsort((line, hi, lo, code))
+    lo, hi, code = lo[order], hi[order], code[order]
+    same = np.zeros(len(order), bool)
+    same[1:] = (lo[1:] == lo[:-1]) & (hi[1:] == hi[:-1]) & (code[1:] == code[:-1])
+    group_start = np.maximum.accumulate(np.where(~same, np.arange(len(order)), 0))
+    repeats, of = [line[order][same]], [line[order][group_start][same]]
+    # The others one by one.
+    seen: dict[tuple, int] = {}
+    others_repeat, others_of = [], []
+    for k in np.flatnonzero(live & ((lengths > 2) | closed)).tolist():
+        key = (int(label_code[k]), *_canonical(flat[starts[k]:starts[k] + lengths[k]],
+                                               bool(closed[k])))
+        if key in seen:
+            others_repeat.append(k)
+            others_of.append(seen[key])
+        else:
+            seen[key] = k
+    repeats.append(np.array(others_repeat, np.int64))
+    of.append(np.array(others_of, np.int64))
+    return np.concatenate(repeats), np.concatenate(of)
 
 
 # -- noding -------------------------------------------------------------------------------------
@@ -391,51 +536,44 @@ def _node(vertices: np.ndarray, row_a: np.ndarray, row_b: np.ndarray, row_entity
 
     from .predicates import orient2d_many
 
-    reported_crossings: set[tuple[int, int]] = set()
-    reported_touches: set[tuple[int, int]] = set()
+    reported_crossings: list[np.ndarray] = []     # pairs of entities, as keys
+    reported_touches: list[np.ndarray] = []       # pairs (entity, vertex), as keys
     checked_keys = None        # the edges checked in the last round, as keys
     checked_vertices = 0       # the vertices checked against every edge in the last round
     for _ in range(MAX_NODING_ROUNDS):
         n = len(vertices)
         edges, edge_of_row = _unique_edges(row_a, row_b, n)
         keys = (edges[:, 0] << 31) | edges[:, 1]
-        # After the first round only what changed needs looking at: the new edges (pieces
-        # of split ones) against all, and the new vertices against all edges.
-        fresh = np.arange(len(edges)) if checked_keys is None else np.flatnonzero(
-            ~np.isin(keys, checked_keys))
         # The first entity drawing each edge, for the messages.
         first_entity = np.full(len(edges), np.iinfo(np.int64).max)
         np.minimum.at(first_entity, edge_of_row, row_entity)
         pa, pb = vertices[edges[:, 0]], vertices[edges[:, 1]]
+        lo, hi = np.minimum(pa, pb) - tolerance, np.maximum(pa, pb) + tolerance
         splits_edge, splits_vertex = [], []
-        # Candidates on a grid when it fits (a spatial hash, no geometry objects to make),
-        # else from GEOS's STRtree.
-        grid = _Grid(np.minimum(pa, pb) - tolerance, np.maximum(pa, pb) + tolerance)
-        is_fresh = np.zeros(len(edges), bool)
-        is_fresh[fresh] = True
-        if grid.ok:
-            lines = tree = None
-        else:
-            lines = shapely.linestrings(np.stack([pa, pb], axis=1))
-            tree = shapely.STRtree(lines)
-
-        # Proper crossings: the exact signs say that each edge has the other's ends on
-        # opposite sides.
-        if tree is None:
+        grid = _Grid(lo, hi)
+        if checked_keys is None:
+            # Every pair of edges whose boxes meet, every vertex in every box.
             i, j = grid.overlapping()
-            if checked_keys is not None:
-                keep = is_fresh[i] | is_fresh[j]
-                i, j = i[keep], j[keep]
-        elif checked_keys is None:
-            i, j = tree.query(lines)
-            keep = i < j
-            i, j = i[keep], j[keep]
+            v, e = grid.containing(vertices)
         else:
-            q, j = tree.query(lines[fresh])
+            # After the first round only what changed needs looking at: the new edges
+            # (pieces of split ones) against all, the new vertices against all edges, the
+            # old vertices against the new edges.
+            fresh = np.flatnonzero(~np.isin(keys, checked_keys))
+            q, j = grid.meeting(lo[fresh], hi[fresh])
             i = fresh[q]
             pair = np.unique(np.stack([np.minimum(i, j), np.maximum(i, j)], axis=1)[i != j],
                              axis=0)
             i, j = pair[:, 0], pair[:, 1]
+            v_new, e_all = grid.containing(vertices[checked_vertices:])
+            v_old, q = _Grid(lo[fresh], hi[fresh]).containing(vertices[:checked_vertices])
+            pair = np.unique(np.stack([np.concatenate([checked_vertices + v_new, v_old]),
+                                       np.concatenate([e_all, fresh[q]])], axis=1), axis=0)
+            v, e = pair[:, 0], pair[:, 1]
+        checked_keys, checked_vertices = np.sort(keys), n
+
+        # Proper crossings: the exact signs say that each edge has the other's ends on
+        # opposite sides.
         shared = ((edges[i, 0] == edges[j, 0]) | (edges[i, 0] == edges[j, 1])
                   | (edges[i, 1] == edges[j, 0]) | (edges[i, 1] == edges[j, 1]))
         i, j = i[~shared], j[~shared]
@@ -457,20 +595,10 @@ def _node(vertices: np.ndarray, row_a: np.ndarray, row_b: np.ndarray, row_entity
                 t = (w[:, 0] * d2[:, 1] - w[:, 1] * d2[:, 0]) / denominator
                 t = np.clip(t, 0.0, 1.0)
                 new_points = pa[ii] + t[:, None] * d1
-                for k in range(len(ii)):
-                    ea, eb = int(first_entity[ii[k]]), int(first_entity[jj[k]])
-                    pair = (min(ea, eb), max(ea, eb))
-                    if pair in reported_crossings:
-                        continue
-                    reported_crossings.add(pair)
-                    if ea == eb:
-                        report.add("self-crossing", entities[ea],
-                                   f"crosses itself at {_fmt(new_points[k])}: split there",
-                                   new_points[k])
-                    else:
-                        first, second = entities[pair[0]], entities[pair[1]]
-                        report.add("crossing", first, f"crosses {second.where} at "
-                                   f"{_fmt(new_points[k])}: both split there", new_points[k])
+                ea, eb = first_entity[ii], first_entity[jj]
+                fresh_pairs = _first_time(np.minimum(ea, eb), np.maximum(ea, eb),
+                                          reported_crossings)
+                _report_crossings(report, entities, ea, eb, new_points, fresh_pairs)
         # Crossing points near a vertex are that vertex; near each other, one vertex.
         cross_vertex = np.zeros(0, np.int64)
         if len(new_points):
@@ -489,39 +617,16 @@ def _node(vertices: np.ndarray, row_a: np.ndarray, row_b: np.ndarray, row_entity
             splits_vertex += [cross_vertex, cross_vertex]
 
         # Vertices on (or within the tolerance of) an edge they are not an end of.
-        if tree is None:
-            v, e = grid.containing(vertices[:n])
-            if checked_keys is not None:
-                keep = (v >= checked_vertices) | is_fresh[e]
-                v, e = v[keep], e[keep]
-            distance, _ = _segment_distance(vertices[v], pa[e], pb[e])
-            v, e = v[distance <= tolerance], e[distance <= tolerance]
-        elif checked_keys is None:
-            v, e = tree.query(shapely.points(vertices[:n]), predicate="dwithin",
-                              distance=tolerance)
-        else:
-            new_v = np.arange(checked_vertices, n)
-            q, e_new = tree.query(shapely.points(vertices[new_v]), predicate="dwithin",
-                                  distance=tolerance)
-            v_fresh, q2 = shapely.STRtree(lines[fresh]).query(
-                shapely.points(vertices[:n]), predicate="dwithin", distance=tolerance)
-            pair = np.unique(np.stack([np.concatenate([new_v[q], v_fresh]),
-                                       np.concatenate([e_new, fresh[q2]])], axis=1), axis=0)
-            v, e = pair[:, 0], pair[:, 1]
-        checked_keys, checked_vertices = np.sort(keys), n
         inner = (edges[e, 0] != v) & (edges[e, 1] != v)
         v, e = v[inner], e[inner]
+        distance, _ = _segment_distance(vertices[v], pa[e], pb[e])
+        v, e, distance = v[distance <= tolerance], e[distance <= tolerance], \
+            distance[distance <= tolerance]
         if len(v):
-            distance, _ = _segment_distance(vertices[v], pa[e], pb[e])
-            for k in np.flatnonzero(distance > noise):
-                ev = int(first_entity[e[k]])
-                pair = (ev, int(v[k]))
-                if pair in reported_touches:
-                    continue
-                reported_touches.add(pair)
-                report.add("vertex-near-edge", entities[ev],
-                           f"passes {distance[k]:.3g} from the vertex at "
-                           f"{_fmt(vertices[v[k]])}: split there", vertices[v[k]])
+            ev = first_entity[e]
+            far = np.flatnonzero(distance > noise)
+            far = far[_first_time(ev[far], v[far], reported_touches)]
+            _report_touches(report, entities, ev, v, vertices, distance, far)
             splits_edge.append(e)
             splits_vertex.append(v)
         if not splits_edge:
@@ -536,6 +641,40 @@ def _node(vertices: np.ndarray, row_a: np.ndarray, row_b: np.ndarray, row_entity
         edges, row_a, row_b, row_entity = _split(vertices, edges, edge_of_row, row_entity,
                                                  split_e, split_v)
     return vertices, row_a, row_b, row_entity
+
+
+def _report_crossings(report, entities, ea, eb, points, ks) -> None:
+    """Report crossing ``k`` of edges of entities ``ea[k]`` and ``eb[k]`` at ``points[k]``,
+    for each k of ``ks``."""
+    report.add_each("self-crossing", ks[ea[ks] == eb[ks]], lambda k: (
+        entities[int(ea[k])], f"crosses itself at {_fmt(points[k])}: split there", points[k]))
+
+    def crossing(k):
+        first, second = sorted((int(ea[k]), int(eb[k])))
+        return (entities[first], f"crosses {entities[second].where} at {_fmt(points[k])}: "
+                "both split there", points[k])
+
+    report.add_each("crossing", ks[ea[ks] != eb[ks]], crossing)
+
+
+def _report_touches(report, entities, edge_entity, v, vertices, distance, ks) -> None:
+    """Report vertex ``v[k]`` split into an edge of entity ``edge_entity[k]`` it misses by
+    ``distance[k]``, for each k of ``ks``."""
+    report.add_each("vertex-near-edge", ks, lambda k: (
+        entities[int(edge_entity[k])], f"passes {distance[k]:.3g} from the vertex at "
+        f"{_fmt(vertices[v[k]])}: split there", vertices[v[k]]))
+
+
+def _first_time(a: np.ndarray, b: np.ndarray, reported: list[np.ndarray]) -> np.ndarray:
+    """The positions of the pairs (a, b) not reported before (nor earlier in the arrays),
+    which are then recorded as reported: a pair is reported once."""
+    key = (a.astype(np.int64) << 32) | b.astype(np.int64)
+    _, first = np.unique(key, return_index=True)
+    first = np.sort(first)
+    if reported:
+        first = first[~np.isin(key[first], np.concatenate(reported))]
+    reported.append(key[first])
+    return first
 
 
 def _split(vertices, edges, edge_of_row, row_entity, split_e, split_v):
@@ -575,6 +714,21 @@ def _split(vertices, edges, edge_of_row, row_entity, split_e, split_v):
 
 # -- the arrangement --------------------------------------------------------------------------
 
+def _entity_points(entities: list[Entity]) -> tuple[np.ndarray, np.ndarray]:
+    """Every point of the entities, in order, (N, 2) float64, and how many each has."""
+    points = [e.points for e in entities]
+    try:     # at once, when each entity holds a (k, 2) array (or a list of pairs)
+        every = np.concatenate(points).astype(np.float64, copy=False)
+        counts = np.fromiter(map(len, points), np.int64, len(points))
+        if every.ndim == 2 and every.shape[1] == 2 and len(every) == counts.sum():
+            return np.ascontiguousarray(every), counts
+    except (ValueError, TypeError):
+        pass
+    coordinates = [np.asarray(p, np.float64).reshape(-1, 2) for p in points]
+    return (np.concatenate(coordinates),
+            np.fromiter(map(len, coordinates), np.int64, len(coordinates)))
+
+
 def arrange(entities: list[Entity], path: str | None = None, *, name: str = "",
             tolerance: float | None = None, gap: float | None = None) -> Arrangement:
     """The geometry of ``entities`` by the rules of this module, with its repairs.
@@ -585,14 +739,14 @@ def arrange(entities: list[Entity], path: str | None = None, *, name: str = "",
     report = _Report()
     if not entities:
         raise InputError("the drawing holds no lines, polylines, curves or shapes", path)
-    coordinates = [np.asarray(e.points, np.float64).reshape(-1, 2) for e in entities]
-    every = np.concatenate(coordinates) if coordinates else np.zeros((0, 2))
+    n_entities = len(entities)
+    every, counts = _entity_points(entities)
+    owner = np.repeat(np.arange(n_entities), counts)
     magnitude = np.abs(every)
     bad_rows = ~np.isfinite(every).all(axis=1)
     bad_rows |= ((magnitude > COORD_MAX) | ((magnitude > 0) & (magnitude < COORD_MIN))).any(
         axis=1)
     if bad_rows.any():
-        owner = np.repeat(np.arange(len(entities)), [len(xy) for xy in coordinates])
         entity = entities[int(owner[int(np.argmax(bad_rows))])]
         if not np.isfinite(every[bad_rows]).all():
             raise InputError(f"{entity.where} has a coordinate that is not a finite number",
@@ -600,197 +754,180 @@ def arrange(entities: list[Entity], path: str | None = None, *, name: str = "",
         raise InputError(f"{entity.where} has a coordinate out of range: coordinates must "
                          f"be 0 or between {COORD_MIN:g} and {COORD_MAX:g} in magnitude "
                          "(rescale the drawing)", path, entity.line)
-    drawn = [k for k, xy in enumerate(coordinates) if len(xy)]
-    if not drawn:
+    if not len(every):
         raise InputError("the drawing holds no points", path)
     diagonal = float(np.linalg.norm(every.max(axis=0) - every.min(axis=0)))
     if diagonal == 0:
-        raise InputError(f"{entities[drawn[0]].where} is a single point: the drawing has no "
-                         "extent", path, entities[drawn[0]].line)
+        first = entities[int(owner[0])]
+        raise InputError(f"{first.where} is a single point: the drawing has no extent", path,
+                         first.line)
     tolerance = MERGE_TOLERANCE * diagonal if tolerance is None else float(tolerance)
     gap = GAP_TOLERANCE * diagonal if gap is None else float(gap)
 
     vertices, index = merge_points(every, tolerance)
     moved = np.linalg.norm(every - vertices[index], axis=1)
-    chains: list[np.ndarray | None] = [None] * len(entities)
-    closed = [e.closed for e in entities]
-    counts = np.array([len(coordinates[k]) for k in drawn])
-    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
-    for k, start, count in zip(drawn, starts.tolist(), counts.tolist(), strict=True):
-        chains[k] = index[start:start + count]
     far = np.where(moved > NOISE * diagonal, moved, 0.0)
-    for position in np.flatnonzero(np.maximum.reduceat(far, starts) > 0).tolist():
-        k, start, count = drawn[position], int(starts[position]), int(counts[position])
-        here = far[start:start + count]
-        at = int(np.argmax(here))
-        report.add("merged-points", entities[k], f"has {int((here > 0).sum())} point(s) "
-                   f"within {here.max():.3g} of another, merged (first at "
-                   f"{_fmt(coordinates[k][at])})", coordinates[k][at])
+    point_start = np.cumsum(counts) - counts
 
-    _chains(chains, closed, drawn)
-    _join_gaps(vertices, chains, closed, entities, tolerance, gap, report)
-    _chains(chains, closed, drawn)
+    def merged(k):
+        here = far[point_start[k]:point_start[k] + counts[k]]
+        at = point_start[k] + int(np.argmax(here))
+        return (entities[k], f"has {int((here > 0).sum())} point(s) within {here.max():.3g} "
+                f"of another, merged (first at {_fmt(every[at])})", every[at])
 
-    kept: list[int] = []
-    seen: dict[tuple, int] = {}
-    label_id: dict[str, int] = {}
-    for k, entity in enumerate(entities):
-        chain = chains[k]
-        if chain is None or not len(chain):
-            report.add("zero-length", entity, "holds no points: dropped", (math.nan, math.nan))
-            continue
-        if len(chain) < 2:
-            report.add("zero-length", entity, "has zero length: dropped",
-                       vertices[chain[0]])
-            continue
-        label = label_id.setdefault(entity.label, len(label_id))
-        if len(chain) == 2 and not closed[k]:     # a LINE: its key without the general code
-            a, b = int(chain[0]), int(chain[1])
-            key = (label, min(a, b), max(a, b))
-        else:
-            key = (label, *_canonical(chain, closed[k]))
-        if key in seen:
-            report.add("duplicate", entity, f"repeats {entities[seen[key]].where}: dropped",
-                       vertices[chain[0]])
-            continue
-        seen[key] = k
-        kept.append(k)
+    report.add_each("merged-points", np.unique(owner[far > 0]), merged)
 
-    shape_of: dict[int, object] = {}
-    for k in kept:
-        if closed[k] and not is_role(entities[k].label, "interface"):
-            polygon = _shape_polygon(vertices[chains[k]])
-            if polygon is None:
-                report.add("flat-loop", entities[k], "encloses no area: taken as a line",
-                           vertices[chains[k][0]])
-                continue
-            shape_of[k] = polygon
+    closed = np.array([e.closed for e in entities], bool).reshape(n_entities)
+    flat, owner, closed = _clean_chains(index, owner, closed)
+    flat = _join_gaps(vertices, flat, owner, closed, entities, tolerance, gap, report)
+    flat, owner, closed = _clean_chains(flat, owner, closed)
 
-    row_ab, row_entity = _all_edges(chains, closed, kept)
+    starts, lengths = _runs_of(owner, n_entities)
+    labels = [e.label for e in entities]
+    code_label = list(dict.fromkeys(labels))         # in order of first appearance
+    codes = {label: code for code, label in enumerate(code_label)}
+    label_code = np.fromiter(map(codes.__getitem__, labels), np.int64, n_entities)
+    report.add_each("zero-length", np.flatnonzero(lengths == 0), lambda k: (
+        entities[k], "holds no points: dropped", (math.nan, math.nan)))
+    report.add_each("zero-length", np.flatnonzero(lengths == 1), lambda k: (
+        entities[k], "has zero length: dropped", vertices[flat[starts[k]]]))
+    kept = lengths >= 2
+    repeats, of = _duplicates(flat, owner, closed, label_code, kept)
+    order = np.argsort(repeats)
+    repeats, of = repeats[order], of[order]
+    first_of = dict(zip(repeats.tolist(), of.tolist(), strict=True))
+    report.add_each("duplicate", repeats, lambda k: (
+        entities[k], f"repeats {entities[first_of[k]].where}: dropped",
+        vertices[flat[starts[k]]]))
+    kept[repeats] = False
+
+    interface_code = np.array([is_role(label, "interface") for label in code_label], bool)
+    shape_ks = np.flatnonzero(kept & closed & ~interface_code[label_code])
+    polygons = _shape_polygons(vertices, flat, owner, shape_ks)
+    flat_loops = shape_ks[[p is None for p in polygons]]
+    report.add_each("flat-loop", flat_loops, lambda k: (
+        entities[k], "encloses no area: taken as a line", vertices[flat[starts[k]]]))
+    shape_of = {k: p for k, p in zip(shape_ks.tolist(), polygons, strict=True) if p is not None}
+
+    row_ab, row_entity = _chain_edges(flat, owner, closed, kept)
     vertices, row_a, row_b, row_entity = _node(vertices, row_ab[:, 0], row_ab[:, 1],
                                                row_entity, tolerance, NOISE * diagonal,
                                                entities, report)
-    return _faces(vertices, row_a, row_b, row_entity, entities, shape_of, path, name, report)
+    return _faces(vertices, row_a, row_b, row_entity, entities, shape_of, label_code,
+                  code_label, path, name, report)
 
 
-def _shape_polygon(points: np.ndarray):
-    """The area a closed entity winds around (made valid when it crosses itself), or None."""
+def _shape_polygons(vertices, flat, owner, ks) -> list:
+    """The area each closed entity ``ks`` winds around (made valid when it crosses itself),
+    or None when it encloses none."""
     import shapely
 
-    polygon = shapely.polygons(points)
-    if not shapely.is_valid(polygon):
-        polygon = shapely.make_valid(polygon, method="structure", keep_collapsed=False)
+    if not len(ks):
+        return []
+    position = np.full(int(owner.max()) + 1 if len(owner) else 0, -1, np.int64)
+    position[ks] = np.arange(len(ks))
+    ring = position[owner]
+    take = ring >= 0
+    polygons = shapely.polygons(shapely.linearrings(vertices[flat[take]], indices=ring[take]))
+    valid = shapely.is_valid(polygons)
+    for i in np.flatnonzero(~valid).tolist():
+        polygons[i] = _made_valid(polygons[i])
+    empty = shapely.is_empty(polygons) | ~(shapely.area(polygons) > 0)
+    return [None if e else p for p, e in zip(polygons.tolist(), empty.tolist(), strict=True)]
+
+
+def _made_valid(polygon):
+    """The union of the faces a self-crossing loop winds around, by GEOS."""
+    import shapely
+
+    polygon = shapely.make_valid(polygon, method="structure", keep_collapsed=False)
+    if polygon.geom_type == "GeometryCollection":
         polygon = shapely.union_all([g for g in shapely.get_parts(polygon)
-                                     if g.geom_type in ("Polygon", "MultiPolygon")]) \
-            if polygon.geom_type == "GeometryCollection" else polygon
-    if polygon.is_empty or not polygon.area > 0:
-        return None
+                                     if g.geom_type in ("Polygon", "MultiPolygon")])
     return polygon
 
 
-def _points_in_boxes(points: np.ndarray, lo: np.ndarray, hi: np.ndarray):
-    """Pairs (point, box) with the point inside the box: the points sorted by x, each box
-    takes the run of them within its x range, then y decides."""
-    order = np.argsort(points[:, 0], kind="stable")
-    xs = points[order, 0]
-    first = np.searchsorted(xs, lo[:, 0], "left")
-    count = np.searchsorted(xs, hi[:, 0], "right") - first
-    box = np.repeat(np.arange(len(lo)), count)
-    offset = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
-    point = order[np.repeat(first, count) + offset]
-    y = points[point, 1]
-    inside = (lo[box, 1] <= y) & (y <= hi[box, 1])
-    return point[inside], box[inside]
-
-
-def _join_gaps(vertices, chains, closed, entities, tolerance, gap, report) -> None:
-    """Join each open end that meets nothing to the nearest other vertex within ``gap``.
+def _join_gaps(vertices, flat, owner, closed, entities, tolerance, gap, report) -> np.ndarray:
+    """The chains' vertices after joining each open end that meets nothing to the nearest
+    other vertex within ``gap``.
 
     An end meets something when another chain uses its vertex or passes within the
-    tolerance of it (a T-junction).
+    tolerance of it (a T-junction), or when an end joined earlier (in drawing order) was
+    joined onto it.
     """
-    import shapely
 
-    open_ks = [k for k, c in enumerate(chains) if c is not None and len(c) > 1
-               and not closed[k]]
-    if not open_ks or gap <= 0:
-        return
-    used = np.concatenate([c for c in chains if c is not None])
-    degree = np.bincount(used, minlength=len(vertices))
-    lengths = np.array([len(chains[k]) for k in open_ks])
-    flat = np.concatenate([chains[k] for k in open_ks])
-    first = np.concatenate([[0], np.cumsum(lengths)[:-1]])
-    last = first + lengths - 1
+    starts, lengths = _runs_of(owner, len(closed))
+    open_ks = np.flatnonzero((lengths > 1) & ~closed)
+    if not len(open_ks) or gap <= 0:
+        return flat
+    degree = np.bincount(flat, minlength=len(vertices))
+    first = starts[open_ks]
+    last = first + lengths[open_ks] - 1
     # An end counts once in its own chain; any other use means it meets something.
     position = np.concatenate([first, last])
     beside = np.concatenate([first + 1, last - 1])
-    owner = np.concatenate([open_ks, open_ks])
+    own = np.concatenate([open_ks, open_ks])
     lone = (degree[flat[position]] == 1) & np.tile(flat[first] != flat[last], 2)
-    order = np.argsort(np.concatenate([np.arange(len(open_ks))] * 2)[lone], kind="stable")
-    ends = list(zip(flat[position][lone][order].tolist(), owner[lone][order].tolist(),
-                    flat[beside][lone][order].tolist(), strict=True))
-    if not ends:
-        return
-    end_v = np.array([e[0] for e in ends])
-    all_edges, _ = _all_edges(chains, closed, [k for k, c in enumerate(chains)
-                                               if c is not None and len(c) > 1])
-    # The edges near each end: by their boxes (few ends: numpy; many: an STRtree), then by
-    # distance.
-    lo = np.minimum(vertices[all_edges[:, 0]], vertices[all_edges[:, 1]]) - tolerance
-    hi = np.maximum(vertices[all_edges[:, 0]], vertices[all_edges[:, 1]]) + tolerance
-    q, e = _points_in_boxes(vertices[end_v], lo, hi)
+    order = np.argsort(np.tile(np.arange(len(open_ks)), 2)[lone], kind="stable")
+    end_v, end_k = flat[position][lone][order], own[lone][order]
+    end_beside = flat[beside][lone][order]
+    if not len(end_v):
+        return flat
+    edges, _ = _chain_edges(flat, owner, closed)
+    a, b = vertices[edges[:, 0]], vertices[edges[:, 1]]
+    q, e = _Grid(np.minimum(a, b) - tolerance, np.maximum(a, b) + tolerance).containing(
+        vertices[end_v])
     if len(e):
-        distance, _ = _segment_distance(vertices[end_v[q]], vertices[all_edges[e, 0]],
-                                        vertices[all_edges[e, 1]])
+        distance, _ = _segment_distance(vertices[end_v[q]], a[e], b[e])
         q, e = q[distance <= tolerance], e[distance <= tolerance]
-    touching = (all_edges[e, 0] != end_v[q]) & (all_edges[e, 1] != end_v[q])
-    meets = np.zeros(len(ends), bool)
-    meets[q[touching]] = True
-    ends = [end for end, m in zip(ends, meets.tolist(), strict=True) if not m]
-    if not ends:
-        return
-    end_v = np.array([e[0] for e in ends])
-    tree = shapely.STRtree(shapely.points(vertices))
-    query, target = tree.query(shapely.points(vertices[end_v]), predicate="dwithin",
-                               distance=gap)
-    candidates: dict[int, list[int]] = {}
-    for q, t in zip(query.tolist(), target.tolist(), strict=True):
-        candidates.setdefault(q, []).append(t)
-    remap: dict[int, int] = {}
-    for q, (v, k, neighbour) in enumerate(ends):
-        if v in remap or q not in candidates:
+    touching = (edges[e, 0] != end_v[q]) & (edges[e, 1] != end_v[q])
+    lone = np.ones(len(end_v), bool)
+    lone[q[touching]] = False
+    end_v, end_k, end_beside = end_v[lone], end_k[lone], end_beside[lone]
+    if not len(end_v):
+        return flat
+    # The vertices within the gap of each end: by their boxes, then by distance.
+    query, target, distance = _points_within(vertices[end_v], vertices, gap)
+    near = (target != end_v[query]) & (target != end_beside[query])
+    query, target, distance = query[near], target[near], distance[near]
+    order = np.lexsort((target, distance, query))
+    query, target, distance = query[order], target[order], distance[order]
+    options_start = np.searchsorted(query, np.arange(len(end_v)))
+    options_end = np.searchsorted(query, np.arange(len(end_v)), "right")
+    lookup = np.arange(len(vertices))
+    moved: set[int] = set()       # vertices joined elsewhere: no longer there to join
+    joined: set[int] = set()      # vertices joined onto: their ends now meet something
+    for end in np.flatnonzero(options_end > options_start).tolist():
+        v = int(end_v[end])
+        if v in joined:
             continue
-        options = [t for t in candidates[q] if t != v and t != neighbour and t not in remap]
-        chain = chains[k]
-        if len(chain) == 2:
-            options = [t for t in options if t not in (chain[0], chain[1])]
-        if not options:
+        for option in range(options_start[end], options_end[end]):
+            t = int(target[option])
+            if t not in moved:
+                break
+        else:
             continue
-        distance = np.linalg.norm(vertices[options] - vertices[v], axis=1)
-        target_v = int(options[int(np.argmin(distance))])
-        remap[v] = target_v
-        report.add("gap", entities[k], f"ends {distance.min():.3g} from the vertex at "
-                   f"{_fmt(vertices[target_v])}: joined there", vertices[target_v])
-    if remap:
-        lookup = np.arange(len(vertices))
-        for v, t in remap.items():
-            lookup[v] = t
-        for k, c in enumerate(chains):
-            if c is not None:
-                chains[k] = lookup[c]
+        lookup[v] = t
+        moved.add(v)
+        joined.add(t)
+        report.add("gap", entities[int(end_k[end])], f"ends {distance[option]:.3g} from the "
+                   f"vertex at {_fmt(vertices[t])}: joined there", vertices[t])
+    return lookup[flat]
 
 
-def _faces(vertices, row_a, row_b, row_entity, entities, shape_of, path, name, report):
+def _faces(vertices, row_a, row_b, row_entity, entities, shape_of, label_code, code_label,
+           path, name, report):
     import shapely
 
     from .cdt import build_cdt
 
     n = len(vertices)
-    edges, edge_of_row = _unique_edges(row_a, row_b, n)
-    if not len(edges):
-        raise InputError("the drawing has no closed loop to bound the domain: draw its "
+    no_loop = InputError("the drawing has no closed loop to bound the domain: draw its "
                          "boundary as a closed polyline or shape (or as lines that meet end "
                          "to end)", path)
+    edges, edge_of_row = _unique_edges(row_a, row_b, n)
+    if not len(edges):
+        raise no_loop
     # The entities over each edge, in drawing order.
     order = np.lexsort((row_entity, edge_of_row))
     cover_edge, cover_entity = edge_of_row[order], row_entity[order]
@@ -799,27 +936,25 @@ def _faces(vertices, row_a, row_b, row_entity, entities, shape_of, path, name, r
     cover_edge, cover_entity = cover_edge[distinct], cover_entity[distinct]
     is_open = np.ones(len(entities), bool)
     is_open[list(shape_of)] = False
-    # Per entity, computed once: its label's number (in order of first appearance among the
-    # entities kept), whether it is an interface, its marker and line.
-    labels: dict[str, int] = {}
-    entity_label = np.zeros(len(entities), np.int64)
-    interface_label = {}
-    for k in np.unique(cover_entity).tolist():
-        label = entities[k].label
-        entity_label[k] = labels.setdefault(label, len(labels) + 1)
-        if label not in interface_label:
-            interface_label[label] = is_role(label, "interface")
-    interface = np.array([interface_label.get(e.label, False) for e in entities], bool)
-    line_entity = is_open & ~interface
+    # Labels are numbered 1, 2, ... in order of first appearance among the entities kept
+    # (then among the faces): ``number[code]``, 0 while unnumbered.
+    if "" not in code_label:
+        code_label = [*code_label, ""]
+    empty_code = code_label.index("")
+    number = np.zeros(len(code_label), np.int64)
+    _number_in_order(number, label_code[np.flatnonzero(np.bincount(cover_entity))])
+    interface_code = np.array([is_role(label, "interface") for label in code_label], bool)
+    hole_code = np.array([is_role(label, "hole") for label in code_label], bool)
+    line_entity = is_open & ~interface_code[label_code]
 
     # Faces: the components of the constrained Delaunay triangulation of the edges.
-    used = np.unique(edges)
+    used = np.flatnonzero(np.bincount(edges.reshape(-1), minlength=n))
     renumber = np.full(n, -1, np.int64)
     renumber[used] = np.arange(len(used))
-    no_loop = InputError("the drawing has no closed loop to bound the domain: draw its "
-                         "boundary as a closed polyline or shape (or as lines that meet end "
-                         "to end)", path)
-    graph = Geometry(vertices[used], renumber[edges])
+    # Each edge's marker is its number (+ 1): the triangulation's sides then say which
+    # edge they lie on.
+    graph = Geometry(vertices[used], renumber[edges],
+                     segment_markers=np.arange(1, len(edges) + 1))
     try:
         graph.check()
     except GeometryError as error:
@@ -831,71 +966,59 @@ def _faces(vertices, row_a, row_b, row_entity, entities, shape_of, path, name, r
     except GeometryError:
         # The one refusal left for a checked graph: no bounded face.
         raise no_loop from None
-    sides = _edge_sides(mesh, vertices[used], renumber[edges])
+    sides = _edge_sides(mesh, len(edges))
     component = mesh.components
     n_faces = int(component.max()) + 1 if len(component) else 0
+    if not n_faces:
+        raise no_loop
     seeds = _face_seeds(mesh, n_faces)
 
     # The faces each shape covers (shapes: closed entities; cells: closed by open lines).
-    owners_label, owners_order = [], []
+    owners_code, owners_order = [], []
     pair_face, pair_owner = [], []
-    shape_ks = list(shape_of)
-    if shape_ks:
-        tree = shapely.STRtree([shape_of[k] for k in shape_ks])
+    shape_ks = np.array(list(shape_of), np.int64)
+    if len(shape_ks):
+        tree = shapely.STRtree(list(shape_of.values()))
         f, s = tree.query(shapely.points(seeds), predicate="within")
         pair_face.append(f)
         pair_owner.append(s)
-        owners_label += [entities[k].label for k in shape_ks]
-        owners_order += shape_ks
-    cell_of_face, cell_label, cell_order = _cells(sides, n_faces, cover_edge, cover_entity,
-                                                  line_entity, entities)
-    if len(cell_label):
+        owners_code.append(label_code[shape_ks])
+        owners_order.append(shape_ks)
+    cell_of_face, cell_code, cell_order = _cells(sides, n_faces, cover_edge, cover_entity,
+                                                 line_entity, label_code, empty_code)
+    if len(cell_code):
         faces_in_cells = np.flatnonzero(cell_of_face >= 0)
         pair_face.append(faces_in_cells)
-        pair_owner.append(len(owners_label) + cell_of_face[faces_in_cells])
-        owners_label += cell_label
-        owners_order += cell_order
+        pair_owner.append(len(shape_ks) + cell_of_face[faces_in_cells])
+        owners_code.append(cell_code)
+        owners_order.append(cell_order)
+    owners_code = np.concatenate(owners_code) if owners_code else np.zeros(0, np.int64)
+    owners_order = np.concatenate(owners_order) if owners_order else np.zeros(0, np.int64)
     pair_face = np.concatenate(pair_face) if pair_face else np.zeros(0, np.int64)
     pair_owner = np.concatenate(pair_owner) if pair_owner else np.zeros(0, np.int64)
-    top = _top_owner(pair_face, pair_owner, n_faces, np.array(owners_order, np.int64),
-                     seeds, entities, owners_label, report)
+    top = _top_owner(pair_face, pair_owner, n_faces, owners_order, seeds, entities,
+                     [code_label[c] for c in owners_code.tolist()], report)
 
-    face_label = [owners_label[t] if t >= 0 else "" for t in top.tolist()]
-    hole_face = np.array([is_role(label, "hole") and t >= 0
-                          for label, t in zip(face_label, top.tolist(), strict=True)], bool)
-    gaps = np.flatnonzero(top < 0)
-    if len(gaps):
-        around = (np.isin(sides[cover_edge, 0], gaps) | np.isin(sides[cover_edge, 1], gaps))
-        for f in gaps.tolist():
-            rim = around & ((sides[cover_edge, 0] == f) | (sides[cover_edge, 1] == f))
-            names = sorted(set(cover_entity[rim].tolist()))
-            listed = ", ".join(entities[k].where for k in names[1:4]) + (
-                ", ..." if len(names) > 4 else "")
-            report.add("gap-face", entities[names[0]] if names else None,
-                       f"and {listed} enclose an area at {_fmt(seeds[f])} that lies inside "
-                       "none of them: meshed, unlabelled" if listed else
-                       f"encloses an area at {_fmt(seeds[f])} that lies inside no shape: "
-                       "meshed, unlabelled", seeds[f])
-    if not n_faces:
-        raise InputError("the drawing has no closed loop to bound the domain: draw its "
-                         "boundary as a closed polyline or shape (or as lines that meet end "
-                         "to end)", path)
+    face_code = np.where(top >= 0, owners_code[np.maximum(top, 0)] if len(owners_code)
+                         else empty_code, empty_code)
+    hole_face = hole_code[face_code] & (top >= 0)
+    _report_gaps(np.flatnonzero(top < 0), sides, cover_edge, cover_entity, seeds, entities,
+                 report)
     if hole_face.all():
         raise InputError("every loop of the drawing is a hole: nothing is left to mesh", path)
-    for label in face_label:
-        labels.setdefault(label, len(labels) + 1)
+    _number_in_order(number, face_code)
 
     # Segments: the edges with a meshed face on either side.
     meshed = np.r_[~hole_face, False]      # index -1 (no face) is the outside
     keep = meshed[sides[:, 0]] | meshed[sides[:, 1]]
-    dropped = np.flatnonzero(~keep)
-    if len(dropped):
-        gone = np.isin(cover_edge, dropped) & is_open[cover_entity]
-        for k in np.unique(cover_entity[gone]).tolist():
-            e = cover_edge[gone & (cover_entity == k)][0]
-            middle = vertices[edges[e]].mean(axis=0)
-            report.add("outside", entities[k], f"lies outside the domain (at {_fmt(middle)}): "
-                       "dropped there", middle)
+    gone = (~keep)[cover_edge] & is_open[cover_entity]
+    if gone.any():
+        # Each open entity dropped somewhere, at the first of its edges dropped.
+        gone_entity, at = np.unique(cover_entity[gone], return_index=True)
+        middle = vertices[edges[cover_edge[gone][at]]].mean(axis=1)
+        report.add_each("outside", np.arange(len(gone_entity)), lambda i: (
+            entities[int(gone_entity[i])], f"lies outside the domain (at {_fmt(middle[i])}): "
+            "dropped there", middle[i]))
     # Marker: the first open entity over the edge, else the first closed one.
     priority = np.where(is_open[cover_entity], 0, 1)
     pick = np.lexsort((cover_entity, priority, cover_edge))
@@ -905,72 +1028,83 @@ def _faces(vertices, row_a, row_b, row_entity, entities, shape_of, path, name, r
     kept_edges = np.flatnonzero(keep)
     segments = edges[kept_edges]
     owners = owner[kept_edges]
-    own_marker = {k: e.marker for k, e in enumerate(entities) if e.marker is not None}
-    markers = entity_label[owners].astype(np.int32)
-    if own_marker:
-        for position, k in enumerate(owners.tolist()):
-            if k in own_marker:
-                markers[position] = own_marker[k]
-    used = np.unique(segments)
+    markers = number[label_code[owners]].astype(np.int32)
+    own_marker = [e.marker for e in entities]
+    if own_marker.count(None) < len(own_marker):
+        has_marker = np.array([m is not None for m in own_marker], bool)
+        own_marker = np.array([0 if m is None else m for m in own_marker], np.int64)
+        markers = np.where(has_marker[owners], own_marker[owners], markers).astype(np.int32)
+    used = np.flatnonzero(np.bincount(segments.reshape(-1), minlength=n))
     renumber = np.full(n, -1, np.int64)
     renumber[used] = np.arange(len(used))
 
-    region_points, region_ids, region_names, holes = [], [], [], []
-    for f in range(n_faces):
-        if hole_face[f]:
-            holes.append(seeds[f])
-        else:
-            region_points.append(seeds[f])
-            region_ids.append(labels[face_label[f]])
-            region_names.append(face_label[f])
+    regions = np.flatnonzero(~hole_face)
+    region_names = [code_label[c] for c in face_code[regions].tolist()]
     entity_line = [e.line for e in entities]
     lines = None if None in entity_line else np.array(entity_line)[owners].tolist()
+    named = set(region_names)
     geometry = Geometry(
         vertices[used], renumber[segments], segment_markers=markers,
-        holes=np.array(holes, np.float64).reshape(-1, 2),
-        region_points=np.array(region_points, np.float64).reshape(-1, 2),
-        region_ids=np.array(region_ids, np.int64), region_names=region_names, name=name,
+        holes=seeds[hole_face].reshape(-1, 2), region_points=seeds[regions].reshape(-1, 2),
+        region_ids=number[face_code[regions]], region_names=region_names, name=name,
         source=SourceMap(path=path, segment_lines=lines),
         # A label that names a material names its regions; its outline keeps the default
         # name (boundary_<marker>): a physical group's name is unique across dimensions.
-        marker_names={number: label for label, number in labels.items()
-                      if label and label not in region_names},
+        marker_names={int(number[c]): label for c, label in enumerate(code_label)
+                      if number[c] and label and label not in named},
     )
     return Arrangement(geometry, report.finish())
 
 
-def _edge_sides(mesh, points: np.ndarray, edges: np.ndarray) -> np.ndarray:
-    """(m, 2) the face (component) on each side of each edge; -1 where there is none."""
-    n = len(points)
-    # The triangulation's vertices are the input's (it adds none to a clean graph); map its
-    # points back to ours by their coordinates, to be safe.
-    if mesh.n_vertices == n and np.array_equal(mesh.points, points):
-        mesh_to_ours = np.arange(n)
-    else:
-        ours = np.unique(np.concatenate([points, mesh.points]), axis=0,
-                         return_inverse=True)[1].reshape(-1)
-        code_of_ours = np.full(int(ours.max()) + 1, -1, np.int64)
-        code_of_ours[ours[:n]] = np.arange(n)
-        mesh_to_ours = code_of_ours[ours[n:]]
-    triangles = mesh_to_ours[mesh.triangles]
-    a = triangles.reshape(-1)
-    b = triangles[:, [1, 2, 0]].reshape(-1)
-    face = np.repeat(mesh.components.astype(np.int64), 3)
-    valid = (a >= 0) & (b >= 0)
-    a, b, face = a[valid], b[valid], face[valid]
-    key = np.minimum(a, b) * n + np.maximum(a, b)
-    edge_key = edges.min(axis=1) * n + edges.max(axis=1)
-    order = np.argsort(edge_key)
-    position = np.searchsorted(edge_key[order], key)
-    position = np.clip(position, 0, len(edges) - 1)
-    hit = edge_key[order][position] == key
-    edge = order[position[hit]]
-    face = face[hit]
-    sides = np.full((len(edges), 2), -1, np.int64)
+def _number_in_order(number: np.ndarray, codes: np.ndarray) -> None:
+    """Number the codes not yet numbered (``number[code] == 0``) next, in the order they
+    first appear in ``codes``."""
+    distinct, first = np.unique(codes, return_index=True)
+    fresh = number[distinct] == 0
+    distinct = distinct[fresh][np.argsort(first[fresh], kind="stable")]
+    number[distinct] = int(number.max(initial=0)) + 1 + np.arange(len(distinct))
+
+
+def _report_gaps(gaps, sides, cover_edge, cover_entity, seeds, entities, report) -> None:
+    """Report each face that lies inside no shape, naming the entities around it."""
+    if not len(gaps):
+        return
+    is_gap = np.zeros(len(seeds) + 1, bool)        # index -1: no face
+    is_gap[gaps] = True
+    face, entity = [], []
+    for side in (0, 1):
+        on = is_gap[sides[cover_edge, side]]
+        face.append(sides[cover_edge[on], side])
+        entity.append(cover_entity[on])
+    pair = np.unique(np.stack([np.concatenate(face), np.concatenate(entity)], axis=1), axis=0)
+    start = np.searchsorted(pair[:, 0], gaps)
+    end = np.searchsorted(pair[:, 0], gaps, "right")
+
+    def gap(i):
+        f, names = int(gaps[i]), pair[start[i]:end[i], 1].tolist()
+        listed = ", ".join(entities[k].where for k in names[1:4]) + (
+            ", ..." if len(names) > 4 else "")
+        return (entities[names[0]] if names else None,
+                f"and {listed} enclose an area at {_fmt(seeds[f])} that lies inside none of "
+                "them: meshed, unlabelled" if listed else f"encloses an area at "
+                f"{_fmt(seeds[f])} that lies inside no shape: meshed, unlabelled", seeds[f])
+
+    report.add_each("gap-face", np.arange(len(gaps)), gap)
+
+
+def _edge_sides(mesh, n_edges: int) -> np.ndarray:
+    """(m, 2) the face (component) on each side of each edge; -1 where there is none. The
+    triangulation's constrained sides carry the number of their edge (+ 1) as marker."""
+    marker = mesh.markers
+    half = np.flatnonzero(marker > 0)
+    edge = marker[half].astype(np.int64) - 1
+    face = mesh.components[half // 3].astype(np.int64)
+    sides = np.full((n_edges, 2), -1, np.int64)
     # Each edge has at most two triangle sides: the first found, then the second.
     by_edge = np.argsort(edge, kind="stable")
     e_sorted, f_sorted = edge[by_edge], face[by_edge]
-    first = np.r_[True, e_sorted[1:] != e_sorted[:-1]]
+    first = np.ones(len(e_sorted), bool)
+    first[1:] = e_sorted[1:] != e_sorted[:-1]
     sides[e_sorted[first], 0] = f_sorted[first]
     sides[e_sorted[~first], 1] = f_sorted[~first]
     return sides
@@ -989,20 +1123,21 @@ def _face_seeds(mesh, n_faces: int) -> np.ndarray:
     return seeds
 
 
-def _cells(sides, n_faces, cover_edge, cover_entity, line_entity, entities):
+def _cells(sides, n_faces, cover_edge, cover_entity, line_entity, label_code, empty_code):
     """The cells open lines close among themselves: groups of faces that only such lines
     separate from each other's outside. Returns the cell of each face (-1: none), and each
-    cell's label and place in the drawing."""
+    cell's label (code) and place in the drawing."""
+    none = np.zeros(0, np.int64)
     m = len(sides)
     on_line = np.zeros(m, bool)
     on_line[cover_edge[line_entity[cover_entity]]] = True
+    if not on_line.any():
+        return np.full(n_faces, -1, np.int64), none, none
     outside = n_faces
     a = np.where(sides[:, 0] >= 0, sides[:, 0], outside)
     b = np.where(sides[:, 1] >= 0, sides[:, 1], outside)
     join = ~on_line & (sides >= 0).any(axis=1)
     group = _components(n_faces + 1, a[join], b[join])
-    if not on_line.any():
-        return np.full(n_faces, -1, np.int64), [], []
     outer = group[outside]
     cell_groups = np.unique(group[:n_faces][group[:n_faces] != outer])
     cell_index = np.full(n_faces + 1, -1, np.int64)
@@ -1017,20 +1152,15 @@ def _cells(sides, n_faces, cover_edge, cover_entity, line_entity, entities):
     entity_k = np.concatenate([entity_k, entity_k])
     inside = cell_k >= 0
     cell_k, entity_k = cell_k[inside], entity_k[inside]
-    names = sorted({entities[k].label for k in np.unique(entity_k).tolist()})
-    name_id = {name: i for i, name in enumerate(names)}
-    label_of = np.array([name_id.get(e.label, -1) for e in entities], np.int64)
     n_cells = len(cell_groups)
-    low = np.full(n_cells, len(names), np.int64)
+    low = np.full(n_cells, np.iinfo(np.int64).max)
     high = np.full(n_cells, -1, np.int64)
-    first = np.full(n_cells, len(entities), np.int64)
-    np.minimum.at(low, cell_k, label_of[entity_k])
-    np.maximum.at(high, cell_k, label_of[entity_k])
+    first = np.full(n_cells, np.iinfo(np.int64).max)
+    np.minimum.at(low, cell_k, label_code[entity_k])
+    np.maximum.at(high, cell_k, label_code[entity_k])
     np.minimum.at(first, cell_k, entity_k)
-    cell_label = [names[lo] if lo == hi else "" for lo, hi in zip(low.tolist(), high.tolist(),
-                                                                  strict=True)]
-    return cell_of_face, cell_label, [int(k) if k < len(entities) else 0
-                                      for k in first.tolist()]
+    cell_code = np.where(low == high, low, empty_code)
+    return cell_of_face, cell_code, np.where(high >= 0, first, 0)
 
 
 def _top_owner(pair_face, pair_owner, n_faces, owner_order, seeds, entities, owner_label,
@@ -1042,34 +1172,31 @@ def _top_owner(pair_face, pair_owner, n_faces, owner_order, seeds, entities, own
         return top
     n_owners = len(owner_order)
     faces_of = np.bincount(pair_owner, minlength=n_owners)
-    # Co-occurrence of owners on faces: for every face, every ordered pair of its owners.
+    # Co-occurrence of owners on faces: for every face, every ordered pair of its owners
+    # (x, y), how many faces they share, and the first of them.
     order = np.argsort(pair_face, kind="stable")
     pf, po = pair_face[order], pair_owner[order]
     starts = np.flatnonzero(np.r_[True, pf[1:] != pf[:-1]])
     counts = np.diff(np.r_[starts, len(pf)])
-    multi = np.flatnonzero(counts > 1)
-    together: dict[tuple[int, int], int] = {}
-    witness: dict[tuple[int, int], int] = {}
-    for g in multi.tolist():
-        members = po[starts[g]:starts[g] + counts[g]].tolist()
-        face = int(pf[starts[g]])
-        for x in members:
-            for y in members:
-                if x != y:
-                    together[(x, y)] = together.get((x, y), 0) + 1
-                    witness.setdefault((x, y), face)
-    depth = np.zeros(n_owners, np.int64)
-    for (x, _y), count in together.items():
-        if count == faces_of[x]:          # x lies wholly inside y
-            depth[x] += 1
-    for (x, y), count in together.items():
-        if x < y and count < faces_of[x] and count < faces_of[y]:
-            upper, lower = (x, y) if owner_order[x] > owner_order[y] else (y, x)
-            seed = seeds[witness[(x, y)]]
-            report.add("overlap", entities[int(owner_order[lower])],
-                       f"overlaps {entities[int(owner_order[upper])].where} (both hold "
-                       f"{_fmt(seed)}): where they overlap, the later one's label "
-                       f"{owner_label[upper]!r} holds", seed)
+    group_size = np.repeat(counts, counts)
+    member, partner = _runs(np.repeat(starts, counts), group_size)
+    x, y = po[member], po[partner]
+    other = x != y
+    x, y, face = x[other], y[other], pf[member][other]
+    pair_key = x * n_owners + y
+    keys, first, together = np.unique(pair_key, return_index=True, return_counts=True)
+    x, y, witness = keys // n_owners, keys % n_owners, face[first]
+    depth = np.bincount(x[together == faces_of[x]], minlength=n_owners)   # x inside y
+    crossing = np.flatnonzero((x < y) & (together < faces_of[x]) & (together < faces_of[y]))
+
+    def overlap(i):
+        upper, lower = (x[i], y[i]) if owner_order[x[i]] > owner_order[y[i]] else (y[i], x[i])
+        seed = seeds[witness[i]]
+        return (entities[int(owner_order[lower])], f"overlaps "
+                f"{entities[int(owner_order[upper])].where} (both hold {_fmt(seed)}): where "
+                f"they overlap, the later one's label {owner_label[upper]!r} holds", seed)
+
+    report.add_each("overlap", crossing, overlap)
     rank = np.lexsort((owner_order, depth))
     position = np.empty(n_owners, np.int64)
     position[rank] = np.arange(n_owners)

@@ -288,6 +288,24 @@ def test_lines_whose_ends_almost_meet_close_into_a_loop(tmp_path):
         read_geometry(source, strict=True)
 
 
+def test_two_ends_that_almost_meet_meet_each_other():
+    """The first end joined onto the second: the second then meets it, and is not joined
+    on to a third vertex nearby (which would leave the first end dangling)."""
+    lines = [[(0, 0), (10, 0)], [(10, 1e-4), (10, 10)], [(10, 10), (0, 10)],
+             [(0, 10), (0, 0)], [(10.0003, 1e-4), (15, 0)]]
+    entities = [Entity(np.array(line, float), False, "wall", f"LINE {k}")
+                for k, line in enumerate(lines)]
+    result = arrange(entities)
+    gaps = [r for r in result.repairs if r.kind == "gap"]
+    assert [r.message.split(" ends ")[0] for r in gaps] == ["LINE 0", "LINE 4"]
+    assert all(r.x == 10 and r.y == 1e-4 for r in gaps)     # both onto LINE 1's end
+    geometry = result.geometry
+    assert len(geometry.region_points) == 1 and len(geometry.segments) == 4
+    mesh = meshcore.triangulate(geometry)
+    corners = [(0, 0), (10, 1e-4), (10, 10), (0, 10)]
+    assert mesh.area() == pytest.approx(shapely.Polygon(corners).area, rel=1e-12)
+
+
 def test_a_duplicate_entity_is_dropped(tmp_path):
     def draw(msp):
         msp.add_lwpolyline([(0, 0), (1, 0), (1, 1), (0, 1)], close=True)
