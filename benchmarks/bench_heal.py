@@ -1,14 +1,19 @@
 """Healing a damaged drawing of 1e5 segments: ours (meshcore.arrangement) against GEOS.
 
-The drawing is a map drawn as a soup of LINEs: an n x n grid of cells with jittered corners,
+Two drawings, each a soup of LINEs. *map*: an n x n grid of cells with jittered corners,
 every border a separate LINE in random order and direction, with the damage real drawings
 have: one border in 200 drawn twice, one in 500 missing its end by a gap of 1e-5 of the size,
 one in 1000 drawn again as a zero-length LINE, and one corner in 200 drawn off by a hair
 (1e-9 of the size) in some of the borders that end there (merged back, as rounding).
+*map + coast*: the same map at half the borders, and a coast of as many short LINEs winding
+across a few of its cells: a dense detail in a sparse drawing, which a spatial hash sized for
+the map would crowd into a few cells (quadratic work; the arrangement hands such boxes to an
+STRtree).
 
 Ours: ``arrange(entities)``, everything that makes the geometry (merging, gap closing,
 noding, faces by a constrained Delaunay triangulation, materials, markers), warm (every kernel
-run once first). The peer: GEOS through shapely 2, ``node`` then ``polygonize`` of the same
+run once first); the entities (one per LINE, as a reader makes them) are made before the
+clock starts. The peer: GEOS through shapely 2, ``node`` then ``polygonize`` of the same
 lines (what a GIS does to assemble cells; it closes no gaps and assigns nothing). Best of
 ``--reps``, alternating. No thresholds: this prints numbers.
 
@@ -59,11 +64,31 @@ def damaged_map(n_segments: int, seed: int = 0):
     return lines[rng.permutation(len(lines))]
 
 
-def ours(lines):
-    from meshcore.arrangement import Entity, arrange
+def with_coast(n_segments: int, seed: int = 0):
+    """LINE endpoints of the map at half the borders and a coast of as many short LINEs:
+    a closed wavy curve around the middle of the map, a few cells across."""
+    lines = damaged_map(n_segments // 2, seed)
+    middle = lines.reshape(-1, 2).max(axis=0) / 2
+    t = np.linspace(0.0, 2.0 * np.pi, max(3, n_segments - len(lines)) + 1)[:-1]
+    radius = 2.0 + 0.3 * np.sin(40.0 * t)
+    points = middle + np.stack([radius * np.cos(t), radius * np.sin(t)], axis=1)
+    coast = np.stack([points, np.roll(points, -1, axis=0)], axis=1)
+    return np.concatenate([lines, coast])
 
-    entities = [Entity(line, False, "map", f"LINE {k}") for k, line in enumerate(lines)]
-    return arrange(entities)
+
+DRAWINGS = {"map": damaged_map, "map + coast": with_coast}
+
+
+def entities_of(lines):
+    from meshcore.arrangement import Entity
+
+    return [Entity(line, False, "map", f"LINE {k}") for k, line in enumerate(lines)]
+
+
+def ours(lines, entities=None):
+    from meshcore.arrangement import arrange
+
+    return arrange(entities if entities is not None else entities_of(lines))
 
 
 def geos(lines):
@@ -82,36 +107,44 @@ def main(argv=None) -> int:
     ours(damaged_map(200))   # warm: load every kernel
     rows = []
     for size in sizes:
-        lines = damaged_map(size)
-        best_ours = best_geos = np.inf
-        result = cells = None
-        for rep in range(args.reps):
-            for who in ((0, 1) if rep % 2 == 0 else (1, 0)):
-                started = time.perf_counter()
-                if who == 0:
-                    result = ours(lines)
-                    best_ours = min(best_ours, time.perf_counter() - started)
-                else:
-                    cells = geos(lines)
-                    best_geos = min(best_geos, time.perf_counter() - started)
-        kinds: dict[str, int] = {}
-        for repair in result.repairs:
-            if not repair.message.startswith("... and "):
-                kinds[repair.kind] = kinds.get(repair.kind, 0) + 1
-        rows.append((size, len(lines), best_ours, best_geos, len(result.geometry.region_points),
-                     len(result.geometry.segments), len(cells.geoms), kinds))
-    print("### Healing a damaged LINE-soup map (bench_heal.py)\n")
+        for drawing, make in DRAWINGS.items():
+            lines = make(size)
+            entities = entities_of(lines)
+            best = {"ours": [np.inf, np.inf], "geos": [np.inf, np.inf]}   # wall, CPU
+            result = cells = None
+            for rep in range(args.reps):
+                for who in (("ours", "geos") if rep % 2 == 0 else ("geos", "ours")):
+                    started, cpu = time.perf_counter(), time.process_time()
+                    if who == "ours":
+                        result = ours(lines, entities)
+                    else:
+                        cells = geos(lines)
+                    best[who] = [min(best[who][0], time.perf_counter() - started),
+                                 min(best[who][1], time.process_time() - cpu)]
+            kinds: dict[str, int] = {}
+            for repair in result.repairs:
+                if not repair.message.startswith("... and "):
+                    kinds[repair.kind] = kinds.get(repair.kind, 0) + 1
+            rows.append((drawing, size, len(lines), *best["ours"], *best["geos"],
+                         len(result.geometry.region_points), len(result.geometry.segments),
+                         len(cells.geoms), kinds))
+    print("### Healing a damaged LINE soup (bench_heal.py)\n")
     print("Ours: `meshcore.arrangement.arrange` (merge, close gaps, node, faces, materials, "
-          "markers); GEOS: shapely `node` + `polygonize` of the same lines. Best of "
-          f"{args.reps}, warm, alternating in one process. Ratio below 1: we are faster.\n")
-    print("| borders | LINEs | ours (s) | GEOS node+polygonize (s) | ratio | regions ours | "
-          "segments ours | cells GEOS | repairs reported (first 50 of a kind) |")
-    print("|---:|---:|---:|---:|---:|---:|---:|---:|---|")
-    for size, n_lines, t_ours, t_geos, regions, segments, n_cells, kinds in rows:
+          "markers) of the entities, made before the clock starts; GEOS: shapely `node` + "
+          f"`polygonize` of the same lines. Best of {args.reps}, warm, alternating in one "
+          "process; wall-clock time, and the process's CPU time (less sensitive to the other "
+          "work on a shared machine). Ratio (of the wall-clock times) below 1: we are "
+          "faster.\n")
+    print("| drawing | size | LINEs | ours (s) | GEOS node+polygonize (s) | ratio | "
+          "ours, CPU (s) | GEOS, CPU (s) | regions ours | segments ours | cells GEOS | "
+          "repairs reported (first 50 of a kind) |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
+    for (drawing, size, n_lines, t_ours, cpu_ours, t_geos, cpu_geos, regions, segments,
+         n_cells, kinds) in rows:
         listed = ", ".join(f"{k} {v}" for k, v in sorted(kinds.items()))
-        print(f"| {size:,} | {n_lines:,} | {t_ours:.3f} | {t_geos:.3f} | "
-              f"**{t_ours / t_geos:.2f}** | {regions:,} | {segments:,} | {n_cells:,} | "
-              f"{listed} |")
+        print(f"| {drawing} | {size:,} | {n_lines:,} | {t_ours:.3f} | {t_geos:.3f} | "
+              f"**{t_ours / t_geos:.2f}** | {cpu_ours:.3f} | {cpu_geos:.3f} | {regions:,} | "
+              f"{segments:,} | {n_cells:,} | {listed} |")
     return 0
 
 

@@ -486,7 +486,8 @@ def test_the_heal_benchmark_runs_small(capsys):
     # The map's frame is the square 0..n (its corners are not jittered).
     check_mesh(meshcore.triangulate(result.geometry), area=float(n * n))
     assert bench.main(["--reps", "1", "--sizes", "300"]) == 0
-    assert "| 300 |" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "| map | 300 |" in out and "| map + coast | 300 |" in out
 
 
 @settings(max_examples=30, deadline=None)
@@ -505,10 +506,11 @@ def test_near_pairs_are_those_geos_finds(seed, tolerance):
 
 
 @settings(max_examples=30, deadline=None)
-@given(seed=st.integers(0, 2**32 - 1), big=st.booleans())
-def test_the_grid_finds_what_geos_finds(seed, big):
-    """The spatial hash the noding uses: the same overlapping boxes, and the same points in
-    boxes, as GEOS's STRtree (boxes of every size, some empty, some huge)."""
+@given(seed=st.integers(0, 2**32 - 1), big=st.booleans(), hashed=st.booleans())
+def test_the_grid_finds_what_geos_finds(seed, big, hashed):
+    """The spatial hash the noding uses, and the STRtree it hands crowded or huge boxes to:
+    the same overlapping boxes, boxes meeting other boxes, and points in boxes, as GEOS's
+    STRtree finds (boxes of every size, some empty, some huge), each pair once."""
     from meshcore.arrangement import _Grid
 
     rng = np.random.default_rng(seed)
@@ -519,16 +521,46 @@ def test_the_grid_finds_what_geos_finds(seed, big):
         size[:3] *= 40
     hi = lo + size
     grid = _Grid(lo, hi)
-    assume_ok = grid.ok
+    if not hashed:
+        grid.ok = False            # as when the hash would do too much work
     boxes = shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
     tree = shapely.STRtree(boxes)
+
+    def pairs(i, j):
+        found = list(zip(i.tolist(), j.tolist()))
+        assert len(set(found)) == len(found)      # each pair once
+        return set(found)
+
     a, b = tree.query(boxes)
-    if assume_ok:
-        i, j = grid.overlapping()
-        assert len(set(zip(i.tolist(), j.tolist()))) == len(i)     # each pair once
-        assert set(zip(i.tolist(), j.tolist())) == set(zip(a[a < b].tolist(),
-                                                           b[a < b].tolist()))
-        points = np.round(rng.random((200, 2)) * 22) / 20 - 0.05
-        p, q = grid.containing(points)
-        x, y = tree.query(shapely.points(points), predicate="intersects")
-        assert set(zip(p.tolist(), q.tolist())) == set(zip(x.tolist(), y.tolist()))
+    assert pairs(*grid.overlapping()) == pairs(a[a < b], b[a < b])
+    query_lo = np.round(rng.random((50, 2)) * 22) / 20 - 0.05
+    query_hi = query_lo + rng.exponential(0.1, (50, 2))
+    x, y = tree.query(shapely.box(query_lo[:, 0], query_lo[:, 1], query_hi[:, 0],
+                                  query_hi[:, 1]))
+    assert pairs(*grid.meeting(query_lo, query_hi)) == pairs(x, y)
+    points = np.round(rng.random((200, 2)) * 22) / 20 - 0.05
+    x, y = tree.query(shapely.points(points), predicate="intersects")
+    assert pairs(*grid.containing(points)) == pairs(x, y)
+
+
+def test_a_dense_detail_in_a_sparse_drawing_is_handed_to_the_tree():
+    """Many short edges crowded into the cells sized for a drawing's long ones would make
+    the hash pair each with each (quadratic): it counts the work first, and the STRtree
+    answers instead, with the same pairs."""
+    from meshcore.arrangement import _Grid
+
+    rng = np.random.default_rng(5)
+    sparse = rng.random((3000, 2)) * 100
+    dense = 50 + rng.random((3000, 2)) * 0.5
+    lo = np.concatenate([sparse, dense])
+    hi = lo + np.concatenate([np.full((3000, 2), 1.0), np.full((3000, 2), 0.01)])
+    grid = _Grid(lo, hi)
+    assert grid.ok                   # the boxes themselves fill few cells each
+    calls = []
+    tree = grid.tree
+    grid.tree = lambda: calls.append(1) or tree()
+    i, j = grid.overlapping()
+    assert calls, "the crowded cells went to the STRtree"
+    boxes = shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
+    a, b = shapely.STRtree(boxes).query(boxes)
+    assert set(zip(i.tolist(), j.tolist())) == set(zip(a[a < b].tolist(), b[a < b].tolist()))
