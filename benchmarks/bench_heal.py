@@ -6,7 +6,7 @@ have: one border in 200 drawn twice, one in 500 missing its end by a gap of 1e-5
 one in 1000 drawn again as a zero-length LINE, and one corner in 200 drawn off by a hair
 (1e-9 of the size) in some of the borders that end there (merged back, as rounding).
 *map + coast*: the same map at half the borders, and a coast of as many short LINEs winding
-across a few of its cells: a dense detail in a sparse drawing, which a spatial hash sized for
+across a tenth of it: a dense detail in a sparse drawing, which a spatial hash sized for
 the map would crowd into a few cells (quadratic work; the arrangement hands such boxes to an
 STRtree).
 
@@ -66,11 +66,12 @@ def damaged_map(n_segments: int, seed: int = 0):
 
 def with_coast(n_segments: int, seed: int = 0):
     """LINE endpoints of the map at half the borders and a coast of as many short LINEs:
-    a closed wavy curve around the middle of the map, a few cells across."""
+    a closed wavy curve around the middle of the map, a tenth of it across."""
     lines = damaged_map(n_segments // 2, seed)
     middle = lines.reshape(-1, 2).max(axis=0) / 2
     t = np.linspace(0.0, 2.0 * np.pi, max(3, n_segments - len(lines)) + 1)[:-1]
-    radius = 2.0 + 0.3 * np.sin(40.0 * t)
+    side = middle[0] * 2
+    radius = side * (0.06 + 0.01 * np.sin(40.0 * t))   # edges well above the tolerance
     points = middle + np.stack([radius * np.cos(t), radius * np.sin(t)], axis=1)
     coast = np.stack([points, np.roll(points, -1, axis=0)], axis=1)
     return np.concatenate([lines, coast])

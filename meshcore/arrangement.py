@@ -532,7 +532,6 @@ def _node(vertices: np.ndarray, row_a: np.ndarray, row_b: np.ndarray, row_entity
     within the tolerance of an edge it is not an end of. Returns the new vertices and rows.
     A vertex split into an edge it misses by more than ``noise`` is reported.
     """
-    import shapely
 
     from .predicates import orient2d_many
 
@@ -602,11 +601,14 @@ def _node(vertices: np.ndarray, row_a: np.ndarray, row_b: np.ndarray, row_entity
         # Crossing points near a vertex are that vertex; near each other, one vertex.
         cross_vertex = np.zeros(0, np.int64)
         if len(new_points):
-            near = shapely.STRtree(shapely.points(vertices)).query_nearest(
-                shapely.points(new_points), max_distance=tolerance, return_distance=False,
-                all_matches=False)
             found = np.full(len(new_points), -1, np.int64)
-            found[near[0]] = near[1]
+            if tolerance > 0:
+                q, near, distance = _points_within(new_points, vertices, tolerance)
+                order = np.lexsort((near, distance, q))      # the nearest first
+                q, near = q[order], near[order]
+                first = np.ones(len(q), bool)
+                first[1:] = q[1:] != q[:-1]
+                found[q[first]] = near[first]
             fresh = np.flatnonzero(found < 0)
             if len(fresh):
                 merged, index = merge_points(new_points[fresh], tolerance)

@@ -134,9 +134,10 @@ def build_parser() -> argparse.ArgumentParser:
                       help="add the vertex markers and control volumes to a .msh OUTPUT as "
                       "$NodeData views (which DEVSIM's reader refuses)")
     mesh.add_argument("--strict", action="store_true",
-                      help="take a drawing (.dxf, .svg) exactly as drawn: refuse loops that "
-                      "cross or overlap, gaps, zero-length and outside lines instead of "
-                      "healing them")
+                      help="take the input exactly as given: refuse, in a drawing (.dxf, "
+                      ".svg), loops that cross or overlap, gaps, zero-length and outside "
+                      "lines, and in a .poly or .json, zero-length segments, instead of "
+                      "healing or dropping them")
     mesh.add_argument("-q", "--quiet", action="store_true",
                       help="no warnings, progress or table")
     mesh.add_argument("--debug", action="store_true", help="show tracebacks of errors")

@@ -70,6 +70,12 @@ class SourceMap:
             return None
         return lines[index]
 
+    def keep_segments(self, keep: np.ndarray) -> None:
+        """Follow the geometry's segments when only those where ``keep`` stay."""
+        if self.segment_lines is not None:
+            self.segment_lines = [line for line, k in zip(self.segment_lines, keep.tolist(),
+                                                          strict=True) if k]
+
 
 def _as_array(value, dtype, shape_tail: tuple[int, ...]) -> np.ndarray:
     a = np.ascontiguousarray(np.asarray(value if value is not None else [], dtype=dtype))
@@ -146,6 +152,29 @@ class Geometry:
         path = self.source.path if self.source else None
         line = self.source.line(kind, index) if (self.source and kind is not None) else None
         return GeometryError(message, path=path, line=line, location=location)
+
+    def drop_zero_length_segments(self) -> list[tuple[int, int | None, tuple[float, float]]]:
+        """Remove, in place, the segments whose two ends are one point (the same vertex, or
+        two vertices at the same coordinates): they bound nothing. Returns (index, line,
+        point) of each one removed, its index and line those of the input. Segments that
+        refer to vertices that do not exist are left for :meth:`check` to refuse."""
+        s, v = self.segments, self.vertices
+        if not len(s):
+            return []
+        valid = ((s >= 0) & (s < len(v))).all(axis=1)
+        ends = np.where(valid[:, None], s, 0)
+        zero = np.flatnonzero(valid & (v[ends[:, 0]] == v[ends[:, 1]]).all(axis=1))
+        if not len(zero):
+            return []
+        dropped = [(int(i), self.source.line("segment", int(i)) if self.source else None,
+                    (float(v[s[i, 0], 0]), float(v[s[i, 0], 1]))) for i in zero.tolist()]
+        keep = np.ones(len(s), bool)
+        keep[zero] = False
+        self.segments = np.ascontiguousarray(s[keep])
+        self.segment_markers = np.ascontiguousarray(self.segment_markers[keep])
+        if self.source is not None:
+            self.source.keep_segments(keep)
+        return dropped
 
     def check(self) -> None:
         """Raise :class:`GeometryError` on input no mesher can accept.

@@ -82,13 +82,14 @@ def read_geometry(path: str | os.PathLike, *, check: bool = True,
     geometry no mesher can accept fails here, naming its line. The app passes
     ``check=False`` to open a broken file and let the user fix it. Drawings (.dxf, .svg)
     are healed, each repair issued as a :class:`~meshcore.errors.RepairWarning`, unless
-    ``strict`` (then what cannot be taken as drawn is an error).
+    ``strict`` (then what cannot be taken as drawn is an error); from a .poly or .json, a
+    segment of zero length is dropped (a repair too) unless ``strict``.
     """
     extension = _extension(path, GEOMETRY_READERS, "read a geometry from")
     if extension == ".json":
         from .project_json import read_geometry_json
 
-        return read_geometry_json(path, check=check)
+        return read_geometry_json(path, check=check, strict=strict)
     if extension == ".dxf":
         from .dxf import read_dxf
 
@@ -99,7 +100,9 @@ def read_geometry(path: str | os.PathLike, *, check: bool = True,
         return read_svg(path, check=check, strict=strict)
     from .poly import read_node, read_poly
 
-    return (read_poly if extension == ".poly" else read_node)(path, check=check)
+    if extension == ".poly":
+        return read_poly(path, check=check, strict=strict)
+    return read_node(path, check=check)
 
 
 def write_geometry(geometry: Geometry, path: str | os.PathLike) -> None:

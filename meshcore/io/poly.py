@@ -66,6 +66,7 @@ import numpy as np
 from ..errors import GeometryError, InputError
 from ..geometry import Geometry, SourceMap
 from ._atomic import atomic_paths
+from ._repairs import drop_zero_length_segments
 from ._text import TextSource, read_text, require_finite, require_integers
 
 VERTEX_HEADER = ("vertex count", "dimension", "attribute count", "boundary marker count")
@@ -168,9 +169,14 @@ def _name_comments(regions, markers) -> str:
             + "".join(f"# segment marker {marker}: {label}\n" for marker, label in markers))
 
 
-def read_poly(path: str | os.PathLike, *, check: bool = True) -> Geometry:
+def read_poly(path: str | os.PathLike, *, check: bool = True,
+              strict: bool = False) -> Geometry:
     """A geometry from a Triangle ``.poly`` file (and its ``.node`` when it has no vertices);
-    the names of its regions and segment markers from leppmesh's comment lines."""
+    the names of its regions and segment markers from leppmesh's comment lines.
+
+    With ``check``, a segment whose two ends are one point (the same vertex, or two at the
+    same coordinates) is dropped with a :class:`~meshcore.errors.RepairWarning` naming its
+    line, unless ``strict`` (then it is an error, as :meth:`Geometry.check` says)."""
     path = os.fspath(path)
     text = read_text(path)
     source = TextSource(path, text)
@@ -267,6 +273,8 @@ def read_poly(path: str | os.PathLike, *, check: bool = True) -> Geometry:
                          region_lines=region_lines.tolist()),
     )
     if check:
+        if not strict:
+            drop_zero_length_segments(geometry, path)
         check_geometry(geometry, vertices.path, vertices.header_line)
     return geometry
 

@@ -61,6 +61,7 @@ import numpy as np
 from ..errors import GeometryError, InputError
 from ..geometry import Geometry, SourceMap
 from ._atomic import atomic_paths
+from ._repairs import drop_zero_length_segments
 from ._text import read_text
 
 FORMAT_VERSION = 2
@@ -143,11 +144,20 @@ class JsonSourceMap(SourceMap):
     def __init__(self, path: str, text: str):
         super().__init__(path=path)
         self._text = text
+        self._segment_origin: np.ndarray | None = None   # the file's index of each segment
 
     def line(self, kind: str, index: int) -> int | None:
         key = {"vertex": "vertices", "segment": "segments", "hole": "holes",
                "region": "regions"}.get(kind)
+        if kind == "segment" and self._segment_origin is not None:
+            if not 0 <= index < len(self._segment_origin):
+                return None
+            index = int(self._segment_origin[index])
         return None if key is None else line_of(self._text, (key, index))
+
+    def keep_segments(self, keep: np.ndarray) -> None:
+        origin = np.arange(len(keep)) if self._segment_origin is None else self._segment_origin
+        self._segment_origin = origin[keep]
 
 
 # -- reading -------------------------------------------------------------------------------
@@ -443,11 +453,17 @@ class _Reader:
                              (*where, r))
 
 
-def read_geometry_json(path: str | os.PathLike, *, check: bool = True) -> Geometry:
+def read_geometry_json(path: str | os.PathLike, *, check: bool = True,
+                       strict: bool = False) -> Geometry:
+    """The geometry of a project file. With ``check``, a segment whose two ends are one
+    point is dropped with a :class:`~meshcore.errors.RepairWarning` naming its line, unless
+    ``strict`` (then it is an error), and the rest is checked (:meth:`Geometry.check`)."""
     path = os.fspath(path)
     reader = _Reader(path)
     geometry = reader.geometry()
     if check:
+        if not strict:
+            drop_zero_length_segments(geometry, path)
         try:
             geometry.check()
         except GeometryError as error:

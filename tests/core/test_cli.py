@@ -32,7 +32,6 @@ BAD_INPUTS = [
     ("absurd count", "bad.poly", "1000000000000 2 0 0\n1 0 0\n", 1),
     ("too few points", "bad.poly", "2 2 0 0\n1 0 0\n2 1 0\n0 0\n0\n", 1),
     ("collinear points", "bad.poly", "3 2 0 0\n1 0 0\n2 1 0\n3 2 0\n0 0\n0\n", 1),
-    ("zero-length segment", "bad.poly", "3 2 0 0\n1 0 0\n2 1 0\n3 0 1\n1 0\n1 2 2\n0\n", 6),
     ("fractional material id", "bad.poly",
      "3 2 0 0\n1 0 0\n2 1 0\n3 0 1\n0 0\n0\n1\n1 0.1 0.1 2.5 0\n", 8),
     ("garbage in a node file", "bad.node", "3 2 0 0\n1 0 0\n2 x 0\n3 0 1\n", 3),
@@ -63,6 +62,28 @@ def test_bad_input_exits_2_with_one_line_and_no_output(tmp_path, capsys, what, n
     assert err.count("\n") == 1 and err.startswith(f"leppmesh: {source}:{line}: "), err
     assert "Traceback" not in err + out
     assert sorted(os.listdir(tmp_path)) == [name]
+
+
+def test_a_zero_length_segment_is_dropped_with_a_warning_naming_its_line(tmp_path, capsys):
+    """The issue's repair on the .poly path: one warning line naming the file and line, the
+    mesh written, exit 0; --strict refuses the file there instead (exit 2, nothing
+    written)."""
+    source = tmp_path / "square.poly"
+    source.write_text("4 2 0 0\n1 0 0\n2 1 0\n3 1 1\n4 0 1\n"
+                      "5 0\n1 1 2\n2 2 3\n3 3 3\n4 3 4\n5 4 1\n0\n")
+    output = tmp_path / "out.vtu"
+    code, out, err = _run(capsys, "mesh", str(source), "-o", str(output))
+    assert code == 0, err
+    warned = [line for line in err.splitlines() if line.startswith("warning: ")]
+    assert warned == [f"warning: {source}:9: segment 2 has zero length (both ends at (1, 1)): "
+                      "dropped"]
+    mesh = read_mesh(str(output))
+    assert mesh.area() == pytest.approx(1.0)
+    output.unlink()
+    code, out, err = _run(capsys, "mesh", str(source), "-o", str(output), "--strict")
+    assert code == 2
+    assert err.count("\n") == 1 and err.startswith(f"leppmesh: {source}:9: "), err
+    assert "zero length" in err and not output.exists()
 
 
 @pytest.mark.parametrize("what, name, text, line", BAD_INPUTS[::4],

@@ -121,7 +121,6 @@ BAD = [
     ("segment to a vertex that does not exist",
      V + ' "segments": [\n  [0, 1],\n  [1, 99]\n ]}', 9, "vertex 99"),
     ("fractional segment index", V + ' "segments": [\n  [0, 1.5]\n ]}', 8, "integers"),
-    ("zero-length segment", V + ' "segments": [\n  [0, 1],\n  [2, 2]\n ]}', 9, "zero length"),
     ("wrong number of markers", V + ' "segments": [[0, 1]],\n "segment_markers": [1, 2]}', 8,
      "expected 1"),
     ("fractional region id", V + ' "regions": [\n  {"x": 0.1, "y": 0.1, "id": 1.5}\n ]}', 8,
@@ -132,6 +131,25 @@ BAD = [
     ("collinear vertices", '{"format_version": 1,\n "vertices": [[0, 0], [1, 1], [2, 2]]}', 2,
      "non-collinear"),
 ]
+
+
+def test_a_zero_length_segment_is_dropped_and_its_line_named(tmp_path):
+    """As from a .poly: a segment whose ends are one point is dropped, a repair naming its
+    line; with strict it is refused there."""
+    from meshcore.errors import RepairWarning
+
+    path = tmp_path / "zero.json"
+    path.write_text(V + ' "segments": [\n  [0, 1],\n  [2, 2],\n  [1, 2]\n ]}')
+    with pytest.warns(RepairWarning) as caught:
+        geometry = read_geometry(str(path))
+    (warning,) = [w.message for w in caught if isinstance(w.message, RepairWarning)]
+    assert (warning.line, warning.kind) == (9, "zero-length-segment")
+    assert str(warning).startswith(f"{path}:9: segment 1 has zero length")
+    assert geometry.segments.tolist() == [[0, 1], [1, 2]]
+    assert geometry.source.line("segment", 1) == 10
+    with pytest.raises(InputError) as refused:
+        read_geometry(str(path), strict=True)
+    assert refused.value.line == 9 and "zero length" in str(refused.value)
 
 
 @pytest.mark.parametrize("what, text, line, words", BAD, ids=[case[0] for case in BAD])

@@ -275,10 +275,6 @@ BAD = [
      "boundary marker must be an integer"),
     ("too few points", "2 2 0 0\n1 0 0\n2 1 0\n0 0\n0\n", 1, "non-collinear"),
     ("collinear points", "3 2 0 0\n1 0 0\n2 1 1\n3 2 2\n0 0\n0\n", 1, "non-collinear"),
-    ("zero-length segment", "3 2 0 0\n1 0 0\n2 1 0\n3 0 1\n2 0\n1 1 2\n2 3 3\n0\n", 7,
-     "zero length"),
-    ("zero-length segment between twins", "4 2 0 0\n1 0 0\n2 1 0\n3 0 1\n4 1 0\n1 0\n1 2 4\n0\n",
-     7, "zero length"),
     ("fractional region attribute",
      "3 2 0 0\n1 0 0\n2 1 0\n3 0 1\n0 0\n0\n1\n1 0.2 0.2 1.5 0.1\n", 8, "integer"),
     ("region line too short", "3 2 0 0\n1 0 0\n2 1 0\n3 0 1\n0 0\n0\n1\n1 0.2 0.2\n", 8,
@@ -286,6 +282,39 @@ BAD = [
     ("data after the last section",
      "3 2 0 0\n1 0 0\n2 1 0\n3 0 1\n0 0\n0\n0\n1 0.5 0.5\n", 8, "unexpected data"),
 ]
+
+
+ZERO_LENGTH = [
+    # (what, file text, line of the segment, its index, the segments left, their lines)
+    ("one vertex twice", "3 2 0 0\n1 0 0\n2 1 0\n3 0 1\n3 0\n1 1 2\n2 3 3\n3 3 1\n0\n", 7,
+     1, [[0, 1], [2, 0]], [6, 8]),
+    ("two vertices at one point", "4 2 0 0\n1 0 0\n2 1 0\n3 0 1\n4 1 0\n2 0\n1 2 4\n2 2 3\n0\n",
+     7, 0, [[1, 2]], [8]),
+]
+
+
+@pytest.mark.parametrize("what, text, line, index, left, lines", ZERO_LENGTH,
+                         ids=[case[0] for case in ZERO_LENGTH])
+def test_a_zero_length_segment_is_dropped_and_its_line_named(tmp_path, what, text, line, index,
+                                                             left, lines):
+    """A segment whose ends are one point bounds nothing: dropped, a repair named by its
+    line (the issue: segments that become zero-length vanish); --strict refuses it."""
+    from meshcore.errors import RepairWarning
+
+    path = tmp_path / "zero.poly"
+    path.write_text(text)
+    with pytest.warns(RepairWarning) as caught:
+        geometry = read_geometry(str(path))
+    (warning,) = [w.message for w in caught if isinstance(w.message, RepairWarning)]
+    assert (warning.path, warning.line, warning.kind) == (str(path), line,
+                                                          "zero-length-segment")
+    assert str(warning).startswith(f"{path}:{line}: segment {index} has zero length")
+    assert geometry.segments.tolist() == left
+    # The lines of the segments left are still theirs.
+    assert [geometry.source.line("segment", i) for i in range(len(left))] == lines
+    with pytest.raises(InputError) as refused:
+        read_geometry(str(path), strict=True)
+    assert refused.value.line == line and "zero length" in str(refused.value)
 
 
 @pytest.mark.parametrize("what, text, line, words", BAD, ids=[case[0] for case in BAD])
