@@ -23,8 +23,9 @@ repeats an earlier one with the same label (the same points, in either direction
 vertex lies on them, so that what is left is a planar straight-line graph: candidate pairs
 come from a spatial hash (or GEOS's STRtree, through shapely, where the hash would do much
 more work than it finds), crossings are decided with the exact predicates
-(:mod:`meshcore.predicates`). Everything is done on arrays of all the entities at once:
-a drawing of 1e5 LINEs is healed in about a second (benchmarks/bench_heal.py).
+(:mod:`meshcore.predicates`). All of it works on arrays of all the entities at once (only
+polylines, for duplicates, and ends left open, for gaps, are looked at one by one): a
+drawing of 1e5 LINEs is healed in about a second (benchmarks/bench_heal.py).
 
 **Faces.** Every bounded face of the arrangement is meshed (or is a hole). Its material comes
 from the *shapes* that cover it: each closed entity (a self-crossing one made valid by GEOS:
