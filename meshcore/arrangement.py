@@ -405,6 +405,26 @@ class _Grid:
         return self.tree().query(shapely.points(points))
 
 
+_DIRECT_WORK = 4_000_000   # box comparisons made directly rather than through a hash
+
+
+def _boxes_meeting(lo_q, hi_q, lo, hi) -> tuple[np.ndarray, np.ndarray]:
+    """The pairs (query, box) of query boxes and boxes that overlap (closed; a point is a
+    box with lo = hi), by comparing each query with every box: for a few queries."""
+    found_q, found_b = [], []
+    chunk = max(1, _DIRECT_WORK // max(1, 4 * len(lo)))
+    for start in range(0, len(lo_q), chunk):
+        ql, qh = lo_q[start:start + chunk], hi_q[start:start + chunk]
+        meet = ((ql[:, None, 0] <= hi[None, :, 0]) & (lo[None, :, 0] <= qh[:, None, 0])
+                & (ql[:, None, 1] <= hi[None, :, 1]) & (lo[None, :, 1] <= qh[:, None, 1]))
+        q, b = np.nonzero(meet)
+        found_q.append(start + q)
+        found_b.append(b)
+    if not found_q:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    return np.concatenate(found_q).astype(np.int64), np.concatenate(found_b).astype(np.int64)
+
+
 def _boxes(lo: np.ndarray, hi: np.ndarray):
     import shapely
 
@@ -550,23 +570,35 @@ def _node(vertices: np.ndarray, row_a: np.ndarray, row_b: np.ndarray, row_entity
         pa, pb = vertices[edges[:, 0]], vertices[edges[:, 1]]
         lo, hi = np.minimum(pa, pb) - tolerance, np.maximum(pa, pb) + tolerance
         splits_edge, splits_vertex = [], []
-        grid = _Grid(lo, hi)
         if checked_keys is None:
             # Every pair of edges whose boxes meet, every vertex in every box.
+            grid = _Grid(lo, hi)
             i, j = grid.overlapping()
             v, e = grid.containing(vertices)
         else:
             # After the first round only what changed needs looking at: the new edges
             # (pieces of split ones) against all, the new vertices against all edges, the
-            # old vertices against the new edges.
+            # old vertices against the new edges. Few of them (as when a line along another
+            # is split one vertex a round) are compared with everything directly, without
+            # hashing all the edges again.
             fresh = np.flatnonzero(~np.isin(keys, checked_keys))
-            q, j = grid.meeting(lo[fresh], hi[fresh])
+            new_points = vertices[checked_vertices:]
+            if (len(fresh) + len(new_points)) * len(edges) <= _DIRECT_WORK:
+                q, j = _boxes_meeting(lo[fresh], hi[fresh], lo, hi)
+                v_new, e_all = _boxes_meeting(new_points, new_points, lo, hi)
+            else:
+                grid = _Grid(lo, hi)
+                q, j = grid.meeting(lo[fresh], hi[fresh])
+                v_new, e_all = grid.containing(new_points)
             i = fresh[q]
             pair = np.unique(np.stack([np.minimum(i, j), np.maximum(i, j)], axis=1)[i != j],
                              axis=0)
             i, j = pair[:, 0], pair[:, 1]
-            v_new, e_all = grid.containing(vertices[checked_vertices:])
-            v_old, q = _Grid(lo[fresh], hi[fresh]).containing(vertices[:checked_vertices])
+            if len(fresh) * checked_vertices <= _DIRECT_WORK:
+                v_old, q = _boxes_meeting(vertices[:checked_vertices],
+                                          vertices[:checked_vertices], lo[fresh], hi[fresh])
+            else:
+                v_old, q = _Grid(lo[fresh], hi[fresh]).containing(vertices[:checked_vertices])
             pair = np.unique(np.stack([np.concatenate([checked_vertices + v_new, v_old]),
                                        np.concatenate([e_all, fresh[q]])], axis=1), axis=0)
             v, e = pair[:, 0], pair[:, 1]

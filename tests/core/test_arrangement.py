@@ -510,8 +510,9 @@ def test_near_pairs_are_those_geos_finds(seed, tolerance):
 def test_the_grid_finds_what_geos_finds(seed, big, hashed):
     """The spatial hash the noding uses, and the STRtree it hands crowded or huge boxes to:
     the same overlapping boxes, boxes meeting other boxes, and points in boxes, as GEOS's
-    STRtree finds (boxes of every size, some empty, some huge), each pair once."""
-    from meshcore.arrangement import _Grid
+    STRtree finds (boxes of every size, some empty, some huge), each pair once; and so does
+    the direct comparison later noding rounds make for a few boxes."""
+    from meshcore.arrangement import _boxes_meeting, _Grid
 
     rng = np.random.default_rng(seed)
     m = int(rng.integers(1, 400))
@@ -538,6 +539,7 @@ def test_the_grid_finds_what_geos_finds(seed, big, hashed):
     x, y = tree.query(shapely.box(query_lo[:, 0], query_lo[:, 1], query_hi[:, 0],
                                   query_hi[:, 1]))
     assert pairs(*grid.meeting(query_lo, query_hi)) == pairs(x, y)
+    assert pairs(*_boxes_meeting(query_lo, query_hi, lo, hi)) == pairs(x, y)
     points = np.round(rng.random((200, 2)) * 22) / 20 - 0.05
     x, y = tree.query(shapely.points(points), predicate="intersects")
     assert pairs(*grid.containing(points)) == pairs(x, y)
