@@ -22,12 +22,13 @@ from __future__ import annotations
 import math
 import os
 import re
+import warnings
 import xml.parsers.expat
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, RepairWarning
 from ..geometry import Geometry
 from ._text import read_text
 from .drawing import Bezier, Curve, Polyline, circle_arc, geometry_from_curves
@@ -69,7 +70,7 @@ def read_svg(path: str | os.PathLike, *, check: bool = True,
     identity = np.array([1.0, 0.0, 0.0, 1.0, 0.0, 0.0])
     # The y flip comes last: every other transform is the file's own.
     _walk(root, path, _compose(np.array([1.0, 0.0, 0.0, -1.0, 0.0, 0.0]), identity), "",
-          curves)
+          curves, strict)
     return geometry_from_curves(curves, path, tolerance=tolerance, check=check,
                                 strict=strict)
 
@@ -121,6 +122,16 @@ def _error(element: Element, path: str, message: str) -> InputError:
     return InputError(f"{_describe(element)}: {message}", path, element.line)
 
 
+class _NotDrawn(InputError):
+    """A shape of no size (a rect of zero width, a circle of zero radius): SVG does not render
+    it, so a healed drawing drops it, with a warning; ``strict`` refuses it."""
+
+    def __init__(self, element: Element, path: str, reason: str, point: np.ndarray):
+        super().__init__(f"{_describe(element)}: {reason}", path, element.line)
+        self.reason = reason
+        self.point = (float(point[0, 0]), float(point[0, 1]))
+
+
 def _hidden(element: Element) -> bool:
     style = element.attributes.get("style", "")
     return (element.attributes.get("display", "").strip() == "none"
@@ -128,7 +139,7 @@ def _hidden(element: Element) -> bool:
 
 
 def _walk(element: Element, path: str, matrix: np.ndarray, label: str,
-          curves: list[Curve]) -> None:
+          curves: list[Curve], strict: bool) -> None:
     for child in element.children:
         tag = _local(child.tag)
         if not tag or tag in NOT_DRAWN or _hidden(child):
@@ -141,9 +152,18 @@ def _walk(element: Element, path: str, matrix: np.ndarray, label: str,
         own = child.attributes.get("class", "").strip()
         if tag in ("g", "a", "switch"):
             layer = own or child.attributes.get(f"{INKSCAPE_NS} label", "").strip()
-            _walk(child, path, here, layer or label, curves)
+            _walk(child, path, here, layer or label, curves, strict)
         elif tag in SHAPES:
-            for curve in _shapes(child, tag, path, here):
+            try:
+                shapes = _shapes(child, tag, path, here)
+            except _NotDrawn as error:
+                if strict:
+                    raise
+                warnings.warn(RepairWarning(f"{_describe(child)} {error.reason}: not drawn, "
+                                            "dropped", path, child.line, "zero-length",
+                                            error.point), stacklevel=2)
+                continue
+            for curve in shapes:
                 curve.label = own or label
                 curves.append(curve)
 
@@ -252,7 +272,8 @@ def _shape(element: Element, tag: str, path: str, matrix: np.ndarray) -> Curve:
         else:
             rx, ry = _length(element, "rx", path), _length(element, "ry", path)
         if not (rx > 0 and ry > 0):
-            raise _error(element, path, "has a radius that is not positive")
+            raise _NotDrawn(element, path, "has a radius that is not positive",
+                            _apply(matrix, [cx, cy]))
         return Curve([circle_arc((cx, cy), rx, ry, 0.0, 0.0, 2 * math.pi, matrix)], True, "",
                      where, element.line)
     return _rect(element, path, matrix, where)
@@ -262,7 +283,8 @@ def _rect(element: Element, path: str, matrix: np.ndarray, where: str) -> Curve:
     x, y = _length(element, "x", path, 0.0), _length(element, "y", path, 0.0)
     width, height = _length(element, "width", path), _length(element, "height", path)
     if not (width > 0 and height > 0):
-        raise _error(element, path, "has a width or height that is not positive")
+        raise _NotDrawn(element, path, "has a width or height that is not positive",
+                        _apply(matrix, [x, y]))
     has_rx = element.attributes.get("rx", "auto").strip() != "auto"
     has_ry = element.attributes.get("ry", "auto").strip() != "auto"
     rx = _length(element, "rx", path) if has_rx else None

@@ -236,6 +236,25 @@ def test_one_zero_length_line_among_many(tmp_path):
     assert _areas(_mesh(geometry), geometry) == {"0": pytest.approx(4)}
 
 
+def test_svg_shapes_of_no_size_are_dropped_or_refused_when_strict(tmp_path):
+    """SVG renders neither a rect of zero width nor a circle of zero radius: healed, they are
+    dropped, each with a warning naming the element and its line; --strict refuses them."""
+    source = _svg(tmp_path, """
+        <rect id="plate" x="0" y="0" width="40" height="20"/>
+        <rect id="flat" x="5" y="5" width="0" height="10"/>
+        <circle id="dot" cx="30" cy="10" r="0"/>
+    """)
+    geometry, repairs = _read(source)
+    assert [r.kind for r in repairs] == ["zero-length", "zero-length"]
+    assert re.search(r':4: <rect id="flat"> has a width or height that is not positive: '
+                     r"not drawn, dropped", str(repairs[0]))
+    assert re.search(r':5: <circle id="dot"> has a radius', str(repairs[1]))
+    assert repairs[1].location == pytest.approx((30, -10))
+    assert sum(_areas(_mesh(geometry), geometry).values()) == pytest.approx(800)
+    code = cli.main(["mesh", str(source), "-o", str(tmp_path / "o.vtu"), "--strict"])
+    assert code == 2 and not (tmp_path / "o.vtu").exists()
+
+
 def test_overlapping_svg_countries_paint_in_order(tmp_path):
     """A world map in miniature: countries whose borders overlap their neighbours' (each
     drawn on its own), and an island; the later country wins where they overlap, as SVG
