@@ -96,9 +96,11 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
         return result
 
     from .errors import PointLimitError
-    from .refine import Refiner, check_feature_budget, closest_features
+    from .refine import Refiner, check_area_budget, check_feature_budget, closest_features
 
-    # Features too close for the cap are refused at once, not after filling it.
+    # Area limits or features that the cap cannot hold are refused at once, not after
+    # filling it.
+    check_area_budget(mesh, geometry, max_area, max_points)
     needed = check_feature_budget(mesh, geometry, max_points)
     started = time.perf_counter()
     refiner = Refiner(mesh, min_angle=min_angle, max_area=max_area, max_points=max_points,

@@ -778,3 +778,43 @@ def check_feature_budget(mesh, geometry, max_points: int | None) -> float:
         f"point cap of {cap} (--max-points): {names} are only {distance:.3g} apart at "
         f"({x:.6g}, {y:.6g}); move them apart, or snap them together with a larger --snap",
         mesh=mesh)
+
+
+def check_area_budget(mesh, geometry, max_area: float | None, max_points: int | None) -> None:
+    """Raise :class:`PointLimitError` (with ``mesh``, the triangulation) before refining
+    when the area limits alone need more vertices than the cap: no triangle may be larger
+    than its limit, so a region of area A under a limit a needs at least A / a triangles,
+    and a triangulation has about half as many vertices as triangles. The message names the
+    limit that asks the most (``--max-area``, or a region seed by number and line)."""
+    cap = DEFAULT_MAX_POINTS if max_points is None else int(max_points)
+    n_t = mesh.n_triangles
+    if n_t == 0:
+        return
+    global_limit = np.inf if max_area is None else float(max_area)
+    p = mesh.points
+    t = mesh.triangles
+    area = 0.5 * np.abs((p[t[:, 1], 0] - p[t[:, 0], 0]) * (p[t[:, 2], 1] - p[t[:, 0], 1])
+                        - (p[t[:, 1], 1] - p[t[:, 0], 1]) * (p[t[:, 2], 0] - p[t[:, 0], 0]))
+    component = mesh._region[:n_t]
+    component_area = np.bincount(component, weights=area,
+                                 minlength=len(mesh.component_max_area))
+    own = mesh.component_max_area
+    limit = np.minimum(own, global_limit)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        triangles = np.where(limit < np.inf, component_area / limit, 0.0)
+    needed = 0.5 * float(triangles.sum())
+    if needed <= cap:
+        return
+    worst = int(np.argmax(triangles))
+    if own[worst] <= global_limit:
+        seeds = np.flatnonzero(geometry.region_max_areas == own[worst])
+        i = int(seeds[0]) if len(seeds) else -1
+        line = geometry.source.line("region", i) if geometry.source and i >= 0 else None
+        who = (f"region seed {i}" + (f" (line {line})" if line else "")
+               + f" limits its triangles to {own[worst]:.3g}")
+    else:
+        who = f"--max-area limits triangles to {global_limit:.3g}"
+    raise PointLimitError(
+        f"the area limits need at least about {needed:.2g} vertices, more than the point cap "
+        f"of {cap} (--max-points): {who} over an area of {component_area[worst]:.3g}; "
+        "raise the maximum area or the point cap", mesh=mesh)

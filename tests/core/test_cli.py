@@ -200,13 +200,15 @@ def test_interrupt_exits_130_without_output(tmp_path, capsys, monkeypatch):
 
 
 def test_the_point_cap_writes_the_mesh_so_far_and_exits_3(tmp_path, capsys):
+    # The area limit asks for at least 500 vertices (1 / 0.001 triangles, about half as many
+    # vertices), so the check up front lets the run start; it makes about 800.
     (tmp_path / "s.poly").write_text(SQUARE)
     output = tmp_path / "s.vtu"
     code, _, err = _run(capsys, "mesh", str(tmp_path / "s.poly"), "-o", str(output),
-                        "--max-area", "0.001", "--max-points", "50", "-q")
+                        "--max-area", "0.001", "--max-points", "600", "-q")
     assert code == 3 and err.count("\n") == 1
-    assert "point cap of 50" in err and str(output) in err
-    assert read_mesh(output).n_vertices == 50
+    assert "point cap of 600" in err and "with work left" in err and str(output) in err
+    assert read_mesh(output).n_vertices == 600
 
 
 def test_a_write_failure_is_one_line_and_leaves_nothing(tmp_path, capsys, monkeypatch):

@@ -175,7 +175,7 @@ def test_features_1e_3_apart_near_1e6_terminate():
 def test_point_cap_stops_with_the_mesh_so_far():
     v = [(0, 0), (1, 0), (1, 1), (0, 1)]
     with pytest.raises(PointLimitError, match="point cap of 500") as info:
-        mesh_geometry(Geometry(v, loop(0, 4)), min_angle=30, max_area=1e-5, max_points=500)
+        mesh_geometry(Geometry(v, loop(0, 4)), min_angle=30, max_area=1.2e-3, max_points=500)
     mesh = info.value.mesh
     assert mesh.n_vertices == 500
     check_mesh(mesh, area=1.0)
