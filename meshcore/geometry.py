@@ -77,6 +77,11 @@ class SourceMap:
                                                           strict=True) if k]
 
 
+def _xy(point) -> str:
+    """A point as the user wrote it: (x, y), each coordinate's shortest exact form."""
+    return f"({float(point[0])!r}, {float(point[1])!r})"
+
+
 def _as_array(value, dtype, shape_tail: tuple[int, ...]) -> np.ndarray:
     a = np.ascontiguousarray(np.asarray(value if value is not None else [], dtype=dtype))
     if a.size == 0:
@@ -186,7 +191,7 @@ class Geometry:
         bad = np.flatnonzero(~np.isfinite(v).all(axis=1))
         if len(bad):
             i = int(bad[0])
-            raise self._error(f"vertex {i} has a non-finite coordinate {tuple(v[i])}", "vertex", i)
+            raise self._error(f"vertex {i} has a non-finite coordinate {_xy(v[i])}", "vertex", i)
         # The exact predicates multiply up to four coordinate differences: beyond this range
         # their products would overflow, or underflow and lose the exactness.
         mag = np.abs(v)
@@ -194,7 +199,7 @@ class Geometry:
         if len(bad):
             i = int(bad[0])
             raise self._error(
-                f"vertex {i} has coordinate {tuple(v[i])} out of range: coordinates must be 0 or "
+                f"vertex {i} has coordinate {_xy(v[i])} out of range: coordinates must be 0 or "
                 f"between {COORD_MIN:g} and {COORD_MAX:g} in magnitude (rescale the input)",
                 "vertex", i)
         for kind, pts in (("hole", self.holes), ("region", self.region_points)):
@@ -216,8 +221,8 @@ class Geometry:
             same = np.flatnonzero((v[s[:, 0]] == v[s[:, 1]]).all(axis=1))
             if len(same):
                 i = int(same[0])
-                raise self._error(f"segment {i} has zero length (both ends at {tuple(v[s[i, 0]])})",
-                                  "segment", i, location=tuple(v[s[i, 0]]))
+                raise self._error(f"segment {i} has zero length (both ends at {_xy(v[s[i, 0]])})",
+                                  "segment", i, location=(float(v[s[i, 0], 0]), float(v[s[i, 0], 1])))
         if len(v) < 3 or not _has_three_noncollinear(v):
             raise self._error("the geometry needs at least three non-collinear vertices")
 
