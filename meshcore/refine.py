@@ -677,22 +677,11 @@ def feature_sizes(mesh) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return lfs, kind, which
 
 
-def estimated_vertices(mesh, lfs=None) -> float:
-    """About how many vertices a quality mesh of this triangulation needs for its features
-    alone (area limits aside): VERTICES_PER_LFS_AREA times the integral of 1 / lfs^2 over
-    the domain, with lfs interpolated linearly over each triangle from its corners. The
-    integral of f^-2 over a triangle of area A with corner values f1, f2, f3 is 2 A times
-    the second divided difference of -log at (f1, f2, f3) (Hermite-Genocchi)."""
-    if lfs is None:
-        lfs, _, _ = feature_sizes(mesh)
-    t = mesh.triangles.astype(np.int64)
-    if len(t) == 0:
-        return 0.0
-    p = mesh.points
-    area = 0.5 * np.abs((p[t[:, 1], 0] - p[t[:, 0], 0]) * (p[t[:, 2], 1] - p[t[:, 0], 1])
-                        - (p[t[:, 1], 1] - p[t[:, 0], 1]) * (p[t[:, 2], 0] - p[t[:, 0], 0]))
-    f = np.sort(lfs[t], axis=1)
-    f = np.maximum(f, np.finfo(float).tiny)
+def _inverse_square_integral(area, f):
+    """The integral of 1 / f^2 over triangles of ``area`` on which f is linear with corner
+    values ``f`` (n, 3): 2 A times the second divided difference of -log at the three values
+    (Hermite-Genocchi)."""
+    f = np.maximum(np.sort(f, axis=1), np.finfo(float).tiny)
     a, b, c = f[:, 0], f[:, 1], f[:, 2]
 
     def first(x, y):
@@ -707,8 +696,118 @@ def estimated_vertices(mesh, lfs=None) -> float:
     close = (c - a) <= 1e-3 * c
     # Nearly constant: the integrand is 1 / f^2 (and the divided difference 1 / (2 f^2)).
     second = np.where(close, 1.0 / (2.0 * a * c), second)
-    integral = 2.0 * area * np.maximum(second, 0.0)
-    return float(VERTICES_PER_LFS_AREA * np.sum(integral))
+    return 2.0 * area * np.maximum(second, 0.0)
+
+
+def _point_segment_distance(x, a, b):
+    u = b - a
+    length2 = np.maximum((u * u).sum(axis=1), np.finfo(float).tiny)
+    s = np.clip(((x - a) * u).sum(axis=1) / length2, 0.0, 1.0)
+    return np.hypot(*(x - a - s[:, None] * u).T)
+
+
+def _cone_integrals(p, t, area, lfs):
+    """Per triangle, a lower bound of the integral of 1 / lfs^2 from its corners alone.
+
+    lfs is 1-Lipschitz, so lfs(x) <= f_i + |x - p_i| for each corner p_i (f_i its feature
+    size). Over the sector of the corner's angle theta_i out to its altitude h_i (a part of
+    the triangle), the integral of 1 / (f_i + r)^2 is theta_i (log(1 + h_i / f_i) -
+    h_i / (f_i + h_i)); the largest of the three is kept. A large triangle whose corners all
+    have tiny feature sizes of their own costs only about log(size / feature) by this
+    bound, as a graded mesh does."""
+    best = np.zeros(len(t))
+    for k in range(3):
+        i, j, o = t[:, k], t[:, (k + 1) % 3], t[:, (k + 2) % 3]
+        u, w = p[j] - p[i], p[o] - p[i]
+        opposite = np.hypot(*(p[o] - p[j]).T)
+        theta = np.abs(np.arctan2(u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0], (u * w).sum(axis=1)))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            h = np.where(opposite > 0, 2.0 * area / opposite, 0.0)
+        f = np.maximum(lfs[i], np.finfo(float).tiny)
+        ratio = h / f
+        sector = theta * (np.log1p(ratio) - ratio / (1.0 + ratio))
+        best = np.maximum(best, np.where(np.isfinite(sector), sector, 0.0))
+    return best
+
+
+def _sliver_integrals(mesh, p, t, area):
+    """Per triangle, a lower bound of the integral of 1 / lfs^2 where it lies between two
+    constrained edges that share no vertex (two features close along a length: a sliver).
+
+    For a constrained edge pq of the triangle and a constrained edge o-r at its opposite
+    corner o, lfs(x) <= D(x) = max(d(x, pq), d(x, or)): a disk of that radius reaches both.
+    D is convex, so on the triangle it is at most its linear interpolant from the corner
+    values D(p) = d(p, or), D(q) = d(q, or), D(o) = d(o, pq), whose integral is exact (see
+    :func:`_inverse_square_integral`). The largest over the triangle's pairs is kept.
+
+    Pieces of one input segment (split by an input vertex on it) are separate features
+    here, as they are to refinement: only the vertices refinement itself puts on the two
+    segments of a narrow input angle let thin triangles between them stand (see
+    :func:`meshcore.lepp.needs_work`), so this bound is for a triangulation before
+    refinement, not for a mesh part-way through it."""
+    n_t = len(t)
+    best = np.zeros(n_t)
+    markers = mesh.markers.reshape(-1, 3)
+    # Constrained edges, once each (both half-edges carry the marker), by vertex (CSR).
+    e_t, e_k = np.nonzero(markers)
+    if len(e_t) == 0:
+        return best
+    a, b = t[e_t, e_k], t[e_t, (e_k + 1) % 3]
+    n_v = len(p)
+    edge_keys = np.unique(np.minimum(a, b) * n_v + np.maximum(a, b))
+    edges = np.stack([edge_keys // n_v, edge_keys % n_v], axis=1)
+    ends = np.concatenate([edges[:, 0], edges[:, 1]])
+    others = np.concatenate([edges[:, 1], edges[:, 0]])
+    order = np.argsort(ends, kind="stable")
+    ends, others = ends[order], others[order]
+    start = np.searchsorted(ends, np.arange(n_v + 1))
+    degree = np.diff(start)
+    # Candidates: each constrained half-edge of a triangle, with each constrained edge at
+    # its opposite corner.
+    i, j, o = a, b, t[e_t, (e_k + 2) % 3]
+    count = degree[o]
+    which = np.repeat(np.arange(len(e_t)), count)
+    if len(which) == 0:
+        return best
+    offset = np.arange(len(which)) - np.repeat(np.cumsum(count) - count, count)
+    slot = start[o[which]] + offset
+    r = others[slot]
+    i, j, o, tri = i[which], j[which], o[which], e_t[which]
+    apart = (r != i) & (r != j)
+    i, j, o, r, tri = i[apart], j[apart], o[apart], r[apart], tri[apart]
+    if len(tri) == 0:
+        return best
+    d = np.stack([_point_segment_distance(p[i], p[o], p[r]),
+                  _point_segment_distance(p[j], p[o], p[r]),
+                  _point_segment_distance(p[o], p[i], p[j])], axis=1)
+    integral = _inverse_square_integral(area[tri], d)
+    np.maximum.at(best, tri, integral)
+    return best
+
+
+def estimated_vertices(mesh, lfs=None) -> float:
+    """A lower bound, about, of the vertices a quality mesh of this triangulation needs for
+    its features alone (area limits aside): VERTICES_PER_LFS_AREA times a lower bound of the
+    integral of 1 / lfs^2 over the domain (lfs the local feature size: the radius of the
+    smallest disk about a point that reaches two features sharing no vertex).
+
+    Each triangle contributes the larger of two bounds, both from upper bounds of lfs: the
+    cone at each corner (see :func:`_cone_integrals`: an isolated small feature costs only
+    the logarithm of its size) and the sliver between two constrained edges (see
+    :func:`_sliver_integrals`: two features close along a length cost their length over
+    their distance). Neither interpolates lfs between corners whose small sizes come from
+    separate features, which would count a large triangle between them as full of them."""
+    if lfs is None:
+        lfs, _, _ = feature_sizes(mesh)
+    t = mesh.triangles.astype(np.int64)
+    if len(t) == 0:
+        return 0.0
+    p = mesh.points
+    area = 0.5 * np.abs((p[t[:, 1], 0] - p[t[:, 0], 0]) * (p[t[:, 2], 1] - p[t[:, 0], 1])
+                        - (p[t[:, 1], 1] - p[t[:, 0], 1]) * (p[t[:, 2], 0] - p[t[:, 0], 0]))
+    per_triangle = np.maximum(_cone_integrals(p, t, area, lfs),
+                              _sliver_integrals(mesh, p, t, area))
+    return float(VERTICES_PER_LFS_AREA * np.sum(per_triangle))
 
 
 def closest_features(mesh, geometry) -> tuple[str, float, tuple[float, float]]:

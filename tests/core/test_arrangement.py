@@ -25,7 +25,7 @@ from strategies import star
 import meshcore
 from meshcore import cli
 from meshcore.arrangement import Entity, arrange, merge_points
-from meshcore.errors import InputError, PointLimitError, RepairWarning
+from meshcore.errors import InputError, RepairWarning
 from meshcore.io import read_geometry, read_mesh
 
 ezdxf = pytest.importorskip("ezdxf")
@@ -265,11 +265,6 @@ def test_overlapping_svg_countries_paint_in_order(tmp_path):
     assert 0 < math.pi * 25 - areas["isle"] <= 2 * math.pi * 5 * 1e-3 * math.hypot(100, 60)
 
 
-@pytest.mark.xfail(strict=True, raises=PointLimitError, reason=(
-    "known bug, issue 13 open: the healed drawing has edges 2e-5 long, and the core's "
-    "up-front feature budget (refine.estimated_vertices, lfs interpolated linearly over "
-    "triangles whose corners all lie on such edges) asks for 3.1e8 vertices; a graded "
-    "mesh needs a few hundred"))
 def test_lines_whose_ends_almost_meet_close_into_a_loop(tmp_path):
     gap = 2e-5   # of a drawing 1.4 across: above the merge tolerance, below the gap one
 

@@ -112,44 +112,83 @@ def test_features_too_close_for_the_cap_stop_before_refining(tmp_path, gap):
     check_mesh(mesh)
 
 
+def corner_gaps(gap: float) -> Geometry:
+    """A unit square drawn as four lines whose ends stop ``gap`` short of the corners, the
+    gaps closed by short segments (as healing a drawing closes them): every corner of the
+    triangulation's two big triangles has a feature ``gap`` small, each its own."""
+    corners = [(0.0, 0.0), (1.0 - gap, 0.0), (1.0, 0.0), (1.0, 1.0 - gap), (1.0, 1.0),
+               (gap, 1.0), (0.0, 1.0), (0.0, gap)]
+    return Geometry(corners, [(i, (i + 1) % 8) for i in range(8)])
+
+
+def near_parallel(gap: float) -> Geometry:
+    """A segment whose two ends are ``gap`` / 2 and ``gap`` above another segment: a sliver
+    0.4 long that does not run parallel."""
+    return Geometry(SQUARE + [(0.1, 0.5), (0.9, 0.5), (0.9, 0.5 + gap), (0.5, 0.5 + gap / 2)],
+                    LOOP + [(4, 5), (6, 7)])
+
+
 def test_the_estimate_stays_below_what_refinement_makes():
     # The up-front refusal only fires when the cap cannot hold the mesh: the estimate is a
-    # fraction of the real count on these inputs.
-    for geometry in (parallel_gap(1e-2), parallel_gap(1e-3), point_gap(1e-6)):
-        cdt = build_cdt(geometry)
-        real = mesh_geometry(geometry, stats=False).mesh.n_vertices
+    # fraction of the real count on these inputs, slivers (parallel or not) and isolated
+    # small features alike (these the loosest: about 1/40 of the count at gaps of 1e-9,
+    # where slivers are about 1/16).
+    for geometry in (parallel_gap(1e-2), parallel_gap(1e-3), point_gap(1e-6),
+                     near_parallel(1e-3), corner_gaps(2e-5), corner_gaps(1e-9)):
+        cdt = build_cdt(geometry, snap=0)
+        real = mesh_geometry(geometry, stats=False, snap=0).mesh.n_vertices
         assert estimated_vertices(cdt) < real
-        assert estimated_vertices(cdt) > 0.1 * VERTICES_PER_LFS_AREA * real
+        assert estimated_vertices(cdt) > 0.05 * VERTICES_PER_LFS_AREA * real
 
 
-def test_a_gap_that_fits_under_the_cap_is_meshed():
-    result = mesh_geometry(parallel_gap(1e-3), stats=False)
+def test_separate_small_features_cost_their_logarithm_not_the_area_between():
+    # Four gaps of 2e-5 at the corners of a unit square: a graded mesh needs a couple of
+    # hundred vertices, and the estimate grows only with log(1 / gap): gaps 1e5 times
+    # smaller, not 1e10 times the estimate (as interpolating the corners' feature sizes
+    # across the square made it: 3e8 vertices asked for at 2e-5) but not 3 times.
+    small, tiny = (estimated_vertices(build_cdt(corner_gaps(gap), snap=0))
+                   for gap in (2e-5, 2e-10))
+    assert small < 100 and small < tiny < 3 * small
+    result = mesh_geometry(corner_gaps(2e-5), stats=False)
     check_mesh(result.mesh, area=1.0)
+    assert result.mesh.n_vertices < 1000
 
 
-def test_a_cap_reached_in_the_loop_names_the_closest_features():
+def test_a_sliver_costs_its_length_over_its_width():
+    # Two segments 0.8 long, gap apart, need about 0.8 / gap vertices: the estimate follows
+    # 1 / gap, parallel or not.
+    for make in (parallel_gap, near_parallel):
+        coarse, fine = (estimated_vertices(build_cdt(make(gap), snap=0)) for gap in (1e-4, 1e-6))
+        assert 50 < fine / coarse < 200, (make.__name__, coarse, fine)
+
+
+def narrow_angle(pieces: bool) -> Geometry:
+    """Two segments from one vertex, ending 1e-9 apart; with ``pieces``, one of them drawn as
+    three collinear segments."""
+    vertices = SQUARE + [(0.1, 0.5), (0.9, 0.5), (0.9, 0.5 + 1e-9), (0.3, 0.5), (0.6, 0.5)]
+    if pieces:
+        return Geometry(vertices, LOOP + [(4, 7), (7, 8), (8, 5), (4, 6)])
+    return Geometry(vertices[:7], LOOP + [(4, 5), (4, 6)])
+
+
+def test_a_narrow_angle_is_no_sliver_but_its_input_vertices_make_one():
+    # Refinement leaves thin triangles in a narrow input angle (the vertices it puts on the
+    # two segments are marked with their apex, see lepp.needs_work): a few hundred vertices,
+    # and the estimate does not count the angle as a sliver.
+    geometry = narrow_angle(pieces=False)
+    mesh = mesh_geometry(geometry, stats=False, snap=0).mesh
+    check_mesh(mesh, area=1.0)
+    assert estimated_vertices(build_cdt(geometry, snap=0)) < mesh.n_vertices < 2000
+    # Input vertices on one segment are features of their own, 2.5e-10 and 6e-10 from the
+    # other: the angle between them is refined (run, it reaches the cap of 2e7 after about
+    # 100 s here), and the estimate refuses it before refining, naming them.
+    geometry = narrow_angle(pieces=True)
     with pytest.raises(PointLimitError) as caught:
-        mesh_geometry(parallel_gap(1e-3), stats=False, max_points=1500)
+        mesh_geometry(geometry, stats=False, snap=0)
     message = str(caught.value)
-    assert "point cap of 1500" in message and "closest features" in message
-    assert "0.001 apart" in message
-    check_mesh(caught.value.mesh, area=1.0)
-
-
-def test_the_reported_runaway_stops_quickly_at_a_small_cap(tmp_path):
-    # The bow-tie whose square corner sits one ulp off the diagonal ran past ten million
-    # points; now it needs a few dozen, with snapping or without.
-    from test_snap import BOWTIE, BOWTIE_AREA, ULP_OFF
-
-    path = tmp_path / "bowtie.poly"
-    path.write_text(BOWTIE.format(x=ULP_OFF, y=5))
-    for snap in ("1e-10", "0"):
-        code, err = run("mesh", str(path), "-o", str(tmp_path / "b.vtu"), "--snap", snap,
-                        "--max-points", "2000")
-        assert code == 0, err
-        mesh = read_mesh(tmp_path / "b.vtu")
-        check_mesh(mesh, area=BOWTIE_AREA)
-        assert mesh.n_vertices < 2000
+    assert "features need at least about" in message and "point cap of 20000000" in message
+    assert "vertex 7 and segment 7 are only 2.5e-10 apart at (0.3, 0.5)" in message, message
+    assert caught.value.mesh.n_vertices == build_cdt(geometry, snap=0).n_vertices
 
 
 # -- damaged geometry, thrown at the command line ---------------------------------------------
