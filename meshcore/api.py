@@ -122,7 +122,8 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
     refiner.on_lepp_done = lepp_done
 
     # The vertices to expect: what the area limits make, or what the features need (the
-    # estimate is a quarter of that, see meshcore.refine.VERTICES_PER_LFS_AREA).
+    # estimate is a lower bound, 1/16 to 1/40 of the count on the inputs of
+    # tests/core/test_runaway.py; without its factor VERTICES_PER_LFS_AREA, 1/4 to 1/10).
     from .refine import VERTICES_PER_LFS_AREA
 
     expected_vertices = max(refiner.expected_vertices, needed / VERTICES_PER_LFS_AREA,
