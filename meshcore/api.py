@@ -122,8 +122,8 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
     refiner.on_lepp_done = lepp_done
 
     # The vertices to expect: what the area limits make, or what the features need (the
-    # estimate is a lower bound, 1/16 to 1/40 of the count on the inputs of
-    # tests/core/test_runaway.py; without its factor VERTICES_PER_LFS_AREA, 1/4 to 1/10).
+    # estimate is a lower bound, 1/14 to 1/50 of the count on the inputs of
+    # tests/core/test_runaway.py; without its factor VERTICES_PER_LFS_AREA, 1/3.5 to 1/12).
     from .refine import VERTICES_PER_LFS_AREA
 
     expected_vertices = max(refiner.expected_vertices, needed / VERTICES_PER_LFS_AREA,

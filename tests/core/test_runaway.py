@@ -131,8 +131,8 @@ def near_parallel(gap: float) -> Geometry:
 def test_the_estimate_stays_below_what_refinement_makes():
     # The up-front refusal only fires when the cap cannot hold the mesh: the estimate is a
     # fraction of the real count on these inputs, slivers (parallel or not) and isolated
-    # small features alike (these the loosest: about 1/40 of the count at gaps of 1e-9,
-    # where slivers are about 1/16).
+    # small features alike (these the loosest: 1/50 of the count for the corner gaps of 1e-9,
+    # where slivers are about 1/15).
     for geometry in (parallel_gap(1e-2), parallel_gap(1e-3), point_gap(1e-6),
                      near_parallel(1e-3), corner_gaps(2e-5), corner_gaps(1e-9)):
         cdt = build_cdt(geometry, snap=0)
