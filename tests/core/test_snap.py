@@ -104,9 +104,12 @@ def bowtie(request, tmp_path):
 
 @pytest.mark.parametrize("options", [[], ["--min-angle", "0"], ["--max-points", "100000"],
                                      ["--no-nonobtuse"], ["--snap", "0"],
-                                     ["--snap", "0", "--no-nonobtuse"]],
+                                     ["--snap", "0", "--no-nonobtuse"],
+                                     ["--snap", "0", "--min-angle", "0"],
+                                     ["--snap", "0", "--max-points", "100000"]],
                          ids=["defaults", "min-angle-0", "max-points", "no-nonobtuse",
-                              "snap-0", "snap-0-no-nonobtuse"])
+                              "snap-0", "snap-0-no-nonobtuse", "snap-0-min-angle-0",
+                              "snap-0-max-points"])
 def test_the_reported_bowtie_meshes_from_the_command_line(bowtie, tmp_path, options):
     output = tmp_path / "out.vtu"
     code, err = run("mesh", str(bowtie), "-o", str(output), *options)
@@ -116,6 +119,8 @@ def test_the_reported_bowtie_meshes_from_the_command_line(bowtie, tmp_path, opti
     assert "internal error" not in err and "Traceback" not in err
     mesh = read_mesh(output)
     check_mesh(mesh, area=BOWTIE_AREA)
+    # Hundreds of vertices at most, exact input or snapped: no runaway toward the cap.
+    assert mesh.n_vertices < 5000
     if "--snap" not in options:
         tol = snap_distance(read_geometry(str(bowtie)).vertices, SNAP_DEFAULT)
         assert edge_lengths(mesh).min() >= tol
