@@ -630,7 +630,7 @@ def _reason(record, min_angle: float) -> str:
 
 # Vertices a 30-degree Lepp mesh puts per unit of the lower bound of the integral of
 # 1 / lfs^2 (lfs the local feature size) that estimated_vertices computes: 3.5 to 4 measured
-# on slivers, up to 12 on isolated small features (the inputs of tests/core/test_runaway.py).
+# on slivers, up to 12.5 on isolated small features (the inputs of tests/core/test_runaway.py).
 # A quarter keeps the estimate at a fourteenth of the count or less, so that a run is refused
 # up front only when it cannot fit under the cap.
 VERTICES_PER_LFS_AREA = 0.25
