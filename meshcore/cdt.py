@@ -17,6 +17,8 @@ The steps, each a compiled kernel over the half-edge arrays:
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 
 from .errors import GeometryError, MeshingError
@@ -664,6 +666,15 @@ def build_cdt(geometry, progress=None, convex_hull_fallback=True, snap=SNAP_DEFA
     """
     from .mesh import Mesh, Repair
 
+    # Segments whose two ends are one point bound nothing: dropped and reported, as the
+    # file readers drop them, on a copy (the caller's geometry is left as it is).
+    zero_length = []
+    s, v = geometry.segments, geometry.vertices
+    valid = ((s >= 0) & (s < len(v))).all(axis=1)
+    if valid.any() and (v[s[valid, 0]] == v[s[valid, 1]]).all(axis=1).any():
+        geometry = copy.copy(geometry)
+        geometry.source = copy.deepcopy(geometry.source)
+        zero_length = geometry.drop_zero_length_segments()
     geometry.check()
     tol = snap_distance(geometry.vertices, snap)
     say = progress or (lambda fraction, message: None)
@@ -701,7 +712,9 @@ def build_cdt(geometry, progress=None, convex_hull_fallback=True, snap=SNAP_DEFA
     if not ok:
         raise MeshingError("point location failed while building the Delaunay triangulation")
     n_vertices = n + 3
-    repairs = []
+    repairs = [Repair("zero-length-segment", f"segment {_where_line(i, line)} has zero length "
+                      f"(both ends at {_fmt(point)}): dropped", point[0], point[1])
+               for i, line, point in zero_length]
     for v in snapped:
         w = int(roots[v])
         distance = float(np.hypot(*(vertices[v] - vertices[w])))
@@ -902,6 +915,10 @@ def _compact_kernel(tri_in, tw_in, mk_in, points_in, vm_in, n_vertices, n_triang
         if marker[g] != 0 and vm[v] == 0:
             vm[v] = marker[g]
     return tri, twin, marker, points, vm, vedge, reg
+
+
+def _where_line(index: int, line: int | None) -> str:
+    return f"{index} (line {line})" if line else str(index)
 
 
 def _where(geometry, kind: str, index: int) -> str:

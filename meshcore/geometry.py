@@ -221,8 +221,9 @@ class Geometry:
             same = np.flatnonzero((v[s[:, 0]] == v[s[:, 1]]).all(axis=1))
             if len(same):
                 i = int(same[0])
-                raise self._error(f"segment {i} has zero length (both ends at {_xy(v[s[i, 0]])})",
-                                  "segment", i, location=(float(v[s[i, 0], 0]), float(v[s[i, 0], 1])))
+                x, y = float(v[s[i, 0], 0]), float(v[s[i, 0], 1])
+                raise self._error(f"segment {i} has zero length (both ends at {_xy((x, y))})",
+                                  "segment", i, location=(x, y))
         if len(v) < 3 or not _has_three_noncollinear(v):
             raise self._error("the geometry needs at least three non-collinear vertices")
 

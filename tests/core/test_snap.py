@@ -19,6 +19,7 @@ from meshcheck import check_mesh
 from meshcore import Geometry, mesh_geometry, triangulate
 from meshcore.cdt import build_cdt
 from meshcore.cli import main
+from meshcore.errors import GeometryError
 from meshcore.geometry import SNAP_DEFAULT, snap_distance
 from meshcore.io import read_geometry, read_mesh
 
@@ -202,6 +203,21 @@ def test_a_segment_that_becomes_zero_length_vanishes_and_is_reported():
     kinds = [r.kind for r in mesh.repairs]
     assert "zero-length-segment" in kinds and "duplicate-vertex" in kinds
     assert edge_lengths(mesh).min() > 0.1
+
+
+def test_a_segment_given_with_zero_length_vanishes_and_is_reported():
+    """From the API too (the readers drop them as they read): a segment from a vertex to
+    itself, or between two vertices at one point, bounds nothing; the caller's geometry is
+    left as it was."""
+    geometry = square_with([(0.5, 0.5), (0.5, 0.5), (0.2, 0.2)], [(4, 5), (6, 6), (4, 6)])
+    mesh = build_cdt(geometry)
+    check_mesh(mesh)
+    dropped = [r.message for r in mesh.repairs if r.kind == "zero-length-segment"]
+    assert dropped == ["segment 4 has zero length (both ends at (0.5, 0.5)): dropped",
+                       "segment 5 has zero length (both ends at (0.2, 0.2)): dropped"]
+    assert len(geometry.segments) == 7
+    with pytest.raises(GeometryError, match="segment 4 has zero length"):
+        geometry.check()
 
 
 def test_a_vertex_beside_a_segment_splits_it():
