@@ -38,7 +38,7 @@ from meshcore.voronoi import (
     OUTSIDE_REGION,
 )
 
-from . import paths, raster
+from . import dirty, paths, raster
 
 KIND_COLORS = {OUTER_BOUNDARY: "#1d3557", HOLE_BOUNDARY: "#c1121f", INTERFACE: "#2a9d8f"}
 KIND_STYLES = {OUTER_BOUNDARY: QtCore.Qt.PenStyle.SolidLine,
@@ -178,33 +178,138 @@ def box_rim_spokes(quads: np.ndarray, regions: np.ndarray) -> np.ndarray:
     return np.stack([origin, bounding], axis=1)
 
 
-class PathItem(QtWidgets.QGraphicsPathItem):
-    """A path item that skips Qt's shape computation (no hit tests on layers).
+def _pixel_size(item) -> float:
+    """Item units per screen pixel (0 when not in a view)."""
+    scene = item.scene()
+    views = scene.views() if scene is not None else []
+    if not views:
+        return 0.0
+    t = item.deviceTransform(views[0].viewportTransform())
+    scale = float(np.hypot(t.m11(), t.m12()))
+    return 1.0 / scale if scale > 0 else 0.0
 
-    QGraphicsPathItem finds its bounding rectangle by stroking the whole path with its pen
-    (QPainterPathStroker) whenever the path changes: for the edges of a mesh that costs more
-    than drawing them. Here the bounds are the path's control points, widened by the pen's
-    width in pixels at the current zoom (the pens are cosmetic).
+
+def _grown(rect, bounds):
+    """(x0, y0, x1, y1) covering both (either may be None)."""
+    if rect is None or bounds is None:
+        return bounds if rect is None else rect
+    return (min(rect[0], bounds[0]), min(rect[1], bounds[1]), max(rect[2], bounds[2]),
+            max(rect[3], bounds[3]))
+
+
+def _qrect(bounds, pad: float = 0.0) -> QtCore.QRectF:
+    x0, y0, x1, y1 = bounds
+    return QtCore.QRectF(x0 - pad, y0 - pad, x1 - x0 + 2 * pad, y1 - y0 + 2 * pad)
+
+
+class PathItem(QtWidgets.QGraphicsItem):
+    """A path filled with a brush and stroked with a pen, as QGraphicsPathItem draws it, that
+    repaints only what changed.
+
+    QGraphicsPathItem repaints the whole item whenever its path changes (and finds its
+    bounding rectangle by stroking the whole path). Here a path set from arrays (set_segments,
+    set_triangles, set_polyline, set_triangle_set) is compared with the one before
+    (app.dirty): nothing is repainted when they draw the same subpaths, and only the area of
+    the subpaths that differ, widened by the pen's reach, otherwise. The bounds are the
+    path's control points, widened by the pen's reach in pixels at the current zoom (the
+    pens are cosmetic); while partial updates go on they only grow, so that a change at the
+    edge does not repaint the whole item.
     """
 
     def __init__(self, pen_=None, brush=None):
         super().__init__()
-        # The path's control-point rectangle (None: empty), and the pixel size by scale:
-        # Qt asks for the bounds several times per paint.
+        self._path = QtGui.QPainterPath()
+        # The path's control-point bounds (x0, y0, x1, y1), or None when empty; the arrays
+        # it was made from (None: set as a path).
         self._rect = None
-        self._scale_key = None
-        self._pixel_size = 0.0
-        self.setPen(pen_ if pen_ is not None else QtGui.QPen(QtCore.Qt.PenStyle.NoPen))
-        self.setBrush(brush if brush is not None else QtGui.QBrush(QtCore.Qt.BrushStyle.NoBrush))
+        self._arrays = None
+        # Bounds the item keeps whatever its path (set_frame), or None.
+        self._frame = None
+        # (view transform, the pen's stroke outline in device coordinates) for pens wider
+        # than a pixel (see paint).
+        self._outline = None
+        self._pixel_key = None
+        self._pixel_size_now = 0.0
+        self._pen = QtGui.QPen(pen_) if pen_ is not None else QtGui.QPen(
+            QtCore.Qt.PenStyle.NoPen)
+        self._brush = QtGui.QBrush(brush) if brush is not None else QtGui.QBrush(
+            QtCore.Qt.BrushStyle.NoBrush)
         self.setAcceptedMouseButtons(QtCore.Qt.MouseButton.NoButton)
         self.setAcceptHoverEvents(False)
 
-    def setPath(self, path: QtGui.QPainterPath) -> None:
-        self._rect = None if path.isEmpty() else path.controlPointRect()
-        super().setPath(path)
+    # -- QGraphicsPathItem's API --------------------------------------------------------------
+    def pen(self) -> QtGui.QPen:
+        return QtGui.QPen(self._pen)
 
+    def setPen(self, pen_: QtGui.QPen) -> None:
+        self.prepareGeometryChange()
+        self._pen = QtGui.QPen(pen_)
+        self._outline = None
+        self.update()
+
+    def brush(self) -> QtGui.QBrush:
+        return QtGui.QBrush(self._brush)
+
+    def setBrush(self, brush: QtGui.QBrush) -> None:
+        self._brush = QtGui.QBrush(brush)
+        self.update()
+
+    def path(self) -> QtGui.QPainterPath:
+        return QtGui.QPainterPath(self._path)
+
+    def setPath(self, path: QtGui.QPainterPath) -> None:
+        self._arrays = None
+        rect = None if path.isEmpty() else path.controlPointRect()
+        self._replace(path, _grown(self._frame, None if rect is None else (
+            rect.left(), rect.top(), rect.right(), rect.bottom())))
+
+    def set_frame(self, bounds) -> None:
+        """Bounds (x0, y0, x1, y1) the item's bounds always cover (None: its path's only):
+        a path that changes within them is repainted only where it changed, never whole
+        because its own bounds grew (a mesh layer's frame is the mesh's bounds)."""
+        if bounds == self._frame:
+            return
+        self._frame = bounds
+        content = None if self._path.isEmpty() else self._path.controlPointRect()
+        rect = _grown(bounds, None if content is None else (
+            content.left(), content.top(), content.right(), content.bottom()))
+        if rect != self._rect:
+            self._replace(self._path, rect)
+
+    def shape(self) -> QtGui.QPainterPath:
+        return self._path
+
+    def paint(self, painter, option, widget=None) -> None:
+        pen_ = self._pen
+        engine = painter.paintEngine()
+        t = painter.transform()
+        if (pen_.style() == QtCore.Qt.PenStyle.NoPen or pen_.widthF() <= 1.0
+                or engine is None or engine.type() in VECTOR_ENGINES
+                or t.m12() != 0 or t.m21() != 0):
+            painter.setPen(pen_)
+            painter.setBrush(self._brush)
+            painter.drawPath(self._path)
+            return
+        # A pen wider than a pixel: Qt's raster engine strokes it differently where the
+        # clip's edge crosses it, so a partial repaint would not give the pixels of a whole
+        # one. The stroke's outline, filled, does (fills do not depend on the clip).
+        painter.setPen(QtCore.Qt.PenStyle.NoPen)
+        if self._brush.style() != QtCore.Qt.BrushStyle.NoBrush:
+            painter.setBrush(self._brush)
+            painter.drawPath(self._path)
+        key = (t.m11(), t.m22(), t.dx(), t.dy())
+        if self._outline is None or self._outline[0] != key:
+            stroker = QtGui.QPainterPathStroker(pen_)
+            stroker.setWidth(pen_.widthF())
+            self._outline = (key, stroker.createStroke(t.map(self._path)))
+        painter.save()
+        painter.resetTransform()
+        painter.fillPath(self._outline[1], pen_.brush())
+        painter.restore()
+
+    # -- bounds -------------------------------------------------------------------------------
     def _pixel(self) -> float:
-        """Item units per screen pixel (0 when not in a view)."""
+        """Item units per screen pixel (0 when not in a view), kept by view scale."""
         scene = self.scene()
         views = scene.views() if scene is not None else []
         if not views:
@@ -212,40 +317,67 @@ class PathItem(QtWidgets.QGraphicsPathItem):
         view = views[0].viewportTransform()
         own = self.sceneTransform()
         key = (view.m11(), view.m12(), own.m11(), own.m12(), own.m21(), own.m22())
-        if key != self._scale_key:
-            t = self.deviceTransform(view)
-            scale = float(np.hypot(t.m11(), t.m12()))
-            self._scale_key = key
-            self._pixel_size = 1.0 / scale if scale > 0 else 0.0
-        return self._pixel_size
+        if key != self._pixel_key:
+            self._pixel_key = key
+            self._pixel_size_now = _pixel_size(self)
+        return self._pixel_size_now
+
+    def _reach(self) -> float:
+        """How far the pen draws beyond the path, in item units: half its width, as much
+        again for a mitre, and a pixel of rounding."""
+        pen_ = self._pen
+        width = 0.0 if pen_.style() == QtCore.Qt.PenStyle.NoPen else max(pen_.widthF(), 1.0)
+        return (width + 2) * self._pixel()
 
     def boundingRect(self) -> QtCore.QRectF:
-        rect = self._rect
-        if rect is None:
+        if self._rect is None:
             return QtCore.QRectF()
-        pen = self.pen()
-        width = 0.0 if pen.style() == QtCore.Qt.PenStyle.NoPen else max(pen.widthF(), 1.0)
-        pad = (width / 2 + 1) * self._pixel()
-        return rect.adjusted(-pad, -pad, pad, pad)
+        return _qrect(self._rect, self._reach())
 
-    def shape(self) -> QtGui.QPainterPath:
-        return self.path()
+    # -- content ------------------------------------------------------------------------------
+    def _replace(self, path, rect) -> None:
+        """A new path, the whole item repainted."""
+        self.prepareGeometryChange()
+        self._path, self._rect = path, rect
+        self._outline = None
+        self.update()
+
+    def _set_arrays(self, x, y, line_to, winding: bool = False) -> None:
+        new = (np.asarray(x, np.float64), np.asarray(y, np.float64),
+               np.asarray(line_to, np.int32))
+        areas = None
+        if self._arrays is not None and self._arrays[3] == winding:
+            areas = dirty.changed_subpaths_areas(self._arrays[:3], new)
+            if not areas:
+                return  # it draws the same (the subpaths perhaps in another order)
+        path = paths.build_path(*new, winding=winding)
+        rect = dirty.points_bounds(new[0], new[1])
+        self._arrays = (*new, winding)
+        if areas is None or _grown(self._rect, rect) != self._rect:
+            self._replace(path, _grown(self._frame, rect))
+            return
+        self._path = path
+        self._outline = None
+        reach = self._reach()
+        for area in areas:
+            self.update(_qrect(area, reach))
 
     def set_segments(self, xy: np.ndarray) -> None:
         """xy (n, 2, 2): segment ends."""
-        self.setPath(paths.segments_path(xy))
+        self._set_arrays(*paths.segments_arrays(xy))
 
     def set_triangles(self, corners: np.ndarray) -> None:
         """corners (n, 3, 2): triangles, each a closed subpath (a few: the pen draws each)."""
-        self.setPath(paths.triangles_path(corners))
+        self._set_arrays(*paths.triangles_arrays(corners), winding=True)
 
     def set_polyline(self, xy: np.ndarray) -> None:
-        self.setPath(paths.polyline_path(xy))
+        self._set_arrays(*paths.polyline_arrays(xy))
 
     def set_triangle_set(self, data, mask: np.ndarray) -> None:
         """The masked triangles of a MeshData, filled through their rim loops (the pen draws
         the outline of the set)."""
-        self.setPath(paths.outline_path(data.points, data.triangles, data.neighbors, mask))
+        self._set_arrays(*paths.outline_arrays(data.points, data.triangles, data.neighbors,
+                                               mask), winding=True)
 
     def clear(self) -> None:
         self.setPath(QtGui.QPainterPath())
@@ -275,21 +407,56 @@ class MarkerItem(pg.GraphicsObject):
         self.size, self.width, self.symbol = float(size), float(width), symbol
         self._xy = np.zeros((0, 2))
         self._bounds = QtCore.QRectF()
+        # The points' bounds (x0, y0, x1, y1), grown while partial updates go on, or None;
+        # bounds they always cover (set_frame), or None.
+        self._extent_xy = None
+        self._frame = None
         self._sprite = None
         self._fragments = None
         self.setAcceptedMouseButtons(QtCore.Qt.MouseButton.NoButton)
         self.setAcceptHoverEvents(False)
 
     def setData(self, pos=None, **_ignored) -> None:
+        """New points. Only the area of the markers that appeared or went is repainted when
+        the others stay, in the same order (app.dirty); the bounds only grow meanwhile."""
         xy = np.array(pos if pos is not None else np.zeros((0, 2)), np.float64).reshape(-1, 2)
-        self.prepareGeometryChange()
+        bounds = dirty.points_bounds(xy[:, 0], xy[:, 1]) if len(xy) else None
+        areas = dirty.changed_points_areas(self._xy, xy) if len(self._xy) else (
+            dirty.EVERYTHING)
+        if not areas:
+            self._xy = xy
+            return
+        grown = _grown(self._extent_xy, bounds)
+        if areas is not dirty.EVERYTHING and grown == self._extent_xy:
+            self._xy = xy
+            pad = self._extent() * self._pixel()
+            for area in areas:
+                self.update(_qrect(area, pad))
+            return
         self._xy = xy
-        if len(xy):
-            lo, hi = xy.min(axis=0), xy.max(axis=0)
-            self._bounds = QtCore.QRectF(lo[0], lo[1], hi[0] - lo[0], hi[1] - lo[1])
-        else:
-            self._bounds = QtCore.QRectF()
+        self._set_extent(_grown(self._frame, bounds))
+
+    def set_frame(self, bounds) -> None:
+        """Bounds (x0, y0, x1, y1) the item's bounds always cover (see PathItem.set_frame)."""
+        if bounds == self._frame:
+            return
+        self._frame = bounds
+        xy = self._xy
+        self._set_extent(_grown(bounds, dirty.points_bounds(xy[:, 0], xy[:, 1]) if len(xy)
+                                else None))
+
+    def _set_extent(self, extent) -> None:
+        """New bounds, the whole item repainted."""
+        self.prepareGeometryChange()
+        self._extent_xy = extent
+        self._bounds = QtCore.QRectF() if extent is None else _qrect(extent)
         self.update()
+
+    def _pixel(self) -> float:
+        vx, vy = self.pixelVectors()
+        if vx is None:
+            return 0.0
+        return max(abs(vx.x()), abs(vx.y()), abs(vy.x()), abs(vy.y()))
 
     def getData(self):
         return self._xy[:, 0], self._xy[:, 1]
@@ -321,7 +488,7 @@ class MarkerItem(pg.GraphicsObject):
         self.prepareGeometryChange()
 
     def boundingRect(self) -> QtCore.QRectF:
-        if not len(self._xy):
+        if self._extent_xy is None:
             return QtCore.QRectF()
         vx, vy = self.pixelVectors()
         if vx is None:
@@ -407,11 +574,27 @@ class RasterItem(pg.GraphicsObject):
         self.update()
 
     def invalidate(self, render, vector, area) -> None:
-        """Content changed within ``area`` (x0, y0, x1, y1, data coordinates) only."""
+        """Content changed within ``area`` (x0, y0, x1, y1, data coordinates) only (None:
+        nowhere): that part of the view alone is repainted."""
         self.render, self.vector = render, vector
-        if area is not None:
-            self._dirty.append(area)
-        self.update()
+        if area is None:
+            return
+        self._dirty.append(area)
+        b = self._bounds
+        inside = (not b.isNull() and b.left() <= area[0] and b.top() <= area[1]
+                  and area[2] <= b.right() and area[3] <= b.bottom())
+        if not inside:
+            self.prepareGeometryChange()
+            self._bounds = _qrect(_grown(None if b.isNull() else (
+                b.left(), b.top(), b.right(), b.bottom()), area))
+            self.update()
+            return
+        vx, vy = self.pixelVectors()
+        if vx is None:
+            self.update()
+            return
+        pixel = max(abs(vx.x()), abs(vx.y()), abs(vy.x()), abs(vy.y()))
+        self.update(_qrect(area, (DIRTY_PAD + 2) * pixel))
 
     def clear(self) -> None:
         self.set_source(None, None, None)
@@ -779,6 +962,13 @@ class LayerStack(QtCore.QObject):
         self.mesh_data = data
         self._state = state
         self._stale = set(MESH_LAYERS) if data is not None else set()
+        # The mesh's bounds hold whatever its layers and the step marks draw (circumcentres
+        # aside): within them a change repaints only itself.
+        frame = data.bounds if data is not None else None
+        for key in (*MESH_LAYERS, "step"):
+            for item in self.layers[key].items:
+                if isinstance(item, (PathItem, MarkerItem)):
+                    item.set_frame(frame)
         for key in MESH_LAYERS:
             if data is None:
                 self._clear(key)

@@ -85,26 +85,39 @@ def build_path(x: np.ndarray, y: np.ndarray, line_to: np.ndarray,
     return path
 
 
-def segments_path(xy: np.ndarray) -> QtGui.QPainterPath:
-    """Separate line segments; xy (n, 2, 2) holds their two ends."""
+def segments_arrays(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(x, y, line_to) of separate line segments; xy (n, 2, 2) holds their two ends."""
     xy = np.asarray(xy, np.float64).reshape(-1, 2)
     line_to = np.tile(np.array([MOVE_TO, LINE_TO], np.int32), len(xy) // 2)
-    return build_path(xy[:, 0], xy[:, 1], line_to)
+    return xy[:, 0].copy(), xy[:, 1].copy(), line_to
+
+
+def segments_path(xy: np.ndarray) -> QtGui.QPainterPath:
+    """Separate line segments; xy (n, 2, 2) holds their two ends."""
+    return build_path(*segments_arrays(xy))
+
+
+def triangles_arrays(corners: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(x, y, line_to) of triangles, each its own closed subpath; corners (n, 3, 2)."""
+    corners = np.asarray(corners, np.float64).reshape(-1, 3, 2)
+    closed = np.concatenate([corners, corners[:, :1]], axis=1).reshape(-1, 2)
+    line_to = np.tile(np.array([MOVE_TO, LINE_TO, LINE_TO, LINE_TO], np.int32), len(corners))
+    return closed[:, 0].copy(), closed[:, 1].copy(), line_to
 
 
 def triangles_path(corners: np.ndarray) -> QtGui.QPainterPath:
     """Each triangle as its own closed subpath; corners (n, 3, 2). Drawn with a pen, every
     triangle shows its three edges (meant for a handful of triangles: see outline_path)."""
-    corners = np.asarray(corners, np.float64).reshape(-1, 3, 2)
-    closed = np.concatenate([corners, corners[:, :1]], axis=1).reshape(-1, 2)
-    line_to = np.tile(np.array([MOVE_TO, LINE_TO, LINE_TO, LINE_TO], np.int32), len(corners))
-    return build_path(closed[:, 0], closed[:, 1], line_to, winding=True)
+    return build_path(*triangles_arrays(corners), winding=True)
+
+
+def polyline_arrays(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    xy = np.asarray(xy, np.float64).reshape(-1, 2)
+    return xy[:, 0].copy(), xy[:, 1].copy(), np.ones(len(xy), np.int32)
 
 
 def polyline_path(xy: np.ndarray) -> QtGui.QPainterPath:
-    xy = np.asarray(xy, np.float64).reshape(-1, 2)
-    line_to = np.ones(len(xy), np.int32)
-    return build_path(xy[:, 0], xy[:, 1], line_to)
+    return build_path(*polyline_arrays(xy))
 
 
 # -- outlines of triangle sets -------------------------------------------------------------
@@ -123,12 +136,18 @@ def rim_edges(triangles: np.ndarray, neighbors: np.ndarray, mask: np.ndarray) ->
     return np.stack([tri[rim], tri[:, [1, 2, 0]][rim]], axis=1)
 
 
+def outline_arrays(points: np.ndarray, triangles: np.ndarray, neighbors: np.ndarray,
+                   mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(x, y, line_to) of the masked triangles' rim loops (see outline_path)."""
+    if not np.any(mask):
+        return np.zeros(0), np.zeros(0), np.zeros(0, np.int32)
+    seq, starts = chain_loops(rim_edges(triangles, neighbors, mask), len(points))
+    xy = points[seq]
+    return xy[:, 0].copy(), xy[:, 1].copy(), (1 - starts).astype(np.int32)
+
+
 def outline_path(points: np.ndarray, triangles: np.ndarray, neighbors: np.ndarray,
                  mask: np.ndarray) -> QtGui.QPainterPath:
     """The masked triangles as closed rim loops (winding fill: filled exactly where the
     triangles are; a pen draws the set's outline only)."""
-    if not np.any(mask):
-        return QtGui.QPainterPath()
-    seq, starts = chain_loops(rim_edges(triangles, neighbors, mask), len(points))
-    xy = points[seq]
-    return build_path(xy[:, 0], xy[:, 1], 1 - starts, winding=True)
+    return build_path(*outline_arrays(points, triangles, neighbors, mask), winding=True)

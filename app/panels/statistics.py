@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pyqtgraph as pg
 from PySide6 import QtCore, QtWidgets
@@ -55,6 +57,9 @@ def _cell(row, key) -> str:
 
 
 ROW_HEIGHT = 20
+# The angle histogram is redrawn at most this often (seconds): a redraw of the plot costs
+# several milliseconds, as much as the rest of a refinement step's redraw.
+HISTOGRAM_INTERVAL = 0.1
 
 
 def _compact_table(n_rows: int, n_columns: int) -> QtWidgets.QTableWidget:
@@ -130,7 +135,12 @@ class StatisticsPanel(QtWidgets.QWidget):
         self.histogram.addItem(self.threshold_line)
         self.histogram.addItem(self.right_line)
         layout.addWidget(self.histogram, 1)
-        self.histogram_data: dict = {}
+        self._histogram_data: dict = {}
+        self._pending_angles = None
+        self._last_histogram = -np.inf
+        self._histogram_timer = QtCore.QTimer(self)
+        self._histogram_timer.setSingleShot(True)
+        self._histogram_timer.timeout.connect(self._draw_histogram)
         self.case_counts: dict[str, int] = {}
         self.rows: list[tuple[str, object]] = []
         self.set_angles(None, None)
@@ -193,11 +203,36 @@ class StatisticsPanel(QtWidgets.QWidget):
         self.case_counts = {**(counts or {}), **dict(rows)}
 
     def set_angles(self, min_angles, max_angles, threshold: float = 30.0) -> None:
+        """The angle histogram of these smallest and largest angles per triangle (None:
+        empty). While stepping this comes after every step: the plot is redrawn at most
+        every HISTOGRAM_INTERVAL seconds (at once when the last redraw is older, otherwise
+        when that interval is over), and ``histogram_data`` is always the latest."""
+        self._pending_angles = (min_angles, max_angles, threshold)
+        wait = self._last_histogram + HISTOGRAM_INTERVAL - time.perf_counter()
+        if wait <= 0:
+            self._draw_histogram()
+        elif not self._histogram_timer.isActive():
+            self._histogram_timer.start(max(1, int(np.ceil(1e3 * wait))))
+
+    @property
+    def histogram_data(self) -> dict:
+        """The counts shown: "edges", "min", "max" (empty without angles)."""
+        if self._pending_angles is not None:
+            self._draw_histogram()
+        return self._histogram_data
+
+    def _draw_histogram(self) -> None:
+        self._histogram_timer.stop()
+        pending, self._pending_angles = self._pending_angles, None
+        if pending is None:
+            return
+        self._last_histogram = time.perf_counter()
+        min_angles, max_angles, threshold = pending
         edges = np.arange(0, 181, 2.5)
         if min_angles is None or not len(min_angles):
             self.min_curve.setData(edges, np.zeros(len(edges) - 1))
             self.max_curve.setData(edges, np.zeros(len(edges) - 1))
-            self.histogram_data = {}
+            self._histogram_data = {}
             self.histogram.setYRange(0, 1)
             return
         h_min, h_max = _counts(min_angles, edges), _counts(max_angles, edges)
@@ -205,4 +240,4 @@ class StatisticsPanel(QtWidgets.QWidget):
         self.max_curve.setData(edges, h_max)
         self.threshold_line.setValue(threshold)
         self.histogram.enableAutoRange(axis="y")
-        self.histogram_data = {"edges": edges, "min": h_min, "max": h_max}
+        self._histogram_data = {"edges": edges, "min": h_min, "max": h_max}

@@ -259,3 +259,64 @@ def test_gui_start_opens_the_example_once_the_kernels_are_loaded(qapp, monkeypat
                                         screenshot=None, record=None, layers=None, view=None,
                                         hover=None)) == 0
     assert seen["before"] and seen["done"] and seen["stepping"] and seen["vertices"] > 0
+
+
+def on_screen(window) -> np.ndarray:
+    """The canvas's pixels as last painted into the window (the offscreen platform's
+    backing store: what the screen shows, nothing painted afresh)."""
+    from PySide6 import QtGui
+
+    viewport = window.canvas.viewport()
+    corner = viewport.mapTo(window, QtCore.QPoint(0, 0))
+    image = QtGui.QGuiApplication.primaryScreen().grabWindow(window.winId()).toImage()
+    image = image.convertToFormat(QtGui.QImage.Format.Format_ARGB32)
+    pixels = np.array(image.constBits(), np.uint8).reshape(image.height(),
+                                                            image.bytesPerLine() // 4, 4)
+    ratio = image.devicePixelRatio()
+    y0, x0 = int(corner.y() * ratio), int(corner.x() * ratio)
+    return pixels[y0: y0 + int(viewport.height() * ratio),
+                  x0: x0 + int(viewport.width() * ratio)].copy()
+
+
+class PaintedArea(QtCore.QObject):
+    """The pixels of the canvas repainted, summed over paint events."""
+
+    def __init__(self, widget):
+        super().__init__()
+        self.pixels = 0
+        widget.installEventFilter(self)
+
+    def eventFilter(self, obj, event):  # noqa: N802 - Qt's name
+        if event.type() == QtCore.QEvent.Type.Paint:
+            self.pixels += sum(r.width() * r.height() for r in event.region())
+        return False
+
+
+def test_a_step_repaints_a_small_part_of_the_view_and_the_screen_is_a_full_repaint(
+        stepping):
+    """After each step the event loop repaints only what changed (the raster layers' patch,
+    the obtuse sets, the constrained edges, the markers and the step marks that differ), and
+    what the screen then shows equals a repaint of the whole view, after steps, Play's
+    batches and Back."""
+    window = stepping
+    window.layers_panel.checkboxes["fill-quality"].setChecked(False)
+    window.layers_panel.checkboxes["all-centres"].setChecked(True)
+    stepper = window.stepper
+    viewport = window.canvas.viewport()
+    stepper.advance(150)  # past the first, view-sized triangles
+    stepper.step()
+    repaint(window)
+    painted = PaintedArea(viewport)
+    whole = viewport.width() * viewport.height()
+    n_steps = 0
+    for action in [stepper.step] * 30 + [lambda: stepper._steps(3)] * 4 + [stepper.back] * 6:
+        assert action()
+        n_steps += 1
+        QtCore.QCoreApplication.processEvents()
+        shown = on_screen(window)
+        viewport.repaint()
+        np.testing.assert_array_equal(on_screen(window), shown)
+        QtCore.QCoreApplication.processEvents()
+    # Less than a tenth of the view per step on average (the forced repaints not counted).
+    painted.pixels -= n_steps * whole
+    assert 0 < painted.pixels < n_steps * whole / 10
