@@ -39,6 +39,7 @@ from meshcore.voronoi import (
 )
 
 from . import dirty, paths, raster
+from .mesh_data import reuse_rows
 
 KIND_COLORS = {OUTER_BOUNDARY: "#1d3557", HOLE_BOUNDARY: "#c1121f", INTERFACE: "#2a9d8f"}
 KIND_STYLES = {OUTER_BOUNDARY: QtCore.Qt.PenStyle.SolidLine,
@@ -724,6 +725,7 @@ class LayerStack(QtCore.QObject):
         # changed, the data-space area they cover); None otherwise.
         self._change = None
         self._kept: dict[str, tuple] = {}
+        self._buffers: dict[str, np.ndarray] = {}
         self._build()
 
     # -- construction ---------------------------------------------------------------------
@@ -957,7 +959,9 @@ class LayerStack(QtCore.QObject):
             # A step (or its undo) from what is shown: the dense layers redraw the area it
             # changed only (see _show_raster).
             changed = derived[1]
-            area = _union(data.triangle_bounds(changed), prior.triangle_bounds(changed))
+            # (What the changed slots covered before: after_change read it from the prior
+            # snapshot before taking its arrays over.)
+            area = _union(data.triangle_bounds(changed), derived[2])
             self._change = (prior, changed, area)
         self.mesh_data = data
         self._state = state
@@ -1255,9 +1259,8 @@ class LayerStack(QtCore.QObject):
         if kept is not None and kept[0] is data:
             return kept[1]
         if change is not None and kept is not None and kept[0] is change[0]:
-            values = np.empty(data.n_triangles, kept[1].dtype)
-            n = min(len(kept[1]), data.n_triangles)
-            values[:n] = kept[1][:n]
+            # In place: the array kept was the previous snapshot's (no one else reads it).
+            values = reuse_rows(self._buffers, name, kept[1], data.n_triangles)
             rows = change[1][(change[1] >= 0) & (change[1] < data.n_triangles)]
             values[rows] = compute(data, rows)
         else:
@@ -1360,19 +1363,50 @@ def _union(a, b):
 _NO_MASK = np.zeros(0, np.bool_)
 
 
+class _DeviceView:
+    """The vertices' device coordinates and, for a clipped redraw, the triangles that touch
+    the clip, kept for the last (mesh, view, clip): the raster layers redrawing one change
+    share them (one pass over the mesh per change, not one per layer)."""
+
+    key = None
+    value = None
+
+    @classmethod
+    def of(cls, data, image, sx, sy, ox, oy, x0, y0, x1, y1):
+        """(xs, ys, ids): ids None when the clip is the whole image (every triangle)."""
+        key = (sx, sy, ox, oy, x0, y0, x1, y1, image.shape[:2])
+        if cls.key is not None and cls.key[0] is data and cls.key[1] == key:
+            return cls.value
+        xs, ys = raster.device_coordinates(data.points, sx, sy, ox, oy)
+        whole = x0 <= 0 and y0 <= 0 and x1 >= image.shape[1] and y1 >= image.shape[0]
+        ids = None if whole else raster.triangles_touching(xs, ys, data.triangles, x0, y0,
+                                                           x1, y1)
+        cls.key, cls.value = (data, key), (xs, ys, ids)
+        return cls.value
+
+
 def _fill_render(data, index, palette, rim_mask=None, rim_colour=None):
     """A RasterItem render: triangle t filled with palette[index[t]] (none where negative),
     then, with ``rim_mask``, the outline of that set of triangles in ``rim_colour``."""
-    points, triangles, twins = data.points, data.triangles, data.twins
+    triangles, twins = data.triangles, data.twins
     index = np.ascontiguousarray(index)
     palette = np.ascontiguousarray(palette, np.uint8)
 
     def render(image, sx, sy, ox, oy, x0, y0, x1, y1):
-        xs, ys = raster.device_coordinates(points, sx, sy, ox, oy)
-        count = raster.fill_triangles(image, xs, ys, triangles, index, palette, x0, y0, x1, y1)
+        xs, ys, ids = _DeviceView.of(data, image, sx, sy, ox, oy, x0, y0, x1, y1)
+        if ids is None:
+            count = raster.fill_triangles(image, xs, ys, triangles, index, palette, x0, y0,
+                                          x1, y1)
+        else:
+            count = raster.fill_triangles(image, xs, ys, triangles[ids], index[ids], palette,
+                                          x0, y0, x1, y1)
         if rim_mask is not None:
-            raster.draw_edges(image, xs, ys, triangles, twins, rim_mask, True, rim_colour,
-                              x0, y0, x1, y1)
+            if ids is None:
+                raster.draw_edges(image, xs, ys, triangles, twins, rim_mask, True, rim_colour,
+                                  x0, y0, x1, y1)
+            else:
+                raster.draw_edges_of(image, xs, ys, triangles, twins, ids, rim_mask, True,
+                                     rim_colour, x0, y0, x1, y1)
         return count
 
     return render
@@ -1380,13 +1414,16 @@ def _fill_render(data, index, palette, rim_mask=None, rim_colour=None):
 
 def _edges_render(data):
     """A RasterItem render of every mesh edge, once."""
-    points, triangles, twins = data.points, data.triangles, data.twins
+    triangles, twins = data.triangles, data.twins
     colour = raster.premultiplied(*MESH_COLOUR)
 
     def render(image, sx, sy, ox, oy, x0, y0, x1, y1):
-        xs, ys = raster.device_coordinates(points, sx, sy, ox, oy)
-        return raster.draw_edges(image, xs, ys, triangles, twins, _NO_MASK, False, colour,
-                                 x0, y0, x1, y1)
+        xs, ys, ids = _DeviceView.of(data, image, sx, sy, ox, oy, x0, y0, x1, y1)
+        if ids is None:
+            return raster.draw_edges(image, xs, ys, triangles, twins, _NO_MASK, False, colour,
+                                     x0, y0, x1, y1)
+        return raster.draw_edges_of(image, xs, ys, triangles, twins, ids, _NO_MASK, False,
+                                    colour, x0, y0, x1, y1)
 
     return render
 

@@ -984,7 +984,10 @@ class MainWindow(QtWidgets.QMainWindow):
 
     def _stepper_mesh(self, mesh) -> None:
         threshold = self.stepper.min_angle
-        self.mesh = mesh.copy()
+        # The refiner's own mesh: it changes only in this thread, and this runs after every
+        # change; before a run hands the refiner to the worker thread it is copied
+        # (_stepper_busy), so that what is shown stays whole meanwhile.
+        self.mesh = mesh
         # Only the triangles the step changed are recomputed and redrawn (issue 15).
         self.mesh_data = MeshData.after_change(self.mesh_data, self.mesh,
                                                self.stepper.last_change,
@@ -1037,6 +1040,9 @@ class MainWindow(QtWidgets.QMainWindow):
         self.stats_panel.set_cases(self.inserted)
 
     def _stepper_busy(self, busy: bool) -> None:
+        refiner = self.stepper.refiner
+        if busy and refiner is not None and self.mesh is refiner.mesh:
+            self.mesh = self.mesh.copy()
         self._set_busy(busy or self.job is not None, determinate=False)
 
     def _stepper_progress(self, n_inserted: int, n_vertices: int) -> None:

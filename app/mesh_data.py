@@ -8,8 +8,8 @@ A MeshData is a snapshot: it copies the arrays it reads, so the mesh it came fro
 changing (a refinement running in a worker thread) while the views still draw this one.
 After a refinement step, :meth:`MeshData.after_change` makes the next snapshot from the one
 before and the step's record of the triangles it made or changed: only those rows (and the
-neighbours' links) are recomputed, and the result equals a snapshot made from scratch
-(tests/app/test_incremental_redraw.py).
+neighbours' links) are recomputed, in place (the snapshot before is used up), and the result
+equals a snapshot made from scratch (tests/app/test_incremental_redraw.py).
 """
 
 from __future__ import annotations
@@ -70,7 +70,7 @@ class MeshData:
         self.key = None
         # (weak reference to the previous MeshData, triangles changed since it) when made by
         # after_change (weak: a chain of snapshots must not keep every earlier one alive).
-        self.changed_from: tuple[weakref.ref, np.ndarray] | None = None
+        self.changed_from: tuple[weakref.ref, np.ndarray, tuple | None] | None = None
 
     @classmethod
     def after_change(cls, previous: MeshData | None, mesh, change,
@@ -85,8 +85,12 @@ class MeshData:
         slots past the end included). With no change, or one that does not start from
         ``previous``, a MeshData is built from scratch. Either way the result's ``key`` is
         ``change.to_key``, and a derived one has ``changed_from = (weakref.ref(previous),
-        triangles)``.
+        triangles, the bounds those triangle slots covered in previous)``.
         The result equals ``MeshData(mesh, angle_threshold)`` array for array (tested).
+
+        A derived snapshot takes over the per-triangle arrays of ``previous`` (patched in
+        place, in storage with room to grow, so a step copies no whole array): ``previous``
+        is not to be read afterwards.
         """
         key = getattr(change, "to_key", None)
         if (previous is None or change is None or change.from_key is None
@@ -448,13 +452,19 @@ def _corner_rows(data: MeshData, ids: np.ndarray, dot, cross, lengths, angles) -
                            dot, cross, lengths, angles)
 
 
-def _resized(array: np.ndarray, n: int) -> np.ndarray:
-    """A copy of ``array`` with n rows: cut, or grown by uninitialised rows."""
-    if n <= len(array):
-        return array[:n].copy()
-    out = np.empty((n, *array.shape[1:]), array.dtype)
-    out[: len(array)] = array
-    return out
+def reuse_rows(buffers: dict, name: str, array: np.ndarray, n: int) -> np.ndarray:
+    """``array`` with n rows (cut, or grown by uninitialised rows), in the storage kept in
+    ``buffers[name]`` when ``array`` lies there: the rows kept are not copied, and the
+    storage grows by a quarter when full. (The snapshot that ``array`` belonged to is given
+    up: see MeshData.after_change.)"""
+    buffer = buffers.get(name)
+    if (buffer is None or array.dtype != buffer.dtype or array.shape[1:] != buffer.shape[1:]
+            or array.ctypes.data != buffer.ctypes.data or n > len(buffer)):
+        buffer = np.empty((n + n // 4 + 64, *array.shape[1:]), array.dtype)
+        m = min(n, len(array))
+        buffer[:m] = array[:m]
+        buffers[name] = buffer
+    return buffer[:n]
 
 
 # Cached arrays of a MeshData that after_change recomputes from scratch when asked (they are
@@ -474,33 +484,42 @@ def _derived(previous: MeshData, mesh, changed: np.ndarray) -> MeshData | None:
         return None
     if n_t == 0:
         return None
+    cache = previous.__dict__
+    # What is read of the previous snapshot, read before its arrays are taken over.
+    before_area = previous.triangle_bounds(changed)
+    n_v_before = previous.n_vertices
+    keys_before = previous._constrained_keys if "constrained" in cache else None
+    buffers = cache.setdefault("_buffers", {})
     data = object.__new__(MeshData)
+    data.__dict__["_buffers"] = buffers
     data.angle_threshold = previous.angle_threshold
-    data.points = np.array(mesh.points, dtype=np.float64, order="C")
+    # Refinement never moves a vertex: only those added since are copied.
+    data.points = reuse_rows(buffers, "points", previous.points, n_v)
+    if n_v > n_v_before:
+        data.points[n_v_before:] = mesh.points[n_v_before:]
     tri_all = mesh.triangles
-    data.triangles = _resized(previous.triangles, n_t)
+    data.triangles = reuse_rows(buffers, "triangles", previous.triangles, n_t)
     data.triangles[live] = tri_all[live]
     twins = mesh.twins.reshape(-1, 3)
     # Rows whose neighbours may have changed: the changed triangles and those beside them
     # (a neighbour of the cavity keeps its corners but its twin across the cavity's rim moves).
     beside = twins[live].reshape(-1)
     rows = np.unique(np.concatenate([live, beside[beside >= 0] // 3]))
-    data.twins = _resized(previous.twins.reshape(-1, 3), n_t)
+    data.twins = reuse_rows(buffers, "twins", previous.twins.reshape(-1, 3), n_t)
     data.twins[rows] = twins[rows]
     data.twins = data.twins.reshape(-1)
-    data.regions = _resized(previous.regions, n_t)
+    data.regions = reuse_rows(buffers, "regions", previous.regions, n_t)
     data.regions[live] = mesh.region_table[mesh.components[live]]
-    data.edge_markers = _resized(previous.edge_markers, n_t)
+    data.edge_markers = reuse_rows(buffers, "edge_markers", previous.edge_markers, n_t)
     data.edge_markers[rows] = mesh.triangle_edge_markers()[rows]
-    data.neighbors = _resized(previous.neighbors, n_t)
+    data.neighbors = reuse_rows(buffers, "neighbors", previous.neighbors, n_t)
     tw = data.twins.reshape(-1, 3)[rows]
     data.neighbors[rows] = np.where(tw >= 0, tw // 3, -1)
     data.vertex_apex = _vertex_apex(mesh)
     data.key = None
-    data.changed_from = (weakref.ref(previous), changed)
+    data.changed_from = (weakref.ref(previous), changed, before_area)
     if not len(data.points) or n_v != len(data.points):
         return None
-    cache = previous.__dict__
     new = data.__dict__
     if any(name in cache for name in ("angles", "min_angles", "max_angles",
                                       "_obtuse_opposite", "_left_alone")):
@@ -514,19 +533,20 @@ def _derived(previous: MeshData, mesh, changed: np.ndarray) -> MeshData | None:
         raster.triangle_angles(data.points, rows_data.triangles, local, dot, cross, lengths,
                                angles)
         if "angles" in cache:
-            new["angles"] = _resized(cache["angles"], n_t)
+            new["angles"] = reuse_rows(buffers, "angles", cache["angles"], n_t)
             new["angles"][live] = angles
         if "min_angles" in cache:
-            new["min_angles"] = _resized(cache["min_angles"], n_t)
+            new["min_angles"] = reuse_rows(buffers, "min_angles", cache["min_angles"], n_t)
             new["min_angles"][live] = np.minimum(np.minimum(angles[:, 0], angles[:, 1]),
                                                  angles[:, 2])
         if "max_angles" in cache:
-            new["max_angles"] = _resized(cache["max_angles"], n_t)
+            new["max_angles"] = reuse_rows(buffers, "max_angles", cache["max_angles"], n_t)
             new["max_angles"][live] = np.maximum(np.maximum(angles[:, 0], angles[:, 1]),
                                                  angles[:, 2])
         if "_obtuse_opposite" in cache:
             obtuse = dot < -OBTUSE_TOLERANCE * (lengths * lengths[:, [2, 0, 1]])
-            new["_obtuse_opposite"] = _resized(cache["_obtuse_opposite"], n_t)
+            new["_obtuse_opposite"] = reuse_rows(buffers, "_obtuse_opposite",
+                                               cache["_obtuse_opposite"], n_t)
             new["_obtuse_opposite"][live] = obtuse[:, [2, 0, 1]]
             opposite = new["_obtuse_opposite"][rows]
             marked = data.edge_markers[rows] != 0
@@ -534,23 +554,23 @@ def _derived(previous: MeshData, mesh, changed: np.ndarray) -> MeshData | None:
             for name, where in (("boundary_obtuse_mask", marked & rim),
                                 ("interface_obtuse_mask", marked & ~rim)):
                 if name in cache:
-                    new[name] = _resized(cache[name], n_t)
+                    new[name] = reuse_rows(buffers, name, cache[name], n_t)
                     new[name][rows] = (opposite & where).any(axis=1)
         if "small_angle_mask" in cache and "min_angles" in new:
-            new["small_angle_mask"] = _resized(cache["small_angle_mask"], n_t)
+            new["small_angle_mask"] = reuse_rows(buffers, "small_angle_mask",
+                                               cache["small_angle_mask"], n_t)
             new["small_angle_mask"][live] = new["min_angles"][live] < data.angle_threshold
     if "_left_alone" in cache:
         min_angle, mask = cache["_left_alone"]
-        mask = _resized(mask, n_t)
+        mask = reuse_rows(buffers, "_left_alone", mask, n_t)
         mask[live] = data._left_alone_rows(live, min_angle, angles)
         new["_left_alone"] = (min_angle, mask)
-    if "bounds" in cache and n_v >= previous.n_vertices:
-        new["bounds"] = _union_bounds(cache["bounds"], data.points[previous.n_vertices:])
+    if "bounds" in cache and n_v >= n_v_before:
+        new["bounds"] = _union_bounds(cache["bounds"], data.points[n_v_before:])
     if "region_ids" in cache:
         new["region_ids"] = cache["region_ids"]
     if "constrained" in cache:
-        patched = _patched_constrained(data, cache["constrained"], previous._constrained_keys,
-                                       rows)
+        patched = _patched_constrained(data, cache["constrained"], keys_before, rows)
         if patched is not None:
             new["constrained"], new["_constrained_keys"] = patched
     if "boundary_centres" in cache:

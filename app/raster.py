@@ -313,3 +313,59 @@ def triangle_extremes(points, triangles, smallest, largest, opposite, obtuse_tol
             g2 = np.degrees(np.arctan2(crosses[2], dots[2]))
             smallest[t] = min(min(g0, g1), g2)
             largest[t] = max(max(g0, g1), g2)
+
+
+@njit(cache=True)
+def triangles_touching(xs, ys, triangles, x0, y0, x1, y1):
+    """The ids of the triangles whose device-space bounds touch [x0, x1) x [y0, y1) (the
+    test draw_edges applies to an edge, so every edge and pixel a clipped draw writes belongs
+    to one of them): a clipped redraw of a few pixels then visits these only."""
+    out = np.empty(len(triangles), np.int64)
+    k = 0
+    for t in range(len(triangles)):
+        va, vb, vc = triangles[t, 0], triangles[t, 1], triangles[t, 2]
+        lo_x = min(xs[va], min(xs[vb], xs[vc]))
+        hi_x = max(xs[va], max(xs[vb], xs[vc]))
+        lo_y = min(ys[va], min(ys[vb], ys[vc]))
+        hi_y = max(ys[va], max(ys[vb], ys[vc]))
+        if hi_x >= x0 and lo_x < x1 and hi_y >= y0 and lo_y < y1:
+            out[k] = t
+            k += 1
+    return out[:k]
+
+
+@njit(cache=True)
+def draw_edges_of(image, xs, ys, triangles, twins, ids, mask, rim_only, colour, x0, y0, x1,
+                  y1):
+    """draw_edges over the triangles ``ids`` only (from triangles_touching for the same clip:
+    both triangles beside an edge that reaches the clip are among them, so each edge is
+    drawn once, by the half-edge draw_edges draws it by)."""
+    height, width = image.shape[0], image.shape[1]
+    x0, y0 = max(x0, 0), max(y0, 0)
+    x1, y1 = min(x1, width), min(y1, height)
+    drawn = 0
+    if x0 >= x1 or y0 >= y1:
+        return 0
+    for r in range(len(ids)):
+        t = ids[r]
+        if rim_only and not mask[t]:
+            continue
+        for k in range(3):
+            e = 3 * t + k
+            twin = twins[e]
+            if rim_only:
+                if twin >= 0 and mask[twin // 3]:
+                    continue
+            elif twin >= 0 and twin < e:
+                continue
+            u = triangles[t, k]
+            v = triangles[t, (k + 1) % 3]
+            if v < u:
+                u, v = v, u
+            ax, ay, bx, by = xs[u], ys[u], xs[v], ys[v]
+            drawn += 1
+            if not (max(ax, bx) >= x0 and min(ax, bx) < x1 and max(ay, by) >= y0
+                    and min(ay, by) < y1):
+                continue
+            _line(image, ax, ay, bx, by, colour, x0, y0, x1, y1)
+    return drawn

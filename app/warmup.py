@@ -132,5 +132,9 @@ def warm() -> None:
                       palette[0], 0, 0, 8, 8)
     raster.draw_edges(image, xs, ys, data.triangles, data.twins, np.zeros(0, np.bool_), False,
                       palette[0], 0, 0, 8, 8)
+    ids = raster.triangles_touching(xs, ys, data.triangles, 2, 2, 6, 6)
+    for mask, rim in ((data.small_angle_mask, True), (np.zeros(0, np.bool_), False)):
+        raster.draw_edges_of(image, xs, ys, data.triangles, data.twins, ids, mask, rim,
+                             palette[0], 2, 2, 6, 6)
     paths.chain_loops(paths.rim_edges(data.triangles, data.neighbors,
                                       np.ones(data.n_triangles, bool)), data.n_vertices)

@@ -204,15 +204,13 @@ class StatisticsPanel(QtWidgets.QWidget):
 
     def set_angles(self, min_angles, max_angles, threshold: float = 30.0) -> None:
         """The angle histogram of these smallest and largest angles per triangle (None:
-        empty). While stepping this comes after every step: the plot is redrawn at most
-        every HISTOGRAM_INTERVAL seconds (at once when the last redraw is older, otherwise
-        when that interval is over), and ``histogram_data`` is always the latest."""
+        empty). While stepping this comes after every step: the plot is redrawn from the
+        event loop (after the canvas, not in the same pause), at most every
+        HISTOGRAM_INTERVAL seconds, and ``histogram_data`` is always the latest."""
         self._pending_angles = (min_angles, max_angles, threshold)
-        wait = self._last_histogram + HISTOGRAM_INTERVAL - time.perf_counter()
-        if wait <= 0:
-            self._draw_histogram()
-        elif not self._histogram_timer.isActive():
-            self._histogram_timer.start(max(1, int(np.ceil(1e3 * wait))))
+        if not self._histogram_timer.isActive():
+            wait = self._last_histogram + HISTOGRAM_INTERVAL - time.perf_counter()
+            self._histogram_timer.start(int(np.ceil(1e3 * max(0.0, wait))))
 
     @property
     def histogram_data(self) -> dict:
