@@ -124,29 +124,71 @@ def caption_font(width: int) -> QtGui.QFont:
     return font
 
 
-def caption_band(width: int, lines: int = 2) -> int:
-    """The height of the caption band under each frame: ``lines`` lines and a margin."""
+def longest_caption() -> str:
+    """A caption as long as the longest step description (the isosceles case of the obtuse
+    phase, a seven-digit triangle, a long point): the caption band has room for it wrapped
+    at the frame's width, so that no caption is cut short."""
+    from .stepper import describe
+
+    return describe({
+        "step": 999999, "phase": "obtuse", "point": (-0.00012345, -0.00012345),
+        "reason": "triangle 9999999 has an obtuse angle opposite one of two boundary edges "
+                  "that meet at a small angle (the isosceles construction, point M); "
+                  "inserting a point on that edge"})
+
+
+CAPTION_FLAGS = int(QtCore.Qt.AlignmentFlag.AlignLeft | QtCore.Qt.AlignmentFlag.AlignTop
+                    | QtCore.Qt.TextFlag.TextWordWrap)
+
+
+def _caption_margin(metrics: QtGui.QFontMetrics) -> int:
+    return max(4, metrics.height() // 3)
+
+
+def caption_lines(width: int, height: int) -> int:
+    """Lines in the caption band of a width x height frame: as many as the longest caption
+    takes wrapped at that width (two at least), up to half the frame's height."""
     metrics = QtGui.QFontMetrics(caption_font(width))
-    return lines * metrics.lineSpacing() + 2 * max(4, metrics.height() // 3)
+    text_width = max(1, width - 2 * _caption_margin(metrics))
+    needed = metrics.boundingRect(QtCore.QRect(0, 0, text_width, 100_000), CAPTION_FLAGS,
+                                  longest_caption()).height()
+    lines = max(2, -(-needed // metrics.lineSpacing()))
+    room = (height // 2 - 2 * _caption_margin(metrics)) // metrics.lineSpacing()
+    return max(1, min(lines, room))
+
+
+def caption_band(width: int, height: int) -> int:
+    """The height of the caption band under each frame: its lines and a margin."""
+    metrics = QtGui.QFontMetrics(caption_font(width))
+    return (caption_lines(width, height) * metrics.lineSpacing()
+            + 2 * _caption_margin(metrics))
+
+
+def fitted_caption(width: int, height: int, caption: str) -> str:
+    """The caption as drawn: wrapped at the frame's width, cut short (with an ellipsis)
+    only where it needs more lines than the band has."""
+    metrics = QtGui.QFontMetrics(caption_font(width))
+    margin = _caption_margin(metrics)
+    text_width = max(1, width - 2 * margin)
+    room = caption_lines(width, height) * metrics.lineSpacing() + metrics.lineSpacing() // 2
+    bounds = QtCore.QRect(0, 0, text_width, 100_000)
+    text = caption
+    while len(text) > 8 and metrics.boundingRect(bounds, CAPTION_FLAGS, text).height() > room:
+        text = text[: int(len(text) * 0.9)].rstrip() + "\N{HORIZONTAL ELLIPSIS}"
+    return text
 
 
 def render_frame(canvas, size: tuple[int, int], caption: str) -> QtGui.QImage:
-    """The canvas's view at ``size`` (width, height), the caption (wrapped onto two lines,
-    elided beyond) in a band underneath."""
+    """The canvas's view at ``size`` (width, height), the caption (wrapped, see
+    fitted_caption) in a band underneath."""
     width, height = size
     font = caption_font(width)
     metrics = QtGui.QFontMetrics(font)
-    margin = max(4, metrics.height() // 3)
-    band = caption_band(width)
+    margin = _caption_margin(metrics)
+    band = caption_band(width, height)
     text_rect = QtCore.QRect(margin, height - band + margin, width - 2 * margin,
                              band - 2 * margin)
-    flags = int(QtCore.Qt.AlignmentFlag.AlignLeft | QtCore.Qt.AlignmentFlag.AlignTop
-                | QtCore.Qt.TextFlag.TextWordWrap)
-    text = caption
-    room = text_rect.height() + metrics.lineSpacing() // 2
-    bounds = QtCore.QRect(0, 0, text_rect.width(), 10_000)
-    while len(text) > 8 and metrics.boundingRect(bounds, flags, text).height() > room:
-        text = text[: int(len(text) * 0.9)].rstrip() + "\N{HORIZONTAL ELLIPSIS}"
+    text = fitted_caption(width, height, caption)
     image = QtGui.QImage(width, height, QtGui.QImage.Format.Format_RGB32)
     image.fill(QtGui.QColor("white"))
     painter = QtGui.QPainter(image)
@@ -161,7 +203,7 @@ def render_frame(canvas, size: tuple[int, int], caption: str) -> QtGui.QImage:
         painter.drawLine(0, height - band, width, height - band)
         painter.setPen(QtGui.QColor("#212529"))
         painter.setFont(font)
-        painter.drawText(text_rect, flags, text)
+        painter.drawText(text_rect, CAPTION_FLAGS, text)
     finally:
         painter.end()
     return image
@@ -173,7 +215,7 @@ def canvas_sized(window, size: tuple[int, int]):
     same area of the plane shown; as it was afterwards."""
     canvas = window.canvas
     width, height = size
-    picture = (width, height - caption_band(width))
+    picture = (width, height - caption_band(width, height))
     frame = 2 * canvas.frameWidth()
     before = (canvas.minimumSize(), canvas.maximumSize())
     # The docks give way to the fixed canvas; the window's saved state puts them back.

@@ -142,3 +142,30 @@ def test_gui_record_runs_headless_without_a_display(tmp_path):
     assert "3 frames" in done.stdout
     frames, size, _ = frames_of(path)
     assert len(frames) == 3 and size == (96, 80)
+
+
+@pytest.mark.parametrize("size", [(240, 180), (320, 240), (480, 360), (1280, 720)])
+def test_captions_wrap_whole_at_every_frame_size(qapp, size):
+    """The caption band has room for the longest step description wrapped at the frame's
+    width: at small sizes it takes more lines, and no description is cut short."""
+    from PySide6 import QtCore, QtGui
+
+    from app.record import (
+        CAPTION_FLAGS,
+        caption_band,
+        caption_font,
+        caption_lines,
+        fitted_caption,
+        longest_caption,
+    )
+
+    width, height = size
+    caption = longest_caption()
+    assert fitted_caption(width, height, caption) == caption
+    metrics = QtGui.QFontMetrics(caption_font(width))
+    wrapped = metrics.boundingRect(QtCore.QRect(0, 0, width - 2 * max(4, metrics.height() // 3),
+                                                100_000), CAPTION_FLAGS, caption).height()
+    assert caption_lines(width, height) * metrics.lineSpacing() >= wrapped
+    assert caption_band(width, height) <= height // 2
+    if width <= 320:
+        assert caption_lines(width, height) > 2  # it wraps onto more lines than the usual two
