@@ -155,19 +155,19 @@ def _point_boxes(xy: np.ndarray) -> list:
 def _boxes(x, y, starts, lengths, pick) -> list:
     """Boxes (x0, y0, x1, y1) around the picked subpaths: one each when they are few, else
     one around them all. Subpaths without a finite point draw nothing and get none."""
-    x, y = np.asarray(x), np.asarray(y)
+    x, y = np.asarray(x, np.float64), np.asarray(y, np.float64)
     if not pick.any():
         return []
     if np.count_nonzero(pick) > MAX_AREAS:
         mask = np.repeat(pick, lengths)
         box = points_bounds(x[mask], y[mask])
         return [] if box is None else [box]
-    boxes = []
-    for start, length in zip(starts[pick], lengths[pick], strict=True):
-        box = points_bounds(x[start: start + length], y[start: start + length])
-        if box is not None:
-            boxes.append(box)
-    return boxes
+    # Only finite points count (fmin and fmax pass over NaN).
+    x = np.where(np.isfinite(x), x, np.nan)
+    y = np.where(np.isfinite(y), y, np.nan)
+    boxes = np.stack([np.fmin.reduceat(x, starts), np.fmin.reduceat(y, starts),
+                      np.fmax.reduceat(x, starts), np.fmax.reduceat(y, starts)], axis=1)[pick]
+    return [tuple(map(float, box)) for box in boxes[~np.isnan(boxes).any(axis=1)]]
 
 
 def points_bounds(x: np.ndarray, y: np.ndarray):

@@ -1088,7 +1088,7 @@ class LayerStack(QtCore.QObject):
         elif key == "constrained":
             edges, kinds = data.constrained
             for kind, item in self.constrained_items.items():
-                item.set_segments(p[edges[kinds == kind]])
+                item.set_segments(p[_canonical_edges(edges[kinds == kind], data.n_vertices)])
             layer.data = {"edges": edges, "kinds": kinds}
         elif key == "boundary-centres":
             bc = data.boundary_centres
@@ -1346,6 +1346,16 @@ class LazyData(dict):
             raise KeyError(key)
         value = self[key] = self._lazy.pop(key)()
         return value
+
+
+def _canonical_edges(edges: np.ndarray, n_vertices: int) -> np.ndarray:
+    """Edges (k, 2) each from its lower vertex id, in the order of their ends: the same set
+    of edges always gives the same array (and a dash pattern the same direction), however
+    the triangles that list them were renumbered by a step (then the path is unchanged and
+    nothing is repainted)."""
+    edges = np.sort(edges, axis=1)
+    return edges[np.argsort(edges[:, 0].astype(np.int64) * n_vertices + edges[:, 1],
+                            kind="stable")]
 
 
 def _bounds(data) -> tuple[float, float, float, float] | None:
