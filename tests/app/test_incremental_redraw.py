@@ -320,3 +320,31 @@ def test_a_step_repaints_a_small_part_of_the_view_and_the_screen_is_a_full_repai
     # Less than a tenth of the view per step on average (the forced repaints not counted).
     painted.pixels -= n_steps * whole
     assert 0 < painted.pixels < n_steps * whole / 10
+
+
+def test_the_python_work_of_a_step_and_its_repaint_does_not_grow_with_the_mesh(window):
+    """Counted, not timed (tests/pywork.py): a step with its redraw and repaint makes as many
+    Python calls on a mesh of about 1e4 triangles as on one of about 5e2 (no loop over the
+    mesh's triangles, edges or markers in Python)."""
+    from pywork import python_calls
+
+    window.max_area_box.setValue(0.002)
+    window.min_angle_box.setValue(30.0)
+    assert window.open_example("circles")
+    window.canvas.fit()
+    stepper = window.stepper
+
+    def one_step():
+        assert stepper.step() is not None
+        QtCore.QCoreApplication.processEvents()
+
+    medians = []
+    for target in (200, 5000):
+        stepper.advance(target - stepper.refiner.n_inserted)
+        for _ in range(3):
+            one_step()
+        medians.append((window.mesh.n_triangles,
+                        np.median([python_calls(one_step)[1] for _ in range(9)])))
+    (small, at_small), (large, at_large) = medians
+    assert large > 15 * small
+    assert at_large < 1.5 * at_small
