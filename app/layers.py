@@ -212,9 +212,10 @@ class PathItem(QtWidgets.QGraphicsItem):
     set_triangles, set_polyline, set_triangle_set) is compared with the one before
     (app.dirty): nothing is repainted when they draw the same subpaths, and only the area of
     the subpaths that differ, widened by the pen's reach, otherwise. The bounds are the
-    path's control points, widened by the pen's reach in pixels at the current zoom (the
-    pens are cosmetic); while partial updates go on they only grow, so that a change at the
-    edge does not repaint the whole item.
+    path's control points and the item's frame (set_frame: the mesh's bounds for the mesh
+    layers), widened by the pen's reach in pixels at the current zoom (the pens are
+    cosmetic); a path that stays within them never repaints the whole item. Pens wider than
+    a pixel are drawn as their filled stroke outline (see paint).
     """
 
     def __init__(self, pen_=None, brush=None):
