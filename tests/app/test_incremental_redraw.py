@@ -259,3 +259,92 @@ def test_gui_start_opens_the_example_once_the_kernels_are_loaded(qapp, monkeypat
                                         screenshot=None, record=None, layers=None, view=None,
                                         hover=None)) == 0
     assert seen["before"] and seen["done"] and seen["stepping"] and seen["vertices"] > 0
+
+
+def on_screen(window) -> np.ndarray:
+    """The canvas's pixels as last painted into the window (the offscreen platform's
+    backing store: what the screen shows, nothing painted afresh)."""
+    from PySide6 import QtGui
+
+    viewport = window.canvas.viewport()
+    corner = viewport.mapTo(window, QtCore.QPoint(0, 0))
+    image = QtGui.QGuiApplication.primaryScreen().grabWindow(window.winId()).toImage()
+    image = image.convertToFormat(QtGui.QImage.Format.Format_ARGB32)
+    pixels = np.array(image.constBits(), np.uint8).reshape(image.height(),
+                                                            image.bytesPerLine() // 4, 4)
+    ratio = image.devicePixelRatio()
+    y0, x0 = int(corner.y() * ratio), int(corner.x() * ratio)
+    return pixels[y0: y0 + int(viewport.height() * ratio),
+                  x0: x0 + int(viewport.width() * ratio)].copy()
+
+
+class PaintedArea(QtCore.QObject):
+    """The pixels of the canvas repainted, summed over paint events."""
+
+    def __init__(self, widget):
+        super().__init__()
+        self.pixels = 0
+        widget.installEventFilter(self)
+
+    def eventFilter(self, obj, event):  # noqa: N802 - Qt's name
+        if event.type() == QtCore.QEvent.Type.Paint:
+            self.pixels += sum(r.width() * r.height() for r in event.region())
+        return False
+
+
+def test_a_step_repaints_a_small_part_of_the_view_and_the_screen_is_a_full_repaint(
+        stepping):
+    """After each step the event loop repaints only what changed (the raster layers' patch,
+    the obtuse sets, the constrained edges, the markers and the step marks that differ), and
+    what the screen then shows equals a repaint of the whole view, after steps, Play's
+    batches and Back."""
+    window = stepping
+    window.layers_panel.checkboxes["fill-quality"].setChecked(False)
+    window.layers_panel.checkboxes["all-centres"].setChecked(True)
+    stepper = window.stepper
+    viewport = window.canvas.viewport()
+    stepper.advance(150)  # past the first, view-sized triangles
+    stepper.step()
+    repaint(window)
+    painted = PaintedArea(viewport)
+    whole = viewport.width() * viewport.height()
+    n_steps = 0
+    for action in [stepper.step] * 30 + [lambda: stepper._steps(3)] * 4 + [stepper.back] * 6:
+        assert action()
+        n_steps += 1
+        QtCore.QCoreApplication.processEvents()
+        shown = on_screen(window)
+        viewport.repaint()
+        np.testing.assert_array_equal(on_screen(window), shown)
+        QtCore.QCoreApplication.processEvents()
+    # Less than a tenth of the view per step on average (the forced repaints not counted).
+    painted.pixels -= n_steps * whole
+    assert 0 < painted.pixels < n_steps * whole / 10
+
+
+def test_the_python_work_of_a_step_and_its_repaint_does_not_grow_with_the_mesh(window):
+    """Counted, not timed (tests/pywork.py): a step with its redraw and repaint makes as many
+    Python calls on a mesh of about 1e4 triangles as on one of about 5e2 (no loop over the
+    mesh's triangles, edges or markers in Python)."""
+    from pywork import python_calls
+
+    window.max_area_box.setValue(0.002)
+    window.min_angle_box.setValue(30.0)
+    assert window.open_example("circles")
+    window.canvas.fit()
+    stepper = window.stepper
+
+    def one_step():
+        assert stepper.step() is not None
+        QtCore.QCoreApplication.processEvents()
+
+    medians = []
+    for target in (200, 5000):
+        stepper.advance(target - stepper.refiner.n_inserted)
+        for _ in range(3):
+            one_step()
+        medians.append((window.mesh.n_triangles,
+                        np.median([python_calls(one_step)[1] for _ in range(9)])))
+    (small, at_small), (large, at_large) = medians
+    assert large > 15 * small
+    assert at_large < 1.5 * at_small
