@@ -5,12 +5,15 @@ minutes on two cores). So, after setuptools has copied the packages into the bui
 this hook runs there, in subprocesses of the build's own Python (numba and numpy are
 build requirements, pinned like the run-time ones):
 
-1. ``python -m meshcore.warmup``: numba's JIT compiles every kernel path the command line, the
-   API and the app take into ``meshcore/__pycache__`` (numba's in-tree cache), and
-   ``python -m app.loops`` the app's one kernel. numba keys a
+1. ``python -m meshcore.warmup``: numba's JIT compiles every kernel path the command line and
+   the API take into ``meshcore/__pycache__`` (numba's in-tree cache); then
+   ``python -m app.warmup`` the app's drawing kernels (``app/raster.py``, ``app/loops.py``)
+   into ``app/__pycache__``, and the kernel calls the app's steps and snapshots make
+   (``app/mesh_data.py``), none of which imports Qt (the build has none). numba keys a
    cached kernel on the content of its source file, numba's version and the CPU, not on the
-   file's path or time, so the installed copy finds it: the app's first step and any call the
-   ahead-of-time module does not serve load machine code instead of compiling it.
+   file's path or time, so the installed copy finds it, whatever the working directory: the
+   app's first step and any call the ahead-of-time module does not serve load machine code
+   instead of compiling it.
 2. ``python -m meshcore.aot``: the ahead-of-time module ``meshcore/_aot`` (needs a C compiler;
    without one this step says so and the JIT, with the cache above, serves).
 
@@ -74,8 +77,9 @@ class BuildPyWithKernels(build_py):
         # Quiet: this runs under pip, which shows a build's output only with -v.
         subprocess.run([sys.executable, "-m", "meshcore.warmup"], env=environment,
                        cwd=self.build_lib, check=True)
-        # The app's own kernel (drawing), in a module without Qt, which the build lacks.
-        subprocess.run([sys.executable, "-m", "app.loops"], env=environment,
+        # The app's own kernels (drawing) and the kernel calls its steps make, without Qt,
+        # which the build lacks.
+        subprocess.run([sys.executable, "-m", "app.warmup"], env=environment,
                        cwd=self.build_lib, check=True)
         warmed = time.perf_counter()
         built = (os.environ.get("LEPPMESH_BUILD_AOT", "1").strip() != "0" and subprocess.run(

@@ -78,7 +78,11 @@ def _run() -> None:
 
 
 def warm() -> None:
-    """Call every kernel the app's drawing and stepping use, on a tiny mesh."""
+    """Call every kernel the app's drawing and stepping use, on a tiny mesh.
+
+    Without Qt (meshcore, app.mesh_data, app.raster and app.loops only), so that the build
+    (setup.py) can run it too, as ``python -m app.warmup``: the kernels then sit in numba's
+    cache beside the installed package, and the app's first step loads them."""
     import importlib
 
     from meshcore import jit
@@ -95,7 +99,7 @@ def warm() -> None:
     from meshcore.quality import stage_row
     from meshcore.refine import Refiner
 
-    from . import paths, raster
+    from . import loops, raster
     from .mesh_data import MeshChange, MeshData
 
     square = Geometry(np.array([(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]),
@@ -132,5 +136,9 @@ def warm() -> None:
                       palette[0], 0, 0, 8, 8)
     raster.draw_edges(image, xs, ys, data.triangles, data.twins, np.zeros(0, np.bool_), False,
                       palette[0], 0, 0, 8, 8)
-    paths.chain_loops(paths.rim_edges(data.triangles, data.neighbors,
-                                      np.ones(data.n_triangles, bool)), data.n_vertices)
+    # The outline loops of app.paths (which imports Qt) go through this kernel.
+    loops.warm_up()
+
+
+if __name__ == "__main__":
+    warm()

@@ -61,6 +61,21 @@ def _site_packages(bin_dir: Path) -> Path:
     return Path(result.stdout.strip())
 
 
+def test_the_builds_warm_up_of_the_apps_kernels_needs_no_qt():
+    # The build (setup.py) runs `python -m app.warmup` where Qt is not installed (pip's build
+    # environment holds only the build requirements): Qt's modules are made unimportable.
+    code = ("import runpy, sys\n"
+            "sys.modules.update(dict.fromkeys(('PySide6', 'shiboken6', 'pyqtgraph')))\n"
+            "runpy.run_module('app.warmup', run_name='__main__')\n"
+            "print(sorted(m for m in sys.modules if m.startswith('app.')))\n")
+    result = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
+                            text=True, timeout=900,
+                            env=dict(os.environ, PYTHONPATH=str(ROOT)))
+    assert result.returncode == 0, result.stderr[-3000:]
+    loaded = result.stdout.strip().splitlines()[-1]
+    assert "'app.raster'" in loaded and "'app.mesh_data'" in loaded, loaded
+
+
 @pytest.mark.slow
 def test_the_wheel_is_tagged_for_this_platform_and_carries_the_kernels(installed):
     bin_dir, work = installed
@@ -73,6 +88,10 @@ def test_the_wheel_is_tagged_for_this_platform_and_carries_the_kernels(installed
     assert tag.startswith(f"{python}-{python}-") and not tag.endswith("-any"), tag
     package = site / "meshcore"
     assert len(list((package / "__pycache__").glob("*.nbc"))) > 20
+    # The app's drawing kernels too, beside the installed app (numba's in-tree cache).
+    app_cache = site / "app" / "__pycache__"
+    for kernel in ("fill_triangles", "draw_edges", "triangle_extremes", "_chain_loops"):
+        assert list(app_cache.glob(f"*.{kernel}-*.nbc")), kernel
     assert (package / "examples_data" / "spiral.poly").is_file()
     mode = _run([bin_dir / "python", "-c", "from meshcore import jit; print(jit.mode())"], work)
     # The AOT module needs a C compiler at build time; without one the JIT (cached) serves.
@@ -89,10 +108,6 @@ def test_the_first_mesh_command_loads_the_compiled_kernels(installed):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason=(
-    "known gap, issue 19 open: the build hook (setup.py) warms meshcore's kernels and "
-    "app.loops, not the app's raster kernels (app/raster.py, app/warmup.py), so the first "
-    "step after pip install still compiles them"))
 def test_the_apps_first_step_loads_the_compiled_kernels(installed):
     bin_dir, work = installed
     result = _run([bin_dir / "leppmesh", "gui", "--example", "spiral", "--steps", "1",
