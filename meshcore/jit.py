@@ -285,11 +285,21 @@ def require_jit() -> None:
             # _switching: numba, compiling a kernel below, typed a Kernel held somewhere the
             # rebinding does not reach; its dispatcher exists already.
             return
+    import numba
+    from numba.core.compiler_lock import global_compiler_lock
+
+    # The switch holds numba's compiler lock throughout (taken before ours, the order in
+    # which numba typing a Kernel takes them). Otherwise another thread (the app's GUI
+    # thread, while its warm-up thread switches) calling a rebound global before its
+    # explicit signature is compiled below would compile it itself, keyed by its argument
+    # types: numba keys a cached compile by the signature as given, and the cache holds it
+    # under the declared one, so that call compiled instead of loading.
+    with global_compiler_lock, _lock:
+        if _mode == "jit" or _switching:
+            return
         _switching = True
         try:
             freshen_numba_cache()
-            import numba
-
             watch_compiles()
 
             # Every dispatcher and every global first, compilation last: a kernel with an

@@ -175,6 +175,51 @@ def test_require_jit_first_makes_the_kernels_dispatchers(fresh_aot):
     assert result.stdout.split() == ["jit", "CPUDispatcher"]
 
 
+def test_a_call_from_another_thread_during_the_switch_loads_the_declared_signature(fresh_aot):
+    # The app switches in its warm-up thread while the GUI thread calls kernels: a call of a
+    # rebound global (predicates.orient2d, which meshcore.geometry calls from Python) made
+    # before its declared signature is compiled must wait for it, not compile the kernel
+    # under its argument types (a cache key the build never stored). The switch is caught at
+    # its first signature compile.
+    script = textwrap.dedent("""
+        import threading
+        from numba.core.compiler_lock import global_compiler_lock
+        from meshcore import jit, predicates
+        assert jit.mode() == "aot"
+        free, results, callers = [], [], []
+        compile_signatures = jit.Kernel._compile_signatures
+
+        def probe():
+            got = global_compiler_lock._lock.acquire(blocking=False)
+            if got:
+                global_compiler_lock._lock.release()
+            free.append(got)
+
+        def caught(kernel):
+            if not callers:
+                thread = threading.Thread(target=probe)
+                thread.start()
+                thread.join()
+                call = threading.Thread(target=lambda: results.append(
+                    predicates.orient2d(0.0, 0.0, 1.0, 0.0, 0.0, 1.0)))
+                call.start()
+                callers.append(call)
+            compile_signatures(kernel)
+
+        jit.Kernel._compile_signatures = caught
+        jit.require_jit()
+        callers[0].join()
+        keys = predicates.orient2d.stats.cache_misses
+        print(free, results, sorted(type(key).__name__ for key in keys))
+    """)
+    result = _python("-c", script)
+    assert result.returncode == 0, result.stderr[-3000:]
+    # No compile keyed by argument types (a tuple); the declared one may compile (an empty
+    # cache) and is keyed by its text.
+    assert result.stdout.split()[:2] == ["[False]", "[1.0]"], result.stdout
+    assert "tuple" not in result.stdout, result.stdout
+
+
 def test_a_call_no_export_matches_runs_on_the_jit(fresh_aot):
     script = textwrap.dedent("""
         import sys
