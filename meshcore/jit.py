@@ -288,12 +288,9 @@ def require_jit() -> None:
     import numba
     from numba.core.compiler_lock import global_compiler_lock
 
-    # The switch holds numba's compiler lock throughout (taken before ours, the order in
-    # which numba typing a Kernel takes them). Otherwise another thread (the app's GUI
-    # thread, while its warm-up thread switches) calling a rebound global before its
-    # explicit signature is compiled below would compile it itself, keyed by its argument
-    # types: numba keys a cached compile by the signature as given, and the cache holds it
-    # under the declared one, so that call compiled instead of loading.
+    # numba's compiler lock is held throughout, taken before ours (the order in which numba,
+    # typing a Kernel while it compiles, takes them): no other thread compiles while the
+    # kernels change hands.
     with global_compiler_lock, _lock:
         if _mode == "jit" or _switching:
             return
@@ -303,23 +300,42 @@ def require_jit() -> None:
             watch_compiles()
 
             # Every dispatcher and every global first, compilation last: a kernel with an
-            # explicit signature compiles at once, and its callees must be dispatchers then.
+            # explicit signature compiles at once, and its callees must be dispatchers then
+            # (numba inlines a callee only when it finds its dispatcher). Except the globals
+            # that hold a kernel with an explicit signature, rebound once it is compiled
+            # (its callers type it through Kernel._numba_type_ meanwhile): another thread
+            # (the app's GUI thread, while its warm-up thread switches) calling it from
+            # Python before would have it compiled for its argument types, a cache key the
+            # build did not store (numba keys a compile by the signature as given, here the
+            # declared one), or, waiting for the lock, find its compilation disabled.
             for kernel in _kernels:
                 kernel._make_dispatcher(numba)
             for entry in _interpreted:
                 _register_interpreted(*entry)
-            for module in list(sys.modules.values()):
-                namespace = getattr(module, "__dict__", None)
-                if not isinstance(namespace, dict):
-                    continue
-                for name, value in list(namespace.items()):
-                    if isinstance(value, Kernel):
-                        namespace[name] = value.dispatcher
+            declared = _rebind_globals(lambda kernel: not kernel._numba_args)
             for kernel in _kernels:
                 kernel._compile_signatures()
+            _rebind_globals(declared.__contains__)
             _mode = "jit"
         finally:
             _switching = False
+
+
+def _rebind_globals(chosen) -> set:
+    """Replace each module global holding a :class:`Kernel` that ``chosen(kernel)`` accepts
+    by its dispatcher; returns the kernels found and not chosen."""
+    passed = set()
+    for module in list(sys.modules.values()):
+        namespace = getattr(module, "__dict__", None)
+        if not isinstance(namespace, dict):
+            continue
+        for name, value in list(namespace.items()):
+            if isinstance(value, Kernel):
+                if chosen(value):
+                    namespace[name] = value.dispatcher
+                else:
+                    passed.add(value)
+    return passed
 
 
 # -- matching arguments to the exports --------------------------------------------------------

@@ -176,11 +176,12 @@ def test_require_jit_first_makes_the_kernels_dispatchers(fresh_aot):
 
 
 def test_a_call_from_another_thread_during_the_switch_loads_the_declared_signature(fresh_aot):
-    # The app switches in its warm-up thread while the GUI thread calls kernels: a call of a
-    # rebound global (predicates.orient2d, which meshcore.geometry calls from Python) made
-    # before its declared signature is compiled must wait for it, not compile the kernel
-    # under its argument types (a cache key the build never stored). The switch is caught at
-    # its first signature compile.
+    # The app switches in its warm-up thread while the GUI thread calls kernels. A call of a
+    # kernel with a declared signature (predicates.orient2d, which meshcore.geometry calls
+    # from Python) made before that signature is compiled must neither compile the kernel for
+    # its argument types (a cache key the build never stored) nor fail (its compilation is
+    # disabled once the declared signature is in); and no other thread compiles during the
+    # switch. The switch is caught at its first signature compile.
     script = textwrap.dedent("""
         import threading
         from numba.core.compiler_lock import global_compiler_lock
