@@ -4,7 +4,8 @@ from a copy of this tree (pip's cache and index, as configured), then the first 
 The build (setup.py) compiles the kernels into the wheel, so the first ``leppmesh mesh`` and
 the app's first step load them instead of compiling; where numba does compile (here: an empty
 cache forced), the command says so. Several minutes (the build compiles every kernel), hence
-slow; ``make test`` runs it.
+slow; ``make test`` runs it. The build's warm-up of the app's kernels runs where Qt is not
+installed: that is checked in this tree too, without a build.
 """
 
 from __future__ import annotations
