@@ -20,7 +20,7 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet --no-build-isolation -e '.[test]'
 	$(PY) -m meshcore.aot || true
 	$(PY) -m meshcore.warmup
-	$(PY) -m app.loops
+	$(PY) -m app.warmup
 	touch $(STAMP)
 
 # Rebuild the ahead-of-time kernels when a kernel's source changed since they were built (the
