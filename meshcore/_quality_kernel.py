@@ -7,6 +7,9 @@ import numpy as np
 
 from .jit import njit
 
+# meshcore.lepp.WEDGE_DEGREES (see meshcore.quality.in_narrow_wedge).
+WEDGE_DEGREES = 1.0
+
 
 # nogil: a pass over millions of triangles takes a few hundred ms, which the app's GUI
 # thread need not wait for.
@@ -106,6 +109,9 @@ def row_sums(points, tri, mk, apex, n_triangles, min_angle, obtuse_tolerance):
             b = apex[tri[3 * t + (shortest + 1) % 3]]
             if mk[3 * t + shortest] == 0 and a >= 0 and a == b:
                 stuck = True
+            elif mk[3 * t + shortest] != 0 and _in_narrow_wedge(points, tri, apex, t,
+                                                                 min(WEDGE_DEGREES, min_angle)):
+                stuck = True
         row = 1 if stuck else 0
         out[row, 0] += 1
         out[row, 1] = min(out[row, 1], smallest)
@@ -115,6 +121,30 @@ def row_sums(points, tri, mk, apex, n_triangles, min_angle, obtuse_tolerance):
         if obtuse:
             out[2, 0] += 1
     return out
+
+
+@njit(cache=True)
+def _in_narrow_wedge(points, tri, apex, t, wedge_degrees):
+    """meshcore.quality.in_narrow_wedge for triangle ``t``, in the same floating point."""
+    owner = -1
+    for k in range(3):
+        a = apex[tri[3 * t + k]]
+        o = a if a >= 0 else (-2 - a if a <= -2 else -1)
+        if o < 0 or (k > 0 and o != owner):
+            return False
+        owner = o
+    for k in range(3):
+        v = tri[3 * t + k]
+        w = tri[3 * t + (k + 1) % 3]
+        if v == owner:
+            return False
+        ux = points[v, 0] - points[owner, 0]
+        uy = points[v, 1] - points[owner, 1]
+        wx = points[w, 0] - points[owner, 0]
+        wy = points[w, 1] - points[owner, 1]
+        if not np.degrees(np.arctan2(abs(ux * wy - uy * wx), ux * wx + uy * wy)) < wedge_degrees:
+            return False
+    return True
 
 
 @njit(cache=True, inline="always")

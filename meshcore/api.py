@@ -168,6 +168,7 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
         result.inserted = refiner.inserted()
         result.mesh = refiner.mesh
         _report_refused(refiner)
+        _report_wedges(refiner, min_angle, nonobtuse)
     if stats:
         if lepp_inserted == refiner.n_inserted and "lepp" in result.stages:
             # The postprocess inserted nothing: the final mesh is the Lepp stage's.
@@ -177,6 +178,46 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
         result.stages.setdefault("lepp", result.stages["final"])
     say(1.0, "done")
     return result
+
+
+def _report_wedges(refiner, min_angle: float, nonobtuse: bool) -> None:
+    """Say where triangles inside very narrow input angles were left as they are: a smallest
+    angle below the threshold opposite a constrained edge, or (with the postprocess) an
+    obtuse angle opposite one (see :func:`meshcore.lepp.in_narrow_wedge`)."""
+    from . import lepp
+    from .mesh import Repair
+    from .quality import boundary_obtuse_mask, in_narrow_wedge, triangle_angles, wedge_owners
+
+    mesh = refiner.mesh
+    if min_angle <= 0 or mesh.n_triangles == 0:
+        return
+    wedge_degrees = min(lepp.WEDGE_DEGREES, min_angle)
+    inside = np.flatnonzero(in_narrow_wedge(mesh, wedge_degrees))
+    if len(inside) == 0:
+        return
+    triangles = mesh.triangles[inside]
+    angles = triangle_angles(mesh.points, triangles)
+    p = mesh.points[triangles]
+    lengths = ((np.roll(p, -1, axis=1) - p) ** 2).sum(axis=-1)
+    shortest = lengths.argmin(axis=1)
+    markers = mesh.triangle_edge_markers()[inside]
+    left = (angles.min(axis=1) < min_angle) & (markers[np.arange(len(inside)), shortest] != 0)
+    if nonobtuse:
+        left |= boundary_obtuse_mask(mesh)[inside]
+    count = int(np.count_nonzero(left))
+    if count == 0:
+        return
+    first = int(np.flatnonzero(left)[0])
+    x, y = (float(c) for c in p[first].mean(axis=0))
+    apex = int(wedge_owners(mesh)[triangles[first, 0]])
+    ax, ay = (float(c) for c in mesh.points[apex])
+    mesh.repairs.append(Repair(
+        "narrow-angle",
+        f"{count} triangle{'s' if count > 1 else ''} left as "
+        f"{'they are' if count > 1 else 'it is'} inside input angles narrower than "
+        f"{wedge_degrees:g} degree{'s' if wedge_degrees != 1 else ''} (first at ({x:.6g}, "
+        f"{y:.6g}), in the angle at ({ax:.6g}, {ay:.6g})): refining them would only move "
+        f"the small or obtuse angle along the wedge, one width of it at a time", x, y))
 
 
 def _report_refused(refiner) -> None:

@@ -141,7 +141,14 @@ PAR_MAX_AREA = 1    # global area limit (inf: none)
 PAR_CENTROID = 2    # > 0: insert the terminal quadrilateral's centroid (Lepp-centroid)
 PAR_NONOBTUSE = 3   # > 0: after the Lepp stage, remove obtuse angles opposite constrained edges
 PAR_MIN_EDGE2 = 4   # squared shortest edge an insertion may make (the snapping distance)
-PAR_LEN = 5
+PAR_WEDGE_COS2 = 5  # cos^2 of WEDGE_DEGREES (or of the threshold, if smaller): see in_narrow_wedge
+PAR_LEN = 6
+
+# Inside an input angle narrower than this, a triangle whose shortest edge is constrained is
+# left alone, and the postprocess splits no constrained edge (see in_narrow_wedge): in a
+# wedge of angle theta both need about 1 / theta vertices per halving of the distance to the
+# apex (1e5 and more for the inputs of tests/core/test_runaway.py), a few dozen at a degree.
+WEDGE_DEGREES = 1.0
 
 
 @njit(cache=True, inline="always")
@@ -199,14 +206,54 @@ def angle_below(ax, ay, bx, by, cx, cy, cos2):
     return _angle_below_exact(ax, ay, bx, by, cx, cy, cos2)
 
 
+@njit(cache=True, inline="always")
+def wedge_owner(seg_apex, v):
+    """The narrow apex vertex ``v`` belongs to: its own mark (an apex, or a vertex on one of
+    the apex's segments), or, for the far end of such a segment (marked ``-2 - apex``), that
+    apex; -1 for none."""
+    a = seg_apex[v]
+    if a >= 0:
+        return a
+    if a <= -2:
+        return -2 - a
+    return -1
+
+
 @njit(cache=True)
-def _spans_narrow_angle(points, tri, mk, shortest, seg_apex):
-    """Whether the shortest edge (half-edge ``shortest``) of a triangle is free and joins two
-    vertices on different segments of one narrow input angle (below the threshold):
-    Shewchuk's rule for triangles that no refinement can fix, since splitting them only moves
-    the problem toward the apex."""
-    if mk[shortest] != 0:
+def in_narrow_wedge(points, tri, seg_apex, t, cos2):
+    """Whether all three corners of triangle ``t`` belong to one narrow apex A (none of them
+    A itself) and lie within an angle below the one whose cos^2 is ``cos2`` as seen from A
+    (PAR_WEDGE_COS2: WEDGE_DEGREES): the triangle is inside a very narrow input angle,
+    where insertions only move the problem along the wedge, one width of it at a time."""
+    e0 = 3 * t
+    owner = wedge_owner(seg_apex, tri[e0])
+    if owner < 0:
         return False
+    for k in range(3):
+        v = tri[e0 + k]
+        if v == owner or wedge_owner(seg_apex, v) != owner:
+            return False
+    ox = points[owner, 0]
+    oy = points[owner, 1]
+    for k in range(3):
+        p = tri[e0 + k]
+        q = tri[e0 + (k + 1) % 3]
+        if not angle_below(ox, oy, points[p, 0], points[p, 1], points[q, 0], points[q, 1],
+                           cos2):
+            return False
+    return True
+
+
+@njit(cache=True)
+def _spans_narrow_angle(points, tri, mk, shortest, seg_apex, wedge_cos2):
+    """Whether the shortest edge (half-edge ``shortest``) of a triangle spans a narrow input
+    angle (below the threshold): Shewchuk's rule for triangles that no refinement can fix,
+    since splitting them only moves the problem toward the apex. A free shortest edge spans
+    it when it joins two vertices on segments of one narrow apex; a constrained one (the
+    edge closing the wedge, or a piece of one of its segments) when the whole triangle is
+    inside a wedge below WEDGE_DEGREES (see :func:`in_narrow_wedge`)."""
+    if mk[shortest] != 0:
+        return in_narrow_wedge(points, tri, seg_apex, shortest // 3, wedge_cos2)
     p = tri[shortest]
     q = tri[next_edge(shortest)]
     return seg_apex[p] >= 0 and seg_apex[p] == seg_apex[q]
@@ -272,7 +319,8 @@ def needs_work(points, tri, mk, region, t, params, component_area, seg_apex):
                                points[r, 0], points[r, 1], cos2):
                     bad = False
                     break
-        if bad and not _spans_narrow_angle(points, tri, mk, shortest, seg_apex):
+        if bad and not _spans_narrow_angle(points, tri, mk, shortest, seg_apex,
+                                              params[PAR_WEDGE_COS2]):
             return CASE_BAD_ANGLE
     limit = min(component_area[region[t]], params[PAR_MAX_AREA])
     if limit < np.inf:
@@ -698,24 +746,38 @@ def obtuse_edge(points, tri, mk, t):
     return -1
 
 
+@njit(cache=True, inline="always")
+def obtuse_target(points, tri, mk, seg_apex, wedge_cos2, t):
+    """The constrained half-edge of ``t`` the postprocess splits (see :func:`obtuse_edge`),
+    or -1, also for a triangle inside an input angle below WEDGE_DEGREES
+    (:func:`in_narrow_wedge`): splitting the wedge's segments there makes new obtuse
+    triangles between them all the way along (about one vertex per width of the wedge),
+    so such a triangle is left as it is."""
+    e = obtuse_edge(points, tri, mk, t)
+    if e >= 0 and in_narrow_wedge(points, tri, seg_apex, t, wedge_cos2):
+        return -1
+    return e
+
+
 @njit(cache=True)
-def seed_obtuse_queue(points, tri, mk, st, queue2):
-    """Queue every boundary- or interface-obtuse triangle, in index order."""
+def seed_obtuse_queue(points, tri, mk, st, queue2, seg_apex, wedge_cos2):
+    """Queue every boundary- or interface-obtuse triangle the postprocess is to fix, in index
+    order."""
     st[ST_OHEAD] = 0
     st[ST_OTAIL] = 0
     for t in range(st[ST_NT]):
-        if obtuse_edge(points, tri, mk, t) >= 0:
+        if obtuse_target(points, tri, mk, seg_apex, wedge_cos2, t) >= 0:
             queue2 = _push_to(queue2, st, t, tri, ST_OHEAD, ST_OTAIL, CASE_NONE)
     return queue2
 
 
 @njit(cache=True)
-def _select_obtuse(points, tri, mk, st, queue2):
+def _select_obtuse(points, tri, mk, st, queue2, seg_apex, wedge_cos2):
     """Make ST_OCUR the next triangle that still exists and is still obtuse opposite a
     constrained edge; returns it, or -1."""
     cur = st[ST_OCUR]
     if cur >= 0 and _same_triangle(tri, cur, st[ST_OCA], st[ST_OCB], st[ST_OCC]):
-        if obtuse_edge(points, tri, mk, cur) >= 0:
+        if obtuse_target(points, tri, mk, seg_apex, wedge_cos2, cur) >= 0:
             return cur
     st[ST_OCUR] = -1
     while st[ST_OHEAD] < st[ST_OTAIL]:
@@ -725,7 +787,7 @@ def _select_obtuse(points, tri, mk, st, queue2):
         if t >= st[ST_NT] or not _same_triangle(tri, t, queue2[h, 1], queue2[h, 2],
                                                  queue2[h, 3]):
             continue
-        if obtuse_edge(points, tri, mk, t) >= 0:
+        if obtuse_target(points, tri, mk, seg_apex, wedge_cos2, t) >= 0:
             st[ST_OCUR] = t
             st[ST_OCA] = tri[3 * t]
             st[ST_OCB] = tri[3 * t + 1]
@@ -964,10 +1026,12 @@ def advance_inline(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue
             return DONE, queue, queue2, path, flips, stack
         elif st[ST_PHASE] == 0:
             st[ST_PHASE] = 1
-            queue2 = seed_obtuse_queue(points, tri, mk, st, queue2)
+            queue2 = seed_obtuse_queue(points, tri, mk, st, queue2, seg_apex,
+                                        params[PAR_WEDGE_COS2])
             return PHASE_CHANGE, queue, queue2, path, flips, stack
         else:
-            t = _select_obtuse(points, tri, mk, st, queue2)
+            t = _select_obtuse(points, tri, mk, st, queue2, seg_apex,
+                               params[PAR_WEDGE_COS2])
             if t < 0:
                 return DONE, queue, queue2, path, flips, stack
             phase = 1
@@ -1130,9 +1194,16 @@ def _split_for_lepp(tri, tw, mk, vedge, region, vmarker, seg_apex, e, v, n_t, st
     if mk[e] != 0:
         # A point on a segment from a narrow apex belongs to that apex (an apex vertex
         # belongs to itself).
+        # A point on the edge closing a narrow wedge (between two far ends of the apex's
+        # segments) is marked as such an end.
         a = tri[e]
         b = tri[next_edge(e)]
-        seg_apex[v] = seg_apex[a] if seg_apex[a] >= 0 else seg_apex[b]
+        if seg_apex[a] >= 0:
+            seg_apex[v] = seg_apex[a]
+        elif seg_apex[b] >= 0:
+            seg_apex[v] = seg_apex[b]
+        elif seg_apex[a] <= -2 and seg_apex[a] == seg_apex[b]:
+            seg_apex[v] = seg_apex[a]
     split_t0 = e // 3
     split_t1 = tw[e] // 3 if tw[e] >= 0 else -1
     ev[EV_SPLIT_T0] = split_t0
@@ -1151,7 +1222,8 @@ def _check_and_push(points, tri, mk, region, st, queue, queue2, params, componen
     case = needs_work(points, tri, mk, region, t, params, component_area, seg_apex)
     if case != CASE_NONE:
         _append(queue, st, t, tri, ST_TAIL, case)
-    if st[ST_PHASE] > 0 and obtuse_edge(points, tri, mk, t) >= 0:
+    if st[ST_PHASE] > 0 and obtuse_target(points, tri, mk, seg_apex,
+                                           params[PAR_WEDGE_COS2], t) >= 0:
         _append(queue2, st, t, tri, ST_OTAIL, CASE_NONE)
 
 

@@ -29,6 +29,9 @@ from __future__ import annotations
 
 import numpy as np
 
+# meshcore.lepp.WEDGE_DEGREES (not imported: importing this module loads no numba).
+WEDGE_DEGREES = 1.0
+
 ANGLE_KEYS = ("min_angle", "mean_min_angle", "max_angle", "mean_max_angle")
 ROW_KEYS = ("vertices", "triangles", *ANGLE_KEYS, "boundary_obtuse")
 
@@ -111,15 +114,53 @@ def spans_narrow_angle(mesh) -> np.ndarray:
     return free & (a >= 0) & (a == b)
 
 
+def wedge_owners(mesh) -> np.ndarray:
+    """(n_vertices,) int: the narrow apex each vertex belongs to (``mesh.vertex_apex``, where
+    the far end of an apex's segment is marked ``-2 - apex``), or -1."""
+    apex = np.asarray(mesh.vertex_apex, np.int64)
+    return np.where(apex >= 0, apex, np.where(apex <= -2, -2 - apex, -1))
+
+
+def in_narrow_wedge(mesh, wedge_degrees: float) -> np.ndarray:
+    """(n_triangles,) bool: the three corners belong to one narrow apex A (none is A) and lie
+    within ``wedge_degrees`` of each other as seen from A (as
+    :func:`meshcore.lepp.in_narrow_wedge` decides, here in floating point, as
+    :func:`meshcore._quality_kernel.row_sums` does)."""
+    t = mesh.triangles
+    if mesh.vertex_apex is None or len(t) == 0:
+        return np.zeros(len(t), bool)
+    owner = wedge_owners(mesh)[t]
+    mask = ((owner[:, 0] >= 0) & (owner[:, 0] == owner[:, 1]) & (owner[:, 1] == owner[:, 2])
+            & (t != owner).all(axis=1))
+    rows = np.flatnonzero(mask)
+    if len(rows):
+        p = np.asarray(mesh.points)
+        u = p[t[rows]] - p[owner[rows, 0]][:, None, :]
+        w = np.roll(u, -1, axis=1)
+        dot = (u * w).sum(axis=-1)
+        cross = np.abs(u[..., 0] * w[..., 1] - u[..., 1] * w[..., 0])
+        mask[rows] = (np.degrees(np.arctan2(cross, dot)) < wedge_degrees).all(axis=1)
+    return mask
+
+
 def left_alone(mesh, min_angle: float, angles=None) -> np.ndarray:
     """(n_triangles,) bool: triangles the refinement cannot improve because of the input's
     own small angles: a boundary-constrained angle below ``min_angle``, or (with an angle
-    below it) a shortest edge spanning a narrow input angle."""
+    below it) a shortest edge spanning a narrow input angle, or a constrained shortest edge
+    of a triangle inside an input angle below WEDGE_DEGREES."""
     if angles is None:
         angles = triangle_angles(mesh.points, mesh.triangles)
     small = angles < min_angle
-    stuck = (constrained_corners(mesh.triangle_edge_markers()) & small).any(axis=1)
-    return stuck | (small.any(axis=1) & spans_narrow_angle(mesh))
+    markers = mesh.triangle_edge_markers()
+    stuck = (constrained_corners(markers) & small).any(axis=1)
+    stuck |= small.any(axis=1) & spans_narrow_angle(mesh)
+    if len(angles):
+        p = np.asarray(mesh.points)[mesh.triangles]
+        shortest = ((np.roll(p, -1, axis=1) - p) ** 2).sum(axis=-1).argmin(axis=1)
+        constrained_shortest = markers[np.arange(len(shortest)), shortest] != 0
+        stuck |= (small.any(axis=1) & constrained_shortest
+                  & in_narrow_wedge(mesh, min(WEDGE_DEGREES, min_angle)))
+    return stuck
 
 
 def stage_row(mesh, min_angle: float = 30.0) -> dict:

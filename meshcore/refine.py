@@ -67,6 +67,29 @@ def _expected_triangles(mesh, max_area: float, max_points: int) -> int:
     return int(min(expected, 2.0 * max_points))
 
 
+def _mark_wedge_ends(mesh) -> None:
+    """Mark the far end of each constrained edge from a narrow apex A with ``-2 - A`` (when
+    it belongs to no apex already; the lowest apex wins), so that the kernels can tell a
+    triangle inside the wedge whose shortest edge is the one closing it (see
+    :func:`meshcore.lepp.in_narrow_wedge`). Negative, so that everything that asks whether
+    a vertex lies on an apex's segment (a mark >= 0) reads the far end as before."""
+    n_h = 3 * mesh.n_triangles
+    tri = mesh._tri[:n_h]
+    constrained = np.flatnonzero(mesh._marker[:n_h] != 0)
+    if len(constrained) == 0:
+        return
+    origin = tri[constrained]
+    dest = tri[3 * (constrained // 3) + (constrained % 3 + 1) % 3]
+    apex = mesh._vertex_apex
+    ends = np.concatenate([np.stack([origin, dest], 1), np.stack([dest, origin], 1)])
+    ends = ends[(apex[ends[:, 0]] == ends[:, 0]) & (apex[ends[:, 1]] == -1)]
+    if len(ends) == 0:
+        return
+    # Highest apex first, so that the lowest is written last and wins.
+    ends = ends[np.argsort(-ends[:, 0], kind="stable")]
+    apex[ends[:, 1]] = -2 - ends[:, 0]
+
+
 class Refiner:
     """Lepp-Delaunay refinement of ``mesh`` (a copy is kept; the caller's mesh is untouched).
 
@@ -114,6 +137,8 @@ class Refiner:
         floor = RESOLUTION_FLOOR * float(np.abs(points).max()) if len(points) else 0.0
         self.min_edge = max(snap_distance(points, snap), floor)
         self.params[lepp.PAR_MIN_EDGE2] = self.min_edge ** 2
+        self.params[lepp.PAR_WEDGE_COS2] = max(self.params[lepp.PAR_COS2],
+                                               math.cos(math.radians(lepp.WEDGE_DEGREES)) ** 2)
         # Called with this refiner when the Lepp stage ends, before the first obtuse step.
         self.on_lepp_done = None
         self._stop_at_phase_change = False
@@ -131,6 +156,7 @@ class Refiner:
                                             self.params[lepp.PAR_COS2])
         m._vertex_apex[: m.n_vertices] = np.where(
             self.apex[: m.n_vertices] == lepp.APEX_NARROW, np.arange(m.n_vertices), -1)
+        _mark_wedge_ends(m)
         self.st = np.zeros(lepp.ST_LEN, np.int64)
         self.st[lepp.ST_CUR] = -1
         self.st[lepp.ST_OCUR] = -1

@@ -7,9 +7,14 @@ arrays: orientation and the Delaunay conditions are evaluated with ``fractions.F
 
 from __future__ import annotations
 
+import math
 from fractions import Fraction
 
 import numpy as np
+
+# meshcore.lepp.WEDGE_DEGREES: inside input angles narrower than this, triangles whose
+# shortest edge is constrained are left alone.
+WEDGE_DEGREES = 1.0
 
 
 def _frac_points(points):
@@ -140,6 +145,27 @@ def cos2_threshold(min_angle: float) -> Fraction:
     return Fraction(math.cos(math.radians(min_angle)) ** 2)
 
 
+def _in_narrow_wedge(pts, tri, apex, cos2) -> bool:
+    """Exactly: the three corners belong to one narrow apex A (its mark, or ``-2 - A`` for a
+    far end of its segments), none is A, and each two are below the angle of ``cos2`` as
+    seen from A (meshcore.lepp.in_narrow_wedge)."""
+    owners = {int(apex[v]) if apex[v] >= 0 else (-2 - int(apex[v]) if apex[v] <= -2 else -1)
+              for v in tri}
+    if len(owners) != 1:
+        return False
+    owner = owners.pop()
+    if owner < 0 or owner in (int(v) for v in tri):
+        return False
+    o = pts[owner]
+    for k in range(3):
+        b, c = pts[tri[k]], pts[tri[(k + 1) % 3]]
+        ux, uy, wx, wy = b[0] - o[0], b[1] - o[1], c[0] - o[0], c[1] - o[1]
+        dot = ux * wx + uy * wy
+        if not (dot > 0 and dot * dot > cos2 * (ux * ux + uy * uy) * (wx * wx + wy * wy)):
+            return False
+    return True
+
+
 def check_quality(mesh, min_angle: float, max_area: float | None = None,
                   region_max_area: dict | None = None):
     """Assert, exactly, that every triangle with an angle below ``min_angle`` is one the
@@ -149,10 +175,13 @@ def check_quality(mesh, min_angle: float, max_area: float | None = None,
     Left alone are triangles with a boundary-constrained angle below the threshold (both of
     the triangle's edges at that corner constrained) and triangles whose shortest edge spans
     a narrow input angle: a free edge between two vertices on segments of the same narrow
-    apex (``mesh.vertex_apex``). Returns the number of triangles left alone."""
+    apex (``mesh.vertex_apex``), or a constrained one of a triangle inside an input angle
+    below WEDGE_DEGREES (see :func:`_in_narrow_wedge`). Returns the number of triangles
+    left alone."""
     pts = _frac_points(mesh.points)
     markers = mesh.triangle_edge_markers()
     cos2 = cos2_threshold(min_angle)
+    wedge_cos2 = Fraction(max(float(cos2), math.cos(math.radians(WEDGE_DEGREES)) ** 2))
     exempt = 0
     limits = dict(region_max_area or {})
     apex = mesh.vertex_apex
@@ -163,6 +192,8 @@ def check_quality(mesh, min_angle: float, max_area: float | None = None,
         k_short = min(range(3), key=lambda k: (float(lengths[k]), k))
         a, b = apex[tri[k_short]], apex[tri[(k_short + 1) % 3]]
         spans = markers[t, k_short] == 0 and a >= 0 and a == b
+        if markers[t, k_short] != 0:
+            spans = _in_narrow_wedge(pts, tri, apex, wedge_cos2)
         small = []
         for k in range(3):
             a, b, c = p[k], p[(k + 1) % 3], p[(k + 2) % 3]

@@ -8,6 +8,7 @@ import pytest
 from numba import njit
 
 from meshcore import Geometry, mesh_geometry
+from meshcore._quality_kernel import WEDGE_DEGREES, _in_narrow_wedge
 from meshcore.examples import example_path
 from meshcore.io import read_geometry
 from meshcore.quality import (
@@ -74,6 +75,8 @@ def _row_sums_every_angle(points, tri, mk, apex, n_triangles, min_angle, obtuse_
             k = np.argmin(lengths)
             a, b = apex[tri[3 * t + k]], apex[tri[3 * t + (k + 1) % 3]]
             stuck = mk[3 * t + k] == 0 and a >= 0 and a == b
+            if mk[3 * t + k] != 0:
+                stuck = _in_narrow_wedge(points, tri, apex, t, min(WEDGE_DEGREES, min_angle))
         row = 1 if stuck else 0
         out[row, 0] += 1
         out[row, 1] = min(out[row, 1], angles.min())

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from meshcheck import check_mesh
+from meshcheck import check_mesh, check_quality
 
 from meshcore import Geometry, mesh_geometry
 from meshcore.cdt import build_cdt
@@ -26,6 +26,7 @@ from meshcore.cli import main
 from meshcore.errors import PointLimitError
 from meshcore.geometry import SNAP_DEFAULT, snap_distance
 from meshcore.io import read_mesh
+from meshcore.quality import left_alone, stage_row
 from meshcore.refine import VERTICES_PER_LFS_AREA, estimated_vertices
 
 
@@ -189,6 +190,90 @@ def test_a_narrow_angle_is_no_sliver_but_its_input_vertices_make_one():
     assert "features need at least about" in message and "point cap of 20000000" in message
     assert "vertex 7 and segment 7 are only 2.5e-10 apart at (0.3, 0.5)" in message, message
     assert caught.value.mesh.n_vertices == build_cdt(geometry, snap=0).n_vertices
+
+
+def fan(gap: float) -> Geometry:
+    """Two segments from (0.1, 0.5) ending ``gap`` apart on the boundary edge x = 1: an input
+    angle of about gap / 0.9, closed by a boundary edge ``gap`` long."""
+    return Geometry(SQUARE + [(0.1, 0.5), (1.0, 0.5), (1.0, 0.5 + gap)], LOOP + [(4, 5), (4, 6)])
+
+
+def corner_segment(gap: float) -> Geometry:
+    """The unit square with its diagonal from (0, 0) and a segment from (0, 0) ending ``gap``
+    above the diagonal at x = 0.9: an input angle of about gap / 1.8, open at its far end."""
+    return Geometry(SQUARE + [(0.9, 0.9 + gap)], LOOP + [(0, 2), (0, 4)])
+
+
+def wedge_repairs(result) -> list[str]:
+    return [r.message for r in result.repairs if r.kind == "narrow-angle"]
+
+
+@pytest.mark.parametrize("nonobtuse", [True, False])
+def test_a_narrow_angle_closed_by_a_short_boundary_edge_is_left_alone(nonobtuse):
+    # The triangle between the closing edge (1e-14 long, constrained, its shortest) and a
+    # vertex on one segment was a target whose every refinement made another one like it:
+    # the run went to every cap tried (1e6 vertices). Now it is left alone, and reported.
+    # (The angle is too thin to split its segments in floating point where the Lepp paths
+    # of two triangles outside it end: those are left unrefined, and reported too.)
+    result = mesh_geometry(fan(1e-14), stats=False, snap=0, nonobtuse=nonobtuse)
+    check_mesh(result.mesh, area=1.0)
+    assert result.mesh.n_vertices < 200
+    assert wedge_repairs(result), [r.message for r in result.repairs]
+    assert {r.kind for r in result.repairs} >= {"narrow-angle", "unrefinable"}
+
+
+@pytest.mark.parametrize("gap", [1e-4, 1e-6])
+def test_a_narrow_angle_open_at_its_end_takes_no_postprocess_runaway(gap):
+    # The postprocess split the segments of the angle wherever a triangle between them was
+    # obtuse, about one vertex per width of the angle: 113,078 vertices at 1e-4 (32,936 of
+    # them its insertions), over 3e6 at 1e-6. It leaves triangles inside angles below
+    # lepp.WEDGE_DEGREES alone now; the Lepp stage alone made 221 at 1e-4.
+    result = mesh_geometry(corner_segment(gap), stats=False)
+    check_mesh(result.mesh, area=1.0)
+    check_quality(result.mesh, 30.0)
+    lepp_only = mesh_geometry(corner_segment(gap), stats=False, nonobtuse=False).mesh
+    assert result.mesh.n_vertices < lepp_only.n_vertices + 50 < 1000
+    assert result.inserted["interface"] < 10
+    assert wedge_repairs(result), [r.message for r in result.repairs]
+    # The statistics count the triangles left inside the angle as left alone.
+    row = stage_row(result.mesh, 30.0)
+    stuck = left_alone(result.mesh, 30.0)
+    assert row["constrained"]["triangles"] == np.count_nonzero(stuck) > 0
+    assert row["min_angle"] >= 30.0
+
+
+# A single-triangle domain with an angle of about 1.25e-10 rad at (1, 4), two sides 3.2 long
+# and the closing edge 4e-10 long, its segments written twice, and region seeds outside it
+# (found by fuzzing the command line: it ran to the cap, 2e5 here, with the default snap).
+SLIVER = """3 2 0 1
+1 1 7.205446075446222 0
+2 1 4 0
+3 1.0000000004010887 7.2054460763440495 0
+6 1
+1 2 1 3
+2 1 3 2
+3 3 2 3
+4 1 2 1
+5 1 3 0
+6 3 2 1
+0
+2
+1 9.078790919708657 2.7280627453505026 3 0.01
+2 8.065884002697064 9.844044005571638 1 1e-9
+"""
+
+
+def test_a_sliver_domain_with_the_default_snap_ends_and_says_what_it_left(tmp_path):
+    source = tmp_path / "sliver.poly"
+    source.write_text(SLIVER)
+    output = tmp_path / "sliver.vtu"
+    code, err = run("mesh", str(source), "-o", str(output), "--max-points", "200000")
+    assert code == 0, err
+    assert "inside input angles narrower than 1 degree" in err, err
+    assert "internal error" not in err and "Traceback" not in err, err
+    mesh = read_mesh(output)
+    check_mesh(mesh)
+    assert mesh.n_vertices < 1000
 
 
 # -- damaged geometry, thrown at the command line ---------------------------------------------
