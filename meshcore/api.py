@@ -189,9 +189,9 @@ def _report_wedges(refiner, min_angle: float, nonobtuse: bool) -> None:
     from .quality import boundary_obtuse_mask, in_narrow_wedge, triangle_angles, wedge_owners
 
     mesh = refiner.mesh
-    if min_angle <= 0 or mesh.n_triangles == 0:
+    if mesh.n_triangles == 0 or (min_angle <= 0 and not nonobtuse):
         return
-    wedge_degrees = min(lepp.WEDGE_DEGREES, min_angle)
+    wedge_degrees = min(lepp.WEDGE_DEGREES, min_angle) if min_angle > 0 else lepp.WEDGE_DEGREES
     inside = np.flatnonzero(in_narrow_wedge(mesh, wedge_degrees))
     if len(inside) == 0:
         return

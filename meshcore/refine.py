@@ -137,8 +137,11 @@ class Refiner:
         floor = RESOLUTION_FLOOR * float(np.abs(points).max()) if len(points) else 0.0
         self.min_edge = max(snap_distance(points, snap), floor)
         self.params[lepp.PAR_MIN_EDGE2] = self.min_edge ** 2
-        self.params[lepp.PAR_WEDGE_COS2] = max(self.params[lepp.PAR_COS2],
-                                               math.cos(math.radians(lepp.WEDGE_DEGREES)) ** 2)
+        # Without an angle threshold the postprocess still runs (with area limits), and
+        # still needs the very narrow angles protected.
+        wedge_cos2 = math.cos(math.radians(lepp.WEDGE_DEGREES)) ** 2
+        cos2 = self.params[lepp.PAR_COS2]
+        self.params[lepp.PAR_WEDGE_COS2] = max(cos2, wedge_cos2) if cos2 < 1.0 else wedge_cos2
         # Called with this refiner when the Lepp stage ends, before the first obtuse step.
         self.on_lepp_done = None
         self._stop_at_phase_change = False
@@ -153,7 +156,7 @@ class Refiner:
         self.expected_vertices = m.n_vertices + n_expected // 2
         self.apex = lepp.small_angle_apexes(m._points, m._tri, m._twin, m._marker,
                                             m.n_vertices, m._vedge, SHELL_ANGLE,
-                                            self.params[lepp.PAR_COS2])
+                                            cos2 if cos2 < 1.0 else wedge_cos2)
         m._vertex_apex[: m.n_vertices] = np.where(
             self.apex[: m.n_vertices] == lepp.APEX_NARROW, np.arange(m.n_vertices), -1)
         _mark_wedge_ends(m)

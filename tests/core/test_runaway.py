@@ -242,6 +242,17 @@ def test_a_narrow_angle_open_at_its_end_takes_no_postprocess_runaway(gap):
     assert row["min_angle"] >= 30.0
 
 
+def test_a_narrow_angle_is_protected_from_the_postprocess_without_an_angle_threshold():
+    # With --min-angle 0 and an area limit the postprocess still runs: it made 36,374
+    # vertices on the corner segment at 1e-4 (36,269 its own insertions) before angles
+    # below lepp.WEDGE_DEGREES counted as narrow whatever the threshold.
+    geometry = corner_segment(1e-4)
+    result = mesh_geometry(geometry, stats=False, min_angle=0, max_area=0.01)
+    check_mesh(result.mesh, area=1.0)
+    assert result.mesh.n_vertices < 1000 and result.inserted["interface"] < 10
+    assert wedge_repairs(result), [r.message for r in result.repairs]
+
+
 # A single-triangle domain with an angle of about 1.25e-10 rad at (1, 4), two sides 3.2 long
 # and the closing edge 4e-10 long, its segments written twice, and region seeds outside it
 # (found by fuzzing the command line: it ran to the cap, 2e5 here, with the default snap).
