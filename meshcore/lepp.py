@@ -267,7 +267,9 @@ def needs_work(points, tri, mk, region, t, params, component_area, seg_apex):
     that corner constrained: an input angle no insertion can improve) is never a target for
     its angles. Splitting it, even for another small angle, would shorten the edges at the
     input angle and start a cascade toward its apex. Nor is a triangle whose shortest edge
-    spans such a narrow input angle (see :func:`_spans_narrow_angle`).
+    spans such a narrow input angle (see :func:`_spans_narrow_angle`), free, or constrained
+    inside an angle below WEDGE_DEGREES (the edge closing it: refining there made another
+    such triangle beside the closing edge at every step).
     """
     cos2 = params[PAR_COS2]
     e0 = 3 * t
