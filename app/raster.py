@@ -168,6 +168,32 @@ def _line(image, ax, ay, bx, by, colour, x0, y0, x1, y1):
                 _blend(image, j, i, colour)
 
 
+@njit(cache=True, inline="always")
+def _triangle_edges(image, xs, ys, triangles, twins, t, mask, rim_only, colour, x0, y0, x1, y1):
+    """The edges of triangle t that draw_edges draws (each from its lower vertex, so a line's
+    pixels do not depend on which side drew it); returns how many (clip or not)."""
+    drawn = 0
+    for k in range(3):
+        e = 3 * t + k
+        twin = twins[e]
+        if rim_only:
+            if twin >= 0 and mask[twin // 3]:
+                continue
+        elif twin >= 0 and twin < e:
+            continue
+        u = triangles[t, k]
+        v = triangles[t, (k + 1) % 3]
+        if v < u:
+            u, v = v, u
+        ax, ay, bx, by = xs[u], ys[u], xs[v], ys[v]
+        drawn += 1
+        if not (max(ax, bx) >= x0 and min(ax, bx) < x1 and max(ay, by) >= y0
+                and min(ay, by) < y1):
+            continue
+        _line(image, ax, ay, bx, by, colour, x0, y0, x1, y1)
+    return drawn
+
+
 @njit(cache=True)
 def draw_edges(image, xs, ys, triangles, twins, mask, rim_only, colour, x0, y0, x1, y1):
     """One-pixel lines along mesh edges, clipped to [x0, x1) x [y0, y1); ``xs``, ``ys`` the
@@ -185,24 +211,8 @@ def draw_edges(image, xs, ys, triangles, twins, mask, rim_only, colour, x0, y0, 
     for t in range(len(triangles)):
         if rim_only and not mask[t]:
             continue
-        for k in range(3):
-            e = 3 * t + k
-            twin = twins[e]
-            if rim_only:
-                if twin >= 0 and mask[twin // 3]:
-                    continue
-            elif twin >= 0 and twin < e:
-                continue
-            u = triangles[t, k]
-            v = triangles[t, (k + 1) % 3]
-            if v < u:
-                u, v = v, u
-            ax, ay, bx, by = xs[u], ys[u], xs[v], ys[v]
-            drawn += 1
-            if not (max(ax, bx) >= x0 and min(ax, bx) < x1 and max(ay, by) >= y0
-                    and min(ay, by) < y1):
-                continue
-            _line(image, ax, ay, bx, by, colour, x0, y0, x1, y1)
+        drawn += _triangle_edges(image, xs, ys, triangles, twins, t, mask, rim_only, colour,
+                                 x0, y0, x1, y1)
     return drawn
 
 
@@ -350,22 +360,6 @@ def draw_edges_of(image, xs, ys, triangles, twins, ids, mask, rim_only, colour, 
         t = ids[r]
         if rim_only and not mask[t]:
             continue
-        for k in range(3):
-            e = 3 * t + k
-            twin = twins[e]
-            if rim_only:
-                if twin >= 0 and mask[twin // 3]:
-                    continue
-            elif twin >= 0 and twin < e:
-                continue
-            u = triangles[t, k]
-            v = triangles[t, (k + 1) % 3]
-            if v < u:
-                u, v = v, u
-            ax, ay, bx, by = xs[u], ys[u], xs[v], ys[v]
-            drawn += 1
-            if not (max(ax, bx) >= x0 and min(ax, bx) < x1 and max(ay, by) >= y0
-                    and min(ay, by) < y1):
-                continue
-            _line(image, ax, ay, bx, by, colour, x0, y0, x1, y1)
+        drawn += _triangle_edges(image, xs, ys, triangles, twins, t, mask, rim_only, colour,
+                                 x0, y0, x1, y1)
     return drawn
