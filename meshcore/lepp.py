@@ -978,6 +978,10 @@ def advance_inline(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue
     each insertion ``ev``, ``path[:ev[EV_PATH_LEN]]`` and ``flips[:2 * ev[EV_FLIPS]]`` (the
     two triangles of each flip) describe it.
     """
+    # The angle below which an input angle's apex is APEX_NARROW (see small_angle_apexes).
+    cos2_narrow = params[PAR_COS2] if params[PAR_COS2] < 1.0 else params[PAR_WEDGE_COS2]
+    narrow = np.arccos(np.sqrt(cos2_narrow))
+    very_narrow = np.arccos(np.sqrt(params[PAR_WEDGE_COS2]))
     while True:
         phase = 0
         pending = False
@@ -1129,7 +1133,8 @@ def advance_inline(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue
             region[n_t + 1] = region[inside]
         else:
             n_t_new, sp = _split_for_lepp(
-                tri, tw, mk, vedge, region, vmarker, seg_apex, e, v, n_t, stack, ev)
+                points, tri, tw, mk, vedge, region, vmarker, seg_apex, narrow, very_narrow, e,
+                v, n_t, stack, ev)
         st[ST_NV] = v + 1
         st[ST_NT] = n_t_new
         n_flips, stack, flips, _ = legalize(points, tri, tw, mk, vedge, stack, sp, flips, 0)
@@ -1188,24 +1193,150 @@ def write_record(st, ev, evf, path, flips, record):
     return True
 
 
+@njit(cache=True)
+def _wedge_sweep(points, tri, tw, mk, h, ccw):
+    """The angle at the origin v of half-edge ``h`` swept from h's triangle on, counterclockwise
+    (``ccw``) or clockwise around v, until a constrained edge closes the wedge (inf where the
+    sweep leaves the mesh first)."""
+    v = tri[h]
+    swept = 0.0
+    start = h
+    while True:
+        x = tri[next_edge(h)]
+        y = tri[prev_edge(h)]
+        ux = points[x, 0] - points[v, 0]
+        uy = points[x, 1] - points[v, 1]
+        wx = points[y, 0] - points[v, 0]
+        wy = points[y, 1] - points[v, 1]
+        swept += np.arctan2(ux * wy - uy * wx, ux * wx + uy * wy)
+        # The edge the sweep crosses next: v -> y counterclockwise, v -> x clockwise.
+        crossed = prev_edge(h) if ccw else h
+        if mk[crossed] != 0:
+            return swept
+        g = tw[crossed]
+        if g < 0:
+            return np.inf
+        h = g if ccw else next_edge(g)
+        if h == start:
+            return np.inf
+
+
+@njit(cache=True)
+def _narrowest_wedges(points, tri, tw, mk, e):
+    """The narrower of the two wedges that constrained half-edge ``e`` (a -> b) bounds at a,
+    and the same at b (inf for a side outside the mesh)."""
+    # Triangle (a, b, c) lies counterclockwise from a -> b at a, clockwise from b -> a at b.
+    at_a = _wedge_sweep(points, tri, tw, mk, e, True)
+    at_b = _wedge_sweep(points, tri, tw, mk, next_edge(e), False)
+    g = tw[e]
+    if g >= 0:
+        at_a = min(at_a, _wedge_sweep(points, tri, tw, mk, next_edge(g), False))
+        at_b = min(at_b, _wedge_sweep(points, tri, tw, mk, g, True))
+    return at_a, at_b
+
+
+@njit(cache=True)
+def _wedge_along(points, tri, tw, mk, vedge, c, x, y):
+    """The narrower of the two wedges at vertex ``c`` bounded by its constrained edge that
+    points toward (x, y) (inf if there is none)."""
+    e0 = vedge[c]
+    if e0 < 0:
+        return np.inf
+    dx = x - points[c, 0]
+    dy = y - points[c, 1]
+    best_cos = -2.0
+    wedge = np.inf
+    # Each triangle around c once: clockwise from vedge[c], then, if the mesh ends on
+    # that side, counterclockwise. In each, the edges c -> next and previous -> c.
+    for ccw in (False, True):
+        h = e0
+        while True:
+            if not (ccw and h == e0):
+                for k in range(2):
+                    g = h if k == 0 else prev_edge(h)
+                    if mk[g] == 0:
+                        continue
+                    far = tri[next_edge(h)] if k == 0 else tri[prev_edge(h)]
+                    ux = points[far, 0] - points[c, 0]
+                    uy = points[far, 1] - points[c, 1]
+                    cos = (ux * dx + uy * dy) / (np.hypot(ux, uy) * np.hypot(dx, dy))
+                    if cos > best_cos:
+                        best_cos = cos
+                        at_origin, at_dest = _narrowest_wedges(points, tri, tw, mk, g)
+                        wedge = at_origin if k == 0 else at_dest
+            if ccw:
+                g = tw[prev_edge(h)]
+                if g < 0 or g == e0:
+                    break
+                h = g
+            else:
+                g = tw[h]
+                if g < 0:
+                    break
+                h = next_edge(g)
+                if h == e0:
+                    return wedge
+    return wedge
+
+
+@njit(cache=True)
+def segment_owner(points, tri, tw, mk, vedge, seg_apex, narrow, very_narrow, e, px, py):
+    """The narrow apex a point (px, py) inserted on constrained half-edge ``e`` (a -> b)
+    belongs to, or the far-end mark (-2 - A) for the edge closing a wedge of apex A, or -1.
+
+    The candidates are the apexes the ends belong to (an apex vertex to itself, a vertex
+    inside a segment from an apex to that apex) at which the segment bounds a wedge
+    narrower than ``narrow`` (radians). An apex is marked per vertex, so a segment often
+    joins two. If the wedge at one of them is below ``very_narrow`` (WEDGE_DEGREES), the
+    narrowest wins: such a wedge is thin all along the segment, and its far end is, as
+    often as not, the apex of some other, wider angle; taking whichever end the half-edge
+    started from split the wedge's vertices between two owners, so that no triangle
+    inside it was recognised (the crawls of tests/core/test_runaway.py). Otherwise the
+    nearest wins, each apex owning its end of the segment. Ends whose segment bounds no
+    such wedge are taken as before: the first end with an apex."""
+    a = tri[e]
+    b = tri[next_edge(e)]
+    best = -1
+    best_d2 = np.inf
+    best_wedge = np.inf
+    for k in range(2):
+        c = seg_apex[a] if k == 0 else seg_apex[b]
+        if c < 0 or c == best:
+            continue
+        wedge = _wedge_along(points, tri, tw, mk, vedge, c, px, py)
+        if wedge >= narrow:
+            continue
+        d2 = (points[c, 0] - px) ** 2 + (points[c, 1] - py) ** 2
+        if min(wedge, best_wedge) < very_narrow:
+            better = wedge < best_wedge
+        else:
+            better = d2 < best_d2
+        if better:
+            best = c
+            best_d2 = d2
+            best_wedge = wedge
+    if best >= 0:
+        return best
+    if seg_apex[a] >= 0:
+        return seg_apex[a]
+    if seg_apex[b] >= 0:
+        return seg_apex[b]
+    if seg_apex[a] <= -2 and seg_apex[a] == seg_apex[b]:
+        # The edge closing a narrow wedge, between two far ends of the apex's segments.
+        return seg_apex[a]
+    return -1
+
+
 @njit(cache=True, inline="always")
-def _split_for_lepp(tri, tw, mk, vedge, region, vmarker, seg_apex, e, v, n_t, stack, ev):
-    """Put the new vertex v on edge e; returns (n_triangles, n_stack)."""
+def _split_for_lepp(points, tri, tw, mk, vedge, region, vmarker, seg_apex, narrow, very_narrow,
+                    e, v, n_t, stack, ev):
+    """Put the new vertex v on edge e; returns (n_triangles, n_stack). ``narrow``: see
+    :func:`segment_owner`."""
     vmarker[v] = mk[e]
     seg_apex[v] = -1
     if mk[e] != 0:
-        # A point on a segment from a narrow apex belongs to that apex (an apex vertex
-        # belongs to itself).
-        # A point on the edge closing a narrow wedge (between two far ends of the apex's
-        # segments) is marked as such an end.
-        a = tri[e]
-        b = tri[next_edge(e)]
-        if seg_apex[a] >= 0:
-            seg_apex[v] = seg_apex[a]
-        elif seg_apex[b] >= 0:
-            seg_apex[v] = seg_apex[b]
-        elif seg_apex[a] <= -2 and seg_apex[a] == seg_apex[b]:
-            seg_apex[v] = seg_apex[a]
+        seg_apex[v] = segment_owner(points, tri, tw, mk, vedge, seg_apex, narrow, very_narrow,
+                                    e, points[v, 0], points[v, 1])
     split_t0 = e // 3
     split_t1 = tw[e] // 3 if tw[e] >= 0 else -1
     ev[EV_SPLIT_T0] = split_t0

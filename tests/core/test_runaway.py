@@ -287,6 +287,70 @@ def test_a_sliver_domain_with_the_default_snap_ends_and_says_what_it_left(tmp_pa
     assert mesh.n_vertices < 1000
 
 
+def wedge_between_apexes(width: float) -> Geometry:
+    """A closed sliver (0, 0) - (1, 0) - (0, width) inside a square, its angle at (1, 0)
+    about ``width`` rad, and two dangling segments making an angle of about 8.5 degrees at
+    (0, 0): both ends of the sliver's long side are apexes of narrow input angles."""
+    points = [(-2.0, -2.0), (2.0, -2.0), (2.0, 2.0), (-2.0, 2.0),
+              (0.0, 0.0), (1.0, 0.0), (0.0, width), (-1.0, -0.05), (-1.0, -0.2)]
+    return Geometry(points, LOOP + [(4, 5), (5, 6), (6, 4), (4, 7), (4, 8)])
+
+
+@pytest.mark.parametrize("width", [1e-8, 1e-5])
+def test_a_narrow_angle_whose_far_end_is_another_apex_is_left_alone(width):
+    # The points on a segment between two apex vertices took the apex of whichever end the
+    # half-edge started from, so the vertices along the sliver had two owners and no
+    # triangle inside it counted as inside a narrow angle: the refinement crawled along it
+    # one width at a time, to the cap (2e5 here, at both widths; the fuzzed CRAWL below made
+    # 3.2 million vertices in ten minutes). The segment now belongs to the end where its
+    # narrow wedge is: about 600 vertices.
+    result = mesh_geometry(wedge_between_apexes(width), stats=False, max_points=200_000)
+    check_mesh(result.mesh)
+    assert result.mesh.n_vertices < 2000, result.mesh.n_vertices
+    assert wedge_repairs(result), [r.message for r in result.repairs]
+
+
+# Found by fuzzing the command line: a sliver of about 7.5e-10 rad at (4, 4.54207) closed by
+# an edge 8.2e-10 long (above the snapping distance) whose ends are apexes of other, wider
+# angles; it ran to the point cap at any cap tried (3.2 million vertices after ten minutes).
+CRAWL = """8 2 0 1
+1 0 0 0
+2 3 4.963442455721909 0
+3 1 2.288967398686794 0
+4 0 2 0
+5 3.0000000000488094 4.9634424565427055 0
+6 4 4.542072977150051 0
+7 7.787741481911669e-13 2.000000000000083 0
+8 3.0 4.963442455721909 0
+10 1
+1 3 2 0
+2 2 6 3
+3 6 5 2
+4 5 1 0
+5 1 7 0
+6 7 3 2
+7 8 2 3
+8 3 1 3
+9 3 3 0
+10 7 6 3
+0
+1
+1 5.52174190416237 6.644576915969979 1 0.01
+"""
+
+
+def test_a_fuzzed_sliver_between_two_apexes_ends_below_the_cap(tmp_path):
+    source = tmp_path / "crawl.poly"
+    source.write_text(CRAWL)
+    output = tmp_path / "crawl.vtu"
+    code, err = run("mesh", str(source), "-o", str(output), "--max-points", "50000")
+    assert code == 0, err
+    assert "inside input angles narrower than 1 degree" in err, err
+    mesh = read_mesh(output)
+    check_mesh(mesh)
+    assert mesh.n_vertices < 2000, mesh.n_vertices
+
+
 # -- damaged geometry, thrown at the command line ---------------------------------------------
 
 
