@@ -96,7 +96,8 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
         return result
 
     from .errors import PointLimitError
-    from .refine import Refiner, check_area_budget, check_feature_budget, closest_features
+    from .refine import (Refiner, area_limit_demand, check_area_budget, check_feature_budget,
+                         closest_features)
 
     # Area limits or features that the cap cannot hold are refused at once, not after
     # filling it.
@@ -153,6 +154,22 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
         # Only a stopped run can have work left (a peek would also load the stepping kernels).
         result.stopped_early = stop_after is not None and refiner.peek() is not None
     except PointLimitError as error:
+        # Say what filled the cap: the area limits, when most points split triangles that
+        # were too large (the up-front check is a lower bound, so it can pass), else the
+        # input's closest features.
+        inserted = refiner.inserted()
+        n_total = sum(inserted.values())
+        n_area = inserted.get("too-large", 0)
+        demand = area_limit_demand(mesh, geometry, max_area)
+        if demand is not None and 2 * n_area > n_total:
+            needed, who, area = demand
+            raise PointLimitError(
+                f"{error}; {n_area} of its {n_total} points split triangles larger than "
+                f"their area limit: {who} over an area of {area:.3g}, which needs at least "
+                f"about {needed:.2g} vertices, and refinement about 1.5 times that (its "
+                "triangles end at about two thirds of the limit); raise the maximum area or "
+                "the point cap",
+                mesh=error.mesh) from None
         names, distance, (x, y) = closest_features(mesh, geometry)
         if names:
             raise PointLimitError(f"{error}; the closest features of the input are {names}, "

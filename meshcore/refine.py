@@ -909,16 +909,15 @@ def check_feature_budget(mesh, geometry, max_points: int | None) -> float:
         mesh=mesh)
 
 
-def check_area_budget(mesh, geometry, max_area: float | None, max_points: int | None) -> None:
-    """Raise :class:`PointLimitError` (with ``mesh``, the triangulation) before refining
-    when the area limits alone need more vertices than the cap: no triangle may be larger
-    than its limit, so a region of area A under a limit a needs at least A / a triangles,
-    and a triangulation has about half as many vertices as triangles. The message names the
-    limit that asks the most (``--max-area``, or a region seed by number and line)."""
-    cap = DEFAULT_MAX_POINTS if max_points is None else int(max_points)
+def area_limit_demand(mesh, geometry, max_area: float | None):
+    """``(needed, who, area)``: the vertices the area limits alone need at least (no
+    triangle may be larger than its limit, so a region of area A under a limit a needs at
+    least A / a triangles, and a triangulation has about half as many vertices as
+    triangles); the limit that asks the most, named (``--max-area``, or a region seed by
+    number and line); and the area it covers. None without an area limit."""
     n_t = mesh.n_triangles
     if n_t == 0:
-        return
+        return None
     global_limit = np.inf if max_area is None else float(max_area)
     p = mesh.points
     t = mesh.triangles
@@ -929,11 +928,11 @@ def check_area_budget(mesh, geometry, max_area: float | None, max_points: int | 
                                  minlength=len(mesh.component_max_area))
     own = mesh.component_max_area
     limit = np.minimum(own, global_limit)
+    if not (limit < np.inf).any():
+        return None
     with np.errstate(divide="ignore", invalid="ignore"):
         triangles = np.where(limit < np.inf, component_area / limit, 0.0)
     needed = 0.5 * float(triangles.sum())
-    if needed <= cap:
-        return
     worst = int(np.argmax(triangles))
     if own[worst] <= global_limit:
         seeds = np.flatnonzero(geometry.region_max_areas == own[worst])
@@ -943,7 +942,19 @@ def check_area_budget(mesh, geometry, max_area: float | None, max_points: int | 
                + f" limits its triangles to {own[worst]:.3g}")
     else:
         who = f"--max-area limits triangles to {global_limit:.3g}"
+    return needed, who, float(component_area[worst])
+
+
+def check_area_budget(mesh, geometry, max_area: float | None, max_points: int | None) -> None:
+    """Raise :class:`PointLimitError` (with ``mesh``, the triangulation) before refining
+    when the area limits alone need more vertices than the cap (see
+    :func:`area_limit_demand`)."""
+    cap = DEFAULT_MAX_POINTS if max_points is None else int(max_points)
+    demand = area_limit_demand(mesh, geometry, max_area)
+    if demand is None or demand[0] <= cap:
+        return
+    needed, who, area = demand
     raise PointLimitError(
         f"the area limits need at least about {needed:.2g} vertices, more than the point cap "
-        f"of {cap} (--max-points): {who} over an area of {component_area[worst]:.3g}; "
+        f"of {cap} (--max-points): {who} over an area of {area:.3g}; "
         "raise the maximum area or the point cap", mesh=mesh)

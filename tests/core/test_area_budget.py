@@ -88,3 +88,24 @@ def test_the_bound_is_below_what_refinement_makes():
         # With the cap just below the bound, the same job is refused up front.
         with pytest.raises(PointLimitError, match="the area limits need"):
             mesh_geometry(geometry, max_area=max_area, max_points=int(bound) - 1)
+
+
+def test_a_cap_reached_by_the_area_limits_says_so_not_the_closest_features(tmp_path):
+    # Between the bound (0.5 * 2 / 1e-4 = 1e4 vertices) and what refinement makes (about
+    # 1.5 times that) the up-front check passes and the cap stops the loop: the message
+    # blamed the input's closest features (the square's corners, 1 apart), which have
+    # nothing to do with it. Most points split triangles that were too large: it says so.
+    source = tmp_path / "square.poly"
+    source.write_text(SQUARE)
+    out = tmp_path / "o.vtu"
+    code, err = run("mesh", str(source), "-o", str(out), "--max-area", "1e-4",
+                    "--max-points", "12000")
+    assert code == 3
+    last = err.strip().splitlines()[-1]
+    assert "point cap of 12000" in last and "closest features" not in last
+    assert "points split triangles larger than their area limit" in last
+    assert "--max-area limits triangles to 0.0001 over an area of 2" in last
+    assert "at least about 1e+04 vertices" in last
+    n_area, n_total = map(int, last.split("; ")[1].split(" points")[0].split(" of its "))
+    assert 2 * n_area > n_total
+    assert read_mesh(out).n_vertices == 12000
