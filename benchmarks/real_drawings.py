@@ -1,13 +1,15 @@
 """Mesh every real drawing (.dxf, .svg) found under the folders given, and print a table.
 
-Usage: ``python benchmarks/real_drawings.py [--min-angle 20] [--timeout 300] [--write] DIR...``
+Usage: ``python benchmarks/real_drawings.py [--min-angle 20] [--timeout 300] [--write] [DIR...]``
 
 Each drawing is read (healed, as ``leppmesh mesh`` does by default) and meshed in its own
 subprocess, with a time limit, so that one drawing cannot stop the others. A ``SOURCES.tsv``
-in a folder (file, repository, path in the repository; tab-separated) names where each
-drawing came from. The drawings themselves are public files fetched for this run and are
-never committed; with ``--write`` the table replaces this script's section of
-benchmarks/RESULTS.md.
+in a folder (file, repository, then the commit, path in the repository and licence, or
+just the path; tab-separated) names where each drawing came from. Without folders: the
+drawings the repository ships (tests/data/drawings, MIT-licensed, gzipped: unpacked for
+the run) and ../shared/drawings when it exists (public drawings fetched for testing whose
+licence does not let us ship them). With ``--write`` the table replaces this script's
+section of benchmarks/RESULTS.md.
 
 Columns: the file, its source, the entities read, the repairs reported (warnings), the
 regions (seeded faces) and holes, the triangles of the mesh, the seconds to read and mesh,
@@ -17,15 +19,19 @@ and ok or the one-line error.
 from __future__ import annotations
 
 import argparse
+import gzip
 import json
 import os
 import subprocess
 import sys
+import tempfile
 import time
 import warnings
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SECTION = "## Real drawings (real_drawings.py)"
+SHIPPED = os.path.join(os.path.dirname(HERE), "tests", "data", "drawings")
+FETCHED = os.path.join(os.path.dirname(os.path.dirname(HERE)), "shared", "drawings")
 
 
 def mesh_one(path: str, min_angle: float) -> dict:
@@ -90,10 +96,30 @@ def drawings(folders: list[str]) -> list[tuple[str, str]]:
                     parts = line.rstrip("\n").split("\t")
                     if len(parts) == 3:
                         sources[parts[0]] = f"{parts[1]}:{parts[2]}"
+                    elif len(parts) == 5 and parts[0] != "file":
+                        sources[parts[0]] = f"{parts[1]}:{parts[3]}"
             for name in files:
-                if name.lower().endswith((".dxf", ".svg")):
+                if name.lower().endswith((".dxf", ".svg", ".dxf.gz", ".svg.gz")):
                     found.append((os.path.join(directory, name), sources.get(name, "")))
-    return sorted(found)
+    # A drawing both shipped and fetched is meshed once.
+    seen = set()
+    unique = []
+    for path, source in sorted(found):
+        name = os.path.basename(path).removesuffix(".gz")
+        if name not in seen:
+            seen.add(name)
+            unique.append((path, source))
+    return unique
+
+
+def unpacked(path: str, folder: str) -> str:
+    """The drawing as a file the readers take: a .gz is unpacked into ``folder``."""
+    if not path.endswith(".gz"):
+        return path
+    target = os.path.join(folder, os.path.basename(path).removesuffix(".gz"))
+    with gzip.open(path, "rb") as packed, open(target, "wb") as out:
+        out.write(packed.read())
+    return target
 
 
 def table(rows) -> str:
@@ -122,8 +148,11 @@ def main(argv=None) -> int:
     if args.one:
         print(json.dumps(mesh_one(args.one, args.min_angle)))
         return 0
+    folders = args.folders or [f for f in (SHIPPED, FETCHED) if os.path.isdir(f)]
     rows = []
-    for path, source in drawings(args.folders):
+    scratch = tempfile.mkdtemp(prefix="real-drawings-")
+    for packed, source in drawings(folders):
+        path = unpacked(packed, scratch)
         started = time.perf_counter()
         try:
             done = subprocess.run([sys.executable, os.path.abspath(__file__), "--one", path,
@@ -141,7 +170,8 @@ def main(argv=None) -> int:
               file=sys.stderr, flush=True)
     text = (f"{SECTION}\n\nEvery public drawing found, read (healed) and meshed at "
             f"{args.min_angle:g} degrees, one subprocess each (limit {args.timeout:g} s); "
-            "the drawings were fetched for the run and are not in the repository. "
+            "the MIT-licensed ones ship in tests/data/drawings, the others were fetched for "
+            "the run and are not in the repository (their licence is unstated or share-alike). "
             "Seconds include reading, and loading the kernels in the fresh process; the machine "
             "was shared with other jobs.\n\n" + table(rows) + "\n")
     print(text)
