@@ -7,28 +7,33 @@ from __future__ import annotations
 
 from PySide6 import QtGui, QtWidgets
 
-from meshcore.io import GEOMETRY_READERS
+from meshcore.io import GEOMETRY_READERS, GEOMETRY_WRITERS, MESH_FORMATS
+from meshcore.io.formats import BY_EXTENSION
 
 from .widgets import AreaBox
 
-# Names for the Open dialog's filters; an extension without one is listed by itself.
-FORMAT_NAMES = {".json": "Project", ".poly": "Triangle poly", ".node": "Triangle node",
-                ".dxf": "DXF drawing", ".svg": "SVG drawing"}
+
+def _name(extension: str) -> str:
+    known = BY_EXTENSION.get(extension)
+    return known.name if known else extension.lstrip(".").upper() + " file"
 
 
 def geometry_filter(extensions=GEOMETRY_READERS) -> str:
     """The Open dialog's filter: every geometry the core reads, then one filter per format
     (so an importer added to meshcore.io shows up here by itself)."""
     patterns = " ".join(f"*{e}" for e in extensions)
-    each = [f"{FORMAT_NAMES.get(e, e.lstrip('.').upper() + ' file')} (*{e})"
-            for e in extensions]
+    each = [f"{_name(e)} (*{e})" for e in extensions]
     return ";;".join([f"Geometries ({patterns})", *each])
 
 
+def formats_filter(extensions) -> str:
+    """One filter per format, in the order given: "VTK XML (*.vtu);;Gmsh 2.2 (*.msh)"."""
+    return ";;".join(f"{_name(e)} (*{e})" for e in extensions)
+
+
 GEOMETRY_FILTER = geometry_filter()
-SAVE_FILTER = "Project (*.json);;Triangle poly (*.poly)"
-MESH_FILTER = ("VTK XML (*.vtu);;Gmsh 2.2 (*.msh);;Triangle .node/.ele (*.ele);;"
-               "Project JSON (*.json)")
+SAVE_FILTER = formats_filter(GEOMETRY_WRITERS)
+MESH_FILTER = formats_filter(MESH_FORMATS)
 
 
 def filter_suffixes(file_filter: str) -> list[str]:

@@ -59,6 +59,8 @@ class _Exit(Exception):
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from .io.formats import names_sentence
+
     parser = _Parser(
         prog=PROGRAM,
         description="Quality nonobtuse-boundary Delaunay meshes for control-volume solvers.",
@@ -89,8 +91,8 @@ def build_parser() -> argparse.ArgumentParser:
                      "follow it)")
 
     mesh = commands.add_parser("mesh", help="mesh a geometry file",
-                               description="Mesh INPUT (.poly, .node, .json, .dxf or .svg) "
-                               "into OUTPUT (.vtu, .msh, .ele or .json; the extension "
+                               description=f"Mesh INPUT ({names_sentence('read_geometry')}) "
+                               f"into OUTPUT ({names_sentence('write_mesh')}; the extension "
                                "decides).")
     mesh.add_argument("input", metavar="INPUT")
     mesh.add_argument("-o", "--output", metavar="OUTPUT", required=True)

@@ -1,17 +1,17 @@
 """Reading and writing geometries and meshes; the file's extension picks the format.
 
-=========  =======================================  ============================================
-extension  geometry                                 mesh
-=========  =======================================  ============================================
-``.poly``  read, write (Triangle's .poly)           (written as part of ``.ele``)
-``.node``  read (points only)                       (written as part of ``.ele``)
+=========  ================================  =========================================
+extension  geometry                          mesh
+=========  ================================  =========================================
+``.poly``  read, write (Triangle's .poly)    (written as part of .ele)
+``.node``  read (points only)                (written as part of .ele)
+``.json``  read, write (the project format)  read, write (the project format's "mesh")
 ``.dxf``   read (a drawing, through ezdxf)
 ``.svg``   read (a drawing)
-``.json``  read, write (the project format)         read, write (the project format's "mesh")
-``.vtu``                                            read, write (VTK XML, binary)
-``.msh``                                            read, write (Gmsh 2.2 ASCII; binary, 4.1)
-``.ele``                                            read, write (Triangle's .node/.ele/.poly)
-=========  =======================================  ============================================
+``.vtu``                                     read, write (VTK XML, binary)
+``.msh``                                     read, write (Gmsh 2.2 ASCII; binary, 4.1)
+``.ele``                                     read, write (Triangle's .node/.ele/.poly)
+=========  ================================  =========================================
 
 Every mesh format also keeps *point data*, named arrays with one value per vertex (see
 :func:`write_mesh` and :func:`read_mesh_with_data`).
@@ -23,7 +23,9 @@ files, the .json mesh.
 Each format lives in its own module: :mod:`.poly`, :mod:`.project_json`, :mod:`.vtu`,
 :mod:`.gmsh` (written; read through :mod:`.meshio_bridge`), :mod:`.dxf` and :mod:`.svg`
 (whose rules for turning a drawing into loops, regions, holes and interfaces are in
-:mod:`.drawing`). Every writer is atomic
+:mod:`.drawing`); :mod:`.formats` registers them (the table above is its
+:func:`~.formats.table`), and the functions below, the command line's help and the app's
+file dialogs all take the formats from it. Every writer is atomic
 (:mod:`._atomic`): a file is written whole, or the destination keeps what it held. Every
 reader raises :class:`~meshcore.errors.InputError` on bad input, naming the file and, for the
 text formats, the line (for drawings, the entity).
@@ -43,9 +45,12 @@ if TYPE_CHECKING:
 
     from ..mesh import Mesh
 
-GEOMETRY_READERS = (".poly", ".node", ".json", ".dxf", ".svg")
-GEOMETRY_WRITERS = (".json", ".poly")
-MESH_FORMATS = (".vtu", ".msh", ".ele", ".json")
+from .formats import BY_EXTENSION, extensions
+
+GEOMETRY_READERS = extensions("read_geometry")
+GEOMETRY_WRITERS = extensions("write_geometry")
+MESH_FORMATS = extensions("write_mesh")
+MESH_READERS = extensions("read_mesh")
 
 __all__ = [
     "read_geometry",
@@ -57,6 +62,7 @@ __all__ = [
     "GEOMETRY_READERS",
     "GEOMETRY_WRITERS",
     "MESH_FORMATS",
+    "MESH_READERS",
 ]
 
 
@@ -86,36 +92,13 @@ def read_geometry(path: str | os.PathLike, *, check: bool = True,
     segment of zero length is dropped (a repair too) unless ``strict``.
     """
     extension = _extension(path, GEOMETRY_READERS, "read a geometry from")
-    if extension == ".json":
-        from .project_json import read_geometry_json
-
-        return read_geometry_json(path, check=check, strict=strict)
-    if extension == ".dxf":
-        from .dxf import read_dxf
-
-        return read_dxf(path, check=check, strict=strict)
-    if extension == ".svg":
-        from .svg import read_svg
-
-        return read_svg(path, check=check, strict=strict)
-    from .poly import read_node, read_poly
-
-    if extension == ".poly":
-        return read_poly(path, check=check, strict=strict)
-    return read_node(path, check=check)
+    return BY_EXTENSION[extension].function("read_geometry")(path, check=check, strict=strict)
 
 
 def write_geometry(geometry: Geometry, path: str | os.PathLike) -> None:
     """Save ``geometry`` to ``path`` (.json, the project format, or Triangle's .poly)."""
     extension = _extension(path, GEOMETRY_WRITERS, "write a geometry to")
-    if extension == ".json":
-        from .project_json import write_project
-
-        write_project(path, geometry=geometry)
-    else:
-        from .poly import write_poly
-
-        write_poly(geometry, path)
+    BY_EXTENSION[extension].function("write_geometry")(geometry, path)
 
 
 def write_mesh(mesh, path: str | os.PathLike, *, geometry: Geometry | None = None,
@@ -146,24 +129,11 @@ def write_mesh(mesh, path: str | os.PathLike, *, geometry: Geometry | None = Non
 
     point_data = check_point_data(point_data, mesh.n_vertices)
     groups = physical_groups(mesh, geometry, os.fspath(path))
-    if extension == ".json":
-        from .project_json import write_project
-
-        write_project(path, geometry=geometry, mesh=mesh, stats=stats, point_data=point_data,
-                      groups=groups)
-    elif extension == ".vtu":
-        from .vtu import write_vtu
-
-        write_vtu(mesh, path, point_data=point_data, groups=groups)
-    elif extension == ".msh":
-        from .gmsh import write_gmsh
-
-        write_gmsh(mesh, path, groups, point_data, version=msh_version, binary=msh_binary,
-                   node_data=bool(point_data) if msh_data is None else msh_data)
-    else:
-        from .poly import write_triangle_mesh
-
-        write_triangle_mesh(mesh, path, point_data=point_data, groups=groups)
+    msh = {"version": msh_version, "binary": msh_binary,
+           "node_data": bool(point_data) if msh_data is None else msh_data}
+    BY_EXTENSION[extension].function("write_mesh")(
+        mesh, path, geometry=geometry, stats=stats, point_data=point_data, groups=groups,
+        msh=msh)
 
 
 def read_mesh(path: str | os.PathLike):
@@ -181,19 +151,5 @@ def read_mesh_with_data(path: str | os.PathLike) -> tuple[Mesh, dict[str, np.nda
     there every array is float64 (integers up to 2**53 exactly). A Triangle .node with
     attributes but no leppmesh names gives ``attribute_1``, ``attribute_2``, ... (floats).
     """
-    extension = _extension(path, MESH_FORMATS, "read a mesh from")
-    if extension == ".json":
-        from .project_json import read_mesh_json_with_data
-
-        return read_mesh_json_with_data(path)
-    if extension == ".ele":
-        from .poly import read_triangle_mesh_with_data
-
-        return read_triangle_mesh_with_data(path)
-    if extension == ".vtu":
-        from .vtu import read_vtu_with_data
-
-        return read_vtu_with_data(path)
-    from .meshio_bridge import read_msh_with_data
-
-    return read_msh_with_data(path)
+    extension = _extension(path, MESH_READERS, "read a mesh from")
+    return BY_EXTENSION[extension].function("read_mesh")(path)
