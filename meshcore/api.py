@@ -96,8 +96,13 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
         return result
 
     from .errors import PointLimitError
-    from .refine import (Refiner, area_limit_demand, check_area_budget, check_feature_budget,
-                         closest_features)
+    from .refine import (
+        Refiner,
+        area_limit_demand,
+        check_area_budget,
+        check_feature_budget,
+        closest_features,
+    )
 
     # Area limits or features that the cap cannot hold are refused at once, not after
     # filling it.
