@@ -168,7 +168,24 @@ class MeshData:
     def _obtuse_opposite(self) -> np.ndarray:
         """(n_triangles, 3) bool: the angle opposite edge k (at corner k + 2) is obtuse, beyond
         rounding (the test of meshcore.quality.obtuse_corners)."""
-        return self._extremes[2]
+        if "_extremes" in self.__dict__:
+            return self._extremes[2]
+        return self._flags()[1]
+
+    def _flags(self) -> tuple[np.ndarray, np.ndarray]:
+        """(small_angle_mask, _obtuse_opposite) from one compiled pass without the angles
+        (app.raster.triangle_flags: the same values, mostly without atan2), kept as those
+        two: what the layers need of the angles, before the statistics need them all."""
+        from . import raster
+
+        n = self.n_triangles
+        small = np.empty(n, np.bool_)
+        opposite = np.empty((n, 3), np.bool_)
+        raster.triangle_flags(self.points, self.triangles, self.angle_threshold, small,
+                              opposite, OBTUSE_TOLERANCE)
+        self.__dict__.setdefault("small_angle_mask", small)
+        self.__dict__.setdefault("_obtuse_opposite", opposite)
+        return self.__dict__["small_angle_mask"], self.__dict__["_obtuse_opposite"]
 
     @cached_property
     def boundary_obtuse_mask(self) -> np.ndarray:
@@ -184,7 +201,17 @@ class MeshData:
 
     @cached_property
     def small_angle_mask(self) -> np.ndarray:
-        return self.min_angles < self.angle_threshold
+        """(n_triangles,) bool: min_angles < angle_threshold (from the angles when they are
+        known, otherwise without them: see _flags)."""
+        if "min_angles" in self.__dict__ or "_extremes" in self.__dict__:
+            return self.min_angles < self.angle_threshold
+        return self._flags()[0]
+
+    @property
+    def angles_known(self) -> bool:
+        """Whether the smallest and largest angles are computed (the statistics need them; a
+        new mesh's layers do not, see app.prepare)."""
+        return "min_angles" in self.__dict__ and "max_angles" in self.__dict__
 
     # -- edges ---------------------------------------------------------------------------------
     @cached_property
@@ -203,11 +230,31 @@ class MeshData:
                                               self.edge_markers)
 
     @cached_property
+    def _marked_rows(self) -> tuple[np.ndarray, np.ndarray]:
+        """(triangles with a constrained edge, those and the triangles on the rim), ids in
+        increasing order: all that boundary_centres and constrained look at."""
+        from . import raster
+
+        return raster.marked_rows(np.ascontiguousarray(self.edge_markers),
+                                  np.ascontiguousarray(self.neighbors))
+
+    @cached_property
     def constrained(self) -> tuple[np.ndarray, np.ndarray]:
-        """(edges (k, 2) vertex pairs, kinds (k,) int8) of the constrained edges, once each."""
-        edges, _, kinds = voronoi.constrained_edges_of(self.points, self.triangles,
-                                                       self.neighbors, self.edge_markers)
-        return edges, kinds
+        """(edges (k, 2) vertex pairs, kinds (k,) int8) of the constrained edges, once each:
+        meshcore.voronoi.constrained_edges_of's, array for array (tested), from the rows that
+        have a constrained or rim edge only (its kinds of a row depend on the rim loops,
+        which those rows hold, and on the row itself)."""
+        rows = self._marked_rows[1]
+        neighbors = self.neighbors[rows]
+        kinds = voronoi.triangle_edge_kinds_of(self.points, self.triangles[rows], neighbors,
+                                               self.edge_markers[rows])
+        once = (kinds >= 0) & ((neighbors < 0) | (rows[:, None] < neighbors))
+        r, k = np.nonzero(once)
+        t = rows[r]
+        edges = np.stack([self.triangles[t, k], self.triangles[t, (k + 1) % 3]],
+                         axis=1).astype(np.int64)
+        self.__dict__.setdefault("_constrained_keys", 3 * t + k)
+        return edges, kinds[r, k]
 
     @cached_property
     def _constrained_keys(self) -> np.ndarray:
@@ -217,7 +264,16 @@ class MeshData:
 
     @cached_property
     def region_ids(self) -> np.ndarray:
-        return np.unique(self.regions)
+        """np.unique(regions): by counting when the ids are small and not negative (they
+        are material numbers), which is several times faster at 1e6 triangles."""
+        regions = self.regions
+        if len(regions) and (regions.dtype.kind == "i" or (regions.dtype.kind == "u"
+                                                           and regions.dtype.itemsize < 8)):
+            lo, hi = int(regions.min()), int(regions.max())
+            if lo >= 0 and hi < 4 * len(regions) + 1024:
+                return np.flatnonzero(np.bincount(regions, minlength=hi + 1)).astype(
+                    regions.dtype)
+        return np.unique(regions)
 
     # -- circumcentres ---------------------------------------------------------------------------
     @cached_property
@@ -236,7 +292,7 @@ class MeshData:
         falls in a few steps; the core's grid locator is built (for the whole mesh) only for
         the rare centre a walk cannot settle.
         """
-        return self._boundary_centres_of(np.flatnonzero((self.edge_markers != 0).any(axis=1)))
+        return self._boundary_centres_of(self._marked_rows[0])
 
     def _boundary_centres_of(self, ids: np.ndarray) -> voronoi.BoundaryCentres:
         """boundary_centres over the given boundary triangles only."""
@@ -428,21 +484,21 @@ class MeshData:
             row["constrained"] = {"triangles": int(sums[1][0]), **_angle_keys(sums[1])}
         return row
 
-    def summary(self) -> dict:
-        """Counts and extremes for the status bar and the statistics panel."""
+    def summary(self, angles: bool = True) -> dict:
+        """Counts and extremes for the status bar and the statistics panel (without the
+        angle extremes when ``angles`` is False: they cost a pass of atan2)."""
         if not self.n_triangles:
             return {"vertices": len(self.points), "triangles": 0}
-        return {
-            "vertices": len(self.points),
-            "triangles": self.n_triangles,
-            "min_angle": float(self.min_angles.min()),
-            "mean_min_angle": float(self.min_angles.mean()),
-            "max_angle": float(self.max_angles.max()),
-            "mean_max_angle": float(self.max_angles.mean()),
-            "small_angle": int(np.count_nonzero(self.small_angle_mask)),
-            "boundary_obtuse": int(np.count_nonzero(self.boundary_obtuse_mask)),
-            "interface_obtuse": int(np.count_nonzero(self.interface_obtuse_mask)),
-        }
+        out = {"vertices": len(self.points), "triangles": self.n_triangles}
+        if angles:
+            out.update({"min_angle": float(self.min_angles.min()),
+                        "mean_min_angle": float(self.min_angles.mean()),
+                        "max_angle": float(self.max_angles.max()),
+                        "mean_max_angle": float(self.max_angles.mean())})
+        out.update({"small_angle": int(np.count_nonzero(self.small_angle_mask)),
+                    "boundary_obtuse": int(np.count_nonzero(self.boundary_obtuse_mask)),
+                    "interface_obtuse": int(np.count_nonzero(self.interface_obtuse_mask))})
+        return out
 
 
 def _corner_rows(data: MeshData, ids: np.ndarray, dot, cross, lengths, angles) -> None:
@@ -469,7 +525,7 @@ def reuse_rows(buffers: dict, name: str, array: np.ndarray, n: int) -> np.ndarra
 
 # Cached arrays of a MeshData that after_change recomputes from scratch when asked (they are
 # not per-triangle rows, or cheap enough); everything else cached is patched row by row.
-_DROPPED = ("edges", "edge_kinds", "centres", "locator", "control_volumes",
+_DROPPED = ("edges", "edge_kinds", "centres", "locator", "control_volumes", "_marked_rows",
             "all_corner_quads", "voronoi_edges", "_vertices_in_triangles")
 
 
@@ -522,7 +578,8 @@ def _derived(previous: MeshData, mesh, changed: np.ndarray) -> MeshData | None:
         return None
     new = data.__dict__
     if any(name in cache for name in ("angles", "min_angles", "max_angles",
-                                      "_obtuse_opposite", "_left_alone")):
+                                      "_obtuse_opposite", "_left_alone",
+                                      "small_angle_mask")):
         # The changed rows' corners; the dot products and lengths of the others are not
         # kept (only the masks made from them are), so a step copies one (n, 3) array.
         local = np.arange(len(live))
@@ -556,10 +613,11 @@ def _derived(previous: MeshData, mesh, changed: np.ndarray) -> MeshData | None:
                 if name in cache:
                     new[name] = reuse_rows(buffers, name, cache[name], n_t)
                     new[name][rows] = (opposite & where).any(axis=1)
-        if "small_angle_mask" in cache and "min_angles" in new:
+        if "small_angle_mask" in cache:
             new["small_angle_mask"] = reuse_rows(buffers, "small_angle_mask",
                                                cache["small_angle_mask"], n_t)
-            new["small_angle_mask"][live] = new["min_angles"][live] < data.angle_threshold
+            new["small_angle_mask"][live] = np.minimum(np.minimum(
+                angles[:, 0], angles[:, 1]), angles[:, 2]) < data.angle_threshold
     if "_left_alone" in cache:
         min_angle, mask = cache["_left_alone"]
         mask = reuse_rows(buffers, "_left_alone", mask, n_t)

@@ -83,7 +83,7 @@ def _inside(w, forward):
     return w >= 0.0 if forward else w < 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def fill_triangles(image, xs, ys, triangles, colour_index, palette, x0, y0, x1, y1):
     """Fill each triangle t with ``palette[colour_index[t]]`` (none where the index is
     negative), writing only pixels with x0 <= i < x1, y0 <= j < y1; ``xs``, ``ys`` the
@@ -194,7 +194,7 @@ def _triangle_edges(image, xs, ys, triangles, twins, t, mask, rim_only, colour, 
     return drawn
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def draw_edges(image, xs, ys, triangles, twins, mask, rim_only, colour, x0, y0, x1, y1):
     """One-pixel lines along mesh edges, clipped to [x0, x1) x [y0, y1); ``xs``, ``ys`` the
     vertices' device coordinates.
@@ -216,7 +216,7 @@ def draw_edges(image, xs, ys, triangles, twins, mask, rim_only, colour, x0, y0, 
     return drawn
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def triangle_angles(points, triangles, ids, dot, cross, lengths, angles):
     """For the triangles ``ids``: per corner k the dot product and |cross product| of the two
     edge vectors leaving it, the length of edge k (corner k to k + 1), and the angle in
@@ -240,7 +240,7 @@ def triangle_angles(points, triangles, ids, dot, cross, lengths, angles):
             angles[t, k] = np.degrees(np.arctan2(x, d))
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def set_sums(left_alone, smallest, largest):
     """Per set (improvable, left alone): count, min of the smallest angles, their sum, max of
     the largest angles, their sum; (2, 5) float64. Accumulated in triangle order, as
@@ -270,7 +270,38 @@ def _surely_below(dots, crosses, i, j):
     return d > margin, abs(d) > margin
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def _corner_products(points, triangles, t, dots, crosses):
+    """(dxs, dys) of triangle t's edges; dots[k], crosses[k] (|cross|) of the two edge
+    vectors leaving corner k (the arithmetic of app.mesh_data and meshcore.quality)."""
+    a, b, c = triangles[t, 0], triangles[t, 1], triangles[t, 2]
+    x0, x1, x2 = points[a, 0], points[b, 0], points[c, 0]
+    y0, y1, y2 = points[a, 1], points[b, 1], points[c, 1]
+    dxs = (x1 - x0, x2 - x1, x0 - x2)
+    dys = (y1 - y0, y2 - y1, y0 - y2)
+    for k in range(3):
+        bx = -dxs[(k + 2) % 3]
+        by = -dys[(k + 2) % 3]
+        dots[k] = dxs[k] * bx + dys[k] * by
+        crosses[k] = abs(dxs[k] * by - dys[k] * bx)
+    return dxs, dys
+
+
+@njit(cache=True, inline="always")
+def _obtuse_flags(dxs, dys, dots, opposite, t, obtuse_tolerance):
+    """opposite[t, k]: the angle opposite edge k is obtuse beyond rounding."""
+    for k in range(3):
+        # Corner k's edges are edge k and edge k - 1; the edge opposite it is k + 1.
+        # With dot >= 0 the test (dot < -tol |u| |w| <= 0) is false: no lengths needed.
+        obtuse = False
+        if dots[k] < 0.0:
+            p = (k + 2) % 3
+            obtuse = dots[k] < -obtuse_tolerance * (math.hypot(dxs[k], dys[k])
+                                                    * math.hypot(dxs[p], dys[p]))
+        opposite[t, (k + 1) % 3] = obtuse
+
+
+@njit(cache=True, nogil=True)
 def triangle_extremes(points, triangles, smallest, largest, opposite, obtuse_tolerance):
     """Per triangle its smallest and largest angle (degrees) and, per edge k, whether the
     angle opposite it is obtuse beyond rounding: the values app.mesh_data computes from all
@@ -280,25 +311,8 @@ def triangle_extremes(points, triangles, smallest, largest, opposite, obtuse_tol
     dots = np.empty(3)
     crosses = np.empty(3)
     for t in range(len(triangles)):
-        a, b, c = triangles[t, 0], triangles[t, 1], triangles[t, 2]
-        x0, x1, x2 = points[a, 0], points[b, 0], points[c, 0]
-        y0, y1, y2 = points[a, 1], points[b, 1], points[c, 1]
-        dxs = (x1 - x0, x2 - x1, x0 - x2)
-        dys = (y1 - y0, y2 - y1, y0 - y2)
-        for k in range(3):
-            bx = -dxs[(k + 2) % 3]
-            by = -dys[(k + 2) % 3]
-            dots[k] = dxs[k] * bx + dys[k] * by
-            crosses[k] = abs(dxs[k] * by - dys[k] * bx)
-        for k in range(3):
-            # Corner k's edges are edge k and edge k - 1; the edge opposite it is k + 1.
-            # With dot >= 0 the test (dot < -tol |u| |w| <= 0) is false: no lengths needed.
-            obtuse = False
-            if dots[k] < 0.0:
-                p = (k + 2) % 3
-                obtuse = dots[k] < -obtuse_tolerance * (math.hypot(dxs[k], dys[k])
-                                                        * math.hypot(dxs[p], dys[p]))
-            opposite[t, (k + 1) % 3] = obtuse
+        dxs, dys = _corner_products(points, triangles, t, dots, crosses)
+        _obtuse_flags(dxs, dys, dots, opposite, t, obtuse_tolerance)
         below01, sure01 = _surely_below(dots, crosses, 0, 1)
         below12, sure12 = _surely_below(dots, crosses, 1, 2)
         below02, sure02 = _surely_below(dots, crosses, 0, 2)
@@ -325,7 +339,7 @@ def triangle_extremes(points, triangles, smallest, largest, opposite, obtuse_tol
             largest[t] = max(max(g0, g1), g2)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def triangles_touching(xs, ys, triangles, x0, y0, x1, y1):
     """The ids of the triangles whose device-space bounds touch [x0, x1) x [y0, y1) (the
     test draw_edges applies to an edge, so every edge and pixel a clipped draw writes belongs
@@ -344,7 +358,7 @@ def triangles_touching(xs, ys, triangles, x0, y0, x1, y1):
     return out[:k]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def draw_edges_of(image, xs, ys, triangles, twins, ids, mask, rim_only, colour, x0, y0, x1,
                   y1):
     """draw_edges over the triangles ``ids`` only (from triangles_touching for the same clip:
@@ -363,3 +377,57 @@ def draw_edges_of(image, xs, ys, triangles, twins, ids, mask, rim_only, colour, 
         drawn += _triangle_edges(image, xs, ys, triangles, twins, t, mask, rim_only, colour,
                                  x0, y0, x1, y1)
     return drawn
+
+
+# How near (relative to |dot| + |cross|) the sure test of triangle_flags lets a corner's
+# angle come to the threshold before it computes the angle itself: far above the rounding
+# of the test (a few units in the last place) and of the angle (atan2, degrees).
+FLAG_MARGIN = 1e-9
+
+
+@njit(cache=True, nogil=True)
+def triangle_flags(points, triangles, threshold, small, opposite, obtuse_tolerance):
+    """Per triangle whether its smallest angle is below ``threshold`` degrees and (as
+    triangle_extremes) per edge whether the angle opposite it is obtuse: to the last bit what
+    app.mesh_data makes of the angles (``min_angles < threshold``), but without atan2 where
+    the answer is sure. For corner angle a and threshold h (both in [0, 180]),
+    cross cos h - dot sin h = r sin(a - h) is negative exactly when a < h; within a margin of
+    rounding of zero the angle is computed as triangle_extremes computes it and compared."""
+    h = math.radians(threshold)
+    cos_h, sin_h = math.cos(h), math.sin(h)
+    dots = np.empty(3)
+    crosses = np.empty(3)
+    for t in range(len(triangles)):
+        dxs, dys = _corner_products(points, triangles, t, dots, crosses)
+        _obtuse_flags(dxs, dys, dots, opposite, t, obtuse_tolerance)
+        below = False
+        for k in range(3):
+            s = crosses[k] * cos_h - dots[k] * sin_h
+            margin = FLAG_MARGIN * (abs(dots[k]) + crosses[k])
+            if s < -margin:
+                below = True
+            elif s <= margin and np.degrees(np.arctan2(crosses[k], dots[k])) < threshold:
+                below = True
+        small[t] = below
+
+
+@njit(cache=True, nogil=True)
+def marked_rows(edge_markers, neighbors):
+    """(rows with a constrained edge, rows with a constrained edge or one on the rim):
+    the triangles meshcore.voronoi's boundary centres and constrained edges look at."""
+    n = len(edge_markers)
+    marked = np.empty(n, np.int64)
+    either = np.empty(n, np.int64)
+    m = 0
+    e = 0
+    for t in range(n):
+        has_marker = (edge_markers[t, 0] != 0) | (edge_markers[t, 1] != 0) | (
+            edge_markers[t, 2] != 0)
+        on_rim = (neighbors[t, 0] < 0) | (neighbors[t, 1] < 0) | (neighbors[t, 2] < 0)
+        if has_marker:
+            marked[m] = t
+            m += 1
+        if has_marker or on_rim:
+            either[e] = t
+            e += 1
+    return marked[:m], either[:e]
