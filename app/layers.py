@@ -23,6 +23,7 @@ across that edge: an obtuse angle opposite it) cross-hatched in red.
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -560,6 +561,10 @@ class RasterItem(pg.GraphicsObject):
         self.partial_frames = 0
         # What the last whole redraw returned (triangles filled, edges drawn).
         self.drawn = 0
+        # A whole picture drawn elsewhere (app.prepare), (view key, image, drawn), used by the
+        # next paint when it is at that view; prepared_frames counts those used.
+        self._offered = None
+        self.prepared_frames = 0
         self.setAcceptedMouseButtons(QtCore.Qt.MouseButton.NoButton)
         self.setAcceptHoverEvents(False)
 
@@ -573,12 +578,42 @@ class RasterItem(pg.GraphicsObject):
                                       bounds[3] - bounds[1]))
         self._whole = True
         self._dirty = []
+        self._offered = None
         self.update()
+
+    def offer(self, view, image, drawn) -> None:
+        """The whole picture of the current content at ``view`` (a view_key), drawn by the
+        same render elsewhere: the next paint shows it instead of drawing, if the view is
+        still that one (otherwise it draws, as always)."""
+        if self._whole and self.render is not None:
+            self._offered = (tuple(view), image, drawn)
+
+    def view_key(self):
+        """(sx, sy, ox, oy, width, height): the device transform and image size the next
+        paint in the canvas will draw at, as paint computes them; None when not shown in a
+        view or rotated."""
+        scene = self.scene()
+        views = scene.views() if scene is not None else []
+        if not views:
+            return None
+        view = views[0]
+        t = self.deviceTransform(view.viewportTransform())
+        if t.m12() != 0 or t.m21() != 0:
+            return None
+        viewport = view.viewport()
+        ratio = float(viewport.devicePixelRatioF())
+        width = int(np.ceil(viewport.width() * ratio))
+        height = int(np.ceil(viewport.height() * ratio))
+        if width <= 0 or height <= 0:
+            return None
+        return (t.m11() * ratio, t.m22() * ratio, t.dx() * ratio, t.dy() * ratio, width,
+                height)
 
     def invalidate(self, render, vector, area) -> None:
         """Content changed within ``area`` (x0, y0, x1, y1, data coordinates) only (None:
         nowhere): that part of the view alone is repainted."""
         self.render, self.vector = render, vector
+        self._offered = None
         if area is None:
             return
         self._dirty.append(area)
@@ -645,7 +680,14 @@ class RasterItem(pg.GraphicsObject):
             self._qimage = pg.functions.ndarray_to_qimage(
                 self._image, QtGui.QImage.Format.Format_ARGB32_Premultiplied)
             self._whole = True
-        if self._whole or key != self._key:
+        offered, self._offered = self._offered, None
+        if self._whole and offered is not None and offered[0] == key:
+            self._image = offered[1]
+            self._qimage = pg.functions.ndarray_to_qimage(
+                self._image, QtGui.QImage.Format.Format_ARGB32_Premultiplied)
+            self.drawn = offered[2]
+            self.prepared_frames += 1
+        elif self._whole or key != self._key:
             self._image[:] = 0
             self.drawn = self.render(self._image, sx, sy, ox, oy, 0, 0, width, height)
             self.frames += 1
@@ -1059,20 +1101,12 @@ class LayerStack(QtCore.QObject):
             self._draw_regions(data)
         elif key == "fill-quality":
             bins = self._quality_bins(data)
-            palette = np.stack([raster.premultiplied(c, QUALITY_ALPHA) for _, c in QUALITY_BINS])
-            colours = [with_alpha(c, QUALITY_ALPHA) for _, c in QUALITY_BINS]
             self._show_raster(self.quality_item, data,
-                              _fill_render(data, bins, palette),
-                              _sets_vector(data, [bins == i for i in range(len(colours))],
-                                           colours))
+                              *_raster_source("fill-quality", data, bins))
             layer.data = {"bins": bins}
         elif key == "small-angles":
             small = data.small_angle_mask
-            index = small.astype(np.int32) - 1
-            self._show_raster(self.small_item, data,
-                              _fill_render(data, index, SMALL_FILL[None, :], small, SMALL_PEN),
-                              _sets_vector(data, [small], [with_alpha(*SMALL_COLOURS[0])],
-                                           pen(with_alpha(*SMALL_COLOURS[1]), 1.0)))
+            self._show_raster(self.small_item, data, *_raster_source("small-angles", data))
             layer.data = {"triangles": np.flatnonzero(small),
                           "threshold": data.angle_threshold}
         elif key == "boundary-obtuse":
@@ -1082,8 +1116,7 @@ class LayerStack(QtCore.QObject):
             self.i_obtuse_item.set_triangle_set(data, data.interface_obtuse_mask)
             layer.data = {"triangles": np.flatnonzero(data.interface_obtuse_mask)}
         elif key == "mesh":
-            self._show_raster(self.mesh_item, data, _edges_render(data),
-                              _edges_vector(data))
+            self._show_raster(self.mesh_item, data, *_raster_source("mesh", data))
             layer.data = LazyData({"n_triangles": data.n_triangles},
                                   edges=lambda: data.edges)
         elif key == "constrained":
@@ -1233,12 +1266,9 @@ class LayerStack(QtCore.QObject):
         layer = self.layers["fill-region"]
         ids = data.region_ids
         colours = [self._region_color(int(r)) for r in ids]
-        palette = (np.stack([raster.premultiplied(c, REGION_ALPHA) for c in colours])
-                   if len(colours) else np.zeros((0, 4), np.uint8))
         index = self._region_index(data)
-        self._show_raster(self.region_item_raster, data, _fill_render(data, index, palette),
-                          _sets_vector(data, [index == i for i in range(len(ids))],
-                                       [with_alpha(c, REGION_ALPHA) for c in colours]))
+        self._show_raster(self.region_item_raster, data,
+                          *_raster_source("fill-region", data, index, colours))
         layer.data = {"region_ids": ids, "regions": data.regions}
 
     # -- rasterised layers --------------------------------------------------------------------
@@ -1271,13 +1301,110 @@ class LayerStack(QtCore.QObject):
 
     def _region_index(self, data) -> np.ndarray:
         """(n_triangles,) int32: each triangle's region's place in data.region_ids."""
-        return self._per_triangle("region-index", data, lambda d, rows: np.searchsorted(
-            d.region_ids, d.regions[rows]).astype(np.int32))
+        return self._per_triangle("region-index", data, _region_index_rows)
 
     def _quality_bins(self, data) -> np.ndarray:
-        edges = [b for b, _ in QUALITY_BINS[:-1]]
-        return self._per_triangle("quality-bins", data, lambda d, rows: np.digitize(
-            d.min_angles[rows], edges).astype(np.int32))
+        return self._per_triangle("quality-bins", data, _quality_bins_rows)
+
+    # -- a new mesh prepared off the GUI thread (app.prepare) ---------------------------------
+    def preparation_tasks(self, data, state, min_angle: float) -> tuple[dict, dict]:
+        """(display, statistics): the tasks (name: callable) that compute, off the GUI
+        thread, what the visible mesh layers of ``data`` need (its cached arrays, the
+        per-triangle values kept here, the pictures of the raster layers at the view as it
+        is now), and what the statistics need (the angles, the stage row at ``min_angle``).
+        Each reads ``data`` only; install_prepared hands the layers their results."""
+        visible = {key for key in MESH_LAYERS if self.layers[key].visible}
+        views = {}
+        self.view_box.prepareForPaint()
+        for key, item in (("fill-region", self.region_item_raster),
+                          ("fill-quality", self.quality_item),
+                          ("small-angles", self.small_item), ("mesh", self.mesh_item)):
+            view = item.view_key() if key in visible else None
+            if view is not None:
+                views[key] = view
+        colour_of = state.color_for_region_id if state is not None else (
+            lambda _rid: "#8ecae6")
+
+        def picture(key, values=None, colours=None):
+            if key not in views:
+                return None
+            render, _ = _raster_source(key, data, values, colours)
+            return _render_whole(render, views[key])
+
+        def mesh():
+            return {"image": picture("mesh")}
+
+        def flags():
+            _ = data.small_angle_mask, data.boundary_obtuse_mask, data.interface_obtuse_mask
+            return {"image": picture("small-angles")}
+
+        def regions():
+            index = _region_index_rows(data, slice(None))
+            colours = [colour_of(int(r)) for r in data.region_ids]
+            return {"index": index, "colours": colours,
+                    "image": picture("fill-region", index, colours)}
+
+        def quality():
+            bins = _quality_bins_rows(data, slice(None))
+            return {"bins": bins, "image": picture("fill-quality", bins)}
+
+        needs = {"constrained": ("constrained",), "boundary-centres": ("boundary_centres",),
+                 "all-centres": ("centres",), "voronoi": ("centres", "voronoi_edges"),
+                 "cv-all": ("all_corner_quads", "control_volumes"),
+                 "cv-cursor": ("_vertices_in_triangles", "control_volumes")}
+
+        def arrays(keys):
+            def compute():
+                _ = data.bounds
+                for key in keys:
+                    for name in needs[key]:
+                        getattr(data, name)
+                return {}
+            return compute
+
+        display = {"mesh": mesh}
+        if visible & {"small-angles", "boundary-obtuse", "interface-obtuse"}:
+            display["flags"] = flags
+        if "fill-region" in visible:
+            display["regions"] = regions
+        if "fill-quality" in visible:
+            display["quality"] = quality
+        for key in ("constrained", "boundary-centres"):
+            if key in visible:
+                display[key] = arrays([key])
+        rest = [key for key in ("all-centres", "voronoi", "cv-all", "cv-cursor")
+                if key in visible]
+        if rest:
+            display["others"] = arrays(rest)
+
+        def angles():
+            _ = data.min_angles, data.max_angles
+            return {"row": data.stage_row(min_angle)}
+
+        return display, {"angles": angles}
+
+    def install_prepared(self, data, state, results: dict) -> None:
+        """Show ``data`` (as set_mesh) with what preparation_tasks computed: the arrays are
+        cached in ``data`` already, the per-triangle values are kept, and each raster layer
+        is offered its picture (used by its next paint if the view is still the one it was
+        drawn at)."""
+        regions = results.get("regions")
+        if regions is not None:
+            self._kept["region-index"] = (data, regions["index"])
+        quality = results.get("quality")
+        if quality is not None:
+            self._kept["quality-bins"] = (data, quality["bins"])
+        self.set_mesh(data, state)
+        if self.mesh_data is not data:
+            return
+        offers = [(self.mesh_item, results.get("mesh")),
+                  (self.small_item, results.get("flags")), (self.quality_item, quality)]
+        if regions is not None and regions["colours"] == [
+                self._region_color(int(r)) for r in data.region_ids]:
+            offers.append((self.region_item_raster, regions))
+        for item, result in offers:
+            if result is not None and result.get("image") is not None:
+                item.offer(*result["image"])
 
     def show_layer(self, key: str, visible: bool) -> None:
         """Switch a layer, building it first when it becomes visible and is stale."""
@@ -1374,26 +1501,76 @@ def _union(a, b):
 _NO_MASK = np.zeros(0, np.bool_)
 
 
-class _DeviceView:
+class _DeviceView(threading.local):
     """The vertices' device coordinates and, for a clipped redraw, the triangles that touch
     the clip, kept for the last (mesh, view, clip): the raster layers redrawing one change
-    share them (one pass over the mesh per change, not one per layer)."""
+    share them (one pass over the mesh per change, not one per layer). One per thread
+    (app.prepare draws pictures in worker threads)."""
 
     key = None
     value = None
 
-    @classmethod
-    def of(cls, data, image, sx, sy, ox, oy, x0, y0, x1, y1):
+    def of(self, data, image, sx, sy, ox, oy, x0, y0, x1, y1):
         """(xs, ys, ids): ids None when the clip is the whole image (every triangle)."""
         key = (sx, sy, ox, oy, x0, y0, x1, y1, image.shape[:2])
-        if cls.key is not None and cls.key[0] is data and cls.key[1] == key:
-            return cls.value
+        if self.key is not None and self.key[0] is data and self.key[1] == key:
+            return self.value
         xs, ys = raster.device_coordinates(data.points, sx, sy, ox, oy)
         whole = x0 <= 0 and y0 <= 0 and x1 >= image.shape[1] and y1 >= image.shape[0]
         ids = None if whole else raster.triangles_touching(xs, ys, data.triangles, x0, y0,
                                                            x1, y1)
-        cls.key, cls.value = (data, key), (xs, ys, ids)
-        return cls.value
+        self.key, self.value = (data, key), (xs, ys, ids)
+        return self.value
+
+
+_device_view = _DeviceView()
+
+
+QUALITY_EDGES = [b for b, _ in QUALITY_BINS[:-1]]
+
+
+def _region_index_rows(data, rows) -> np.ndarray:
+    return np.searchsorted(data.region_ids, data.regions[rows]).astype(np.int32)
+
+
+def _quality_bins_rows(data, rows) -> np.ndarray:
+    return np.digitize(data.min_angles[rows], QUALITY_EDGES).astype(np.int32)
+
+
+def _raster_source(key: str, data, values=None, colours=None):
+    """(render, vector) of a raster layer (see RasterItem): "fill-region" (``values`` the
+    region index, ``colours`` a colour per region id), "fill-quality" (``values`` the bins),
+    "small-angles", "mesh". One function for the GUI thread's draw and app.prepare's, so
+    that a picture made off the thread is the one the item would draw."""
+    if key == "fill-region":
+        palette = (np.stack([raster.premultiplied(c, REGION_ALPHA) for c in colours])
+                   if len(colours) else np.zeros((0, 4), np.uint8))
+        return (_fill_render(data, values, palette),
+                _sets_vector(data, [values == i for i in range(len(colours))],
+                             [with_alpha(c, REGION_ALPHA) for c in colours]))
+    if key == "fill-quality":
+        palette = np.stack([raster.premultiplied(c, QUALITY_ALPHA) for _, c in QUALITY_BINS])
+        shades = [with_alpha(c, QUALITY_ALPHA) for _, c in QUALITY_BINS]
+        return (_fill_render(data, values, palette),
+                _sets_vector(data, [values == i for i in range(len(shades))], shades))
+    if key == "small-angles":
+        small = data.small_angle_mask
+        index = small.astype(np.int32) - 1
+        return (_fill_render(data, index, SMALL_FILL[None, :], small, SMALL_PEN),
+                _sets_vector(data, [small], [with_alpha(*SMALL_COLOURS[0])],
+                             pen(with_alpha(*SMALL_COLOURS[1]), 1.0)))
+    if key == "mesh":
+        return _edges_render(data), _edges_vector(data)
+    raise KeyError(key)
+
+
+def _render_whole(render, view) -> tuple:
+    """(view, image, what render returned): the whole picture at ``view`` (RasterItem's
+    view_key), as RasterItem.paint draws it."""
+    sx, sy, ox, oy, width, height = view
+    image = np.zeros((height, width, 4), np.uint8)
+    drawn = render(image, sx, sy, ox, oy, 0, 0, width, height)
+    return view, image, drawn
 
 
 def _fill_render(data, index, palette, rim_mask=None, rim_colour=None):
@@ -1404,7 +1581,7 @@ def _fill_render(data, index, palette, rim_mask=None, rim_colour=None):
     palette = np.ascontiguousarray(palette, np.uint8)
 
     def render(image, sx, sy, ox, oy, x0, y0, x1, y1):
-        xs, ys, ids = _DeviceView.of(data, image, sx, sy, ox, oy, x0, y0, x1, y1)
+        xs, ys, ids = _device_view.of(data, image, sx, sy, ox, oy, x0, y0, x1, y1)
         if ids is None:
             count = raster.fill_triangles(image, xs, ys, triangles, index, palette, x0, y0,
                                           x1, y1)
@@ -1429,7 +1606,7 @@ def _edges_render(data):
     colour = raster.premultiplied(*MESH_COLOUR)
 
     def render(image, sx, sy, ox, oy, x0, y0, x1, y1):
-        xs, ys, ids = _DeviceView.of(data, image, sx, sy, ox, oy, x0, y0, x1, y1)
+        xs, ys, ids = _device_view.of(data, image, sx, sy, ox, oy, x0, y0, x1, y1)
         if ids is None:
             return raster.draw_edges(image, xs, ys, triangles, twins, _NO_MASK, False, colour,
                                      x0, y0, x1, y1)

@@ -32,6 +32,7 @@ from .mesh_data import MeshData
 from .meshing import MeshJob, run_meshing
 from .outdated import OutdatedMark
 from .panels import LayersPanel, StatisticsPanel, VertexTable
+from .prepare import OFF_THREAD_TRIANGLES, Preparer
 from .stepper import Stepper
 from .tools import InsertVertexTool, PolylineTool, RegionTool, SelectTool
 from .widgets import AreaBox, ElidedLabel
@@ -104,6 +105,18 @@ class MainWindow(QtWidgets.QMainWindow):
         # marks them out of date rather than dropping them (see app/outdated.py).
         self.mesh_state: GeometryState | None = None
         self._last_peek = None
+        # A new mesh's arrays and pictures are prepared off the GUI thread (app.prepare);
+        # meshes from this many triangles on (tests set 0 to prepare every one).
+        self.off_thread_triangles = OFF_THREAD_TRIANGLES
+        self.preparer = Preparer(self._prepared_display, self._prepared_statistics,
+                                 self._preparation_failed, self)
+        # What the statistics wait for when the angles are being computed: the stepper's
+        # last report (shown again once they are in), and callbacks to run once the mesh
+        # is on screen.
+        self._last_stepper_stats = None
+        self._when_shown: list = []
+        # The example asked for while the compiled kernels load (see open_example_when_ready).
+        self._example_wanted = None
 
         self.canvas = Canvas(self.document)
         self.layers = LayerStack(self.canvas.view_box, self)
@@ -296,7 +309,7 @@ class MainWindow(QtWidgets.QMainWindow):
         file_menu.addActions([self.new_action, self.open_action])
         self.examples_menu = file_menu.addMenu("Open &example")
         for name in _example_names():
-            self.examples_menu.addAction(name, lambda n=name: self.open_example(n))
+            self.examples_menu.addAction(name, lambda n=name: self.open_example_when_ready(n))
         self.recent_menu = file_menu.addMenu("Open &recent")
         self._rebuild_recent_menu()
         file_menu.addSeparator()
@@ -611,6 +624,7 @@ class MainWindow(QtWidgets.QMainWindow):
     def new_document(self) -> None:
         if not self.maybe_save():
             return
+        self._example_wanted = None
         self._drop_drawings()
         self.clear_mesh()  # another document's mesh: nothing to keep
         self.document.reset(GeometryState())
@@ -637,10 +651,33 @@ class MainWindow(QtWidgets.QMainWindow):
             self.start_stepping()
         return True
 
+    def open_example_when_ready(self, name: str) -> None:
+        """Open an example as the Examples menu does: at once when the compiled kernels are
+        loaded (app.warmup), otherwise as soon as they are, the window answering meanwhile
+        (opening it at once would wait for them in the GUI thread: a freeze of a second in
+        a fresh process). Opening something else first drops the wish."""
+        from . import warmup
+
+        if warmup.done():
+            self.open_example(name)
+            return
+        self._example_wanted = token = object()
+        state = self.document.state
+        self.show_message(f"Opening {name} as soon as the compiled kernels are loaded...")
+
+        def open_now():
+            # Not over what the user did meanwhile (an edit, another file opened).
+            if self._example_wanted is token and self.document.state is state:
+                self._example_wanted = None
+                self.open_example(name)
+
+        warmup.when_ready(open_now)
+
     def open_path(self, path, ask: bool = True) -> bool:
         """Open a geometry file; False (with a message) when it cannot be read."""
         if ask and not self.maybe_save():
             return False
+        self._example_wanted = None
         path = pathlib.Path(path)
         try:
             from meshcore.io import read_geometry
@@ -868,10 +905,22 @@ class MainWindow(QtWidgets.QMainWindow):
         inserted = dict(result.inserted or {})
         self.mesh_state = state if state is not None else self.document.state
         self.set_mesh(result.mesh, result.stages, inserted, threshold=min_angle)
-        summary = self.mesh_data.summary() if self.mesh_data is not None else {}
+        self.stepper.start(geometry=geometry if geometry is not None
+                           else self.document.state.geometry_to_mesh(),
+                           min_angle=min_angle, max_area=max_area,
+                           end_steps=sum(inserted.values()))
+        # The counts of obtuse triangles are the layers': said once the mesh is on screen.
+        data = self.mesh_data
+        self.after_shown(lambda: self._say_meshed(result, inserted, data))
+        self.meshFinished.emit(True)
+
+    def _say_meshed(self, result, inserted: dict, data) -> None:
+        if data is not self.mesh_data:
+            return
+        summary = data.summary(angles=data.angles_known) if data is not None else {}
         final = self.stage_rows.get("final") or {}
         angle = final.get("min_angle")
-        angle = summary.get("min_angle", 0) if angle is None else angle
+        angle = summary.get("min_angle", float("nan")) if angle is None else angle
         forced = (final.get("constrained") or {}).get("min_angle")
         text = (f"Meshed: {summary.get('vertices', 0)} vertices, "
                 f"{summary.get('triangles', 0)} triangles, "
@@ -887,12 +936,7 @@ class MainWindow(QtWidgets.QMainWindow):
         if outside:
             text += f"; {outside} region seed{'s' if outside > 1 else ''} outside the domain " \
                     "ignored (marked)"
-        self.stepper.start(geometry=geometry if geometry is not None
-                           else self.document.state.geometry_to_mesh(),
-                           min_angle=min_angle, max_area=max_area,
-                           end_steps=sum(inserted.values()))
         self.show_message(text + "; Back steps back from the end")
-        self.meshFinished.emit(True)
 
     def _mesh_failed(self, error) -> None:
         self.show_message(f"Meshing failed: {error}")
@@ -916,6 +960,8 @@ class MainWindow(QtWidgets.QMainWindow):
         maps "delaunay", "lepp", "final" to meshcore.quality.stage_row dicts (None: the
         mesh's own row), ``inserted`` counts inserted points per case."""
         self.mesh = mesh
+        self.preparer.discard()  # a preparation of the mesh before is not wanted any more
+        self._when_shown = []
         if mesh is None:
             self.mesh_state = None
             self._update_outdated_mark()
@@ -931,19 +977,87 @@ class MainWindow(QtWidgets.QMainWindow):
             threshold = self.mesh_settings()[0]
         threshold = threshold if threshold > 0 else 30.0
         self.mesh_data = MeshData(mesh, threshold)
-        self.layers.set_mesh(self.mesh_data, self.document.state)
-        self.layers.set_step(None)
-        self.stage_rows = dict(rows) if rows else {"final": self.mesh_data.stage_row(threshold)}
         self.inserted = dict(inserted or {})
-        self._show_rows()
         self.stats_panel.set_cases(self.inserted if inserted is not None else None)
-        self.stats_panel.set_angles(self.mesh_data.min_angles, self.mesh_data.max_angles,
-                                    threshold)
+        self.layers.set_step(None)
+        if self._show_new_mesh_data(threshold, rows):
+            self.stage_rows = dict(rows) if rows else {"final": self.mesh_data.stage_row(
+                threshold)}
+            self._show_rows()
+            self.stats_panel.set_angles(self.mesh_data.min_angles, self.mesh_data.max_angles,
+                                        threshold)
         self._update_outdated_mark()
         repairs = list(getattr(mesh, "repairs", []) or [])
         if repairs:
             self.layers.set_problems([*self.problems, *self.repairs, *(checks.Problem(
                 r.kind, f"repaired: {r.message}", r.x, r.y) for r in repairs)])
+
+    # -- a new mesh on screen (app.prepare) ----------------------------------------------------
+    def _show_new_mesh_data(self, min_angle: float, rows: dict | None = None) -> bool:
+        """Put self.mesh_data, a snapshot not derived from the one shown, on screen: here
+        (True: the caller shows its statistics) when it is small, otherwise prepared off
+        the GUI thread (False): the mesh before leaves the canvas at once (it is not the
+        current one), this one appears when its layers are ready, and the statistics say
+        "computing..." until its angles are in (given ``rows`` are shown at once)."""
+        data = self.mesh_data
+        if data.n_triangles < self.off_thread_triangles:
+            self.layers.set_mesh(data, self.document.state)
+            self._run_when_shown()
+            return True
+        self.layers.set_mesh(None)
+        self.stage_rows = dict(rows) if rows else {"final": self._computing_row(data)}
+        self._show_rows()
+        self.stats_panel.set_angles(None, None, computing=True)
+        display, statistics = self.layers.preparation_tasks(data, self.document.state,
+                                                            min_angle)
+        self.preparer.start(data, display, statistics)
+        return False
+
+    @staticmethod
+    def _computing_row(data) -> dict:
+        """A statistics column whose angles are being computed."""
+        return {"vertices": data.n_vertices, "triangles": data.n_triangles, "computing": True}
+
+    def after_shown(self, callback) -> None:
+        """Call ``callback()`` once the current mesh is on screen (now when it is)."""
+        if self.preparer.is_pending(self.mesh_data):
+            self._when_shown.append(callback)
+        else:
+            callback()
+
+    def _run_when_shown(self) -> None:
+        callbacks, self._when_shown = self._when_shown, []
+        for callback in callbacks:
+            callback()
+
+    def _prepared_display(self, prep, results: dict) -> None:
+        if prep.data is not self.mesh_data:
+            return
+        self.layers.install_prepared(prep.data, self.document.state, results)
+        self._run_when_shown()
+
+    def _prepared_statistics(self, prep, results: dict) -> None:
+        data = prep.data
+        if data is not self.mesh_data:
+            return
+        final = self.stage_rows.get("final")
+        if isinstance(final, dict) and final.get("computing"):
+            self.stage_rows["final"] = results["angles"]["row"]
+        if self._last_stepper_stats is not None and self.stepper.refiner is not None:
+            self._stepper_stats(self._last_stepper_stats)
+        else:
+            self._show_rows()
+        self.stats_panel.set_angles(data.min_angles, data.max_angles, data.angle_threshold)
+
+    def _preparation_failed(self, prep, error) -> None:
+        """A task failed in the worker: draw the mesh here instead (and say why)."""
+        if prep.data is not self.mesh_data:
+            return
+        self.show_message(f"Drawing the mesh in the background failed ({error}); drawn here")
+        self.layers.set_mesh(prep.data, self.document.state)
+        self._prepared_statistics(prep, {"angles": {"row": prep.data.stage_row(
+            prep.data.angle_threshold)}})
+        self._run_when_shown()
 
     def _show_rows(self, titles: dict | None = None) -> None:
         titles = {"delaunay": "Delaunay", "lepp": "Lepp-Delaunay", "final": "Final",
@@ -988,14 +1102,27 @@ class MainWindow(QtWidgets.QMainWindow):
         # change; before a run hands the refiner to the worker thread it is copied
         # (_stepper_busy), so that what is shown stays whole meanwhile.
         self.mesh = mesh
+        change = self.stepper.last_change
+        previous = self.mesh_data
+        if self.preparer.is_pending(previous):
+            if change is not None and previous is not None and previous.key is not None \
+                    and change.from_key == previous.key:
+                # A step from the snapshot being prepared, which after_change patches in
+                # place: its preparation is finished (waited for) and shown first.
+                self.preparer.finish()
+            else:
+                self.preparer.discard()
+                self._when_shown = []
         # Only the triangles the step changed are recomputed and redrawn (issue 15).
-        self.mesh_data = MeshData.after_change(self.mesh_data, self.mesh,
-                                               self.stepper.last_change,
+        self.mesh_data = MeshData.after_change(previous, self.mesh, change,
                                                threshold if threshold > 0 else 30.0)
-        self.layers.set_mesh(self.mesh_data, self.document.state)
-        self.stats_panel.set_angles(self.mesh_data.min_angles, self.mesh_data.max_angles,
-                                    self.mesh_data.angle_threshold)
         self._last_peek = None  # this mesh's plan follows (peeked)
+        derived = self.mesh_data.changed_from is not None
+        if derived or self._show_new_mesh_data(self.mesh_data.angle_threshold):
+            if derived:
+                self.layers.set_mesh(self.mesh_data, self.document.state)
+            self.stats_panel.set_angles(self.mesh_data.min_angles, self.mesh_data.max_angles,
+                                        self.mesh_data.angle_threshold)
         self._update_outdated_mark()
 
     def _stepper_peek(self, event) -> None:
@@ -1019,9 +1146,17 @@ class MainWindow(QtWidgets.QMainWindow):
                                 or self._cdt_row[1] != self.stepper.min_angle):
             self._cdt_row = (cdt, self.stepper.min_angle, stage_row(cdt,
                                                                     self.stepper.min_angle))
-        # From the arrays just drawn, patched per step (equal to stage_row(self.mesh)).
-        current = (self.mesh_data.stage_row(self.stepper.min_angle)
-                   if self.mesh_data is not None else None)
+        self._last_stepper_stats = stats
+        # From the arrays just drawn, patched per step (equal to stage_row(self.mesh)); while
+        # a new mesh's angles are computed off the GUI thread, "computing..." (this runs
+        # again when they are in).
+        data = self.mesh_data
+        if data is None:
+            current = None
+        elif self.preparer.is_pending(data) and not data.angles_known:
+            current = self._computing_row(data)
+        else:
+            current = data.stage_row(self.stepper.min_angle)
         n, done, lepp_row = stats.get("n_inserted", 0), stats.get("done"), stats.get("lepp_row")
         titles = {"delaunay": "Delaunay", "lepp": "Lepp-Delaunay", "final": "Final"}
         if lepp_row is None:
@@ -1103,6 +1238,7 @@ class MainWindow(QtWidgets.QMainWindow):
 
     def export_view(self, path) -> bool:
         path = os.fspath(path)
+        self.preparer.finish()  # the mesh on screen, not the one before it
         try:
             if path.lower().endswith(".svg"):
                 self._export_svg(path)
@@ -1160,7 +1296,9 @@ class MainWindow(QtWidgets.QMainWindow):
             raise OSError(f"could not write {path}")
 
     def save_screenshot(self, path, size=(1280, 800)) -> bool:
-        """Render the whole window at ``size`` pixels into a PNG."""
+        """Render the whole window at ``size`` pixels into a PNG (a new mesh being prepared
+        off the GUI thread is waited for: the picture shows the mesh, not the one before)."""
+        self.preparer.finish()
         self.resize(*size)
         app = QtWidgets.QApplication.instance()
         for _ in range(3):

@@ -459,6 +459,7 @@ def _frames(window, refiner, writer, options, more, caption, progress, app) -> b
     stepper = window.stepper
     while True:
         app.processEvents()
+        window.preparer.finish()  # a new mesh is on screen before its frame is taken
         writer.add(render_frame(window.canvas, options.size, caption()))
         if progress is not None and progress(writer.n, refiner.n_inserted):
             return True

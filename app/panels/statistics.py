@@ -9,6 +9,8 @@ import pyqtgraph as pg
 from PySide6 import QtCore, QtWidgets
 
 DASH = "\N{EM DASH}"
+# Shown for what is being computed off the GUI thread (a new mesh's angles, app.prepare).
+COMPUTING = "computing\N{HORIZONTAL ELLIPSIS}"
 # The core's case names (meshcore.lepp.CASE_NAMES), as the table says them.
 CASE_TITLES = {"bad-angle": "an angle below the minimum", "too-large": "an area above its limit",
                "1-edge": "obtuse, 1 boundary edge", "2-edge": "obtuse, 2 boundary edges",
@@ -45,7 +47,7 @@ def _cell(row, key) -> str:
     """A cell as the paper prints it: "improvable - constrained" where a stage has triangles
     whose small angle is an input angle (see meshcore.quality)."""
     if not isinstance(row, dict) or row.get(key) is None and key not in row:
-        return DASH
+        return COMPUTING if isinstance(row, dict) and row.get("computing") else DASH
     text = _number(row.get(key))
     constrained = row.get("constrained")
     if constrained:
@@ -202,11 +204,16 @@ class StatisticsPanel(QtWidgets.QWidget):
                     item.setText(text)
         self.case_counts = {**(counts or {}), **dict(rows)}
 
-    def set_angles(self, min_angles, max_angles, threshold: float = 30.0) -> None:
+    def set_angles(self, min_angles, max_angles, threshold: float = 30.0,
+                   computing: bool = False) -> None:
         """The angle histogram of these smallest and largest angles per triangle (None:
-        empty). While stepping this comes after every step: the plot is redrawn from the
-        event loop (after the canvas, not in the same pause), at most every
-        HISTOGRAM_INTERVAL seconds, and ``histogram_data`` is always the latest."""
+        empty; with ``computing``, empty and titled "computing..."). While stepping this
+        comes after every step: the plot is redrawn from the event loop (after the canvas,
+        not in the same pause), at most every HISTOGRAM_INTERVAL seconds, and
+        ``histogram_data`` is always the latest."""
+        if bool(computing) != getattr(self, "computing", None):
+            self.computing = bool(computing)
+            self.histogram.setTitle(COMPUTING if computing else None)
         self._pending_angles = (min_angles, max_angles, threshold)
         if not self._histogram_timer.isActive():
             wait = self._last_histogram + HISTOGRAM_INTERVAL - time.perf_counter()

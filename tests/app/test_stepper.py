@@ -315,6 +315,8 @@ def test_long_run_in_the_worker_keeps_the_window_responsive_and_cancels(qtbot, w
     assert r.peek() is not None, "the run was cancelled before its end"
     r.mesh.validate()
     assert "Cancelled" in window.message_label.text()
+    # The result (a new mesh of millions of triangles) is drawn off the GUI thread.
+    qtbot.waitUntil(lambda: not window.preparer.is_pending(), timeout=60000)
     assert window.layers.layers["mesh"].data["n_triangles"] == r.mesh.n_triangles
     assert len(ticks) >= 2
     # The GUI thread kept running: it saw the worker between two chunks of the compiled loop,

@@ -1,0 +1,203 @@
+"""A new mesh's display arrays and pictures, prepared off the GUI thread.
+
+A new mesh (a Mesh result, a run's end, an opened file's triangulation) needs, before it is on
+screen, a pass or more over every triangle per visible layer: the flags of the small-angle
+and obtuse layers, the constrained edges, the boundary triangles' circumcentres, and the
+pictures of the dense layers (app.raster). At 1e6 triangles that is a few hundred
+milliseconds: done in the GUI thread, a freeze. Here they run in a small pool of worker
+threads (the kernels release the GIL: app.raster's are ``nogil``), two at a time on a
+two-core machine, while the event loop goes on; when they are done the GUI thread hands the
+layers the arrays and the pictures (LayerStack.install_prepared), which then cost it little.
+The smallest and largest angles (atan2 per triangle), which only the statistics need, come
+after, as a second part: the statistics say "computing..." until then.
+
+A preparation reads only its own MeshData, a snapshot (the mesh may go on changing), and
+writes only that snapshot's cached arrays and its own results. Its outcome is delivered in
+the GUI thread, through a queued signal, only while it is the current one: a newer mesh
+discards it (:meth:`Preparer.discard`; a generation counter names the current one, and a
+discarded one's tasks that have not started are skipped), and a refinement step or Back,
+which derives the next snapshot from this one in place, first finishes it
+(:meth:`Preparer.finish`: waits for its tasks, then delivers, so nothing is lost and no task
+still reads arrays being patched).
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+from concurrent.futures import Future, ThreadPoolExecutor
+
+from PySide6 import QtCore
+
+# Meshes from this many triangles on are prepared off the GUI thread; below, a whole redraw
+# costs the GUI thread less than the hand-over (a few milliseconds).
+OFF_THREAD_TRIANGLES = 20_000
+
+_pool: ThreadPoolExecutor | None = None
+_pool_lock = threading.Lock()
+
+
+def pool() -> ThreadPoolExecutor:
+    """The worker threads (one per core, two at most: the GUI thread needs little meanwhile,
+    and the machines this runs on share their cores)."""
+    global _pool
+    with _pool_lock:
+        if _pool is None:
+            workers = max(1, min(2, os.cpu_count() or 1))
+            _pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="leppmesh-prep")
+        return _pool
+
+
+class Preparation:
+    """One mesh's preparation: ``display`` tasks (what the visible layers need) and
+    ``statistics`` tasks (the angles), each a callable run in the pool; their results are
+    kept by name in ``results``."""
+
+    def __init__(self, generation: int, data, display: dict, statistics: dict):
+        self.generation = generation
+        self.data = data
+        self.results: dict = {}
+        self.cancelled = False
+        self.tasks_run = 0
+        self.tasks_skipped = 0
+        self._lock = threading.Lock()
+        self._futures: dict[str, dict[str, Future]] = {"display": {}, "statistics": {}}
+        self._tasks = {"display": display, "statistics": statistics}
+        self._submitted = {"display": threading.Event(), "statistics": threading.Event()}
+        self.delivered: set[str] = set()
+
+    def _run(self, name: str, task):
+        if self.cancelled:
+            with self._lock:
+                self.tasks_skipped += 1
+            return None
+        value = task()
+        with self._lock:
+            self.tasks_run += 1
+        return value
+
+    def submit(self, part: str, done) -> None:
+        """Queue the tasks of ``part``; ``done(self, part)`` is called (in a worker thread)
+        when the last of them has finished."""
+        tasks = self._tasks[part]
+        futures = self._futures[part]
+        if not tasks:
+            self._submitted[part].set()
+            done(self, part)
+            return
+        remaining = [len(tasks)]
+        lock = threading.Lock()
+
+        def finished(_future):
+            with lock:
+                remaining[0] -= 1
+                last = remaining[0] == 0
+            if last:
+                done(self, part)
+
+        submitted = {name: pool().submit(self._run, name, task) for name, task in tasks.items()}
+        with self._lock:
+            futures.update(submitted)
+        self._submitted[part].set()
+        for future in submitted.values():
+            future.add_done_callback(finished)
+
+    def done(self, part: str) -> bool:
+        with self._lock:
+            futures = dict(self._futures[part])
+        return len(futures) == len(self._tasks[part]) and all(f.done() for f in
+                                                              futures.values())
+
+    def collect(self, part: str) -> dict:
+        """The results of ``part`` by task name (waits for them, and for them to be queued;
+        a task's error is raised here, in the caller's thread)."""
+        self._submitted[part].wait()
+        for name, future in self._futures[part].items():
+            self.results[name] = future.result()
+        return {name: self.results[name] for name in self._futures[part]}
+
+
+class Preparer(QtCore.QObject):
+    """Runs one preparation at a time for a window: ``start`` (a newer one discards the one
+    before), ``finish`` (complete it now, in the GUI thread), ``discard``. The window's
+    callbacks ``on_display(prep, results)`` and ``on_statistics(prep, results)`` are called
+    in the GUI thread, display first, and only for the current preparation."""
+
+    _finished = QtCore.Signal(object, str)
+
+    def __init__(self, on_display, on_statistics, on_error, parent=None):
+        super().__init__(parent)
+        self.on_display, self.on_statistics, self.on_error = on_display, on_statistics, on_error
+        self.generation = 0
+        self.pending: Preparation | None = None
+        # What happened, for tests: preparations delivered, discarded, finished early.
+        self.delivered = 0
+        self.discarded = 0
+        self.finished_early = 0
+        self._finished.connect(self._deliver, QtCore.Qt.ConnectionType.QueuedConnection)
+
+    def start(self, data, display: dict, statistics: dict) -> Preparation:
+        self.discard()
+        self.generation += 1
+        prep = Preparation(self.generation, data, display, statistics)
+        self.pending = prep
+        prep.submit("display", self._report)
+        return prep
+
+    def _report(self, prep: Preparation, part: str) -> None:
+        # In a worker thread: hand over to the GUI thread (queued). The statistics are
+        # queued once the picture's tasks are done, so that those have the cores first.
+        if part == "display":
+            prep.submit("statistics", self._report)
+        self._finished.emit(prep, part)
+
+    def is_pending(self, data=None) -> bool:
+        """Whether a preparation (of ``data``, when given) is not yet wholly delivered."""
+        prep = self.pending
+        return prep is not None and (data is None or prep.data is data)
+
+    def discard(self) -> None:
+        """The pending preparation is not wanted any more (a newer mesh, or none): its
+        tasks that have not started are skipped, and its results are never delivered."""
+        prep, self.pending = self.pending, None
+        if prep is not None:
+            prep.cancelled = True
+            self.discarded += 1
+
+    def finish(self) -> None:
+        """Complete the pending preparation now (waiting for its tasks), and deliver it:
+        before its snapshot is patched in place by a step."""
+        prep = self.pending
+        if prep is None:
+            return
+        self.finished_early += 1
+        for part in ("display", "statistics"):
+            self._deliver(prep, part, wait=True)
+
+    def _deliver(self, prep: Preparation, part: str, wait: bool = False) -> None:
+        if prep is not self.pending or part in prep.delivered:
+            return
+        if not wait and not prep.done(part):
+            return
+        if part == "statistics" and "display" not in prep.delivered:
+            if not wait:
+                return  # delivered after the display part (its own signal comes)
+            self._deliver(prep, "display", wait=True)
+            if prep is not self.pending:
+                return
+        try:
+            results = prep.collect(part)
+        except Exception as error:  # noqa: BLE001 - reported; the window draws it itself
+            self.pending = None
+            self.on_error(prep, error)
+            return
+        prep.delivered.add(part)
+        if part == "display":
+            self.on_display(prep, results)
+            # The statistics may have finished first: their signal was ignored above.
+            if prep is self.pending and prep.done("statistics"):
+                self._deliver(prep, "statistics")
+        else:
+            self.pending = None
+            self.delivered += 1
+            self.on_statistics(prep, results)

@@ -1,0 +1,308 @@
+"""A new mesh's layers are prepared off the GUI thread (app.prepare, issue 15): the picture is
+the one a synchronous draw makes, pixel for pixel; the per-triangle work runs in the worker
+threads, not the GUI thread (counted by thread, not timed); a newer mesh discards a pending
+preparation, a step finishes it first; the statistics say "computing..." until the angles are
+in; and the Examples menu waits for the compiled kernels instead of freezing on them."""
+
+import threading
+
+import numpy as np
+import pytest
+from PySide6 import QtCore
+
+from app import raster
+from app.mesh_data import MeshChange, MeshData
+from app.panels.statistics import COMPUTING
+from meshcore import quality, voronoi
+from meshcore.cdt import build_cdt
+from meshcore.examples import example_path
+from meshcore.io import read_geometry
+from meshcore.mesh import Mesh
+from meshcore.refine import Refiner
+
+RASTER_LAYERS = ("fill-region", "fill-quality", "small-angles", "mesh")
+KERNELS = ("draw_edges", "draw_edges_of", "fill_triangles", "triangle_flags",
+           "triangle_extremes", "triangle_angles", "marked_rows", "triangles_touching")
+
+
+def refined(name="circles", max_area=0.01):
+    refiner = Refiner(build_cdt(read_geometry(example_path(name))), min_angle=20.0,
+                      max_area=max_area)
+    refiner.run_to_end()
+    return refiner.mesh.copy()
+
+
+def grid_mesh(n=12):
+    """Right isosceles triangles: every angle exactly 45 or 90 degrees, the case where a sure
+    test of the threshold must hand over to the angle itself."""
+    xs = np.linspace(0.0, 1.0, n + 1)
+    points = np.array([(x, y) for y in xs for x in xs])
+    tri = []
+    for j in range(n):
+        for i in range(n):
+            a, b = j * (n + 1) + i, j * (n + 1) + i + 1
+            c, d = a + n + 1, b + n + 1
+            tri += [(a, b, d), (a, d, c)]
+    tri = np.array(tri)
+    rim = [(k, k + 1) for k in range(n)]
+    rim += [(k * (n + 1) + n, (k + 1) * (n + 1) + n) for k in range(n)]
+    rim += [((n + 1) * n + k + 1, (n + 1) * n + k) for k in range(n)]
+    rim += [((k + 1) * (n + 1), k * (n + 1)) for k in range(n)]
+    segments = np.array(rim)
+    return Mesh.from_arrays(points, tri, np.ones(len(tri), np.int32), segments,
+                            np.ones(len(segments), np.int32))
+
+
+def show_whole(window, mesh):
+    x0, y0, x1, y1 = MeshData(mesh).bounds
+    window.canvas.fit((x0, y0, x1, y1))
+    QtCore.QCoreApplication.processEvents()
+
+
+def wait_prepared(qtbot, window):
+    qtbot.waitUntil(lambda: not window.preparer.is_pending(), timeout=60000)
+
+
+def repaint(window):
+    QtCore.QCoreApplication.processEvents()
+    window.canvas.viewport().repaint()
+
+
+def layer_images(window):
+    layers = window.layers
+    items = {"fill-region": layers.region_item_raster, "fill-quality": layers.quality_item,
+             "small-angles": layers.small_item, "mesh": layers.mesh_item}
+    return {key: item.image().copy() for key, item in items.items()}
+
+
+def canvas_pixels(window):
+    image = window.canvas.viewport().grab().toImage()
+    return np.array(image.constBits()).reshape(image.height(), image.bytesPerLine())
+
+
+@pytest.fixture
+def off_thread(window):
+    window.off_thread_triangles = 0  # every new mesh is prepared in the worker threads
+    for key in RASTER_LAYERS:
+        window.layers_panel.checkboxes[key].setChecked(True)
+    window.canvas.fit((-0.1, -0.1, 1.1, 1.1))
+    return window
+
+
+# -- the arrays made without the angles equal those made from them ---------------------------
+@pytest.mark.parametrize("threshold", [45.0, 30.0, 60.0, 90.0, 20.0])
+def test_flags_without_angles_equal_the_masks_from_the_angles(threshold):
+    for mesh in (grid_mesh(), refined("circles", 0.05), refined("spiral", 0.05)):
+        flags = MeshData(mesh, threshold)
+        angles = MeshData(mesh, threshold)
+        _ = angles.min_angles
+        np.testing.assert_array_equal(flags.small_angle_mask, angles.small_angle_mask)
+        np.testing.assert_array_equal(flags._obtuse_opposite, angles._obtuse_opposite)
+        np.testing.assert_array_equal(flags.boundary_obtuse_mask, angles.boundary_obtuse_mask)
+        assert "min_angles" not in flags.__dict__  # no angle was needed for the flags
+    grid = MeshData(grid_mesh(), 45.0)
+    if threshold == 45.0:
+        # Every smallest angle of the grid is 45 degrees up to rounding, which puts some
+        # just below the threshold and some not: the flags agree with the angles on each.
+        assert np.all(np.abs(grid.min_angles - 45.0) < 1e-9)
+        assert 0 < np.count_nonzero(MeshData(grid_mesh(), 45.0).small_angle_mask) < (
+            grid.n_triangles)
+
+
+@pytest.mark.parametrize("name", ["circles", "spiral"])
+def test_constrained_edges_centres_and_region_ids_equal_the_cores(name):
+    mesh = refined(name, 0.02)
+    data = MeshData(mesh)
+    edges, markers, kinds = voronoi.constrained_edges_of(data.points, data.triangles,
+                                                         data.neighbors, data.edge_markers)
+    got_edges, got_kinds = data.constrained
+    np.testing.assert_array_equal(got_edges, edges)
+    np.testing.assert_array_equal(got_kinds, kinds)
+    assert got_edges.dtype == edges.dtype and got_kinds.dtype == kinds.dtype
+    assert set(kinds.tolist()) >= {voronoi.OUTER_BOUNDARY}
+    core = voronoi.boundary_centres_of(data.points, data.triangles, data.regions,
+                                       data.edge_markers)
+    for field in ("triangles", "centres", "inside_triangle_mask", "inside_region_mask",
+                  "classes"):
+        np.testing.assert_array_equal(getattr(data.boundary_centres, field),
+                                      getattr(core, field))
+    np.testing.assert_array_equal(data.region_ids, np.unique(data.regions))
+    assert data.region_ids.dtype == data.regions.dtype
+
+
+def test_steps_from_a_snapshot_with_flags_only_patch_them_exactly():
+    refiner = Refiner(build_cdt(read_geometry(example_path("circles"))), max_area=0.05)
+    refiner.run_steps(10)
+    data = MeshData(refiner.mesh.copy())
+    _ = data.small_angle_mask, data.boundary_obtuse_mask, data.constrained
+    data.key = refiner.n_inserted
+    for _ in range(40):
+        event = refiner.step()
+        data = MeshData.after_change(data, refiner.mesh.copy(), MeshChange(
+            refiner.n_inserted - 1, refiner.n_inserted, np.asarray(event["new_triangles"])))
+        assert data.changed_from is not None
+    fresh = MeshData(refiner.mesh.copy())
+    _ = fresh.min_angles
+    for name in ("small_angle_mask", "_obtuse_opposite", "boundary_obtuse_mask"):
+        np.testing.assert_array_equal(getattr(data, name), getattr(fresh, name), err_msg=name)
+    np.testing.assert_array_equal(data.constrained[0], fresh.constrained[0])
+
+
+# -- off the GUI thread ------------------------------------------------------------------------
+def test_prepared_picture_is_the_synchronous_one(qtbot, off_thread):
+    window = off_thread
+    mesh = refined()
+    show_whole(window, mesh)
+    window.set_mesh(mesh)
+    assert window.preparer.is_pending(window.mesh_data)
+    assert window.layers.mesh_data is None  # the mesh before is not shown meanwhile
+    wait_prepared(qtbot, window)
+    frames = {key: item.frames for key, item in (
+        ("mesh", window.layers.mesh_item), ("small-angles", window.layers.small_item))}
+    repaint(window)
+    assert window.layers.mesh_data is window.mesh_data
+    # The paint showed the pictures made in the workers; it drew none itself.
+    for key, item in (("mesh", window.layers.mesh_item),
+                      ("small-angles", window.layers.small_item),
+                      ("fill-region", window.layers.region_item_raster),
+                      ("fill-quality", window.layers.quality_item)):
+        assert item.prepared_frames >= 1, key
+    assert window.layers.mesh_item.frames == frames["mesh"]
+    prepared, prepared_canvas = layer_images(window), canvas_pixels(window)
+    drawn = window.layers.mesh_item.drawn
+    window.off_thread_triangles = float("inf")
+    window.set_mesh(mesh)
+    assert not window.preparer.is_pending()
+    repaint(window)
+    synchronous = layer_images(window)
+    for key in RASTER_LAYERS:
+        assert prepared[key].any(), key
+        np.testing.assert_array_equal(prepared[key], synchronous[key], err_msg=key)
+    np.testing.assert_array_equal(prepared_canvas, canvas_pixels(window))
+    assert drawn == window.layers.mesh_item.drawn == len(window.mesh_data.edges)
+
+
+def test_per_triangle_work_runs_in_the_workers(qtbot, off_thread, monkeypatch):
+    """Every pass over the triangles (the rasteriser, the flags, the angles) of a new mesh
+    runs in a worker thread: the GUI thread's turn costs it the copy of the arrays only."""
+    window = off_thread
+    mesh = refined()
+    calls = []
+    for name in KERNELS:
+        kernel = getattr(raster, name)
+
+        def counted(*args, _kernel=kernel, _name=name):
+            calls.append((_name, threading.current_thread() is threading.main_thread()))
+            return _kernel(*args)
+
+        monkeypatch.setattr(raster, name, counted)
+    window.set_mesh(mesh)
+    wait_prepared(qtbot, window)
+    repaint(window)
+    in_gui = [name for name, main in calls if main]
+    in_workers = {name for name, main in calls if not main}
+    assert in_gui == []
+    assert {"draw_edges", "fill_triangles", "triangle_flags", "triangle_extremes"} <= in_workers
+    assert window.preparer.pending is None and window.preparer.delivered == 1
+
+
+def test_a_newer_mesh_discards_the_pending_preparation(qtbot, off_thread):
+    window = off_thread
+    first, second = refined("circles", 0.01), refined("spiral", 0.02)
+    window.set_mesh(first)
+    pending = window.preparer.pending
+    window.set_mesh(second)
+    assert pending.cancelled and window.preparer.discarded == 1
+    wait_prepared(qtbot, window)
+    repaint(window)
+    # Only the newer one was delivered: the canvas and the statistics show it.
+    assert window.preparer.delivered == 1
+    assert window.layers.mesh_data is window.mesh_data
+    assert window.mesh_data.n_triangles == second.n_triangles
+    assert window.stats_panel.value(0, "triangles") == str(second.n_triangles)
+    # Clearing (a new document) discards one as well: nothing is drawn afterwards.
+    window.set_mesh(first)
+    window.new_document()
+    wait_prepared(qtbot, window)
+    qtbot.wait(50)
+    repaint(window)
+    assert window.preparer.discarded == 2 and window.preparer.delivered == 1
+    assert window.layers.mesh_data is None and window.mesh_data is None
+
+
+def test_statistics_say_computing_until_the_angles_are_in(qtbot, off_thread):
+    window = off_thread
+    mesh = refined()
+    window.set_mesh(mesh)
+    panel = window.stats_panel
+    assert panel.value(0, "min_angle") == COMPUTING and panel.computing
+    assert panel.value(0, "triangles") == str(mesh.n_triangles)
+    wait_prepared(qtbot, window)
+    row = quality.stage_row(mesh, 30.0)
+    assert window.stage_rows["final"] == row
+    assert panel.value(0, "min_angle").startswith(f"{row['min_angle']:.2f}")
+    assert not panel.computing and panel.histogram_data["min"].sum() == mesh.n_triangles
+
+
+def test_a_step_finishes_the_pending_preparation_first(qtbot, off_thread):
+    """Step and Back derive the next snapshot from the one being prepared (in place): its
+    preparation is completed first, so nothing is lost, and the redraw is incremental."""
+    window = off_thread
+    window.max_area_box.setValue(0.01)
+    window.min_angle_box.setValue(30.0)
+    assert window.open_example("circles")
+    wait_prepared(qtbot, window)
+    stepper = window.stepper
+    stepper.advance(300)  # a wholesale change: prepared off the thread again
+    assert window.preparer.is_pending(window.mesh_data)
+    early = window.preparer.finished_early
+    assert stepper.step() is not None
+    assert window.preparer.finished_early == early + 1 and not window.preparer.is_pending()
+    assert window.mesh_data.changed_from is not None  # patched, not rebuilt
+    assert window.layers.mesh_data is window.mesh_data
+    assert stepper.back()
+    repaint(window)
+    shown = layer_images(window)
+    assert window.stage_rows["lepp"] == quality.stage_row(window.mesh, 30.0)
+    window.off_thread_triangles = float("inf")
+    window.layers.set_mesh(MeshData(window.mesh.copy(), 30.0), window.document.state)
+    repaint(window)
+    again = layer_images(window)
+    for key in RASTER_LAYERS:
+        np.testing.assert_array_equal(shown[key], again[key], err_msg=key)
+
+
+def test_a_new_session_while_one_is_prepared_discards_it(qtbot, off_thread):
+    window = off_thread
+    window.max_area_box.setValue(0.01)
+    assert window.open_example("circles")
+    window.stepper.advance(200)
+    assert window.preparer.is_pending(window.mesh_data)
+    assert window.open_example("spiral")
+    wait_prepared(qtbot, window)
+    repaint(window)
+    assert window.preparer.discarded >= 1
+    assert window.layers.mesh_data is window.mesh_data
+    assert window.mesh_data.n_triangles == window.stepper.refiner.mesh.n_triangles
+
+
+# -- the first example of a fresh process -------------------------------------------------------
+def test_examples_menu_waits_for_the_kernels(window, monkeypatch):
+    from app import warmup
+
+    waiting = []
+    monkeypatch.setattr(warmup, "done", lambda: False)
+    monkeypatch.setattr(warmup, "when_ready", waiting.append)
+    action = next(a for a in window.examples_menu.actions() if a.text() == "circles")
+    action.trigger()
+    assert window.document.state.is_empty and window.stepper.refiner is None
+    assert "as soon as the compiled kernels are loaded" in window.message_label.toolTip()
+    waiting.pop()()
+    assert not window.document.state.is_empty and window.stepper.refiner is not None
+    # An edit made meanwhile is not overwritten: the wish is dropped.
+    window.new_document()
+    action = next(a for a in window.examples_menu.actions() if a.text() == "spiral")
+    action.trigger()
+    window.add_polyline(0, [(0, 0), (1, 0), (1, 1)], closed=True)
+    waiting.pop()()
+    assert window.document.state.n_vertices == 3
