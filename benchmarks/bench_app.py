@@ -2,10 +2,12 @@
 
 Prints markdown tables:
 
-1. A new mesh on screen (best of 5), at about 1e5 and 1e6 triangles: the display arrays
-   (MeshData), the layers (LayerStack.set_mesh), the statistics, one paint of the canvas; the
-   total of window.set_mesh + paint is what a new mesh costs before it is on screen, and the
-   longest pause is the longest the event loop went without a turn while it was shown.
+1. A new mesh on screen, at about 1e5 and 1e6 triangles: window.set_mesh called from the
+   event loop, which then goes on; the time in that call, until the canvas has painted the
+   new mesh (its layers are prepared off the GUI thread, app.prepare), until the statistics
+   (the angles) are in too, and the longest the event loop went without a turn meanwhile
+   (the worst of the runs); beside it the same with everything done in the GUI thread, as
+   before app.prepare (then on screen and pause are one). Best of 5 (of 3 above 2e5).
 2. Stepping with a redraw after each step, on meshes of about 1e4 and 1e5 triangles (the
    circles example refined to that size): Stepper.step() (refiner.step, peek, redraw of every
    visible layer, statistics) followed by processing the paint events, repeated; steps per
@@ -15,7 +17,8 @@ Prints markdown tables:
    GUI thread's event loop while it runs, and Back afterwards (the refiner's undo and the
    redraw, until the view is painted).
 5. The first example opened in a fresh process (a subprocess: python -m app's window, then
-   open_example): the longest pause of its event loop, and the time until it is on screen.
+   the Examples menu's action, which waits for the compiled kernels when they are still
+   loading): the longest pause of its event loop, and the time until it is on screen.
 
 Run: QT_QPA_PLATFORM=offscreen .venv/bin/python benchmarks/bench_app.py [n_triangles]
 (n_triangles: the size of the large "new mesh", default 1e6; the 1e5 rows run at a tenth of
@@ -82,7 +85,7 @@ class PauseMeter:
         start = [0.0]
 
         def go():
-            start[0] = time.perf_counter()
+            start[0] = self.started = time.perf_counter()
             action()
 
         QtCore.QTimer.singleShot(0, go)
@@ -113,55 +116,62 @@ class PaintCounter:
         widget.installEventFilter(self.filter)
 
 
-def redraw(app, window, sizes) -> list[str]:
-    from app.mesh_data import MeshData
+def show_new_mesh(app, window, mesh, small, painted, meter):
+    """window.set_mesh(mesh) from the event loop, after ``small`` was shown: (milliseconds
+    in window.set_mesh, until on screen (the layers show it and the canvas painted it),
+    until the statistics are in, the longest pause of the event loop meanwhile)."""
+    window.set_mesh(small)
+    while window.preparer.is_pending():
+        app.processEvents()
+    app.processEvents()
+    in_call, shown, installed = [], [], []
 
+    def on_changed():
+        if window.layers.mesh_data is not None and window.layers.mesh_data.n_triangles == (
+                mesh.n_triangles) and not installed:
+            installed.append(painted.count)
+
+    window.layers.changed.connect(on_changed)
+
+    def action():
+        t0 = time.perf_counter()
+        window.set_mesh(mesh)
+        in_call.append(time.perf_counter() - t0)
+
+    def until():
+        if installed and painted.count > installed[0] and not shown:
+            shown.append(time.perf_counter())
+        return bool(shown) and not window.preparer.is_pending()
+
+    total, pause = meter.run(app, action, until)
+    window.layers.changed.disconnect(on_changed)
+    start = meter.started
+    return 1e3 * in_call[0], 1e3 * (shown[0] - start), 1e3 * total, 1e3 * pause
+
+
+def redraw(app, window, sizes) -> list[str]:
     small = disc_mesh(2000)
     window.set_mesh(small)  # warm up the compiled kernels
     window.canvas.fit((-1.05, -1.05, 1.05, 1.05))
     app.processEvents()
     painted = PaintCounter(window.canvas.viewport())
     meter = PauseMeter()
-    lines = ["| triangles | display arrays (ms) | layers (ms) | statistics (ms) | "
-             "paint (ms) | window.set_mesh + paint (ms) | longest pause (ms) |",
-             "|---:|---:|---:|---:|---:|---:|---:|"]
+    lines = ["| triangles | in window.set_mesh (ms) | on screen (ms) | statistics in (ms) | "
+             "longest pause (ms) | all in the GUI thread, as before: on screen = pause (ms) |",
+             "|---:|---:|---:|---:|---:|---:|"]
     for n_target in sizes:
         mesh = disc_mesh(n_target)
         reps = 5 if n_target <= 200_000 else 3
-        holder = {}
-
-        def arrays(mesh=mesh, holder=holder):
-            data = MeshData(mesh)
-            _ = (data.small_angle_mask, data.boundary_obtuse_mask, data.interface_obtuse_mask,
-                 data.constrained, data.boundary_centres, data.region_ids)
-            holder["data"] = data
-
-        def layers(holder=holder):
-            window.layers.set_mesh(holder["data"], window.document.state)
-
-        def stats(mesh=mesh, holder=holder):
-            data = holder["data"]
-            window.stats_panel.set_stages([("Final", data.stage_row(30.0))])
-            window.stats_panel.set_angles(data.min_angles, data.max_angles, 30.0)
-
-        def render():
-            window.canvas.viewport().repaint()
-
-        t_arrays = best(arrays, reps)
-        t_layers = best(lambda: (window.set_mesh(small), layers()), reps)
-        t_stats = best(stats, reps)
-        t_render = best(lambda: (window.canvas.view_box.update(), render()), reps)
-        t_whole = best(lambda mesh=mesh: (window.set_mesh(small), render(),
-                                          window.set_mesh(mesh), render()), reps)
-        t_small = best(lambda: (window.set_mesh(small), render()), reps)
-        window.set_mesh(small)
-        app.processEvents()
-        count = painted.count
-        _, pause = meter.run(app, lambda mesh=mesh: window.set_mesh(mesh),
-                             lambda count=count: painted.count > count)
-        lines.append(f"| {mesh.n_triangles} | {1e3 * t_arrays:.1f} | {1e3 * t_layers:.1f} | "
-                     f"{1e3 * t_stats:.1f} | {1e3 * t_render:.1f} | "
-                     f"{1e3 * max(t_whole - t_small, 0):.1f} | {1e3 * pause:.0f} |")
+        runs = [show_new_mesh(app, window, mesh, small, painted, meter) for _ in range(reps)]
+        off_thread = window.off_thread_triangles
+        window.off_thread_triangles = float("inf")
+        before = [show_new_mesh(app, window, mesh, small, painted, meter)
+                  for _ in range(reps)]
+        window.off_thread_triangles = off_thread
+        best_run = min(runs, key=lambda r: r[1])
+        lines.append(f"| {mesh.n_triangles} | {best_run[0]:.1f} | {best_run[1]:.0f} | "
+                     f"{best_run[2]:.0f} | {max(r[3] for r in runs):.0f} | "
+                     f"{min(r[1] for r in before):.0f} |")
     return lines
 
 
@@ -269,11 +279,18 @@ def long_run(app, window, max_area: float = 0.00045) -> list[str]:
     stepper.run_to_end()
     while not done:
         app.processEvents(QtCore.QEventLoop.ProcessEventsFlag.AllEvents, 5)
+    # The result is on screen once its preparation (app.prepare) is in and painted.
+    preparer = getattr(window, "preparer", None)
+    while preparer is not None and preparer.is_pending():
+        app.processEvents(QtCore.QEventLoop.ProcessEventsFlag.AllEvents, 5)
+    app.processEvents()
+    done.append(time.perf_counter())
     timer.stop()
     # Pauses of the GUI thread while the worker runs (up to the moment the result arrives);
     # the redraw of the result that follows is counted on its own.
     during = [t for t in ticks if t <= idle[0]]
     gaps = np.diff([t0, *during, idle[0]])
+    drawing = np.diff([idle[0], *[t for t in ticks if idle[0] < t <= done[-1]], done[-1]])
     n_triangles = stepper.refiner.mesh.n_triangles
     app.processEvents()
     painted = PaintCounter(window.canvas.viewport())
@@ -284,11 +301,12 @@ def long_run(app, window, max_area: float = 0.00045) -> list[str]:
     window.max_area_box.setValue(0.0)
     return [
         "| triangles | run to end in the worker (s) | longest GUI pause meanwhile (ms) "
-        "| median tick gap (ms) | redraw of the result (s) | Back after it, on screen (ms) "
-        "| longest pause in Back (ms) |",
-        "|---:|---:|---:|---:|---:|---:|---:|",
+        "| median tick gap (ms) | the result on screen after (s) | longest pause "
+        "meanwhile (ms) | Back after it, on screen (ms) | longest pause in Back (ms) |",
+        "|---:|---:|---:|---:|---:|---:|---:|---:|",
         f"| {n_triangles} | {idle[0] - t0:.2f} | {1e3 * gaps.max():.0f} | "
-        f"{1e3 * np.median(gaps):.1f} | {done[0] - idle[0]:.2f} | {1e3 * back:.0f} | "
+        f"{1e3 * np.median(gaps):.1f} | {done[-1] - idle[0]:.2f} | {1e3 * drawing.max():.0f} | "
+        f"{1e3 * back:.0f} | "
         f"{1e3 * back_pause:.0f} |",
     ]
 
@@ -320,11 +338,15 @@ from bench_app import PauseMeter, PaintCounter
 painted = PaintCounter(window.canvas.viewport())
 shown = []
 def action():
-    window.open_example({name!r})
+    opener = getattr(window, "open_example_when_ready", window.open_example)
+    opener({name!r})
     shown.append(painted.count)
-on_screen, pause = PauseMeter().run(
-    app, action, lambda: bool(shown) and painted.count > shown[0]
-    and window.stepper.refiner is not None)
+ready_at = []
+def until():
+    if not ready_at and window.stepper.refiner is not None:
+        ready_at.append(painted.count)
+    return bool(ready_at) and painted.count > ready_at[0]
+on_screen, pause = PauseMeter().run(app, action, until)
 window.stepper.shutdown()
 window.document.undo_stack.setClean()
 print(json.dumps({{"window": t_window - t_start, "ready": t_ready - t_window,
