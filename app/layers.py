@@ -769,6 +769,8 @@ class LayerStack(QtCore.QObject):
         self._change = None
         self._kept: dict[str, tuple] = {}
         self._buffers: dict[str, np.ndarray] = {}
+        # Set by hide_mesh: the mesh layers are empty while a new mesh is prepared.
+        self._awaiting = False
         self._build()
 
     # -- construction ---------------------------------------------------------------------
@@ -989,10 +991,23 @@ class LayerStack(QtCore.QObject):
 
 
     # -- mesh -------------------------------------------------------------------------------
+    def hide_mesh(self) -> None:
+        """Empty the mesh layers now: the mesh they show is not the current one any more,
+        and the next (being prepared off the GUI thread, app.prepare) comes with set_mesh.
+        Their legends stay meanwhile: the next mesh's are mostly the same, and the layers
+        panel is then not rebuilt twice (tens of milliseconds each)."""
+        self._awaiting = True
+        self.mesh_data = None
+        self._stale = set()
+        for key in MESH_LAYERS:
+            self._clear(key)
+        self.changed.emit()
+
     def set_mesh(self, data, state=None) -> None:
         """Draw a mesh's layers from its MeshData (None clears them). Layers that are
         switched off are only marked stale: they are built when switched on."""
         legend_before = self._legend_signature()
+        self._awaiting = False
         if data is not None and data.n_triangles == 0:
             data = None
         prior = self.mesh_data
@@ -1039,7 +1054,7 @@ class LayerStack(QtCore.QObject):
     def has_content(self, key: str) -> bool:
         """Whether the layer has something to show (the panel lists legends only then)."""
         if key in MESH_LAYERS:
-            return self.mesh_data is not None
+            return self.mesh_data is not None or self._awaiting
         if key == "geometry":
             return self._state is not None and not self._state.is_empty
         return bool(self.layers[key].data)
@@ -1378,8 +1393,10 @@ class LayerStack(QtCore.QObject):
             display["others"] = arrays(rest)
 
         def angles():
-            _ = data.min_angles, data.max_angles
-            return {"row": data.stage_row(min_angle)}
+            from .panels.statistics import histogram_counts
+
+            return {"row": data.stage_row(min_angle),
+                    "counts": histogram_counts(data.min_angles, data.max_angles)}
 
         return display, {"angles": angles}
 

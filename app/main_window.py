@@ -976,7 +976,9 @@ class MainWindow(QtWidgets.QMainWindow):
         if threshold is None:
             threshold = self.mesh_settings()[0]
         threshold = threshold if threshold > 0 else 30.0
-        self.mesh_data = MeshData(mesh, threshold)
+        # A big one is copied in the worker threads too (a result: it does not change).
+        self.mesh_data = (MeshData.deferred(mesh, threshold) if self._off_thread(mesh)
+                          else MeshData(mesh, threshold))
         self.inserted = dict(inserted or {})
         self.stats_panel.set_cases(self.inserted if inserted is not None else None)
         self.layers.set_step(None)
@@ -1000,23 +1002,27 @@ class MainWindow(QtWidgets.QMainWindow):
         current one), this one appears when its layers are ready, and the statistics say
         "computing..." until its angles are in (given ``rows`` are shown at once)."""
         data = self.mesh_data
-        if data.n_triangles < self.off_thread_triangles:
+        if not self._off_thread(self.mesh):
             self.layers.set_mesh(data, self.document.state)
             self._run_when_shown()
             return True
-        self.layers.set_mesh(None)
-        self.stage_rows = dict(rows) if rows else {"final": self._computing_row(data)}
+        self.layers.hide_mesh()
+        self.stage_rows = dict(rows) if rows else {"final": self._computing_row()}
         self._show_rows()
         self.stats_panel.set_angles(None, None, computing=True)
         display, statistics = self.layers.preparation_tasks(data, self.document.state,
                                                             min_angle)
-        self.preparer.start(data, display, statistics)
+        # The copies first (a deferred MeshData): the other tasks read them.
+        self.preparer.start(data, {"build": data.build, **display}, statistics)
         return False
 
-    @staticmethod
-    def _computing_row(data) -> dict:
-        """A statistics column whose angles are being computed."""
-        return {"vertices": data.n_vertices, "triangles": data.n_triangles, "computing": True}
+    def _off_thread(self, mesh) -> bool:
+        return int(mesh.n_triangles) >= self.off_thread_triangles
+
+    def _computing_row(self) -> dict:
+        """A statistics column of the mesh shown whose angles are being computed."""
+        return {"vertices": int(self.mesh.n_vertices), "triangles": int(self.mesh.n_triangles),
+                "computing": True}
 
     def after_shown(self, callback) -> None:
         """Call ``callback()`` once the current mesh is on screen (now when it is)."""
@@ -1047,13 +1053,17 @@ class MainWindow(QtWidgets.QMainWindow):
             self._stepper_stats(self._last_stepper_stats)
         else:
             self._show_rows()
-        self.stats_panel.set_angles(data.min_angles, data.max_angles, data.angle_threshold)
+        self.stats_panel.set_angles(data.min_angles, data.max_angles, data.angle_threshold,
+                                    counts=results["angles"].get("counts"))
 
     def _preparation_failed(self, prep, error) -> None:
         """A task failed in the worker: draw the mesh here instead (and say why)."""
         if prep.data is not self.mesh_data:
             return
         self.show_message(f"Drawing the mesh in the background failed ({error}); drawn here")
+        if "points" not in prep.data.__dict__:
+            prep.data.__dict__.pop("_pending_build", None)
+            prep.data.__init__(self.mesh, prep.data.angle_threshold)
         self.layers.set_mesh(prep.data, self.document.state)
         self._prepared_statistics(prep, {"angles": {"row": prep.data.stage_row(
             prep.data.angle_threshold)}})
@@ -1154,7 +1164,7 @@ class MainWindow(QtWidgets.QMainWindow):
         if data is None:
             current = None
         elif self.preparer.is_pending(data) and not data.angles_known:
-            current = self._computing_row(data)
+            current = self._computing_row()
         else:
             current = data.stage_row(self.stepper.min_angle)
         n, done, lepp_row = stats.get("n_inserted", 0), stats.get("done"), stats.get("lepp_row")

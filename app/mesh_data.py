@@ -57,6 +57,12 @@ class MeshData:
     neighbors, edge_markers (n_t, 3); regions (n_t,) material id per triangle.
     """
 
+    # Who made this snapshot, and of what state (see after_change); None: unknown.
+    key = None
+    # (weak reference to the previous MeshData, triangles changed since it, bounds) when made
+    # by after_change.
+    changed_from = None
+
     def __init__(self, mesh, angle_threshold: float = 30.0):
         self.angle_threshold = float(angle_threshold)
         self.points = np.array(mesh.points, dtype=np.float64, order="C")
@@ -71,6 +77,37 @@ class MeshData:
         # (weak reference to the previous MeshData, triangles changed since it) when made by
         # after_change (weak: a chain of snapshots must not keep every earlier one alive).
         self.changed_from: tuple[weakref.ref, np.ndarray, tuple | None] | None = None
+
+    @classmethod
+    def deferred(cls, mesh, angle_threshold: float = 30.0) -> MeshData:
+        """A MeshData of ``mesh`` whose arrays are copied later, by :meth:`build` (app.prepare
+        calls it in a worker thread: at 1e6 triangles the copies are most of what a new mesh
+        costs the GUI thread). Reading an array before that waits for it. ``mesh`` must not
+        change meanwhile (a meshing result; not a refiner's mesh)."""
+        import threading
+
+        data = cls.__new__(cls)
+        data.__dict__["_pending_build"] = (threading.Event(), mesh, float(angle_threshold))
+        data.angle_threshold = float(angle_threshold)
+        return data
+
+    def build(self) -> None:
+        """Copy the arrays of a deferred MeshData (nothing for one made whole)."""
+        pending = self.__dict__.get("_pending_build")
+        if pending is None or pending[0].is_set():
+            return
+        try:
+            self.__init__(pending[1], pending[2])
+        finally:
+            pending[0].set()
+
+    def __getattr__(self, name):
+        # Only reached for what is not set: the arrays of a deferred MeshData being built.
+        pending = self.__dict__.get("_pending_build")
+        if pending is None or name.startswith("__"):
+            raise AttributeError(name)
+        pending[0].wait()
+        return object.__getattribute__(self, name)
 
     @classmethod
     def after_change(cls, previous: MeshData | None, mesh, change,
@@ -468,8 +505,14 @@ class MeshData:
         the obtuse flags, the left-alone mask): no second pass over the angles, and after a
         step only the changed triangles' entries were recomputed; what is left is a pass of
         sums."""
+        import copy
+
         from . import raster
 
+        kept = self.__dict__.get("_stage_row")
+        if kept is not None and kept[0] == min_angle:
+            # (A snapshot does not change: a second ask, e.g. once app.prepare made it.)
+            return copy.deepcopy(kept[1])
         n_t = self.n_triangles
         row = {"vertices": self.n_vertices, "triangles": n_t}
         if n_t:
@@ -482,6 +525,7 @@ class MeshData:
                                                       | self.interface_obtuse_mask))
         if sums[1][0] > 0:
             row["constrained"] = {"triangles": int(sums[1][0]), **_angle_keys(sums[1])}
+        self.__dict__["_stage_row"] = (float(min_angle), copy.deepcopy(row))
         return row
 
     def summary(self, angles: bool = True) -> dict:

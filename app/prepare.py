@@ -67,7 +67,9 @@ class Preparation:
         self.delivered: set[str] = set()
 
     def _run(self, name: str, task):
-        if self.cancelled:
+        # (A deferred MeshData's copies are made even when cancelled: reading it would wait
+        # for them otherwise, forever.)
+        if self.cancelled and name != "build":
             with self._lock:
                 self.tasks_skipped += 1
             return None

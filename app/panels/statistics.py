@@ -76,6 +76,15 @@ def _compact_table(n_rows: int, n_columns: int) -> QtWidgets.QTableWidget:
     return table
 
 
+HISTOGRAM_EDGES = np.arange(0, 181, 2.5)
+
+
+def histogram_counts(min_angles, max_angles) -> tuple[np.ndarray, np.ndarray]:
+    """The counts the histogram shows of these angles (thread-safe: app.prepare makes them
+    in a worker thread, beside the angles)."""
+    return _counts(min_angles, HISTOGRAM_EDGES), _counts(max_angles, HISTOGRAM_EDGES)
+
+
 def _counts(values: np.ndarray, edges: np.ndarray) -> np.ndarray:
     """np.histogram(values, edges)[0] for equally spaced edges, by one bincount (several
     times faster; this runs after every refinement step)."""
@@ -205,16 +214,17 @@ class StatisticsPanel(QtWidgets.QWidget):
         self.case_counts = {**(counts or {}), **dict(rows)}
 
     def set_angles(self, min_angles, max_angles, threshold: float = 30.0,
-                   computing: bool = False) -> None:
+                   computing: bool = False, counts=None) -> None:
         """The angle histogram of these smallest and largest angles per triangle (None:
-        empty; with ``computing``, empty and titled "computing..."). While stepping this
+        empty; with ``computing``, empty and titled "computing..."; ``counts``: their
+        histogram_counts when already made). While stepping this
         comes after every step: the plot is redrawn from the event loop (after the canvas,
         not in the same pause), at most every HISTOGRAM_INTERVAL seconds, and
         ``histogram_data`` is always the latest."""
         if bool(computing) != getattr(self, "computing", None):
             self.computing = bool(computing)
             self.histogram.setTitle(COMPUTING if computing else None)
-        self._pending_angles = (min_angles, max_angles, threshold)
+        self._pending_angles = (min_angles, max_angles, threshold, counts)
         if not self._histogram_timer.isActive():
             wait = self._last_histogram + HISTOGRAM_INTERVAL - time.perf_counter()
             self._histogram_timer.start(int(np.ceil(1e3 * max(0.0, wait))))
@@ -232,15 +242,16 @@ class StatisticsPanel(QtWidgets.QWidget):
         if pending is None:
             return
         self._last_histogram = time.perf_counter()
-        min_angles, max_angles, threshold = pending
-        edges = np.arange(0, 181, 2.5)
+        min_angles, max_angles, threshold, counts = pending
+        edges = HISTOGRAM_EDGES
         if min_angles is None or not len(min_angles):
             self.min_curve.setData(edges, np.zeros(len(edges) - 1))
             self.max_curve.setData(edges, np.zeros(len(edges) - 1))
             self._histogram_data = {}
             self.histogram.setYRange(0, 1)
             return
-        h_min, h_max = _counts(min_angles, edges), _counts(max_angles, edges)
+        h_min, h_max = counts if counts is not None else histogram_counts(min_angles,
+                                                                          max_angles)
         self.min_curve.setData(edges, h_min)
         self.max_curve.setData(edges, h_max)
         self.threshold_line.setValue(threshold)
