@@ -142,6 +142,14 @@ def warm() -> None:
                              palette[0], 2, 2, 6, 6)
     # The outline loops of app.paths (which imports Qt) go through this kernel.
     loops.warm_up()
+    # Opening a file: the point locator (the region of a seed, a centre off its triangle)
+    # and the healing's spatial tree (shapely: ~0.1 s to import), which would otherwise
+    # load in the GUI thread when the first example opens.
+    from meshcore import voronoi
+
+    voronoi.TriangleLocator(data.points, data.triangles).locate(
+        np.array([[0.5, 0.5]]), data.regions, data.regions[:1])
+    import shapely  # noqa: F401
 
 
 if __name__ == "__main__":

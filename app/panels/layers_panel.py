@@ -46,16 +46,30 @@ class LayersPanel(QtWidgets.QScrollArea):
         super().__init__(parent)
         self.stack = stack
         self.setWidgetResizable(True)
-        self.checkboxes: dict[str, QtWidgets.QCheckBox] = {}
+        self._checkboxes: dict[str, QtWidgets.QCheckBox] = {}
+        # Rebuilt once per turn of the event loop, however many legends changed in it
+        # (opening a file changes three: tens of milliseconds each).
+        self._refresh_timer = QtCore.QTimer(self)
+        self._refresh_timer.setSingleShot(True)
+        self._refresh_timer.setInterval(0)
+        self._refresh_timer.timeout.connect(self.refresh)
         self.refresh()
-        stack.legendChanged.connect(self.refresh)
+        stack.legendChanged.connect(self._refresh_timer.start)
+
+    @property
+    def checkboxes(self) -> dict[str, QtWidgets.QCheckBox]:
+        """The layers' check boxes (as the panel is once its pending rebuild is done)."""
+        if self._refresh_timer.isActive():
+            self.refresh()
+        return self._checkboxes
 
     def refresh(self) -> None:
+        self._refresh_timer.stop()
         body = QtWidgets.QWidget()
         layout = QtWidgets.QVBoxLayout(body)
         layout.setContentsMargins(6, 6, 6, 6)
         layout.setSpacing(2)
-        self.checkboxes = {}
+        self._checkboxes = {}
         # What tells about the refinement first: the next step, then the highlights.
         order = ["step", "small-angles", "boundary-obtuse", "interface-obtuse",
                  "boundary-centres", "mesh", "constrained", "fill-region", "fill-quality",
@@ -66,7 +80,7 @@ class LayersPanel(QtWidgets.QScrollArea):
             box.setChecked(layer.visible)
             box.toggled.connect(lambda on, k=key: self.toggled.emit(k, on))
             layout.addWidget(box)
-            self.checkboxes[key] = box
+            self._checkboxes[key] = box
             for entry in (layer.legend if self.stack.has_content(key) else []):
                 row = QtWidgets.QHBoxLayout()
                 row.setContentsMargins(22, 0, 0, 0)
