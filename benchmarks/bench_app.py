@@ -63,6 +63,16 @@ def best(f, reps=5):
     return min(times)
 
 
+def turn(app) -> None:
+    """One turn of the event loop as app.exec makes it: waiting for an event (the GIL
+    released meanwhile, so that the app's worker threads run as they do in the app; a loop
+    of processEvents() that returns at once would hold it), then processing what came."""
+    from PySide6 import QtCore
+
+    flags = QtCore.QEventLoop.ProcessEventsFlag
+    app.processEvents(flags.AllEvents | flags.WaitForMoreEvents)
+
+
 class PauseMeter:
     """Ticks of a 5 ms timer while the event loop runs: the longest gap between two is the
     longest the GUI thread went without a turn."""
@@ -91,7 +101,7 @@ class PauseMeter:
         QtCore.QTimer.singleShot(0, go)
         deadline = time.perf_counter() + timeout
         while (not start[0] or not until()) and time.perf_counter() < deadline:
-            app.processEvents(QtCore.QEventLoop.ProcessEventsFlag.AllEvents, 5)
+            turn(app)
         end = time.perf_counter()
         # One more turn, so that the last pause ends with a tick.
         app.processEvents(QtCore.QEventLoop.ProcessEventsFlag.AllEvents, 5)
@@ -122,7 +132,7 @@ def show_new_mesh(app, window, mesh, small, painted, meter):
     until the statistics are in, the longest pause of the event loop meanwhile)."""
     window.set_mesh(small)
     while window.preparer.is_pending():
-        app.processEvents()
+        turn(app)
     app.processEvents()
     in_call, shown, installed = [], [], []
 
@@ -278,11 +288,11 @@ def long_run(app, window, max_area: float = 0.00045) -> list[str]:
     t0 = time.perf_counter()
     stepper.run_to_end()
     while not done:
-        app.processEvents(QtCore.QEventLoop.ProcessEventsFlag.AllEvents, 5)
+        turn(app)
     # The result is on screen once its preparation (app.prepare) is in and painted.
     preparer = getattr(window, "preparer", None)
     while preparer is not None and preparer.is_pending():
-        app.processEvents(QtCore.QEventLoop.ProcessEventsFlag.AllEvents, 5)
+        turn(app)
     app.processEvents()
     done.append(time.perf_counter())
     timer.stop()
@@ -373,8 +383,9 @@ def event_loop():
     timer.start()
     window = [w for w in app.topLevelWidgets() if type(w).__name__ == "MainWindow"][0]
     t0 = time.perf_counter()
+    flags = QtCore.QEventLoop.ProcessEventsFlag
     while time.perf_counter() - t0 < 8.0:
-        app.processEvents(QtCore.QEventLoop.ProcessEventsFlag.AllEvents, 5)
+        app.processEvents(flags.AllEvents | flags.WaitForMoreEvents)
         if not shown and window.stepper.refiner is not None:
             shown.append(time.perf_counter())
     window.stepper.shutdown()

@@ -145,6 +145,10 @@ class StatisticsPanel(QtWidgets.QWidget):
         self.right_line = pg.InfiniteLine(90, pen=pg.mkPen("#999", style=dot))
         self.histogram.addItem(self.threshold_line)
         self.histogram.addItem(self.right_line)
+        self.computing_label = pg.TextItem(COMPUTING, color="#555", anchor=(0.5, 0.5))
+        self.computing_label.setPos(90, 0.5)
+        self.computing_label.setVisible(False)
+        self.histogram.addItem(self.computing_label, ignoreBounds=True)
         layout.addWidget(self.histogram, 1)
         self._histogram_data: dict = {}
         self._pending_angles = None
@@ -222,8 +226,9 @@ class StatisticsPanel(QtWidgets.QWidget):
         not in the same pause), at most every HISTOGRAM_INTERVAL seconds, and
         ``histogram_data`` is always the latest."""
         if bool(computing) != getattr(self, "computing", None):
+            # A label over the plot (a title would lay the whole plot out again).
             self.computing = bool(computing)
-            self.histogram.setTitle(COMPUTING if computing else None)
+            self.computing_label.setVisible(self.computing)
         self._pending_angles = (min_angles, max_angles, threshold, counts)
         if not self._histogram_timer.isActive():
             wait = self._last_histogram + HISTOGRAM_INTERVAL - time.perf_counter()
