@@ -434,7 +434,8 @@ def fresh_process(name: str = "spiral") -> list[str]:
             raise RuntimeError(out.stderr.strip().splitlines()[-1] if out.stderr
                                else "failed")
         got = json.loads(out.stdout.strip().splitlines()[-1])
-        how = {False: "at once", True: "after the warm-up", "gui": "by leppmesh gui"}[wait]
+        how = {False: "from the menu at once", True: "after the warm-up",
+               "gui": "by leppmesh gui"}[wait]
         ready = f"{got['ready']:.2f}" if "ready" in got else "-"
         lines.append(f"| {name} | {how} | {got['window']:.2f} | {ready} | "
                      f"{1e3 * got['on_screen']:.0f} | {1e3 * got['pause']:.0f} |")
