@@ -149,9 +149,12 @@ class Preparer(QtCore.QObject):
     def _report(self, prep: Preparation, part: str) -> None:
         # In a worker thread: hand over to the GUI thread (queued). The statistics are
         # queued once the picture's tasks are done, so that those have the cores first.
-        if part == "display":
+        if part == "display" and not prep.cancelled:
             prep.submit("statistics", self._report)
-        self._finished.emit(prep, part)
+        try:
+            self._finished.emit(prep, part)
+        except RuntimeError:
+            pass  # the window went away meanwhile: nobody waits for it
 
     def is_pending(self, data=None) -> bool:
         """Whether a preparation (of ``data``, when given) is not yet wholly delivered."""
