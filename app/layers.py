@@ -1350,30 +1350,31 @@ class LayerStack(QtCore.QObject):
             return {"image": picture("mesh")}
 
         def flags():
-            _ = data.small_angle_mask, data.boundary_obtuse_mask, data.interface_obtuse_mask
+            data.compute("small_angle_mask", "_obtuse_opposite", "boundary_obtuse_mask",
+                         "interface_obtuse_mask")
             return {"image": picture("small-angles")}
 
         def regions():
+            data.compute("region_ids")
             index = _region_index_rows(data, slice(None))
             colours = [colour_of(int(r)) for r in data.region_ids]
             return {"index": index, "colours": colours,
                     "image": picture("fill-region", index, colours)}
 
         def quality():
+            data.compute("_extremes", "min_angles")
             bins = _quality_bins_rows(data, slice(None))
             return {"bins": bins, "image": picture("fill-quality", bins)}
 
-        needs = {"constrained": ("constrained",), "boundary-centres": ("boundary_centres",),
+        needs = {"constrained": ("_marked_rows", "constrained"),
+                 "boundary-centres": ("_marked_rows", "boundary_centres"),
                  "all-centres": ("centres",), "voronoi": ("centres", "voronoi_edges"),
                  "cv-all": ("all_corner_quads", "control_volumes"),
                  "cv-cursor": ("_vertices_in_triangles", "control_volumes")}
 
         def arrays(keys):
             def compute():
-                _ = data.bounds
-                for key in keys:
-                    for name in needs[key]:
-                        getattr(data, name)
+                data.compute("bounds", *(name for key in keys for name in needs[key]))
                 return {}
             return compute
 
@@ -1395,6 +1396,8 @@ class LayerStack(QtCore.QObject):
         def angles():
             from .panels.statistics import histogram_counts
 
+            data.compute("_extremes", "min_angles", "max_angles", "small_angle_mask",
+                         "_obtuse_opposite", "boundary_obtuse_mask", "interface_obtuse_mask")
             return {"row": data.stage_row(min_angle),
                     "counts": histogram_counts(data.min_angles, data.max_angles)}
 

@@ -101,6 +101,18 @@ class MeshData:
         finally:
             pending[0].set()
 
+    def compute(self, *names: str) -> None:
+        """Compute these cached arrays, in this order (each after those it reads), without
+        the lock a cached_property takes (Python 3.11's is one per name for every instance:
+        a worker thread computing one for a new mesh would stall the GUI thread asking the
+        same name of another). For app.prepare's worker threads; a value already there is
+        kept."""
+        cache = self.__dict__
+        for name in names:
+            if name not in cache:
+                value = type(self).__dict__[name].func(self)
+                cache.setdefault(name, value)
+
     def __getattr__(self, name):
         # Only reached for what is not set: the arrays of a deferred MeshData being built.
         pending = self.__dict__.get("_pending_build")

@@ -306,3 +306,26 @@ def test_examples_menu_waits_for_the_kernels(window, monkeypatch):
     window.add_polyline(0, [(0, 0), (1, 0), (1, 1)], closed=True)
     waiting.pop()()
     assert window.document.state.n_vertices == 3
+
+
+def test_sparse_layers_prepared_equal_the_synchronous_ones(qtbot, off_thread):
+    """The layers drawn from arrays made in the workers (constrained edges, boundary
+    centres, Voronoi edges, circumcentres, every control volume) hold what a draw in the
+    GUI thread makes."""
+    window = off_thread
+    for key in ("voronoi", "all-centres", "cv-all"):
+        window.layers_panel.checkboxes[key].setChecked(True)
+    mesh = refined("circles", 0.05)
+    window.set_mesh(mesh)
+    wait_prepared(qtbot, window)
+    keys = ("constrained", "boundary-centres", "voronoi", "all-centres", "cv-all",
+            "boundary-obtuse", "interface-obtuse", "small-angles")
+    prepared = {key: dict(window.layers.layers[key].data) for key in keys}
+    window.off_thread_triangles = float("inf")
+    window.set_mesh(mesh)
+    for key in keys:
+        now = window.layers.layers[key].data
+        assert set(now) == set(prepared[key]) and now, key
+        for name, value in prepared[key].items():
+            np.testing.assert_array_equal(np.asarray(value), np.asarray(now[name]),
+                                          err_msg=f"{key}: {name}")
