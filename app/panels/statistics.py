@@ -9,6 +9,8 @@ import pyqtgraph as pg
 from PySide6 import QtCore, QtWidgets
 
 DASH = "\N{EM DASH}"
+# Shown for what is being computed off the GUI thread (a new mesh's angles, app.prepare).
+COMPUTING = "computing\N{HORIZONTAL ELLIPSIS}"
 # The core's case names (meshcore.lepp.CASE_NAMES), as the table says them.
 CASE_TITLES = {"bad-angle": "an angle below the minimum", "too-large": "an area above its limit",
                "1-edge": "obtuse, 1 boundary edge", "2-edge": "obtuse, 2 boundary edges",
@@ -45,7 +47,7 @@ def _cell(row, key) -> str:
     """A cell as the paper prints it: "improvable - constrained" where a stage has triangles
     whose small angle is an input angle (see meshcore.quality)."""
     if not isinstance(row, dict) or row.get(key) is None and key not in row:
-        return DASH
+        return COMPUTING if isinstance(row, dict) and row.get("computing") else DASH
     text = _number(row.get(key))
     constrained = row.get("constrained")
     if constrained:
@@ -72,6 +74,15 @@ def _compact_table(n_rows: int, n_columns: int) -> QtWidgets.QTableWidget:
     table.setHorizontalScrollBarPolicy(QtCore.Qt.ScrollBarPolicy.ScrollBarAlwaysOff)
     table.setVerticalScrollBarPolicy(QtCore.Qt.ScrollBarPolicy.ScrollBarAlwaysOff)
     return table
+
+
+HISTOGRAM_EDGES = np.arange(0, 181, 2.5)
+
+
+def histogram_counts(min_angles, max_angles) -> tuple[np.ndarray, np.ndarray]:
+    """The counts the histogram shows of these angles (thread-safe: app.prepare makes them
+    in a worker thread, beside the angles)."""
+    return _counts(min_angles, HISTOGRAM_EDGES), _counts(max_angles, HISTOGRAM_EDGES)
 
 
 def _counts(values: np.ndarray, edges: np.ndarray) -> np.ndarray:
@@ -134,6 +145,10 @@ class StatisticsPanel(QtWidgets.QWidget):
         self.right_line = pg.InfiniteLine(90, pen=pg.mkPen("#999", style=dot))
         self.histogram.addItem(self.threshold_line)
         self.histogram.addItem(self.right_line)
+        self.computing_label = pg.TextItem(COMPUTING, color="#555", anchor=(0.5, 0.5))
+        self.computing_label.setPos(90, 0.5)
+        self.computing_label.setVisible(False)
+        self.histogram.addItem(self.computing_label, ignoreBounds=True)
         layout.addWidget(self.histogram, 1)
         self._histogram_data: dict = {}
         self._pending_angles = None
@@ -202,12 +217,19 @@ class StatisticsPanel(QtWidgets.QWidget):
                     item.setText(text)
         self.case_counts = {**(counts or {}), **dict(rows)}
 
-    def set_angles(self, min_angles, max_angles, threshold: float = 30.0) -> None:
+    def set_angles(self, min_angles, max_angles, threshold: float = 30.0,
+                   computing: bool = False, counts=None) -> None:
         """The angle histogram of these smallest and largest angles per triangle (None:
-        empty). While stepping this comes after every step: the plot is redrawn from the
-        event loop (after the canvas, not in the same pause), at most every
-        HISTOGRAM_INTERVAL seconds, and ``histogram_data`` is always the latest."""
-        self._pending_angles = (min_angles, max_angles, threshold)
+        empty; with ``computing``, empty and titled "computing..."; ``counts``: their
+        histogram_counts when already made). While stepping this
+        comes after every step: the plot is redrawn from the event loop (after the canvas,
+        not in the same pause), at most every HISTOGRAM_INTERVAL seconds, and
+        ``histogram_data`` is always the latest."""
+        if bool(computing) != getattr(self, "computing", None):
+            # A label over the plot (a title would lay the whole plot out again).
+            self.computing = bool(computing)
+            self.computing_label.setVisible(self.computing)
+        self._pending_angles = (min_angles, max_angles, threshold, counts)
         if not self._histogram_timer.isActive():
             wait = self._last_histogram + HISTOGRAM_INTERVAL - time.perf_counter()
             self._histogram_timer.start(int(np.ceil(1e3 * max(0.0, wait))))
@@ -225,15 +247,16 @@ class StatisticsPanel(QtWidgets.QWidget):
         if pending is None:
             return
         self._last_histogram = time.perf_counter()
-        min_angles, max_angles, threshold = pending
-        edges = np.arange(0, 181, 2.5)
+        min_angles, max_angles, threshold, counts = pending
+        edges = HISTOGRAM_EDGES
         if min_angles is None or not len(min_angles):
             self.min_curve.setData(edges, np.zeros(len(edges) - 1))
             self.max_curve.setData(edges, np.zeros(len(edges) - 1))
             self._histogram_data = {}
             self.histogram.setYRange(0, 1)
             return
-        h_min, h_max = _counts(min_angles, edges), _counts(max_angles, edges)
+        h_min, h_max = counts if counts is not None else histogram_counts(min_angles,
+                                                                          max_angles)
         self.min_curve.setData(edges, h_min)
         self.max_curve.setData(edges, h_max)
         self.threshold_line.setValue(threshold)
