@@ -62,6 +62,7 @@ _SPLITTER = 2.0**27 + 1.0
 # Relative error bounds of the double evaluations below (Shewchuk's ccwerrboundA, iccerrboundA).
 CCW_ERRBOUND_A = (3.0 + 16.0 * _EPSILON) * _EPSILON
 ICC_ERRBOUND_A = (10.0 + 96.0 * _EPSILON) * _EPSILON
+ICC_ERRBOUND_B = (4.0 + 48.0 * _EPSILON) * _EPSILON
 # The filters use bounds a hair (2**-30, relative) above Shewchuk's, so that the underflow
 # terms added to them below survive the rounding of the bound itself.
 _CCW_FILTER = CCW_ERRBOUND_A * (1.0 + 2.0**-30)
@@ -85,6 +86,12 @@ _INCIRCLE_SMALLEST = 2.0**-200
 # Scratch sizes (doubles) of the exact stages; the layout is spelled out where they are used.
 _ORIENT_WORK = 32
 _INCIRCLE_WORK = 1308
+# Stage B works on the rounded differences, exact as expansions when every difference lies in
+# [2**-200, 2**200] in magnitude (or is zero): then no product of four of them, nor any of
+# their rounding errors, leaves the normal range.
+_STAGE_B_LOW = 2.0**-200
+_STAGE_B_HIGH = 2.0**200
+_STAGE_B_WORK = 456
 
 
 # --- error-free transformations ----------------------------------------------------------------
@@ -435,6 +442,74 @@ def incircle_exact(ax, ay, bx, by, cx, cy, dx, dy):
     return _unscale(_estimate(total, n), -4 * shift)
 
 
+@njit(cache=True)
+def _two_diff_tail(a, b, x):
+    """The rounding error of x = a - b."""
+    b_virtual = a - x
+    a_virtual = x + b_virtual
+    return (a - a_virtual) + (b_virtual - b)
+
+
+@njit(cache=True)
+def _lifted_minor(px, py, qx, qy, sx, sy, cross, work, out):
+    """(sx^2 + sy^2) (px qy - qx py) exactly, as an expansion in ``out``; returns its length.
+    ``cross`` (4) and ``work`` (48) are scratch."""
+    p1, p0 = _two_product(px, qy)
+    q1, q0 = _two_product(qx, py)
+    cross[3], cross[2], cross[1], cross[0] = _two_two_diff(p1, p0, q1, q0)
+    n_x = _scale_expansion(cross, 4, sx, work[0:8])
+    n_xx = _scale_expansion(work[0:8], n_x, sx, work[8:24])
+    n_y = _scale_expansion(cross, 4, sy, work[24:32])
+    n_yy = _scale_expansion(work[24:32], n_y, sy, work[32:48])
+    return _expansion_sum(work[8:24], n_xx, work[32:48], n_yy, out)
+
+
+@njit(cache=True)
+def _in_stage_b_range(v):
+    a = abs(v)
+    return a == 0.0 or _STAGE_B_LOW <= a <= _STAGE_B_HIGH
+
+
+@njit(cache=True)
+def _incircle_stage_b(ax, ay, bx, by, cx, cy, dx, dy, permanent):
+    """Shewchuk's stage B of incircle: the determinant of the rounded differences evaluated
+    exactly. Its sign is the true one when the determinant clears the bound
+    ICC_ERRBOUND_B * permanent (the differences' rounding errors cannot flip it), or when
+    every difference was exact (the common case of nearby points, by Sterbenz's lemma:
+    cocircular points on a small circle). Returns (determinant, certain)."""
+    adx = ax - dx
+    bdx = bx - dx
+    cdx = cx - dx
+    ady = ay - dy
+    bdy = by - dy
+    cdy = cy - dy
+    if not (_in_stage_b_range(adx) and _in_stage_b_range(bdx) and _in_stage_b_range(cdx)
+            and _in_stage_b_range(ady) and _in_stage_b_range(bdy)
+            and _in_stage_b_range(cdy)):
+        return 0.0, False
+    work = np.empty(_STAGE_B_WORK)
+    cross = work[0:4]
+    scratch = work[4:52]
+    a_det = work[52:84]
+    b_det = work[84:116]
+    c_det = work[116:148]
+    ab_det = work[148:212]
+    total = work[212:308]
+    n_a = _lifted_minor(bdx, bdy, cdx, cdy, adx, ady, cross, scratch, a_det)
+    n_b = _lifted_minor(cdx, cdy, adx, ady, bdx, bdy, cross, scratch, b_det)
+    n_c = _lifted_minor(adx, ady, bdx, bdy, cdx, cdy, cross, scratch, c_det)
+    n_ab = _expansion_sum(a_det, n_a, b_det, n_b, ab_det)
+    n = _expansion_sum(ab_det, n_ab, c_det, n_c, total)
+    det = _estimate(total, n)
+    bound = ICC_ERRBOUND_B * permanent
+    if det >= bound or -det >= bound:
+        return det, True
+    exact = (_two_diff_tail(ax, dx, adx) == 0.0 and _two_diff_tail(bx, dx, bdx) == 0.0
+             and _two_diff_tail(cx, dx, cdx) == 0.0 and _two_diff_tail(ay, dy, ady) == 0.0
+             and _two_diff_tail(by, dy, bdy) == 0.0 and _two_diff_tail(cy, dy, cdy) == 0.0)
+    return det, exact
+
+
 @njit("float64(float64, float64, float64, float64, float64, float64, float64, float64)", cache=True)
 def incircle(ax, ay, bx, by, cx, cy, dx, dy):
     """> 0 if d lies strictly inside the circle through a, b, c, < 0 if outside, 0 exactly when
@@ -473,6 +548,10 @@ def incircle(ax, ay, bx, by, cx, cy, dx, dy):
     # exact zero and every overflow go to the exact stage.
     if abs(det) > error_bound:
         return det
+    if permanent < np.inf:
+        det, certain = _incircle_stage_b(ax, ay, bx, by, cx, cy, dx, dy, permanent)
+        if certain:
+            return det
     return incircle_exact(ax, ay, bx, by, cx, cy, dx, dy)
 
 

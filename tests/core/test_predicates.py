@@ -293,6 +293,42 @@ def test_incircle_near_1e6_random_features_of_1e_minus_3():
         check_incircle([tuple(map(float, point)) for point in quadruple])
 
 
+@pytest.mark.parametrize("centre", [(0.5, 0.0), (1.0, 1.0), (3.0, -0.75), (1e-3, 2e-3)])
+def test_incircle_near_circles_across_binades(centre):
+    # Stage B (the determinant of the rounded differences, exact as an expansion) decides
+    # when the differences were exact, which points on a circle that crosses a power of two
+    # do not give: a difference of coordinates in two binades rounds. A few ulps off such
+    # circles, its error bound and the exact stage must take over where it cannot decide.
+    rng = np.random.default_rng(11)
+    cx, cy = centre
+    radius = math.hypot(cx, cy) if cx * cy != 0 else abs(cx) + abs(cy)
+    for _ in range(120):
+        angles = rng.uniform(0, 2 * math.pi, 4)
+        points = []
+        for angle in angles:
+            x = cx + radius * math.cos(angle)
+            y = cy + radius * math.sin(angle)
+            for _ in range(int(rng.integers(0, 3))):
+                x = math.nextafter(x, math.inf if rng.random() < 0.5 else -math.inf)
+                y = math.nextafter(y, math.inf if rng.random() < 0.5 else -math.inf)
+            points.append((x, y))
+        check_incircle(points)
+
+
+def test_stage_b_decides_cocircular_points_with_exact_differences_and_only_then():
+    from meshcore.predicates import _incircle_stage_b
+
+    # Integer points on a circle of radius 5 around (1024, 1024): every difference is exact.
+    a, b, c, d = (1027.0, 1028.0), (1019.0, 1024.0), (1024.0, 1029.0), (1028.0, 1021.0)
+    det, certain = _incircle_stage_b(*a, *b, *c, *d, 1.0)
+    assert certain and det == 0.0
+    # A difference that rounds (1 + 2**-52 minus 2**-60): an undecided determinant (the
+    # bound made huge) is not trusted.
+    a, b, c, d = (1.0 + 2.0**-52, 0.0), (0.0, 1.0), (-1.0, 0.0), (2.0**-60, -0.75)
+    det, certain = _incircle_stage_b(*a, *b, *c, *d, 1e300)
+    assert not certain
+
+
 # --- extreme magnitudes ------------------------------------------------------------------------
 
 
