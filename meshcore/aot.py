@@ -1,18 +1,14 @@
 """``python -m meshcore.aot``: compile the kernels that Python calls into ``meshcore._aot``, ahead
 of time, so that a command or script never loads numba (see :mod:`meshcore.jit`).
 
-``numba.pycc`` compiles each export below from the kernel's own source, with numba, into one
+``numba.pycc`` compiles each export from the kernel's own source, with numba, into one
 extension module; the kernels they call are compiled into it too. The module also carries a
 digest of the package files the kernels were compiled from (every ``meshcore`` module loaded
 to build it) and of numba's version: :func:`meshcore.jit.load_aot` uses it only while that
 digest still matches. Building takes a minute or two and needs a C compiler (for numba's
 runtime helpers); without one, leppmesh runs on numba's JIT as before.
 
-``EXPORTS`` lists, per kernel, the argument types of every call that the command line and
-the API make from Python (``mesh_geometry``, statistics, control volumes), in numba's
-notation. It was found by instrumentation, and is kept complete the same way: with
-``LEPPMESH_AOT_MISSES=FILE``, an AOT process appends to FILE each kernel call no export
-served, with its numba types (tests/core/test_aot.py runs the batch path so and expects none).
+The exports, per kernel, are listed in :mod:`meshcore.aot_exports`.
 """
 
 from __future__ import annotations
@@ -27,70 +23,9 @@ import tempfile
 import time
 from pathlib import Path
 
+from .aot_exports import EXPORTS, export_name
+
 MODULE_NAME = "_aot"
-
-POINTS = "float64[:, ::1]"    # (n, 2) float64
-FLOATS = "float64[::1]"
-INT8S = "int8[::1]"
-INT32S = "int32[::1]"
-INT32_ROWS = "int32[:, ::1]"
-INT64S = "int64[::1]"
-INT64_ROWS = "int64[:, ::1]"
-BOOLS = "boolean[::1]"
-BOOL_ROWS = "boolean[:, ::1]"
-
-EXPORTS: dict[tuple[str, str], list[tuple[str, ...]]] = {
-    ("meshcore.predicates", "orient2d"): [("float64",) * 6],
-    ("meshcore.predicates", "_orient2d_many"): [(POINTS, POINTS, POINTS)],
-    ("meshcore.kernels", "half_edges_by_origin"): [(INT32S, "int64")],
-    ("meshcore.kernels", "match_twins"): [(INT32S, INT64S, INT64S)],
-    ("meshcore.kernels", "mark_segments"): [
-        (INT32S, INT64S, INT64S, INT64_ROWS, INT32S, INT32S)],
-    ("meshcore.kernels", "locate"): [
-        (POINTS, INT32S, INT32S, "float64", "float64", "int64", "int64")],
-    ("meshcore.cdt", "_hilbert_keys"): [(POINTS, "int64")],
-    ("meshcore.cdt", "_hull_candidates"): [(POINTS,)],
-    ("meshcore.cdt", "convex_hull"): [(POINTS, INT64S)],
-    ("meshcore.cdt", "build_delaunay"): [
-        (POINTS, INT64S, INT32S, INT32S, INT32S, INT32S, INT64S, "int64")],
-    ("meshcore.cdt", "insert_segments"): [
-        (POINTS, "int64", INT32S, INT32S, INT32S, INT32S, "int64", INT64_ROWS, "int64", POINTS,
-         "int64", INT32S, "float64")],
-    ("meshcore.cdt", "_cluster_close"): [(POINTS, INT64S, FLOATS, "float64")],
-    ("meshcore.cdt", "label_components"): [(INT32S, INT32S, INT32S, "int64")],
-    ("meshcore.cdt", "_compact_kernel"): [
-        (INT32S, INT32S, INT32S, POINTS, INT32S, "int64", "int64", BOOLS, INT32S)],
-    ("meshcore.lepp", "small_angle_apexes"): [
-        (POINTS, INT32S, INT32S, INT32S, "int64", INT32S, "float64", "float64")],
-    ("meshcore.lepp", "seed_queue"): [
-        (POINTS, INT32S, INT32S, INT32S, INT64S, INT32_ROWS, FLOATS, FLOATS, INT32S)],
-    ("meshcore.lepp", "advance"): [
-        (POINTS, INT32S, INT32S, INT32S, INT32S, INT32S, INT32S, INT64S, INT32_ROWS, INT32_ROWS,
-         FLOATS, FLOATS, INT8S, INT32S, "int64", "boolean", INT64S, FLOATS, INT32S, INT32S,
-         INT32S)],
-    ("meshcore.lepp", "write_record"): [(INT64S, INT64S, FLOATS, INT32S, INT32S, INT64S)],
-    ("meshcore._quality_kernel", "row_sums"): [
-        (POINTS, INT64S, INT64S, INT64S, "int64", "float64", "float64")],
-    ("meshcore.control_volumes", "_present"): [(INT32S, "int64", "int64")],
-    ("meshcore.control_volumes", "_count_edges"): [(INT32S,)],
-    ("meshcore.control_volumes", "_boxes"): [
-        (POINTS, INT32_ROWS, INT32S, INT32S, INT64S, "int64", POINTS, POINTS, INT32_ROWS,
-         FLOATS, POINTS, BOOL_ROWS)],
-    ("meshcore.control_volumes", "_faces_across"): [(INT32S, POINTS, POINTS, BOOL_ROWS)],
-    # The text of Gmsh ASCII files (meshcore.io.gmsh.text_rows).
-    ("meshcore._text_kernel", "format_rows"): [
-        (INT64_ROWS, "float64[:, ::1]", INT64_ROWS, "uint8[::1]", "uint8[::1]")],
-}
-
-
-def exports_of(module: str, name: str) -> list[tuple[str, ...]]:
-    """The exported argument types of one kernel (empty when it is not exported)."""
-    return EXPORTS.get((module, name), [])
-
-
-def export_name(module: str, name: str, index: int) -> str:
-    """The symbol of a kernel's ``index``-th export in the extension module."""
-    return f"{module.rsplit('.', 1)[-1]}__{name}__{index}"
 
 
 class BuildError(RuntimeError):
@@ -165,8 +100,9 @@ def build(output_dir: Path | None = None, verbose: bool = False) -> Path:
                 cc.export(export_name(module, name, index), return_type(*args))(
                     dispatcher.py_func)
         # The sources numba read: every meshcore module loaded now (a kernel's globals can
-        # only come from those), and this file, whose EXPORTS fix the compiled signatures.
-        files = {"aot.py"}
+        # only come from those), this file and the table whose EXPORTS fix the compiled
+        # signatures.
+        files = {"aot.py", "aot_exports.py"}
         for module_name, module in list(sys.modules.items()):
             path = getattr(module, "__file__", None)
             if (module_name.split(".")[0] == "meshcore" and path and path.endswith(".py")

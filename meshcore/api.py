@@ -9,14 +9,13 @@
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import InputError
-from .geometry import SNAP_DEFAULT, Geometry
+from .geometry import Geometry
+from .options import DEFAULT_LEPP_POINT, DEFAULT_MIN_ANGLE, SNAP_DEFAULT, check_options
 
 
 @dataclass
@@ -42,21 +41,10 @@ class MeshResult:
         return self.mesh.repairs
 
 
-def check_options(min_angle, max_area) -> None:
-    """Raise InputError unless the refinement options make sense (the API, the command line
-    and the app all come through here)."""
-    if not (isinstance(min_angle, (int, float)) and math.isfinite(min_angle)
-            and 0 <= min_angle < 60):
-        raise InputError(f"the minimum angle must be a number of degrees from 0 to below 60, "
-                         f"not {min_angle}")
-    if max_area is not None and not (math.isfinite(max_area) and max_area > 0):
-        raise InputError(f"the maximum area must be a positive number, not {max_area}")
-
-
-def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
+def mesh_geometry(geometry: Geometry, *, min_angle: float = DEFAULT_MIN_ANGLE,
                   max_area: float | None = None, max_points: int | None = None,
                   stats: bool = True, progress=None, stop_after: int | None = None,
-                  trace=None, lepp_point: str = "centroid",
+                  trace=None, lepp_point: str = DEFAULT_LEPP_POINT,
                   nonobtuse: bool = True, expected: bool | None = None,
                   snap: float = SNAP_DEFAULT) -> MeshResult:
     """Constrained Delaunay triangulation, then Lepp-Delaunay refinement, then (unless

@@ -22,7 +22,8 @@ import copy
 import numpy as np
 
 from .errors import GeometryError, MeshingError
-from .geometry import SNAP_DEFAULT, Geometry, snap_distance
+from .geometry import Geometry, snap_distance
+from .options import SNAP_DEFAULT
 from .jit import njit
 from .kernels import (
     IN_TRIANGLE,

@@ -33,6 +33,8 @@ import sys
 import time
 import warnings
 
+from . import options
+
 PROGRAM = "leppmesh"
 
 
@@ -94,18 +96,22 @@ def build_parser() -> argparse.ArgumentParser:
                                "decides).")
     mesh.add_argument("input", metavar="INPUT")
     mesh.add_argument("-o", "--output", metavar="OUTPUT", required=True)
-    mesh.add_argument("--min-angle", metavar="DEG", type=_number, default=30.0,
-                      help="smallest angle to reach, in degrees (default 30; 0: the plain "
-                      "constrained Delaunay triangulation)")
+    mesh.add_argument("--min-angle", metavar="DEG", type=_number,
+                      default=options.DEFAULT_MIN_ANGLE,
+                      help="smallest angle to reach, in degrees (default "
+                      f"{options.DEFAULT_MIN_ANGLE:g}; 0: the plain constrained Delaunay "
+                      "triangulation)")
     mesh.add_argument("--max-area", metavar="A", type=_number, help="largest triangle area")
     mesh.add_argument("--max-points", metavar="N", type=_count,
                       help="stop with an error rather than exceed N points")
     mesh.add_argument("--snap", metavar="TOL", type=_number,
                       help="snapping tolerance, relative to the bounding box diagonal "
-                      "(default 1e-10; 0: take the input exactly): closer vertices merge, a "
+                      f"(default {options.SNAP_DEFAULT:g}; 0: take the input exactly): closer "
+                      "vertices merge, a "
                       "vertex closer to a segment splits it, a crossing closer to a vertex "
                       "is that vertex, and no edge shorter than it is made")
-    mesh.add_argument("--lepp-point", choices=("centroid", "midpoint"), default="centroid",
+    mesh.add_argument("--lepp-point", choices=options.LEPP_POINTS,
+                      default=options.DEFAULT_LEPP_POINT,
                       help="point inserted for an interior terminal pair: the terminal "
                       "quadrilateral's centroid (default) or the terminal edge's midpoint, "
                       "as in the paper")
@@ -266,7 +272,6 @@ def _mesh(args) -> int:
 
     from .api import mesh_geometry
     from .errors import PointLimitError
-    from .geometry import SNAP_DEFAULT
 
     progress = _Progress(enabled=not args.quiet)
     started = time.perf_counter()
@@ -281,7 +286,7 @@ def _mesh(args) -> int:
                                # Statistics only for the table printed or the file asked for.
                                stats=not args.quiet or args.stats is not None,
                                expected=args.stats is not None,
-                               snap=SNAP_DEFAULT if args.snap is None else args.snap)
+                               snap=options.SNAP_DEFAULT if args.snap is None else args.snap)
     except PointLimitError as error:
         # Keep what was reached: write it, say so, and exit 3.
         stopped = error

@@ -28,15 +28,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import GeometryError
+from .options import SNAP_DEFAULT
 
 COORD_MIN = 1e-40
 COORD_MAX = 1e40
-
-# The snapping tolerance, relative to the diagonal of the input's bounding box: what the
-# mesher takes for the same place (vertices closer merge, a vertex closer to a segment splits
-# it, a crossing closer to a vertex is that vertex). Every path (files, drawings, the app, the
-# API) defaults to it; 0 takes the input exactly as given.
-SNAP_DEFAULT = 1e-10
 
 
 def snap_distance(vertices: np.ndarray, snap: float | None) -> float:

@@ -379,7 +379,7 @@ def _accepts(check, value) -> bool:
 
 def _bound_exports(py_func):
     """[(argument checks, compiled function)] of the exports of ``py_func`` in the module."""
-    from .aot import export_name, exports_of
+    from .aot_exports import export_name, exports_of
 
     bound = []
     for index, argument_types in enumerate(exports_of(py_func.__module__, py_func.__name__)):
@@ -389,7 +389,7 @@ def _bound_exports(py_func):
 
 
 # Calls no export served, as "module.kernel(numba types)", when LEPPMESH_AOT_MISSES names a
-# file to append them to (the instrumentation that keeps meshcore.aot.EXPORTS complete).
+# file to append them to (the instrumentation that keeps meshcore.aot_exports.EXPORTS complete).
 def _record_miss(py_func, args) -> None:
     path = os.environ.get("LEPPMESH_AOT_MISSES")
     if not path:

@@ -16,19 +16,17 @@ from collections.abc import Mapping
 import numpy as np
 
 from . import lepp
-from .api import check_options
-from .errors import InputError, PointLimitError
-from .geometry import SNAP_DEFAULT, snap_distance
+from .errors import PointLimitError
+from .geometry import snap_distance
+from .options import (DEFAULT_LEPP_POINT, DEFAULT_MIN_ANGLE, GUARANTEED_MIN_ANGLE, SNAP_DEFAULT,
+                      check_lepp_point, check_options, point_cap)
 
 BUDGET_SPENT = lepp.BUDGET_SPENT
-DEFAULT_MAX_POINTS = 20_000_000
 # int64 slots given to a step's record (header, event, point, Lepp path, flips): room for
 # all but rare steps, which get theirs built at their size.
 RECORD_ROOM = 256
-GUARANTEED_MIN_ANGLE = 30.0
 # Input angles narrower than this get their segments split on concentric shells.
 SHELL_ANGLE = 60.0
-LEPP_POINTS = ("centroid", "midpoint")
 # Below this many times the largest coordinate magnitude (about 4500 units in the last
 # place), an edge is too short to refine around whatever the snapping tolerance: midpoints
 # and centroids would round onto their corners.
@@ -113,11 +111,13 @@ class Refiner:
     tolerance, or than rounding can resolve, never start a runaway refinement.
     """
 
-    def __init__(self, mesh, *, min_angle: float = 30.0, max_area: float | None = None,
-                 max_points: int | None = None, lepp_point: str = "centroid",
+    def __init__(self, mesh, *, min_angle: float = DEFAULT_MIN_ANGLE,
+                 max_area: float | None = None, max_points: int | None = None,
+                 lepp_point: str = DEFAULT_LEPP_POINT,
                  nonobtuse: bool = True, checkpoints: bool = True,
                  snap: float = SNAP_DEFAULT):
         check_options(min_angle, max_area)
+        check_lepp_point(lepp_point)
         if min_angle > GUARANTEED_MIN_ANGLE:
             warnings.warn(f"a minimum angle of {min_angle} degrees is above "
                           f"{GUARANTEED_MIN_ANGLE}: termination is not guaranteed",
@@ -128,9 +128,6 @@ class Refiner:
         self.params = np.zeros(lepp.PAR_LEN)
         self.params[lepp.PAR_COS2] = _cos2(min_angle)
         self.params[lepp.PAR_MAX_AREA] = np.inf if max_area is None else float(max_area)
-        if lepp_point not in LEPP_POINTS:
-            raise InputError(f"the Lepp point must be one of {', '.join(LEPP_POINTS)}, "
-                             f"not {lepp_point!r}")
         self.params[lepp.PAR_CENTROID] = 1.0 if lepp_point == "centroid" else 0.0
         self.params[lepp.PAR_NONOBTUSE] = 1.0 if nonobtuse else 0.0
         points = mesh.points
@@ -149,8 +146,7 @@ class Refiner:
         self.component_area = np.ascontiguousarray(self.mesh.component_max_area, np.float64)
         m = self.mesh
         n_expected = _expected_triangles(m, self.params[lepp.PAR_MAX_AREA],
-                                         int(DEFAULT_MAX_POINTS if max_points is None
-                                             else max_points))
+                                         point_cap(max_points))
         m.reserve(m.n_vertices + n_expected // 2 + 1024, m.n_triangles + n_expected + 2048)
         # What the area limits alone will make, about (for progress reports).
         self.expected_vertices = m.n_vertices + n_expected // 2
@@ -166,7 +162,7 @@ class Refiner:
         self.st[lepp.ST_PEND_B] = -1
         self.st[lepp.ST_NV] = m.n_vertices
         self.st[lepp.ST_NT] = m.n_triangles
-        self.st[lepp.ST_MAX_POINTS] = DEFAULT_MAX_POINTS if max_points is None else int(max_points)
+        self.st[lepp.ST_MAX_POINTS] = point_cap(max_points)
         self.queue = np.zeros((max(64, m.n_triangles // 4), lepp.QUEUE_WIDTH), np.int32)
         self.queue2 = np.zeros((64, lepp.QUEUE_WIDTH), np.int32)
         self.event = np.zeros(lepp.EV_LEN, np.int64)
@@ -896,7 +892,7 @@ def check_feature_budget(mesh, geometry, max_points: int | None) -> float:
     when the input's features alone need more vertices than the cap: two features so close
     that the mesh between them would not fit (see :func:`estimated_vertices`). Returns the
     estimate otherwise."""
-    cap = DEFAULT_MAX_POINTS if max_points is None else int(max_points)
+    cap = point_cap(max_points)
     lfs, _, _ = feature_sizes(mesh)
     needed = estimated_vertices(mesh, lfs)
     if needed <= cap:
@@ -915,7 +911,7 @@ def check_area_budget(mesh, geometry, max_area: float | None, max_points: int | 
     than its limit, so a region of area A under a limit a needs at least A / a triangles,
     and a triangulation has about half as many vertices as triangles. The message names the
     limit that asks the most (``--max-area``, or a region seed by number and line)."""
-    cap = DEFAULT_MAX_POINTS if max_points is None else int(max_points)
+    cap = point_cap(max_points)
     n_t = mesh.n_triangles
     if n_t == 0:
         return

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from meshcore import aot, jit
+from meshcore import jit
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "resources" / "examples"
@@ -306,7 +306,9 @@ def test_every_export_names_a_kernel_with_as_many_parameters():
     import importlib
     import inspect
 
-    for (module, name), signatures in aot.EXPORTS.items():
+    from meshcore.aot_exports import EXPORTS
+
+    for (module, name), signatures in EXPORTS.items():
         kernel = getattr(importlib.import_module(module), name)
         n_parameters = len(inspect.signature(kernel.py_func).parameters)
         for argument_types in signatures:

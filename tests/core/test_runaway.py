@@ -24,8 +24,9 @@ from meshcore import Geometry, mesh_geometry
 from meshcore.cdt import build_cdt
 from meshcore.cli import main
 from meshcore.errors import PointLimitError
-from meshcore.geometry import SNAP_DEFAULT, snap_distance
+from meshcore.geometry import snap_distance
 from meshcore.io import read_mesh
+from meshcore.options import SNAP_DEFAULT
 from meshcore.quality import left_alone, stage_row
 from meshcore.refine import VERTICES_PER_LFS_AREA, estimated_vertices
 

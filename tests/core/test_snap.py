@@ -20,8 +20,9 @@ from meshcore import Geometry, mesh_geometry, triangulate
 from meshcore.cdt import build_cdt
 from meshcore.cli import main
 from meshcore.errors import GeometryError
-from meshcore.geometry import SNAP_DEFAULT, snap_distance
+from meshcore.geometry import snap_distance
 from meshcore.io import read_geometry, read_mesh
+from meshcore.options import SNAP_DEFAULT
 
 # The reported case: a self-crossing bow-tie, and a square whose first corner lies on the
 # bow-tie's diagonal (the app snapped it there). FIRST_CORNER is where that corner is written.
