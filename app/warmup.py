@@ -90,9 +90,8 @@ def warm() -> None:
     # Every session needs numba (see the module docstring): switch now, not at the first
     # kernel call without an export. Every kernel module is imported first: one imported
     # while another thread switches would keep kernels the switch did not reach.
-    for name in jit.kernel_sources():
-        if name != "jit.py":
-            importlib.import_module(f"meshcore.{name[:-3]}")
+    for name in jit.kernel_modules():
+        importlib.import_module(name)
     jit.require_jit()
     from meshcore.cdt import build_cdt
     from meshcore.geometry import Geometry

@@ -48,9 +48,9 @@ EXPORTS: dict[tuple[str, str], list[tuple[str, ...]]] = {
     ("meshcore.lepp", "seed_queue"): [
         (POINTS, INT32S, INT32S, INT32S, INT64S, INT32_ROWS, FLOATS, FLOATS, INT32S)],
     ("meshcore.lepp", "advance"): [
-        (POINTS, INT32S, INT32S, INT32S, INT32S, INT32S, INT32S, INT64S, INT32_ROWS, INT32_ROWS,
-         FLOATS, FLOATS, INT8S, INT32S, "int64", "boolean", INT64S, FLOATS, INT32S, INT32S,
-         INT32S)],
+        (POINTS, INT32S, INT32S, INT32S, INT32S, INT32S, INT32S, INT64S, FLOATS, INT32_ROWS,
+         INT32_ROWS, FLOATS, FLOATS, INT8S, INT32S, "int64", "boolean", INT64S, FLOATS, INT32S,
+         INT32S, INT32S)],
     ("meshcore.lepp", "write_record"): [(INT64S, INT64S, FLOATS, INT32S, INT32S, INT64S)],
     ("meshcore._quality_kernel", "row_sums"): [
         (POINTS, INT64S, INT64S, INT64S, "int64", "float64", "float64")],

@@ -23,7 +23,6 @@ import numpy as np
 
 from .errors import GeometryError, MeshingError
 from .geometry import Geometry, snap_distance
-from .options import SNAP_DEFAULT
 from .jit import njit
 from .kernels import (
     IN_TRIANGLE,
@@ -38,6 +37,7 @@ from .kernels import (
     split_edge,
 )
 from .lepp import legalize_spokes
+from .options import SNAP_DEFAULT
 from .predicates import orient2d
 from .topology import next_edge, prev_edge
 
@@ -54,9 +54,9 @@ REPAIR_KINDS = ("duplicate-vertex", "crossing-segments", "vertex-on-segment",
 REPAIR_WIDTH = 6
 
 # Status of the resumable segment kernel.
-DONE = 0
-NEED_ROOM = 1
-FAILED = 2
+SEGMENTS_RECOVERED = 0
+SEGMENTS_NEED_ROOM = 1
+SEGMENTS_FAILED = 2
 
 
 def hilbert_order(points: np.ndarray) -> np.ndarray:
@@ -97,7 +97,7 @@ def _hilbert_keys(points, order_bits):
 
 
 @njit(cache=True)
-def build_delaunay(points, order, tri, tw, mk, vedge, duplicate_of, super_v):
+def build_delaunay(points, order, tri, twin, marker, vedge, duplicate_of, super_v):
     """Delaunay triangulation of ``points[order]`` inside the triangle ``super_v..super_v+2``.
 
     ``duplicate_of[v]`` is set to the vertex that ``v`` coincides with, or left at ``v``.
@@ -107,8 +107,8 @@ def build_delaunay(points, order, tri, tw, mk, vedge, duplicate_of, super_v):
     tri[1] = super_v + 1
     tri[2] = super_v + 2
     for k in range(3):
-        tw[k] = -1
-        mk[k] = 0
+        twin[k] = -1
+        marker[k] = 0
         vedge[super_v + k] = k
     n_triangles = 1
     stack = np.empty(64, np.int32)
@@ -117,27 +117,27 @@ def build_delaunay(points, order, tri, tw, mk, vedge, duplicate_of, super_v):
     seed = 1
     for i in range(order.shape[0]):
         v = order[i]
-        kind, t, e, seed = locate(points, tri, tw, points[v, 0], points[v, 1], t, seed)
+        kind, t, e, seed = locate(points, tri, twin, points[v, 0], points[v, 1], t, seed)
         if kind == LOCATE_FAILED:
             return n_triangles, False
         if kind == ON_VERTEX:
             duplicate_of[v] = tri[e]
             continue
         if kind == IN_TRIANGLE:
-            n_triangles = insert_in_triangle(tri, tw, mk, vedge, t, v, n_triangles, stack)
+            n_triangles = insert_in_triangle(tri, twin, marker, vedge, t, v, n_triangles, stack)
             sp = 3
         else:
-            n_triangles, sp = split_edge(tri, tw, mk, vedge, e, v, n_triangles, stack)
-        _, stack, _, _ = legalize(points, tri, tw, mk, vedge, stack, sp, empty_log, 0)
+            n_triangles, sp = split_edge(tri, twin, marker, vedge, e, v, n_triangles, stack)
+        _, stack, _, _ = legalize(points, tri, twin, marker, vedge, stack, sp, empty_log, 0)
         t = vedge[v] // 3
     return n_triangles, True
 
 
 @njit(cache=True)
-def _mark(tw, mk, e, m):
-    mk[e] = m
-    if tw[e] >= 0:
-        mk[tw[e]] = m
+def _mark(twin, marker, e, m):
+    marker[e] = m
+    if twin[e] >= 0:
+        marker[twin[e]] = m
 
 
 @njit(cache=True)
@@ -164,7 +164,7 @@ def _near_segment(points, ax, ay, bx, by, length2, tol_area, q):
 
 
 @njit(cache=True)
-def _split_keeps_orientation(points, tri, tw, h, px, py):
+def _split_keeps_orientation(points, tri, twin, h, px, py):
     """Whether putting (px, py) on the edge of half-edge h = u->w leaves the (two or) four
     triangles it makes counter-clockwise (a crossing computed in floating point lies off
     both segments by rounding, which can fold a triangle when it lands on a vertex)."""
@@ -175,7 +175,7 @@ def _split_keeps_orientation(points, tri, tw, h, px, py):
         return False
     if orient2d(px, py, points[w, 0], points[w, 1], points[c, 0], points[c, 1]) <= 0.0:
         return False
-    f = tw[h]
+    f = twin[h]
     if f >= 0:
         d = tri[prev_edge(f)]
         if orient2d(points[w, 0], points[w, 1], px, py, points[d, 0], points[d, 1]) <= 0.0:
@@ -223,7 +223,7 @@ def _log_on_segment(points, repairs, n_repairs, ax, ay, bx, by, length2, z, inde
 
 
 @njit(cache=True)
-def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
+def insert_segments(points, n_vertices, tri, twin, marker, vedge, n_triangles,
                     seg_stack, n_stack, repairs, n_repairs, vertex_marker, tol):
     """Recover the segments ``seg_stack[:n_stack]`` (rows: a, b, marker, input index).
 
@@ -233,8 +233,8 @@ def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
     Crossings that rounding would put onto a vertex are snapped so even at ``tol`` 0.
 
     Resumable: returns ``(status, n_vertices, n_triangles, n_stack, n_repairs)`` with status
-    NEED_ROOM when fewer than 8 free vertex or triangle slots remain (grow, call again) and
-    FAILED when a segment cannot be recovered (which robust predicates should rule out).
+    SEGMENTS_NEED_ROOM when fewer than 8 free vertex or triangle slots remain (grow, call again) and
+    SEGMENTS_FAILED when a segment cannot be recovered (which robust predicates should rule out).
     """
     cap_v = points.shape[0]
     cap_t = tri.shape[0] // 3
@@ -244,7 +244,7 @@ def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
     made = np.empty((64, 2), np.int64)
     while n_stack > 0:
         if n_vertices + 8 > cap_v or n_triangles + 16 > cap_t or n_stack + 4 > seg_stack.shape[0]:
-            return NEED_ROOM, n_vertices, n_triangles, n_stack, n_repairs
+            return SEGMENTS_NEED_ROOM, n_vertices, n_triangles, n_stack, n_repairs
         a = seg_stack[n_stack - 1, 0]
         b = seg_stack[n_stack - 1, 1]
         m = seg_stack[n_stack - 1, 2]
@@ -268,7 +268,7 @@ def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
             x = tri[next_edge(e)]
             y = tri[prev_edge(e)]
             if x == b:
-                _mark(tw, mk, e, m)
+                _mark(twin, marker, e, m)
                 found = True
                 break
             ox = orient2d(ax, ay, points[x, 0], points[x, 1], bx, by)
@@ -281,10 +281,10 @@ def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
                 break
             if ox > 0.0 and orient2d(ax, ay, points[y, 0], points[y, 1], bx, by) < 0.0:
                 break
-            g = tw[prev_edge(e)]
+            g = twin[prev_edge(e)]
             n_turns += 1
             if g < 0 or n_turns > 1_000_000:
-                return FAILED, n_vertices, n_triangles, n_stack, n_repairs
+                return SEGMENTS_FAILED, n_vertices, n_triangles, n_stack, n_repairs
             e = g
         if found:
             continue
@@ -309,12 +309,12 @@ def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
                     z = tri[next_edge(h)]
                     incident = 1
                     break
-            if mk[h] != 0:
+            if marker[h] != 0:
                 incident = 2
                 break
-            f = tw[h]
+            f = twin[h]
             if f < 0:
-                return FAILED, n_vertices, n_triangles, n_stack, n_repairs
+                return SEGMENTS_FAILED, n_vertices, n_triangles, n_stack, n_repairs
             if n_queue == queue.shape[0]:
                 bigger = np.empty((2 * n_queue, 2), np.int64)
                 bigger[:n_queue] = queue[:n_queue]
@@ -354,7 +354,7 @@ def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
                 if d2 < nearest_d2 or (nearest < 0 and d2 == 0.0):
                     nearest = q
                     nearest_d2 = d2
-            if nearest < 0 and not _split_keeps_orientation(points, tri, tw, h, px, py):
+            if nearest < 0 and not _split_keeps_orientation(points, tri, twin, h, px, py):
                 nearest_d2 = np.inf
                 for k in range(4):
                     q = u if k == 0 else (w if k == 1 else (a if k == 2 else b))
@@ -371,10 +371,10 @@ def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
             if nearest >= 0:
                 # This segment ends (all but) on the crossed one: split that one at the end,
                 # then recover this one again.
-                m2 = mk[h]
-                _mark(tw, mk, h, 0)
+                m2 = marker[h]
+                _mark(twin, marker, h, 0)
                 stack[0] = h
-                _, stack, _, _ = legalize(points, tri, tw, mk, vedge, stack, 1, empty_log, 0,
+                _, stack, _, _ = legalize(points, tri, twin, marker, vedge, stack, 1, empty_log, 0,
                                           True)
                 d = abs(orient2d(points[u, 0], points[u, 1], points[w, 0], points[w, 1],
                                  points[nearest, 0], points[nearest, 1]))
@@ -393,12 +393,12 @@ def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
             n_vertices += 1
             points[p, 0] = px
             points[p, 1] = py
-            vertex_marker[p] = mk[h]
-            n_triangles, sp = split_edge(tri, tw, mk, vedge, h, p, n_triangles, stack)
-            _, stack, _, _ = legalize(points, tri, tw, mk, vedge, stack, sp, empty_log, 0)
+            vertex_marker[p] = marker[h]
+            n_triangles, sp = split_edge(tri, twin, marker, vedge, h, p, n_triangles, stack)
+            _, stack, _, _ = legalize(points, tri, twin, marker, vedge, stack, sp, empty_log, 0)
             if orient2d(points[u, 0], points[u, 1], points[w, 0], points[w, 1], px, py) != 0.0:
                 # The crossing, rounded, is off the edge it split.
-                _, stack, _, _ = legalize_spokes(points, tri, tw, mk, vedge, p, stack,
+                _, stack, _, _ = legalize_spokes(points, tri, twin, marker, vedge, p, stack,
                                                  empty_log, 0)
             n_repairs = _log_repair(repairs, n_repairs, REPAIR_CROSSING, px, py, index)
             n_stack = _push_halves(seg_stack, n_stack, a, p, b, m, index)
@@ -411,11 +411,11 @@ def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
             u = queue[head, 0]
             w = queue[head, 1]
             head += 1
-            ef = find_edge(tri, tw, vedge, u, w)
+            ef = find_edge(tri, twin, vedge, u, w)
             if ef < 0:
-                return FAILED, n_vertices, n_triangles, n_stack, n_repairs
+                return SEGMENTS_FAILED, n_vertices, n_triangles, n_stack, n_repairs
             c = tri[prev_edge(ef)]
-            d = tri[prev_edge(tw[ef])]
+            d = tri[prev_edge(twin[ef])]
             convex = (
                 orient2d(points[c, 0], points[c, 1], points[d, 0], points[d, 1],
                          points[w, 0], points[w, 1]) > 0.0
@@ -425,7 +425,7 @@ def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
             if not convex:
                 n_deferred += 1
                 if n_deferred > 4 * n_queue + 1_000_000:
-                    return FAILED, n_vertices, n_triangles, n_stack, n_repairs
+                    return SEGMENTS_FAILED, n_vertices, n_triangles, n_stack, n_repairs
                 if n_queue == queue.shape[0]:
                     # Compact the consumed head before growing.
                     live = n_queue - head
@@ -438,7 +438,7 @@ def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
                 queue[n_queue, 1] = w
                 n_queue += 1
                 continue
-            flip(tri, tw, mk, vedge, ef)
+            flip(tri, twin, marker, vedge, ef)
             if _crosses(points, a, b, c, d):
                 if n_queue == queue.shape[0]:
                     live = n_queue - head
@@ -458,25 +458,25 @@ def insert_segments(points, n_vertices, tri, tw, mk, vedge, n_triangles,
                 made[n_made, 0] = c
                 made[n_made, 1] = d
                 n_made += 1
-        eab = find_edge(tri, tw, vedge, a, b)
+        eab = find_edge(tri, twin, vedge, a, b)
         if eab < 0:
-            return FAILED, n_vertices, n_triangles, n_stack, n_repairs
-        _mark(tw, mk, eab, m)
+            return SEGMENTS_FAILED, n_vertices, n_triangles, n_stack, n_repairs
+        _mark(twin, marker, eab, m)
         # 4. Lawson flips on the new edges restore the constrained Delaunay property.
         sp = 0
         for i in range(n_made):
-            en = find_edge(tri, tw, vedge, made[i, 0], made[i, 1])
-            if en < 0 or mk[en] != 0:
+            en = find_edge(tri, twin, vedge, made[i, 0], made[i, 1])
+            if en < 0 or marker[en] != 0:
                 continue
             stack = grown_to(stack, sp + 1)
             stack[sp] = en
             sp += 1
-        _, stack, _, _ = legalize(points, tri, tw, mk, vedge, stack, sp, empty_log, 0, True)
-    return DONE, n_vertices, n_triangles, n_stack, n_repairs
+        _, stack, _, _ = legalize(points, tri, twin, marker, vedge, stack, sp, empty_log, 0, True)
+    return SEGMENTS_RECOVERED, n_vertices, n_triangles, n_stack, n_repairs
 
 
 @njit(cache=True)
-def label_components(tri, tw, mk, n_triangles):
+def label_components(tri, twin, marker, n_triangles):
     """Component id per triangle; constrained edges separate components. Returns labels."""
     label = np.full(n_triangles, -1, np.int32)
     stack = np.empty(n_triangles, np.int32)
@@ -492,8 +492,8 @@ def label_components(tri, tw, mk, n_triangles):
             t = stack[sp]
             for k in range(3):
                 e = 3 * t + k
-                f = tw[e]
-                if f < 0 or mk[e] != 0:
+                f = twin[e]
+                if f < 0 or marker[e] != 0:
                     continue
                 u = f // 3
                 if label[u] < 0:
@@ -641,8 +641,8 @@ def _locate_seed(mesh_arrays, n_triangles, x, y):
     """Triangle containing (x, y), or -1 when it lies outside every triangle."""
     from .predicates import orient2d_many
 
-    points, tri, tw = mesh_arrays
-    kind, t, _, _ = locate(points, tri[: 3 * n_triangles], tw, x, y, 0, 7)
+    points, tri, twin = mesh_arrays
+    kind, t, _, _ = locate(points, tri[: 3 * n_triangles], twin, x, y, 0, 7)
     if kind != LOCATE_FAILED and t >= 0:
         return t
     # The visibility walk can circle in a constrained triangulation: fall back to a scan.
@@ -761,9 +761,9 @@ def build_cdt(geometry, progress=None, convex_hull_fallback=True, snap=SNAP_DEFA
         if n_repairs > len(repair_log):
             repair_log = np.resize(repair_log, (2 * n_repairs, REPAIR_WIDTH))
             # Repairs past the log's end were counted, not stored: those are summarised below.
-        if status == DONE:
+        if status == SEGMENTS_RECOVERED:
             break
-        if status == FAILED:
+        if status == SEGMENTS_FAILED:
             raise MeshingError("segment recovery failed")
         mesh.reserve(2 * n_vertices, 2 * n_triangles + 32)
         if n_stack + 4 > len(seg_stack):

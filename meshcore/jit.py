@@ -133,14 +133,28 @@ def load_aot():
 CACHE_STAMP = "numba-sources.sha256"
 
 
+# Modules that define no kernel but whose values the kernels compile in as constants (the
+# refinement's named state): an edit there changes the machine code as much as a kernel's.
+CONSTANT_SOURCES = ("refinement/state.py",)
+
+
 def kernel_sources(root: Path = PACKAGE_DIR) -> list[str]:
-    """The package's modules that define kernels (a line starting ``@njit``), and this one."""
+    """The package's modules, subpackages included (paths relative to ``root``), that define
+    kernels (a line starting ``@njit``) or constants they compile in (CONSTANT_SOURCES),
+    and this one."""
     names = []
-    for path in sorted(root.glob("*.py")):
+    for path in sorted(root.rglob("*.py")):
+        name = path.relative_to(root).as_posix()
         text = path.read_text(encoding="utf-8", errors="replace")
-        if path.name == "jit.py" or "\n@njit" in text:
-            names.append(path.name)
+        if name == "jit.py" or name in CONSTANT_SOURCES or "\n@njit" in text:
+            names.append(name)
     return names
+
+
+def kernel_modules(root: Path = PACKAGE_DIR) -> list[str]:
+    """The modules of :func:`kernel_sources` that define kernels, by import name."""
+    return [f"{__package__}.{name[:-3].replace('/', '.')}" for name in kernel_sources(root)
+            if name != "jit.py" and name not in CONSTANT_SOURCES]
 
 
 def freshen_numba_cache(root: Path = PACKAGE_DIR) -> bool:
@@ -169,8 +183,12 @@ def freshen_numba_cache(root: Path = PACKAGE_DIR) -> bool:
     except OSError:
         pass
     try:
-        for path in [*cache.glob("*.nbi"), *cache.glob("*.nbc")]:
-            path.unlink(missing_ok=True)
+        # Subpackages keep their kernels' cache files in their own __pycache__.
+        directories = {cache} | {(root / name).parent / "__pycache__"
+                                 for name in kernel_sources(root)}
+        for directory in sorted(directories):
+            for path in [*directory.glob("*.nbi"), *directory.glob("*.nbc")]:
+                path.unlink(missing_ok=True)
         temporary = cache / f"{CACHE_STAMP}.{os.getpid()}"
         temporary.write_text(digest + "\n")
         os.replace(temporary, stamp)

@@ -22,16 +22,16 @@ LOCATE_FAILED = 3
 
 
 @njit(cache=True, inline="always")
-def _link(tw, mk, x, y, m):
-    tw[x] = y
-    mk[x] = m
+def _link(twin, marker, x, y, m):
+    twin[x] = y
+    marker[x] = m
     if y >= 0:
-        tw[y] = x
-        mk[y] = m
+        twin[y] = x
+        marker[y] = m
 
 
 @njit(cache=True, inline="always")
-def flip(tri, tw, mk, vedge, e):
+def flip(tri, twin, marker, vedge, e):
     """Flip the edge of half-edge ``e``, which must have a twin and form a convex quad.
 
     ::
@@ -49,7 +49,7 @@ def flip(tri, tw, mk, vedge, e):
 
     Outer edges keep their twins and markers; returns nothing.
     """
-    f = tw[e]
+    f = twin[e]
     e1 = next_edge(e)
     e2 = prev_edge(e)
     f1 = next_edge(f)
@@ -58,25 +58,25 @@ def flip(tri, tw, mk, vedge, e):
     b = tri[e1]
     c = tri[e2]
     d = tri[f2]
-    te1 = tw[e1]
-    me1 = mk[e1]
-    te2 = tw[e2]
-    me2 = mk[e2]
-    tf1 = tw[f1]
-    mf1 = mk[f1]
-    tf2 = tw[f2]
-    mf2 = mk[f2]
+    te1 = twin[e1]
+    me1 = marker[e1]
+    te2 = twin[e2]
+    me2 = marker[e2]
+    tf1 = twin[f1]
+    mf1 = marker[f1]
+    tf2 = twin[f2]
+    mf2 = marker[f2]
     tri[e] = c
     tri[e1] = a
     tri[e2] = d
     tri[f] = d
     tri[f1] = b
     tri[f2] = c
-    _link(tw, mk, e, te2, me2)
-    _link(tw, mk, e1, tf1, mf1)
-    _link(tw, mk, f, tf2, mf2)
-    _link(tw, mk, f1, te1, me1)
-    _link(tw, mk, e2, f2, 0)
+    _link(twin, marker, e, te2, me2)
+    _link(twin, marker, e1, tf1, mf1)
+    _link(twin, marker, f, tf2, mf2)
+    _link(twin, marker, f1, te1, me1)
+    _link(twin, marker, e2, f2, 0)
     vedge[a] = e1
     vedge[b] = f1
     vedge[c] = e
@@ -84,7 +84,7 @@ def flip(tri, tw, mk, vedge, e):
 
 
 @njit(cache=True)
-def legalize(points, tri, tw, mk, vedge, stack, sp, flip_log, n_logged, all_sides=False):
+def legalize(points, tri, twin, marker, vedge, stack, sp, flip_log, n_logged, all_sides=False):
     """Lawson's flips from the suspect half-edges ``stack[:sp]``, restoring the constrained
     Delaunay property (constrained edges never flip).
 
@@ -100,8 +100,8 @@ def legalize(points, tri, tw, mk, vedge, stack, sp, flip_log, n_logged, all_side
     while sp > 0:
         sp -= 1
         e = stack[sp]
-        f = tw[e]
-        if f < 0 or mk[e] != 0:
+        f = twin[e]
+        if f < 0 or marker[e] != 0:
             continue
         a = tri[e]
         b = tri[next_edge(e)]
@@ -110,7 +110,7 @@ def legalize(points, tri, tw, mk, vedge, stack, sp, flip_log, n_logged, all_side
         if incircle(points[a, 0], points[a, 1], points[b, 0], points[b, 1],
                     points[c, 0], points[c, 1], points[d, 0], points[d, 1]) <= 0.0:
             continue
-        flip(tri, tw, mk, vedge, e)
+        flip(tri, twin, marker, vedge, e)
         n_flips += 1
         # Growth guarded here so the common path reassigns no array (no reference counting).
         if logging:
@@ -144,7 +144,7 @@ def grown_to(a, n):
 
 
 @njit(cache=True, inline="always")
-def insert_in_triangle(tri, tw, mk, vedge, t, v, n_triangles, stack):
+def insert_in_triangle(tri, twin, marker, vedge, t, v, n_triangles, stack):
     """Split triangle ``t`` = (a, b, c) into (a, b, v), (b, c, v), (c, a, v).
 
     Uses slots ``n_triangles`` and ``n_triangles + 1``; pushes the three edges facing ``v``
@@ -158,10 +158,10 @@ def insert_in_triangle(tri, tw, mk, vedge, t, v, n_triangles, stack):
     c = tri[e2]
     g0 = 3 * n_triangles
     h0 = g0 + 3
-    te1 = tw[e1]
-    me1 = mk[e1]
-    te2 = tw[e2]
-    me2 = mk[e2]
+    te1 = twin[e1]
+    me1 = marker[e1]
+    te2 = twin[e2]
+    me2 = marker[e2]
     tri[e2] = v
     tri[g0] = b
     tri[g0 + 1] = c
@@ -169,11 +169,11 @@ def insert_in_triangle(tri, tw, mk, vedge, t, v, n_triangles, stack):
     tri[h0] = c
     tri[h0 + 1] = a
     tri[h0 + 2] = v
-    _link(tw, mk, g0, te1, me1)
-    _link(tw, mk, h0, te2, me2)
-    _link(tw, mk, e1, g0 + 2, 0)
-    _link(tw, mk, g0 + 1, h0 + 2, 0)
-    _link(tw, mk, h0 + 1, e2, 0)
+    _link(twin, marker, g0, te1, me1)
+    _link(twin, marker, h0, te2, me2)
+    _link(twin, marker, e1, g0 + 2, 0)
+    _link(twin, marker, g0 + 1, h0 + 2, 0)
+    _link(twin, marker, h0 + 1, e2, 0)
     vedge[v] = e2
     vedge[a] = e0
     vedge[b] = g0
@@ -185,7 +185,7 @@ def insert_in_triangle(tri, tw, mk, vedge, t, v, n_triangles, stack):
 
 
 @njit(cache=True, inline="always")
-def split_edge(tri, tw, mk, vedge, e, v, n_triangles, stack):
+def split_edge(tri, twin, marker, vedge, e, v, n_triangles, stack):
     """Put vertex ``v`` on the edge of half-edge ``e`` = a->b.
 
     ::
@@ -201,22 +201,22 @@ def split_edge(tri, tw, mk, vedge, e, v, n_triangles, stack):
 
     Returns ``(new n_triangles, number of edges pushed on stack)``.
     """
-    f = tw[e]
-    m = mk[e]
+    f = twin[e]
+    m = marker[e]
     e1 = next_edge(e)
     e2 = prev_edge(e)
     a = tri[e]
     b = tri[e1]
     c = tri[e2]
     g0 = 3 * n_triangles
-    te1 = tw[e1]
-    me1 = mk[e1]
+    te1 = twin[e1]
+    me1 = marker[e1]
     tri[e1] = v
     tri[g0] = v
     tri[g0 + 1] = b
     tri[g0 + 2] = c
-    _link(tw, mk, g0 + 1, te1, me1)
-    _link(tw, mk, e1, g0 + 2, 0)
+    _link(twin, marker, g0 + 1, te1, me1)
+    _link(twin, marker, e1, g0 + 2, 0)
     vedge[v] = e1
     vedge[a] = e
     vedge[b] = g0 + 1
@@ -224,23 +224,23 @@ def split_edge(tri, tw, mk, vedge, e, v, n_triangles, stack):
     stack[0] = e2
     stack[1] = g0 + 1
     if f < 0:
-        _link(tw, mk, e, -1, m)
-        _link(tw, mk, g0, -1, m)
+        _link(twin, marker, e, -1, m)
+        _link(twin, marker, g0, -1, m)
         return n_triangles + 1, 2
     f1 = next_edge(f)
     f2 = prev_edge(f)
     d = tri[f2]
     h0 = g0 + 3
-    tf1 = tw[f1]
-    mf1 = mk[f1]
+    tf1 = twin[f1]
+    mf1 = marker[f1]
     tri[f1] = v
     tri[h0] = v
     tri[h0 + 1] = a
     tri[h0 + 2] = d
-    _link(tw, mk, h0 + 1, tf1, mf1)
-    _link(tw, mk, f1, h0 + 2, 0)
-    _link(tw, mk, e, h0, m)
-    _link(tw, mk, g0, f, m)
+    _link(twin, marker, h0 + 1, tf1, mf1)
+    _link(twin, marker, f1, h0 + 2, 0)
+    _link(twin, marker, e, h0, m)
+    _link(twin, marker, g0, f, m)
     vedge[a] = e
     vedge[d] = f2
     stack[2] = f2
@@ -249,7 +249,7 @@ def split_edge(tri, tw, mk, vedge, e, v, n_triangles, stack):
 
 
 @njit(cache=True)
-def locate(points, tri, tw, px, py, t, seed):
+def locate(points, tri, twin, px, py, t, seed):
     """Walk from triangle ``t`` to the one containing (px, py).
 
     A visibility walk with a pseudo-random choice of the first edge tested, which ends on
@@ -274,7 +274,7 @@ def locate(points, tri, tw, px, py, t, seed):
             b = tri[next_edge(e)]
             o = orient2d(points[a, 0], points[a, 1], points[b, 0], points[b, 1], px, py)
             if o < 0.0:
-                t = tw[e] // 3 if tw[e] >= 0 else -1
+                t = twin[e] // 3 if twin[e] >= 0 else -1
                 moved = True
                 break
             if o == 0.0:
@@ -294,7 +294,7 @@ def locate(points, tri, tw, px, py, t, seed):
 
 
 @njit(cache=True)
-def find_edge(tri, tw, vedge, u, w):
+def find_edge(tri, twin, vedge, u, w):
     """The half-edge u->w, or -1. Rotates around u both ways, so it works on the boundary."""
     e0 = vedge[u]
     if e0 < 0:
@@ -303,7 +303,7 @@ def find_edge(tri, tw, vedge, u, w):
     while True:
         if tri[next_edge(e)] == w:
             return e
-        g = tw[prev_edge(e)]
+        g = twin[prev_edge(e)]
         if g < 0:
             break
         e = g
@@ -311,7 +311,7 @@ def find_edge(tri, tw, vedge, u, w):
             return -1
     e = e0
     while True:
-        g = tw[e]
+        g = twin[e]
         if g < 0:
             return -1
         e = next_edge(g)

@@ -19,9 +19,9 @@ One step of the loop:
 
 The target stays current until it is destroyed ("while t remains without being modified").
 
-All state lives in arrays (see ``ST_*``), so a run can stop after any number of steps and go on
-later, bit for bit as if it had never stopped: the batch path calls :func:`advance` with a large
-budget, the stepping interface with a budget of one.
+All state lives in arrays (named in :mod:`meshcore.refinement.state`), so a run can stop
+after any number of steps and go on later, bit for bit as if it had never stopped: the batch
+path calls :func:`advance` with a large budget, the stepping interface with a budget of one.
 
 Conventions for ties: the longest edge of a triangle is found with squared lengths in floating
 point; an edge by which the path entered a triangle wins ties (so the path ends there: the
@@ -38,111 +38,27 @@ import numpy as np
 from .jit import interpreted, njit
 from .kernels import find_edge, grown_to, insert_in_triangle, legalize, split_edge
 from .predicates import incircle, orient2d
+from .refinement.state import (
+    EVENT_FIELD_COUNT,
+    QUEUE_WIDTH,
+    Apex,
+    Case,
+    EventField,
+    Field,
+    FloatField,
+    Param,
+    Phase,
+    Status,
+    Where,
+)
 from .topology import next_edge, prev_edge
 
-# Indices into the int64 state vector.
-ST_HEAD = 0        # work queue: first live entry
-ST_TAIL = 1        # work queue: one past the last entry
-ST_CUR = 2         # current target triangle, or -1
-ST_CA = 3          # its three vertices, to tell whether it still exists
-ST_CB = 4
-ST_CC = 5
-ST_CASE = 6        # why the current target needs work (CASE_*)
-ST_NV = 7          # number of vertices
-ST_NT = 8          # number of triangles
-ST_STEPS = 9       # insertions so far
-ST_MAX_POINTS = 10
-ST_PHASE = 12      # 0 while only the Lepp stage has run; 1 once the obtuse postprocess began
-ST_OHEAD = 13      # obtuse work queue: first live entry
-ST_OTAIL = 14      # obtuse work queue: one past the last entry
-ST_OCUR = 15       # current obtuse target, or -1; its vertices in ST_OCA..ST_OCC
-ST_OCA = 28
-ST_OCB = 29
-ST_OCC = 30
-ST_COUNT0 = 16     # insertions per case: ST_COUNT0 + case
-ST_PEND_B = 40     # an isosceles construction under way at vertex B (-1: none): its points
-ST_PEND_R = 41     # N go on B's constrained edges at distance r (float64 bits) from B
-ST_PEND_CASE = 42  # the case of those points (CASE_ISOSCELES_N or CASE_CONVERGENT_N)
-ST_PEND_A = 43     # for CASE_ISOSCELES_N: the far end of the one edge that gets N
-ST_REFUSED = 44    # targets left as they are: their point would come too near a vertex
-ST_REFUSED_X = 45  # the first such point (float64 bits)
-ST_REFUSED_Y = 46
-ST_REFUSED_V = 47  # and the vertex it would come too near
-ST_LEN = 48
-
-# Columns of a work-queue row: triangle, its three vertices (to tell it still exists), case.
-QUEUE_WIDTH = 5
-
-# Why a target needs work / what kind of point went in.
-CASE_NONE = 0
-CASE_BAD_ANGLE = 1
-CASE_TOO_LARGE = 2
-CASE_ONE_EDGE = 3       # obtuse opposite the only constrained edge (Theorem 6)
-CASE_TWO_EDGE = 4       # two constrained edges, the smallest and the longest: split the longest
-CASE_ISOSCELES = 5      # two constrained edges, interior smallest edge: M (Figure 14)
-CASE_ISOSCELES_N = 6    # ... and then N, at |BN| = |BM|
-CASE_THREE_EDGE = 7     # all three edges constrained: an isosceles construction's M
-CASE_INTERFACE = 8      # obtuse opposite an interface edge: one midpoint fixes both sides
-CASE_CONVERGENT = 9     # like CASE_ISOSCELES at a vertex where 3+ constrained edges meet
-CASE_CONVERGENT_N = 10  # ... and its points N_j, one on each edge (Figure 18)
-CASE_NAMES = ("none", "bad-angle", "too-large", "1-edge", "2-edge", "2-edge-isosceles",
-              "2-edge-isosceles-N", "3-edge", "interface", "convergent", "convergent-N")
-PHASE_NAMES = ("lepp", "obtuse")
-
-# Where the point goes (event field EV_WHERE).
-WHERE_TERMINAL = 0     # midpoint of the terminal edge
-WHERE_BOUNDARY = 1     # midpoint of a constrained edge of t* (Figure 9's boundary rule)
-WHERE_SHELL = 2        # a constrained edge at a small input angle, split on a concentric shell
-WHERE_CENTROID = 3     # the centroid of the terminal quadrilateral (Lepp-centroid)
-WHERE_NAMES = ("terminal-edge", "boundary-edge", "concentric-shell", "centroid")
-
-# Kinds of vertex in the apex array: where constrained edges meet at a small angle.
-APEX_NONE = 0
-APEX_SHELL = 1      # an input angle below 60 degrees: its segments split on concentric shells
-APEX_NARROW = 2     # below the threshold too: triangles spanning it are left alone
-
-# Status returned by advance().
-DONE = 0
-BUDGET_SPENT = 1
-NEED_ROOM = 2
-POINT_LIMIT = 3
-PEEKED = 4
-PHASE_CHANGE = 5    # the Lepp stage is done; the obtuse postprocess starts with the next call
-
-# Event record of the latest (or, after a peek, the next) step: int64 fields.
-EV_CASE = 0
-EV_TARGET = 1
-EV_TERMINAL = 2     # terminal half-edge (in t*)
-EV_SPLIT = 3        # the half-edge split by the insertion
-EV_WHERE = 4
-EV_PATH_LEN = 5
-EV_FLIPS = 6
-EV_VERTEX = 7       # the inserted vertex
-EV_NEW_T0 = 8       # first new triangle slot; new triangles are EV_NEW_T0 .. EV_NEW_T0 + k - 1
-EV_NEW_COUNT = 9
-EV_SPLIT_T0 = 10    # the triangles on either side of the split edge (-1: none)
-EV_SPLIT_T1 = 11
-EV_TARGET_V = 12    # 12..14: the target's vertices, before the step
-EV_TERMINAL_V = 15  # 15, 16: the terminal edge's vertices
-EV_SPLIT_V = 17     # 17, 18: the split edge's vertices
-EV_PHASE = 19
-EV_LEN = 20
-
 # The record of a step or a peek (int64, see write_record): the step count after it,
-# the event (EV_*), the point (float64 bits), the Lepp path and the flips.
+# the event (EventField), the point (float64 bits), the Lepp path and the flips.
 REC_STEPS = 0      # insertions so far
-REC_EV = 1         # EV_LEN fields
-REC_POINT = REC_EV + EV_LEN   # x, y
-REC_PATH = REC_POINT + 2      # the path (EV_PATH_LEN triangles), then 2 triangles per flip
-
-# Float parameters.
-PAR_COS2 = 0        # cos^2 of the angle threshold
-PAR_MAX_AREA = 1    # global area limit (inf: none)
-PAR_CENTROID = 2    # > 0: insert the terminal quadrilateral's centroid (Lepp-centroid)
-PAR_NONOBTUSE = 3   # > 0: after the Lepp stage, remove obtuse angles opposite constrained edges
-PAR_MIN_EDGE2 = 4   # squared shortest edge an insertion may make (the snapping distance)
-PAR_WEDGE_COS2 = 5  # cos^2 of WEDGE_DEGREES (or of the threshold, if smaller): see in_narrow_wedge
-PAR_LEN = 6
+REC_EV = 1         # EVENT_FIELD_COUNT fields
+REC_POINT = REC_EV + EVENT_FIELD_COUNT   # x, y
+REC_PATH = REC_POINT + 2      # the path (EventField.PATH_LEN triangles), then 2 triangles per flip
 
 # Inside an input angle narrower than this, a triangle whose shortest edge is constrained is
 # left alone, and the postprocess splits no constrained edge (see in_narrow_wedge): in a
@@ -223,7 +139,7 @@ def wedge_owner(seg_apex, v):
 def in_narrow_wedge(points, tri, seg_apex, t, cos2):
     """Whether all three corners of triangle ``t`` belong to one narrow apex A (none of them
     A itself) and lie within an angle below the one whose cos^2 is ``cos2`` as seen from A
-    (PAR_WEDGE_COS2: WEDGE_DEGREES): the triangle is inside a very narrow input angle,
+    (Param.WEDGE_COS2: WEDGE_DEGREES): the triangle is inside a very narrow input angle,
     where insertions only move the problem along the wedge, one width of it at a time."""
     e0 = 3 * t
     owner = wedge_owner(seg_apex, tri[e0])
@@ -245,14 +161,14 @@ def in_narrow_wedge(points, tri, seg_apex, t, cos2):
 
 
 @njit(cache=True)
-def _spans_narrow_angle(points, tri, mk, shortest, seg_apex, wedge_cos2):
+def _spans_narrow_angle(points, tri, marker, shortest, seg_apex, wedge_cos2):
     """Whether the shortest edge (half-edge ``shortest``) of a triangle spans a narrow input
     angle (below the threshold): Shewchuk's rule for triangles that no refinement can fix,
     since splitting them only moves the problem toward the apex. A free shortest edge spans
     it when it joins two vertices on segments of one narrow apex; a constrained one (the
     edge closing the wedge, or a piece of one of its segments) when the whole triangle is
     inside a wedge below WEDGE_DEGREES (see :func:`in_narrow_wedge`)."""
-    if mk[shortest] != 0:
+    if marker[shortest] != 0:
         return in_narrow_wedge(points, tri, seg_apex, shortest // 3, wedge_cos2)
     p = tri[shortest]
     q = tri[next_edge(shortest)]
@@ -260,8 +176,8 @@ def _spans_narrow_angle(points, tri, mk, shortest, seg_apex, wedge_cos2):
 
 
 @njit(cache=True, inline="always")
-def needs_work(points, tri, mk, region, t, params, component_area, seg_apex):
-    """CASE_BAD_ANGLE, CASE_TOO_LARGE or CASE_NONE for triangle ``t``.
+def needs_work(points, tri, marker, region, t, params, component_area, seg_apex):
+    """Case.BAD_ANGLE, Case.TOO_LARGE or Case.NONE for triangle ``t``.
 
     A triangle with a boundary-constrained angle below the threshold (both of its edges at
     that corner constrained: an input angle no insertion can improve) is never a target for
@@ -271,7 +187,7 @@ def needs_work(points, tri, mk, region, t, params, component_area, seg_apex):
     inside an angle below WEDGE_DEGREES (the edge closing it: refining there made another
     such triangle beside the closing edge at every step).
     """
-    cos2 = params[PAR_COS2]
+    cos2 = params[Param.COS2]
     e0 = 3 * t
     a = tri[e0]
     b = tri[e0 + 1]
@@ -305,14 +221,14 @@ def needs_work(points, tri, mk, region, t, params, component_area, seg_apex):
         elif len2 == shortest_len and angle_below(bx, by, cx, cy, ax, ay, cos2):
             bad = True
         # (int() so that numpy booleans add as numbers under NUMBA_DISABLE_JIT too.)
-        n_constrained = int(mk[e0] != 0) + int(mk[e0 + 1] != 0) + int(mk[e0 + 2] != 0)
+        n_constrained = int(marker[e0] != 0) + int(marker[e0 + 1] != 0) + int(marker[e0 + 2] != 0)
         if bad and n_constrained >= 2:
             # A boundary-constrained angle below the threshold (both of its edges
             # constrained: an input angle no insertion can improve) leaves the triangle
             # alone whatever its other angles.
             for k in range(3):
                 e = e0 + k
-                if mk[e] == 0 or mk[prev_edge(e)] == 0:
+                if marker[e] == 0 or marker[prev_edge(e)] == 0:
                     continue
                 p = tri[e]
                 q = tri[next_edge(e)]
@@ -321,16 +237,16 @@ def needs_work(points, tri, mk, region, t, params, component_area, seg_apex):
                                points[r, 0], points[r, 1], cos2):
                     bad = False
                     break
-        if bad and not _spans_narrow_angle(points, tri, mk, shortest, seg_apex,
-                                              params[PAR_WEDGE_COS2]):
-            return CASE_BAD_ANGLE
-    limit = min(component_area[region[t]], params[PAR_MAX_AREA])
+        if bad and not _spans_narrow_angle(points, tri, marker, shortest, seg_apex,
+                                              params[Param.WEDGE_COS2]):
+            return Case.BAD_ANGLE
+    limit = min(component_area[region[t]], params[Param.MAX_AREA])
     if limit < np.inf:
         area2 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
         # Conservative by a hair: a triangle at the limit to rounding is split too.
         if 0.5 * area2 > limit * (1.0 - 1e-12):
-            return CASE_TOO_LARGE
-    return CASE_NONE
+            return Case.TOO_LARGE
+    return Case.NONE
 
 
 @njit(cache=True, inline="always")
@@ -350,7 +266,7 @@ def _longest(points, tri, t, entry):
 
 
 @njit(cache=True, inline="always")
-def lepp_path(points, tri, tw, mk, t, path):
+def lepp_path(points, tri, twin, marker, t, path):
     """Fill ``path`` with Lepp(t); returns ``(n_path, terminal half-edge in the last triangle,
     path)`` (path may be a new, longer array)."""
     n = 0
@@ -362,9 +278,9 @@ def lepp_path(points, tri, tw, mk, t, path):
         n += 1
         # entry is never the longest here: the previous step saw it was not the neighbour's.
         e = _longest(points, tri, t, entry)
-        if mk[e] != 0 or tw[e] < 0:
+        if marker[e] != 0 or twin[e] < 0:
             return n, e, path
-        f = tw[e]
+        f = twin[e]
         u = f // 3
         # Terminal pair when the shared edge is also the longest of the neighbour.
         if _longest(points, tri, u, f) == f:
@@ -385,7 +301,7 @@ def _encroaches(points, tri, e, px, py):
 
 
 @njit(cache=True, inline="always")
-def encroached_edge(points, tri, tw, mk, terminal, px, py):
+def encroached_edge(points, tri, twin, marker, terminal, px, py):
     """Figure 9's boundary rule: a boundary or interface edge of the terminal triangles, not
     their smallest edge, that would see (px, py) inside its diametral circle (the longest
     such), or -1.
@@ -398,17 +314,17 @@ def encroached_edge(points, tri, tw, mk, terminal, px, py):
     best = -1
     best_len = 0.0
     for side in range(2):
-        h = terminal if side == 0 else tw[terminal]
+        h = terminal if side == 0 else twin[terminal]
         if h < 0:
             continue
         t = h // 3
         e0 = 3 * t
-        if mk[e0] == 0 and mk[e0 + 1] == 0 and mk[e0 + 2] == 0:
+        if marker[e0] == 0 and marker[e0 + 1] == 0 and marker[e0 + 2] == 0:
             continue
         smallest = _shortest_edge(points, tri, t)
         for k in range(3):
             e = e0 + k
-            if e == h or e == smallest or mk[e] == 0:
+            if e == h or e == smallest or marker[e] == 0:
                 continue
             length = _sqlen(points, tri, e)
             if length > best_len and _encroaches(points, tri, e, px, py):
@@ -418,13 +334,13 @@ def encroached_edge(points, tri, tw, mk, terminal, px, py):
 
 
 @njit(cache=True, inline="always")
-def split_point(points, tri, tw, mk, apex, e):
-    """Where to split edge ``e``. Returns ``(x, y, where)``; ``where`` is WHERE_TERMINAL for
+def split_point(points, tri, twin, marker, apex, e):
+    """Where to split edge ``e``. Returns ``(x, y, where)``; ``where`` is Where.TERMINAL for
     the plain midpoint.
 
     - A constrained edge with one end at the apex of a small input angle is split where a
       power of two (times the unit) from the apex comes nearest the midpoint
-      (WHERE_SHELL). Points on such concentric shells keep the triangles at a small input
+      (Where.SHELL). Points on such concentric shells keep the triangles at a small input
       angle isosceles, so refinement does not cascade into it.
     """
     a = tri[e]
@@ -435,17 +351,17 @@ def split_point(points, tri, tw, mk, apex, e):
     by = points[b, 1]
     mx = 0.5 * (ax + bx)
     my = 0.5 * (ay + by)
-    if mk[e] == 0 or (apex[a] > 0) == (apex[b] > 0):
-        return mx, my, WHERE_TERMINAL
+    if marker[e] == 0 or (apex[a] > 0) == (apex[b] > 0):
+        return mx, my, Where.TERMINAL
     if apex[b] > 0:
         a, b = b, a
         ax, ay, bx, by = bx, by, ax, ay
     length = np.sqrt((bx - ax) ** 2 + (by - ay) ** 2)
     shell = 2.0 ** np.round(np.log2(0.5 * length))
     if not (0.25 * length < shell < 0.75 * length):
-        return mx, my, WHERE_TERMINAL
+        return mx, my, Where.TERMINAL
     s = shell / length
-    return ax + s * (bx - ax), ay + s * (by - ay), WHERE_SHELL
+    return ax + s * (bx - ax), ay + s * (by - ay), Where.SHELL
 
 
 @njit(cache=True, inline="always")
@@ -465,7 +381,7 @@ def _edge_dist2(points, tri, h, px, py):
 
 
 @njit(cache=True)
-def _near_beyond(points, tri, tw, mk, t0, t1, px, py, min2):
+def _near_beyond(points, tri, twin, marker, t0, t1, px, py, min2):
     """A vertex nearer (px, py) than sqrt(min2) beyond the triangles t0 and t1 (-1: none)
     that the point could be joined to: the segment to it crosses only free edges within that
     distance of the point, so a search across such edges finds it. Rarely called: only when
@@ -486,8 +402,8 @@ def _near_beyond(points, tri, tw, mk, t0, t1, px, py, min2):
         t = stack[sp]
         for k in range(3):
             h = 3 * t + k
-            f = tw[h]
-            if f < 0 or mk[h] != 0 or _edge_dist2(points, tri, h, px, py) >= min2:
+            f = twin[h]
+            if f < 0 or marker[h] != 0 or _edge_dist2(points, tri, h, px, py) >= min2:
                 continue
             u = f // 3
             known = False
@@ -569,7 +485,7 @@ def _folds(points, a, b, c, d, px, py, centroid):
 
 
 @njit(cache=True, inline="always")
-def _unsafe_point(points, tri, tw, mk, e, px, py, min2, centroid):
+def _unsafe_point(points, tri, twin, marker, e, px, py, min2, centroid):
     """Whether inserting (px, py) into the triangles at half-edge ``e`` (on the edge, or, for
     a ``centroid``, inside the triangle on its side of it) would make an edge shorter than
     sqrt(min2), or a triangle that rounding folds (a point computed in floating point lies
@@ -579,7 +495,7 @@ def _unsafe_point(points, tri, tw, mk, e, px, py, min2, centroid):
     a = tri[e]
     b = tri[next_edge(e)]
     c = tri[prev_edge(e)]
-    f = tw[e]
+    f = twin[e]
     d = tri[prev_edge(f)] if f >= 0 else -1
     if _thin(points, a, b, c) or (d >= 0 and _thin(points, b, a, d)):
         v = _folds(points, a, b, c, d, px, py, centroid)
@@ -600,7 +516,7 @@ def _unsafe_point(points, tri, tw, mk, e, px, py, min2, centroid):
             continue
         for k in range(3):
             h = 3 * t + k
-            if h == e or h == f or tw[h] < 0 or mk[h] != 0:
+            if h == e or h == f or twin[h] < 0 or marker[h] != 0:
                 continue
             x0 = points[tri[h], 0]
             x1 = points[tri[next_edge(h)], 0]
@@ -611,7 +527,7 @@ def _unsafe_point(points, tri, tw, mk, e, px, py, min2, centroid):
                     or py > max(y0, y1) + r):
                 continue
             if _edge_dist2(points, tri, h, px, py) < min2:
-                return _near_beyond(points, tri, tw, mk, t0, t1, px, py, min2)
+                return _near_beyond(points, tri, twin, marker, t0, t1, px, py, min2)
     return -1
 
 
@@ -626,87 +542,90 @@ def _same_triangle(tri, t, a, b, c):
 
 
 @njit(cache=True, inline="always")
-def _push(queue, st, t, tri, case):
+def _push(queue, state, t, tri, case):
     """Append triangle ``t``, its vertices and why it needs work to the Lepp queue; returns
     the queue. While the triangle keeps those vertices, the case stays true: it depends only
     on the triangle's corners, the markers of its edges and its region, none of which change
     without the triangle being replaced."""
-    return _push_to(queue, st, t, tri, ST_HEAD, ST_TAIL, case)
+    return _push_to(queue, state, t, tri, Field.HEAD, Field.TAIL, case)
 
 
 @njit(cache=True, inline="always")
-def _push_to(queue, st, t, tri, head_slot, tail_slot, case):
+def _push_to(queue, state, t, tri, head_slot, tail_slot, case):
     """Append triangle ``t`` (row: t, its three vertices, ``case``) to the queue whose ends
-    are ``st[head_slot]``, ``st[tail_slot]``; returns the queue, grown when full."""
-    if st[tail_slot] == queue.shape[0]:
-        queue = _grown_queue(queue, st, head_slot, tail_slot)
-    _append(queue, st, t, tri, tail_slot, case)
+    are ``state[head_slot]``, ``state[tail_slot]``; returns the queue, grown when full."""
+    if state[tail_slot] == queue.shape[0]:
+        queue = _grown_queue(queue, state, head_slot, tail_slot)
+    _append(queue, state, t, tri, tail_slot, case)
     return queue
 
 
 @njit(cache=True)
-def _grown_queue(queue, st, head_slot, tail_slot):
+def _grown_queue(queue, state, head_slot, tail_slot):
     """A longer copy of the queue's live part (the consumed head is dropped)."""
-    head = st[head_slot]
-    tail = st[tail_slot]
+    head = state[head_slot]
+    tail = state[tail_slot]
     live = tail - head
     longer = np.empty((max(2 * live, 64) + 64, QUEUE_WIDTH), np.int32)
     longer[:live] = queue[head:tail]
-    st[head_slot] = 0
-    st[tail_slot] = live
+    state[head_slot] = 0
+    state[tail_slot] = live
     return longer
 
 
 @njit(cache=True, inline="always")
-def _append(queue, st, t, tri, tail_slot, case):
+def _append(queue, state, t, tri, tail_slot, case):
     """Append a row to a queue known to have room."""
-    tail = st[tail_slot]
+    tail = state[tail_slot]
     queue[tail, 0] = t
     queue[tail, 1] = tri[3 * t]
     queue[tail, 2] = tri[3 * t + 1]
     queue[tail, 3] = tri[3 * t + 2]
     queue[tail, 4] = case
-    st[tail_slot] = tail + 1
+    state[tail_slot] = tail + 1
 
 
 @njit(cache=True, inline="always")
-def _room(points, tri, st):
+def _room(points, tri, state):
     """Whether one more insertion fits: a vertex and two triangles."""
-    return st[ST_NV] + 1 <= points.shape[0] and st[ST_NT] + 2 <= tri.shape[0] // 3
+    return (state[Field.N_VERTICES] + 1 <= points.shape[0]
+            and state[Field.N_TRIANGLES] + 2 <= tri.shape[0] // 3)
 
 
 @njit(cache=True)
-def seed_queue(points, tri, mk, region, st, queue, params, component_area, seg_apex):
+def seed_queue(points, tri, marker, region, state, queue, params, component_area, seg_apex):
     """Queue every triangle that needs work, in index order. Returns the queue."""
-    st[ST_HEAD] = 0
-    st[ST_TAIL] = 0
-    for t in range(st[ST_NT]):
-        case = needs_work(points, tri, mk, region, t, params, component_area, seg_apex)
-        if case != CASE_NONE:
-            queue = _push(queue, st, t, tri, case)
+    state[Field.HEAD] = 0
+    state[Field.TAIL] = 0
+    for t in range(state[Field.N_TRIANGLES]):
+        case = needs_work(points, tri, marker, region, t, params, component_area, seg_apex)
+        if case != Case.NONE:
+            queue = _push(queue, state, t, tri, case)
     return queue
 
 
 @njit(cache=True, inline="always")
-def _select(tri, st, queue):
-    """Make ST_CUR the next target that needs work (every queued triangle does while it
+def _select(tri, state, queue):
+    """Make Field.CURRENT the next target that needs work (every queued triangle does while it
     exists, see _push); returns False when there is none."""
-    cur = st[ST_CUR]
-    if cur >= 0 and _same_triangle(tri, cur, st[ST_CA], st[ST_CB], st[ST_CC]):
+    cur = state[Field.CURRENT]
+    if cur >= 0 and _same_triangle(tri, cur, state[Field.CURRENT_A], state[Field.CURRENT_B],
+                                   state[Field.CURRENT_C]):
         # Unchanged, so it still needs work, for the same reason (see _push).
         return True
-    st[ST_CUR] = -1
-    while st[ST_HEAD] < st[ST_TAIL]:
-        h = st[ST_HEAD]
-        st[ST_HEAD] = h + 1
+    state[Field.CURRENT] = -1
+    while state[Field.HEAD] < state[Field.TAIL]:
+        h = state[Field.HEAD]
+        state[Field.HEAD] = h + 1
         t = queue[h, 0]
-        if t >= st[ST_NT] or not _same_triangle(tri, t, queue[h, 1], queue[h, 2], queue[h, 3]):
+        if t >= state[Field.N_TRIANGLES] or not _same_triangle(tri, t, queue[h, 1], queue[h, 2],
+                                                               queue[h, 3]):
             continue
-        st[ST_CUR] = t
-        st[ST_CA] = tri[3 * t]
-        st[ST_CB] = tri[3 * t + 1]
-        st[ST_CC] = tri[3 * t + 2]
-        st[ST_CASE] = queue[h, 4]
+        state[Field.CURRENT] = t
+        state[Field.CURRENT_A] = tri[3 * t]
+        state[Field.CURRENT_B] = tri[3 * t + 1]
+        state[Field.CURRENT_C] = tri[3 * t + 2]
+        state[Field.CURRENT_CASE] = queue[h, 4]
         return True
     return False
 
@@ -737,69 +656,72 @@ def obtuse_opposite(points, a, b, c):
 
 
 @njit(cache=True, inline="always")
-def obtuse_edge(points, tri, mk, t):
+def obtuse_edge(points, tri, marker, t):
     """The constrained half-edge of ``t`` opposite an obtuse angle, or -1. (A triangle has at
     most one obtuse angle, opposite its longest edge.)"""
     for k in range(3):
         e = 3 * t + k
-        if mk[e] != 0 and obtuse_opposite(points, tri[e], tri[next_edge(e)],
+        if marker[e] != 0 and obtuse_opposite(points, tri[e], tri[next_edge(e)],
                                           tri[prev_edge(e)]):
             return e
     return -1
 
 
 @njit(cache=True, inline="always")
-def obtuse_target(points, tri, mk, seg_apex, wedge_cos2, t):
+def obtuse_target(points, tri, marker, seg_apex, wedge_cos2, t):
     """The constrained half-edge of ``t`` the postprocess splits (see :func:`obtuse_edge`),
     or -1, also for a triangle inside an input angle below WEDGE_DEGREES
     (:func:`in_narrow_wedge`): splitting the wedge's segments there makes new obtuse
     triangles between them all the way along (about one vertex per width of the wedge),
     so such a triangle is left as it is."""
-    e = obtuse_edge(points, tri, mk, t)
+    e = obtuse_edge(points, tri, marker, t)
     if e >= 0 and in_narrow_wedge(points, tri, seg_apex, t, wedge_cos2):
         return -1
     return e
 
 
 @njit(cache=True)
-def seed_obtuse_queue(points, tri, mk, st, queue2, seg_apex, wedge_cos2):
+def seed_obtuse_queue(points, tri, marker, state, obtuse_queue, seg_apex, wedge_cos2):
     """Queue every boundary- or interface-obtuse triangle the postprocess is to fix, in index
     order."""
-    st[ST_OHEAD] = 0
-    st[ST_OTAIL] = 0
-    for t in range(st[ST_NT]):
-        if obtuse_target(points, tri, mk, seg_apex, wedge_cos2, t) >= 0:
-            queue2 = _push_to(queue2, st, t, tri, ST_OHEAD, ST_OTAIL, CASE_NONE)
-    return queue2
+    state[Field.OBTUSE_HEAD] = 0
+    state[Field.OBTUSE_TAIL] = 0
+    for t in range(state[Field.N_TRIANGLES]):
+        if obtuse_target(points, tri, marker, seg_apex, wedge_cos2, t) >= 0:
+            obtuse_queue = _push_to(obtuse_queue, state, t, tri, Field.OBTUSE_HEAD,
+                                    Field.OBTUSE_TAIL, Case.NONE)
+    return obtuse_queue
 
 
 @njit(cache=True)
-def _select_obtuse(points, tri, mk, st, queue2, seg_apex, wedge_cos2):
-    """Make ST_OCUR the next triangle that still exists and is still obtuse opposite a
+def _select_obtuse(points, tri, marker, state, obtuse_queue, seg_apex, wedge_cos2):
+    """Make Field.OBTUSE_CURRENT the next triangle that still exists and is still obtuse opposite a
     constrained edge; returns it, or -1."""
-    cur = st[ST_OCUR]
-    if cur >= 0 and _same_triangle(tri, cur, st[ST_OCA], st[ST_OCB], st[ST_OCC]):
-        if obtuse_target(points, tri, mk, seg_apex, wedge_cos2, cur) >= 0:
+    cur = state[Field.OBTUSE_CURRENT]
+    if cur >= 0 and _same_triangle(tri, cur, state[Field.OBTUSE_A], state[Field.OBTUSE_B],
+                                   state[Field.OBTUSE_C]):
+        if obtuse_target(points, tri, marker, seg_apex, wedge_cos2, cur) >= 0:
             return cur
-    st[ST_OCUR] = -1
-    while st[ST_OHEAD] < st[ST_OTAIL]:
-        h = st[ST_OHEAD]
-        st[ST_OHEAD] = h + 1
-        t = queue2[h, 0]
-        if t >= st[ST_NT] or not _same_triangle(tri, t, queue2[h, 1], queue2[h, 2],
-                                                 queue2[h, 3]):
+    state[Field.OBTUSE_CURRENT] = -1
+    while state[Field.OBTUSE_HEAD] < state[Field.OBTUSE_TAIL]:
+        h = state[Field.OBTUSE_HEAD]
+        state[Field.OBTUSE_HEAD] = h + 1
+        t = obtuse_queue[h, 0]
+        if t >= state[Field.N_TRIANGLES] or not _same_triangle(tri, t, obtuse_queue[h, 1],
+                                                               obtuse_queue[h, 2],
+                                                               obtuse_queue[h, 3]):
             continue
-        if obtuse_target(points, tri, mk, seg_apex, wedge_cos2, t) >= 0:
-            st[ST_OCUR] = t
-            st[ST_OCA] = tri[3 * t]
-            st[ST_OCB] = tri[3 * t + 1]
-            st[ST_OCC] = tri[3 * t + 2]
+        if obtuse_target(points, tri, marker, seg_apex, wedge_cos2, t) >= 0:
+            state[Field.OBTUSE_CURRENT] = t
+            state[Field.OBTUSE_A] = tri[3 * t]
+            state[Field.OBTUSE_B] = tri[3 * t + 1]
+            state[Field.OBTUSE_C] = tri[3 * t + 2]
             return t
     return -1
 
 
 @njit(cache=True)
-def plan_obtuse(points, tri, tw, mk, vedge, apex, t):
+def plan_obtuse(points, tri, twin, marker, vedge, apex, t):
     """Section 5's case for an obtuse triangle ``t``: ``(case, half-edge to split, x, y,
     B, A, r)``; for an isosceles construction the points still to come go at distance r
     from B: on edge BA (A >= 0), or on every constrained edge at B (A = -1, a fan). B = -1
@@ -816,18 +738,18 @@ def plan_obtuse(points, tri, tw, mk, vedge, apex, t):
             /     M /
            B-------
     """
-    e_long = obtuse_edge(points, tri, mk, t)
+    e_long = obtuse_edge(points, tri, marker, t)
     n_constrained = 0
     e_other = -1
     for k in range(3):
         e = 3 * t + k
-        if mk[e] != 0:
+        if marker[e] != 0:
             n_constrained += 1
             if e != e_long:
                 e_other = e
     if n_constrained == 1:
-        case = CASE_INTERFACE if tw[e_long] >= 0 else CASE_ONE_EDGE
-        px, py, _ = split_point(points, tri, tw, mk, apex, e_long)
+        case = Case.INTERFACE if twin[e_long] >= 0 else Case.ONE_EDGE
+        px, py, _ = split_point(points, tri, twin, marker, apex, e_long)
         return case, e_long, px, py, -1, -1, 0.0
     if n_constrained == 3:
         # All three edges constrained: an isosceles construction at the end of the longest
@@ -839,13 +761,13 @@ def plan_obtuse(points, tri, tw, mk, vedge, apex, t):
             b, a, e_m = p, q, prev_edge(e_long)
         else:
             b, a, e_m = q, p, next_edge(e_long)
-        px, py, _ = split_point(points, tri, tw, mk, apex, e_m)
+        px, py, _ = split_point(points, tri, twin, marker, apex, e_m)
         r = np.sqrt((px - points[b, 0]) ** 2 + (py - points[b, 1]) ** 2)
-        return CASE_THREE_EDGE, e_m, px, py, b, a, r
+        return Case.THREE_EDGE, e_m, px, py, b, a, r
     smallest = _shortest_edge(points, tri, t)
     if smallest == e_other:
-        px, py, _ = split_point(points, tri, tw, mk, apex, e_long)
-        return CASE_TWO_EDGE, e_long, px, py, -1, -1, 0.0
+        px, py, _ = split_point(points, tri, twin, marker, apex, e_long)
+        return Case.TWO_EDGE, e_long, px, py, -1, -1, 0.0
     # The isosceles construction: B is the vertex the two constrained edges share, M halves
     # BC and N on BA has |BN| = |BM| (Figure 15). Where interfaces converge on B, so that
     # several of B's triangles have both their edges at B constrained, M halves the
@@ -858,27 +780,27 @@ def plan_obtuse(points, tri, tw, mk, vedge, apex, t):
         b = tri[next_edge(e_long)]
         a = tri[e_long]
     e_m = e_other
-    case = CASE_ISOSCELES
-    shortest_at_b, n_two_edge = _fan_census(points, tri, tw, mk, vedge, b)
+    case = Case.ISOSCELES
+    shortest_at_b, n_two_edge = _fan_census(points, tri, twin, marker, vedge, b)
     if n_two_edge >= 2 and shortest_at_b >= 0:
         e_m = shortest_at_b
-        case = CASE_CONVERGENT
+        case = Case.CONVERGENT
         a = -1
-    px, py, _ = split_point(points, tri, tw, mk, apex, e_m)
+    px, py, _ = split_point(points, tri, twin, marker, apex, e_m)
     r = np.sqrt((px - points[b, 0]) ** 2 + (py - points[b, 1]) ** 2)
     return case, e_m, px, py, b, a, r
 
 
 @njit(cache=True, inline="always")
-def _fan_start(tw, vedge, b):
+def _fan_start(twin, vedge, b):
     """Where rotations around vertex ``b`` start: its boundary half-edge when it has one
     (reached rotating clockwise), any half-edge from it otherwise. From there each triangle
-    at ``b`` is visited counter-clockwise through ``tw[prev_edge(e)]``; on an open fan the
+    at ``b`` is visited counter-clockwise through ``twin[prev_edge(e)]``; on an open fan the
     last triangle's edge into ``b`` is the other boundary edge."""
     e = vedge[b]
     e0 = e
     while True:
-        g = tw[e]
+        g = twin[e]
         if g < 0:
             return e
         e = next_edge(g)
@@ -887,64 +809,64 @@ def _fan_start(tw, vedge, b):
 
 
 @njit(cache=True)
-def legalize_spokes(points, tri, tw, mk, vedge, v, stack, flips, n_logged):
+def legalize_spokes(points, tri, twin, marker, vedge, v, stack, flips, n_logged):
     """Lawson flips from the free edges at vertex ``v``, for a point put on an edge it is
     not exactly on (a midpoint or a crossing computed in floating point): there the edges
     at ``v`` need not be locally Delaunay, as they are for a point exactly on the edge.
     Returns ``(n_flips, stack, flips, n_logged)`` as :func:`legalize` does."""
-    e = _fan_start(tw, vedge, v)
+    e = _fan_start(twin, vedge, v)
     start = e
     sp = 0
     while True:
-        if mk[e] == 0 and tw[e] >= 0:
+        if marker[e] == 0 and twin[e] >= 0:
             stack = grown_to(stack, sp + 1)
             stack[sp] = e
             sp += 1
-        g = tw[prev_edge(e)]
+        g = twin[prev_edge(e)]
         if g < 0 or g == start:
             break
         e = g
-    return legalize(points, tri, tw, mk, vedge, stack, sp, flips, n_logged, True)
+    return legalize(points, tri, twin, marker, vedge, stack, sp, flips, n_logged, True)
 
 
 @njit(cache=True)
-def _fan_census(points, tri, tw, mk, vedge, b):
+def _fan_census(points, tri, twin, marker, vedge, b):
     """At vertex ``b``: its shortest constrained edge (a half-edge, or -1) and the number of
     its triangles whose two edges at ``b`` are both constrained."""
     best = -1
     best_len = np.inf
     n_two_edge = 0
-    e = _fan_start(tw, vedge, b)
+    e = _fan_start(twin, vedge, b)
     start = e
     while True:
-        if mk[e] != 0 and mk[prev_edge(e)] != 0:
+        if marker[e] != 0 and marker[prev_edge(e)] != 0:
             n_two_edge += 1
         for h in (e, prev_edge(e)):
-            if mk[h] != 0 and (h == e or tw[prev_edge(e)] < 0):
+            if marker[h] != 0 and (h == e or twin[prev_edge(e)] < 0):
                 length = _sqlen(points, tri, h)
                 if length < best_len:
                     best = h
                     best_len = length
-        g = tw[prev_edge(e)]
+        g = twin[prev_edge(e)]
         if g < 0 or g == start:
             return best, n_two_edge
         e = g
 
 
 @njit(cache=True)
-def _next_fan_split(points, tri, tw, mk, vedge, b, r):
+def _next_fan_split(points, tri, twin, marker, vedge, b, r):
     """A constrained edge at ``b`` whose first piece is longer than ``r`` (it still needs its
     point N at distance r): ``(half-edge, its far vertex)``, or (-1, -1)."""
-    e = _fan_start(tw, vedge, b)
+    e = _fan_start(twin, vedge, b)
     start = e
     while True:
         for h in (e, prev_edge(e)):
-            if mk[h] == 0 or not (h == e or tw[prev_edge(e)] < 0):
+            if marker[h] == 0 or not (h == e or twin[prev_edge(e)] < 0):
                 continue
             x = tri[next_edge(h)] if h == e else tri[h]
             if _sqlen(points, tri, h) > (r * (1.0 + 1e-9)) ** 2:
                 return h, x
-        g = tw[prev_edge(e)]
+        g = twin[prev_edge(e)]
         if g < 0 or g == start:
             return -1, -1
         e = g
@@ -953,234 +875,243 @@ def _next_fan_split(points, tri, tw, mk, vedge, b, r):
 # nogil: the loop touches no Python object (the exact fallbacks take the GIL for their
 # call), so other threads (the app's GUI) run while it does.
 @njit(cache=True, nogil=True)
-def advance(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue2, params,
-            component_area, apex, seg_apex, budget, peek_only, ev, evf, path, flips, stack):
-    """The loop, :func:`advance_inline`, compiled on its own: the batch runs' entry."""
-    return advance_inline(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue2,
-                          params, component_area, apex, seg_apex, budget, peek_only, ev, evf,
-                          path, flips, stack)
+def advance(points, tri, twin, marker, region, vedge, vmarker, state, state_float, queue,
+            obtuse_queue, params, component_area, apex, seg_apex, budget, peek_only, event,
+            event_point, path, flips, stack):
+    """The loop, :func:`advance_inline`, compiled on its own: the batch runs' entry. Returns
+    the status as a plain int (a Status value)."""
+    status, queue, obtuse_queue, path, flips, stack = advance_inline(
+        points, tri, twin, marker, region, vedge, vmarker, state, state_float, queue,
+        obtuse_queue, params, component_area, apex, seg_apex, budget, peek_only, event,
+        event_point, path, flips, stack)
+    return status.value, queue, obtuse_queue, path, flips, stack
 
 
 # Also inlined into the stepping call (meshcore.packed), where the inner call and its
 # returned tuple cost a tenth of a step.
 @njit(cache=True, inline="always")
-def advance_inline(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue2, params,
-                   component_area, apex, seg_apex, budget, peek_only, ev, evf, path, flips,
-                   stack):
-    """Run up to ``budget`` insertions: the Lepp stage, then (with PAR_NONOBTUSE) the obtuse
+def advance_inline(points, tri, twin, marker, region, vedge, vmarker, state, state_float, queue,
+                   obtuse_queue, params, component_area, apex, seg_apex, budget, peek_only,
+                   event, event_point, path, flips, stack):
+    """Run up to ``budget`` insertions: the Lepp stage, then (with Param.NONOBTUSE) the obtuse
     postprocess, whose insertions may hand new work back to the Lepp stage, which always
-    goes first. Returns ``(status, queue, queue2, path, flips, stack)`` (arrays may have been
-    replaced by longer ones). PHASE_CHANGE marks the end of the first Lepp stage: call again
-    to go on.
+    goes first. Returns ``(status, queue, obtuse_queue, path, flips, stack)``: a Status, and
+    the work arrays (they may have been replaced by longer ones). Status.PHASE_CHANGE marks
+    the end of the first Lepp stage: call again to go on.
 
-    With ``peek_only`` the next step is planned and written to ``ev``/``evf`` (the point)/
-    ``path`` but nothing is inserted (status PEEKED, or DONE when no target is left). After
-    each insertion ``ev``, ``path[:ev[EV_PATH_LEN]]`` and ``flips[:2 * ev[EV_FLIPS]]`` (the
+    ``state`` (int64, Field) and ``state_float`` (float64, FloatField) hold the scalar
+    state, ``params`` (Param) the run's settings; see meshcore.refinement.state.
+
+    With ``peek_only`` the next step is planned and written to ``event`` (EventField),
+    ``event_point`` (the point) and ``path`` but nothing is inserted (Status.PEEKED, or
+    Status.DONE when no target is left). After each insertion ``event``,
+    ``path[:event[EventField.PATH_LEN]]`` and ``flips[:2 * event[EventField.FLIPS]]`` (the
     two triangles of each flip) describe it.
     """
     while True:
-        phase = 0
+        phase = Phase.LEPP
         pending = False
-        case = CASE_NONE
+        case = Case.NONE
         pend_b = -1
         pend_a = -1
         pend_r = 0.0
-        stf = st.view(np.float64)
-        if st[ST_PEND_B] >= 0:
+        if state[Field.PENDING_B] >= 0:
             # The points N of an isosceles construction, one per constrained edge at B.
-            b = st[ST_PEND_B]
-            r = stf[ST_PEND_R]
-            if st[ST_PEND_A] >= 0:
-                x = st[ST_PEND_A]
-                e = find_edge(tri, tw, vedge, b, x)
+            b = state[Field.PENDING_B]
+            r = state_float[FloatField.PENDING_R]
+            if state[Field.PENDING_A] >= 0:
+                x = state[Field.PENDING_A]
+                e = find_edge(tri, twin, vedge, b, x)
                 if e < 0:
-                    e = find_edge(tri, tw, vedge, x, b)
-                if e >= 0 and (mk[e] == 0 or _sqlen(points, tri, e) <= (r * (1 + 1e-9)) ** 2):
+                    e = find_edge(tri, twin, vedge, x, b)
+                if e >= 0 and (marker[e] == 0 or _sqlen(points, tri, e) <= (r * (1 + 1e-9)) ** 2):
                     e = -1
-                st[ST_PEND_A] = -1
+                state[Field.PENDING_A] = -1
                 if e < 0:
-                    st[ST_PEND_B] = -1
+                    state[Field.PENDING_B] = -1
                     continue
                 # One N only: the next call finds nothing left to do.
-                st[ST_PEND_A] = -2
-            elif st[ST_PEND_A] == -2:
-                st[ST_PEND_B] = -1
+                state[Field.PENDING_A] = -2
+            elif state[Field.PENDING_A] == -2:
+                state[Field.PENDING_B] = -1
                 continue
             else:
-                e, x = _next_fan_split(points, tri, tw, mk, vedge, b, r)
+                e, x = _next_fan_split(points, tri, twin, marker, vedge, b, r)
             if e < 0:
-                st[ST_PEND_B] = -1
+                state[Field.PENDING_B] = -1
                 continue
             length = np.sqrt(_sqlen(points, tri, e))
             px = points[b, 0] + r / length * (points[x, 0] - points[b, 0])
             py = points[b, 1] + r / length * (points[x, 1] - points[b, 1])
-            phase = 1
+            phase = Phase.OBTUSE
             pending = True
-            case = st[ST_PEND_CASE]
+            case = state[Field.PENDING_CASE]
             t = e // 3
-            where = WHERE_BOUNDARY
+            where = Where.BOUNDARY
             n_path = 1
             path[0] = t
             terminal = e
-        elif _select(tri, st, queue):
-            case = st[ST_CASE]
-        elif params[PAR_NONOBTUSE] <= 0.0:
-            return DONE, queue, queue2, path, flips, stack
-        elif st[ST_PHASE] == 0:
-            st[ST_PHASE] = 1
-            queue2 = seed_obtuse_queue(points, tri, mk, st, queue2, seg_apex,
-                                        params[PAR_WEDGE_COS2])
-            return PHASE_CHANGE, queue, queue2, path, flips, stack
+        elif _select(tri, state, queue):
+            case = state[Field.CURRENT_CASE]
+        elif params[Param.NONOBTUSE] <= 0.0:
+            return Status.DONE, queue, obtuse_queue, path, flips, stack
+        elif state[Field.PHASE] == Phase.LEPP:
+            state[Field.PHASE] = Phase.OBTUSE
+            obtuse_queue = seed_obtuse_queue(points, tri, marker, state, obtuse_queue, seg_apex,
+                                        params[Param.WEDGE_COS2])
+            return Status.PHASE_CHANGE, queue, obtuse_queue, path, flips, stack
         else:
-            t = _select_obtuse(points, tri, mk, st, queue2, seg_apex,
-                               params[PAR_WEDGE_COS2])
+            t = _select_obtuse(points, tri, marker, state, obtuse_queue, seg_apex,
+                               params[Param.WEDGE_COS2])
             if t < 0:
-                return DONE, queue, queue2, path, flips, stack
-            phase = 1
-            case, e, px, py, pend_b, pend_a, pend_r = plan_obtuse(points, tri, tw, mk, vedge,
+                return Status.DONE, queue, obtuse_queue, path, flips, stack
+            phase = Phase.OBTUSE
+            case, e, px, py, pend_b, pend_a, pend_r = plan_obtuse(points, tri, twin, marker, vedge,
                                                                   apex, t)
-            where = WHERE_TERMINAL if mk[e] == 0 else WHERE_BOUNDARY
+            where = Where.TERMINAL if marker[e] == 0 else Where.BOUNDARY
             n_path = 1
             path[0] = t
             terminal = e
-        if st[ST_NV] >= st[ST_MAX_POINTS]:
-            return POINT_LIMIT, queue, queue2, path, flips, stack
-        if not _room(points, tri, st):
-            return NEED_ROOM, queue, queue2, path, flips, stack
-        if phase == 0:
-            t = st[ST_CUR]
-            n_path, terminal, path = lepp_path(points, tri, tw, mk, t, path)
+        if state[Field.N_VERTICES] >= state[Field.MAX_POINTS]:
+            return Status.POINT_LIMIT, queue, obtuse_queue, path, flips, stack
+        if not _room(points, tri, state):
+            return Status.NEED_ROOM, queue, obtuse_queue, path, flips, stack
+        if phase == Phase.LEPP:
+            t = state[Field.CURRENT]
+            n_path, terminal, path = lepp_path(points, tri, twin, marker, t, path)
             e = terminal
-            if params[PAR_CENTROID] > 0.0 and mk[e] == 0 and tw[e] >= 0:
+            if params[Param.CENTROID] > 0.0 and marker[e] == 0 and twin[e] >= 0:
                 # Lepp-centroid: the centroid of the terminal quadrilateral.
                 a = tri[e]
                 b = tri[next_edge(e)]
                 c = tri[prev_edge(e)]
-                d = tri[prev_edge(tw[e])]
+                d = tri[prev_edge(twin[e])]
                 px = 0.25 * (points[a, 0] + points[b, 0] + points[c, 0] + points[d, 0])
                 py = 0.25 * (points[a, 1] + points[b, 1] + points[c, 1] + points[d, 1])
-                where = WHERE_CENTROID
+                where = Where.CENTROID
             else:
-                px, py, where = split_point(points, tri, tw, mk, apex, e)
-            enc = encroached_edge(points, tri, tw, mk, terminal, px, py)
+                px, py, where = split_point(points, tri, twin, marker, apex, e)
+            enc = encroached_edge(points, tri, twin, marker, terminal, px, py)
             if enc >= 0:
                 e = enc
-                px, py, where = split_point(points, tri, tw, mk, apex, e)
-                if where == WHERE_TERMINAL:
-                    where = WHERE_BOUNDARY
-        near = _unsafe_point(points, tri, tw, mk, e, px, py, params[PAR_MIN_EDGE2],
-                             where == WHERE_CENTROID)
+                px, py, where = split_point(points, tri, twin, marker, apex, e)
+                if where == Where.TERMINAL:
+                    where = Where.BOUNDARY
+        near = _unsafe_point(points, tri, twin, marker, e, px, py, params[Param.MIN_EDGE2],
+                             where == Where.CENTROID)
         if near >= 0:
             # The point would make an edge shorter than the snapping distance (or than
             # rounding can resolve), or a triangle that rounding folds: features that close
             # cannot be refined apart, so the target is left as it is, and counted.
-            if st[ST_REFUSED] == 0:
-                stf[ST_REFUSED_X] = px
-                stf[ST_REFUSED_Y] = py
-                st[ST_REFUSED_V] = near
-            st[ST_REFUSED] += 1
+            if state[Field.REFUSED] == 0:
+                state_float[FloatField.REFUSED_X] = px
+                state_float[FloatField.REFUSED_Y] = py
+                state[Field.REFUSED_VERTEX] = near
+            state[Field.REFUSED] += 1
             if pending:
-                st[ST_PEND_B] = -1
-            elif phase == 0:
-                st[ST_CUR] = -1
+                state[Field.PENDING_B] = -1
+            elif phase == Phase.LEPP:
+                state[Field.CURRENT] = -1
             else:
-                st[ST_OCUR] = -1
+                state[Field.OBTUSE_CURRENT] = -1
             continue
-        ev[EV_PHASE] = phase
-        ev[EV_CASE] = case
-        ev[EV_TARGET] = t
+        event[EventField.PHASE] = phase
+        event[EventField.CASE] = case
+        event[EventField.TARGET] = t
         for k in range(3):
-            ev[EV_TARGET_V + k] = tri[3 * t + k]
-        ev[EV_TERMINAL_V] = tri[terminal]
-        ev[EV_TERMINAL_V + 1] = tri[next_edge(terminal)]
-        ev[EV_SPLIT_V] = tri[e]
-        ev[EV_SPLIT_V + 1] = tri[next_edge(e)]
-        evf[0] = px
-        evf[1] = py
-        ev[EV_TERMINAL] = terminal
-        ev[EV_SPLIT] = e
-        ev[EV_WHERE] = where
-        ev[EV_PATH_LEN] = n_path
-        ev[EV_FLIPS] = 0
-        ev[EV_VERTEX] = st[ST_NV]
-        ev[EV_NEW_T0] = st[ST_NT]
-        ev[EV_NEW_COUNT] = 0
+            event[EventField.TARGET_V + k] = tri[3 * t + k]
+        event[EventField.TERMINAL_V] = tri[terminal]
+        event[EventField.TERMINAL_V + 1] = tri[next_edge(terminal)]
+        event[EventField.SPLIT_V] = tri[e]
+        event[EventField.SPLIT_V + 1] = tri[next_edge(e)]
+        event_point[0] = px
+        event_point[1] = py
+        event[EventField.TERMINAL] = terminal
+        event[EventField.SPLIT] = e
+        event[EventField.WHERE] = where
+        event[EventField.PATH_LEN] = n_path
+        event[EventField.FLIPS] = 0
+        event[EventField.VERTEX] = state[Field.N_VERTICES]
+        event[EventField.NEW_T0] = state[Field.N_TRIANGLES]
+        event[EventField.NEW_COUNT] = 0
         if peek_only:
-            return PEEKED, queue, queue2, path, flips, stack
-        v = st[ST_NV]
+            return Status.PEEKED, queue, obtuse_queue, path, flips, stack
+        v = state[Field.N_VERTICES]
         points[v, 0] = px
         points[v, 1] = py
-        n_t = st[ST_NT]
+        n_t = state[Field.N_TRIANGLES]
         inside = -1
-        if where == WHERE_CENTROID:
+        if where == Where.CENTROID:
             a = tri[e]
             b = tri[next_edge(e)]
             side = orient2d(points[a, 0], points[a, 1], points[b, 0], points[b, 1], px, py)
             if side != 0.0:
-                inside = e // 3 if side > 0.0 else tw[e] // 3
+                inside = e // 3 if side > 0.0 else twin[e] // 3
         if inside >= 0:
             vmarker[v] = 0
             seg_apex[v] = -1
-            ev[EV_SPLIT_T0] = inside
-            ev[EV_SPLIT_T1] = -1
-            n_t_new = insert_in_triangle(tri, tw, mk, vedge, inside, v, n_t, stack)
+            event[EventField.SPLIT_T0] = inside
+            event[EventField.SPLIT_T1] = -1
+            n_t_new = insert_in_triangle(tri, twin, marker, vedge, inside, v, n_t, stack)
             sp = 3
             region[n_t] = region[inside]
             region[n_t + 1] = region[inside]
         else:
             n_t_new, sp = _split_for_lepp(
-                tri, tw, mk, vedge, region, vmarker, seg_apex, e, v, n_t, stack, ev)
-        st[ST_NV] = v + 1
-        st[ST_NT] = n_t_new
-        n_flips, stack, flips, _ = legalize(points, tri, tw, mk, vedge, stack, sp, flips, 0)
-        ev[EV_FLIPS] = n_flips
-        ev[EV_NEW_COUNT] = n_t_new - n_t
-        st[ST_STEPS] += 1
-        st[ST_COUNT0 + case] += 1
-        if case == CASE_ISOSCELES or case == CASE_CONVERGENT or case == CASE_THREE_EDGE:
-            st[ST_PEND_B] = pend_b
-            st[ST_PEND_A] = pend_a
-            stf[ST_PEND_R] = pend_r
-            st[ST_PEND_CASE] = CASE_CONVERGENT_N if case == CASE_CONVERGENT else CASE_ISOSCELES_N
+                tri, twin, marker, vedge, region, vmarker, seg_apex, e, v, n_t, stack, event)
+        state[Field.N_VERTICES] = v + 1
+        state[Field.N_TRIANGLES] = n_t_new
+        n_flips, stack, flips, _ = legalize(points, tri, twin, marker, vedge, stack, sp, flips, 0)
+        event[EventField.FLIPS] = n_flips
+        event[EventField.NEW_COUNT] = n_t_new - n_t
+        state[Field.STEPS] += 1
+        state[Field.COUNTS + case] += 1
+        if case == Case.ISOSCELES or case == Case.CONVERGENT or case == Case.THREE_EDGE:
+            state[Field.PENDING_B] = pend_b
+            state[Field.PENDING_A] = pend_a
+            state_float[FloatField.PENDING_R] = pend_r
+            state[Field.PENDING_CASE] = (Case.CONVERGENT_N if case == Case.CONVERGENT
+                                         else Case.ISOSCELES_N)
         # Queue what the insertion touched. Every flip after an insertion replaces two
         # triangles by two that have the new vertex as a corner, so the triangles the step
         # made or changed are exactly the star of v: each is checked once.
         # A point inside a triangle has a closed star; one on an edge may sit on the boundary.
-        e = vedge[v] if inside >= 0 else _fan_start(tw, vedge, v)
+        e = vedge[v] if inside >= 0 else _fan_start(twin, vedge, v)
         start = e
         while True:
             # Growth is done here, on its rare path, so that the common one passes the
             # queues without reference counting.
-            if st[ST_TAIL] == queue.shape[0]:
-                queue = _grown_queue(queue, st, ST_HEAD, ST_TAIL)
-            if st[ST_OTAIL] == queue2.shape[0]:
-                queue2 = _grown_queue(queue2, st, ST_OHEAD, ST_OTAIL)
-            _check_and_push(points, tri, mk, region, st, queue, queue2, params,
+            if state[Field.TAIL] == queue.shape[0]:
+                queue = _grown_queue(queue, state, Field.HEAD, Field.TAIL)
+            if state[Field.OBTUSE_TAIL] == obtuse_queue.shape[0]:
+                obtuse_queue = _grown_queue(obtuse_queue, state, Field.OBTUSE_HEAD,
+                                            Field.OBTUSE_TAIL)
+            _check_and_push(points, tri, marker, region, state, queue, obtuse_queue, params,
                             component_area, seg_apex, e // 3)
-            g = tw[prev_edge(e)]
+            g = twin[prev_edge(e)]
             if g < 0 or g == start:
                 break
             e = g
         budget -= 1
         if budget <= 0:
-            return BUDGET_SPENT, queue, queue2, path, flips, stack
+            return Status.BUDGET_SPENT, queue, obtuse_queue, path, flips, stack
 
 
 @njit(cache=True, inline="always")
-def write_record(st, ev, evf, path, flips, record):
+def write_record(state, event, event_point, path, flips, record):
     """Write the record of the step (or peek) just made into ``record`` (see ``REC_*``);
     returns False, having written only the step count, when it needs more room than that."""
-    record[REC_STEPS] = st[ST_STEPS]
-    n_path = ev[EV_PATH_LEN]
-    n_flips = 2 * ev[EV_FLIPS]
+    record[REC_STEPS] = state[Field.STEPS]
+    n_path = event[EventField.PATH_LEN]
+    n_flips = 2 * event[EventField.FLIPS]
     if REC_PATH + n_path + n_flips > record.shape[0]:
         return False
     # Element by element: slice assignments would cost more than the step.
-    for k in range(EV_LEN):
-        record[REC_EV + k] = ev[k]
+    for k in range(EVENT_FIELD_COUNT):
+        record[REC_EV + k] = event[k]
     point = record[REC_POINT: REC_PATH].view(np.float64)
-    point[0] = evf[0]
-    point[1] = evf[1]
+    point[0] = event_point[0]
+    point[1] = event_point[1]
     for k in range(n_path):
         record[REC_PATH + k] = path[k]
     for k in range(n_flips):
@@ -1189,11 +1120,11 @@ def write_record(st, ev, evf, path, flips, record):
 
 
 @njit(cache=True, inline="always")
-def _split_for_lepp(tri, tw, mk, vedge, region, vmarker, seg_apex, e, v, n_t, stack, ev):
+def _split_for_lepp(tri, twin, marker, vedge, region, vmarker, seg_apex, e, v, n_t, stack, event):
     """Put the new vertex v on edge e; returns (n_triangles, n_stack)."""
-    vmarker[v] = mk[e]
+    vmarker[v] = marker[e]
     seg_apex[v] = -1
-    if mk[e] != 0:
+    if marker[e] != 0:
         # A point on a segment from a narrow apex belongs to that apex (an apex vertex
         # belongs to itself).
         # A point on the edge closing a narrow wedge (between two far ends of the apex's
@@ -1207,10 +1138,10 @@ def _split_for_lepp(tri, tw, mk, vedge, region, vmarker, seg_apex, e, v, n_t, st
         elif seg_apex[a] <= -2 and seg_apex[a] == seg_apex[b]:
             seg_apex[v] = seg_apex[a]
     split_t0 = e // 3
-    split_t1 = tw[e] // 3 if tw[e] >= 0 else -1
-    ev[EV_SPLIT_T0] = split_t0
-    ev[EV_SPLIT_T1] = split_t1
-    n_t_new, sp = split_edge(tri, tw, mk, vedge, e, v, n_t, stack)
+    split_t1 = twin[e] // 3 if twin[e] >= 0 else -1
+    event[EventField.SPLIT_T0] = split_t0
+    event[EventField.SPLIT_T1] = split_t1
+    n_t_new, sp = split_edge(tri, twin, marker, vedge, e, v, n_t, stack)
     region[n_t] = region[split_t0]
     if split_t1 >= 0:
         region[n_t + 1] = region[split_t1]
@@ -1218,22 +1149,22 @@ def _split_for_lepp(tri, tw, mk, vedge, region, vmarker, seg_apex, e, v, n_t, st
 
 
 @njit(cache=True, inline="always")
-def _check_and_push(points, tri, mk, region, st, queue, queue2, params, component_area,
+def _check_and_push(points, tri, marker, region, state, queue, obtuse_queue, params, component_area,
                     seg_apex, t):
     """Queue triangle ``t`` where it needs work; both queues must have room for one more."""
-    case = needs_work(points, tri, mk, region, t, params, component_area, seg_apex)
-    if case != CASE_NONE:
-        _append(queue, st, t, tri, ST_TAIL, case)
-    if st[ST_PHASE] > 0 and obtuse_target(points, tri, mk, seg_apex,
-                                           params[PAR_WEDGE_COS2], t) >= 0:
-        _append(queue2, st, t, tri, ST_OTAIL, CASE_NONE)
+    case = needs_work(points, tri, marker, region, t, params, component_area, seg_apex)
+    if case != Case.NONE:
+        _append(queue, state, t, tri, Field.TAIL, case)
+    if state[Field.PHASE] == Phase.OBTUSE and obtuse_target(points, tri, marker, seg_apex,
+                                           params[Param.WEDGE_COS2], t) >= 0:
+        _append(obtuse_queue, state, t, tri, Field.OBTUSE_TAIL, Case.NONE)
 
 
 @njit(cache=True)
-def small_angle_apexes(points, tri, tw, mk, n_vertices, vedge, shell_degrees, cos2_narrow):
+def small_angle_apexes(points, tri, twin, marker, n_vertices, vedge, shell_degrees, cos2_narrow):
     """APEX_* kind per vertex: where two consecutive constrained edges bound a wedge of the
-    domain narrower than ``shell_degrees`` (APEX_SHELL), or narrower than the threshold whose
-    cos^2 is ``cos2_narrow`` (APEX_NARROW)."""
+    domain narrower than ``shell_degrees`` (Apex.SHELL), or narrower than the threshold whose
+    cos^2 is ``cos2_narrow`` (Apex.NARROW)."""
     apex = np.zeros(points.shape[0], np.int8)
     shell_limit = np.radians(shell_degrees)
     narrow_limit = np.arccos(np.sqrt(cos2_narrow))
@@ -1244,7 +1175,7 @@ def small_angle_apexes(points, tri, tw, mk, n_vertices, vedge, shell_degrees, co
         # Rotate clockwise to the boundary half-edge, if v is on the boundary.
         e0 = e
         while True:
-            g = tw[e]
+            g = twin[e]
             if g < 0:
                 break
             e = next_edge(g)
@@ -1252,12 +1183,12 @@ def small_angle_apexes(points, tri, tw, mk, n_vertices, vedge, shell_degrees, co
                 break
         # Then to a constrained half-edge, where a wedge begins.
         e0 = e
-        while mk[e] == 0:
-            g = tw[prev_edge(e)]
+        while marker[e] == 0:
+            g = twin[prev_edge(e)]
             if g < 0 or g == e0:
                 break
             e = g
-        if mk[e] == 0:
+        if marker[e] == 0:
             continue
         start = e
         wedge = 0.0
@@ -1269,13 +1200,13 @@ def small_angle_apexes(points, tri, tw, mk, n_vertices, vedge, shell_degrees, co
             wx = points[y, 0] - points[v, 0]
             wy = points[y, 1] - points[v, 1]
             wedge += np.arctan2(ux * wy - uy * wx, ux * wx + uy * wy)
-            if mk[prev_edge(e)] != 0:
+            if marker[prev_edge(e)] != 0:
                 if wedge < narrow_limit:
-                    apex[v] = APEX_NARROW
-                elif wedge < shell_limit and apex[v] == APEX_NONE:
-                    apex[v] = APEX_SHELL
+                    apex[v] = Apex.NARROW
+                elif wedge < shell_limit and apex[v] == Apex.NONE:
+                    apex[v] = Apex.SHELL
                 wedge = 0.0
-            g = tw[prev_edge(e)]
+            g = twin[prev_edge(e)]
             if g < 0 or g == start:
                 break
             e = g

@@ -1,6 +1,6 @@
 """The refinement state packed into one compiled object, so that a step costs one cheap call.
 
-Stepping calls the refinement loop once per insertion. Passed as 21 separate arrays, the
+Stepping calls the refinement loop once per insertion. Passed as 22 separate arrays, the
 state costs numba about 60 ns per array to unbox, several microseconds a call: more than the
 insertion itself. Packed here into a numba structref (one pointer to unbox), and called
 through the compiled entry point for that one signature, a call costs about 0.3 µs. The loop
@@ -23,6 +23,7 @@ from numba import config, njit, types
 from numba.experimental import structref
 
 from . import jit, lepp
+from .refinement.state import Field, Status
 
 # advance_packed calls lepp's kernels from numba code: make them numba's dispatchers (not the
 # ahead-of-time module's, see meshcore.jit) before anything here compiles, so that those it
@@ -48,35 +49,38 @@ _I32 = types.int32[::1]
 _F64 = types.float64[::1]
 _QUEUE = types.int32[:, ::1]
 STATE_TYPE = _RefineStateType([
-    ("points", types.float64[:, ::1]), ("tri", _I32), ("tw", _I32), ("mk", _I32),
-    ("region", _I32), ("vedge", _I32), ("vmarker", _I32), ("st", types.int64[::1]),
-    ("queue", _QUEUE), ("queue2", _QUEUE), ("params", _F64), ("component_area", _F64),
-    ("apex", types.int8[::1]), ("seg_apex", _I32), ("ev", types.int64[::1]), ("evf", _F64),
-    ("path", _I32), ("flips", _I32), ("stack", _I32), ("record", types.int64[::1])])
+    ("points", types.float64[:, ::1]), ("tri", _I32), ("twin", _I32), ("marker", _I32),
+    ("region", _I32), ("vedge", _I32), ("vmarker", _I32), ("state", types.int64[::1]),
+    ("state_float", _F64), ("queue", _QUEUE), ("obtuse_queue", _QUEUE), ("params", _F64),
+    ("component_area", _F64), ("apex", types.int8[::1]), ("seg_apex", _I32),
+    ("event", types.int64[::1]), ("event_point", _F64), ("path", _I32), ("flips", _I32),
+    ("stack", _I32), ("record", types.int64[::1])])
 
 
 @njit(cache=True)
-def pack(points, tri, tw, mk, region, vedge, vmarker, st, queue, queue2, params,
-         component_area, apex, seg_apex, ev, evf, path, flips, stack, record):
+def pack(points, tri, twin, marker, region, vedge, vmarker, state, state_float, queue,
+         obtuse_queue, params, component_area, apex, seg_apex, event, event_point, path, flips,
+         stack, record):
     """The state of :func:`meshcore.lepp.advance`, its arguments in its order, in one struct,
     with the buffer each call writes its record into (see :func:`advance_packed`)."""
     s = structref.new(STATE_TYPE)
     s.points = points
     s.tri = tri
-    s.tw = tw
-    s.mk = mk
+    s.twin = twin
+    s.marker = marker
     s.region = region
     s.vedge = vedge
     s.vmarker = vmarker
-    s.st = st
+    s.state = state
+    s.state_float = state_float
     s.queue = queue
-    s.queue2 = queue2
+    s.obtuse_queue = obtuse_queue
     s.params = params
     s.component_area = component_area
     s.apex = apex
     s.seg_apex = seg_apex
-    s.ev = ev
-    s.evf = evf
+    s.event = event
+    s.event_point = event_point
     s.path = path
     s.flips = flips
     s.stack = stack
@@ -94,33 +98,35 @@ def advance_packed(s, budget, peek_only):
     """:func:`meshcore.lepp.advance` on a packed state; writes the event into its record
     buffer (see :func:`meshcore.lepp.write_record`). Returns ``(code, n_triangles)``: the
     status with the flags above, and the triangle count after the call."""
-    status, queue, queue2, path, flips, stack = lepp.advance_inline(
-        s.points, s.tri, s.tw, s.mk, s.region, s.vedge, s.vmarker, s.st, s.queue, s.queue2,
-        s.params, s.component_area, s.apex, s.seg_apex, budget, peek_only, s.ev, s.evf,
-        s.path, s.flips, s.stack)
+    status, queue, obtuse_queue, path, flips, stack = lepp.advance_inline(
+        s.points, s.tri, s.twin, s.marker, s.region, s.vedge, s.vmarker, s.state,
+        s.state_float, s.queue, s.obtuse_queue, s.params, s.component_area, s.apex, s.seg_apex,
+        budget, peek_only, s.event, s.event_point, s.path, s.flips, s.stack)
     flags = 0
     # A replaced array can have the old one's length (a queue regrown after its head was
     # consumed), so compare addresses.
-    if (queue.ctypes.data != s.queue.ctypes.data or queue2.ctypes.data != s.queue2.ctypes.data
+    if (queue.ctypes.data != s.queue.ctypes.data
+            or obtuse_queue.ctypes.data != s.obtuse_queue.ctypes.data
             or path.ctypes.data != s.path.ctypes.data
             or flips.ctypes.data != s.flips.ctypes.data
             or stack.ctypes.data != s.stack.ctypes.data):
         s.queue = queue
-        s.queue2 = queue2
+        s.obtuse_queue = obtuse_queue
         s.path = path
         s.flips = flips
         s.stack = stack
         flags |= REPLACED
-    made = status == lepp.BUDGET_SPENT or status == lepp.PEEKED
-    if not (made and lepp.write_record(s.st, s.ev, s.evf, s.path, s.flips, s.record)):
+    made = status == Status.BUDGET_SPENT or status == Status.PEEKED
+    if not (made and lepp.write_record(s.state, s.event, s.event_point, s.path, s.flips,
+                                       s.record)):
         flags |= NO_RECORD
-    return status | flags, s.st[lepp.ST_NT]
+    return status | flags, s.state[Field.N_TRIANGLES]
 
 
 @njit(cache=True)
 def work_arrays(s):
-    """The work arrays the loop may have replaced: (queue, queue2, path, flips, stack)."""
-    return s.queue, s.queue2, s.path, s.flips, s.stack
+    """The work arrays the loop may have replaced: (queue, obtuse_queue, path, flips, stack)."""
+    return s.queue, s.obtuse_queue, s.path, s.flips, s.stack
 
 
 def entry_point():

@@ -18,10 +18,34 @@ import numpy as np
 from . import lepp
 from .errors import PointLimitError
 from .geometry import snap_distance
-from .options import (DEFAULT_LEPP_POINT, DEFAULT_MIN_ANGLE, GUARANTEED_MIN_ANGLE, SNAP_DEFAULT,
-                      check_lepp_point, check_options, point_cap)
+from .options import (
+    DEFAULT_LEPP_POINT,
+    DEFAULT_MIN_ANGLE,
+    GUARANTEED_MIN_ANGLE,
+    SNAP_DEFAULT,
+    check_lepp_point,
+    check_options,
+    point_cap,
+)
+from .refinement.state import (
+    EVENT_FIELD_COUNT,
+    FIELD_COUNT,
+    FLOAT_FIELD_COUNT,
+    PARAM_COUNT,
+    QUEUE_WIDTH,
+    Apex,
+    Case,
+    EventField,
+    Field,
+    FloatField,
+    Param,
+    Phase,
+    Status,
+    Where,
+)
 
-BUDGET_SPENT = lepp.BUDGET_SPENT
+# A plain int: step() compares every call's code with it.
+BUDGET_SPENT = int(Status.BUDGET_SPENT)
 # int64 slots given to a step's record (header, event, point, Lepp path, flips): room for
 # all but rare steps, which get theirs built at their size.
 RECORD_ROOM = 256
@@ -125,27 +149,27 @@ class Refiner:
         self.mesh = mesh.copy()
         self.min_angle = float(min_angle)
         self.max_area = max_area
-        self.params = np.zeros(lepp.PAR_LEN)
-        self.params[lepp.PAR_COS2] = _cos2(min_angle)
-        self.params[lepp.PAR_MAX_AREA] = np.inf if max_area is None else float(max_area)
-        self.params[lepp.PAR_CENTROID] = 1.0 if lepp_point == "centroid" else 0.0
-        self.params[lepp.PAR_NONOBTUSE] = 1.0 if nonobtuse else 0.0
+        self.params = np.zeros(PARAM_COUNT)
+        self.params[Param.COS2] = _cos2(min_angle)
+        self.params[Param.MAX_AREA] = np.inf if max_area is None else float(max_area)
+        self.params[Param.CENTROID] = 1.0 if lepp_point == "centroid" else 0.0
+        self.params[Param.NONOBTUSE] = 1.0 if nonobtuse else 0.0
         points = mesh.points
         floor = RESOLUTION_FLOOR * float(np.abs(points).max()) if len(points) else 0.0
         self.min_edge = max(snap_distance(points, snap), floor)
-        self.params[lepp.PAR_MIN_EDGE2] = self.min_edge ** 2
+        self.params[Param.MIN_EDGE2] = self.min_edge ** 2
         # Without an angle threshold the postprocess still runs (with area limits), and
         # still needs the very narrow angles protected.
         wedge_cos2 = math.cos(math.radians(lepp.WEDGE_DEGREES)) ** 2
-        cos2 = self.params[lepp.PAR_COS2]
-        self.params[lepp.PAR_WEDGE_COS2] = max(cos2, wedge_cos2) if cos2 < 1.0 else wedge_cos2
+        cos2 = self.params[Param.COS2]
+        self.params[Param.WEDGE_COS2] = max(cos2, wedge_cos2) if cos2 < 1.0 else wedge_cos2
         # Called with this refiner when the Lepp stage ends, before the first obtuse step.
         self.on_lepp_done = None
         self._stop_at_phase_change = False
         # Area limit per component (its seed's), as the kernels index it.
         self.component_area = np.ascontiguousarray(self.mesh.component_max_area, np.float64)
         m = self.mesh
-        n_expected = _expected_triangles(m, self.params[lepp.PAR_MAX_AREA],
+        n_expected = _expected_triangles(m, self.params[Param.MAX_AREA],
                                          point_cap(max_points))
         m.reserve(m.n_vertices + n_expected // 2 + 1024, m.n_triangles + n_expected + 2048)
         # What the area limits alone will make, about (for progress reports).
@@ -154,23 +178,24 @@ class Refiner:
                                             m.n_vertices, m._vedge, SHELL_ANGLE,
                                             cos2 if cos2 < 1.0 else wedge_cos2)
         m._vertex_apex[: m.n_vertices] = np.where(
-            self.apex[: m.n_vertices] == lepp.APEX_NARROW, np.arange(m.n_vertices), -1)
+            self.apex[: m.n_vertices] == Apex.NARROW, np.arange(m.n_vertices), -1)
         _mark_wedge_ends(m)
-        self.st = np.zeros(lepp.ST_LEN, np.int64)
-        self.st[lepp.ST_CUR] = -1
-        self.st[lepp.ST_OCUR] = -1
-        self.st[lepp.ST_PEND_B] = -1
-        self.st[lepp.ST_NV] = m.n_vertices
-        self.st[lepp.ST_NT] = m.n_triangles
-        self.st[lepp.ST_MAX_POINTS] = point_cap(max_points)
-        self.queue = np.zeros((max(64, m.n_triangles // 4), lepp.QUEUE_WIDTH), np.int32)
-        self.queue2 = np.zeros((64, lepp.QUEUE_WIDTH), np.int32)
-        self.event = np.zeros(lepp.EV_LEN, np.int64)
+        self.state = np.zeros(FIELD_COUNT, np.int64)
+        self.state_float = np.zeros(FLOAT_FIELD_COUNT)
+        self.state[Field.CURRENT] = -1
+        self.state[Field.OBTUSE_CURRENT] = -1
+        self.state[Field.PENDING_B] = -1
+        self.state[Field.N_VERTICES] = m.n_vertices
+        self.state[Field.N_TRIANGLES] = m.n_triangles
+        self.state[Field.MAX_POINTS] = point_cap(max_points)
+        self.queue = np.zeros((max(64, m.n_triangles // 4), QUEUE_WIDTH), np.int32)
+        self.obtuse_queue = np.zeros((64, QUEUE_WIDTH), np.int32)
+        self.event = np.zeros(EVENT_FIELD_COUNT, np.int64)
         self.event_point = np.zeros(2)
         self.path = np.zeros(64, np.int32)
         self.flips = np.zeros(256, np.int32)
         self.stack = np.zeros(256, np.int32)
-        self.queue = lepp.seed_queue(m._points, m._tri, m._marker, m._region, self.st,
+        self.queue = lepp.seed_queue(m._points, m._tri, m._marker, m._region, self.state,
                                      self.queue, self.params, self.component_area,
                                      m._vertex_apex)
         # The packed state and the compiled call that steps it (see meshcore.packed); None
@@ -193,50 +218,51 @@ class Refiner:
         change. ``status``: what a call just made by the caller returned, to be handled
         before calling again."""
         m = self.mesh
-        st = self.st
+        state = self.state
         # A call the caller made counts against the budget when it inserted.
-        at_entry = int(st[lepp.ST_STEPS]) - (1 if status == lepp.BUDGET_SPENT else 0)
+        at_entry = int(state[Field.STEPS]) - (1 if status == Status.BUDGET_SPENT else 0)
         remaining = budget
         # Arrays are replaced below, so a packed state would be stale.
         self._packed = None
         while True:
             if status is None:
-                status, self.queue, self.queue2, self.path, self.flips, self.stack = (
+                status, self.queue, self.obtuse_queue, self.path, self.flips, self.stack = (
                     lepp.advance(m._points, m._tri, m._twin, m._marker, m._region, m._vedge,
-                                 m._vertex_marker, st, self.queue, self.queue2, self.params,
+                                 m._vertex_marker, state, self.state_float, self.queue,
+                                 self.obtuse_queue, self.params,
                                  self.component_area, self.apex, m._vertex_apex, remaining,
                                  peek_only, self.event, self.event_point, self.path,
                                  self.flips, self.stack))
             # A restart (after growing, or at the end of the Lepp stage) gets what is left of
             # the budget, not all of it again.
-            remaining = budget - (int(st[lepp.ST_STEPS]) - at_entry)
-            m.n_vertices = int(st[lepp.ST_NV])
-            m.n_triangles = int(st[lepp.ST_NT])
-            if status == lepp.PHASE_CHANGE:
+            remaining = budget - (int(state[Field.STEPS]) - at_entry)
+            m.n_vertices = int(state[Field.N_VERTICES])
+            m.n_triangles = int(state[Field.N_TRIANGLES])
+            if status == Status.PHASE_CHANGE:
                 if self.on_lepp_done is not None:
                     self.on_lepp_done(self)
                 if self._stop_at_phase_change:
                     break
                 if remaining <= 0 and not peek_only:
-                    status = lepp.BUDGET_SPENT
+                    status = Status.BUDGET_SPENT
                     break
                 status = None
                 continue
-            if status != lepp.NEED_ROOM:
+            if status != Status.NEED_ROOM:
                 break
             m.reserve(2 * m.n_vertices + 16, 2 * m.n_triangles + 32)
             extra = len(m._points) - len(self.apex)
             if extra > 0:
                 self.apex = np.concatenate([self.apex, np.zeros(extra, np.int8)])
             if remaining <= 0 and not peek_only:
-                status = lepp.BUDGET_SPENT
+                status = Status.BUDGET_SPENT
                 break
             status = None
         return status
 
     def _raise_point_limit(self):
         raise PointLimitError(
-            f"refinement stopped at the point cap of {int(self.st[lepp.ST_MAX_POINTS])} "
+            f"refinement stopped at the point cap of {int(self.state[Field.MAX_POINTS])} "
             f"vertices (--max-points) with work left", mesh=self.mesh)
 
     def run_to_end(self, progress=None, cancel=None, chunk: int = 20000,
@@ -259,11 +285,11 @@ class Refiner:
             if seconds is not None:
                 elapsed = max(time.perf_counter() - started, 1e-5)
                 chunk = int(min(max(chunk * seconds / elapsed, 100), 4 * chunk, 1_000_000))
-            if status == lepp.POINT_LIMIT:
+            if status == Status.POINT_LIMIT:
                 self._raise_point_limit()
             if progress:
                 progress(self.n_inserted - start, self.mesh.n_vertices)
-            if status == lepp.DONE or (cancel and cancel()):
+            if status == Status.DONE or (cancel and cancel()):
                 break
         self._checkpoint()
         return self.n_inserted - start
@@ -274,7 +300,7 @@ class Refiner:
         start = self.n_inserted
         if n > 0:
             status = self._run(n, False)
-            if status == lepp.POINT_LIMIT:
+            if status == Status.POINT_LIMIT:
                 self._raise_point_limit()
         self._checkpoint()
         return self.n_inserted - start
@@ -283,18 +309,18 @@ class Refiner:
         """During the Lepp stage: insert points until it is done (the obtuse postprocess
         would come next). During the postprocess, which hands new work back to the Lepp stage
         as it goes, this runs to the end."""
-        if self.st[lepp.ST_PHASE] > 0 or self.params[lepp.PAR_NONOBTUSE] <= 0:
+        if self.state[Field.PHASE] == Phase.OBTUSE or self.params[Param.NONOBTUSE] <= 0:
             return self.run_to_end(progress=progress, cancel=cancel, chunk=chunk)
         start = self.n_inserted
         self._stop_at_phase_change = True
         try:
             while True:
                 status = self._run(chunk, False)
-                if status == lepp.POINT_LIMIT:
+                if status == Status.POINT_LIMIT:
                     self._raise_point_limit()
                 if progress:
                     progress(self.n_inserted - start, self.mesh.n_vertices)
-                if status in (lepp.DONE, lepp.PHASE_CHANGE) or (cancel and cancel()):
+                if status in (Status.DONE, Status.PHASE_CHANGE) or (cancel and cancel()):
                     break
         finally:
             self._stop_at_phase_change = False
@@ -309,9 +335,9 @@ class Refiner:
         # batch run) need not load the stepping kernels (nor numba, see meshcore.jit).
         code, _ = self._call(True) if self._packed is not None else (-1, -1)
         record = self._record_buffer
-        if code != lepp.PEEKED:
+        if code != Status.PEEKED:
             status = self._run(1, True, self._took(code))
-            if status in (lepp.DONE, lepp.POINT_LIMIT):
+            if status in (Status.DONE, Status.POINT_LIMIT):
                 return None
             record = self._record()
         event = StepEvent(self, record, False)
@@ -341,9 +367,9 @@ class Refiner:
             record = self._record_buffer
         else:
             status = self._run(1, False, self._took(code))
-            if status == lepp.DONE:
+            if status == Status.DONE:
                 return None
-            if status == lepp.POINT_LIMIT:
+            if status == Status.POINT_LIMIT:
                 self._raise_point_limit()
             record = self._record()
         if m.n_vertices >= self._next_checkpoint:
@@ -371,7 +397,8 @@ class Refiner:
             m = self.mesh
             self._packed = packed.pack(
                 m._points, m._tri, m._twin, m._marker, m._region, m._vedge, m._vertex_marker,
-                self.st, self.queue, self.queue2, self.params, self.component_area,
+                self.state, self.state_float, self.queue, self.obtuse_queue, self.params,
+                self.component_area,
                 self.apex, m._vertex_apex, self.event, self.event_point, self.path,
                 self.flips, self.stack, self._record_buffer)
         return self._step_call(self._packed, 1, peek_only)
@@ -384,16 +411,16 @@ class Refiner:
         from . import packed
 
         if code & packed.REPLACED:
-            self.queue, self.queue2, self.path, self.flips, self.stack = packed.work_arrays(
+            self.queue, self.obtuse_queue, self.path, self.flips, self.stack = packed.work_arrays(
                 self._packed)
         return code & ~(packed.REPLACED | packed.NO_RECORD)
 
     def _record(self):
         """The record of the latest step or peek, from the refiner's arrays."""
         ev = self.event
-        record = np.empty(lepp.REC_PATH + int(ev[lepp.EV_PATH_LEN]) + 2 * int(ev[lepp.EV_FLIPS]),
-                          np.int64)
-        lepp.write_record(self.st, ev, self.event_point, self.path, self.flips, record)
+        record = np.empty(lepp.REC_PATH + int(ev[EventField.PATH_LEN])
+                          + 2 * int(ev[EventField.FLIPS]), np.int64)
+        lepp.write_record(self.state, ev, self.event_point, self.path, self.flips, record)
         return record
 
     def back(self, progress=None, chunk: int = 20000) -> bool:
@@ -436,9 +463,11 @@ class Refiner:
         n_v, n_t = m.n_vertices, m.n_triangles
         return (m._points[:n_v].copy(), m._tri[: 3 * n_t].copy(), m._twin[: 3 * n_t].copy(),
                 m._marker[: 3 * n_t].copy(), m._region[:n_t].copy(), m._vedge[:n_v].copy(),
-                m._vertex_marker[:n_v].copy(), m._vertex_apex[:n_v].copy(), self.st.copy(),
-                self.queue[self.st[lepp.ST_HEAD]: self.st[lepp.ST_TAIL]].copy(),
-                self.queue2[self.st[lepp.ST_OHEAD]: self.st[lepp.ST_OTAIL]].copy())
+                m._vertex_marker[:n_v].copy(), m._vertex_apex[:n_v].copy(), self.state.copy(),
+                self.state_float.copy(),
+                self.queue[self.state[Field.HEAD]: self.state[Field.TAIL]].copy(),
+                self.obtuse_queue[self.state[Field.OBTUSE_HEAD]:
+                                  self.state[Field.OBTUSE_TAIL]].copy())
 
     def _checkpoint(self):
         if self._checkpoints and not self._keep_checkpoints:
@@ -459,7 +488,8 @@ class Refiner:
         self._next_checkpoint = n_vertices + max(self.checkpoint_every, n_triangles // 8)
 
     def _restore(self, snapshot):
-        points, tri, twin, marker, region, vedge, vmarker, seg_apex, st, queue, queue2 = snapshot
+        (points, tri, twin, marker, region, vedge, vmarker, seg_apex, state, state_float, queue,
+         obtuse_queue) = snapshot
         m = self.mesh
         n_v, n_t = len(points), len(region)
         m._points[:n_v] = points
@@ -482,41 +512,42 @@ class Refiner:
         m._vertex_marker[n_v:] = 0
         m.n_vertices, m.n_triangles = n_v, n_t
         self._packed = None
-        self.st[:] = st
+        self.state[:] = state
+        self.state_float[:] = state_float
         n_q = len(queue)
         if len(self.queue) < n_q + 64:
-            self.queue = np.zeros((n_q + 64, lepp.QUEUE_WIDTH), np.int32)
+            self.queue = np.zeros((n_q + 64, QUEUE_WIDTH), np.int32)
         self.queue[:n_q] = queue
-        self.st[lepp.ST_HEAD] = 0
-        self.st[lepp.ST_TAIL] = n_q
-        n_q2 = len(queue2)
-        if len(self.queue2) < n_q2 + 64:
-            self.queue2 = np.zeros((n_q2 + 64, lepp.QUEUE_WIDTH), np.int32)
-        self.queue2[:n_q2] = queue2
-        self.st[lepp.ST_OHEAD] = 0
-        self.st[lepp.ST_OTAIL] = n_q2
+        self.state[Field.HEAD] = 0
+        self.state[Field.TAIL] = n_q
+        n_obtuse = len(obtuse_queue)
+        if len(self.obtuse_queue) < n_obtuse + 64:
+            self.obtuse_queue = np.zeros((n_obtuse + 64, QUEUE_WIDTH), np.int32)
+        self.obtuse_queue[:n_obtuse] = obtuse_queue
+        self.state[Field.OBTUSE_HEAD] = 0
+        self.state[Field.OBTUSE_TAIL] = n_obtuse
 
     @property
     def n_inserted(self) -> int:
-        return int(self.st[lepp.ST_STEPS])
+        return int(self.state[Field.STEPS])
 
     def refused(self) -> dict | None:
         """The targets left as they are because their point would come nearer a vertex than
         :attr:`min_edge`: ``{"count", "point": (x, y), "vertex", "vertex_point"}`` (the first
         such point and the vertex it came near), or None when there were none."""
-        count = int(self.st[lepp.ST_REFUSED])
+        count = int(self.state[Field.REFUSED])
         if count == 0:
             return None
-        stf = self.st.view(np.float64)
-        v = int(self.st[lepp.ST_REFUSED_V])
+        v = int(self.state[Field.REFUSED_VERTEX])
+        x, y = self.state_float[FloatField.REFUSED_X], self.state_float[FloatField.REFUSED_Y]
         return {"count": count,
-                "point": (float(stf[lepp.ST_REFUSED_X]), float(stf[lepp.ST_REFUSED_Y])),
+                "point": (float(x), float(y)),
                 "vertex": v, "vertex_point": tuple(float(c) for c in self.mesh._points[v])}
 
     def inserted(self) -> dict[str, int]:
         """Insertions per case so far."""
-        return {name: int(self.st[lepp.ST_COUNT0 + i])
-                for i, name in enumerate(lepp.CASE_NAMES) if i > 0}
+        return {case.label: int(self.state[Field.COUNTS + case])
+                for case in Case if case != Case.NONE}
 
     def stats(self) -> dict:
         """The paper's table row of the mesh as it stands (see meshcore.quality)."""
@@ -591,64 +622,48 @@ class StepEvent(Mapping):
             # A planned step is the next one.
             return int(record[lepp.REC_STEPS]) + (0 if self._done else 1)
         if key == "phase":
-            return lepp.PHASE_NAMES[ev(lepp.EV_PHASE)]
+            return Phase(ev(EventField.PHASE)).label
         if key == "case":
-            return lepp.CASE_NAMES[ev(lepp.EV_CASE)]
+            return Case(ev(EventField.CASE)).label
         if key == "target":
-            return ev(lepp.EV_TARGET)
+            return ev(EventField.TARGET)
         if key == "target_vertices":
-            return [ev(lepp.EV_TARGET_V + k) for k in range(3)]
+            return [ev(EventField.TARGET_V + k) for k in range(3)]
         if key == "target_coordinates":
             points = self._refiner.mesh._points
             return [[float(points[v, 0]), float(points[v, 1])] for v in self["target_vertices"]]
-        n_path = ev(lepp.EV_PATH_LEN)
+        n_path = ev(EventField.PATH_LEN)
         if key == "lepp":
             return [int(t) for t in record[lepp.REC_PATH: lepp.REC_PATH + n_path]]
         if key == "terminal_edge":
-            return (ev(lepp.EV_TERMINAL_V), ev(lepp.EV_TERMINAL_V + 1))
+            return (ev(EventField.TERMINAL_V), ev(EventField.TERMINAL_V + 1))
         if key == "split_edge":
-            return (ev(lepp.EV_SPLIT_V), ev(lepp.EV_SPLIT_V + 1))
+            return (ev(EventField.SPLIT_V), ev(EventField.SPLIT_V + 1))
         if key == "where":
-            return lepp.WHERE_NAMES[ev(lepp.EV_WHERE)]
+            return Where(ev(EventField.WHERE)).label
         if key == "point":
             x, y = record[lepp.REC_POINT: lepp.REC_PATH].view(np.float64)
             return (float(x), float(y))
         if key == "vertex":
-            return ev(lepp.EV_VERTEX)
+            return ev(EventField.VERTEX)
         if key == "reason":
             return _reason(self, self._refiner.min_angle)
         if key == "flips":
-            return ev(lepp.EV_FLIPS)
+            return ev(EventField.FLIPS)
         # new_triangles
-        touched = {ev(lepp.EV_NEW_T0) + i for i in range(ev(lepp.EV_NEW_COUNT))}
-        touched |= {t for t in (ev(lepp.EV_SPLIT_T0), ev(lepp.EV_SPLIT_T1)) if t >= 0}
-        flips = record[lepp.REC_PATH + n_path: lepp.REC_PATH + n_path + 2 * ev(lepp.EV_FLIPS)]
+        touched = {ev(EventField.NEW_T0) + i for i in range(ev(EventField.NEW_COUNT))}
+        touched |= {t for t in (ev(EventField.SPLIT_T0), ev(EventField.SPLIT_T1)) if t >= 0}
+        first = lepp.REC_PATH + n_path
+        flips = record[first: first + 2 * ev(EventField.FLIPS)]
         touched |= {int(t) for t in flips}
         return sorted(touched)
 
 
 def _reason(record, min_angle: float) -> str:
-    why = {"bad-angle": f"an angle below {min_angle:g} degrees",
-           "too-large": "an area above its limit",
-           "1-edge": "an obtuse angle opposite its one boundary edge",
-           "2-edge": "an obtuse angle opposite one of its two boundary edges",
-           "2-edge-isosceles": "an obtuse angle opposite one of two boundary edges that "
-                               "meet at a small angle (the isosceles construction, point M)",
-           "2-edge-isosceles-N": "the second point N of an isosceles construction",
-           "convergent": "an obtuse angle where interfaces converge on a vertex (the "
-                         "isosceles fan of Figure 18, point M)",
-           "convergent-N": "a point N_j of an isosceles fan",
-           "3-edge": "an obtuse angle, and all three edges constrained",
-           "interface": "an obtuse angle opposite an interface edge"}.get(
-        record["case"], record["case"])
-    how = {"terminal-edge": "the midpoint of the terminal edge of its Lepp",
-           "boundary-edge": "the midpoint of a boundary edge that the planned point "
-                            "would encroach on",
-           "concentric-shell": "a point on a concentric shell of a constrained edge at a "
-                               "small input angle",
-           "centroid": "the centroid of the terminal quadrilateral"}[record["where"]]
-    if record["phase"] == "obtuse":
+    why = Case.from_label(record["case"]).reason(min_angle)
+    if record["phase"] == Phase.OBTUSE.label:
         return f"triangle {record['target']} has {why}; inserting a point on that edge"
+    how = Where(record._ev(EventField.WHERE)).how
     return (f"triangle {record['target']} has {why}; its Lepp has "
             f"{len(record['lepp'])} triangle(s); inserting {how}")
 

@@ -8,15 +8,11 @@ import numpy as np
 import pyqtgraph as pg
 from PySide6 import QtCore, QtWidgets
 
+from meshcore.refinement.state import CASE_TEXT, Case
+
 DASH = "\N{EM DASH}"
-# The core's case names (meshcore.lepp.CASE_NAMES), as the table says them.
-CASE_TITLES = {"bad-angle": "an angle below the minimum", "too-large": "an area above its limit",
-               "1-edge": "obtuse, 1 boundary edge", "2-edge": "obtuse, 2 boundary edges",
-               "2-edge-isosceles": "obtuse, isosceles point M",
-               "2-edge-isosceles-N": "isosceles point N",
-               "3-edge": "obtuse, 3 boundary edges", "interface": "obtuse at an interface",
-               "convergent": "obtuse, isosceles fan point M",
-               "convergent-N": "isosceles fan point N"}
+# The core's case names ("bad-angle"), as the table says them: the core's one table of them.
+CASE_TITLES = {text.label: text.title for case, text in CASE_TEXT.items() if case != Case.NONE}
 # The Lepp stage's cases are always listed; the postprocess's once they happen.
 ALWAYS_SHOWN = ("bad-angle", "too-large")
 MAX_CASE_ROWS = 5

@@ -364,6 +364,26 @@ def test_numba_cache_is_emptied_when_a_kernel_source_changes(tmp_path, monkeypat
     assert jit.freshen_numba_cache(tmp_path) and not list(cache.glob("*.nb?"))
 
 
+def test_numba_cache_is_emptied_when_the_named_state_or_a_subpackage_kernel_changes(
+        tmp_path, monkeypatch):
+    # The kernels compile the refinement's named state (refinement/state.py, no kernel of its
+    # own) in as constants, and a subpackage keeps its cache files in its own __pycache__.
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    (tmp_path / "refinement").mkdir()
+    state = tmp_path / "refinement" / "state.py"
+    state.write_text("HEAD = 0\n")
+    (tmp_path / "refinement" / "loop.py").write_text(
+        "from ..jit import njit\n\n@njit\ndef f():\n    pass\n")
+    cache = tmp_path / "refinement" / "__pycache__"
+    cache.mkdir()
+    assert jit.kernel_sources(tmp_path) == ["refinement/loop.py", "refinement/state.py"]
+    jit.freshen_numba_cache(tmp_path)
+    (cache / "loop.f-1.py311.nbi").write_bytes(b"machine code")
+    assert not jit.freshen_numba_cache(tmp_path)
+    state.write_text("HEAD = 1\n")
+    assert jit.freshen_numba_cache(tmp_path) and not list(cache.glob("*.nb?"))
+
+
 # Compiles one kernel of its own (cache=True, in the directory given), then prints how many
 # functions numba compiled in this process.
 COMPILE_ONE = textwrap.dedent("""

@@ -1,0 +1,235 @@
+"""The refinement's state and outcomes, named: one declaration each, read by the compiled loop
+(:mod:`meshcore.lepp`), the driver (:mod:`meshcore.refine`), the command line and the app.
+
+numba compiles an ``IntEnum`` member as the integer constant it is, so the kernels index and
+compare with these names at no cost (``state[Field.HEAD]``, ``case == Case.BAD_ANGLE``). A
+kernel returning members returns them typed as the enum; the entries Python calls return
+``.value`` (a plain int64), which keeps their exported signatures (meshcore.aot_exports)
+integer.
+
+The words a user reads for each value (a case's name in counts and traces, its row in the
+statistics table, the sentence of a step's reason) are in one table per enum below, beside
+the values they describe.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import IntEnum
+
+
+class Case(IntEnum):
+    """Why a target needs work, and so what kind of point went in (the event's CASE, the
+    insertions counted per case)."""
+
+    NONE = 0
+    BAD_ANGLE = 1      # a smallest angle below the threshold
+    TOO_LARGE = 2      # an area above its region's limit
+    ONE_EDGE = 3       # obtuse opposite the only constrained edge (Theorem 6)
+    TWO_EDGE = 4       # two constrained edges, the smallest and the longest: split the longest
+    ISOSCELES = 5      # two constrained edges, interior smallest edge: M (Figure 14)
+    ISOSCELES_N = 6    # ... and then N, at |BN| = |BM|
+    THREE_EDGE = 7     # all three edges constrained: an isosceles construction's M
+    INTERFACE = 8      # obtuse opposite an interface edge: one midpoint fixes both sides
+    CONVERGENT = 9     # like ISOSCELES at a vertex where 3+ constrained edges meet
+    CONVERGENT_N = 10  # ... and its points N_j, one on each edge (Figure 18)
+
+    @property
+    def label(self) -> str:
+        """The case's name in insertion counts, traces and statistics files."""
+        return CASE_TEXT[self].label
+
+    @property
+    def title(self) -> str:
+        """The case's row in the app's statistics table."""
+        return CASE_TEXT[self].title
+
+    def reason(self, min_angle: float) -> str:
+        """Why a step of this case was taken, as a phrase ("an angle below 30 degrees")."""
+        return CASE_TEXT[self].reason.format(min_angle=min_angle)
+
+    @classmethod
+    def from_label(cls, label: str) -> Case:
+        return _CASE_BY_LABEL[label]
+
+
+@dataclass(frozen=True)
+class CaseText:
+    label: str
+    title: str
+    reason: str
+
+
+CASE_TEXT = {
+    Case.NONE: CaseText("none", "none", "nothing to do"),
+    Case.BAD_ANGLE: CaseText("bad-angle", "an angle below the minimum",
+                             "an angle below {min_angle:g} degrees"),
+    Case.TOO_LARGE: CaseText("too-large", "an area above its limit", "an area above its limit"),
+    Case.ONE_EDGE: CaseText("1-edge", "obtuse, 1 boundary edge",
+                            "an obtuse angle opposite its one boundary edge"),
+    Case.TWO_EDGE: CaseText("2-edge", "obtuse, 2 boundary edges",
+                            "an obtuse angle opposite one of its two boundary edges"),
+    Case.ISOSCELES: CaseText("2-edge-isosceles", "obtuse, isosceles point M",
+                             "an obtuse angle opposite one of two boundary edges that meet at "
+                             "a small angle (the isosceles construction, point M)"),
+    Case.ISOSCELES_N: CaseText("2-edge-isosceles-N", "isosceles point N",
+                               "the second point N of an isosceles construction"),
+    Case.THREE_EDGE: CaseText("3-edge", "obtuse, 3 boundary edges",
+                              "an obtuse angle, and all three edges constrained"),
+    Case.INTERFACE: CaseText("interface", "obtuse at an interface",
+                             "an obtuse angle opposite an interface edge"),
+    Case.CONVERGENT: CaseText("convergent", "obtuse, isosceles fan point M",
+                              "an obtuse angle where interfaces converge on a vertex (the "
+                              "isosceles fan of Figure 18, point M)"),
+    Case.CONVERGENT_N: CaseText("convergent-N", "isosceles fan point N",
+                                "a point N_j of an isosceles fan"),
+}
+_CASE_BY_LABEL = {text.label: case for case, text in CASE_TEXT.items()}
+
+
+class Phase(IntEnum):
+    """Which of the paper's two phases a step belongs to."""
+
+    LEPP = 0     # section 4: Lepp-Delaunay quality improvement
+    OBTUSE = 1   # section 5: the nonobtuse-boundary postprocess
+
+    @property
+    def label(self) -> str:
+        return ("lepp", "obtuse")[self]
+
+
+class Where(IntEnum):
+    """Where a step's point goes (the event's WHERE)."""
+
+    TERMINAL = 0   # midpoint of the terminal edge
+    BOUNDARY = 1   # midpoint of a constrained edge of t* (Figure 9's boundary rule)
+    SHELL = 2      # a constrained edge at a small input angle, split on a concentric shell
+    CENTROID = 3   # the centroid of the terminal quadrilateral (Lepp-centroid)
+
+    @property
+    def label(self) -> str:
+        return WHERE_TEXT[self][0]
+
+    @property
+    def how(self) -> str:
+        """What the point is, as a phrase ("the centroid of the terminal quadrilateral")."""
+        return WHERE_TEXT[self][1]
+
+
+WHERE_TEXT = {
+    Where.TERMINAL: ("terminal-edge", "the midpoint of the terminal edge of its Lepp"),
+    Where.BOUNDARY: ("boundary-edge", "the midpoint of a boundary edge that the planned point "
+                                      "would encroach on"),
+    Where.SHELL: ("concentric-shell", "a point on a concentric shell of a constrained edge at "
+                                      "a small input angle"),
+    Where.CENTROID: ("centroid", "the centroid of the terminal quadrilateral"),
+}
+
+
+class Apex(IntEnum):
+    """Kinds of vertex in the apex array: where constrained edges meet at a small angle."""
+
+    NONE = 0
+    SHELL = 1    # an input angle below 60 degrees: its segments split on concentric shells
+    NARROW = 2   # below the threshold too: triangles spanning it are left alone
+
+
+class Status(IntEnum):
+    """Why the loop returned (meshcore.lepp.advance)."""
+
+    DONE = 0           # no target left
+    BUDGET_SPENT = 1   # the insertions asked for went in
+    NEED_ROOM = 2      # the mesh arrays are full: grow them and call again
+    POINT_LIMIT = 3    # the vertex cap is reached with work left
+    PEEKED = 4         # the next step is planned (event written), nothing inserted
+    PHASE_CHANGE = 5   # the Lepp stage is done; the obtuse postprocess starts with the next call
+
+
+class Field(IntEnum):
+    """Slots of the int64 state vector, in order, without holes (``FIELD_COUNT`` long)."""
+
+    HEAD = 0                # Lepp work queue: first live entry
+    TAIL = 1                # Lepp work queue: one past the last entry
+    CURRENT = 2             # current Lepp target triangle, or -1
+    CURRENT_A = 3           # its three vertices, to tell whether it still exists
+    CURRENT_B = 4
+    CURRENT_C = 5
+    CURRENT_CASE = 6        # why the current target needs work (Case)
+    N_VERTICES = 7
+    N_TRIANGLES = 8
+    STEPS = 9               # insertions so far
+    MAX_POINTS = 10
+    PHASE = 11              # Phase.LEPP until the obtuse postprocess begins
+    OBTUSE_HEAD = 12        # obtuse work queue: first live entry
+    OBTUSE_TAIL = 13        # obtuse work queue: one past the last entry
+    OBTUSE_CURRENT = 14     # current obtuse target, or -1
+    OBTUSE_A = 15           # its three vertices
+    OBTUSE_B = 16
+    OBTUSE_C = 17
+    PENDING_B = 18          # an isosceles construction under way at vertex B (-1: none): its
+    PENDING_A = 19          # points N go at distance PENDING_R (FloatField) from B, on the
+    #                         edge BA only (PENDING_A >= 0) or on every constrained edge at B
+    #                         (PENDING_A = -1, a fan)
+    PENDING_CASE = 20       # the case of those points (ISOSCELES_N or CONVERGENT_N)
+    REFUSED = 21            # targets left as they are: their point would come too near a vertex
+    REFUSED_VERTEX = 22     # the vertex the first such point would come too near
+    COUNTS = 23             # insertions per case: COUNTS + case, len(Case) slots
+
+
+FIELD_COUNT = Field.COUNTS + len(Case)
+
+
+class FloatField(IntEnum):
+    """Slots of the float64 state vector, in order, without holes (``FLOAT_FIELD_COUNT``)."""
+
+    PENDING_R = 0    # the distance from B of the pending points N
+    REFUSED_X = 1    # the first refused point
+    REFUSED_Y = 2
+
+
+FLOAT_FIELD_COUNT = len(FloatField)
+
+
+class Param(IntEnum):
+    """Slots of the float64 parameter vector (``PARAM_COUNT``), set once per run."""
+
+    COS2 = 0        # cos^2 of the angle threshold
+    MAX_AREA = 1    # global area limit (inf: none)
+    CENTROID = 2    # > 0: insert the terminal quadrilateral's centroid (Lepp-centroid)
+    NONOBTUSE = 3   # > 0: after the Lepp stage, remove obtuse angles opposite constrained edges
+    MIN_EDGE2 = 4   # squared shortest edge an insertion may make (the snapping distance)
+    WEDGE_COS2 = 5  # cos^2 of WEDGE_DEGREES (or of the threshold, if smaller): in_narrow_wedge
+
+
+PARAM_COUNT = len(Param)
+
+
+class EventField(IntEnum):
+    """Slots of the int64 event record of the latest (or, after a peek, the next) step."""
+
+    CASE = 0
+    TARGET = 1
+    TERMINAL = 2      # terminal half-edge (in t*)
+    SPLIT = 3         # the half-edge split by the insertion
+    WHERE = 4
+    PATH_LEN = 5
+    FLIPS = 6
+    VERTEX = 7        # the inserted vertex
+    NEW_T0 = 8        # first new triangle slot; new triangles are NEW_T0 .. NEW_T0 + k - 1
+    NEW_COUNT = 9
+    SPLIT_T0 = 10     # the triangles on either side of the split edge (-1: none)
+    SPLIT_T1 = 11
+    TARGET_V = 12     # 12, 13, 14: the target's vertices, before the step
+    TARGET_V1 = 13
+    TARGET_V2 = 14
+    TERMINAL_V = 15   # 15, 16: the terminal edge's vertices
+    TERMINAL_V1 = 16
+    SPLIT_V = 17      # 17, 18: the split edge's vertices
+    SPLIT_V1 = 18
+    PHASE = 19
+
+
+EVENT_FIELD_COUNT = len(EventField)
+
+# Columns of a work-queue row: triangle, its three vertices (to tell it still exists), case.
+QUEUE_WIDTH = 5
