@@ -926,15 +926,10 @@ def advance_inline(points, tri, twin, marker, region, vedge, vmarker, state, sta
                     e = find_edge(tri, twin, vedge, x, b)
                 if e >= 0 and (marker[e] == 0 or _sqlen(points, tri, e) <= (r * (1 + 1e-9)) ** 2):
                     e = -1
-                state[Field.PENDING_A] = -1
                 if e < 0:
                     state[Field.PENDING_B] = -1
+                    state[Field.PENDING_A] = -1
                     continue
-                # One N only: the next call finds nothing left to do.
-                state[Field.PENDING_A] = -2
-            elif state[Field.PENDING_A] == -2:
-                state[Field.PENDING_B] = -1
-                continue
             else:
                 e, x = _next_fan_split(points, tri, twin, marker, vedge, b, r)
             if e < 0:
@@ -1010,6 +1005,7 @@ def advance_inline(points, tri, twin, marker, region, vedge, vmarker, state, sta
             state[Field.REFUSED] += 1
             if pending:
                 state[Field.PENDING_B] = -1
+                state[Field.PENDING_A] = -1
             elif phase == Phase.LEPP:
                 state[Field.CURRENT] = -1
             else:
@@ -1072,6 +1068,11 @@ def advance_inline(points, tri, twin, marker, region, vedge, vmarker, state, sta
             state_float[FloatField.PENDING_R] = pend_r
             state[Field.PENDING_CASE] = (Case.CONVERGENT_N if case == Case.CONVERGENT
                                          else Case.ISOSCELES_N)
+        elif case == Case.ISOSCELES_N:
+            # The one N on edge BA is in: its construction is done. (Marked here, once
+            # inserted, not when planned: a peek plans too.)
+            state[Field.PENDING_B] = -1
+            state[Field.PENDING_A] = -1
         # Queue what the insertion touched. Every flip after an insertion replaces two
         # triangles by two that have the new vertex as a corner, so the triangles the step
         # made or changed are exactly the star of v: each is checked once.

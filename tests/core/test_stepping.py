@@ -88,6 +88,25 @@ def test_back_all_the_way_to_the_cdt():
 
 
 @pytest.mark.parametrize("name", PAPER_EXAMPLES)
+def test_a_peek_before_every_step_changes_no_step(name):
+    # The app peeks after every step to show the next one. A peek at the point N of an
+    # isosceles construction on one edge (circles: after its first 2-edge-isosceles M) used
+    # to mark that N as placed, so the step after it skipped N and the mesh went its own way.
+    batch = Refiner(cdt_of(name))
+    batch.run_to_end()
+    stepped = Refiner(cdt_of(name))
+    while True:
+        plan = stepped.peek()
+        record = stepped.step()
+        if record is None:
+            assert plan is None
+            break
+        assert (record["case"], record["point"]) == (plan["case"], plan["point"])
+    assert_same(arrays(batch.mesh), arrays(stepped.mesh))
+    assert batch.inserted() == stepped.inserted()
+
+
+@pytest.mark.parametrize("name", PAPER_EXAMPLES)
 @pytest.mark.parametrize("n_steps", [1, 17, 300])
 def test_stepping_then_running_equals_a_batch_run(name, n_steps):
     batch = Refiner(cdt_of(name))
