@@ -7,7 +7,7 @@ import numpy as np
 
 from .jit import njit
 
-# meshcore.lepp.WEDGE_DEGREES (see meshcore.quality.in_narrow_wedge).
+# meshcore.refinement.lepp.WEDGE_DEGREES (see meshcore.quality.in_narrow_wedge).
 WEDGE_DEGREES = 1.0
 
 

@@ -43,15 +43,16 @@ EXPORTS: dict[tuple[str, str], list[tuple[str, ...]]] = {
     ("meshcore.cdt", "label_components"): [(INT32S, INT32S, INT32S, "int64")],
     ("meshcore.cdt", "_compact_kernel"): [
         (INT32S, INT32S, INT32S, POINTS, INT32S, "int64", "int64", BOOLS, INT32S)],
-    ("meshcore.lepp", "small_angle_apexes"): [
+    ("meshcore.refinement.lepp", "small_angle_apexes"): [
         (POINTS, INT32S, INT32S, INT32S, "int64", INT32S, "float64", "float64")],
-    ("meshcore.lepp", "seed_queue"): [
+    ("meshcore.refinement.queue", "seed_queue"): [
         (POINTS, INT32S, INT32S, INT32S, INT64S, INT32_ROWS, FLOATS, FLOATS, INT32S)],
-    ("meshcore.lepp", "advance"): [
+    ("meshcore.refinement.loop", "advance"): [
         (POINTS, INT32S, INT32S, INT32S, INT32S, INT32S, INT32S, INT64S, FLOATS, INT32_ROWS,
          INT32_ROWS, FLOATS, FLOATS, INT8S, INT32S, "int64", "boolean", INT64S, FLOATS, INT32S,
          INT32S, INT32S)],
-    ("meshcore.lepp", "write_record"): [(INT64S, INT64S, FLOATS, INT32S, INT32S, INT64S)],
+    ("meshcore.refinement.event", "write_record"): [
+        (INT64S, INT64S, FLOATS, INT32S, INT32S, INT64S)],
     ("meshcore._quality_kernel", "row_sums"): [
         (POINTS, INT64S, INT64S, INT64S, "int64", "float64", "float64")],
     ("meshcore.control_volumes", "_present"): [(INT32S, "int64", "int64")],

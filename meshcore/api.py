@@ -171,15 +171,15 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = DEFAULT_MIN_ANGLE,
 def _report_wedges(refiner, min_angle: float, nonobtuse: bool) -> None:
     """Say where triangles inside very narrow input angles were left as they are: a smallest
     angle below the threshold opposite a constrained edge, or (with the postprocess) an
-    obtuse angle opposite one (see :func:`meshcore.lepp.in_narrow_wedge`)."""
-    from . import lepp
+    obtuse angle opposite one (see :func:`meshcore.refinement.lepp.in_narrow_wedge`)."""
     from .mesh import Repair
     from .quality import boundary_obtuse_mask, in_narrow_wedge, triangle_angles, wedge_owners
+    from .refinement.lepp import WEDGE_DEGREES
 
     mesh = refiner.mesh
     if mesh.n_triangles == 0 or (min_angle <= 0 and not nonobtuse):
         return
-    wedge_degrees = min(lepp.WEDGE_DEGREES, min_angle) if min_angle > 0 else lepp.WEDGE_DEGREES
+    wedge_degrees = min(WEDGE_DEGREES, min_angle) if min_angle > 0 else WEDGE_DEGREES
     inside = np.flatnonzero(in_narrow_wedge(mesh, wedge_degrees))
     if len(inside) == 0:
         return

@@ -33,10 +33,10 @@ from .kernels import (
     grown_to,
     insert_in_triangle,
     legalize,
+    legalize_spokes,
     locate,
     split_edge,
 )
-from .lepp import legalize_spokes
 from .options import SNAP_DEFAULT
 from .predicates import orient2d
 from .topology import next_edge, prev_edge

@@ -28,18 +28,18 @@ it (``inline="always"``) only when it finds a real dispatcher there. From then o
 kernels are numba's dispatchers, exactly as in a JIT process.
 
 **Numba code of your own that calls meshcore's kernels** (a module that defines a structref,
-say, and calls ``lepp.advance`` from an ``@njit`` function) should call :func:`require_jit`
+say, and calls ``loop.advance`` from an ``@njit`` function) should call :func:`require_jit`
 before importing them::
 
     from meshcore import jit
     jit.require_jit()
-    from meshcore.lepp import advance   # now numba's dispatcher
+    from meshcore.refinement.loop import advance   # now numba's dispatcher
 
 Without it, it still works (typing a :class:`Kernel` switches to the JIT and hands numba the
 dispatcher), but the kernels it references directly are not inlined.
 
-A :class:`Kernel` kept elsewhere (``from meshcore.lepp import advance`` in a module loaded
-before the switch, a reference in a list) still works after it: called from Python it calls
+A :class:`Kernel` kept elsewhere (``from meshcore.refinement.loop import advance`` in a module
+loaded before the switch, a reference in a list) still works after it: called from Python it calls
 the dispatcher, and numba typing it gets the dispatcher.
 
 Compiled code that must call back into the interpreter (the exact rational fallbacks of the
@@ -162,8 +162,8 @@ def freshen_numba_cache(root: Path = PACKAGE_DIR) -> bool:
     returns whether it did.
 
     numba keys a cached function on its own file only, but a kernel's machine code holds the
-    kernels it inlines or calls from other files (lepp's loop holds kernels.py's flips, the
-    stepping call holds lepp's loop): editing one of those would leave stale code in the
+    kernels it inlines or calls from other files (the refinement loop holds kernels.py's flips,
+    the stepping call holds the loop): editing one of those would leave stale code in the
     cache, run without a word. So the whole cache goes when any kernel source changes; a
     cache numba keeps elsewhere (``NUMBA_CACHE_DIR``, or a read-only package) is left alone.
     """

@@ -364,3 +364,41 @@ def mark_segments(tri, start, order, segments, markers, marker):
                 e = order[k]
                 if tri[next_edge(e)] == b:
                     marker[e] = markers[s]
+
+
+@njit(cache=True, inline="always")
+def fan_start(twin, vedge, b):
+    """Where rotations around vertex ``b`` start: its boundary half-edge when it has one
+    (reached rotating clockwise), any half-edge from it otherwise. From there each triangle
+    at ``b`` is visited counter-clockwise through ``twin[prev_edge(e)]``; on an open fan the
+    last triangle's edge into ``b`` is the other boundary edge."""
+    e = vedge[b]
+    e0 = e
+    while True:
+        g = twin[e]
+        if g < 0:
+            return e
+        e = next_edge(g)
+        if e == e0:
+            return e
+
+
+@njit(cache=True)
+def legalize_spokes(points, tri, twin, marker, vedge, v, stack, flips, n_logged):
+    """Lawson flips from the free edges at vertex ``v``, for a point put on an edge it is
+    not exactly on (a midpoint or a crossing computed in floating point): there the edges
+    at ``v`` need not be locally Delaunay, as they are for a point exactly on the edge.
+    Returns ``(n_flips, stack, flips, n_logged)`` as :func:`legalize` does."""
+    e = fan_start(twin, vedge, v)
+    start = e
+    sp = 0
+    while True:
+        if marker[e] == 0 and twin[e] >= 0:
+            stack = grown_to(stack, sp + 1)
+            stack[sp] = e
+            sp += 1
+        g = twin[prev_edge(e)]
+        if g < 0 or g == start:
+            break
+        e = g
+    return legalize(points, tri, twin, marker, vedge, stack, sp, flips, n_logged, True)

@@ -4,8 +4,9 @@ Stepping calls the refinement loop once per insertion. Passed as 22 separate arr
 state costs numba about 60 ns per array to unbox, several microseconds a call: more than the
 insertion itself. Packed here into a numba structref (one pointer to unbox), and called
 through the compiled entry point for that one signature, a call costs about 0.3 µs. The loop
-is the one batch runs use (:func:`meshcore.lepp.advance_inline`, which
-:func:`meshcore.lepp.advance` wraps), inlined here; this module only carries its arguments.
+is the one batch runs use (:func:`meshcore.refinement.loop.advance_inline`, which
+:func:`meshcore.refinement.loop.advance` wraps), inlined here; this module only carries its
+arguments.
 
 The struct holds references to the refiner's arrays, not copies: the kernel's writes are the
 refiner's. The loop may replace the growable work arrays (queues, path, flips, stack) by
@@ -22,13 +23,15 @@ from __future__ import annotations
 from numba import config, njit, types
 from numba.experimental import structref
 
-from . import jit, lepp
-from .refinement.state import Field, Status
+from . import jit
 
-# advance_packed calls lepp's kernels from numba code: make them numba's dispatchers (not the
-# ahead-of-time module's, see meshcore.jit) before anything here compiles, so that those it
+# advance_packed calls the refinement's kernels from numba code: make them numba's dispatchers
+# (not the ahead-of-time module's, see meshcore.jit) before anything here compiles, so that those it
 # references are inlined as they are written to be.
 jit.require_jit()
+
+from .refinement import event, loop  # noqa: E402
+from .refinement.state import Field, Status  # noqa: E402
 
 AVAILABLE = not config.DISABLE_JIT
 
@@ -61,8 +64,9 @@ STATE_TYPE = _RefineStateType([
 def pack(points, tri, twin, marker, region, vedge, vmarker, state, state_float, queue,
          obtuse_queue, params, component_area, apex, seg_apex, event, event_point, path, flips,
          stack, record):
-    """The state of :func:`meshcore.lepp.advance`, its arguments in its order, in one struct,
-    with the buffer each call writes its record into (see :func:`advance_packed`)."""
+    """The state of :func:`meshcore.refinement.loop.advance`, its arguments in its order, in
+    one struct, with the buffer each call writes its record into (see
+    :func:`advance_packed`)."""
     s = structref.new(STATE_TYPE)
     s.points = points
     s.tri = tri
@@ -95,10 +99,11 @@ NO_RECORD = 16    # the record did not fit (or there was no step to record)
 
 @njit(cache=True)
 def advance_packed(s, budget, peek_only):
-    """:func:`meshcore.lepp.advance` on a packed state; writes the event into its record
-    buffer (see :func:`meshcore.lepp.write_record`). Returns ``(code, n_triangles)``: the
-    status with the flags above, and the triangle count after the call."""
-    status, queue, obtuse_queue, path, flips, stack = lepp.advance_inline(
+    """:func:`meshcore.refinement.loop.advance` on a packed state; writes the event into its
+    record buffer (see :func:`meshcore.refinement.event.write_record`). Returns ``(code,
+    n_triangles)``: the status with the flags above, and the triangle count after the
+    call."""
+    status, queue, obtuse_queue, path, flips, stack = loop.advance_inline(
         s.points, s.tri, s.twin, s.marker, s.region, s.vedge, s.vmarker, s.state,
         s.state_float, s.queue, s.obtuse_queue, s.params, s.component_area, s.apex, s.seg_apex,
         budget, peek_only, s.event, s.event_point, s.path, s.flips, s.stack)
@@ -117,7 +122,7 @@ def advance_packed(s, budget, peek_only):
         s.stack = stack
         flags |= REPLACED
     made = status == Status.BUDGET_SPENT or status == Status.PEEKED
-    if not (made and lepp.write_record(s.state, s.event, s.event_point, s.path, s.flips,
+    if not (made and event.write_record(s.state, s.event, s.event_point, s.path, s.flips,
                                        s.record)):
         flags |= NO_RECORD
     return status | flags, s.state[Field.N_TRIANGLES]

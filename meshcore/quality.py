@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 
-# meshcore.lepp.WEDGE_DEGREES (not imported: importing this module loads no numba).
+# meshcore.refinement.lepp.WEDGE_DEGREES (not imported: importing this module loads no numba).
 WEDGE_DEGREES = 1.0
 
 ANGLE_KEYS = ("min_angle", "mean_min_angle", "max_angle", "mean_max_angle")
@@ -124,7 +124,7 @@ def wedge_owners(mesh) -> np.ndarray:
 def in_narrow_wedge(mesh, wedge_degrees: float) -> np.ndarray:
     """(n_triangles,) bool: the three corners belong to one narrow apex A (none is A) and lie
     within ``wedge_degrees`` of each other as seen from A (as
-    :func:`meshcore.lepp.in_narrow_wedge` decides, here in floating point, as
+    :func:`meshcore.refinement.lepp.in_narrow_wedge` decides, here in floating point, as
     :func:`meshcore._quality_kernel.row_sums` does)."""
     t = mesh.triangles
     if mesh.vertex_apex is None or len(t) == 0:

@@ -1,8 +1,9 @@
 """The resumable refinement driver: one algorithm for batch runs, the command line and the app.
 
 :class:`Refiner` owns a mesh and the refinement state (work queue, counters) in arrays, and
-runs the compiled loop of :mod:`meshcore.lepp` with a budget: everything at once for a batch
-run, one insertion per call when stepping. ``peek()`` plans the next step without taking it.
+runs the compiled loop of :mod:`meshcore.refinement.loop` with a budget: everything at once
+for a batch run, one insertion per call when stepping. ``peek()`` plans the next step without
+taking it.
 """
 
 from __future__ import annotations
@@ -15,7 +16,6 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from . import lepp
 from .errors import PointLimitError
 from .geometry import snap_distance
 from .options import (
@@ -27,6 +27,10 @@ from .options import (
     check_options,
     point_cap,
 )
+from .refinement.event import REC_EV, REC_PATH, REC_POINT, REC_STEPS, write_record
+from .refinement.lepp import WEDGE_DEGREES, small_angle_apexes
+from .refinement.loop import advance
+from .refinement.queue import seed_queue
 from .refinement.state import (
     EVENT_FIELD_COUNT,
     FIELD_COUNT,
@@ -93,8 +97,8 @@ def _mark_wedge_ends(mesh) -> None:
     """Mark the far end of each constrained edge from a narrow apex A with ``-2 - A`` (when
     it belongs to no apex already; the lowest apex wins), so that the kernels can tell a
     triangle inside the wedge whose shortest edge is the one closing it (see
-    :func:`meshcore.lepp.in_narrow_wedge`). Negative, so that everything that asks whether
-    a vertex lies on an apex's segment (a mark >= 0) reads the far end as before."""
+    :func:`meshcore.refinement.lepp.in_narrow_wedge`). Negative, so that everything that asks
+    whether a vertex lies on an apex's segment (a mark >= 0) reads the far end as before."""
     n_h = 3 * mesh.n_triangles
     tri = mesh._tri[:n_h]
     constrained = np.flatnonzero(mesh._marker[:n_h] != 0)
@@ -160,7 +164,7 @@ class Refiner:
         self.params[Param.MIN_EDGE2] = self.min_edge ** 2
         # Without an angle threshold the postprocess still runs (with area limits), and
         # still needs the very narrow angles protected.
-        wedge_cos2 = math.cos(math.radians(lepp.WEDGE_DEGREES)) ** 2
+        wedge_cos2 = math.cos(math.radians(WEDGE_DEGREES)) ** 2
         cos2 = self.params[Param.COS2]
         self.params[Param.WEDGE_COS2] = max(cos2, wedge_cos2) if cos2 < 1.0 else wedge_cos2
         # Called with this refiner when the Lepp stage ends, before the first obtuse step.
@@ -174,7 +178,7 @@ class Refiner:
         m.reserve(m.n_vertices + n_expected // 2 + 1024, m.n_triangles + n_expected + 2048)
         # What the area limits alone will make, about (for progress reports).
         self.expected_vertices = m.n_vertices + n_expected // 2
-        self.apex = lepp.small_angle_apexes(m._points, m._tri, m._twin, m._marker,
+        self.apex = small_angle_apexes(m._points, m._tri, m._twin, m._marker,
                                             m.n_vertices, m._vedge, SHELL_ANGLE,
                                             cos2 if cos2 < 1.0 else wedge_cos2)
         m._vertex_apex[: m.n_vertices] = np.where(
@@ -195,7 +199,7 @@ class Refiner:
         self.path = np.zeros(64, np.int32)
         self.flips = np.zeros(256, np.int32)
         self.stack = np.zeros(256, np.int32)
-        self.queue = lepp.seed_queue(m._points, m._tri, m._marker, m._region, self.state,
+        self.queue = seed_queue(m._points, m._tri, m._marker, m._region, self.state,
                                      self.queue, self.params, self.component_area,
                                      m._vertex_apex)
         # The packed state and the compiled call that steps it (see meshcore.packed); None
@@ -227,7 +231,7 @@ class Refiner:
         while True:
             if status is None:
                 status, self.queue, self.obtuse_queue, self.path, self.flips, self.stack = (
-                    lepp.advance(m._points, m._tri, m._twin, m._marker, m._region, m._vedge,
+                    advance(m._points, m._tri, m._twin, m._marker, m._region, m._vedge,
                                  m._vertex_marker, state, self.state_float, self.queue,
                                  self.obtuse_queue, self.params,
                                  self.component_area, self.apex, m._vertex_apex, remaining,
@@ -418,9 +422,9 @@ class Refiner:
     def _record(self):
         """The record of the latest step or peek, from the refiner's arrays."""
         ev = self.event
-        record = np.empty(lepp.REC_PATH + int(ev[EventField.PATH_LEN])
+        record = np.empty(REC_PATH + int(ev[EventField.PATH_LEN])
                           + 2 * int(ev[EventField.FLIPS]), np.int64)
-        lepp.write_record(self.state, ev, self.event_point, self.path, self.flips, record)
+        write_record(self.state, ev, self.event_point, self.path, self.flips, record)
         return record
 
     def back(self, progress=None, chunk: int = 20000) -> bool:
@@ -574,7 +578,7 @@ class StepEvent(Mapping):
     __slots__ = ("_refiner", "_record", "_done", "_values", "__weakref__")
 
     def __init__(self, refiner, record, done):
-        # record: see lepp.write_record; read only when a value is asked for.
+        # record: see meshcore.refinement.event.write_record; read only when a value is asked for.
         self._refiner = refiner
         self._record = record
         self._done = done
@@ -585,7 +589,7 @@ class StepEvent(Mapping):
         self._record = self._record.copy()
 
     def _ev(self, field: int) -> int:
-        return int(self._record[lepp.REC_EV + field])
+        return int(self._record[REC_EV + field])
 
     def _keys(self):
         return self._DONE if self._done else self._PLANNED
@@ -620,7 +624,7 @@ class StepEvent(Mapping):
         ev = self._ev
         if key == "step":
             # A planned step is the next one.
-            return int(record[lepp.REC_STEPS]) + (0 if self._done else 1)
+            return int(record[REC_STEPS]) + (0 if self._done else 1)
         if key == "phase":
             return Phase(ev(EventField.PHASE)).label
         if key == "case":
@@ -634,7 +638,7 @@ class StepEvent(Mapping):
             return [[float(points[v, 0]), float(points[v, 1])] for v in self["target_vertices"]]
         n_path = ev(EventField.PATH_LEN)
         if key == "lepp":
-            return [int(t) for t in record[lepp.REC_PATH: lepp.REC_PATH + n_path]]
+            return [int(t) for t in record[REC_PATH: REC_PATH + n_path]]
         if key == "terminal_edge":
             return (ev(EventField.TERMINAL_V), ev(EventField.TERMINAL_V + 1))
         if key == "split_edge":
@@ -642,7 +646,7 @@ class StepEvent(Mapping):
         if key == "where":
             return Where(ev(EventField.WHERE)).label
         if key == "point":
-            x, y = record[lepp.REC_POINT: lepp.REC_PATH].view(np.float64)
+            x, y = record[REC_POINT: REC_PATH].view(np.float64)
             return (float(x), float(y))
         if key == "vertex":
             return ev(EventField.VERTEX)
@@ -653,7 +657,7 @@ class StepEvent(Mapping):
         # new_triangles
         touched = {ev(EventField.NEW_T0) + i for i in range(ev(EventField.NEW_COUNT))}
         touched |= {t for t in (ev(EventField.SPLIT_T0), ev(EventField.SPLIT_T1)) if t >= 0}
-        first = lepp.REC_PATH + n_path
+        first = REC_PATH + n_path
         flips = record[first: first + 2 * ev(EventField.FLIPS)]
         touched |= {int(t) for t in flips}
         return sorted(touched)
@@ -784,7 +788,7 @@ def _sliver_integrals(mesh, p, t, area):
     Pieces of one input segment (split by an input vertex on it) are separate features
     here, as they are to refinement: only the vertices refinement itself puts on the two
     segments of a narrow input angle let thin triangles between them stand (see
-    :func:`meshcore.lepp.needs_work`), so this bound is for a triangulation before
+    :func:`meshcore.refinement.lepp.needs_work`), so this bound is for a triangulation before
     refinement, not for a mesh part-way through it."""
     n_t = len(t)
     best = np.zeros(n_t)

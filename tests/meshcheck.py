@@ -12,7 +12,7 @@ from fractions import Fraction
 
 import numpy as np
 
-# meshcore.lepp.WEDGE_DEGREES: inside input angles narrower than this, triangles whose
+# meshcore.refinement.lepp.WEDGE_DEGREES: inside input angles narrower than this, triangles whose
 # shortest edge is constrained are left alone.
 WEDGE_DEGREES = 1.0
 
@@ -148,7 +148,7 @@ def cos2_threshold(min_angle: float) -> Fraction:
 def _in_narrow_wedge(pts, tri, apex, cos2) -> bool:
     """Exactly: the three corners belong to one narrow apex A (its mark, or ``-2 - A`` for a
     far end of its segments), none is A, and each two are below the angle of ``cos2`` as
-    seen from A (meshcore.lepp.in_narrow_wedge)."""
+    seen from A (meshcore.refinement.lepp.in_narrow_wedge)."""
     owners = {int(apex[v]) if apex[v] >= 0 else (-2 - int(apex[v]) if apex[v] <= -2 else -1)
               for v in tri}
     if len(owners) != 1:

@@ -1,5 +1,6 @@
 """The refinement's state and outcomes, named: one declaration each, read by the compiled loop
-(:mod:`meshcore.lepp`), the driver (:mod:`meshcore.refine`), the command line and the app.
+(:mod:`meshcore.refinement.loop`), the driver (:mod:`meshcore.refine`), the command line and
+the app.
 
 numba compiles an ``IntEnum`` member as the integer constant it is, so the kernels index and
 compare with these names at no cost (``state[Field.HEAD]``, ``case == Case.BAD_ANGLE``). A
@@ -135,7 +136,7 @@ class Apex(IntEnum):
 
 
 class Status(IntEnum):
-    """Why the loop returned (meshcore.lepp.advance)."""
+    """Why the loop returned (meshcore.refinement.loop.advance)."""
 
     DONE = 0           # no target left
     BUDGET_SPENT = 1   # the insertions asked for went in
@@ -166,14 +167,15 @@ class Field(IntEnum):
     OBTUSE_A = 15           # its three vertices
     OBTUSE_B = 16
     OBTUSE_C = 17
-    PENDING_B = 18          # an isosceles construction under way at vertex B (-1: none): its
-    PENDING_A = 19          # points N go at distance PENDING_R (FloatField) from B, on the
+    OBTUSE_CASE = 18        # (Case.NONE: the target rows have a queue row's layout)
+    PENDING_B = 19          # an isosceles construction under way at vertex B (-1: none): its
+    PENDING_A = 20          # points N go at distance PENDING_R (FloatField) from B, on the
     #                         edge BA only (PENDING_A >= 0) or on every constrained edge at B
     #                         (PENDING_A = -1, a fan)
-    PENDING_CASE = 20       # the case of those points (ISOSCELES_N or CONVERGENT_N)
-    REFUSED = 21            # targets left as they are: their point would come too near a vertex
-    REFUSED_VERTEX = 22     # the vertex the first such point would come too near
-    COUNTS = 23             # insertions per case: COUNTS + case, len(Case) slots
+    PENDING_CASE = 21       # the case of those points (ISOSCELES_N or CONVERGENT_N)
+    REFUSED = 22            # targets left as they are: their point would come too near a vertex
+    REFUSED_VERTEX = 23     # the vertex the first such point would come too near
+    COUNTS = 24             # insertions per case: COUNTS + case, len(Case) slots
 
 
 FIELD_COUNT = Field.COUNTS + len(Case)

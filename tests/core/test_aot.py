@@ -130,7 +130,7 @@ def test_the_mesh_command_does_not_import_numba(fresh_aot, tmp_path, stop):
     # -X importtime lists every module imported, one per line ("import time: ... | name").
     imported = {line.rsplit("|", 1)[-1].strip() for line in result.stderr.splitlines()
                 if line.startswith("import time:")}
-    assert "meshcore.lepp" in imported and "numba" not in imported
+    assert "meshcore.refinement.loop" in imported and "numba" not in imported
     assert not (tmp_path / "misses").exists(), (tmp_path / "misses").read_text()
     assert "Final" in result.stdout and (tmp_path / "job.vtu").is_file()
 
@@ -141,9 +141,10 @@ def test_numba_code_calling_a_kernel_switches_the_process_to_the_jit(fresh_aot, 
     # its interpreted exact test.
     script = textwrap.dedent("""
         import math, sys
-        from meshcore import jit, lepp, topology
+        from meshcore import jit, topology
         from meshcore.predicates import orient2d
-        before = (jit.mode(), type(lepp.advance).__name__, "numba" in sys.modules)
+        from meshcore.refinement import lepp, loop
+        before = (jit.mode(), type(loop.advance).__name__, "numba" in sys.modules)
         import numba
 
         @numba.njit
@@ -153,7 +154,8 @@ def test_numba_code_calling_a_kernel_switches_the_process_to_the_jit(fresh_aot, 
 
         exact = lepp._angle_below_exact(math.sqrt(3), 0.0, 0.0, 0.0, 0.0, 1.0, 0.75)
         print(before, area_next_and_angle(2), exact, jit.mode(),
-              type(lepp.advance).__name__, type(sys.modules["meshcore.lepp"].legalize).__name__,
+              type(loop.advance).__name__,
+              type(sys.modules["meshcore.refinement.insertion"].legalize).__name__,
               type(orient2d).__name__)
     """)
     result = _python("-c", script, env={"NUMBA_CACHE_DIR": str(tmp_path)})
@@ -167,7 +169,7 @@ def test_require_jit_first_makes_the_kernels_dispatchers(fresh_aot):
     script = textwrap.dedent("""
         from meshcore import jit
         jit.require_jit()
-        from meshcore.lepp import advance
+        from meshcore.refinement.loop import advance
         print(jit.mode(), type(advance).__name__)
     """)
     result = _python("-c", script)
@@ -258,8 +260,8 @@ def test_the_interpreted_fallbacks_run_compiled_ahead_of_time(fresh_aot):
 
 
 def test_numba_disable_jit_keeps_plain_python_kernels():
-    script = ("from meshcore import jit, lepp; "
-              "print(jit.mode(), type(lepp.advance).__name__, type(lepp.angle_below).__name__)")
+    script = ("from meshcore import jit; from meshcore.refinement import lepp, loop; "
+              "print(jit.mode(), type(loop.advance).__name__, type(lepp.angle_below).__name__)")
     result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                             env=dict(os.environ, NUMBA_DISABLE_JIT="1"), timeout=300)
     assert result.returncode == 0, result.stderr[-3000:]
@@ -267,11 +269,12 @@ def test_numba_disable_jit_keeps_plain_python_kernels():
 
 
 def test_the_digest_changes_when_a_kernel_source_does(tmp_path):
-    files = ["lepp.py", "kernels.py", "jit.py"]
+    files = ["refinement/lepp.py", "kernels.py", "jit.py"]
     for name in files:
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy(jit.PACKAGE_DIR / name, tmp_path / name)
     assert jit.source_digest(files, tmp_path) == jit.source_digest(files)
-    with open(tmp_path / "lepp.py", "a") as source:
+    with open(tmp_path / "refinement" / "lepp.py", "a") as source:
         source.write("\n# edited\n")
     assert jit.source_digest(files, tmp_path) != jit.source_digest(files)
 
@@ -346,7 +349,7 @@ def test_numba_cache_is_emptied_when_a_kernel_source_changes(tmp_path, monkeypat
     cache.mkdir()
 
     def fill():
-        for name in ("lepp.advance-1.py311.nbi", "lepp.advance-1.py311.1.nbc"):
+        for name in ("loop.advance-1.py311.nbi", "loop.advance-1.py311.1.nbc"):
             (cache / name).write_bytes(b"machine code")
 
     assert jit.kernel_sources(tmp_path) == ["kernels.py"]

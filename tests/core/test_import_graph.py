@@ -98,7 +98,7 @@ def test_the_graph_sees_imports():
     # A relative import, a deferred one inside a function, and ``from . import name``.
     assert "meshcore.errors" in graph["meshcore.options"]
     assert "meshcore.refine" in graph["meshcore.api"]
-    assert "meshcore.lepp" in graph["meshcore.refine"]
+    assert "meshcore.refinement.loop" in graph["meshcore.refine"]
     assert "meshcore.io.names" in graph["meshcore.cli"]
 
 

@@ -175,8 +175,8 @@ def narrow_angle(pieces: bool) -> Geometry:
 
 def test_a_narrow_angle_is_no_sliver_but_its_input_vertices_make_one():
     # Refinement leaves thin triangles in a narrow input angle (the vertices it puts on the
-    # two segments are marked with their apex, see lepp.needs_work): a few hundred vertices,
-    # and the estimate does not count the angle as a sliver.
+    # two segments are marked with their apex, see refinement.lepp.needs_work): a few hundred
+    # vertices, and the estimate does not count the angle as a sliver.
     geometry = narrow_angle(pieces=False)
     mesh = mesh_geometry(geometry, stats=False, snap=0).mesh
     check_mesh(mesh, area=1.0)
@@ -228,7 +228,7 @@ def test_a_narrow_angle_open_at_its_end_takes_no_postprocess_runaway(gap):
     # The postprocess split the segments of the angle wherever a triangle between them was
     # obtuse, about one vertex per width of the angle: 113,078 vertices at 1e-4 (32,936 of
     # them its insertions), over 3e6 at 1e-6. It leaves triangles inside angles below
-    # lepp.WEDGE_DEGREES alone now; the Lepp stage alone made 221 at 1e-4.
+    # refinement.lepp.WEDGE_DEGREES alone now; the Lepp stage alone made 221 at 1e-4.
     result = mesh_geometry(corner_segment(gap), stats=False)
     check_mesh(result.mesh, area=1.0)
     check_quality(result.mesh, 30.0)
@@ -246,7 +246,7 @@ def test_a_narrow_angle_open_at_its_end_takes_no_postprocess_runaway(gap):
 def test_a_narrow_angle_is_protected_from_the_postprocess_without_an_angle_threshold():
     # With --min-angle 0 and an area limit the postprocess still runs: it made 36,374
     # vertices on the corner segment at 1e-4 (36,269 its own insertions) before angles
-    # below lepp.WEDGE_DEGREES counted as narrow whatever the threshold.
+    # below refinement.lepp.WEDGE_DEGREES counted as narrow whatever the threshold.
     geometry = corner_segment(1e-4)
     result = mesh_geometry(geometry, stats=False, min_angle=0, max_area=0.01)
     check_mesh(result.mesh, area=1.0)

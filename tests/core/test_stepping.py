@@ -223,7 +223,7 @@ def test_events_too_big_for_the_step_record_are_built_whole(monkeypatch):
     expected = event_dicts(Refiner(cdt_of("spiral")), 120)
     batch = Refiner(cdt_of("spiral"))
     batch.run_to_end()
-    monkeypatch.setattr(refine, "RECORD_ROOM", refine.lepp.REC_PATH)
+    monkeypatch.setattr(refine, "RECORD_ROOM", refine.REC_PATH)
     refiner = Refiner(cdt_of("spiral"))
     assert event_dicts(refiner, 120) == expected
     plan = dict(refiner.peek().items())

@@ -1,0 +1,288 @@
+"""Putting a planned point into the mesh: the safety checks first, then the insertion.
+
+A point that would make an edge shorter than the snapping distance, or a triangle that
+rounding folds, is refused (:func:`refuse_unsafe`): features that close cannot be refined
+apart, so the target is left as it is, and counted. Otherwise :func:`insert_planned` puts it
+on its edge (splitting the edge and the one or two triangles beside it) or, for a centroid,
+inside its triangle, and restores the constrained Delaunay property with flips.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..jit import njit
+from ..kernels import insert_in_triangle, legalize, split_edge
+from ..predicates import incircle, orient2d
+from ..topology import next_edge, prev_edge
+from .state import Case, EventField, Field, FloatField, Param, Phase, Where
+
+
+@njit(cache=True, inline="always")
+def _edge_dist2(points, tri, h, px, py):
+    """Squared distance from (px, py) to the edge of half-edge ``h``."""
+    a = tri[h]
+    b = tri[next_edge(h)]
+    ux = points[b, 0] - points[a, 0]
+    uy = points[b, 1] - points[a, 1]
+    wx = px - points[a, 0]
+    wy = py - points[a, 1]
+    length2 = ux * ux + uy * uy
+    s = 0.0 if length2 <= 0.0 else min(max((wx * ux + wy * uy) / length2, 0.0), 1.0)
+    dx = wx - s * ux
+    dy = wy - s * uy
+    return dx * dx + dy * dy
+
+
+@njit(cache=True)
+def _near_beyond(points, tri, twin, marker, t0, t1, px, py, min2):
+    """A vertex nearer (px, py) than sqrt(min2) beyond the triangles t0 and t1 (-1: none)
+    that the point could be joined to: the segment to it crosses only free edges within that
+    distance of the point, so a search across such edges finds it. Rarely called: only when
+    the point is that close to an outer edge of t0 or t1."""
+    stack = np.empty(64, np.int64)
+    seen = np.empty(256, np.int64)
+    n_seen = 0
+    sp = 0
+    for i in range(2):
+        t = t0 if i == 0 else t1
+        if t >= 0:
+            seen[n_seen] = t
+            n_seen += 1
+            stack[sp] = t
+            sp += 1
+    while sp > 0 and n_seen < seen.shape[0]:
+        sp -= 1
+        t = stack[sp]
+        for k in range(3):
+            h = 3 * t + k
+            f = twin[h]
+            if f < 0 or marker[h] != 0 or _edge_dist2(points, tri, h, px, py) >= min2:
+                continue
+            u = f // 3
+            known = False
+            for i in range(n_seen):
+                if seen[i] == u:
+                    known = True
+                    break
+            if known:
+                continue
+            v = tri[prev_edge(f)]
+            if (points[v, 0] - px) ** 2 + (points[v, 1] - py) ** 2 < min2:
+                return v
+            if n_seen == seen.shape[0] or sp == stack.shape[0]:
+                # So many tiny triangles near one point: take it as too close.
+                return v
+            seen[n_seen] = u
+            n_seen += 1
+            stack[sp] = u
+            sp += 1
+    return -1
+
+
+@njit(cache=True, inline="always")
+def _thin(points, x, y, z):
+    """Whether triangle x, y, z is so flat (height below 1e-6 of its longest edge) that a
+    point rounded near one of its edges may fall outside it: only then do the exact checks
+    below need to run (a midpoint is off its edge's line by rounding, so the exact test of
+    that would take the slow path at every split)."""
+    ux = points[y, 0] - points[x, 0]
+    uy = points[y, 1] - points[x, 1]
+    wx = points[z, 0] - points[x, 0]
+    wy = points[z, 1] - points[x, 1]
+    area2 = abs(ux * wy - uy * wx)
+    longest = max(ux * ux + uy * uy, wx * wx + wy * wy,
+                  (wx - ux) * (wx - ux) + (wy - uy) * (wy - uy))
+    return area2 <= 1e-6 * longest
+
+
+@njit(cache=True)
+def _folds(points, a, b, c, d, px, py, centroid):
+    """The exact checks of :func:`_unsafe_point` for thin triangles (a, b, c) and (b, a, d)
+    (d = -1: none): a corner of the triangle the point would fold or spoil, or -1."""
+    side = 0.0
+    if centroid:
+        side = orient2d(points[a, 0], points[a, 1], points[b, 0], points[b, 1], px, py)
+    if side > 0.0:
+        # Inside (a, b, c): the other two edges must see it on their left.
+        if (orient2d(points[b, 0], points[b, 1], points[c, 0], points[c, 1], px, py) <= 0.0
+                or orient2d(points[c, 0], points[c, 1], points[a, 0], points[a, 1],
+                            px, py) <= 0.0):
+            return c
+        return -1
+    if side < 0.0:
+        if (orient2d(points[a, 0], points[a, 1], points[d, 0], points[d, 1], px, py) <= 0.0
+                or orient2d(points[d, 0], points[d, 1], points[b, 0], points[b, 1],
+                            px, py) <= 0.0):
+            return d
+        return -1
+    # On the edge: the two (or four) triangles it makes must keep their orientation.
+    if (orient2d(points[a, 0], points[a, 1], px, py, points[c, 0], points[c, 1]) <= 0.0
+            or orient2d(px, py, points[b, 0], points[b, 1], points[c, 0], points[c, 1]) <= 0.0):
+        return c
+    if d >= 0 and (orient2d(points[b, 0], points[b, 1], px, py, points[d, 0],
+                            points[d, 1]) <= 0.0
+                   or orient2d(px, py, points[a, 0], points[a, 1], points[d, 0],
+                               points[d, 1]) <= 0.0):
+        return d
+    # Rounded off the edge's line, the point makes a new edge to the apex on the far side
+    # that is locally Delaunay for a point on the line, but need not be for one off it (the
+    # legalization after a split checks only the edges facing the point).
+    off = orient2d(points[a, 0], points[a, 1], points[b, 0], points[b, 1], px, py)
+    if off > 0.0 and d >= 0 and incircle(points[b, 0], points[b, 1], px, py, points[d, 0],
+                                         points[d, 1], points[a, 0], points[a, 1]) > 0.0:
+        return d
+    if off < 0.0 and incircle(points[a, 0], points[a, 1], px, py, points[c, 0], points[c, 1],
+                              points[b, 0], points[b, 1]) > 0.0:
+        return c
+    return -1
+
+
+@njit(cache=True, inline="always")
+def _unsafe_point(points, tri, twin, marker, e, px, py, min2, centroid):
+    """Whether inserting (px, py) into the triangles at half-edge ``e`` (on the edge, or, for
+    a ``centroid``, inside the triangle on its side of it) would make an edge shorter than
+    sqrt(min2), or a triangle that rounding folds (a point computed in floating point lies
+    off a thin triangle's edge by more than its width), or, split onto the edge off its
+    line, a new edge that is not locally Delaunay. Returns a vertex it comes too near (or a
+    corner of the triangle it would spoil), or -1 when the insertion is safe."""
+    a = tri[e]
+    b = tri[next_edge(e)]
+    c = tri[prev_edge(e)]
+    f = twin[e]
+    d = tri[prev_edge(f)] if f >= 0 else -1
+    if _thin(points, a, b, c) or (d >= 0 and _thin(points, b, a, d)):
+        v = _folds(points, a, b, c, d, px, py, centroid)
+        if v >= 0:
+            return v
+    for i in range(4):
+        v = a if i == 0 else (b if i == 1 else (c if i == 2 else d))
+        if v >= 0 and (points[v, 0] - px) ** 2 + (points[v, 1] - py) ** 2 < min2:
+            return v
+    # A vertex beyond those two triangles can only get an edge to the point through their
+    # outer edges, and a short one only through an outer edge that near the point.
+    t0 = e // 3
+    t1 = f // 3 if f >= 0 else -1
+    r = np.sqrt(min2)
+    for i in range(2):
+        t = t0 if i == 0 else t1
+        if t < 0:
+            continue
+        for k in range(3):
+            h = 3 * t + k
+            if h == e or h == f or twin[h] < 0 or marker[h] != 0:
+                continue
+            x0 = points[tri[h], 0]
+            x1 = points[tri[next_edge(h)], 0]
+            y0 = points[tri[h], 1]
+            y1 = points[tri[next_edge(h)], 1]
+            # Far from the edge's bounding box (nearly always): not near the edge.
+            if (px < min(x0, x1) - r or px > max(x0, x1) + r or py < min(y0, y1) - r
+                    or py > max(y0, y1) + r):
+                continue
+            if _edge_dist2(points, tri, h, px, py) < min2:
+                return _near_beyond(points, tri, twin, marker, t0, t1, px, py, min2)
+    return -1
+
+
+@njit(cache=True, inline="always")
+def refuse_unsafe(points, tri, twin, marker, params, state, state_float, event, event_point):
+    """Whether the planned point is refused (see :func:`_unsafe_point`): then its target is
+    left as it is (the pending construction it belongs to ends), and counted, the first
+    such point and the vertex it came near kept (Field.REFUSED, FloatField.REFUSED_X)."""
+    e = event[EventField.SPLIT]
+    px = event_point[0]
+    py = event_point[1]
+    near = _unsafe_point(points, tri, twin, marker, e, px, py, params[Param.MIN_EDGE2],
+                         event[EventField.WHERE] == Where.CENTROID)
+    if near < 0:
+        return False
+    # The point would make an edge shorter than the snapping distance (or than rounding can
+    # resolve), or a triangle that rounding folds: features that close cannot be refined
+    # apart, so the target is left as it is, and counted.
+    if state[Field.REFUSED] == 0:
+        state_float[FloatField.REFUSED_X] = px
+        state_float[FloatField.REFUSED_Y] = py
+        state[Field.REFUSED_VERTEX] = near
+    state[Field.REFUSED] += 1
+    case = event[EventField.CASE]
+    if case == Case.ISOSCELES_N or case == Case.CONVERGENT_N:
+        state[Field.PENDING_B] = -1
+        state[Field.PENDING_A] = -1
+    elif event[EventField.PHASE] == Phase.LEPP:
+        state[Field.CURRENT] = -1
+    else:
+        state[Field.OBTUSE_CURRENT] = -1
+    return True
+
+
+@njit(cache=True, inline="always")
+def insert_planned(points, tri, twin, marker, region, vedge, vmarker, seg_apex, state, event,
+                   event_point, stack, flips):
+    """Insert the point planned in ``event``/``event_point`` as vertex Field.N_VERTICES,
+    then flip until the triangulation is constrained Delaunay again; the event gets the
+    split triangles, the flips and the new triangles. Returns ``(v, inside, stack, flips)``:
+    the new vertex, the triangle it went inside (-1: on an edge), and the work arrays
+    (replaced when they grew)."""
+    e = event[EventField.SPLIT]
+    px = event_point[0]
+    py = event_point[1]
+    v = state[Field.N_VERTICES]
+    points[v, 0] = px
+    points[v, 1] = py
+    n_t = state[Field.N_TRIANGLES]
+    inside = -1
+    if event[EventField.WHERE] == Where.CENTROID:
+        a = tri[e]
+        b = tri[next_edge(e)]
+        side = orient2d(points[a, 0], points[a, 1], points[b, 0], points[b, 1], px, py)
+        if side != 0.0:
+            inside = e // 3 if side > 0.0 else twin[e] // 3
+    if inside >= 0:
+        vmarker[v] = 0
+        seg_apex[v] = -1
+        event[EventField.SPLIT_T0] = inside
+        event[EventField.SPLIT_T1] = -1
+        n_t_new = insert_in_triangle(tri, twin, marker, vedge, inside, v, n_t, stack)
+        sp = 3
+        region[n_t] = region[inside]
+        region[n_t + 1] = region[inside]
+    else:
+        n_t_new, sp = _split_for_lepp(
+            tri, twin, marker, vedge, region, vmarker, seg_apex, e, v, n_t, stack, event)
+    state[Field.N_VERTICES] = v + 1
+    state[Field.N_TRIANGLES] = n_t_new
+    n_flips, stack, flips, _ = legalize(points, tri, twin, marker, vedge, stack, sp, flips, 0)
+    event[EventField.FLIPS] = n_flips
+    event[EventField.NEW_COUNT] = n_t_new - n_t
+    return v, inside, stack, flips
+
+
+@njit(cache=True, inline="always")
+def _split_for_lepp(tri, twin, marker, vedge, region, vmarker, seg_apex, e, v, n_t, stack, event):
+    """Put the new vertex v on edge e; returns (n_triangles, n_stack)."""
+    vmarker[v] = marker[e]
+    seg_apex[v] = -1
+    if marker[e] != 0:
+        # A point on a segment from a narrow apex belongs to that apex (an apex vertex
+        # belongs to itself).
+        # A point on the edge closing a narrow wedge (between two far ends of the apex's
+        # segments) is marked as such an end.
+        a = tri[e]
+        b = tri[next_edge(e)]
+        if seg_apex[a] >= 0:
+            seg_apex[v] = seg_apex[a]
+        elif seg_apex[b] >= 0:
+            seg_apex[v] = seg_apex[b]
+        elif seg_apex[a] <= -2 and seg_apex[a] == seg_apex[b]:
+            seg_apex[v] = seg_apex[a]
+    split_t0 = e // 3
+    split_t1 = twin[e] // 3 if twin[e] >= 0 else -1
+    event[EventField.SPLIT_T0] = split_t0
+    event[EventField.SPLIT_T1] = split_t1
+    n_t_new, sp = split_edge(tri, twin, marker, vedge, e, v, n_t, stack)
+    region[n_t] = region[split_t0]
+    if split_t1 >= 0:
+        region[n_t + 1] = region[split_t1]
+    return n_t_new, sp
+

@@ -1,0 +1,426 @@
+"""Lepp-Delaunay quality improvement (the paper's section 4): targets, the Lepp, the point.
+
+One step of the Lepp stage (the loop itself is :mod:`meshcore.refinement.loop`):
+
+1. take the current target triangle, or the next one in the work queue that still exists and
+   still needs work: a smallest angle below the threshold (not a boundary-constrained angle),
+   or an area above its region's limit;
+2. compute its longest-edge propagation path Lepp(t): t0 = t, then t(i+1) is the neighbour
+   across the longest edge of t(i), until the longest edge is constrained (a terminal boundary
+   triangle) or is also the longest edge of the neighbour (a terminal pair);
+3. choose the point: for a terminal pair, the centroid of its quadrilateral (Rivara's
+   Lepp-centroid, the default) or the midpoint of the terminal edge (the paper's choice);
+   for a terminal boundary triangle, the midpoint of its boundary edge; and, Figure 9's
+   boundary rule (see :func:`encroached_edge`), the midpoint of a boundary or interface edge
+   of the terminal triangles instead when the planned point would encroach upon it;
+4. insert it (splitting an edge, or a triangle for a centroid), then restore the
+   constrained Delaunay property with flips;
+   every triangle the insertion touched is checked and queued when it needs work.
+
+The target stays current until it is destroyed ("while t remains without being modified").
+
+Conventions for ties: the longest edge of a triangle is found with squared lengths in floating
+point; an edge by which the path entered a triangle wins ties (so the path ends there: the
+shortest path, as the paper asks), and otherwise the lower edge index k wins. Along a path the
+longest edge then strictly grows, so a path never revisits a triangle.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import numpy as np
+
+from ..jit import interpreted, njit
+from ..kernels import grown_to
+from ..topology import next_edge, prev_edge
+from .event import write_plan
+from .state import Apex, Case, Field, Param, Phase, Where
+
+# Inside an input angle narrower than this, a triangle whose shortest edge is constrained is
+# left alone, and the postprocess splits no constrained edge (see in_narrow_wedge): in a
+# wedge of angle theta both need about 1 / theta vertices per halving of the distance to the
+# apex (1e5 and more for the inputs of tests/core/test_runaway.py), a few dozen at a degree.
+WEDGE_DEGREES = 1.0
+
+
+@njit(cache=True, inline="always")
+def _sqlen(points, tri, e):
+    a = tri[e]
+    b = tri[next_edge(e)]
+    dx = points[b, 0] - points[a, 0]
+    dy = points[b, 1] - points[a, 1]
+    return dx * dx + dy * dy
+
+
+@njit(cache=True, inline="always")
+def _shortest_edge(points, tri, t):
+    """The shortest half-edge of triangle ``t`` (the lower k on ties)."""
+    shortest = 3 * t
+    for k in range(1, 3):
+        if _sqlen(points, tri, 3 * t + k) < _sqlen(points, tri, shortest):
+            shortest = 3 * t + k
+    return shortest
+
+
+@interpreted("boolean(float64, float64, float64, float64, float64, float64, float64)")
+def _angle_below_exact(ax, ay, bx, by, cx, cy, cos2):
+    """Exact: is the angle at a, between ab and ac, below the threshold with cos^2 = cos2?"""
+    ax, ay, bx, by, cx, cy = (Fraction(v) for v in (ax, ay, bx, by, cx, cy))
+    ux, uy, wx, wy = bx - ax, by - ay, cx - ax, cy - ay
+    dot = ux * wx + uy * wy
+    if dot <= 0:
+        return False
+    return dot * dot > Fraction(cos2) * (ux * ux + uy * uy) * (wx * wx + wy * wy)
+
+
+@njit(cache=True)
+def angle_below(ax, ay, bx, by, cx, cy, cos2):
+    """Whether the angle at a of triangle abc is below the threshold (cos2 = its cos^2 < 1).
+
+    Decided in floating point with a margin, and exactly (rationals) inside the margin, so a
+    triangle at exactly the threshold (30-60-90, say) is never taken for a bad one.
+    """
+    ux = bx - ax
+    uy = by - ay
+    wx = cx - ax
+    wy = cy - ay
+    dot = ux * wx + uy * wy
+    uu = ux * ux + uy * uy
+    ww = wx * wx + wy * wy
+    lhs = dot * dot
+    rhs = cos2 * uu * ww
+    if dot > 0.0 and lhs > rhs * (1.0 + 1e-12):
+        return True
+    if dot <= 0.0 and -dot > 1e-12 * np.sqrt(uu * ww):
+        return False
+    if lhs < rhs * (1.0 - 1e-12):
+        return False
+    return _angle_below_exact(ax, ay, bx, by, cx, cy, cos2)
+
+
+@njit(cache=True, inline="always")
+def wedge_owner(seg_apex, v):
+    """The narrow apex vertex ``v`` belongs to: its own mark (an apex, or a vertex on one of
+    the apex's segments), or, for the far end of such a segment (marked ``-2 - apex``), that
+    apex; -1 for none."""
+    a = seg_apex[v]
+    if a >= 0:
+        return a
+    if a <= -2:
+        return -2 - a
+    return -1
+
+
+@njit(cache=True)
+def in_narrow_wedge(points, tri, seg_apex, t, cos2):
+    """Whether all three corners of triangle ``t`` belong to one narrow apex A (none of them
+    A itself) and lie within an angle below the one whose cos^2 is ``cos2`` as seen from A
+    (Param.WEDGE_COS2: WEDGE_DEGREES): the triangle is inside a very narrow input angle,
+    where insertions only move the problem along the wedge, one width of it at a time."""
+    e0 = 3 * t
+    owner = wedge_owner(seg_apex, tri[e0])
+    if owner < 0:
+        return False
+    for k in range(3):
+        v = tri[e0 + k]
+        if v == owner or wedge_owner(seg_apex, v) != owner:
+            return False
+    ox = points[owner, 0]
+    oy = points[owner, 1]
+    for k in range(3):
+        p = tri[e0 + k]
+        q = tri[e0 + (k + 1) % 3]
+        if not angle_below(ox, oy, points[p, 0], points[p, 1], points[q, 0], points[q, 1],
+                           cos2):
+            return False
+    return True
+
+
+@njit(cache=True)
+def _spans_narrow_angle(points, tri, marker, shortest, seg_apex, wedge_cos2):
+    """Whether the shortest edge (half-edge ``shortest``) of a triangle spans a narrow input
+    angle (below the threshold): Shewchuk's rule for triangles that no refinement can fix,
+    since splitting them only moves the problem toward the apex. A free shortest edge spans
+    it when it joins two vertices on segments of one narrow apex; a constrained one (the
+    edge closing the wedge, or a piece of one of its segments) when the whole triangle is
+    inside a wedge below WEDGE_DEGREES (see :func:`in_narrow_wedge`)."""
+    if marker[shortest] != 0:
+        return in_narrow_wedge(points, tri, seg_apex, shortest // 3, wedge_cos2)
+    p = tri[shortest]
+    q = tri[next_edge(shortest)]
+    return seg_apex[p] >= 0 and seg_apex[p] == seg_apex[q]
+
+
+@njit(cache=True, inline="always")
+def needs_work(points, tri, marker, region, t, params, component_area, seg_apex):
+    """Case.BAD_ANGLE, Case.TOO_LARGE or Case.NONE for triangle ``t``.
+
+    A triangle with a boundary-constrained angle below the threshold (both of its edges at
+    that corner constrained: an input angle no insertion can improve) is never a target for
+    its angles. Splitting it, even for another small angle, would shorten the edges at the
+    input angle and start a cascade toward its apex. Nor is a triangle whose shortest edge
+    spans such a narrow input angle (see :func:`_spans_narrow_angle`), free, or constrained
+    inside an angle below WEDGE_DEGREES (the edge closing it: refining there made another
+    such triangle beside the closing edge at every step).
+    """
+    cos2 = params[Param.COS2]
+    e0 = 3 * t
+    a = tri[e0]
+    b = tri[e0 + 1]
+    c = tri[e0 + 2]
+    ax = points[a, 0]
+    ay = points[a, 1]
+    bx = points[b, 0]
+    by = points[b, 1]
+    cx = points[c, 0]
+    cy = points[c, 1]
+    if cos2 < 1.0:
+        # Squared lengths of edges k = 0, 1, 2 (a->b, b->c, c->a), as _sqlen computes them.
+        len0 = (bx - ax) * (bx - ax) + (by - ay) * (by - ay)
+        len1 = (cx - bx) * (cx - bx) + (cy - by) * (cy - by)
+        len2 = (ax - cx) * (ax - cx) + (ay - cy) * (ay - cy)
+        shortest = e0
+        shortest_len = len0
+        if len1 < shortest_len:
+            shortest = e0 + 1
+            shortest_len = len1
+        if len2 < shortest_len:
+            shortest = e0 + 2
+            shortest_len = len2
+        # The smallest angle is opposite the shortest edge: test that one (and any edge tied
+        # with it in floating point, whose angle may be the smaller in exact arithmetic).
+        bad = False
+        if len0 == shortest_len and angle_below(cx, cy, ax, ay, bx, by, cos2):
+            bad = True
+        elif len1 == shortest_len and angle_below(ax, ay, bx, by, cx, cy, cos2):
+            bad = True
+        elif len2 == shortest_len and angle_below(bx, by, cx, cy, ax, ay, cos2):
+            bad = True
+        # (int() so that numpy booleans add as numbers under NUMBA_DISABLE_JIT too.)
+        n_constrained = int(marker[e0] != 0) + int(marker[e0 + 1] != 0) + int(marker[e0 + 2] != 0)
+        if bad and n_constrained >= 2:
+            # A boundary-constrained angle below the threshold (both of its edges
+            # constrained: an input angle no insertion can improve) leaves the triangle
+            # alone whatever its other angles.
+            for k in range(3):
+                e = e0 + k
+                if marker[e] == 0 or marker[prev_edge(e)] == 0:
+                    continue
+                p = tri[e]
+                q = tri[next_edge(e)]
+                r = tri[prev_edge(e)]
+                if angle_below(points[p, 0], points[p, 1], points[q, 0], points[q, 1],
+                               points[r, 0], points[r, 1], cos2):
+                    bad = False
+                    break
+        if bad and not _spans_narrow_angle(points, tri, marker, shortest, seg_apex,
+                                              params[Param.WEDGE_COS2]):
+            return Case.BAD_ANGLE
+    limit = min(component_area[region[t]], params[Param.MAX_AREA])
+    if limit < np.inf:
+        area2 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+        # Conservative by a hair: a triangle at the limit to rounding is split too.
+        if 0.5 * area2 > limit * (1.0 - 1e-12):
+            return Case.TOO_LARGE
+    return Case.NONE
+
+
+@njit(cache=True, inline="always")
+def _longest(points, tri, t, entry):
+    """Longest half-edge of ``t``; the entry half-edge (or -1) wins ties, then lower k."""
+    best = -1
+    best_len = -1.0
+    for k in range(3):
+        e = 3 * t + k
+        length = _sqlen(points, tri, e)
+        if length > best_len or (length == best_len and e == entry):
+            best = e
+            best_len = length
+    if entry >= 0 and _sqlen(points, tri, entry) >= best_len:
+        return entry
+    return best
+
+
+@njit(cache=True, inline="always")
+def lepp_path(points, tri, twin, marker, t, path):
+    """Fill ``path`` with Lepp(t); returns ``(n_path, terminal half-edge in the last triangle,
+    path)`` (path may be a new, longer array)."""
+    n = 0
+    entry = -1
+    while True:
+        if n + 2 > path.shape[0]:
+            path = grown_to(path, n + 2)
+        path[n] = t
+        n += 1
+        # entry is never the longest here: the previous step saw it was not the neighbour's.
+        e = _longest(points, tri, t, entry)
+        if marker[e] != 0 or twin[e] < 0:
+            return n, e, path
+        f = twin[e]
+        u = f // 3
+        # Terminal pair when the shared edge is also the longest of the neighbour.
+        if _longest(points, tri, u, f) == f:
+            path[n] = u
+            n += 1
+            return n, f, path
+        entry = f
+        t = u
+
+
+@njit(cache=True, inline="always")
+def _encroaches(points, tri, e, px, py):
+    """Whether (px, py) lies in the closed diametral circle of edge ``e``."""
+    a = tri[e]
+    b = tri[next_edge(e)]
+    return ((points[a, 0] - px) * (points[b, 0] - px)
+            + (points[a, 1] - py) * (points[b, 1] - py)) <= 0.0
+
+
+@njit(cache=True, inline="always")
+def encroached_edge(points, tri, twin, marker, terminal, px, py):
+    """Figure 9's boundary rule: a boundary or interface edge of the terminal triangles, not
+    their smallest edge, that would see (px, py) inside its diametral circle (the longest
+    such), or -1.
+
+    Our reading (README.md, "The algorithm"; docs/paper-comparison.md, item 2): when the
+    point planned for the terminal triangles would land just beside a constrained edge
+    (Figure 8), that edge's midpoint goes in instead. Testing encroachment, not just the
+    presence of a constrained edge, keeps the rule from splitting a boundary edge far from
+    where the Lepp ended, which can cascade.
+    """
+    best = -1
+    best_len = 0.0
+    for side in range(2):
+        h = terminal if side == 0 else twin[terminal]
+        if h < 0:
+            continue
+        t = h // 3
+        e0 = 3 * t
+        if marker[e0] == 0 and marker[e0 + 1] == 0 and marker[e0 + 2] == 0:
+            continue
+        smallest = _shortest_edge(points, tri, t)
+        for k in range(3):
+            e = e0 + k
+            if e == h or e == smallest or marker[e] == 0:
+                continue
+            length = _sqlen(points, tri, e)
+            if length > best_len and _encroaches(points, tri, e, px, py):
+                best = e
+                best_len = length
+    return best
+
+
+@njit(cache=True, inline="always")
+def split_point(points, tri, twin, marker, apex, e):
+    """Where to split edge ``e``. Returns ``(x, y, where)``; ``where`` is Where.TERMINAL for
+    the plain midpoint.
+
+    - A constrained edge with one end at the apex of a small input angle is split where a
+      power of two (times the unit) from the apex comes nearest the midpoint
+      (Where.SHELL). Points on such concentric shells keep the triangles at a small input
+      angle isosceles, so refinement does not cascade into it.
+    """
+    a = tri[e]
+    b = tri[next_edge(e)]
+    ax = points[a, 0]
+    ay = points[a, 1]
+    bx = points[b, 0]
+    by = points[b, 1]
+    mx = 0.5 * (ax + bx)
+    my = 0.5 * (ay + by)
+    if marker[e] == 0 or (apex[a] > 0) == (apex[b] > 0):
+        return mx, my, Where.TERMINAL
+    if apex[b] > 0:
+        a, b = b, a
+        ax, ay, bx, by = bx, by, ax, ay
+    length = np.sqrt((bx - ax) ** 2 + (by - ay) ** 2)
+    shell = 2.0 ** np.round(np.log2(0.5 * length))
+    if not (0.25 * length < shell < 0.75 * length):
+        return mx, my, Where.TERMINAL
+    s = shell / length
+    return ax + s * (bx - ax), ay + s * (by - ay), Where.SHELL
+
+
+
+@njit(cache=True, inline="always")
+def plan_lepp(points, tri, twin, marker, apex, params, state, event, event_point, path):
+    """Plan the step for the current Lepp target (Field.CURRENT) into ``event``: its Lepp
+    (into ``path``), then the point (steps 2 and 3 above). Returns the path array (a longer
+    one when the Lepp outgrew it)."""
+    t = state[Field.CURRENT]
+    n_path, terminal, path = lepp_path(points, tri, twin, marker, t, path)
+    e = terminal
+    if params[Param.CENTROID] > 0.0 and marker[e] == 0 and twin[e] >= 0:
+        # Lepp-centroid: the centroid of the terminal quadrilateral.
+        a = tri[e]
+        b = tri[next_edge(e)]
+        c = tri[prev_edge(e)]
+        d = tri[prev_edge(twin[e])]
+        px = 0.25 * (points[a, 0] + points[b, 0] + points[c, 0] + points[d, 0])
+        py = 0.25 * (points[a, 1] + points[b, 1] + points[c, 1] + points[d, 1])
+        where = Where.CENTROID
+    else:
+        px, py, where = split_point(points, tri, twin, marker, apex, e)
+    enc = encroached_edge(points, tri, twin, marker, terminal, px, py)
+    if enc >= 0:
+        e = enc
+        px, py, where = split_point(points, tri, twin, marker, apex, e)
+        if where == Where.TERMINAL:
+            where = Where.BOUNDARY
+    write_plan(tri, state, event, event_point, Phase.LEPP, state[Field.CURRENT_CASE], t,
+               terminal, e, px, py, where, n_path)
+    return path
+
+
+@njit(cache=True)
+def small_angle_apexes(points, tri, twin, marker, n_vertices, vedge, shell_degrees, cos2_narrow):
+    """APEX_* kind per vertex: where two consecutive constrained edges bound a wedge of the
+    domain narrower than ``shell_degrees`` (Apex.SHELL), or narrower than the threshold whose
+    cos^2 is ``cos2_narrow`` (Apex.NARROW)."""
+    apex = np.zeros(points.shape[0], np.int8)
+    shell_limit = np.radians(shell_degrees)
+    narrow_limit = np.arccos(np.sqrt(cos2_narrow))
+    for v in range(n_vertices):
+        e = vedge[v]
+        if e < 0:
+            continue
+        # Rotate clockwise to the boundary half-edge, if v is on the boundary.
+        e0 = e
+        while True:
+            g = twin[e]
+            if g < 0:
+                break
+            e = next_edge(g)
+            if e == e0:
+                break
+        # Then to a constrained half-edge, where a wedge begins.
+        e0 = e
+        while marker[e] == 0:
+            g = twin[prev_edge(e)]
+            if g < 0 or g == e0:
+                break
+            e = g
+        if marker[e] == 0:
+            continue
+        start = e
+        wedge = 0.0
+        while True:
+            x = tri[next_edge(e)]
+            y = tri[prev_edge(e)]
+            ux = points[x, 0] - points[v, 0]
+            uy = points[x, 1] - points[v, 1]
+            wx = points[y, 0] - points[v, 0]
+            wy = points[y, 1] - points[v, 1]
+            wedge += np.arctan2(ux * wy - uy * wx, ux * wx + uy * wy)
+            if marker[prev_edge(e)] != 0:
+                if wedge < narrow_limit:
+                    apex[v] = Apex.NARROW
+                elif wedge < shell_limit and apex[v] == Apex.NONE:
+                    apex[v] = Apex.SHELL
+                wedge = 0.0
+            g = twin[prev_edge(e)]
+            if g < 0 or g == start:
+                break
+            e = g
+    return apex

@@ -1,0 +1,174 @@
+"""The refinement's two work queues: triangles that need work, in the order found.
+
+A queue is an ``(n, QUEUE_WIDTH)`` int32 array of rows ``(t, a, b, c, case)``: the triangle,
+its three vertices when queued (to tell whether it still exists: a triangle slot is reused
+when a flip or split replaces the triangle) and why it needs work. Its live part runs from
+``state[head]`` to ``state[tail]`` (see meshcore.refinement.state): the Lepp queue between
+Field.HEAD and Field.TAIL, the obtuse queue between Field.OBTUSE_HEAD and Field.OBTUSE_TAIL.
+Rows are appended at the tail and popped at the head; a full queue is copied into a longer
+one, without its consumed head.
+
+The target being worked on is kept in the state as a row of its own (Field.CURRENT ..
+Field.CURRENT_CASE, Field.OBTUSE_CURRENT .. Field.OBTUSE_CASE): it stays the target until it
+is destroyed ("while t remains without being modified", Figure 9).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..jit import njit
+from ..kernels import fan_start
+from ..topology import prev_edge
+from .lepp import needs_work
+from .nonobtuse import obtuse_target
+from .state import QUEUE_WIDTH, Case, Field, Param, Phase
+
+
+@njit(cache=True, inline="always")
+def _same_triangle(tri, t, a, b, c):
+    e0 = 3 * t
+    x = tri[e0]
+    y = tri[e0 + 1]
+    z = tri[e0 + 2]
+    return ((x == a and y == b and z == c) or (x == b and y == c and z == a)
+            or (x == c and y == a and z == b))
+
+
+@njit(cache=True, inline="always")
+def push(queue, state, t, tri, head_slot, tail_slot, case):
+    """Append triangle ``t`` (row: t, its three vertices, ``case``) to the queue whose ends
+    are ``state[head_slot]``, ``state[tail_slot]``; returns the queue, grown when full.
+
+    On the Lepp queue, while the triangle keeps those vertices the case stays true: it
+    depends only on the triangle's corners, the markers of its edges and its region, none of
+    which change without the triangle being replaced."""
+    if state[tail_slot] == queue.shape[0]:
+        queue = grown_queue(queue, state, head_slot, tail_slot)
+    append(queue, state, t, tri, tail_slot, case)
+    return queue
+
+
+@njit(cache=True)
+def grown_queue(queue, state, head_slot, tail_slot):
+    """A longer copy of the queue's live part (the consumed head is dropped)."""
+    head = state[head_slot]
+    tail = state[tail_slot]
+    live = tail - head
+    longer = np.empty((max(2 * live, 64) + 64, QUEUE_WIDTH), np.int32)
+    longer[:live] = queue[head:tail]
+    state[head_slot] = 0
+    state[tail_slot] = live
+    return longer
+
+
+@njit(cache=True, inline="always")
+def append(queue, state, t, tri, tail_slot, case):
+    """Append a row to a queue known to have room."""
+    tail = state[tail_slot]
+    queue[tail, 0] = t
+    queue[tail, 1] = tri[3 * t]
+    queue[tail, 2] = tri[3 * t + 1]
+    queue[tail, 3] = tri[3 * t + 2]
+    queue[tail, 4] = case
+    state[tail_slot] = tail + 1
+
+
+@njit(cache=True)
+def seed_queue(points, tri, marker, region, state, queue, params, component_area, seg_apex):
+    """Queue every triangle that needs work, in index order. Returns the queue."""
+    state[Field.HEAD] = 0
+    state[Field.TAIL] = 0
+    for t in range(state[Field.N_TRIANGLES]):
+        case = needs_work(points, tri, marker, region, t, params, component_area, seg_apex)
+        if case != Case.NONE:
+            queue = push(queue, state, t, tri, Field.HEAD, Field.TAIL, case)
+    return queue
+
+
+@njit(cache=True)
+def seed_obtuse_queue(points, tri, marker, state, obtuse_queue, seg_apex, wedge_cos2):
+    """Queue every boundary- or interface-obtuse triangle the postprocess is to fix, in index
+    order."""
+    state[Field.OBTUSE_HEAD] = 0
+    state[Field.OBTUSE_TAIL] = 0
+    for t in range(state[Field.N_TRIANGLES]):
+        if obtuse_target(points, tri, marker, seg_apex, wedge_cos2, t) >= 0:
+            obtuse_queue = push(obtuse_queue, state, t, tri, Field.OBTUSE_HEAD,
+                                Field.OBTUSE_TAIL, Case.NONE)
+    return obtuse_queue
+
+
+@njit(cache=True, inline="always")
+def pop_target(points, tri, marker, state, queue, head_slot, tail_slot, target_slot, seg_apex,
+               wedge_cos2, obtuse):
+    """Make the target row at ``state[target_slot:target_slot + QUEUE_WIDTH]`` the next
+    triangle that still exists (and, for the ``obtuse`` queue, is still obtuse opposite a
+    constrained edge): the current target while it lasts, else the next live row popped
+    from the queue. Returns whether there is one.
+
+    A Lepp row stays true while its triangle exists (see :func:`push`); an obtuse row is
+    checked again, since the postprocess may have fixed its triangle from the other side."""
+    cur = state[target_slot]
+    if cur >= 0 and _same_triangle(tri, cur, state[target_slot + 1], state[target_slot + 2],
+                                   state[target_slot + 3]):
+        if not obtuse or obtuse_target(points, tri, marker, seg_apex, wedge_cos2, cur) >= 0:
+            return True
+    state[target_slot] = -1
+    while state[head_slot] < state[tail_slot]:
+        h = state[head_slot]
+        state[head_slot] = h + 1
+        t = queue[h, 0]
+        if t >= state[Field.N_TRIANGLES] or not _same_triangle(tri, t, queue[h, 1],
+                                                               queue[h, 2], queue[h, 3]):
+            continue
+        if obtuse and obtuse_target(points, tri, marker, seg_apex, wedge_cos2, t) < 0:
+            continue
+        state[target_slot] = t
+        state[target_slot + 1] = tri[3 * t]
+        state[target_slot + 2] = tri[3 * t + 1]
+        state[target_slot + 3] = tri[3 * t + 2]
+        state[target_slot + 4] = queue[h, 4]
+        return True
+    return False
+
+
+@njit(cache=True, inline="always")
+def _check_and_push(points, tri, marker, region, state, queue, obtuse_queue, params,
+                    component_area, seg_apex, t):
+    """Queue triangle ``t`` where it needs work; both queues must have room for one more."""
+    case = needs_work(points, tri, marker, region, t, params, component_area, seg_apex)
+    if case != Case.NONE:
+        append(queue, state, t, tri, Field.TAIL, case)
+    if state[Field.PHASE] == Phase.OBTUSE and obtuse_target(points, tri, marker, seg_apex,
+                                                            params[Param.WEDGE_COS2], t) >= 0:
+        append(obtuse_queue, state, t, tri, Field.OBTUSE_TAIL, Case.NONE)
+
+
+@njit(cache=True, inline="always")
+def queue_star(points, tri, twin, marker, region, vedge, state, queue, obtuse_queue, params,
+               component_area, seg_apex, v, inside):
+    """Queue what the insertion of vertex ``v`` (inside triangle ``inside``, or on an edge
+    for -1) touched; returns the queues (replaced when they grew).
+
+    Every flip after an insertion replaces two triangles by two that have the new vertex as
+    a corner, so the triangles the step made or changed are exactly the star of v: each is
+    checked once. A point inside a triangle has a closed star; one on an edge may sit on the
+    boundary."""
+    e = vedge[v] if inside >= 0 else fan_start(twin, vedge, v)
+    start = e
+    while True:
+        # Growth is done here, on its rare path, so that the common one passes the
+        # queues without reference counting.
+        if state[Field.TAIL] == queue.shape[0]:
+            queue = grown_queue(queue, state, Field.HEAD, Field.TAIL)
+        if state[Field.OBTUSE_TAIL] == obtuse_queue.shape[0]:
+            obtuse_queue = grown_queue(obtuse_queue, state, Field.OBTUSE_HEAD,
+                                       Field.OBTUSE_TAIL)
+        _check_and_push(points, tri, marker, region, state, queue, obtuse_queue, params,
+                        component_area, seg_apex, e // 3)
+        g = twin[prev_edge(e)]
+        if g < 0 or g == start:
+            break
+        e = g
+    return queue, obtuse_queue
