@@ -9,14 +9,13 @@
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import InputError
-from .geometry import SNAP_DEFAULT, Geometry
+from .geometry import Geometry
+from .options import DEFAULT_LEPP_POINT, DEFAULT_MIN_ANGLE, SNAP_DEFAULT, check_options
 
 
 @dataclass
@@ -42,21 +41,10 @@ class MeshResult:
         return self.mesh.repairs
 
 
-def check_options(min_angle, max_area) -> None:
-    """Raise InputError unless the refinement options make sense (the API, the command line
-    and the app all come through here)."""
-    if not (isinstance(min_angle, (int, float)) and math.isfinite(min_angle)
-            and 0 <= min_angle < 60):
-        raise InputError(f"the minimum angle must be a number of degrees from 0 to below 60, "
-                         f"not {min_angle}")
-    if max_area is not None and not (math.isfinite(max_area) and max_area > 0):
-        raise InputError(f"the maximum area must be a positive number, not {max_area}")
-
-
-def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
+def mesh_geometry(geometry: Geometry, *, min_angle: float = DEFAULT_MIN_ANGLE,
                   max_area: float | None = None, max_points: int | None = None,
                   stats: bool = True, progress=None, stop_after: int | None = None,
-                  trace=None, lepp_point: str = "centroid",
+                  trace=None, lepp_point: str = DEFAULT_LEPP_POINT,
                   nonobtuse: bool = True, expected: bool | None = None,
                   snap: float = SNAP_DEFAULT) -> MeshResult:
     """Constrained Delaunay triangulation, then Lepp-Delaunay refinement, then (unless
@@ -205,15 +193,15 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = 30.0,
 def _report_wedges(refiner, min_angle: float, nonobtuse: bool) -> None:
     """Say where triangles inside very narrow input angles were left as they are: a smallest
     angle below the threshold opposite a constrained edge, or (with the postprocess) an
-    obtuse angle opposite one (see :func:`meshcore.lepp.in_narrow_wedge`)."""
-    from . import lepp
+    obtuse angle opposite one (see :func:`meshcore.refinement.lepp.in_narrow_wedge`)."""
     from .mesh import Repair
     from .quality import boundary_obtuse_mask, in_narrow_wedge, triangle_angles, wedge_owners
+    from .refinement.lepp import WEDGE_DEGREES
 
     mesh = refiner.mesh
     if mesh.n_triangles == 0 or (min_angle <= 0 and not nonobtuse):
         return
-    wedge_degrees = min(lepp.WEDGE_DEGREES, min_angle) if min_angle > 0 else lepp.WEDGE_DEGREES
+    wedge_degrees = min(WEDGE_DEGREES, min_angle) if min_angle > 0 else WEDGE_DEGREES
     inside = np.flatnonzero(in_narrow_wedge(mesh, wedge_degrees))
     if len(inside) == 0:
         return

@@ -28,18 +28,18 @@ it (``inline="always"``) only when it finds a real dispatcher there. From then o
 kernels are numba's dispatchers, exactly as in a JIT process.
 
 **Numba code of your own that calls meshcore's kernels** (a module that defines a structref,
-say, and calls ``lepp.advance`` from an ``@njit`` function) should call :func:`require_jit`
+say, and calls ``loop.advance`` from an ``@njit`` function) should call :func:`require_jit`
 before importing them::
 
     from meshcore import jit
     jit.require_jit()
-    from meshcore.lepp import advance   # now numba's dispatcher
+    from meshcore.refinement.loop import advance   # now numba's dispatcher
 
 Without it, it still works (typing a :class:`Kernel` switches to the JIT and hands numba the
 dispatcher), but the kernels it references directly are not inlined.
 
-A :class:`Kernel` kept elsewhere (``from meshcore.lepp import advance`` in a module loaded
-before the switch, a reference in a list) still works after it: called from Python it calls
+A :class:`Kernel` kept elsewhere (``from meshcore.refinement.loop import advance`` in a module
+loaded before the switch, a reference in a list) still works after it: called from Python it calls
 the dispatcher, and numba typing it gets the dispatcher.
 
 Compiled code that must call back into the interpreter (the exact rational fallbacks of the
@@ -133,14 +133,28 @@ def load_aot():
 CACHE_STAMP = "numba-sources.sha256"
 
 
+# Modules that define no kernel but whose values the kernels compile in as constants (the
+# refinement's named state): an edit there changes the machine code as much as a kernel's.
+CONSTANT_SOURCES = ("refinement/state.py",)
+
+
 def kernel_sources(root: Path = PACKAGE_DIR) -> list[str]:
-    """The package's modules that define kernels (a line starting ``@njit``), and this one."""
+    """The package's modules, subpackages included (paths relative to ``root``), that define
+    kernels (a line starting ``@njit``) or constants they compile in (CONSTANT_SOURCES),
+    and this one."""
     names = []
-    for path in sorted(root.glob("*.py")):
+    for path in sorted(root.rglob("*.py")):
+        name = path.relative_to(root).as_posix()
         text = path.read_text(encoding="utf-8", errors="replace")
-        if path.name == "jit.py" or "\n@njit" in text:
-            names.append(path.name)
+        if name == "jit.py" or name in CONSTANT_SOURCES or "\n@njit" in text:
+            names.append(name)
     return names
+
+
+def kernel_modules(root: Path = PACKAGE_DIR) -> list[str]:
+    """The modules of :func:`kernel_sources` that define kernels, by import name."""
+    return [f"{__package__}.{name[:-3].replace('/', '.')}" for name in kernel_sources(root)
+            if name != "jit.py" and name not in CONSTANT_SOURCES]
 
 
 def freshen_numba_cache(root: Path = PACKAGE_DIR) -> bool:
@@ -148,8 +162,8 @@ def freshen_numba_cache(root: Path = PACKAGE_DIR) -> bool:
     returns whether it did.
 
     numba keys a cached function on its own file only, but a kernel's machine code holds the
-    kernels it inlines or calls from other files (lepp's loop holds kernels.py's flips, the
-    stepping call holds lepp's loop): editing one of those would leave stale code in the
+    kernels it inlines or calls from other files (the refinement loop holds kernels.py's flips,
+    the stepping call holds the loop): editing one of those would leave stale code in the
     cache, run without a word. So the whole cache goes when any kernel source changes; a
     cache numba keeps elsewhere (``NUMBA_CACHE_DIR``, or a read-only package) is left alone.
     """
@@ -169,8 +183,12 @@ def freshen_numba_cache(root: Path = PACKAGE_DIR) -> bool:
     except OSError:
         pass
     try:
-        for path in [*cache.glob("*.nbi"), *cache.glob("*.nbc")]:
-            path.unlink(missing_ok=True)
+        # Subpackages keep their kernels' cache files in their own __pycache__.
+        directories = {cache} | {(root / name).parent / "__pycache__"
+                                 for name in kernel_sources(root)}
+        for directory in sorted(directories):
+            for path in [*directory.glob("*.nbi"), *directory.glob("*.nbc")]:
+                path.unlink(missing_ok=True)
         temporary = cache / f"{CACHE_STAMP}.{os.getpid()}"
         temporary.write_text(digest + "\n")
         os.replace(temporary, stamp)
@@ -379,7 +397,7 @@ def _accepts(check, value) -> bool:
 
 def _bound_exports(py_func):
     """[(argument checks, compiled function)] of the exports of ``py_func`` in the module."""
-    from .aot import export_name, exports_of
+    from .aot_exports import export_name, exports_of
 
     bound = []
     for index, argument_types in enumerate(exports_of(py_func.__module__, py_func.__name__)):
@@ -389,7 +407,7 @@ def _bound_exports(py_func):
 
 
 # Calls no export served, as "module.kernel(numba types)", when LEPPMESH_AOT_MISSES names a
-# file to append them to (the instrumentation that keeps meshcore.aot.EXPORTS complete).
+# file to append them to (the instrumentation that keeps meshcore.aot_exports.EXPORTS complete).
 def _record_miss(py_func, args) -> None:
     path = os.environ.get("LEPPMESH_AOT_MISSES")
     if not path:

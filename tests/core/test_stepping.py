@@ -88,6 +88,25 @@ def test_back_all_the_way_to_the_cdt():
 
 
 @pytest.mark.parametrize("name", PAPER_EXAMPLES)
+def test_a_peek_before_every_step_changes_no_step(name):
+    # The app peeks after every step to show the next one. A peek at the point N of an
+    # isosceles construction on one edge (circles: after its first 2-edge-isosceles M) used
+    # to mark that N as placed, so the step after it skipped N and the mesh went its own way.
+    batch = Refiner(cdt_of(name))
+    batch.run_to_end()
+    stepped = Refiner(cdt_of(name))
+    while True:
+        plan = stepped.peek()
+        record = stepped.step()
+        if record is None:
+            assert plan is None
+            break
+        assert (record["case"], record["point"]) == (plan["case"], plan["point"])
+    assert_same(arrays(batch.mesh), arrays(stepped.mesh))
+    assert batch.inserted() == stepped.inserted()
+
+
+@pytest.mark.parametrize("name", PAPER_EXAMPLES)
 @pytest.mark.parametrize("n_steps", [1, 17, 300])
 def test_stepping_then_running_equals_a_batch_run(name, n_steps):
     batch = Refiner(cdt_of(name))
@@ -204,7 +223,7 @@ def test_events_too_big_for_the_step_record_are_built_whole(monkeypatch):
     expected = event_dicts(Refiner(cdt_of("spiral")), 120)
     batch = Refiner(cdt_of("spiral"))
     batch.run_to_end()
-    monkeypatch.setattr(refine, "RECORD_ROOM", refine.lepp.REC_PATH)
+    monkeypatch.setattr(refine, "RECORD_ROOM", refine.REC_PATH)
     refiner = Refiner(cdt_of("spiral"))
     assert event_dicts(refiner, 120) == expected
     plan = dict(refiner.peek().items())
