@@ -148,7 +148,12 @@ def warm() -> None:
 
     voronoi.TriangleLocator(data.points, data.triangles).locate(
         np.array([[0.5, 0.5]]), data.regions, data.regions[:1])
-    import shapely  # noqa: F401
+    try:
+        import shapely  # noqa: F401
+    except ImportError:
+        # The package's build environment (setup.py runs this warm-up) has numba and numpy
+        # only; the installed app has shapely, and imports it here.
+        pass
 
 
 if __name__ == "__main__":
