@@ -275,11 +275,17 @@ SLIVER = """3 2 0 1
 """
 
 
+def mesh_poly_text(text: str, tmp_path, max_points: int) -> tuple[int, str, object]:
+    """``leppmesh mesh`` on a .poly holding ``text``: (exit code, stderr, output path)."""
+    source = tmp_path / "input.poly"
+    source.write_text(text)
+    output = tmp_path / "output.vtu"
+    code, err = run("mesh", str(source), "-o", str(output), "--max-points", str(max_points))
+    return code, err, output
+
+
 def test_a_sliver_domain_with_the_default_snap_ends_and_says_what_it_left(tmp_path):
-    source = tmp_path / "sliver.poly"
-    source.write_text(SLIVER)
-    output = tmp_path / "sliver.vtu"
-    code, err = run("mesh", str(source), "-o", str(output), "--max-points", "200000")
+    code, err, output = mesh_poly_text(SLIVER, tmp_path, 200000)
     assert code == 0, err
     assert "inside input angles narrower than 1 degree" in err, err
     assert "internal error" not in err and "Traceback" not in err, err
@@ -341,10 +347,7 @@ CRAWL = """8 2 0 1
 
 
 def test_a_fuzzed_sliver_between_two_apexes_ends_below_the_cap(tmp_path):
-    source = tmp_path / "crawl.poly"
-    source.write_text(CRAWL)
-    output = tmp_path / "crawl.vtu"
-    code, err = run("mesh", str(source), "-o", str(output), "--max-points", "50000")
+    code, err, output = mesh_poly_text(CRAWL, tmp_path, 50000)
     assert code == 0, err
     assert "inside input angles narrower than 1 degree" in err, err
     mesh = read_mesh(output)
