@@ -99,7 +99,7 @@ def _room(mesh) -> int:
     """Insertions the mesh arrays have room for (a vertex and two triangles each)."""
     try:
         return min(len(mesh._points) - mesh.n_vertices - 1,
-                   (len(mesh._region) - mesh.n_triangles) // 2 - 1)
+                   (len(mesh._component) - mesh.n_triangles) // 2 - 1)
     except (AttributeError, TypeError):
         return 1
 

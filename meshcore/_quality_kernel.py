@@ -14,7 +14,7 @@ WEDGE_DEGREES = 1.0
 # nogil: a pass over millions of triangles takes a few hundred ms, which the app's GUI
 # thread need not wait for.
 @njit(cache=True, nogil=True)
-def row_sums(points, tri, mk, apex, n_triangles, min_angle, obtuse_tolerance):
+def row_sums(points, tri, marker, apex, n_triangles, min_angle, obtuse_tolerance):
     """Per set (improvable, left alone): count, min of the smallest angles, their sum, max of
     the largest angles, their sum; then the number of boundary-obtuse triangles.
 
@@ -77,7 +77,7 @@ def row_sums(points, tri, mk, apex, n_triangles, min_angle, obtuse_tolerance):
         stuck = False
         obtuse = False
         for k in range(3):
-            if mk[3 * t + k] != 0 and mk[3 * t + (k + 2) % 3] != 0:
+            if marker[3 * t + k] != 0 and marker[3 * t + (k + 2) % 3] != 0:
                 if np.isnan(angles[k]):
                     angles[k] = np.degrees(np.arctan2(crosses[k], dots[k]))
                 if angles[k] < min_angle:
@@ -85,7 +85,7 @@ def row_sums(points, tri, mk, apex, n_triangles, min_angle, obtuse_tolerance):
             # The corner opposite edge k is k + 2. Its edge lengths are only needed when
             # the edge is constrained and the angle not acute (the tolerance is >= 0).
             c = (k + 2) % 3
-            if mk[3 * t + k] != 0 and dots[c] < 0.0:
+            if marker[3 * t + k] != 0 and dots[c] < 0.0:
                 o = tri[3 * t + c]
                 p = tri[3 * t + (c + 1) % 3]
                 q = tri[3 * t + (c + 2) % 3]
@@ -107,9 +107,9 @@ def row_sums(points, tri, mk, apex, n_triangles, min_angle, obtuse_tolerance):
                     shortest = k
             a = apex[tri[3 * t + shortest]]
             b = apex[tri[3 * t + (shortest + 1) % 3]]
-            if mk[3 * t + shortest] == 0 and a >= 0 and a == b:
+            if marker[3 * t + shortest] == 0 and a >= 0 and a == b:
                 stuck = True
-            elif mk[3 * t + shortest] != 0 and _in_narrow_wedge(points, tri, apex, t,
+            elif marker[3 * t + shortest] != 0 and _in_narrow_wedge(points, tri, apex, t,
                                                                  min(WEDGE_DEGREES, min_angle)):
                 stuck = True
         row = 1 if stuck else 0

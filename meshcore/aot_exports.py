@@ -51,8 +51,7 @@ EXPORTS: dict[tuple[str, str], list[tuple[str, ...]]] = {
         (POINTS, INT32S, INT32S, INT32S, INT32S, INT32S, INT32S, INT64S, FLOATS, INT32_ROWS,
          INT32_ROWS, FLOATS, FLOATS, INT8S, INT32S, "int64", "boolean", INT64S, FLOATS, INT32S,
          INT32S, INT32S)],
-    ("meshcore.refinement.event", "write_record"): [
-        (INT64S, INT64S, FLOATS, INT32S, INT32S, INT64S)],
+    ("meshcore.refinement.event", "write_record"): [(INT64S, INT64S, INT32S, INT32S, INT64S)],
     ("meshcore._quality_kernel", "row_sums"): [
         (POINTS, INT64S, INT64S, INT64S, "int64", "float64", "float64")],
     ("meshcore.control_volumes", "_present"): [(INT32S, "int64", "int64")],

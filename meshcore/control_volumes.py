@@ -214,8 +214,8 @@ def _count_edges(twins):
     the lower-numbered of the two."""
     n_edges = 0
     for e in range(twins.shape[0]):
-        tw = twins[e]
-        n_edges += (tw < 0) | (tw > e)
+        twin_e = twins[e]
+        n_edges += (twin_e < 0) | (twin_e > e)
     return n_edges
 
 
@@ -240,8 +240,8 @@ def _twins_from_neighbors(triangles, neighbors):
 @njit(cache=True, inline="always")
 def _own_edge(e, i, j, length, part, column, twins, edges, edge_length, face, mask, n_edges):
     """Record half-edge e's edge if e owns it (see _count_edges); the next edge number."""
-    tw = twins[e]
-    if 0 <= tw < e:
+    twin_e = twins[e]
+    if 0 <= twin_e < e:
         return n_edges
     edges[n_edges, 0] = min(i, j)
     edges[n_edges, 1] = max(i, j)
@@ -305,13 +305,13 @@ def _faces_across(twins, parts, face, mask):
     """Second pass, over the owner half-edges in the same order: add the twin side's part."""
     n_edges = 0
     for e in range(twins.shape[0]):
-        tw = twins[e]
-        if 0 <= tw < e:
+        twin_e = twins[e]
+        if 0 <= twin_e < e:
             continue
-        if tw >= 0:
-            t = tw // 3
+        if twin_e >= 0:
+            t = twin_e // 3
             column = int(parts[t, 3])
-            face[n_edges, column] += parts[t, tw - 3 * t]
+            face[n_edges, column] += parts[t, twin_e - 3 * t]
             mask[n_edges, column] = True
         n_edges += 1
 

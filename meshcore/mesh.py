@@ -32,9 +32,9 @@ class Mesh:
 
     - ``_points`` (cap_v, 2) float64, ``_vertex_marker`` (cap_v,) int32,
       ``_vedge`` (cap_v,) int32;
-    - ``_tri``, ``_twin``, ``_marker`` (3 * cap_t,) int32; ``_region`` (cap_t,) int32.
+    - ``_tri``, ``_twin``, ``_marker`` (3 * cap_t,) int32; ``_component`` (cap_t,) int32.
 
-    ``_region[t]`` is the triangle's *component*: a connected part of the domain that
+    ``_component[t]`` is the triangle's *component*: a connected part of the domain that
     constrained edges bound, numbered from 0. ``region_table[c]`` is component c's material id
     (what :attr:`regions` shows) and ``component_max_area[c]`` its area limit (inf: none), so
     two seeds with the same material id can still ask for different sizes.
@@ -44,14 +44,14 @@ class Mesh:
     from; the writers name the rest (:mod:`meshcore.io.names`).
     """
 
-    def __init__(self, points, tri, twin, marker, region, vedge, vertex_marker,
+    def __init__(self, points, tri, twin, marker, component, vedge, vertex_marker,
                  n_vertices: int, n_triangles: int, repairs=None, region_table=None,
                  component_max_area=None, vertex_apex=None):
         self._points = points
         self._tri = tri
         self._twin = twin
         self._marker = marker
-        self._region = region
+        self._component = component
         self._vedge = vedge
         self._vertex_marker = vertex_marker
         self.n_vertices = int(n_vertices)
@@ -62,9 +62,9 @@ class Mesh:
         self._vertex_apex = (np.full(len(points), -1, np.int32) if vertex_apex is None
                              else vertex_apex)
         if region_table is None:
-            # The region values given are material ids: make them components.
-            table, inverse = np.unique(region[:n_triangles], return_inverse=True)
-            self._region[:n_triangles] = inverse
+            # Without a table, the values given are material ids: make them components.
+            table, inverse = np.unique(component[:n_triangles], return_inverse=True)
+            self._component[:n_triangles] = inverse
             region_table = table
         self.region_table = np.asarray(region_table, np.int32)
         if component_max_area is None:
@@ -136,7 +136,7 @@ class Mesh:
 
     def copy(self) -> Mesh:
         out = Mesh(self._points.copy(), self._tri.copy(), self._twin.copy(),
-                   self._marker.copy(), self._region.copy(), self._vedge.copy(),
+                   self._marker.copy(), self._component.copy(), self._vedge.copy(),
                    self._vertex_marker.copy(), self.n_vertices, self.n_triangles, self.repairs,
                    self.region_table.copy(), self.component_max_area.copy(),
                    self._vertex_apex.copy())
@@ -162,13 +162,13 @@ class Mesh:
             self._vedge = _grown(self._vedge, new, -1)
             self._vertex_marker = _grown(self._vertex_marker, new, 0)
             self._vertex_apex = _grown(self._vertex_apex, new, -1)
-        cap_t = len(self._region)
+        cap_t = len(self._component)
         if n_triangles > cap_t:
             new = max(n_triangles, 2 * cap_t)
             self._tri = _grown(self._tri, 3 * new, -1)
             self._twin = _grown(self._twin, 3 * new, -1)
             self._marker = _grown(self._marker, 3 * new, 0)
-            self._region = _grown(self._region, new, 0)
+            self._component = _grown(self._component, new, 0)
 
     # -- public views ---------------------------------------------------------------------
     @property
@@ -182,12 +182,12 @@ class Mesh:
     @property
     def regions(self) -> np.ndarray:
         """(n_triangles,) int32 material id per triangle."""
-        return self.region_table[self._region[: self.n_triangles]]
+        return self.region_table[self._component[: self.n_triangles]]
 
     @property
     def components(self) -> np.ndarray:
         """(n_triangles,) int32 component (connected region between constraints) per triangle."""
-        return self._region[: self.n_triangles]
+        return self._component[: self.n_triangles]
 
     @property
     def vertex_apex(self) -> np.ndarray:
@@ -211,14 +211,14 @@ class Mesh:
         return self.markers.reshape(-1, 3)
 
     def neighbors(self) -> np.ndarray:
-        tw = self.twins
-        return np.where(tw >= 0, tw // 3, -1).reshape(-1, 3).astype(np.int32)
+        twin = self.twins
+        return np.where(twin >= 0, twin // 3, -1).reshape(-1, 3).astype(np.int32)
 
     def _segment_half_edges(self) -> np.ndarray:
         """One half-edge per constrained edge: the one with no twin or the lower-numbered."""
         e = np.arange(3 * self.n_triangles)
-        tw = self.twins
-        return np.flatnonzero((self.markers != 0) & ((tw < 0) | (e < tw)))
+        twin = self.twins
+        return np.flatnonzero((self.markers != 0) & ((twin < 0) | (e < twin)))
 
     @property
     def segments(self) -> np.ndarray:
@@ -259,7 +259,7 @@ class Mesh:
         from .predicates import orient2d_many
 
         n_v, n_t = self.n_vertices, self.n_triangles
-        tri, tw, mk = self._tri[: 3 * n_t], self.twins, self.markers
+        tri, twin, marker = self._tri[: 3 * n_t], self.twins, self.markers
         if n_t == 0:
             return
         if tri.min() < 0 or tri.max() >= n_v:
@@ -273,20 +273,20 @@ class Mesh:
             raise MeshingError(f"triangle {bad[0]} is not counter-clockwise")
         e = np.arange(3 * n_t)
         nxt = np.where(e % 3 == 2, e - 2, e + 1)
-        has = tw >= 0
-        if (tw[has] >= 3 * n_t).any():
+        has = twin >= 0
+        if (twin[has] >= 3 * n_t).any():
             raise MeshingError("a twin index is out of range")
-        if (tw[tw[has]] != e[has]).any():
+        if (twin[twin[has]] != e[has]).any():
             raise MeshingError("twins are not symmetric")
-        if (tri[tw[has]] != tri[nxt[has]]).any() or (tri[nxt[tw[has]]] != tri[e[has]]).any():
+        if (tri[twin[has]] != tri[nxt[has]]).any() or (tri[nxt[twin[has]]] != tri[e[has]]).any():
             raise MeshingError("twin half-edges do not join the same two vertices")
-        if (mk[tw[has]] != mk[has]).any():
+        if (marker[twin[has]] != marker[has]).any():
             raise MeshingError("markers differ on the two sides of an edge")
-        if (mk[~has] == 0).any():
+        if (marker[~has] == 0).any():
             raise MeshingError("an edge on the boundary is not constrained")
-        free = has & (mk == 0)
+        free = has & (marker == 0)
         reg = self.components
-        if (reg[e[free] // 3] != reg[tw[free] // 3]).any():
+        if (reg[e[free] // 3] != reg[twin[free] // 3]).any():
             raise MeshingError("a free edge separates two regions")
         keys = _edge_keys(tri, n_v)
         _, counts = np.unique(keys, return_counts=True)

@@ -53,7 +53,7 @@ _F64 = types.float64[::1]
 _QUEUE = types.int32[:, ::1]
 STATE_TYPE = _RefineStateType([
     ("points", types.float64[:, ::1]), ("tri", _I32), ("twin", _I32), ("marker", _I32),
-    ("region", _I32), ("vedge", _I32), ("vmarker", _I32), ("state", types.int64[::1]),
+    ("component", _I32), ("vedge", _I32), ("vertex_marker", _I32), ("state", types.int64[::1]),
     ("state_float", _F64), ("queue", _QUEUE), ("obtuse_queue", _QUEUE), ("params", _F64),
     ("component_area", _F64), ("apex", types.int8[::1]), ("seg_apex", _I32),
     ("event", types.int64[::1]), ("event_point", _F64), ("path", _I32), ("flips", _I32),
@@ -61,7 +61,7 @@ STATE_TYPE = _RefineStateType([
 
 
 @njit(cache=True)
-def pack(points, tri, twin, marker, region, vedge, vmarker, state, state_float, queue,
+def pack(points, tri, twin, marker, component, vedge, vertex_marker, state, state_float, queue,
          obtuse_queue, params, component_area, apex, seg_apex, event, event_point, path, flips,
          stack, record):
     """The state of :func:`meshcore.refinement.loop.advance`, its arguments in its order, in
@@ -72,9 +72,9 @@ def pack(points, tri, twin, marker, region, vedge, vmarker, state, state_float, 
     s.tri = tri
     s.twin = twin
     s.marker = marker
-    s.region = region
+    s.component = component
     s.vedge = vedge
-    s.vmarker = vmarker
+    s.vertex_marker = vertex_marker
     s.state = state
     s.state_float = state_float
     s.queue = queue
@@ -104,7 +104,7 @@ def advance_packed(s, budget, peek_only):
     n_triangles)``: the status with the flags above, and the triangle count after the
     call."""
     status, queue, obtuse_queue, path, flips, stack = loop.advance_inline(
-        s.points, s.tri, s.twin, s.marker, s.region, s.vedge, s.vmarker, s.state,
+        s.points, s.tri, s.twin, s.marker, s.component, s.vedge, s.vertex_marker, s.state,
         s.state_float, s.queue, s.obtuse_queue, s.params, s.component_area, s.apex, s.seg_apex,
         budget, peek_only, s.event, s.event_point, s.path, s.flips, s.stack)
     flags = 0
@@ -122,8 +122,7 @@ def advance_packed(s, budget, peek_only):
         s.stack = stack
         flags |= REPLACED
     made = status == Status.BUDGET_SPENT or status == Status.PEEKED
-    if not (made and event.write_record(s.state, s.event, s.event_point, s.path, s.flips,
-                                       s.record)):
+    if not (made and event.write_record(s.state, s.event, s.path, s.flips, s.record)):
         flags |= NO_RECORD
     return status | flags, s.state[Field.N_TRIANGLES]
 

@@ -27,7 +27,7 @@ from .options import (
     check_options,
     point_cap,
 )
-from .refinement.event import REC_EV, REC_PATH, REC_POINT, REC_STEPS, write_record
+from .refinement.event import REC_EV, REC_PATH, REC_STEPS, write_record
 from .refinement.lepp import WEDGE_DEGREES, small_angle_apexes
 from .refinement.loop import advance
 from .refinement.queue import seed_queue
@@ -87,7 +87,7 @@ def _expected_triangles(mesh, max_area: float, max_points: int) -> int:
     t = mesh.triangles
     area = 0.5 * np.abs((p[t[:, 1], 0] - p[t[:, 0], 0]) * (p[t[:, 2], 1] - p[t[:, 0], 1])
                         - (p[t[:, 1], 1] - p[t[:, 0], 1]) * (p[t[:, 2], 0] - p[t[:, 0], 0]))
-    limit = np.minimum(mesh.component_max_area, max_area)[mesh._region[:n_t]]
+    limit = np.minimum(mesh.component_max_area, max_area)[mesh._component[:n_t]]
     with np.errstate(divide="ignore"):
         expected = float(np.sum(np.where(limit < np.inf, area / limit, 0.0))) * 1.7
     return int(min(expected, 2.0 * max_points))
@@ -199,7 +199,7 @@ class Refiner:
         self.path = np.zeros(64, np.int32)
         self.flips = np.zeros(256, np.int32)
         self.stack = np.zeros(256, np.int32)
-        self.queue = seed_queue(m._points, m._tri, m._marker, m._region, self.state,
+        self.queue = seed_queue(m._points, m._tri, m._marker, m._component, self.state,
                                      self.queue, self.params, self.component_area,
                                      m._vertex_apex)
         # The packed state and the compiled call that steps it (see meshcore.packed); None
@@ -226,17 +226,18 @@ class Refiner:
         # A call the caller made counts against the budget when it inserted.
         at_entry = int(state[Field.STEPS]) - (1 if status == Status.BUDGET_SPENT else 0)
         remaining = budget
-        # Arrays are replaced below, so a packed state would be stale.
+        # Arrays are replaced below, so a packed state would be stale; the loop rewrites the
+        # point the last event reads.
         self._packed = None
+        self._detach_last_event()
         while True:
             if status is None:
                 status, self.queue, self.obtuse_queue, self.path, self.flips, self.stack = (
-                    advance(m._points, m._tri, m._twin, m._marker, m._region, m._vedge,
-                                 m._vertex_marker, state, self.state_float, self.queue,
-                                 self.obtuse_queue, self.params,
-                                 self.component_area, self.apex, m._vertex_apex, remaining,
-                                 peek_only, self.event, self.event_point, self.path,
-                                 self.flips, self.stack))
+                    advance(m._points, m._tri, m._twin, m._marker, m._component, m._vedge,
+                            m._vertex_marker, state, self.state_float, self.queue,
+                            self.obtuse_queue, self.params, self.component_area, self.apex,
+                            m._vertex_apex, remaining, peek_only, self.event,
+                            self.event_point, self.path, self.flips, self.stack))
             # A restart (after growing, or at the end of the Lepp stage) gets what is left of
             # the budget, not all of it again.
             remaining = budget - (int(state[Field.STEPS]) - at_entry)
@@ -400,7 +401,7 @@ class Refiner:
                 self._step_call = packed.entry_point()
             m = self.mesh
             self._packed = packed.pack(
-                m._points, m._tri, m._twin, m._marker, m._region, m._vedge, m._vertex_marker,
+                m._points, m._tri, m._twin, m._marker, m._component, m._vedge, m._vertex_marker,
                 self.state, self.state_float, self.queue, self.obtuse_queue, self.params,
                 self.component_area,
                 self.apex, m._vertex_apex, self.event, self.event_point, self.path,
@@ -424,7 +425,7 @@ class Refiner:
         ev = self.event
         record = np.empty(REC_PATH + int(ev[EventField.PATH_LEN])
                           + 2 * int(ev[EventField.FLIPS]), np.int64)
-        write_record(self.state, ev, self.event_point, self.path, self.flips, record)
+        write_record(self.state, ev, self.path, self.flips, record)
         return record
 
     def back(self, progress=None, chunk: int = 20000) -> bool:
@@ -466,7 +467,7 @@ class Refiner:
         m = self.mesh
         n_v, n_t = m.n_vertices, m.n_triangles
         return (m._points[:n_v].copy(), m._tri[: 3 * n_t].copy(), m._twin[: 3 * n_t].copy(),
-                m._marker[: 3 * n_t].copy(), m._region[:n_t].copy(), m._vedge[:n_v].copy(),
+                m._marker[: 3 * n_t].copy(), m._component[:n_t].copy(), m._vedge[:n_v].copy(),
                 m._vertex_marker[:n_v].copy(), m._vertex_apex[:n_v].copy(), self.state.copy(),
                 self.state_float.copy(),
                 self.queue[self.state[Field.HEAD]: self.state[Field.TAIL]].copy(),
@@ -492,17 +493,17 @@ class Refiner:
         self._next_checkpoint = n_vertices + max(self.checkpoint_every, n_triangles // 8)
 
     def _restore(self, snapshot):
-        (points, tri, twin, marker, region, vedge, vmarker, seg_apex, state, state_float, queue,
-         obtuse_queue) = snapshot
+        (points, tri, twin, marker, component, vedge, vertex_marker, seg_apex, state, state_float,
+         queue, obtuse_queue) = snapshot
         m = self.mesh
-        n_v, n_t = len(points), len(region)
+        n_v, n_t = len(points), len(component)
         m._points[:n_v] = points
         m._tri[: 3 * n_t] = tri
         m._twin[: 3 * n_t] = twin
         m._marker[: 3 * n_t] = marker
-        m._region[:n_t] = region
+        m._component[:n_t] = component
         m._vedge[:n_v] = vedge
-        m._vertex_marker[:n_v] = vmarker
+        m._vertex_marker[:n_v] = vertex_marker
         m._vertex_apex[:n_v] = seg_apex
         m._vertex_apex[n_v:] = -1
         # Slots past the live part are garbage to the kernels, but clear them so a restored
@@ -510,7 +511,7 @@ class Refiner:
         m._tri[3 * n_t:] = -1
         m._twin[3 * n_t:] = -1
         m._marker[3 * n_t:] = 0
-        m._region[n_t:] = 0
+        m._component[n_t:] = 0
         m._points[n_v:] = 0.0
         m._vedge[n_v:] = -1
         m._vertex_marker[n_v:] = 0
@@ -575,18 +576,22 @@ class StepEvent(Mapping):
                 "lepp", "terminal_edge", "split_edge", "where", "point", "vertex", "reason")
     _DONE = (*_PLANNED, "flips", "new_triangles")
 
-    __slots__ = ("_refiner", "_record", "_done", "_values", "__weakref__")
+    __slots__ = ("_refiner", "_record", "_point", "_done", "_values", "__weakref__")
 
     def __init__(self, refiner, record, done):
-        # record: see meshcore.refinement.event.write_record; read only when a value is asked for.
+        # record: see meshcore.refinement.event.write_record; read only when a value is asked for,
+        # as is the point, in the refiner's event_point until the next step or peek.
         self._refiner = refiner
         self._record = record
+        self._point = refiner.event_point
         self._done = done
         self._values = None
 
     def _detach(self):
-        """Keep a copy of the record: the refiner is about to rewrite the buffer read so far."""
+        """Keep a copy of the record and the point: the refiner is about to rewrite the
+        buffers read so far."""
         self._record = self._record.copy()
+        self._point = self._point.copy()
 
     def _ev(self, field: int) -> int:
         return int(self._record[REC_EV + field])
@@ -646,8 +651,7 @@ class StepEvent(Mapping):
         if key == "where":
             return Where(ev(EventField.WHERE)).label
         if key == "point":
-            x, y = record[REC_POINT: REC_PATH].view(np.float64)
-            return (float(x), float(y))
+            return (float(self._point[0]), float(self._point[1]))
         if key == "vertex":
             return ev(EventField.VERTEX)
         if key == "reason":
@@ -938,7 +942,7 @@ def area_limit_demand(mesh, geometry, max_area: float | None):
     t = mesh.triangles
     area = 0.5 * np.abs((p[t[:, 1], 0] - p[t[:, 0], 0]) * (p[t[:, 2], 1] - p[t[:, 0], 1])
                         - (p[t[:, 1], 1] - p[t[:, 0], 1]) * (p[t[:, 2], 0] - p[t[:, 0], 0]))
-    component = mesh._region[:n_t]
+    component = mesh._component[:n_t]
     component_area = np.bincount(component, weights=area,
                                  minlength=len(mesh.component_max_area))
     own = mesh.component_max_area

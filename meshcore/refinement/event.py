@@ -4,24 +4,23 @@
 ``event_point`` the float64 point ``(x, y)``. A planner (:func:`meshcore.refinement.lepp.
 plan_lepp`, :func:`meshcore.refinement.nonobtuse.plan_obtuse`, :func:`meshcore.refinement.
 nonobtuse.plan_pending`) fills both with :func:`write_plan`; the insertion reads the plan back
-and adds its flips and new triangles. :func:`write_record` copies the whole of it, with the
-Lepp path and the flips, into the one int64 buffer the stepping call hands back.
+and adds its flips and new triangles. :func:`write_record` copies the integer part, with the
+Lepp path and the flips, into the one int64 buffer the stepping call hands back; the point
+stays in ``event_point`` (float64), where the reader of the record finds it.
 """
 
 from __future__ import annotations
-
-import numpy as np
 
 from ..jit import njit
 from ..topology import next_edge
 from .state import EVENT_FIELD_COUNT, EventField, Field
 
 # The record of a step or a peek (int64, see write_record): the step count after it,
-# the event (EventField), the point (float64 bits), the Lepp path and the flips.
+# the event (EventField), the Lepp path and the flips.
 REC_STEPS = 0      # insertions so far
 REC_EV = 1         # EVENT_FIELD_COUNT fields
-REC_POINT = REC_EV + EVENT_FIELD_COUNT   # x, y
-REC_PATH = REC_POINT + 2      # the path (EventField.PATH_LEN triangles), then 2 triangles per flip
+# Then the path (EventField.PATH_LEN triangles), and 2 triangles per flip.
+REC_PATH = REC_EV + EVENT_FIELD_COUNT
 
 
 @njit(cache=True, inline="always")
@@ -52,7 +51,7 @@ def write_plan(tri, state, event, event_point, phase, case, t, terminal, e, px, 
 
 
 @njit(cache=True, inline="always")
-def write_record(state, event, event_point, path, flips, record):
+def write_record(state, event, path, flips, record):
     """Write the record of the step (or peek) just made into ``record`` (see ``REC_*``);
     returns False, having written only the step count, when it needs more room than that."""
     record[REC_STEPS] = state[Field.STEPS]
@@ -63,9 +62,6 @@ def write_record(state, event, event_point, path, flips, record):
     # Element by element: slice assignments would cost more than the step.
     for k in range(EVENT_FIELD_COUNT):
         record[REC_EV + k] = event[k]
-    point = record[REC_POINT: REC_PATH].view(np.float64)
-    point[0] = event_point[0]
-    point[1] = event_point[1]
     for k in range(n_path):
         record[REC_PATH + k] = path[k]
     for k in range(n_flips):

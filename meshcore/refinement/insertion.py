@@ -217,8 +217,8 @@ def refuse_unsafe(points, tri, twin, marker, params, state, state_float, event, 
 
 
 @njit(cache=True, inline="always")
-def insert_planned(points, tri, twin, marker, region, vedge, vmarker, seg_apex, params, state,
-                   event, event_point, stack, flips):
+def insert_planned(points, tri, twin, marker, component, vedge, vertex_marker, seg_apex, params,
+                   state, event, event_point, stack, flips):
     """Insert the point planned in ``event``/``event_point`` as vertex Field.N_VERTICES,
     then flip until the triangulation is constrained Delaunay again; the event gets the
     split triangles, the flips and the new triangles. Returns ``(v, inside, stack, flips)``:
@@ -239,17 +239,17 @@ def insert_planned(points, tri, twin, marker, region, vedge, vmarker, seg_apex, 
         if side != 0.0:
             inside = e // 3 if side > 0.0 else twin[e] // 3
     if inside >= 0:
-        vmarker[v] = 0
+        vertex_marker[v] = 0
         seg_apex[v] = -1
         event[EventField.SPLIT_T0] = inside
         event[EventField.SPLIT_T1] = -1
         n_t_new = insert_in_triangle(tri, twin, marker, vedge, inside, v, n_t, stack)
         sp = 3
-        region[n_t] = region[inside]
-        region[n_t + 1] = region[inside]
+        component[n_t] = component[inside]
+        component[n_t + 1] = component[inside]
     else:
         n_t_new, sp = _split_for_lepp(
-            points, tri, twin, marker, vedge, region, vmarker, seg_apex, params, e, v, n_t,
+            points, tri, twin, marker, vedge, component, vertex_marker, seg_apex, params, e, v, n_t,
             stack, event)
     state[Field.N_VERTICES] = v + 1
     state[Field.N_TRIANGLES] = n_t_new
@@ -406,11 +406,11 @@ def segment_owner(points, tri, twin, marker, vedge, seg_apex, params, e, px, py)
 
 
 @njit(cache=True, inline="always")
-def _split_for_lepp(points, tri, twin, marker, vedge, region, vmarker, seg_apex, params, e, v,
-                    n_t, stack, event):
+def _split_for_lepp(points, tri, twin, marker, vedge, component, vertex_marker, seg_apex, params,
+                    e, v, n_t, stack, event):
     """Put the new vertex v on edge e; returns (n_triangles, n_stack). A vertex on a
     constrained edge takes its narrow apex, if any (:func:`segment_owner`)."""
-    vmarker[v] = marker[e]
+    vertex_marker[v] = marker[e]
     seg_apex[v] = -1
     if marker[e] != 0:
         seg_apex[v] = segment_owner(points, tri, twin, marker, vedge, seg_apex, params, e,
@@ -420,8 +420,8 @@ def _split_for_lepp(points, tri, twin, marker, vedge, region, vmarker, seg_apex,
     event[EventField.SPLIT_T0] = split_t0
     event[EventField.SPLIT_T1] = split_t1
     n_t_new, sp = split_edge(tri, twin, marker, vedge, e, v, n_t, stack)
-    region[n_t] = region[split_t0]
+    component[n_t] = component[split_t0]
     if split_t1 >= 0:
-        region[n_t + 1] = region[split_t1]
+        component[n_t + 1] = component[split_t1]
     return n_t_new, sp
 

@@ -153,7 +153,7 @@ def _spans_narrow_angle(points, tri, marker, shortest, seg_apex, wedge_cos2):
 
 
 @njit(cache=True, inline="always")
-def needs_work(points, tri, marker, region, t, params, component_area, seg_apex):
+def needs_work(points, tri, marker, component, t, params, component_area, seg_apex):
     """Case.BAD_ANGLE, Case.TOO_LARGE or Case.NONE for triangle ``t``.
 
     A triangle with a boundary-constrained angle below the threshold (both of its edges at
@@ -217,7 +217,7 @@ def needs_work(points, tri, marker, region, t, params, component_area, seg_apex)
         if bad and not _spans_narrow_angle(points, tri, marker, shortest, seg_apex,
                                               params[Param.WEDGE_COS2]):
             return Case.BAD_ANGLE
-    limit = min(component_area[region[t]], params[Param.MAX_AREA])
+    limit = min(component_area[component[t]], params[Param.MAX_AREA])
     if limit < np.inf:
         area2 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
         # Conservative by a hair: a triangle at the limit to rounding is split too.

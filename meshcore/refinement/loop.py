@@ -30,13 +30,13 @@ from .state import Case, EventField, Field, FloatField, Param, Phase, Status
 # nogil: the loop touches no Python object (the exact fallbacks take the GIL for their
 # call), so other threads (the app's GUI) run while it does.
 @njit(cache=True, nogil=True)
-def advance(points, tri, twin, marker, region, vedge, vmarker, state, state_float, queue,
-            obtuse_queue, params, component_area, apex, seg_apex, budget, peek_only, event,
-            event_point, path, flips, stack):
+def advance(points, tri, twin, marker, component, vedge, vertex_marker, state, state_float,
+            queue, obtuse_queue, params, component_area, apex, seg_apex, budget, peek_only,
+            event, event_point, path, flips, stack):
     """The loop, :func:`advance_inline`, compiled on its own: the batch runs' entry. Returns
     the status as a plain int (a Status value)."""
     status, queue, obtuse_queue, path, flips, stack = advance_inline(
-        points, tri, twin, marker, region, vedge, vmarker, state, state_float, queue,
+        points, tri, twin, marker, component, vedge, vertex_marker, state, state_float, queue,
         obtuse_queue, params, component_area, apex, seg_apex, budget, peek_only, event,
         event_point, path, flips, stack)
     return status.value, queue, obtuse_queue, path, flips, stack
@@ -45,9 +45,9 @@ def advance(points, tri, twin, marker, region, vedge, vmarker, state, state_floa
 # Also inlined into the stepping call (meshcore.packed), where the inner call and its
 # returned tuple cost a tenth of a step.
 @njit(cache=True, inline="always")
-def advance_inline(points, tri, twin, marker, region, vedge, vmarker, state, state_float, queue,
-                   obtuse_queue, params, component_area, apex, seg_apex, budget, peek_only,
-                   event, event_point, path, flips, stack):
+def advance_inline(points, tri, twin, marker, component, vedge, vertex_marker, state,
+                   state_float, queue, obtuse_queue, params, component_area, apex, seg_apex,
+                   budget, peek_only, event, event_point, path, flips, stack):
     """Run up to ``budget`` insertions: the Lepp stage, then (with Param.NONOBTUSE) the obtuse
     postprocess. Returns ``(status, queue, obtuse_queue, path, flips, stack)``: a Status, and
     the work arrays (they may have been replaced by longer ones). Status.PHASE_CHANGE marks
@@ -95,11 +95,11 @@ def advance_inline(points, tri, twin, marker, region, vedge, vmarker, state, sta
             continue
         if peek_only:
             return Status.PEEKED, queue, obtuse_queue, path, flips, stack
-        v, inside, stack, flips = insert_planned(points, tri, twin, marker, region, vedge,
-                                                 vmarker, seg_apex, params, state, event,
+        v, inside, stack, flips = insert_planned(points, tri, twin, marker, component, vedge,
+                                                 vertex_marker, seg_apex, params, state, event,
                                                  event_point, stack, flips)
         _record(state, state_float, event[EventField.CASE], pend_b, pend_a, pend_r)
-        queue, obtuse_queue = queue_star(points, tri, twin, marker, region, vedge, state, queue,
+        queue, obtuse_queue = queue_star(points, tri, twin, marker, component, vedge, state, queue,
                                          obtuse_queue, params, component_area, seg_apex, v,
                                          inside)
         budget -= 1

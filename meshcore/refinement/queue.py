@@ -41,7 +41,7 @@ def push(queue, state, t, tri, head_slot, tail_slot, case):
     are ``state[head_slot]``, ``state[tail_slot]``; returns the queue, grown when full.
 
     On the Lepp queue, while the triangle keeps those vertices the case stays true: it
-    depends only on the triangle's corners, the markers of its edges and its region, none of
+    depends only on the triangle's corners, the markers of its edges and its component, none of
     which change without the triangle being replaced."""
     if state[tail_slot] == queue.shape[0]:
         queue = grown_queue(queue, state, head_slot, tail_slot)
@@ -75,12 +75,12 @@ def append(queue, state, t, tri, tail_slot, case):
 
 
 @njit(cache=True)
-def seed_queue(points, tri, marker, region, state, queue, params, component_area, seg_apex):
+def seed_queue(points, tri, marker, component, state, queue, params, component_area, seg_apex):
     """Queue every triangle that needs work, in index order. Returns the queue."""
     state[Field.HEAD] = 0
     state[Field.TAIL] = 0
     for t in range(state[Field.N_TRIANGLES]):
-        case = needs_work(points, tri, marker, region, t, params, component_area, seg_apex)
+        case = needs_work(points, tri, marker, component, t, params, component_area, seg_apex)
         if case != Case.NONE:
             queue = push(queue, state, t, tri, Field.HEAD, Field.TAIL, case)
     return queue
@@ -134,10 +134,10 @@ def pop_target(points, tri, marker, state, queue, head_slot, tail_slot, target_s
 
 
 @njit(cache=True, inline="always")
-def _check_and_push(points, tri, marker, region, state, queue, obtuse_queue, params,
+def _check_and_push(points, tri, marker, component, state, queue, obtuse_queue, params,
                     component_area, seg_apex, t):
     """Queue triangle ``t`` where it needs work; both queues must have room for one more."""
-    case = needs_work(points, tri, marker, region, t, params, component_area, seg_apex)
+    case = needs_work(points, tri, marker, component, t, params, component_area, seg_apex)
     if case != Case.NONE:
         append(queue, state, t, tri, Field.TAIL, case)
     if state[Field.PHASE] == Phase.OBTUSE and obtuse_target(points, tri, marker, seg_apex,
@@ -146,7 +146,7 @@ def _check_and_push(points, tri, marker, region, state, queue, obtuse_queue, par
 
 
 @njit(cache=True, inline="always")
-def queue_star(points, tri, twin, marker, region, vedge, state, queue, obtuse_queue, params,
+def queue_star(points, tri, twin, marker, component, vedge, state, queue, obtuse_queue, params,
                component_area, seg_apex, v, inside):
     """Queue what the insertion of vertex ``v`` (inside triangle ``inside``, or on an edge
     for -1) touched; returns the queues (replaced when they grew).
@@ -165,7 +165,7 @@ def queue_star(points, tri, twin, marker, region, vedge, state, queue, obtuse_qu
         if state[Field.OBTUSE_TAIL] == obtuse_queue.shape[0]:
             obtuse_queue = grown_queue(obtuse_queue, state, Field.OBTUSE_HEAD,
                                        Field.OBTUSE_TAIL)
-        _check_and_push(points, tri, marker, region, state, queue, obtuse_queue, params,
+        _check_and_push(points, tri, marker, component, state, queue, obtuse_queue, params,
                         component_area, seg_apex, e // 3)
         g = twin[prev_edge(e)]
         if g < 0 or g == start:

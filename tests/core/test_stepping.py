@@ -22,7 +22,7 @@ def arrays(mesh):
     n_v, n_t = mesh.n_vertices, mesh.n_triangles
     return (mesh._points[:n_v].copy(), mesh._tri[: 3 * n_t].copy(),
             mesh._twin[: 3 * n_t].copy(), mesh._marker[: 3 * n_t].copy(),
-            mesh._region[:n_t].copy(), mesh._vedge[:n_v].copy(),
+            mesh._component[:n_t].copy(), mesh._vedge[:n_v].copy(),
             mesh._vertex_marker[:n_v].copy(), mesh._vertex_apex[:n_v].copy())
 
 
@@ -298,3 +298,18 @@ def test_a_refiner_without_checkpoints_still_steps_back_exactly():
     bare.run_to_end()
     kept.run_to_end()
     assert_same(arrays(kept.mesh), arrays(bare.mesh))
+
+
+def test_an_event_keeps_its_point_after_later_steps_and_runs():
+    # The point is read from the refiner's buffer only when asked for, so the event must keep
+    # its own copy before a step, a peek or a batch run rewrites that buffer.
+    cdt = triangulate(Geometry([(0, 0), (4, 0), (4, 1), (0, 1)], loop_segments(4)))
+    refiner = Refiner(cdt, min_angle=30)
+    first = refiner.step()
+    peeked = refiner.peek()
+    second = refiner.step()
+    refiner.run_to_end()
+    points = refiner.mesh.points
+    assert first["point"] == tuple(points[first["vertex"]])
+    assert second["point"] == tuple(points[second["vertex"]]) == peeked["point"]
+    assert first["point"] != second["point"]
