@@ -664,30 +664,76 @@ def build_cdt(geometry, progress=None, convex_hull_fallback=True, snap=SNAP_DEFA
     and segments that become shorter vanish; each repair is reported in ``mesh.repairs``, and
     none leaves an edge shorter than the tolerance. Raises :class:`GeometryError` for input
     that no repair can make meshable.
-    """
-    from .mesh import Mesh, Repair
 
-    # Segments whose two ends are one point bound nothing: dropped and reported, as the
-    # file readers drop them, on a copy (the caller's geometry is left as it is).
-    zero_length = []
-    s, v = geometry.segments, geometry.vertices
-    valid = ((s >= 0) & (s < len(v))).all(axis=1)
-    if valid.any() and (v[s[valid, 0]] == v[s[valid, 1]]).all(axis=1).any():
-        geometry = copy.copy(geometry)
-        geometry.source = copy.deepcopy(geometry.source)
-        zero_length = geometry.drop_zero_length_segments()
+    The stages: the Delaunay triangulation of the vertices inside a super-triangle, snapped
+    vertices merged (:func:`_delaunay_of_vertices`); the segments recovered, split where they
+    cross or pass too close (:func:`_recover_segments`); the parts between segments labelled
+    and the ones outside, in holes or touching the super-triangle dropped
+    (:func:`_label_regions`); the rest compacted into the mesh.
+    """
+    geometry, repairs = _without_zero_length_segments(geometry)
     geometry.check()
     tol = snap_distance(geometry.vertices, snap)
     say = progress or (lambda fraction, message: None)
+    segments = geometry.segments
+    segment_markers = np.where(geometry.segment_markers == 0, 1, geometry.segment_markers)
+    if len(segments) == 0:
+        segments = _hull_segments(geometry.vertices)
+        segment_markers = np.ones(len(segments), np.int32)
+
+    say(0.0, "Delaunay triangulation")
+    mesh, n_triangles, duplicate_of = _delaunay_of_vertices(geometry, len(segments), tol,
+                                                            repairs)
+    say(0.5, "recovering segments")
+    n_vertices, n_triangles = _recover_segments(geometry, mesh, n_triangles, segments,
+                                                segment_markers, duplicate_of, tol, repairs)
+    say(0.8, "regions")
+    regions = _label_regions(geometry, mesh, n_triangles, repairs)
+    if regions is None:
+        if convex_hull_fallback:
+            return _convex_hull_instead(geometry, progress, snap)
+        raise GeometryError(
+            "the segments enclose no area: the outer boundary must be a closed loop",
+            path=geometry.source.path if geometry.source else None)
+    live, component, region_table, component_max_area = regions
+    say(0.9, "compacting")
+    out = _compact(mesh, n_vertices, n_triangles, live, component)
+    out.region_table = region_table
+    out.component_max_area = component_max_area
+    out.repairs = repairs
+    out.take_names(geometry)
+    say(1.0, "done")
+    return out
+
+
+def _without_zero_length_segments(geometry):
+    """Segments whose two ends are one point bound nothing: dropped and reported, as the file
+    readers drop them, on a copy (the caller's geometry is left as it is). Returns the
+    geometry to mesh and the repairs list, starting with those."""
+    from .mesh import Repair
+
+    s, v = geometry.segments, geometry.vertices
+    valid = ((s >= 0) & (s < len(v))).all(axis=1)
+    if not (valid.any() and (v[s[valid, 0]] == v[s[valid, 1]]).all(axis=1).any()):
+        return geometry, []
+    geometry = copy.copy(geometry)
+    geometry.source = copy.deepcopy(geometry.source)
+    return geometry, [Repair("zero-length-segment", f"segment {_where_line(i, line)} has zero "
+                             f"length (both ends at {_fmt(point)}): dropped", point[0], point[1])
+                      for i, line, point in geometry.drop_zero_length_segments()]
+
+
+def _delaunay_of_vertices(geometry, n_segments, tol, repairs):
+    """The Delaunay triangulation of the input vertices and a super-triangle around them, in
+    a new :class:`Mesh` with room for the segments' recovery. A vertex within ``tol`` of
+    another is not inserted: it merges into it (reported). Returns ``(mesh, n_triangles,
+    duplicate_of)``, ``duplicate_of[v]`` the vertex that stands for v (v itself if inserted;
+    the super-triangle's corners are n, n + 1, n + 2)."""
+    from .mesh import Mesh, Repair
+
     vertices = geometry.vertices
     n = len(vertices)
-    segments = geometry.segments
-    seg_markers = np.where(geometry.segment_markers == 0, 1, geometry.segment_markers)
-    if len(segments) == 0:
-        segments = _hull_segments(vertices)
-        seg_markers = np.ones(len(segments), np.int32)
-
-    slack_v = 64 + len(segments) // 4
+    slack_v = 64 + n_segments // 4
     mesh = Mesh.empty(n + 3 + slack_v, 2 * (n + 3 + slack_v) + 16)
     mesh._points[:n] = vertices
     mesh._vertex_marker[:n] = geometry.vertex_markers
@@ -697,9 +743,7 @@ def build_cdt(geometry, progress=None, convex_hull_fallback=True, snap=SNAP_DEFA
     radius = max(float((hi - lo).max()), 1e-300) * 100.0
     for k, angle in enumerate((np.pi / 2, np.pi / 2 + 2 * np.pi / 3, np.pi / 2 + 4 * np.pi / 3)):
         mesh._points[n + k] = centre + radius * np.array([np.cos(angle), np.sin(angle)])
-    super_v = n
 
-    say(0.0, "Delaunay triangulation")
     order = hilbert_order(vertices).astype(np.int64)
     duplicate_of = np.arange(n + 3, dtype=np.int64)
     roots = close_vertex_roots(vertices, tol)
@@ -709,13 +753,9 @@ def build_cdt(geometry, progress=None, convex_hull_fallback=True, snap=SNAP_DEFA
         duplicate_of[snapped] = roots[snapped]
         order = order[roots[order] == order]
     n_triangles, ok = build_delaunay(mesh._points, order, mesh._tri, mesh._twin, mesh._marker,
-                                     mesh._vedge, duplicate_of, super_v)
+                                     mesh._vedge, duplicate_of, n)
     if not ok:
         raise MeshingError("point location failed while building the Delaunay triangulation")
-    n_vertices = n + 3
-    repairs = [Repair("zero-length-segment", f"segment {_where_line(i, line)} has zero length "
-                      f"(both ends at {_fmt(point)}): dropped", point[0], point[1])
-               for i, line, point in zero_length]
     for v in snapped:
         w = int(roots[v])
         distance = float(np.hypot(*(vertices[v] - vertices[w])))
@@ -733,24 +773,32 @@ def build_cdt(geometry, progress=None, convex_hull_fallback=True, snap=SNAP_DEFA
                               f"vertex {_where(geometry, 'vertex', int(v))} coincides with vertex "
                               f"{_where(geometry, 'vertex', w)} at {_fmt(vertices[v])}; merged",
                               float(vertices[v, 0]), float(vertices[v, 1])))
+    return mesh, n_triangles, duplicate_of
 
-    say(0.5, "recovering segments")
-    canonical = duplicate_of[:n]
-    segs = canonical[segments]
-    if len(snapped):
-        for i in np.flatnonzero((segs[:, 0] == segs[:, 1])
-                                & (segments[:, 0] != segments[:, 1])):
-            a, b = vertices[segments[i, 0]], vertices[segments[i, 1]]
-            repairs.append(Repair(
-                "zero-length-segment",
-                f"segment {_where(geometry, 'segment', int(i))} is {float(np.hypot(*(a - b))):.3g} "
-                f"long at {_fmt(a)}, below the snapping tolerance; its ends merge and it is "
-                f"dropped", float(a[0]), float(a[1])))
+
+def _recover_segments(geometry, mesh, n_triangles, segments, segment_markers, duplicate_of,
+                      tol, repairs):
+    """Insert the segments into the triangulation (:func:`insert_segments`, growing the mesh
+    and the stack of segments to go as it asks), and report each repair it made. Returns
+    ``(n_vertices, n_triangles)``."""
+    from .mesh import Repair
+
+    vertices = geometry.vertices
+    n = len(vertices)
+    n_vertices = n + 3
+    segs = duplicate_of[:n][segments]
+    for i in np.flatnonzero((segs[:, 0] == segs[:, 1]) & (segments[:, 0] != segments[:, 1])):
+        a, b = vertices[segments[i, 0]], vertices[segments[i, 1]]
+        repairs.append(Repair(
+            "zero-length-segment",
+            f"segment {_where(geometry, 'segment', int(i))} is {float(np.hypot(*(a - b))):.3g} "
+            f"long at {_fmt(a)}, below the snapping tolerance; its ends merge and it is "
+            f"dropped", float(a[0]), float(a[1])))
     n_stack = len(segs)
     seg_stack = np.zeros((max(2 * n_stack, 64), 4), np.int64)
     seg_stack[:n_stack, 0] = segs[::-1, 0]
     seg_stack[:n_stack, 1] = segs[::-1, 1]
-    seg_stack[:n_stack, 2] = seg_markers[::-1]
+    seg_stack[:n_stack, 2] = segment_markers[::-1]
     seg_stack[:n_stack, 3] = np.arange(n_stack)[::-1]
     repair_log = np.zeros((1024, REPAIR_WIDTH))
     n_repairs = 0
@@ -770,27 +818,44 @@ def build_cdt(geometry, progress=None, convex_hull_fallback=True, snap=SNAP_DEFA
             seg_stack = np.resize(seg_stack, (2 * len(seg_stack), 4))
     stored = min(n_repairs, len(repair_log))
     for kind, x, y, index, vertex, distance in repair_log[:stored]:
-        s = _where(geometry, "segment", int(index)) if index >= 0 else None
-        if int(kind) == REPAIR_CROSSING:
-            msg = f"segment {s or '(a piece of a split one)'} crosses another segment at " \
-                  f"{_fmt((x, y))}; both split there"
-        elif int(kind) == REPAIR_NEAR_SEGMENT:
-            msg = (f"{_vertex_name(geometry, int(vertex), n)} lies {distance:.3g} from "
-                   f"{'segment ' + s if s else 'a segment'} at {_fmt((x, y))}, within the "
-                   f"snapping tolerance; the segment is split there")
-        elif int(kind) == REPAIR_NEAR_END:
-            msg = (f"{'segment ' + s if s else 'a segment'} ends {distance:.3g} from another "
-                   f"segment at {_fmt((x, y))} ({_vertex_name(geometry, int(vertex), n)}), "
-                   f"within the snapping tolerance; that segment is split there")
-        else:
-            msg = (f"a vertex lies on {'segment ' + s if s else 'a segment'} at "
-                   f"{_fmt((x, y))}; the segment is split there")
-        repairs.append(Repair(REPAIR_KINDS[int(kind)], msg, float(x), float(y)))
+        repairs.append(Repair(REPAIR_KINDS[int(kind)],
+                              _segment_repair_message(geometry, int(kind), x, y, int(index),
+                                                      int(vertex), distance),
+                              float(x), float(y)))
     if n_repairs > stored:
         repairs.append(Repair("vertex-on-segment", f"{n_repairs - stored} more segment repairs",
                               float("nan"), float("nan")))
+    return n_vertices, n_triangles
 
-    say(0.8, "regions")
+
+def _segment_repair_message(geometry, kind, x, y, index, vertex, distance):
+    """The sentence for one repair of the segments' recovery (a row of its repair log)."""
+    n = len(geometry.vertices)
+    s = _where(geometry, "segment", index) if index >= 0 else None
+    segment = "segment " + s if s else "a segment"
+    if kind == REPAIR_CROSSING:
+        return (f"segment {s or '(a piece of a split one)'} crosses another segment at "
+                f"{_fmt((x, y))}; both split there")
+    if kind == REPAIR_NEAR_SEGMENT:
+        return (f"{_vertex_name(geometry, vertex, n)} lies {distance:.3g} from {segment} at "
+                f"{_fmt((x, y))}, within the snapping tolerance; the segment is split there")
+    if kind == REPAIR_NEAR_END:
+        return (f"{segment} ends {distance:.3g} from another segment at {_fmt((x, y))} "
+                f"({_vertex_name(geometry, vertex, n)}), within the snapping tolerance; that "
+                f"segment is split there")
+    return f"a vertex lies on {segment} at {_fmt((x, y))}; the segment is split there"
+
+
+def _label_regions(geometry, mesh, n_triangles, repairs):
+    """Label the parts the segments bound; drop those touching the super-triangle or holding
+    a hole seed, and give the rest their material ids and area limits from the region seeds
+    (a seed outside the domain is reported and ignored; an unseeded part gets an id above the
+    seeds'). Returns ``(live, component, region_table, component_max_area)`` per triangle
+    and per component (the live parts numbered densely in order), or None when nothing is
+    enclosed."""
+    from .mesh import Repair
+
+    super_v = len(geometry.vertices)
     labels = label_components(mesh._tri, mesh._twin, mesh._marker, n_triangles)
     t3 = mesh._tri[: 3 * n_triangles].reshape(-1, 3)
     n_labels = int(labels.max()) + 1 if n_triangles else 0
@@ -818,37 +883,32 @@ def build_cdt(geometry, progress=None, convex_hull_fallback=True, snap=SNAP_DEFA
     label_id[unseeded] = start + np.arange(len(unseeded))
     live = ~dead[labels]
     if not live.any():
-        if convex_hull_fallback:
-            # Nothing is enclosed: the outer boundary is open. Mesh the convex hull instead,
-            # as Triangle does with -c, and say so.
-            hull = _hull_segments(vertices)
-            closed = Geometry(
-                vertices, np.concatenate([geometry.segments, hull]),
-                np.concatenate([geometry.segment_markers, np.ones(len(hull), np.int32)]),
-                geometry.holes, geometry.region_points, geometry.region_ids,
-                geometry.region_max_areas, geometry.vertex_markers, geometry.vertex_attributes,
-                geometry.region_names, geometry.region_colors, geometry.name, geometry.source,
-                geometry.marker_names)
-            out = build_cdt(closed, progress, convex_hull_fallback=False, snap=snap)
-            out.repairs.insert(0, Repair(
-                "open-boundary", "the segments enclose no area (the outer boundary is not "
-                "closed); meshing the convex hull instead", float(vertices[0, 0]),
-                float(vertices[0, 1])))
-            return out
-        raise GeometryError(
-            "the segments enclose no area: the outer boundary must be a closed loop",
-            path=geometry.source.path if geometry.source else None)
-    # Components: the live labels, numbered densely in order.
+        return None
     live_labels = np.flatnonzero(~dead)
     component_of = np.full(n_labels, -1, np.int64)
     component_of[live_labels] = np.arange(len(live_labels))
-    say(0.9, "compacting")
-    out = _compact(mesh, n_vertices, n_triangles, live, component_of[labels])
-    out.region_table = label_id[live_labels].astype(np.int32)
-    out.component_max_area = label_area[live_labels]
-    out.repairs = repairs
-    out.take_names(geometry)
-    say(1.0, "done")
+    return (live, component_of[labels], label_id[live_labels].astype(np.int32),
+            label_area[live_labels])
+
+
+def _convex_hull_instead(geometry, progress, snap):
+    """Nothing is enclosed: the outer boundary is open. Mesh the convex hull instead, as
+    Triangle does with -c, and say so."""
+    from .mesh import Repair
+
+    vertices = geometry.vertices
+    hull = _hull_segments(vertices)
+    closed = Geometry(
+        vertices, np.concatenate([geometry.segments, hull]),
+        np.concatenate([geometry.segment_markers, np.ones(len(hull), np.int32)]),
+        geometry.holes, geometry.region_points, geometry.region_ids,
+        geometry.region_max_areas, geometry.vertex_markers, geometry.vertex_attributes,
+        geometry.region_names, geometry.region_colors, geometry.name, geometry.source,
+        geometry.marker_names)
+    out = build_cdt(closed, progress, convex_hull_fallback=False, snap=snap)
+    out.repairs.insert(0, Repair(
+        "open-boundary", "the segments enclose no area (the outer boundary is not closed); "
+        "meshing the convex hull instead", float(vertices[0, 0]), float(vertices[0, 1])))
     return out
 
 

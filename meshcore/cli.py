@@ -233,20 +233,59 @@ def _report(args, message: str) -> None:
 
 
 def _mesh(args) -> int:
-    from . import io, jit
-    from .errors import InputError, RepairWarning
+    """``leppmesh mesh``: read, mesh, write; returns the exit code (3: stopped at the cap)."""
+    from . import jit
 
     # Where numba must compile kernels (no AOT module, a cold cache), it says so on stderr.
     jit.set_compile_notice(None if args.quiet else sys.stderr)
+    _check_output_paths(args)
+    seconds = {}
+    started = time.perf_counter()
+    geometry = _read_input(args)
+    seconds["read"] = time.perf_counter() - started
+    started = time.perf_counter()
+    trace = _Trace(args.trace) if args.trace is not None else None
+    result, stopped = _run_mesher(args, geometry, trace)
+    seconds["mesh"] = time.perf_counter() - started
+    mesh = result.mesh
+    if not args.quiet:
+        for repair in mesh.repairs:
+            sys.stderr.write(f"warning: {repair.message}\n")
+    started = time.perf_counter()
+    boxes, point_data = _control_volume_data(args, mesh)
+    seconds["control_volumes"] = time.perf_counter() - started
+    started = time.perf_counter()
+    _write_outputs(args, mesh, geometry, boxes, point_data)
+    seconds["write"] = time.perf_counter() - started
+    if trace is not None:
+        trace.save()
+    if stopped is not None:
+        sys.stderr.write(f"{PROGRAM}: {stopped}; the mesh so far ({mesh.n_vertices} "
+                         f"vertices) was written to {args.output}\n")
+        return 3
+    if args.stats is not None:
+        _write_statistics(args, result, seconds)
+    if not args.quiet:
+        from .quality import format_table
 
-    # Refuse a bad output name before spending time on meshing.
+        print(format_table(result.stages))
+        if result.inserted:
+            print("inserted: " + ", ".join(f"{k} {v}" for k, v in result.inserted.items()
+                                           if v))
+    return 0
+
+
+def _check_output_paths(args) -> None:
+    """Refuse a bad output name before spending time on meshing."""
+    from . import io
+    from .errors import InputError
+
     io.mesh_format(args.output)
-    if args.stats is not None and os.path.splitext(args.stats)[1].lower() != ".json":
-        raise InputError("the statistics file must end in .json", args.stats)
-    if args.trace is not None and os.path.splitext(args.trace)[1].lower() != ".jsonl":
-        raise InputError("the trace file must end in .jsonl", args.trace)
-    if args.edges is not None and os.path.splitext(args.edges)[1].lower() != ".csv":
-        raise InputError("the edge table must end in .csv", args.edges)
+    for path, extension, what in ((args.stats, ".json", "the statistics file"),
+                                  (args.trace, ".jsonl", "the trace file"),
+                                  (args.edges, ".csv", "the edge table")):
+        if path is not None and os.path.splitext(path)[1].lower() != extension:
+            raise InputError(f"{what} must end in {extension}", path)
     for path in (args.output, args.stats, args.trace, args.edges):
         if path is not None:
             directory = os.path.dirname(os.path.abspath(path))
@@ -254,8 +293,14 @@ def _mesh(args) -> int:
                 raise InputError(f"cannot write here: the directory {directory} does not exist",
                                  path)
 
-    seconds = {}
-    started = time.perf_counter()
+
+def _read_input(args):
+    """The input geometry; each repair the reader made is a warning line on stderr, and its
+    names are checked against the output format (a bad one stops the run before meshing)."""
+    from . import io
+    from .errors import RepairWarning
+    from .io.names import check_geometry_names
+
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", RepairWarning)
         geometry = io.read_geometry(args.input, strict=args.strict)
@@ -267,18 +312,18 @@ def _mesh(args) -> int:
         if not issubclass(warning.category, RepairWarning):
             warnings.showwarning(warning.message, warning.category, warning.filename,
                                  warning.lineno)
-    seconds["read"] = time.perf_counter() - started
-    from .io.names import check_geometry_names
+    check_geometry_names(geometry, args.output)
+    return geometry
 
-    check_geometry_names(geometry, args.output)  # a bad name stops the run before meshing
 
-    from .api import mesh_geometry
+def _run_mesher(args, geometry, trace):
+    """Mesh ``geometry`` with the options given (each step recorded into ``trace``, if
+    any); returns ``(result, stopped)``: at the point
+    cap, what was reached and the PointLimitError (to write it, say so, and exit 3)."""
+    from .api import MeshResult, mesh_geometry
     from .errors import PointLimitError
 
     progress = _Progress(enabled=not args.quiet)
-    started = time.perf_counter()
-    stopped = None
-    trace = _Trace(args.trace) if args.trace is not None else None
     try:
         result = mesh_geometry(geometry, min_angle=args.min_angle, max_area=args.max_area,
                                max_points=args.max_points, progress=progress,
@@ -289,26 +334,20 @@ def _mesh(args) -> int:
                                stats=not args.quiet or args.stats is not None,
                                expected=args.stats is not None,
                                snap=options.SNAP_DEFAULT if args.snap is None else args.snap)
+        stopped = None
     except PointLimitError as error:
-        # Keep what was reached: write it, say so, and exit 3.
-        stopped = error
-        from .api import MeshResult
-
-        result = MeshResult(mesh=error.mesh)
+        result, stopped = MeshResult(mesh=error.mesh), error
     finally:
         progress.done()
-    seconds["mesh"] = time.perf_counter() - started
-    mesh = result.mesh
+    return result, stopped
 
-    if not args.quiet:
-        for repair in mesh.repairs:
-            sys.stderr.write(f"warning: {repair.message}\n")
 
+def _control_volume_data(args, mesh):
+    """The control volumes, and the point data written with the mesh: each vertex's volume,
+    in all and per region. Warns of negative Voronoi faces."""
     from .control_volumes import control_volumes
 
-    started = time.perf_counter()
     boxes = control_volumes(mesh)
-    seconds["control_volumes"] = time.perf_counter() - started
     negative = int(boxes.negative_face_mask().sum())
     if negative and not args.quiet:
         sys.stderr.write(f"warning: {negative} of {len(boxes.edges)} edges have a negative "
@@ -317,10 +356,16 @@ def _mesh(args) -> int:
     point_data = {"control_volume": boxes.volume}
     for column, region_id in enumerate(boxes.region_ids.tolist()):
         point_data[f"control_volume_region_{region_id}"] = boxes.volume_by_region[:, column]
+    return boxes, point_data
 
-    started = time.perf_counter()
+
+def _write_outputs(args, mesh, geometry, boxes, point_data) -> None:
+    """Write the mesh and, when asked for, the edge table: each under a temporary name,
+    renamed into place only once both are written."""
+    from . import io
+    from .errors import InputError
+
     with contextlib.ExitStack() as pending:
-        # The edge table is renamed into place only once the mesh is written too.
         if args.edges is not None:
             from .io._atomic import atomic_paths
 
@@ -338,37 +383,24 @@ def _mesh(args) -> int:
             # Reported under the name the user gave, not that of the temporary file.
             raise InputError(f"cannot write the mesh: {error.strerror or error}",
                              args.output) from None
-    seconds["write"] = time.perf_counter() - started
 
-    if trace is not None:
-        trace.save()
-    if stopped is not None:
-        sys.stderr.write(f"{PROGRAM}: {stopped}; the mesh so far ({mesh.n_vertices} "
-                         f"vertices) was written to {args.output}\n")
-        return 3
 
-    from .quality import format_table
+def _write_statistics(args, result, seconds) -> None:
+    """The --stats JSON: the stage rows, the points inserted per case (with what the paper's
+    Table 5 expects for this mesh) and the seconds per stage."""
+    from .errors import InputError
+    from .io.project_json import write_stats
 
-    if args.stats is not None:
-        from .io.project_json import write_stats
-
-        inserted = dict(result.inserted)
-        if result.expected:
-            # Beside the counts, what the paper's Table 5 expects for this mesh.
-            inserted["expected"] = result.expected
-        stats = {"stages": result.stages, "inserted": inserted,
-                 "seconds": {**result.seconds, **seconds}}
-        try:
-            write_stats(stats, args.stats)
-        except OSError as error:
-            raise InputError(f"cannot write the statistics: {error.strerror or error}",
-                             args.stats) from None
-    if not args.quiet:
-        print(format_table(result.stages))
-        if result.inserted:
-            print("inserted: " + ", ".join(f"{k} {v}" for k, v in result.inserted.items()
-                                           if v))
-    return 0
+    inserted = dict(result.inserted)
+    if result.expected:
+        inserted["expected"] = result.expected
+    stats = {"stages": result.stages, "inserted": inserted,
+             "seconds": {**result.seconds, **seconds}}
+    try:
+        write_stats(stats, args.stats)
+    except OSError as error:
+        raise InputError(f"cannot write the statistics: {error.strerror or error}",
+                         args.stats) from None
 
 
 def _write_edge_table(boxes, path: str) -> None:
