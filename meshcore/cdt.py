@@ -222,6 +222,216 @@ def _log_on_segment(points, repairs, n_repairs, ax, ay, bx, by, length2, z, inde
                        index, z, abs(o) / np.sqrt(length2))
 
 
+# What tracing a segment a-b from a found (see _trace_segment).
+_TRACE_EDGE = 0       # a-b is an edge already
+_TRACE_VERTEX = 1     # a vertex on a-b, or within the snapping distance of it
+_TRACE_SEGMENT = 2    # a-b crosses a constrained edge
+_TRACE_CROSSED = 3    # only unconstrained edges cross a-b (queued)
+_TRACE_FAILED = 4     # no way through (robust predicates should rule it out)
+
+
+@njit(cache=True, inline="always")
+def _append_pair(rows, head, n_rows, u, w):
+    """Append the row (u, w) to ``rows[head:n_rows]``, moving the live rows to the front of a
+    new array when it is full. Returns ``(rows, head, n_rows)``."""
+    if n_rows == rows.shape[0]:
+        live = n_rows - head
+        bigger = np.empty((max(2 * live + 2, 64), 2), np.int64)
+        bigger[:live] = rows[head:n_rows]
+        rows = bigger
+        n_rows = live
+        head = 0
+    rows[n_rows, 0] = u
+    rows[n_rows, 1] = w
+    return rows, head, n_rows + 1
+
+
+@njit(cache=True, inline="always")
+def _trace_segment(points, tri, twin, marker, vedge, a, b, tol, queue):
+    """Follow segment a-b from a: first the triangle around a that it leaves a through, then
+    the triangles it crosses, queueing each crossed edge (as its two ends, right then left).
+    Returns ``(found, h, z, n_queue, queue)``: a _TRACE_* value, the half-edge a-b
+    (_TRACE_EDGE) or the constrained edge crossed (_TRACE_SEGMENT), the vertex found
+    (_TRACE_VERTEX), and the queued crossings (_TRACE_CROSSED)."""
+    ax = points[a, 0]
+    ay = points[a, 1]
+    bx = points[b, 0]
+    by = points[b, 1]
+    length2 = (bx - ax) * (bx - ax) + (by - ay) * (by - ay)
+    tol_area = tol * np.sqrt(length2)
+    e = vedge[a]
+    n_turns = 0
+    while True:
+        x = tri[next_edge(e)]
+        y = tri[prev_edge(e)]
+        if x == b:
+            return _TRACE_EDGE, e, -1, 0, queue
+        ox = orient2d(ax, ay, points[x, 0], points[x, 1], bx, by)
+        toward_b = (points[x, 0] - ax) * (bx - ax) + (points[x, 1] - ay) * (by - ay)
+        if ox == 0.0 and toward_b > 0.0:
+            return _TRACE_VERTEX, -1, x, 0, queue
+        if tol_area > 0.0 and abs(ox) < tol_area and 0.0 < toward_b < length2:
+            return _TRACE_VERTEX, -1, x, 0, queue
+        if ox > 0.0 and orient2d(ax, ay, points[y, 0], points[y, 1], bx, by) < 0.0:
+            break
+        g = twin[prev_edge(e)]
+        n_turns += 1
+        if g < 0 or n_turns > 1_000_000:
+            return _TRACE_FAILED, -1, -1, 0, queue
+        e = g
+    h = next_edge(e)
+    n_queue = 0
+    while True:
+        if tol_area > 0.0:
+            # A vertex of a crossed edge within the snapping distance of the segment.
+            if _near_segment(points, ax, ay, bx, by, length2, tol_area, tri[h]):
+                return _TRACE_VERTEX, -1, tri[h], n_queue, queue
+            if _near_segment(points, ax, ay, bx, by, length2, tol_area, tri[next_edge(h)]):
+                return _TRACE_VERTEX, -1, tri[next_edge(h)], n_queue, queue
+        if marker[h] != 0:
+            return _TRACE_SEGMENT, h, -1, n_queue, queue
+        f = twin[h]
+        if f < 0:
+            return _TRACE_FAILED, -1, -1, n_queue, queue
+        queue, _, n_queue = _append_pair(queue, 0, n_queue, tri[h], tri[next_edge(h)])
+        z = tri[prev_edge(f)]
+        if z == b:
+            return _TRACE_CROSSED, -1, -1, n_queue, queue
+        oz = orient2d(ax, ay, bx, by, points[z, 0], points[z, 1])
+        if oz == 0.0:
+            return _TRACE_VERTEX, -1, z, n_queue, queue
+        h = next_edge(f) if oz > 0.0 else prev_edge(f)
+
+
+@njit(cache=True, inline="always")
+def _split_crossing(points, tri, twin, marker, vedge, vertex_marker, seg_stack, n_stack,
+                    repairs, n_repairs, stack, n_vertices, n_triangles, a, b, m, index, h, tol):
+    """Segment a-b (marker m, input ``index``) crosses the constrained edge h = u-w: split
+    both at the crossing, a new vertex, and stack a-b's halves. A crossing within ``tol`` of
+    an end of either segment is that end, and so is one that rounding would put onto a
+    vertex or fold a triangle with: the segment that does not end there is split at it.
+    Returns ``(n_vertices, n_triangles, n_stack, n_repairs, stack)``."""
+    ax = points[a, 0]
+    ay = points[a, 1]
+    bx = points[b, 0]
+    by = points[b, 1]
+    length2 = (bx - ax) * (bx - ax) + (by - ay) * (by - ay)
+    empty_log = np.empty(0, np.int32)
+    u = tri[h]
+    w = tri[next_edge(h)]
+    ou = orient2d(ax, ay, bx, by, points[u, 0], points[u, 1])
+    ow = orient2d(ax, ay, bx, by, points[w, 0], points[w, 1])
+    s = ou / (ou - ow)
+    px = points[u, 0] + s * (points[w, 0] - points[u, 0])
+    py = points[u, 1] + s * (points[w, 1] - points[u, 1])
+    nearest = -1
+    nearest_d2 = tol * tol
+    for k in range(4):
+        q = u if k == 0 else (w if k == 1 else (a if k == 2 else b))
+        d2 = (points[q, 0] - px) ** 2 + (points[q, 1] - py) ** 2
+        if d2 < nearest_d2 or (nearest < 0 and d2 == 0.0):
+            nearest = q
+            nearest_d2 = d2
+    if nearest < 0 and not _split_keeps_orientation(points, tri, twin, h, px, py):
+        nearest_d2 = np.inf
+        for k in range(4):
+            q = u if k == 0 else (w if k == 1 else (a if k == 2 else b))
+            d2 = (points[q, 0] - px) ** 2 + (points[q, 1] - py) ** 2
+            if d2 < nearest_d2:
+                nearest = q
+                nearest_d2 = d2
+    if nearest == u or nearest == w:
+        # An end of the crossed segment lies (all but) on this one: split this one.
+        n_repairs = _log_on_segment(points, repairs, n_repairs, ax, ay, bx, by, length2,
+                                    nearest, index)
+        n_stack = _push_halves(seg_stack, n_stack, a, nearest, b, m, index)
+        return n_vertices, n_triangles, n_stack, n_repairs, stack
+    if nearest >= 0:
+        # This segment ends (all but) on the crossed one: split that one at the end, then
+        # recover this one again.
+        m2 = marker[h]
+        _mark(twin, marker, h, 0)
+        stack[0] = h
+        _, stack, _, _ = legalize(points, tri, twin, marker, vedge, stack, 1, empty_log, 0, True)
+        d = abs(orient2d(points[u, 0], points[u, 1], points[w, 0], points[w, 1],
+                         points[nearest, 0], points[nearest, 1]))
+        d /= np.sqrt((points[w, 0] - points[u, 0]) ** 2 + (points[w, 1] - points[u, 1]) ** 2)
+        n_repairs = _log_repair(repairs, n_repairs, REPAIR_NEAR_END, points[nearest, 0],
+                                points[nearest, 1], index, nearest, d)
+        seg_stack[n_stack, 0] = a
+        seg_stack[n_stack, 1] = b
+        seg_stack[n_stack, 2] = m
+        seg_stack[n_stack, 3] = index
+        n_stack = _push_halves(seg_stack, n_stack + 1, u, nearest, w, m2, -1)
+        return n_vertices, n_triangles, n_stack, n_repairs, stack
+    p = n_vertices
+    points[p, 0] = px
+    points[p, 1] = py
+    vertex_marker[p] = marker[h]
+    n_triangles, sp = split_edge(tri, twin, marker, vedge, h, p, n_triangles, stack)
+    _, stack, _, _ = legalize(points, tri, twin, marker, vedge, stack, sp, empty_log, 0)
+    if orient2d(points[u, 0], points[u, 1], points[w, 0], points[w, 1], px, py) != 0.0:
+        # The crossing, rounded, is off the edge it split.
+        _, stack, _, _ = legalize_spokes(points, tri, twin, marker, vedge, p, stack,
+                                         empty_log, 0)
+    n_repairs = _log_repair(repairs, n_repairs, REPAIR_CROSSING, px, py, index)
+    n_stack = _push_halves(seg_stack, n_stack, a, p, b, m, index)
+    return n_vertices + 1, n_triangles, n_stack, n_repairs, stack
+
+
+@njit(cache=True, inline="always")
+def _flip_crossings_away(points, tri, twin, marker, vedge, a, b, m, queue, n_queue, made,
+                         stack):
+    """Make a-b an edge by flipping the queued edges that cross it (Sloan: an edge whose
+    quadrilateral is not convex waits for a later pass; one still crossing after its flip
+    goes back in the queue), mark it ``m``, then Lawson flips on the edges the flips made
+    restore the constrained Delaunay property. Returns ``(ok, queue, made, stack)``."""
+    empty_log = np.empty(0, np.int32)
+    head = 0
+    n_made = 0
+    n_deferred = 0
+    while head < n_queue:
+        u = queue[head, 0]
+        w = queue[head, 1]
+        head += 1
+        ef = find_edge(tri, twin, vedge, u, w)
+        if ef < 0:
+            return False, queue, made, stack
+        c = tri[prev_edge(ef)]
+        d = tri[prev_edge(twin[ef])]
+        convex = (
+            orient2d(points[c, 0], points[c, 1], points[d, 0], points[d, 1],
+                     points[w, 0], points[w, 1]) > 0.0
+            and orient2d(points[d, 0], points[d, 1], points[c, 0], points[c, 1],
+                         points[u, 0], points[u, 1]) > 0.0
+        )
+        if not convex:
+            n_deferred += 1
+            if n_deferred > 4 * n_queue + 1_000_000:
+                return False, queue, made, stack
+            queue, head, n_queue = _append_pair(queue, head, n_queue, u, w)
+            continue
+        flip(tri, twin, marker, vedge, ef)
+        if _crosses(points, a, b, c, d):
+            queue, head, n_queue = _append_pair(queue, head, n_queue, c, d)
+        else:
+            made, _, n_made = _append_pair(made, 0, n_made, c, d)
+    eab = find_edge(tri, twin, vedge, a, b)
+    if eab < 0:
+        return False, queue, made, stack
+    _mark(twin, marker, eab, m)
+    sp = 0
+    for i in range(n_made):
+        en = find_edge(tri, twin, vedge, made[i, 0], made[i, 1])
+        if en < 0 or marker[en] != 0:
+            continue
+        stack = grown_to(stack, sp + 1)
+        stack[sp] = en
+        sp += 1
+    _, stack, _, _ = legalize(points, tri, twin, marker, vedge, stack, sp, empty_log, 0, True)
+    return True, queue, made, stack
+
+
 @njit(cache=True)
 def insert_segments(points, n_vertices, tri, twin, marker, vedge, n_triangles,
                     seg_stack, n_stack, repairs, n_repairs, vertex_marker, tol):
@@ -233,13 +443,13 @@ def insert_segments(points, n_vertices, tri, twin, marker, vedge, n_triangles,
     Crossings that rounding would put onto a vertex are snapped so even at ``tol`` 0.
 
     Resumable: returns ``(status, n_vertices, n_triangles, n_stack, n_repairs)`` with status
-    SEGMENTS_NEED_ROOM when fewer than 8 free vertex or triangle slots remain (grow, call again) and
-    SEGMENTS_FAILED when a segment cannot be recovered (which robust predicates should rule out).
+    SEGMENTS_NEED_ROOM when fewer than 8 free vertex or triangle slots remain (grow, call
+    again) and SEGMENTS_FAILED when a segment cannot be recovered (which robust predicates
+    should rule out).
     """
     cap_v = points.shape[0]
     cap_t = tri.shape[0] // 3
     stack = np.empty(64, np.int32)
-    empty_log = np.empty(0, np.int32)
     queue = np.empty((64, 2), np.int64)
     made = np.empty((64, 2), np.int64)
     while n_stack > 0:
@@ -252,226 +462,30 @@ def insert_segments(points, n_vertices, tri, twin, marker, vedge, n_triangles,
         n_stack -= 1
         if a == b:
             continue
-        ax = points[a, 0]
-        ay = points[a, 1]
-        bx = points[b, 0]
-        by = points[b, 1]
-        length2 = (bx - ax) * (bx - ax) + (by - ay) * (by - ay)
-        tol_area = tol * np.sqrt(length2)
-        # 1. The triangle around a that the segment leaves a through.
-        e0 = vedge[a]
-        e = e0
-        found = False
-        split_at = -1
-        n_turns = 0
-        while True:
-            x = tri[next_edge(e)]
-            y = tri[prev_edge(e)]
-            if x == b:
-                _mark(twin, marker, e, m)
-                found = True
-                break
-            ox = orient2d(ax, ay, points[x, 0], points[x, 1], bx, by)
-            toward_b = (points[x, 0] - ax) * (bx - ax) + (points[x, 1] - ay) * (by - ay)
-            if ox == 0.0 and toward_b > 0.0:
-                split_at = x
-                break
-            if tol_area > 0.0 and abs(ox) < tol_area and 0.0 < toward_b < length2:
-                split_at = x
-                break
-            if ox > 0.0 and orient2d(ax, ay, points[y, 0], points[y, 1], bx, by) < 0.0:
-                break
-            g = twin[prev_edge(e)]
-            n_turns += 1
-            if g < 0 or n_turns > 1_000_000:
-                return SEGMENTS_FAILED, n_vertices, n_triangles, n_stack, n_repairs
-            e = g
-        if found:
-            continue
-        if split_at >= 0:
-            n_repairs = _log_on_segment(points, repairs, n_repairs, ax, ay, bx, by, length2,
-                                        split_at, index)
-            n_stack = _push_halves(seg_stack, n_stack, a, split_at, b, m, index)
-            continue
-        # 2. Walk along the segment, collecting the crossed edges (each runs right -> left).
-        h = next_edge(e)
-        n_queue = 0
-        incident = 0  # 0 none, 1 vertex on the segment, 2 constrained edge crossed
-        z = -1
-        while True:
-            if tol_area > 0.0:
-                # A vertex of a crossed edge within the snapping distance of the segment.
-                if _near_segment(points, ax, ay, bx, by, length2, tol_area, tri[h]):
-                    z = tri[h]
-                    incident = 1
-                    break
-                if _near_segment(points, ax, ay, bx, by, length2, tol_area, tri[next_edge(h)]):
-                    z = tri[next_edge(h)]
-                    incident = 1
-                    break
-            if marker[h] != 0:
-                incident = 2
-                break
-            f = twin[h]
-            if f < 0:
-                return SEGMENTS_FAILED, n_vertices, n_triangles, n_stack, n_repairs
-            if n_queue == queue.shape[0]:
-                bigger = np.empty((2 * n_queue, 2), np.int64)
-                bigger[:n_queue] = queue[:n_queue]
-                queue = bigger
-            queue[n_queue, 0] = tri[h]
-            queue[n_queue, 1] = tri[next_edge(h)]
-            n_queue += 1
-            z = tri[prev_edge(f)]
-            if z == b:
-                break
-            oz = orient2d(ax, ay, bx, by, points[z, 0], points[z, 1])
-            if oz == 0.0:
-                incident = 1
-                break
-            h = next_edge(f) if oz > 0.0 else prev_edge(f)
-        if incident == 1:
-            n_repairs = _log_on_segment(points, repairs, n_repairs, ax, ay, bx, by, length2,
-                                        z, index)
-            n_stack = _push_halves(seg_stack, n_stack, a, z, b, m, index)
-            continue
-        if incident == 2:
-            # Split both segments where they cross.
-            u = tri[h]
-            w = tri[next_edge(h)]
-            ou = orient2d(ax, ay, bx, by, points[u, 0], points[u, 1])
-            ow = orient2d(ax, ay, bx, by, points[w, 0], points[w, 1])
-            s = ou / (ou - ow)
-            px = points[u, 0] + s * (points[w, 0] - points[u, 0])
-            py = points[u, 1] + s * (points[w, 1] - points[u, 1])
-            # The crossing within the snapping distance of an end of either segment is that
-            # end; so is one that rounding would put onto a vertex or fold a triangle with.
-            nearest = -1
-            nearest_d2 = tol * tol
-            for k in range(4):
-                q = u if k == 0 else (w if k == 1 else (a if k == 2 else b))
-                d2 = (points[q, 0] - px) ** 2 + (points[q, 1] - py) ** 2
-                if d2 < nearest_d2 or (nearest < 0 and d2 == 0.0):
-                    nearest = q
-                    nearest_d2 = d2
-            if nearest < 0 and not _split_keeps_orientation(points, tri, twin, h, px, py):
-                nearest_d2 = np.inf
-                for k in range(4):
-                    q = u if k == 0 else (w if k == 1 else (a if k == 2 else b))
-                    d2 = (points[q, 0] - px) ** 2 + (points[q, 1] - py) ** 2
-                    if d2 < nearest_d2:
-                        nearest = q
-                        nearest_d2 = d2
-            if nearest == u or nearest == w:
-                # An end of the crossed segment lies (all but) on this one: split this one.
-                n_repairs = _log_on_segment(points, repairs, n_repairs, ax, ay, bx, by,
-                                            length2, nearest, index)
-                n_stack = _push_halves(seg_stack, n_stack, a, nearest, b, m, index)
-                continue
-            if nearest >= 0:
-                # This segment ends (all but) on the crossed one: split that one at the end,
-                # then recover this one again.
-                m2 = marker[h]
-                _mark(twin, marker, h, 0)
-                stack[0] = h
-                _, stack, _, _ = legalize(points, tri, twin, marker, vedge, stack, 1, empty_log, 0,
-                                          True)
-                d = abs(orient2d(points[u, 0], points[u, 1], points[w, 0], points[w, 1],
-                                 points[nearest, 0], points[nearest, 1]))
-                d /= np.sqrt((points[w, 0] - points[u, 0]) ** 2
-                             + (points[w, 1] - points[u, 1]) ** 2)
-                n_repairs = _log_repair(repairs, n_repairs, REPAIR_NEAR_END,
-                                        points[nearest, 0], points[nearest, 1], index,
-                                        nearest, d)
-                seg_stack[n_stack, 0] = a
-                seg_stack[n_stack, 1] = b
-                seg_stack[n_stack, 2] = m
-                seg_stack[n_stack, 3] = index
-                n_stack = _push_halves(seg_stack, n_stack + 1, u, nearest, w, m2, -1)
-                continue
-            p = n_vertices
-            n_vertices += 1
-            points[p, 0] = px
-            points[p, 1] = py
-            vertex_marker[p] = marker[h]
-            n_triangles, sp = split_edge(tri, twin, marker, vedge, h, p, n_triangles, stack)
-            _, stack, _, _ = legalize(points, tri, twin, marker, vedge, stack, sp, empty_log, 0)
-            if orient2d(points[u, 0], points[u, 1], points[w, 0], points[w, 1], px, py) != 0.0:
-                # The crossing, rounded, is off the edge it split.
-                _, stack, _, _ = legalize_spokes(points, tri, twin, marker, vedge, p, stack,
-                                                 empty_log, 0)
-            n_repairs = _log_repair(repairs, n_repairs, REPAIR_CROSSING, px, py, index)
-            n_stack = _push_halves(seg_stack, n_stack, a, p, b, m, index)
-            continue
-        # 3. Flip the crossed edges away (Sloan). Each pass either flips or defers an edge.
-        head = 0
-        n_made = 0
-        n_deferred = 0
-        while head < n_queue:
-            u = queue[head, 0]
-            w = queue[head, 1]
-            head += 1
-            ef = find_edge(tri, twin, vedge, u, w)
-            if ef < 0:
-                return SEGMENTS_FAILED, n_vertices, n_triangles, n_stack, n_repairs
-            c = tri[prev_edge(ef)]
-            d = tri[prev_edge(twin[ef])]
-            convex = (
-                orient2d(points[c, 0], points[c, 1], points[d, 0], points[d, 1],
-                         points[w, 0], points[w, 1]) > 0.0
-                and orient2d(points[d, 0], points[d, 1], points[c, 0], points[c, 1],
-                             points[u, 0], points[u, 1]) > 0.0
-            )
-            if not convex:
-                n_deferred += 1
-                if n_deferred > 4 * n_queue + 1_000_000:
-                    return SEGMENTS_FAILED, n_vertices, n_triangles, n_stack, n_repairs
-                if n_queue == queue.shape[0]:
-                    # Compact the consumed head before growing.
-                    live = n_queue - head
-                    bigger = np.empty((max(2 * live + 2, 64), 2), np.int64)
-                    bigger[:live] = queue[head:n_queue]
-                    queue = bigger
-                    n_queue = live
-                    head = 0
-                queue[n_queue, 0] = u
-                queue[n_queue, 1] = w
-                n_queue += 1
-                continue
-            flip(tri, twin, marker, vedge, ef)
-            if _crosses(points, a, b, c, d):
-                if n_queue == queue.shape[0]:
-                    live = n_queue - head
-                    bigger = np.empty((max(2 * live + 2, 64), 2), np.int64)
-                    bigger[:live] = queue[head:n_queue]
-                    queue = bigger
-                    n_queue = live
-                    head = 0
-                queue[n_queue, 0] = c
-                queue[n_queue, 1] = d
-                n_queue += 1
-            else:
-                if n_made == made.shape[0]:
-                    bigger = np.empty((2 * n_made, 2), np.int64)
-                    bigger[:n_made] = made[:n_made]
-                    made = bigger
-                made[n_made, 0] = c
-                made[n_made, 1] = d
-                n_made += 1
-        eab = find_edge(tri, twin, vedge, a, b)
-        if eab < 0:
+        found, h, z, n_queue, queue = _trace_segment(points, tri, twin, marker, vedge, a, b,
+                                                     tol, queue)
+        if found == _TRACE_FAILED:
             return SEGMENTS_FAILED, n_vertices, n_triangles, n_stack, n_repairs
-        _mark(twin, marker, eab, m)
-        # 4. Lawson flips on the new edges restore the constrained Delaunay property.
-        sp = 0
-        for i in range(n_made):
-            en = find_edge(tri, twin, vedge, made[i, 0], made[i, 1])
-            if en < 0 or marker[en] != 0:
-                continue
-            stack = grown_to(stack, sp + 1)
-            stack[sp] = en
-            sp += 1
-        _, stack, _, _ = legalize(points, tri, twin, marker, vedge, stack, sp, empty_log, 0, True)
+        if found == _TRACE_EDGE:
+            _mark(twin, marker, h, m)
+        elif found == _TRACE_VERTEX:
+            ax = points[a, 0]
+            ay = points[a, 1]
+            bx = points[b, 0]
+            by = points[b, 1]
+            length2 = (bx - ax) * (bx - ax) + (by - ay) * (by - ay)
+            n_repairs = _log_on_segment(points, repairs, n_repairs, ax, ay, bx, by, length2, z,
+                                        index)
+            n_stack = _push_halves(seg_stack, n_stack, a, z, b, m, index)
+        elif found == _TRACE_SEGMENT:
+            n_vertices, n_triangles, n_stack, n_repairs, stack = _split_crossing(
+                points, tri, twin, marker, vedge, vertex_marker, seg_stack, n_stack, repairs,
+                n_repairs, stack, n_vertices, n_triangles, a, b, m, index, h, tol)
+        else:
+            ok, queue, made, stack = _flip_crossings_away(points, tri, twin, marker, vedge, a,
+                                                          b, m, queue, n_queue, made, stack)
+            if not ok:
+                return SEGMENTS_FAILED, n_vertices, n_triangles, n_stack, n_repairs
     return SEGMENTS_RECOVERED, n_vertices, n_triangles, n_stack, n_repairs
 
 
