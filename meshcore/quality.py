@@ -216,7 +216,8 @@ def angle_histogram(mesh, bins=36, which: str = "all") -> tuple[np.ndarray, np.n
 
 # -- the table -----------------------------------------------------------------------------
 
-_STAGE_TITLES = {"delaunay": "Delaunay", "lepp": "Lepp-Delaunay", "lepp_delaunay":
+# A stage's title, as the statistics table heads its column (the app's too).
+STAGE_TITLES = {"delaunay": "Delaunay", "lepp": "Lepp-Delaunay", "lepp_delaunay":
                  "Lepp-Delaunay", "final": "Final"}
 _ROW_TITLES = (("vertices", "vertices"), ("triangles", "triangles"),
                ("min_angle", "min. angle"), ("mean_min_angle", "aver. min. angle"),
@@ -249,7 +250,7 @@ def format_table(stages: dict[str, dict]) -> str:
     stage has constrained triangles, angle cells read ``improvable - constrained`` and the
     triangle count is followed by the number of constrained triangles in parentheses.
     """
-    titles = [_STAGE_TITLES.get(name, name.replace("_", " ").title()) for name in stages]
+    titles = [STAGE_TITLES.get(name, name.replace("_", " ").title()) for name in stages]
     body = [[label, *(_cell(row, key) for row in stages.values())]
             for key, label in _ROW_TITLES]
     header = ["", *titles]

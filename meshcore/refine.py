@@ -422,10 +422,10 @@ class Refiner:
 
     def _record(self):
         """The record of the latest step or peek, from the refiner's arrays."""
-        ev = self.event
-        record = np.empty(REC_PATH + int(ev[EventField.PATH_LEN])
-                          + 2 * int(ev[EventField.FLIPS]), np.int64)
-        write_record(self.state, ev, self.path, self.flips, record)
+        event = self.event
+        record = np.empty(REC_PATH + int(event[EventField.PATH_LEN])
+                          + 2 * int(event[EventField.FLIPS]), np.int64)
+        write_record(self.state, event, self.path, self.flips, record)
         return record
 
     def back(self, progress=None, chunk: int = 20000) -> bool:
@@ -593,7 +593,7 @@ class StepEvent(Mapping):
         self._record = self._record.copy()
         self._point = self._point.copy()
 
-    def _ev(self, field: int) -> int:
+    def _field(self, field: int) -> int:
         return int(self._record[REC_EV + field])
 
     def _keys(self):
@@ -626,43 +626,43 @@ class StepEvent(Mapping):
 
     def _compute(self, key):
         record = self._record
-        ev = self._ev
+        field = self._field
         if key == "step":
             # A planned step is the next one.
             return int(record[REC_STEPS]) + (0 if self._done else 1)
         if key == "phase":
-            return Phase(ev(EventField.PHASE)).label
+            return Phase(field(EventField.PHASE)).label
         if key == "case":
-            return Case(ev(EventField.CASE)).label
+            return Case(field(EventField.CASE)).label
         if key == "target":
-            return ev(EventField.TARGET)
+            return field(EventField.TARGET)
         if key == "target_vertices":
-            return [ev(EventField.TARGET_V + k) for k in range(3)]
+            return [field(EventField.TARGET_V + k) for k in range(3)]
         if key == "target_coordinates":
             points = self._refiner.mesh._points
             return [[float(points[v, 0]), float(points[v, 1])] for v in self["target_vertices"]]
-        n_path = ev(EventField.PATH_LEN)
+        n_path = field(EventField.PATH_LEN)
         if key == "lepp":
             return [int(t) for t in record[REC_PATH: REC_PATH + n_path]]
         if key == "terminal_edge":
-            return (ev(EventField.TERMINAL_V), ev(EventField.TERMINAL_V + 1))
+            return (field(EventField.TERMINAL_V), field(EventField.TERMINAL_V + 1))
         if key == "split_edge":
-            return (ev(EventField.SPLIT_V), ev(EventField.SPLIT_V + 1))
+            return (field(EventField.SPLIT_V), field(EventField.SPLIT_V + 1))
         if key == "where":
-            return Where(ev(EventField.WHERE)).label
+            return Where(field(EventField.WHERE)).label
         if key == "point":
             return (float(self._point[0]), float(self._point[1]))
         if key == "vertex":
-            return ev(EventField.VERTEX)
+            return field(EventField.VERTEX)
         if key == "reason":
             return _reason(self, self._refiner.min_angle)
         if key == "flips":
-            return ev(EventField.FLIPS)
+            return field(EventField.FLIPS)
         # new_triangles
-        touched = {ev(EventField.NEW_T0) + i for i in range(ev(EventField.NEW_COUNT))}
-        touched |= {t for t in (ev(EventField.SPLIT_T0), ev(EventField.SPLIT_T1)) if t >= 0}
+        touched = {field(EventField.NEW_T0) + i for i in range(field(EventField.NEW_COUNT))}
+        touched |= {t for t in (field(EventField.SPLIT_T0), field(EventField.SPLIT_T1)) if t >= 0}
         first = REC_PATH + n_path
-        flips = record[first: first + 2 * ev(EventField.FLIPS)]
+        flips = record[first: first + 2 * field(EventField.FLIPS)]
         touched |= {int(t) for t in flips}
         return sorted(touched)
 
@@ -671,7 +671,7 @@ def _reason(record, min_angle: float) -> str:
     why = Case.from_label(record["case"]).reason(min_angle)
     if record["phase"] == Phase.OBTUSE.label:
         return f"triangle {record['target']} has {why}; inserting a point on that edge"
-    how = Where(record._ev(EventField.WHERE)).how
+    how = Where(record._field(EventField.WHERE)).how
     return (f"triangle {record['target']} has {why}; its Lepp has "
             f"{len(record['lepp'])} triangle(s); inserting {how}")
 

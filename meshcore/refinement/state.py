@@ -96,7 +96,18 @@ class Phase(IntEnum):
 
     @property
     def label(self) -> str:
-        return ("lepp", "obtuse")[self]
+        return PHASE_TEXT[self][0]
+
+    @property
+    def title(self) -> str:
+        """The phase's name as the app's status line and statistics show it."""
+        return PHASE_TEXT[self][1]
+
+
+PHASE_TEXT = {
+    Phase.LEPP: ("lepp", "Lepp-Delaunay"),
+    Phase.OBTUSE: ("obtuse", "obtuse-angle postprocess"),
+}
 
 
 class Where(IntEnum):

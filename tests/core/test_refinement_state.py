@@ -34,6 +34,8 @@ def test_every_value_has_its_words():
     assert "30 degrees" in state.Case.BAD_ANGLE.reason(30.0)
     assert set(state.WHERE_TEXT) == set(state.Where)
     assert [phase.label for phase in state.Phase] == ["lepp", "obtuse"]
+    assert set(state.PHASE_TEXT) == set(state.Phase)
+    assert state.Phase.OBTUSE.title == "obtuse-angle postprocess"
 
 
 def test_insertion_counts_are_keyed_by_the_case_labels():
