@@ -8,25 +8,25 @@ EXAMPLE ?= spiral
 
 .PHONY: run test bench lint qt-libs solver-libs aot clean
 
-# The ahead-of-time kernels (python -m meshcore.aot) spare each command numba's start-up;
-# without a C compiler they are not built, one line says so, and numba's JIT serves.
+# The ahead-of-time kernels (python -m meshcore._compile.aot) spare each command numba's
+# start-up; without a C compiler they are not built, one line says so, and numba's JIT serves.
 # The editable install needs only setuptools to build (setup.py compiles the kernels into
-# wheels, not into editable installs: meshcore.aot and meshcore.warmup do it here, in place),
+# wheels, not into editable installs: meshcore._compile.aot and .warmup do it here, in place),
 # so pip's isolated build environment, which would fetch numba for nothing, is skipped.
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet 'setuptools>=68' wheel
 	$(PY) -m pip install --quiet --no-build-isolation -e '.[test]'
-	$(PY) -m meshcore.aot || true
-	$(PY) -m meshcore.warmup
+	$(PY) -m meshcore._compile.aot || true
+	$(PY) -m meshcore._compile.warmup
 	$(PY) -m app.warmup
 	touch $(STAMP)
 
 # Rebuild the ahead-of-time kernels when a kernel's source changed since they were built (the
 # module's own digest decides, as at run time).
 aot: $(STAMP)
-	@$(PY) -m meshcore.aot --if-stale || true
+	@$(PY) -m meshcore._compile.aot --if-stale || true
 
 # Qt needs a few system libraries; say which are missing, and install them when root.
 # QT_PLATFORMS: the platform plugins to check (offscreen for the tests, xcb for the app).

@@ -5,8 +5,8 @@ minutes on two cores). So, after setuptools has copied the packages into the bui
 this hook runs there, in subprocesses of the build's own Python (numba and numpy are
 build requirements, pinned like the run-time ones):
 
-1. ``python -m meshcore.warmup``: numba's JIT compiles every kernel path the command line and
-   the API take into ``meshcore/__pycache__`` (numba's in-tree cache); then
+1. ``python -m meshcore._compile.warmup``: numba's JIT compiles every kernel path the command
+   line and the API take into ``meshcore/__pycache__`` (numba's in-tree cache); then
    ``python -m app.warmup`` the app's drawing kernels (``app/raster.py``, ``app/loops.py``)
    into ``app/__pycache__``, and the kernel calls the app's steps and snapshots make
    (``app/mesh_data.py``), none of which imports Qt (the build has none). numba keys a
@@ -14,8 +14,8 @@ build requirements, pinned like the run-time ones):
    file's path or time, so the installed copy finds it, whatever the working directory: the
    app's first step and any call the ahead-of-time module does not serve load machine code
    instead of compiling it.
-2. ``python -m meshcore.aot``: the ahead-of-time module ``meshcore/_aot`` (needs a C compiler;
-   without one this step says so and the JIT, with the cache above, serves).
+2. ``python -m meshcore._compile.aot``: the ahead-of-time module ``meshcore/_aot`` (needs a C
+   compiler; without one this step says so and the JIT, with the cache above, serves).
 
 The bundled examples (``resources/examples``, for ``leppmesh gui --example``) are copied into
 the package too. The machine code is compiled for the building machine's CPU and this
@@ -25,8 +25,9 @@ code could be wrong for it: set ``LEPPMESH_AOT_CPU=generic`` to build a wheel fo
 machines (the cache then misses there, and leppmesh compiles once, saying so).
 
 ``LEPPMESH_BUILD_AOT=0`` skips step 2 (a build minutes shorter; each command then loads numba
-and its cached kernels, about 0.7 s more). ``LEPPMESH_BUILD_KERNELS=0`` skips both steps (a
-quick build: the first command compiles, saying so). Editable installs (``pip install -e .``,
+and its cached kernels, 1.5 to 2.5 s more: benchmarks/bench_startup.py).
+``LEPPMESH_BUILD_KERNELS=0`` skips both steps (a quick build: the first command compiles,
+saying so). Editable installs (``pip install -e .``,
 what ``make`` does) skip them too: ``make`` builds the AOT module and warms the cache in the
 source tree itself.
 """
@@ -75,7 +76,7 @@ class BuildPyWithKernels(build_py):
             environment.pop(name, None)
         started = time.perf_counter()
         # Quiet: this runs under pip, which shows a build's output only with -v.
-        subprocess.run([sys.executable, "-m", "meshcore.warmup"], env=environment,
+        subprocess.run([sys.executable, "-m", "meshcore._compile.warmup"], env=environment,
                        cwd=self.build_lib, check=True)
         # The app's own kernels (drawing) and the kernel calls its steps make, without Qt,
         # which the build lacks.
@@ -83,7 +84,7 @@ class BuildPyWithKernels(build_py):
                        cwd=self.build_lib, check=True)
         warmed = time.perf_counter()
         built = (os.environ.get("LEPPMESH_BUILD_AOT", "1").strip() != "0" and subprocess.run(
-            [sys.executable, "-m", "meshcore.aot"], env=environment, cwd=self.build_lib
+            [sys.executable, "-m", "meshcore._compile.aot"], env=environment, cwd=self.build_lib
         ).returncode == 0)
         print(f"leppmesh build: numba cache filled in {warmed - started:.0f} s, AOT module "
               f"{'built' if built else 'not built'} in {time.perf_counter() - warmed:.0f} s",

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from PySide6 import QtCore, QtWidgets
 
-from meshcore import jit
+from meshcore import _compile
 
 
 class _Relay(QtCore.QObject):
@@ -25,7 +25,7 @@ def show_compiles_in(window):
     relay = _Relay(window)
     relay.text.connect(window.show_message)
 
-    def listener(progress: jit.CompileProgress) -> None:
+    def listener(progress: _compile.CompileProgress) -> None:
         notice = progress.notice()
         text = notice[0].upper() + notice[1:]
         app = QtWidgets.QApplication.instance()
@@ -38,7 +38,7 @@ def show_compiles_in(window):
         else:
             relay.text.emit(text)  # queued into the GUI thread
 
-    stop = jit.on_compile(listener)
+    stop = _compile.on_compile(listener)
     # A window closed and deleted says nothing more (its relay goes with it).
     window.destroyed.connect(lambda *_: stop())
     relay.destroyed.connect(lambda *_: stop())

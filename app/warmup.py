@@ -3,7 +3,7 @@
 The first call of a numba kernel loads it from numba's cache (or, in a process without the
 ahead-of-time module, compiles it): tens of milliseconds each, and opening the first example
 calls about twenty of them (triangulation, the stepping call, the display arrays, the
-rasteriser). Before that, an ahead-of-time process switches to numba (meshcore.jit) the first
+rasteriser). Before that, an ahead-of-time process switches to numba (meshcore._compile) the first
 time the app calls a kernel it has no export for, which every session does (the stepping
 call, meshcore.voronoi, the app's own kernels): about 2 s, a third of it numba importing
 scipy. Done in the GUI thread that is a freeze of the window; done here first thing, on a
@@ -85,14 +85,14 @@ def warm() -> None:
     cache beside the installed package, and the app's first step loads them."""
     import importlib
 
-    from meshcore import jit
+    from meshcore import _compile
 
     # Every session needs numba (see the module docstring): switch now, not at the first
     # kernel call without an export. Every kernel module is imported first: one imported
     # while another thread switches would keep kernels the switch did not reach.
-    for name in jit.kernel_modules():
+    for name in _compile.kernel_modules():
         importlib.import_module(name)
-    jit.require_jit()
+    _compile.require_jit("the app steps and draws through numba code")
     from meshcore.cdt import build_cdt
     from meshcore.geometry import Geometry
     from meshcore.quality import stage_row

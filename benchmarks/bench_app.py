@@ -459,10 +459,10 @@ def main(argv: list[str]) -> int:
         app.processEvents()
         time.sleep(0.01)
     full = n_target >= 1_000_000
-    from meshcore import jit
+    from meshcore import _compile
 
     load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
-    aot = "present" if jit.load_aot() is not None else "absent (numba's JIT serves)"
+    aot = "present" if _compile.load_aot() is not None else "absent (numba's JIT serves)"
     lines = [f"Load average at the start: {load} (2 cores, shared); the ahead-of-time "
              f"module meshcore._aot: {aot}.", "",
              "A new mesh on screen (best of 5; of 3 above 2e5 triangles):", "",

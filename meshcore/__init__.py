@@ -3,7 +3,7 @@ the nonobtuse-boundary postprocess, over half-edge arrays compiled with numba. N
 
 Names are loaded on first use, so ``import meshcore`` stays cheap (numba loads only when a
 kernel is needed, and not even then while the ahead-of-time kernels are fresh: see
-:mod:`meshcore.jit`).
+:mod:`meshcore._compile`).
 """
 
 from __future__ import annotations

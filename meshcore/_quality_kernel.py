@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .jit import njit
+from ._compile import FLOAT64, INT64, INT64S, POINTS, njit
 
 # meshcore.refinement.lepp.WEDGE_DEGREES (see meshcore.quality.in_narrow_wedge).
 WEDGE_DEGREES = 1.0
@@ -13,7 +13,7 @@ WEDGE_DEGREES = 1.0
 
 # nogil: a pass over millions of triangles takes a few hundred ms, which the app's GUI
 # thread need not wait for.
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, export=(POINTS, INT64S, INT64S, INT64S, INT64, FLOAT64, FLOAT64))
 def row_sums(points, tri, mk, apex, n_triangles, min_angle, obtuse_tolerance):
     """Per set (improvable, left alone): count, min of the smallest angles, their sum, max of
     the largest angles, their sum; then the number of boundary-obtuse triangles.

@@ -23,7 +23,7 @@ from fractions import Fraction
 
 import numpy as np
 
-from .jit import njit
+from ._compile import BYTES, FLOAT_ROWS, INT64_ROWS, njit
 
 # Field kinds in a row layout (column 0 of the ``fields`` table).
 INTEGER, DOUBLE, CONSTANT = 0, 1, 2
@@ -267,7 +267,7 @@ def _put_double(out, position, value):
     return _put_integer(out, position, magnitude)
 
 
-@njit(cache=True)
+@njit(cache=True, export=(INT64_ROWS, FLOAT_ROWS, INT64_ROWS, BYTES, BYTES))
 def format_rows(integers, doubles, fields, constants, out):
     """Write the rows into ``out`` (uint8, large enough); return the number of bytes.
 

@@ -21,9 +21,9 @@ import copy
 
 import numpy as np
 
+from ._compile import BOOLS, FLOAT64, FLOATS, INT32S, INT64, INT64_ROWS, INT64S, POINTS, njit
 from .errors import GeometryError, MeshingError
 from .geometry import Geometry, snap_distance
-from .jit import njit
 from .kernels import (
     IN_TRIANGLE,
     LOCATE_FAILED,
@@ -66,7 +66,7 @@ def hilbert_order(points: np.ndarray) -> np.ndarray:
     return np.argsort(_hilbert_keys(points, 16))
 
 
-@njit(cache=True)
+@njit(cache=True, export=(POINTS, INT64))
 def _hilbert_keys(points, order_bits):
     n = points.shape[0]
     lo_x = points[:, 0].min()
@@ -96,7 +96,7 @@ def _hilbert_keys(points, order_bits):
     return keys
 
 
-@njit(cache=True)
+@njit(cache=True, export=(POINTS, INT64S, INT32S, INT32S, INT32S, INT32S, INT64S, INT64))
 def build_delaunay(points, order, tri, twin, marker, vedge, duplicate_of, super_v):
     """Delaunay triangulation of ``points[order]`` inside the triangle ``super_v..super_v+2``.
 
@@ -222,7 +222,9 @@ def _log_on_segment(points, repairs, n_repairs, ax, ay, bx, by, length2, z, inde
                        index, z, abs(o) / np.sqrt(length2))
 
 
-@njit(cache=True)
+@njit(cache=True,
+      export=(POINTS, INT64, INT32S, INT32S, INT32S, INT32S, INT64, INT64_ROWS, INT64, POINTS,
+              INT64, INT32S, FLOAT64))
 def insert_segments(points, n_vertices, tri, twin, marker, vedge, n_triangles,
                     seg_stack, n_stack, repairs, n_repairs, vertex_marker, tol):
     """Recover the segments ``seg_stack[:n_stack]`` (rows: a, b, marker, input index).
@@ -475,7 +477,7 @@ def insert_segments(points, n_vertices, tri, twin, marker, vedge, n_triangles,
     return SEGMENTS_RECOVERED, n_vertices, n_triangles, n_stack, n_repairs
 
 
-@njit(cache=True)
+@njit(cache=True, export=(INT32S, INT32S, INT32S, INT64))
 def label_components(tri, twin, marker, n_triangles):
     """Component id per triangle; constrained edges separate components. Returns labels."""
     label = np.full(n_triangles, -1, np.int32)
@@ -504,7 +506,7 @@ def label_components(tri, twin, marker, n_triangles):
     return label
 
 
-@njit(cache=True)
+@njit(cache=True, export=(POINTS, INT64S))
 def convex_hull(points, order):
     """Counter-clockwise convex hull of distinct ``points[order]`` (sorted by x, then y),
     keeping the vertices that lie on hull edges so every hull edge joins two neighbours."""
@@ -531,7 +533,7 @@ def convex_hull(points, order):
     return hull[: k - 1]
 
 
-@njit(cache=True)
+@njit(cache=True, export=(POINTS,))
 def _hull_candidates(points):
     """Indices of the points not strictly inside the octagon of extreme points (the rest
     cannot be on the convex hull: Akl and Toussaint's filter)."""
@@ -562,7 +564,7 @@ def _hull_candidates(points):
     return np.flatnonzero(keep)
 
 
-@njit(cache=True)
+@njit(cache=True, export=(POINTS, INT64S, FLOATS, FLOAT64))
 def _cluster_close(points, order, column, tol):
     """Union-find over the vertex pairs closer than ``tol`` but not coincident (coincident
     ones merge as the Delaunay triangulation is built). ``order`` sorts the points by
@@ -863,7 +865,7 @@ def _compact(mesh, n_vertices, n_triangles, live, region):
                 region_table=np.zeros(0, np.int32))
 
 
-@njit(cache=True)
+@njit(cache=True, export=(INT32S, INT32S, INT32S, POINTS, INT32S, INT64, INT64, BOOLS, INT32S))
 def _compact_kernel(tri_in, tw_in, mk_in, points_in, vm_in, n_vertices, n_triangles, live,
                     region):
     new_t = np.full(n_triangles, -1, np.int64)

@@ -148,7 +148,9 @@ def build_parser() -> argparse.ArgumentParser:
                       "healing or dropping them")
     mesh.add_argument("-q", "--quiet", action="store_true",
                       help="no warnings, progress or table")
-    mesh.add_argument("--debug", action="store_true", help="show tracebacks of errors")
+    mesh.add_argument("--debug", action="store_true",
+                      help="show tracebacks of errors, and why the kernels run slower than "
+                      "they could (numba's JIT or a compile instead of the ahead-of-time module)")
     return parser
 
 
@@ -233,11 +235,13 @@ def _report(args, message: str) -> None:
 
 
 def _mesh(args) -> int:
-    from . import io, jit
+    from . import _compile, io
     from .errors import InputError, RepairWarning
 
-    # Where numba must compile kernels (no AOT module, a cold cache), it says so on stderr.
-    jit.set_compile_notice(None if args.quiet else sys.stderr)
+    # Where numba must compile kernels (no AOT module, a cold cache), it says so on stderr;
+    # with --debug, also why this process runs slower than it could (one line per cause).
+    _compile.set_compile_notice(None if args.quiet else sys.stderr)
+    _compile.set_debug(sys.stderr if args.debug else None)
 
     # Refuse a bad output name before spending time on meshing.
     io.mesh_format(args.output)

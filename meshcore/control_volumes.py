@@ -59,7 +59,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .jit import njit
+from ._compile import BOOL_ROWS, FLOATS, INT32_ROWS, INT32S, INT64, INT64S, POINTS, njit
 
 __all__ = ["ControlVolumes", "control_volumes", "corner_quads"]
 
@@ -200,7 +200,7 @@ def _region_lookup(regions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndar
     return ids, regions, np.cumsum(present) - 1, lowest
 
 
-@njit(cache=True)
+@njit(cache=True, export=(INT32S, INT64, INT64))
 def _present(regions, lowest, span):
     present = np.zeros(span, np.bool_)
     for t in range(regions.shape[0]):
@@ -208,7 +208,7 @@ def _present(regions, lowest, span):
     return present
 
 
-@njit(cache=True)
+@njit(cache=True, export=(INT32S,))
 def _count_edges(twins):
     """Edges are counted, and numbered, at their owner half-edge: the one without a twin or
     the lower-numbered of the two."""
@@ -251,7 +251,9 @@ def _own_edge(e, i, j, length, part, column, twins, edges, edge_length, face, ma
     return n_edges + 1
 
 
-@njit(cache=True)
+@njit(cache=True,
+      export=(POINTS, INT32_ROWS, INT32S, INT32S, INT64S, INT64, POINTS, POINTS, INT32_ROWS,
+              FLOATS, POINTS, BOOL_ROWS))
 def _boxes(points, triangles, twins, keys, lookup, lowest, parts, volume, edges, edge_length,
            face, mask):
     """First pass, over the triangles: each corner's box into ``volume``, each edge's face part
@@ -300,7 +302,7 @@ def _boxes(points, triangles, twins, keys, lookup, lowest, parts, volume, edges,
                             mask, n_edges)
 
 
-@njit(cache=True)
+@njit(cache=True, export=(INT32S, POINTS, POINTS, BOOL_ROWS))
 def _faces_across(twins, parts, face, mask):
     """Second pass, over the owner half-edges in the same order: add the twin side's part."""
     n_edges = 0

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .jit import njit
+from ._compile import FLOAT64, INT32S, INT64, INT64_ROWS, INT64S, POINTS, njit
 from .predicates import incircle, orient2d
 from .topology import next_edge, prev_edge
 
@@ -248,7 +248,7 @@ def split_edge(tri, twin, marker, vedge, e, v, n_triangles, stack):
     return n_triangles + 2, 4
 
 
-@njit(cache=True)
+@njit(cache=True, export=(POINTS, INT32S, INT32S, FLOAT64, FLOAT64, INT64, INT64))
 def locate(points, tri, twin, px, py, t, seed):
     """Walk from triangle ``t`` to the one containing (px, py).
 
@@ -321,7 +321,7 @@ def find_edge(tri, twin, vedge, u, w):
             return e
 
 
-@njit(cache=True)
+@njit(cache=True, export=(INT32S, INT64))
 def half_edges_by_origin(tri, n_vertices):
     """The half-edges grouped by origin vertex: those leaving v are
     ``order[start[v]:start[v + 1]]``, in increasing order (a counting sort)."""
@@ -338,7 +338,7 @@ def half_edges_by_origin(tri, n_vertices):
     return start, order
 
 
-@njit(cache=True)
+@njit(cache=True, export=(INT32S, INT64S, INT64S))
 def match_twins(tri, start, order):
     """The twin of every half-edge u -> w: the first half-edge w -> u leaving w (-1: none).
     ``start``, ``order``: :func:`half_edges_by_origin`."""
@@ -354,7 +354,7 @@ def match_twins(tri, start, order):
     return twin
 
 
-@njit(cache=True)
+@njit(cache=True, export=(INT32S, INT64S, INT64S, INT64_ROWS, INT32S, INT32S))
 def mark_segments(tri, start, order, segments, markers, marker):
     """Give each half-edge along segment s (either way) the marker ``markers[s]``; a later
     segment on the same edge wins, and a segment that is no edge marks nothing."""

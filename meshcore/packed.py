@@ -23,12 +23,13 @@ from __future__ import annotations
 from numba import config, njit, types
 from numba.experimental import structref
 
-from . import jit
+from . import _compile
 
 # advance_packed calls the refinement's kernels from numba code: make them numba's dispatchers
-# (not the ahead-of-time module's, see meshcore.jit) before anything here compiles, so that those it
-# references are inlined as they are written to be.
-jit.require_jit()
+# (not the ahead-of-time module's, see meshcore._compile) before anything here compiles, so
+# that those it references are inlined as they are written to be.
+_compile.require_jit("the packed stepping call (meshcore.packed) calls the kernels from "
+                     "numba code")
 
 from .refinement import event, loop  # noqa: E402
 from .refinement.state import Field, Status  # noqa: E402

@@ -30,7 +30,7 @@ Over- and underflow, which plain expansion arithmetic does not survive:
   call, whatever their absolute scale (1e-300 and 1e300 included).
 - Coordinates spread wider than that (a 5e-324 next to a 1.0, say) fall back to rational
   arithmetic in Python (``fractions``, called from compiled code through
-  :func:`meshcore.jit.interpreted`): slow, but exact, and practically never needed. So the
+  :func:`meshcore._compile.interpreted`): slow, but exact, and practically never needed. So the
   sign is exact for any finite doubles; Shewchuk's code, which has neither the scaling nor the
   fallback, can be wrong there.
 
@@ -53,7 +53,7 @@ import numpy as np
 
 from meshcore.errors import InputError
 
-from .jit import interpreted, njit
+from ._compile import FLOAT64, POINTS, interpreted, njit
 
 # Half an ulp of 1.0: the relative error of one rounded operation (Shewchuk's epsilon).
 _EPSILON = 2.0**-53
@@ -369,7 +369,8 @@ def orient2d_exact(ax, ay, bx, by, cx, cy):
     return _unscale(_estimate(work[0:12], n), -2 * shift)
 
 
-@njit("float64(float64, float64, float64, float64, float64, float64)", cache=True)
+@njit("float64(float64, float64, float64, float64, float64, float64)", cache=True,
+      export=(FLOAT64,) * 6)
 def orient2d(ax, ay, bx, by, cx, cy):
     """Twice the signed area of triangle abc: > 0 if a, b, c turn counter-clockwise, < 0 if
     clockwise, 0 exactly when they are collinear (coincident points included).
@@ -558,7 +559,7 @@ def incircle(ax, ay, bx, by, cx, cy, dx, dy):
 # --- vectorised helpers for numpy callers ------------------------------------------------------
 
 
-@njit(cache=True)
+@njit(cache=True, export=(POINTS,) * 3)
 def _orient2d_many(a, b, c):
     out = np.empty(a.shape[0])
     for i in range(a.shape[0]):

@@ -336,7 +336,7 @@ class Refiner:
         """What the next step will do, without doing it; None when refinement is done."""
         self._detach_last_event()
         # Only a refiner already stepping peeks through the packed state: a lone peek (after a
-        # batch run) need not load the stepping kernels (nor numba, see meshcore.jit).
+        # batch run) need not load the stepping kernels (nor numba, see meshcore._compile).
         code, _ = self._call(True) if self._packed is not None else (-1, -1)
         record = self._record_buffer
         if code != Status.PEEKED:

@@ -31,7 +31,7 @@ opposite it is ``triangles[t, (k + 2) % 3]``.
 
 from __future__ import annotations
 
-from .jit import njit
+from ._compile import njit
 
 
 @njit(cache=True, inline="always")

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .jit import njit
+from ._compile import njit
 
 INSIDE_TRIANGLE = 0
 INSIDE_REGION = 1

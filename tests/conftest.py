@@ -8,7 +8,7 @@ from hypothesis.database import DirectoryBasedExampleDatabase
 
 # Qt renders without a display in tests.
 os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
-# No notice of numba compiling on stderr (meshcore.jit), in this process and the commands the
+# No notice of numba compiling on stderr (meshcore._compile), in this process and the commands the
 # tests run: what they print must not depend on whether numba's cache is warm. The tests of
 # the notice ask for it.
 os.environ["LEPPMESH_COMPILE_NOTICE"] = "0"

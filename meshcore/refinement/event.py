@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..jit import njit
+from .._compile import FLOATS, INT32S, INT64S, njit
 from ..topology import next_edge
 from .state import EVENT_FIELD_COUNT, EventField, Field
 
@@ -51,7 +51,7 @@ def write_plan(tri, state, event, event_point, phase, case, t, terminal, e, px, 
     event[EventField.NEW_COUNT] = 0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", export=(INT64S, INT64S, FLOATS, INT32S, INT32S, INT64S))
 def write_record(state, event, event_point, path, flips, record):
     """Write the record of the step (or peek) just made into ``record`` (see ``REC_*``);
     returns False, having written only the step count, when it needs more room than that."""

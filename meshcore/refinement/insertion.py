@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..jit import njit
+from .._compile import njit
 from ..kernels import insert_in_triangle, legalize, split_edge
 from ..predicates import incircle, orient2d
 from ..topology import next_edge, prev_edge

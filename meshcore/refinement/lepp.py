@@ -31,7 +31,7 @@ from fractions import Fraction
 
 import numpy as np
 
-from ..jit import interpreted, njit
+from .._compile import FLOAT64, INT32S, INT64, POINTS, interpreted, njit
 from ..kernels import grown_to
 from ..topology import next_edge, prev_edge
 from .event import write_plan
@@ -373,7 +373,7 @@ def plan_lepp(points, tri, twin, marker, apex, params, state, event, event_point
     return path
 
 
-@njit(cache=True)
+@njit(cache=True, export=(POINTS, INT32S, INT32S, INT32S, INT64, INT32S, FLOAT64, FLOAT64))
 def small_angle_apexes(points, tri, twin, marker, n_vertices, vedge, shell_degrees, cos2_narrow):
     """APEX_* kind per vertex: where two consecutive constrained edges bound a wedge of the
     domain narrower than ``shell_degrees`` (Apex.SHELL), or narrower than the threshold whose

@@ -19,7 +19,7 @@ path calls :func:`advance` with a large budget, the stepping interface (meshcore
 
 from __future__ import annotations
 
-from ..jit import njit
+from .._compile import BOOLEAN, FLOATS, INT8S, INT32_ROWS, INT32S, INT64, INT64S, POINTS, njit
 from .insertion import insert_planned, refuse_unsafe
 from .lepp import plan_lepp
 from .nonobtuse import plan_obtuse, plan_pending
@@ -29,7 +29,10 @@ from .state import Case, EventField, Field, FloatField, Param, Phase, Status
 
 # nogil: the loop touches no Python object (the exact fallbacks take the GIL for their
 # call), so other threads (the app's GUI) run while it does.
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True,
+      export=(POINTS, INT32S, INT32S, INT32S, INT32S, INT32S, INT32S, INT64S, FLOATS, INT32_ROWS,
+              INT32_ROWS, FLOATS, FLOATS, INT8S, INT32S, INT64, BOOLEAN, INT64S, FLOATS, INT32S,
+              INT32S, INT32S))
 def advance(points, tri, twin, marker, region, vedge, vmarker, state, state_float, queue,
             obtuse_queue, params, component_area, apex, seg_apex, budget, peek_only, event,
             event_point, path, flips, stack):

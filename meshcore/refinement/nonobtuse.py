@@ -38,7 +38,7 @@ from fractions import Fraction
 
 import numpy as np
 
-from ..jit import interpreted, njit
+from .._compile import interpreted, njit
 from ..kernels import fan_start, find_edge
 from ..topology import next_edge, prev_edge
 from .event import write_plan

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..jit import njit
+from .._compile import FLOATS, INT32_ROWS, INT32S, INT64S, POINTS, njit
 from ..kernels import fan_start
 from ..topology import prev_edge
 from .lepp import needs_work
@@ -74,7 +74,8 @@ def append(queue, state, t, tri, tail_slot, case):
     state[tail_slot] = tail + 1
 
 
-@njit(cache=True)
+@njit(cache=True,
+      export=(POINTS, INT32S, INT32S, INT32S, INT64S, INT32_ROWS, FLOATS, FLOATS, INT32S))
 def seed_queue(points, tri, marker, region, state, queue, params, component_area, seg_apex):
     """Queue every triangle that needs work, in index order. Returns the queue."""
     state[Field.HEAD] = 0

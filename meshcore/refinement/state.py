@@ -5,7 +5,7 @@ the app.
 numba compiles an ``IntEnum`` member as the integer constant it is, so the kernels index and
 compare with these names at no cost (``state[Field.HEAD]``, ``case == Case.BAD_ANGLE``). A
 kernel returning members returns them typed as the enum; the entries Python calls return
-``.value`` (a plain int64), which keeps their exported signatures (meshcore.aot_exports)
+``.value`` (a plain int64), which keeps their exported signatures (``export=`` in their decorators)
 integer.
 
 The words a user reads for each value (a case's name in counts and traces, its row in the

@@ -3,26 +3,26 @@
 from __future__ import annotations
 
 from app.compile_notice import show_compiles_in
-from meshcore import jit
+from meshcore._compile import notice
 
 
 def test_the_status_bar_says_when_numba_compiles(window):
-    before = list(jit._listeners)
+    before = list(notice._listeners)
     stop = show_compiles_in(window)
-    (listener,) = [f for f in jit._listeners if f not in before]
-    listener(jit.CompileProgress(0, 70, 0.0, 120.0, first=True))
+    (listener,) = [f for f in notice._listeners if f not in before]
+    listener(notice.CompileProgress(0, 70, 0.0, 120.0, first=True))
     assert window.message_label.text() == (
         "Compiling the numba kernels, once for this installation (about 2 minutes; later runs "
         "load them from numba's cache)")
-    listener(jit.CompileProgress(12, 70, 31.4, 120.0, first=False))
+    listener(notice.CompileProgress(12, 70, 31.4, 120.0, first=False))
     assert window.message_label.text() == (
         "Compiling the numba kernels (once): 12 of about 70 functions, 31 s")
     stop()
-    assert jit._listeners == before
+    assert notice._listeners == before
 
 
 def test_the_progress_drops_the_estimate_once_it_is_passed():
-    progress = jit.CompileProgress(200, 190, 95.0, 180.0, first=False)
+    progress = notice.CompileProgress(200, 190, 95.0, 180.0, first=False)
     assert progress.notice() == "compiling the numba kernels (once): 200 functions, 95 s"
 
 
@@ -33,13 +33,13 @@ def test_a_deleted_window_does_not_break_a_later_compile(qtbot):
 
     from app.main_window import MainWindow
 
-    before = list(jit._listeners)
+    before = list(notice._listeners)
     window = MainWindow(autosave_seconds=0)
     show_compiles_in(window)
-    assert len(jit._listeners) == len(before) + 1
+    assert len(notice._listeners) == len(before) + 1
     window.deleteLater()
     QtWidgets.QApplication.sendPostedEvents(None, 0)  # QEvent.DeferredDelete: deletes it
-    qtbot.waitUntil(lambda: jit._listeners == before, timeout=5000)
+    qtbot.waitUntil(lambda: notice._listeners == before, timeout=5000)
 
 
 def test_a_failing_listener_is_dropped_and_the_compile_goes_on():
@@ -50,10 +50,10 @@ def test_a_failing_listener_is_dropped_and_the_compile_goes_on():
     def broken(progress):
         raise RuntimeError("Signal source has been deleted")
 
-    jit.watch_compiles()
-    stop = jit.on_compile(broken)
+    notice.watch_compiles()
+    stop = notice.on_compile(broken)
     try:
         assert numba.njit(lambda x: x + 1)(1) == 2
-        assert broken not in jit._listeners
+        assert broken not in notice._listeners
     finally:
         stop()

@@ -1,5 +1,6 @@
-"""The ahead-of-time kernels (meshcore.aot, meshcore.jit): the same meshes as numba's JIT, no
-numba in a command's process, the JIT whenever the module is stale or cannot serve a call."""
+"""The ahead-of-time kernels (meshcore._compile): the same meshes as numba's JIT, no numba in a
+command's process, the JIT whenever the module is stale or cannot serve a call, every export
+declared at its kernel, and under ``--debug`` a warning whenever a process runs slower."""
 
 from __future__ import annotations
 
@@ -14,7 +15,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from meshcore import jit
+from meshcore import _compile
+from meshcore._compile import aot, signatures, sources
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "resources" / "examples"
@@ -26,9 +28,9 @@ MESH_CASES = textwrap.dedent("""
     import json, math, sys
     from pathlib import Path
     import numpy as np
-    import meshcore.jit
+    import meshcore._compile
     if sys.argv[2:] == ["stale"]:
-        meshcore.jit.source_digest = lambda files, root=None: "edited since the build"
+        meshcore._compile.sources.source_digest = lambda files, root=None: "edited"
     sys.path.insert(0, str(Path(%(root)r) / "benchmarks"))
     from bench_pipeline import job_geometry
     from meshcore import Geometry, mesh_geometry
@@ -48,7 +50,7 @@ MESH_CASES = textwrap.dedent("""
     mesh = mesh_geometry(job_geometry(), min_angle=30, max_area=%(area)r).mesh
     np.savez(out / "job.npz", points=mesh.points, triangles=mesh.triangles,
              markers=mesh.triangle_edge_markers(), regions=mesh.regions)
-    print(json.dumps({"mode": meshcore.jit.mode(), "numba": "numba" in sys.modules}))
+    print(json.dumps({"mode": meshcore._compile.mode(), "numba": "numba" in sys.modules}))
 """) % {"root": str(ROOT), "examples": str(EXAMPLES), "area": JOB_AREA}
 
 
@@ -61,7 +63,7 @@ def _python(*args, env=None, **kwargs):
 
 @pytest.fixture(scope="module")
 def fresh_aot():
-    if jit.load_aot() is None:
+    if _compile.load_aot() is None:
         pytest.skip("meshcore._aot is missing or stale (make builds it; it needs a C "
                     "compiler): the AOT-specific tests need it")
 
@@ -141,10 +143,10 @@ def test_numba_code_calling_a_kernel_switches_the_process_to_the_jit(fresh_aot, 
     # its interpreted exact test.
     script = textwrap.dedent("""
         import math, sys
-        from meshcore import jit, topology
+        from meshcore import _compile, topology
         from meshcore.predicates import orient2d
         from meshcore.refinement import lepp, loop
-        before = (jit.mode(), type(loop.advance).__name__, "numba" in sys.modules)
+        before = (_compile.mode(), type(loop.advance).__name__, "numba" in sys.modules)
         import numba
 
         @numba.njit
@@ -153,7 +155,7 @@ def test_numba_code_calling_a_kernel_switches_the_process_to_the_jit(fresh_aot, 
                     lepp.angle_below(math.sqrt(3), 0.0, 0.0, 0.0, 0.0, 1.0, 0.75))
 
         exact = lepp._angle_below_exact(math.sqrt(3), 0.0, 0.0, 0.0, 0.0, 1.0, 0.75)
-        print(before, area_next_and_angle(2), exact, jit.mode(),
+        print(before, area_next_and_angle(2), exact, _compile.mode(),
               type(loop.advance).__name__,
               type(sys.modules["meshcore.refinement.insertion"].legalize).__name__,
               type(orient2d).__name__)
@@ -167,10 +169,10 @@ def test_numba_code_calling_a_kernel_switches_the_process_to_the_jit(fresh_aot, 
 
 def test_require_jit_first_makes_the_kernels_dispatchers(fresh_aot):
     script = textwrap.dedent("""
-        from meshcore import jit
-        jit.require_jit()
+        from meshcore import _compile
+        _compile.require_jit()
         from meshcore.refinement.loop import advance
-        print(jit.mode(), type(advance).__name__)
+        print(_compile.mode(), type(advance).__name__)
     """)
     result = _python("-c", script)
     assert result.returncode == 0, result.stderr[-3000:]
@@ -187,10 +189,11 @@ def test_a_call_from_another_thread_during_the_switch_loads_the_declared_signatu
     script = textwrap.dedent("""
         import threading
         from numba.core.compiler_lock import global_compiler_lock
-        from meshcore import jit, predicates
-        assert jit.mode() == "aot"
+        from meshcore import _compile, predicates
+        from meshcore._compile.dispatch import Kernel
+        assert _compile.mode() == "aot"
         free, results, callers = [], [], []
-        compile_signatures = jit.Kernel._compile_signatures
+        compile_signatures = Kernel._compile_signatures
 
         def probe():
             got = global_compiler_lock._lock.acquire(blocking=False)
@@ -209,8 +212,8 @@ def test_a_call_from_another_thread_during_the_switch_loads_the_declared_signatu
                 callers.append(call)
             compile_signatures(kernel)
 
-        jit.Kernel._compile_signatures = caught
-        jit.require_jit()
+        Kernel._compile_signatures = caught
+        _compile.require_jit()
         callers[0].join()
         keys = predicates.orient2d.stats.cache_misses
         print(free, results, sorted(type(key).__name__ for key in keys))
@@ -227,14 +230,14 @@ def test_a_call_no_export_matches_runs_on_the_jit(fresh_aot):
     script = textwrap.dedent("""
         import sys
         import numpy as np
-        from meshcore import jit
+        from meshcore import _compile
         from meshcore.kernels import grown_to
         from meshcore.predicates import orient2d
         exported = orient2d(0.0, 0.0, 1.0, 0.0, 0.0, 1.0)
-        assert jit.mode() == "aot" and "numba" not in sys.modules
+        assert _compile.mode() == "aot" and "numba" not in sys.modules
         # grown_to is called from compiled code only: it is not exported.
         longer = grown_to(np.array([-1, 1], np.int32), 3)
-        print(exported, longer[:2].tolist(), jit.mode(), "numba" in sys.modules)
+        print(exported, longer[:2].tolist(), _compile.mode(), "numba" in sys.modules)
     """)
     result = _python("-c", script, env={"LEPPMESH_AOT_MISSES": os.devnull})
     assert result.returncode == 0, result.stderr[-3000:]
@@ -244,11 +247,12 @@ def test_a_call_no_export_matches_runs_on_the_jit(fresh_aot):
 def test_the_interpreted_fallbacks_run_compiled_ahead_of_time(fresh_aot):
     script = textwrap.dedent("""
         import sys
-        from meshcore import jit
+        from meshcore import _compile
         from meshcore.predicates import _orient2d_rational, orient2d
         # Coordinates spread too wide for the expansions: the rational fallback decides.
         wide = (5e-324, 1e300, -1.0, 2.5, 2.0, 2.0)
-        print(orient2d(*wide) == _orient2d_rational(*wide), jit.mode(), "numba" in sys.modules)
+        print(orient2d(*wide) == _orient2d_rational(*wide), _compile.mode(),
+              "numba" in sys.modules)
         try:
             orient2d(5e-324, float("inf"), 1.0, 1.0, 2.0, 2.0)
         except OverflowError:
@@ -260,8 +264,9 @@ def test_the_interpreted_fallbacks_run_compiled_ahead_of_time(fresh_aot):
 
 
 def test_numba_disable_jit_keeps_plain_python_kernels():
-    script = ("from meshcore import jit; from meshcore.refinement import lepp, loop; "
-              "print(jit.mode(), type(loop.advance).__name__, type(lepp.angle_below).__name__)")
+    script = ("from meshcore import _compile; from meshcore.refinement import lepp, loop; "
+              "print(_compile.mode(), type(loop.advance).__name__, "
+              "type(lepp.angle_below).__name__)")
     result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                             env=dict(os.environ, NUMBA_DISABLE_JIT="1"), timeout=300)
     assert result.returncode == 0, result.stderr[-3000:]
@@ -269,55 +274,58 @@ def test_numba_disable_jit_keeps_plain_python_kernels():
 
 
 def test_the_digest_changes_when_a_kernel_source_does(tmp_path):
-    files = ["refinement/lepp.py", "kernels.py", "jit.py"]
+    files = ["refinement/lepp.py", "kernels.py", "_compile/dispatch.py"]
     for name in files:
         (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
-        shutil.copy(jit.PACKAGE_DIR / name, tmp_path / name)
-    assert jit.source_digest(files, tmp_path) == jit.source_digest(files)
+        shutil.copy(sources.PACKAGE_DIR / name, tmp_path / name)
+    assert sources.source_digest(files, tmp_path) == sources.source_digest(files)
+    recorded = sources.file_digests(files)
     with open(tmp_path / "refinement" / "lepp.py", "a") as source:
         source.write("\n# edited\n")
-    assert jit.source_digest(files, tmp_path) != jit.source_digest(files)
+    assert sources.source_digest(files, tmp_path) != sources.source_digest(files)
+    assert sources.changed_sources(recorded, tmp_path) == ["refinement/lepp.py"]
 
 
 def test_a_module_that_fails_to_load_means_the_jit(monkeypatch):
     monkeypatch.setitem(sys.modules, "meshcore._aot", None)  # importing it raises ImportError
-    assert jit.load_aot() is None
+    assert _compile.load_aot() is None
+    assert "fails to load" in _compile.aot_status()[1]
 
 
 def test_the_argument_checks_follow_numbas_types():
-    check = jit.parse_argument_type
-    assert jit._accepts(check("int64"), 3) and jit._accepts(check("int64"), np.int64(3))
-    assert not jit._accepts(check("int64"), True)
-    assert not jit._accepts(check("int64"), np.int32(3))
-    assert not jit._accepts(check("int64"), 2**63)
-    assert jit._accepts(check("float64"), 0.5) and not jit._accepts(check("float64"), 1)
-    assert jit._accepts(check("boolean"), False) and not jit._accepts(check("boolean"), 0)
+    check, accepts = signatures.parse_argument_type, signatures.accepts
+    assert accepts(check("int64"), 3) and accepts(check("int64"), np.int64(3))
+    assert not accepts(check("int64"), True)
+    assert not accepts(check("int64"), np.int32(3))
+    assert not accepts(check("int64"), 2**63)
+    assert accepts(check("float64"), 0.5) and not accepts(check("float64"), 1)
+    assert accepts(check("boolean"), False) and not accepts(check("boolean"), 0)
     rows = check("int32[:, ::1]")
     a = np.zeros((4, 5), np.int32)
-    assert jit._accepts(rows, a)
-    assert not jit._accepts(rows, a[:, ::2])                     # not contiguous
-    assert not jit._accepts(rows, a.astype(np.int64))             # another dtype
-    assert not jit._accepts(rows, a[0])                           # another ndim
+    assert accepts(rows, a)
+    assert not accepts(rows, a[:, ::2])                     # not contiguous
+    assert not accepts(rows, a.astype(np.int64))             # another dtype
+    assert not accepts(rows, a[0])                           # another ndim
     frozen = a.copy()
     frozen.flags.writeable = False
-    assert not jit._accepts(rows, frozen)                         # read-only
-    assert not jit._accepts(check("boolean[::1]"), np.zeros(3, np.int8))
-    assert jit._accepts(check("boolean[::1]"), np.zeros(3, bool))
+    assert not accepts(rows, frozen)                         # read-only
+    assert not accepts(check("boolean[::1]"), np.zeros(3, np.int8))
+    assert accepts(check("boolean[::1]"), np.zeros(3, bool))
 
 
 def test_every_export_names_a_kernel_with_as_many_parameters():
     import importlib
     import inspect
 
-    from meshcore.aot_exports import EXPORTS
-
-    for (module, name), signatures in EXPORTS.items():
+    exports = aot.planned_exports()
+    assert len(exports) >= 20
+    for (module, name), declared in exports.items():
         kernel = getattr(importlib.import_module(module), name)
         n_parameters = len(inspect.signature(kernel.py_func).parameters)
-        for argument_types in signatures:
+        for argument_types in declared:
             assert len(argument_types) == n_parameters, (module, name)
             for text in argument_types:
-                jit.parse_argument_type(text)
+                signatures.parse_argument_type(text)
 
 
 def test_reading_mesh_files_does_not_import_numba(fresh_aot, tmp_path):
@@ -343,7 +351,8 @@ def test_numba_cache_is_emptied_when_a_kernel_source_changes(tmp_path, monkeypat
     # numba keys a cached function on its own file, but its code holds what it inlined from
     # other files: any kernel edit must empty the cache.
     monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
-    (tmp_path / "kernels.py").write_text("from .jit import njit\n\n@njit\ndef f():\n    pass\n")
+    (tmp_path / "kernels.py").write_text(
+        "from ._compile import njit\n\n@njit\ndef f():\n    pass\n")
     (tmp_path / "cli.py").write_text("print('no kernels here')\n")
     cache = tmp_path / "__pycache__"
     cache.mkdir()
@@ -352,19 +361,21 @@ def test_numba_cache_is_emptied_when_a_kernel_source_changes(tmp_path, monkeypat
         for name in ("loop.advance-1.py311.nbi", "loop.advance-1.py311.1.nbc"):
             (cache / name).write_bytes(b"machine code")
 
-    assert jit.kernel_sources(tmp_path) == ["kernels.py"]
+    assert sources.kernel_sources(tmp_path) == ["kernels.py"]
     fill()
-    assert jit.freshen_numba_cache(tmp_path)  # no stamp yet: unknown sources
+    assert sources.freshen_numba_cache(tmp_path)  # no stamp yet: unknown sources
     assert not list(cache.glob("*.nb?"))
     fill()
-    assert not jit.freshen_numba_cache(tmp_path)
+    assert not sources.freshen_numba_cache(tmp_path)
     (tmp_path / "cli.py").write_text("print('still none')\n")
-    assert not jit.freshen_numba_cache(tmp_path) and len(list(cache.glob("*.nb?"))) == 2
-    (tmp_path / "kernels.py").write_text("from .jit import njit\n\n@njit\ndef f():\n    return 1\n")
+    assert not sources.freshen_numba_cache(tmp_path) and len(list(cache.glob("*.nb?"))) == 2
+    (tmp_path / "kernels.py").write_text(
+        "from ._compile import njit\n\n@njit\ndef f():\n    return 1\n")
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "elsewhere"))
-    assert not jit.freshen_numba_cache(tmp_path)
+    assert not sources.freshen_numba_cache(tmp_path)
     monkeypatch.delenv("NUMBA_CACHE_DIR")
-    assert jit.freshen_numba_cache(tmp_path) and not list(cache.glob("*.nb?"))
+    assert sources.freshen_numba_cache(tmp_path) == ["kernels.py"]
+    assert not list(cache.glob("*.nb?"))
 
 
 def test_numba_cache_is_emptied_when_the_named_state_or_a_subpackage_kernel_changes(
@@ -376,15 +387,16 @@ def test_numba_cache_is_emptied_when_the_named_state_or_a_subpackage_kernel_chan
     state = tmp_path / "refinement" / "state.py"
     state.write_text("HEAD = 0\n")
     (tmp_path / "refinement" / "loop.py").write_text(
-        "from ..jit import njit\n\n@njit\ndef f():\n    pass\n")
+        "from .._compile import njit\n\n@njit\ndef f():\n    pass\n")
     cache = tmp_path / "refinement" / "__pycache__"
     cache.mkdir()
-    assert jit.kernel_sources(tmp_path) == ["refinement/loop.py", "refinement/state.py"]
-    jit.freshen_numba_cache(tmp_path)
+    assert sources.kernel_sources(tmp_path) == ["refinement/loop.py", "refinement/state.py"]
+    sources.freshen_numba_cache(tmp_path)
     (cache / "loop.f-1.py311.nbi").write_bytes(b"machine code")
-    assert not jit.freshen_numba_cache(tmp_path)
+    assert not sources.freshen_numba_cache(tmp_path)
     state.write_text("HEAD = 1\n")
-    assert jit.freshen_numba_cache(tmp_path) and not list(cache.glob("*.nb?"))
+    assert sources.freshen_numba_cache(tmp_path) == ["refinement/state.py"]
+    assert not list(cache.glob("*.nb?"))
 
 
 # Compiles one kernel of its own (cache=True, in the directory given), then prints how many
@@ -392,15 +404,16 @@ def test_numba_cache_is_emptied_when_the_named_state_or_a_subpackage_kernel_chan
 COMPILE_ONE = textwrap.dedent("""
     import sys
     sys.path.insert(0, sys.argv[1])
-    from meshcore import jit
+    from meshcore import _compile
     import tiny_kernel
-    print(tiny_kernel.twice(21), jit.compile_counts()[0])
+    print(tiny_kernel.twice(21), _compile.compile_counts()[0])
 """)
 
 
 def test_numba_compiling_says_so_and_a_cache_load_does_not(tmp_path):
     (tmp_path / "tiny_kernel.py").write_text(
-        "from meshcore.jit import njit\n\n@njit(cache=True)\ndef twice(x):\n    return 2 * x\n")
+        "from meshcore._compile import njit\n\n"
+        "@njit(cache=True)\ndef twice(x):\n    return 2 * x\n")
     environment = {"LEPPMESH_AOT": "0", "NUMBA_CACHE_DIR": str(tmp_path / "cache"),
                    "LEPPMESH_COMPILE_NOTICE": "1"}
     first = _python("-c", COMPILE_ONE, str(tmp_path), env=environment)
@@ -411,3 +424,128 @@ def test_numba_compiling_says_so_and_a_cache_load_does_not(tmp_path):
     again = _python("-c", COMPILE_ONE, str(tmp_path), env=environment)
     assert again.returncode == 0, again.stderr[-3000:]
     assert again.stdout.split() == ["42", "0"] and again.stderr == ""
+
+
+def _exports_at_the_defs() -> dict:
+    """(module, kernel) -> the signatures its decorator's ``export=`` declares, read from each
+    kernel module's source: the ``@njit(..., export=...)`` line at the ``def``."""
+    import ast
+    import importlib
+
+    found = {}
+    for name in sources.kernel_modules():
+        module = importlib.import_module(name)
+        tree = ast.parse(Path(module.__file__).read_text(encoding="utf-8"))
+        for node in tree.body:
+            if not isinstance(node, ast.FunctionDef):
+                continue
+            for decorator in node.decorator_list:
+                if not (isinstance(decorator, ast.Call)
+                        and getattr(decorator.func, "id", None) == "njit"):
+                    continue
+                for keyword in decorator.keywords:
+                    if keyword.arg == "export":
+                        expression = compile(ast.Expression(keyword.value), name, "eval")
+                        found[(name, node.name)] = signatures.normalized(
+                            eval(expression, vars(module)))
+    return found
+
+
+def test_every_export_the_build_compiles_is_declared_at_its_kernel():
+    planned = aot.planned_exports()
+    assert len(planned) >= 20
+    assert planned == _exports_at_the_defs()
+
+
+def test_the_built_module_holds_exactly_the_declared_exports(fresh_aot):
+    import re
+
+    built = {name for name in dir(_compile.load_aot()) if re.fullmatch(r"\w+__\w+__\d+", name)}
+    assert built == {signatures.export_name(module, kernel, index)
+                     for (module, kernel), declared in aot.planned_exports().items()
+                     for index in range(len(declared))}
+
+
+# Runs the command line in a process whose ahead-of-time module looks built from another
+# kernels.py (its recorded digests say so), as after an edit without a rebuild.
+STALE_COMMAND = textwrap.dedent("""
+    import json, sys
+    import meshcore._aot as built
+    digests = json.loads(built.source_digests())
+    digests["kernels.py"] = "0" * 64
+    built.source_digests = lambda: json.dumps(digests)
+    built.source_digest = lambda: "built from another kernels.py"
+    from meshcore.cli import main
+    sys.exit(main(sys.argv[1:]))
+""")
+
+
+def _warnings(stream: str) -> list[str]:
+    return [line for line in stream.splitlines() if line.startswith("leppmesh: warning: ")]
+
+
+def test_debug_says_why_a_command_runs_on_the_jit(fresh_aot, tmp_path):
+    command = ["mesh", str(EXAMPLES / "spiral.poly"), "-o", str(tmp_path / "spiral.vtu")]
+    stale = _python("-c", STALE_COMMAND, *command, "--debug")
+    assert stale.returncode == 0, stale.stderr[-3000:]
+    assert _warnings(stale.stderr) == [
+        "leppmesh: warning: the kernels run on numba's JIT, not the ahead-of-time module: the "
+        "ahead-of-time module is stale (sources changed since it was built: kernels.py)"]
+    quiet = _python("-c", STALE_COMMAND, *command)
+    assert quiet.returncode == 0 and _warnings(quiet.stderr) == [], quiet.stderr[-3000:]
+    fresh = _python("-m", "meshcore", *command, "--debug")
+    assert fresh.returncode == 0 and _warnings(fresh.stderr) == [], fresh.stderr[-3000:]
+
+
+@pytest.mark.parametrize("call, reason", [
+    ("orient2d(0, 0, 1, 0, 0, 1)",
+     "meshcore.predicates.orient2d(int64, int64, int64, int64, int64, int64) matches no export"),
+    ("grown_to(np.array([-1, 1], np.int32), 3)",
+     "meshcore.kernels.grown_to(int32[::1], int64) is not exported (compiled code calls it, "
+     "Python should not)"),
+], ids=["other-types", "not-exported"])
+def test_debug_names_the_kernel_whose_call_switched_to_the_jit(fresh_aot, call, reason):
+    script = textwrap.dedent(f"""
+        import sys
+        import numpy as np
+        from meshcore import _compile
+        from meshcore.kernels import grown_to
+        from meshcore.predicates import orient2d
+        _compile.set_debug(sys.stdout)
+        {call}
+        print(_compile.mode())
+    """)
+    result = _python("-c", script)
+    assert result.returncode == 0, result.stderr[-3000:]
+    lines = result.stdout.splitlines()
+    assert lines[-1] == "jit"
+    assert _warnings(result.stdout)[0] == ("leppmesh: warning: the kernels switch from the "
+                                           f"ahead-of-time module to numba's JIT: {reason}")
+
+
+DEBUG_COMPILE_ONE = textwrap.dedent("""
+    import sys
+    sys.path.insert(0, sys.argv[1])
+    from meshcore import _compile
+    _compile.set_debug(sys.stdout)
+    import tiny_kernel
+    print(tiny_kernel.twice(21))
+""")
+
+
+def test_debug_says_when_numba_compiles_and_why(tmp_path):
+    (tmp_path / "tiny_kernel.py").write_text(
+        "from meshcore._compile import njit\n\n"
+        "@njit(cache=True)\ndef twice(x):\n    return 2 * x\n")
+    environment = {"LEPPMESH_AOT": "0", "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    jit_line = ("leppmesh: warning: the kernels run on numba's JIT, not the ahead-of-time "
+                "module: LEPPMESH_AOT=0")
+    first = _python("-c", DEBUG_COMPILE_ONE, str(tmp_path), env=environment)
+    assert first.returncode == 0, first.stderr[-3000:]
+    assert _warnings(first.stdout) == [
+        jit_line, "leppmesh: warning: numba compiles kernels, starting with tiny_kernel.twice"
+        "(int64): not in numba's cache (a first run here, another CPU or numba, or argument "
+        "types never compiled before)"]
+    again = _python("-c", DEBUG_COMPILE_ONE, str(tmp_path), env=environment)
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert _warnings(again.stdout) == [jit_line] and again.stdout.split()[-1] == "42"

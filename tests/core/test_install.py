@@ -94,7 +94,8 @@ def test_the_wheel_is_tagged_for_this_platform_and_carries_the_kernels(installed
     for kernel in ("fill_triangles", "draw_edges", "triangle_extremes", "_chain_loops"):
         assert list(app_cache.glob(f"*.{kernel}-*.nbc")), kernel
     assert (package / "examples_data" / "spiral.poly").is_file()
-    mode = _run([bin_dir / "python", "-c", "from meshcore import jit; print(jit.mode())"], work)
+    mode = _run([bin_dir / "python", "-c", "from meshcore import _compile; print(_compile.mode())"],
+                work)
     # The AOT module needs a C compiler at build time; without one the JIT (cached) serves.
     assert mode.stdout.strip() == ("aot" if shutil.which("cc") else "jit")
 

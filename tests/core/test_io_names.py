@@ -248,14 +248,14 @@ def test_the_cli_writes_each_msh_flavour(tmp_path, capsys, flags, head):
 
 
 def test_writing_an_ascii_msh_does_not_import_numba(tmp_path, stack_mesh):
-    """The ASCII formatter is exported ahead of time (meshcore.aot), so a command that
+    """The ASCII formatter is exported ahead of time (meshcore._compile.aot), so a command that
     writes a .msh loads no numba (as tests/core/test_aot.py checks for meshing)."""
     import subprocess
     import sys
 
-    from meshcore import jit
+    from meshcore import _compile
 
-    if jit.load_aot() is None:
+    if _compile.load_aot() is None:
         pytest.skip("meshcore._aot is missing or stale (make builds it)")
     write_mesh(stack_mesh, tmp_path / "m.json")
     script = ("import sys\nfrom meshcore.io import read_mesh, write_mesh\n"

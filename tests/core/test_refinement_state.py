@@ -46,8 +46,7 @@ def test_insertion_counts_are_keyed_by_the_case_labels():
 
 
 def test_the_packed_struct_and_the_exported_signature_follow_the_loop():
-    from meshcore import packed
-    from meshcore.aot_exports import EXPORTS
+    from meshcore import _compile, packed
     from meshcore.refinement.loop import advance
 
     loop_parameters = list(inspect.signature(advance.py_func).parameters)
@@ -55,4 +54,5 @@ def test_the_packed_struct_and_the_exported_signature_follow_the_loop():
     assert fields == [p for p in loop_parameters if p not in ("budget", "peek_only")] + [
         "record"]
     assert list(inspect.signature(packed.pack.py_func).parameters) == fields
-    assert len(EXPORTS[("meshcore.refinement.loop", "advance")][0]) == len(loop_parameters)
+    exports = _compile.declared_exports()
+    assert len(exports[("meshcore.refinement.loop", "advance")][0]) == len(loop_parameters)

@@ -1,13 +1,13 @@
-"""``python -m meshcore.warmup``: compile every kernel into numba's cache, once, at set-up.
+"""``python -m meshcore._compile.warmup``: compile every kernel into numba's cache, once, at set-up.
 
 numba compiles a kernel the first time it is called and keeps the machine code in its cache
 (``__pycache__`` beside the sources). Compiling all of them takes a minute or more; loading
 them from the cache takes a fraction of a second. ``make`` runs this after installing, so the
 first ``leppmesh mesh`` and the first app session start at full speed. It runs the paths the
 command line, the API and the app take, on a small bundled example, in a temporary directory.
-It runs them on numba's JIT even where the ahead-of-time kernels (:mod:`meshcore.aot`) are
+It runs them on numba's JIT even where the ahead-of-time kernels (:mod:`meshcore._compile.aot`) are
 fresh: the JIT serves whenever those do not (numba code calling the kernels, other argument
-types, a kernel edited since the last build).
+types, a kernel edited since the last build), and the app runs on it.
 """
 
 from __future__ import annotations
@@ -19,16 +19,16 @@ from pathlib import Path
 
 def warm_up() -> float:
     """Run every compiled path once; returns the seconds it took."""
-    from . import jit
+    from . import dispatch
 
-    jit.require_jit()
-    from . import Geometry, delaunay, triangulate
-    from .cli import main
-    from .control_volumes import control_volumes, corner_quads
-    from .examples import example_path
-    from .quality import angle_histogram, stage_row
-    from .refine import Refiner
-    from .voronoi import TriangleLocator, boundary_centres, triangle_edge_kinds, voronoi_edges
+    dispatch.require_jit("the warm-up fills numba's cache")
+    from .. import Geometry, delaunay, triangulate
+    from ..cli import main
+    from ..control_volumes import control_volumes, corner_quads
+    from ..examples import example_path
+    from ..quality import angle_histogram, stage_row
+    from ..refine import Refiner
+    from ..voronoi import TriangleLocator, boundary_centres, triangle_edge_kinds, voronoi_edges
 
     started = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="leppmesh-warmup-") as directory:
@@ -71,17 +71,19 @@ def warm_up() -> float:
 
 def record_compile() -> None:
     """Keep the count and time of a full compile beside numba's cache, for the estimate of
-    the compile notice (:func:`meshcore.jit.compile_record`); only a warm-up that compiled
-    most kernels (not one that found them cached) measures that."""
+    the compile notice (:func:`meshcore._compile.notice.compile_record`); only a warm-up that
+    compiled most kernels (not one that found them cached) measures that."""
     import json
     import os
 
-    from . import jit
+    from . import notice
+    from .sources import PACKAGE_DIR
 
-    compiled, seconds = jit.compile_counts()
-    if os.environ.get("NUMBA_CACHE_DIR") or compiled < jit.compile_record()["functions"] // 2:
+    compiled, seconds = notice.compile_counts()
+    if (os.environ.get("NUMBA_CACHE_DIR")
+            or compiled < notice.compile_record()["functions"] // 2):
         return
-    path = jit.PACKAGE_DIR / "__pycache__" / jit.COMPILE_RECORD
+    path = PACKAGE_DIR / "__pycache__" / notice.COMPILE_RECORD
     try:
         temporary = path.with_name(f"{path.name}.{os.getpid()}")
         temporary.write_text(json.dumps({"functions": compiled, "seconds": round(seconds, 1)}))

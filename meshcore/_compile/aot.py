@@ -1,14 +1,13 @@
-"""``python -m meshcore.aot``: compile the kernels that Python calls into ``meshcore._aot``, ahead
-of time, so that a command or script never loads numba (see :mod:`meshcore.jit`).
+"""``python -m meshcore._compile.aot``: compile the kernels' declared exports into
+``meshcore._aot``, ahead of time, so that a command or script never loads numba.
 
-``numba.pycc`` compiles each export from the kernel's own source, with numba, into one
-extension module; the kernels they call are compiled into it too. The module also carries a
-digest of the package files the kernels were compiled from (every ``meshcore`` module loaded
-to build it) and of numba's version: :func:`meshcore.jit.load_aot` uses it only while that
-digest still matches. Building takes a minute or two and needs a C compiler (for numba's
-runtime helpers); without one, leppmesh runs on numba's JIT as before.
-
-The exports, per kernel, are listed in :mod:`meshcore.aot_exports`.
+``numba.pycc`` compiles each export (a kernel's ``export=`` argument types, declared in its
+decorator) from the kernel's own source, with numba, into one extension module; the kernels
+they call are compiled into it too. The module also carries a digest of each package file the
+kernels were compiled from (every ``meshcore`` module loaded to build it) and of numba's
+version: :func:`meshcore._compile.dispatch.aot_status` uses it only while those still match,
+and names the files that changed when they do not. Building takes a few minutes and needs a C
+compiler (for numba's runtime helpers); without one, leppmesh runs on numba's JIT.
 """
 
 from __future__ import annotations
@@ -16,6 +15,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import importlib
+import json
 import os
 import shutil
 import sys
@@ -23,7 +23,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from .aot_exports import EXPORTS, export_name
+from . import dispatch, sources
+from .signatures import export_name
 
 MODULE_NAME = "_aot"
 
@@ -64,12 +65,18 @@ def _fresh_flags_per_export():
         compiler.compile_extra = shared
 
 
-def build(output_dir: Path | None = None, verbose: bool = False) -> Path:
-    """Compile ``EXPORTS`` into ``meshcore/_aot.<abi>.so`` (or into ``output_dir``); returns
-    its path. The file is replaced whole, so a running process never sees half of it.
-    Raises :class:`BuildError`."""
-    from . import jit
+def planned_exports() -> dict[tuple[str, str], list[tuple[str, ...]]]:
+    """What a build compiles: every kernel module imported, the exports their decorators
+    declare (and nothing else)."""
+    for name in sources.kernel_modules():
+        importlib.import_module(name)
+    return dispatch.declared_exports()
 
+
+def build(output_dir: Path | None = None, verbose: bool = False) -> Path:
+    """Compile :func:`planned_exports` into ``meshcore/_aot.<abi>.so`` (or into
+    ``output_dir``); returns its path. The file is replaced whole, so a running process never
+    sees half of it. Raises :class:`BuildError`."""
     try:
         from numba.pycc import CC
         from numba.pycc.platform import external_compiler_works
@@ -79,8 +86,8 @@ def build(output_dir: Path | None = None, verbose: bool = False) -> Path:
         raise BuildError("no working C compiler (numba.pycc needs one for its runtime helpers)")
     from numba.core import sigutils
 
-    jit.require_jit()
-    target = Path(output_dir) if output_dir is not None else jit.PACKAGE_DIR
+    dispatch.require_jit("the ahead-of-time build compiles with numba")
+    target = Path(output_dir) if output_dir is not None else sources.PACKAGE_DIR
     scratch = Path(tempfile.mkdtemp(prefix=".aot-build-", dir=target))
     try:
         cc = CC(MODULE_NAME, source_module=__name__)
@@ -90,7 +97,7 @@ def build(output_dir: Path | None = None, verbose: bool = False) -> Path:
         if cc.target_cpu == "generic":
             cc.target_cpu = ""  # pycc's own default: no CPU-specific instructions
         cc.verbose = verbose
-        for (module, name), signatures in EXPORTS.items():
+        for (module, name), signatures in planned_exports().items():
             dispatcher = getattr(importlib.import_module(module), name)
             for index, argument_types in enumerate(signatures):
                 args, _ = sigutils.normalize_signature(f"({', '.join(argument_types)},)")
@@ -99,18 +106,22 @@ def build(output_dir: Path | None = None, verbose: bool = False) -> Path:
                 return_type = dispatcher.overloads[args].signature.return_type
                 cc.export(export_name(module, name, index), return_type(*args))(
                     dispatcher.py_func)
-        # The sources numba read: every meshcore module loaded now (a kernel's globals can
-        # only come from those), this file and the table whose EXPORTS fix the compiled
-        # signatures.
-        files = {"aot.py", "aot_exports.py"}
+        # The sources numba read: every meshcore module loaded now (a kernel's globals, and
+        # its declared exports, can only come from those), but of this subpackage only the
+        # modules that shape machine code.
+        files = set(sources.COMPILER_SOURCES)
         for module_name, module in list(sys.modules.items()):
             path = getattr(module, "__file__", None)
             if (module_name.split(".")[0] == "meshcore" and path and path.endswith(".py")
-                    and Path(path).resolve().is_relative_to(jit.PACKAGE_DIR)):
-                files.add(str(Path(path).resolve().relative_to(jit.PACKAGE_DIR)))
+                    and Path(path).resolve().is_relative_to(sources.PACKAGE_DIR)):
+                name = Path(path).resolve().relative_to(sources.PACKAGE_DIR).as_posix()
+                if not name.startswith(f"{sources.COMPILE_DIR}/"):
+                    files.add(name)
         files = sorted(files)
         cc.export("source_files", "unicode_type()")(_constant(",".join(files)))
-        cc.export("source_digest", "unicode_type()")(_constant(jit.source_digest(files)))
+        cc.export("source_digest", "unicode_type()")(_constant(sources.source_digest(files)))
+        cc.export("source_digests", "unicode_type()")(
+            _constant(json.dumps(sources.file_digests(files), sort_keys=True)))
         try:
             with _fresh_flags_per_export():
                 cc.compile()
@@ -124,23 +135,19 @@ def build(output_dir: Path | None = None, verbose: bool = False) -> Path:
         shutil.rmtree(scratch, ignore_errors=True)
 
 
-def is_fresh() -> bool:
-    """Whether ``meshcore._aot`` exists, loads, and matches the current sources."""
-    from . import jit
-
-    return jit.load_aot() is not None
-
-
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m meshcore.aot", description=__doc__.split(
-        "\n\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m meshcore._compile.aot",
+                                     description=__doc__.split("\n\n")[0])
     parser.add_argument("--if-stale", action="store_true",
                         help="build only when the module is missing or stale")
     parser.add_argument("--verbose", action="store_true", help="show the compiler commands")
     args = parser.parse_args(argv)
-    if args.if_stale and is_fresh():
-        print("AOT kernels are up to date")
-        return 0
+    if args.if_stale:
+        module, why = dispatch.aot_status()
+        if module is not None:
+            print("AOT kernels are up to date")
+            return 0
+        print(f"AOT kernels rebuilt: {why}")
     started = time.perf_counter()
     try:
         path = build(verbose=args.verbose)
