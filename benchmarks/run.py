@@ -30,6 +30,7 @@ TITLES = {
     "bench_pipeline": "The whole job against Triangle -pq30DAa (bench_pipeline.py)",
     "bench_io": "The .msh writer against meshio's (bench_io.py)",
     "bench_heal": "Healing a damaged drawing against GEOS (bench_heal.py)",
+    "bench_startup": "Start-up with and without the ahead-of-time module (bench_startup.py)",
 }
 
 

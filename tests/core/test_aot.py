@@ -289,7 +289,7 @@ def test_the_digest_changes_when_a_kernel_source_does(tmp_path):
 def test_a_module_that_fails_to_load_means_the_jit(monkeypatch):
     monkeypatch.setitem(sys.modules, "meshcore._aot", None)  # importing it raises ImportError
     assert _compile.load_aot() is None
-    assert "fails to load" in _compile.aot_status()[1]
+    assert "ahead-of-time module" in _compile.aot_status()[1]  # the reason --debug gives
 
 
 def test_the_argument_checks_follow_numbas_types():
