@@ -5,7 +5,7 @@ numba, and declare at each ``def`` the calls Python makes of that kernel::
     from ._compile import INT32S, INT64, njit
 
     @njit(cache=True, export=(INT32S, INT64))
-    def half_edges_by_origin(tri, n_points): ...
+    def half_edges_by_origin(tri, n_vertices): ...
 
 Two stores of machine code serve the kernels, both filled once per installation:
 
@@ -34,8 +34,17 @@ caller's globals, and inlines it (``inline="always"``) only when it finds a disp
 Numba code of your own that calls meshcore's kernels should call :func:`require_jit` before
 importing them, so that those it references are inlined.
 
+**What the ahead-of-time module buys** (benchmarks/bench_startup.py, in
+benchmarks/RESULTS.md): ``leppmesh mesh`` on a bundled example starts and finishes in about
+0.6 s with it and 2.6 s on numba's cache alone (about 2 s of wall time and 1.3 to 1.5 s of CPU
+per command, a factor 4: numba's import and its cached kernels' load). The app's first step
+gains nothing (about 3 s either way): the app switches to the JIT at once. Kept for the
+command line and the API, then, at the cost of this subpackage's :class:`~.dispatch.Kernel`,
+the switch, the build (``numba.pycc``, pending deprecation since numba 0.57; numba is pinned,
+``==0.68.1``, the version tested) and one ``export=`` per kernel that Python calls.
+
 **Never silently slower.** Falling back from the AOT module to the JIT costs a command about
-a second (numba and its cached kernels load); a cache miss costs minutes of compiling. Each
+2 s (numba and its cached kernels load); a cache miss costs minutes of compiling. Each
 cause is recorded once per process, with why (no module, a stale one naming the files that
 changed, the kernel and argument types no export matched, the cache emptied for edited
 sources, the kernel numba did not find in its cache), and the CLI's ``--debug`` prints it
