@@ -125,9 +125,8 @@ def njit(*args, export=None, **options):
             return numba.njit(*args, **options)(function)
         return Kernel(function, args, options, exports)
 
-    if args and callable(args[0]):
-        function, args = args[0], args[1:]
-        return declare(function)
+    if args and callable(args[0]):  # bare @njit
+        return njit(*args[1:], export=export, **options)(args[0])
     return declare
 
 

@@ -549,3 +549,22 @@ def test_debug_says_when_numba_compiles_and_why(tmp_path):
     again = _python("-c", DEBUG_COMPILE_ONE, str(tmp_path), env=environment)
     assert again.returncode == 0, again.stderr[-3000:]
     assert _warnings(again.stdout) == [jit_line] and again.stdout.split()[-1] == "42"
+
+
+def test_the_compile_warning_says_the_cache_was_emptied_for_edited_sources(tmp_path):
+    # What a process that emptied numba's cache (meshcore._compile.sources, on an edited
+    # kernel) says when it then compiles.
+    (tmp_path / "tiny_kernel.py").write_text(
+        "from meshcore._compile import njit\n\n"
+        "@njit(cache=True)\ndef twice(x):\n    return 2 * x\n")
+    script = DEBUG_COMPILE_ONE.replace(
+        "_compile.set_debug(sys.stdout)",
+        "from meshcore._compile import notice\n"
+        "notice.cache_emptied(['kernels.py', 'refinement/lepp.py'])\n"
+        "_compile.set_debug(sys.stdout)")
+    result = _python("-c", script, str(tmp_path),
+                     env={"LEPPMESH_AOT": "0", "NUMBA_CACHE_DIR": str(tmp_path / "cache")})
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert _warnings(result.stdout)[-1] == (
+        "leppmesh: warning: numba compiles kernels, starting with tiny_kernel.twice(int64): "
+        "the cache was emptied, kernel sources changed: kernels.py, refinement/lepp.py")
