@@ -11,7 +11,7 @@ stays in ``event_point`` (float64), where the reader of the record finds it.
 
 from __future__ import annotations
 
-from ..jit import njit
+from .._compile import INT32S, INT64S, njit
 from ..topology import next_edge
 from .state import EVENT_FIELD_COUNT, EventField, Field
 
@@ -50,7 +50,7 @@ def write_plan(tri, state, event, event_point, phase, case, t, terminal, e, px, 
     event[EventField.NEW_COUNT] = 0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", export=(INT64S, INT64S, INT32S, INT32S, INT64S))
 def write_record(state, event, path, flips, record):
     """Write the record of the step (or peek) just made into ``record`` (see ``REC_*``);
     returns False, having written only the step count, when it needs more room than that."""
