@@ -14,7 +14,7 @@ import numpy as np
 import pyqtgraph as pg
 from PySide6 import QtCore, QtGui, QtWidgets
 
-from . import geom_ops
+from .model import geom_ops
 
 # Pixels within which the pointer grabs a vertex, a segment or a seed.
 PICK_PIXELS = 8

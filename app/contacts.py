@@ -22,7 +22,8 @@ from PySide6 import QtWidgets
 from meshcore.errors import GroupNameError
 from meshcore.io.names import check_name, default_marker_name, default_region_name
 
-from .document import GeometryState
+from .model.geometry import GeometryState
+from .widgets import make_action
 
 PRESETS = ("gate", "source", "drain", "substrate", "bulk", "interface")
 
@@ -135,7 +136,7 @@ def ask(window, segments) -> tuple[int, str] | None:
 def name_selected_segments(window, extra=None) -> bool:
     """Ask for a contact's marker and name for the selected segments (and ``extra``, a
     segment double-clicked) and push the edit; False when nothing was named."""
-    segments = sorted({i for kind, i in window.selection if kind == "segment"}
+    segments = sorted({i for kind, i in window.editing.selection if kind == "segment"}
                       | ({extra} if extra is not None else set()))
     if not segments:
         window.show_message("Select boundary or interface segments first (click, Shift+click), "
@@ -159,8 +160,8 @@ def name_selected_segments(window, extra=None) -> bool:
 
 def install(window):
     """Make the window's *Name contact...* action (returned, for its menus)."""
-    contact_action = window._action(
-        "Name &contact...", lambda: name_selected_segments(window), "Ctrl+K",
+    contact_action = make_action(
+        window, "Name &contact...", lambda: name_selected_segments(window), "Ctrl+K",
         "Give the selected boundary or interface segments a marker and a name (a contact: "
         "gate, source, drain, substrate), which the mesh files carry")
     window.contact_action = contact_action

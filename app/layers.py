@@ -40,7 +40,7 @@ from meshcore.voronoi import (
 )
 
 from . import dirty, paths, raster
-from .mesh_data import reuse_rows
+from .model.mesh_data import reuse_rows
 
 KIND_COLORS = {OUTER_BOUNDARY: "#1d3557", HOLE_BOUNDARY: "#c1121f", INTERFACE: "#2a9d8f"}
 KIND_STYLES = {OUTER_BOUNDARY: QtCore.Qt.PenStyle.SolidLine,

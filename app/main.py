@@ -42,14 +42,14 @@ def _load(window, args) -> bool:
     from .main_window import _example_path
 
     if getattr(args, "open", None):
-        return window.open_path(args.open, ask=False)
+        return window.files.open_path(args.open, ask=False)
     name = getattr(args, "example", None) or "spiral"
     path = _example_path(name)
     if path is None:
         if getattr(args, "example", None):
             window.show_message(f"No example named {name!r}: starting with an empty geometry")
         return False
-    return window.open_path(path, ask=False)
+    return window.files.open_path(path, ask=False)
 
 
 def _headless_unless_shown() -> None:
@@ -85,7 +85,7 @@ def run_gui(args) -> int:
     if screenshot:
         return _scripted(app, window, args, screenshot)
     window.show()
-    window.offer_recovery()
+    window.files.offer_recovery()
     if window.document.state.is_empty:
         # The compiled kernels load in a background thread (app.warmup): the example opens
         # once they are in, so the window answers meanwhile instead of freezing on them.
@@ -99,7 +99,7 @@ def run_gui(args) -> int:
 def _open_at_start(window, args) -> None:
     """Open the example (or file) asked for, ready to step, unless the user began drawing."""
     if window.document.state.is_empty and _load(window, args):
-        window.start_stepping()  # ready to step: the triangulation and the first step shown
+        window.meshing.start_stepping()  # ready to step: the triangulation and the first step shown
 
 
 def _numbers(text, n: int, what: str) -> tuple[float, ...]:
@@ -185,15 +185,15 @@ def _scripted(app, window, args, screenshot, recording=None) -> int:
         if not window.document.state.is_empty:
             steps = getattr(args, "steps", None)
             if steps is None:
-                window.mesh_now(synchronous=True)
-            elif window.start_stepping():
+                window.meshing.mesh_now(synchronous=True)
+            elif window.meshing.start_stepping():
                 # N real steps of the refinement, then the plan of step N + 1 is drawn.
                 window.stepper.advance(int(steps))
         set_up_view(window, *options)
-        ok = window.save_screenshot(screenshot, SCREENSHOT_SIZE)
+        ok = window.exporting.save_screenshot(screenshot, SCREENSHOT_SIZE)
     finally:
         # Nothing was edited: close without prompting and leave no timers or threads behind.
-        window.document.undo_stack.setClean()
+        window.document.set_clean()
         window.close()
         window.deleteLater()
         app.processEvents()
@@ -207,7 +207,7 @@ def _record(window, start: int, record_options, view) -> int:
     """Step to ``start`` at batch speed, set up the view, record (app/record.py)."""
     from .record import RecordError, record
 
-    if not window.start_stepping():
+    if not window.meshing.start_stepping():
         print(f"leppmesh: cannot step: {window.message_label.fullText()}", file=sys.stderr)
         return 2
     if start:

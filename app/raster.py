@@ -221,7 +221,7 @@ def triangle_angles(points, triangles, ids, dot, cross, lengths, angles):
     """For the triangles ``ids``: per corner k the dot product and |cross product| of the two
     edge vectors leaving it, the length of edge k (corner k to k + 1), and the angle in
     degrees, written into rows ``ids`` of the (n, 3) outputs. The arithmetic is numpy's in
-    app.mesh_data (and meshcore.quality's), operation for operation."""
+    app.model.mesh_data (and meshcore.quality's), operation for operation."""
     for r in range(len(ids)):
         t = ids[r]
         a, b, c = triangles[t, 0], triangles[t, 1], triangles[t, 2]
@@ -273,7 +273,7 @@ def _surely_below(dots, crosses, i, j):
 @njit(cache=True, inline="always")
 def _corner_products(points, triangles, t, dots, crosses):
     """(dxs, dys) of triangle t's edges; dots[k], crosses[k] (|cross|) of the two edge
-    vectors leaving corner k (the arithmetic of app.mesh_data and meshcore.quality)."""
+    vectors leaving corner k (the arithmetic of app.model.mesh_data and meshcore.quality)."""
     a, b, c = triangles[t, 0], triangles[t, 1], triangles[t, 2]
     x0, x1, x2 = points[a, 0], points[b, 0], points[c, 0]
     y0, y1, y2 = points[a, 1], points[b, 1], points[c, 1]
@@ -304,7 +304,7 @@ def _obtuse_flags(dxs, dys, dots, opposite, t, obtuse_tolerance):
 @njit(cache=True, nogil=True)
 def triangle_extremes(points, triangles, smallest, largest, opposite, obtuse_tolerance):
     """Per triangle its smallest and largest angle (degrees) and, per edge k, whether the
-    angle opposite it is obtuse beyond rounding: the values app.mesh_data computes from all
+    angle opposite it is obtuse beyond rounding: the values app.model.mesh_data computes from all
     three angles (min, max; ``dot < -tol * |u| |w|``), to the last bit, but with atan2 only
     for the smallest and largest corner where their order is sure (as
     meshcore._quality_kernel.row_sums does)."""
@@ -389,7 +389,7 @@ FLAG_MARGIN = 1e-9
 def triangle_flags(points, triangles, threshold, small, opposite, obtuse_tolerance):
     """Per triangle whether its smallest angle is below ``threshold`` degrees and (as
     triangle_extremes) per edge whether the angle opposite it is obtuse: to the last bit what
-    app.mesh_data makes of the angles (``min_angles < threshold``), but without atan2 where
+    app.model.mesh_data makes of the angles (``min_angles < threshold``), but without atan2 where
     the answer is sure. For corner angle a and threshold h (both in [0, 180]),
     cross cos h - dot sin h = r sin(a - h) is negative exactly when a < h; within a margin of
     rounding of zero the angle is computed as triangle_extremes computes it and compared."""

@@ -399,15 +399,15 @@ def record(window, options: RecordOptions, progress=None, writing=None) -> Recor
     stepper = window.stepper
     if stepper.busy:
         raise RecordError("a run is in progress: wait for it or cancel it (Esc)")
-    if stepper.has_session and window._mesh_outdated():
+    if stepper.session.has_session and window.meshing.is_outdated():
         stepper.clear()
-    if stepper.refiner is None:
-        if stepper.pending_end:
+    if stepper.session.refiner is None:
+        if stepper.session.pending_end:
             raise RecordError("the refinement is at its end (after Mesh): nothing is left to "
                               "record; Reset (Ctrl+R) goes back to the triangulation")
-        if not window.start_stepping():
+        if not window.meshing.start_stepping():
             raise RecordError(window.message_label.fullText() or "no geometry to step")
-    refiner = stepper.refiner
+    refiner = stepper.session.refiner
     first = refiner.n_inserted
     peek = refiner.peek()
     if peek is None:
@@ -459,7 +459,7 @@ def _frames(window, refiner, writer, options, more, caption, progress, app) -> b
     stepper = window.stepper
     while True:
         app.processEvents()
-        window.preparer.finish()  # a new mesh is on screen before its frame is taken
+        window.meshing.preparer.finish()  # a new mesh is on screen before its frame is taken
         writer.add(render_frame(window.canvas, options.size, caption()))
         if progress is not None and progress(writer.n, refiner.n_inserted):
             return True
@@ -539,7 +539,7 @@ def record_from_window(window) -> bool:
     """File > Record steps...: ask, record with a progress dialog (Cancel keeps the frames
     made so far), report in the status bar."""
     stepper = window.stepper
-    at = stepper.refiner.n_inserted if stepper.refiner is not None else 0
+    at = stepper.session.refiner.n_inserted if stepper.session.refiner is not None else 0
     options = window.dialogs.record_options(at)
     if options is None:
         return False

@@ -38,7 +38,7 @@ def _window():
 
 def _close(app, window) -> None:
     window.stepper.shutdown()
-    window.document.undo_stack.setClean()
+    window.document.set_clean()
     window.close()
     window.deleteLater()
     app.processEvents()
@@ -49,7 +49,7 @@ def drawing(path) -> None:
 
     from meshcore.voronoi import HOLE_BOUNDARY, INTERFACE, OUTER_BOUNDARY
 
-    from . import document as doc_ops
+    from .model import geometry as doc_ops
 
     app, window = _window()
     doc = window.document
@@ -68,31 +68,31 @@ def drawing(path) -> None:
         doc.push("Place region", doc_ops.add_region(doc.state, x, y, rid, name, "", 0.0))
     window.canvas.fit((0, 0, 10, 8))
     window.set_tool("hole")
-    tool = window.tools["hole"]
+    tool = window.editing.tools["hole"]
     left = QtCore.Qt.MouseButton.LeftButton
     no_mod = QtCore.Qt.KeyboardModifier.NoModifier
     for x, y in ((7, 1), (9, 1), (9, 3)):
         tool.click(x, y, left, no_mod, False)
     tool.hover(7.6, 3.4)
-    window.save_screenshot(path, SIZE)
+    window.exporting.save_screenshot(path, SIZE)
     _close(app, window)
 
 
 def lepp(path, example: str = "circles", steps: int = 14) -> None:
     app, window = _window()
-    window.open_example(example)
+    window.files.open_example(example)
     window.stepper.advance(steps)
     # The Voronoi points matter after the refinement; here they would hide the path.
     window.layers_panel.checkboxes["boundary-centres"].setChecked(False)
-    window.save_screenshot(path, SIZE)
+    window.exporting.save_screenshot(path, SIZE)
     _close(app, window)
 
 
 def final(path, example: str = "circles") -> None:
     app, window = _window()
-    window.open_example(example, step=False)
-    window.mesh_now(synchronous=True)
-    window.save_screenshot(path, SIZE)
+    window.files.open_example(example, step=False)
+    window.meshing.mesh_now(synchronous=True)
+    window.exporting.save_screenshot(path, SIZE)
     _close(app, window)
 
 
@@ -100,14 +100,14 @@ def control_volumes(path, example: str = "circles", vertex=(2.5, 4.0)) -> None:
     from .main import set_up_view, view_options
 
     app, window = _window()
-    window.open_example(example, step=False)
-    window.mesh_now(synchronous=True)
+    window.files.open_example(example, step=False)
+    window.meshing.mesh_now(synchronous=True)
     x, y = vertex
     set_up_view(window, *view_options("-boundary-centres,cv-all,cv-cursor",
                                       f"{x - 3},{y - 2.5},{x + 3},{y + 2.5}",
                                       f"{x + 0.05},{y + 0.05}",
                                       tuple(window.layers_panel.checkboxes)))
-    window.save_screenshot(path, SIZE)
+    window.exporting.save_screenshot(path, SIZE)
     _close(app, window)
 
 
@@ -118,7 +118,7 @@ def recording(path, example: str = "circles", steps=(10, 16)) -> None:
     from .record import RecordOptions, record
 
     app, window = _window()
-    window.open_example(example)
+    window.files.open_example(example)
     window.stepper.advance(steps[0])
     record(window, RecordOptions(str(path), steps[1], (480, 360), 2.0))
     _close(app, window)

@@ -80,7 +80,7 @@ def _run() -> None:
 def warm() -> None:
     """Call every kernel the app's drawing and stepping use, on a tiny mesh.
 
-    Without Qt (meshcore, app.mesh_data, app.raster and app.loops only), so that the build
+    Without Qt (meshcore, app.model.mesh_data, app.raster and app.loops only), so that the build
     (setup.py) can run it too, as ``python -m app.warmup``: the kernels then sit in numba's
     cache beside the installed package, and the app's first step loads them."""
     import importlib
@@ -99,7 +99,7 @@ def warm() -> None:
     from meshcore.refine import Refiner
 
     from . import loops, raster
-    from .mesh_data import MeshChange, MeshData
+    from .model.mesh_data import MeshChange, MeshData
 
     square = Geometry(np.array([(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]),
                       [(0, 1), (1, 2), (2, 3), (3, 0)], region_points=[(0.5, 0.5)],

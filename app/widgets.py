@@ -117,3 +117,18 @@ class ElidedLabel(QtWidgets.QLabel):
         # The text never asks for room: the status bar lays out once, not per message.
         hint = super().minimumSizeHint()
         return QtCore.QSize(0, hint.height())
+
+
+def make_action(window, text, slot=None, shortcut=None, tip="", checkable=False, icon=None):
+    """An action of ``window`` (its parent; its style gives the standard ``icon``)."""
+    a = QtGui.QAction(text, window)
+    if icon is not None:
+        a.setIcon(window.style().standardIcon(icon))
+    if shortcut:
+        a.setShortcut(QtGui.QKeySequence(shortcut))
+    a.setStatusTip(tip)
+    a.setToolTip(tip or text)
+    a.setCheckable(checkable)
+    if slot is not None:
+        a.triggered.connect(slot)
+    return a

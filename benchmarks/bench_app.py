@@ -2,7 +2,7 @@
 
 Prints markdown tables:
 
-1. A new mesh on screen, at about 1e5 and 1e6 triangles: window.set_mesh called from the
+1. A new mesh on screen, at about 1e5 and 1e6 triangles: window.meshing.set_mesh called from the
    event loop, which then goes on; the time in that call, until the canvas has painted the
    new mesh (its layers are prepared off the GUI thread, app.prepare), until the statistics
    (the angles) are in too, and the longest the event loop went without a turn meanwhile
@@ -127,11 +127,11 @@ class PaintCounter:
 
 
 def show_new_mesh(app, window, mesh, small, painted, meter):
-    """window.set_mesh(mesh) from the event loop, after ``small`` was shown: (milliseconds
-    in window.set_mesh, until on screen (the layers show it and the canvas painted it),
+    """window.meshing.set_mesh(mesh) from the event loop, after ``small`` was shown: (milliseconds
+    in window.meshing.set_mesh, until on screen (the layers show it and the canvas painted it),
     until the statistics are in, the longest pause of the event loop meanwhile)."""
-    window.set_mesh(small)
-    while window.preparer.is_pending():
+    window.meshing.set_mesh(small)
+    while window.meshing.preparer.is_pending():
         turn(app)
     app.processEvents()
     in_call, shown, installed = [], [], []
@@ -145,13 +145,13 @@ def show_new_mesh(app, window, mesh, small, painted, meter):
 
     def action():
         t0 = time.perf_counter()
-        window.set_mesh(mesh)
+        window.meshing.set_mesh(mesh)
         in_call.append(time.perf_counter() - t0)
 
     def until():
         if installed and painted.count > installed[0] and not shown:
             shown.append(time.perf_counter())
-        return bool(shown) and not window.preparer.is_pending()
+        return bool(shown) and not window.meshing.preparer.is_pending()
 
     total, pause = meter.run(app, action, until)
     window.layers.changed.disconnect(on_changed)
@@ -161,23 +161,23 @@ def show_new_mesh(app, window, mesh, small, painted, meter):
 
 def redraw(app, window, sizes) -> list[str]:
     small = disc_mesh(2000)
-    window.set_mesh(small)  # warm up the compiled kernels
+    window.meshing.set_mesh(small)  # warm up the compiled kernels
     window.canvas.fit((-1.05, -1.05, 1.05, 1.05))
     app.processEvents()
     painted = PaintCounter(window.canvas.viewport())
     meter = PauseMeter()
-    lines = ["| triangles | in window.set_mesh (ms) | on screen (ms) | statistics in (ms) | "
+    lines = ["| triangles | in set_mesh (ms) | on screen (ms) | statistics in (ms) | "
              "longest pause (ms) | all in the GUI thread, as before: on screen = pause (ms) |",
              "|---:|---:|---:|---:|---:|---:|"]
     for n_target in sizes:
         mesh = disc_mesh(n_target)
         reps = 5 if n_target <= 200_000 else 3
         runs = [show_new_mesh(app, window, mesh, small, painted, meter) for _ in range(reps)]
-        off_thread = window.off_thread_triangles
-        window.off_thread_triangles = float("inf")
+        off_thread = window.meshing.off_thread_triangles
+        window.meshing.off_thread_triangles = float("inf")
         before = [show_new_mesh(app, window, mesh, small, painted, meter)
                   for _ in range(reps)]
-        window.off_thread_triangles = off_thread
+        window.meshing.off_thread_triangles = off_thread
         best_run = min(runs, key=lambda r: r[1])
         lines.append(f"| {mesh.n_triangles} | {best_run[0]:.1f} | {best_run[1]:.0f} | "
                      f"{best_run[2]:.0f} | {max(r[3] for r in runs):.0f} | "
@@ -191,7 +191,7 @@ def prepare_stepping(app, window, n_triangles: int, max_area: float):
 
     window.min_angle_box.setValue(30.0)
     window.max_area_box.setValue(max_area)
-    window.open_example("circles")
+    window.files.open_example("circles")
     stepper = window.stepper
     # Advance (at batch speed) to the size, then step with a redraw each time.
     probe = Refiner(build_cdt(window.document.state.to_geometry()), max_area=max_area)
@@ -212,9 +212,9 @@ def stepping(app, window, targets, n_steps: int = 200) -> list[str]:
             stepper.step()
             app.processEvents()
         painted = PaintCounter(window.canvas.viewport())
-        n_triangles = stepper.refiner.mesh.n_triangles
+        n_triangles = stepper.session.refiner.mesh.n_triangles
         parts = {"refiner": 0.0, "window": 0.0, "paint": 0.0}
-        r = stepper.refiner
+        r = stepper.session.refiner
         original_step, original_peek = r.step, r.peek
 
         def timed(f, key, parts=parts):
@@ -255,18 +255,18 @@ def play(app, window, n_target: int, max_area: float, rate: int = 60,
     stepper.step()
     app.processEvents()
     stepper.speed.setValue(rate)
-    start = stepper.refiner.n_inserted
+    start = stepper.session.refiner.n_inserted
     t0 = time.perf_counter()
     stepper.toggle_play(True)
     while time.perf_counter() - t0 < seconds and stepper.playing:
         app.processEvents(QtCore.QEventLoop.ProcessEventsFlag.AllEvents, 5)
     elapsed = time.perf_counter() - t0
     stepper.stop()
-    taken = stepper.refiner.n_inserted - start
+    taken = stepper.session.refiner.n_inserted - start
     stepper.speed.setValue(10)
     return ["| triangles | rate set (steps/s) | steps | seconds | rate achieved (steps/s) |",
             "|---:|---:|---:|---:|---:|",
-            f"| {stepper.refiner.mesh.n_triangles} | {rate} | {taken} | {elapsed:.2f} | "
+            f"| {stepper.session.refiner.mesh.n_triangles} | {rate} | {taken} | {elapsed:.2f} | "
             f"{taken / elapsed:.1f} |"]
 
 
@@ -275,7 +275,7 @@ def long_run(app, window, max_area: float = 0.00045) -> list[str]:
 
     window.min_angle_box.setValue(30.0)
     window.max_area_box.setValue(max_area)
-    window.open_example("circles")
+    window.files.open_example("circles")
     stepper = window.stepper
     ticks = []
     timer = QtCore.QTimer()
@@ -301,13 +301,14 @@ def long_run(app, window, max_area: float = 0.00045) -> list[str]:
     during = [t for t in ticks if t <= idle[0]]
     gaps = np.diff([t0, *during, idle[0]])
     drawing = np.diff([idle[0], *[t for t in ticks if idle[0] < t <= done[-1]], done[-1]])
-    n_triangles = stepper.refiner.mesh.n_triangles
+    n_triangles = stepper.session.refiner.mesh.n_triangles
     app.processEvents()
     painted = PaintCounter(window.canvas.viewport())
-    target = stepper.refiner.n_inserted - 1
+    target = stepper.session.refiner.n_inserted - 1
     back, back_pause = PauseMeter().run(
-        app, stepper.back, lambda: (not stepper.busy and stepper.refiner.n_inserted == target
-                                    and painted.count > 0))
+        app, stepper.back,
+        lambda: (not stepper.busy and stepper.session.refiner.n_inserted == target
+                 and painted.count > 0))
     window.max_area_box.setValue(0.0)
     return [
         "| triangles | run to end in the worker (s) | longest GUI pause meanwhile (ms) "
@@ -348,17 +349,17 @@ from bench_app import PauseMeter, PaintCounter
 painted = PaintCounter(window.canvas.viewport())
 shown = []
 def action():
-    opener = getattr(window, "open_example_when_ready", window.open_example)
+    opener = getattr(window, "open_example_when_ready", window.files.open_example)
     opener({name!r})
     shown.append(painted.count)
 ready_at = []
 def until():
-    if not ready_at and window.stepper.refiner is not None:
+    if not ready_at and window.stepper.session.refiner is not None:
         ready_at.append(painted.count)
     return bool(ready_at) and painted.count > ready_at[0]
 on_screen, pause = PauseMeter().run(app, action, until)
 window.stepper.shutdown()
-window.document.undo_stack.setClean()
+window.document.set_clean()
 print(json.dumps({{"window": t_window - t_start, "ready": t_ready - t_window,
                   "on_screen": on_screen, "pause": pause}}))
 """
@@ -386,10 +387,10 @@ def event_loop():
     flags = QtCore.QEventLoop.ProcessEventsFlag
     while time.perf_counter() - t0 < 8.0:
         app.processEvents(flags.AllEvents | flags.WaitForMoreEvents)
-        if not shown and window.stepper.refiner is not None:
+        if not shown and window.stepper.session.refiner is not None:
             shown.append(time.perf_counter())
     window.stepper.shutdown()
-    window.document.undo_stack.setClean()
+    window.document.set_clean()
     gaps = np.diff([t0, *ticks])
     print(json.dumps({{"window": t0 - t_start, "on_screen": (shown[0] - t0) if shown else -1,
                       "pause": float(gaps.max())}}))
@@ -477,7 +478,7 @@ def main(argv: list[str]) -> int:
     lines += ["The first example opened in a fresh process:", "", *fresh_process()]
     print("\n".join(lines))
     window.stepper.shutdown()
-    window.document.undo_stack.setClean()
+    window.document.set_clean()
     window.close()
     return 0
 

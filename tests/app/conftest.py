@@ -79,7 +79,7 @@ def window(qtbot, dialogs):
     w.min_angle_box.setValue(0.0)
     QtCore.QCoreApplication.processEvents()
     yield w
-    w.document.undo_stack.setClean()
+    w.document.set_clean()
 
 
 def click(qtbot, window, x, y, button=QtCore.Qt.MouseButton.LeftButton,

@@ -37,7 +37,7 @@ def test_select_segments_and_name_them_a_contact(qtbot, window, dialogs, tmp_pat
     answers = [(7, "substrate"), (8, "gate")]
     window.set_tool("select")
     click(qtbot, window, 5, 1)
-    assert window.selection == {("segment", bottom)}
+    assert window.editing.selection == {("segment", bottom)}
     qtbot.keyClick(window, QtCore.Qt.Key.Key_K, QtCore.Qt.KeyboardModifier.ControlModifier)
     # A fresh marker is proposed, so that naming it names the selected segments only.
     assert asked[-1] == ([bottom], (4, ""))
@@ -46,7 +46,7 @@ def test_select_segments_and_name_them_a_contact(qtbot, window, dialogs, tmp_pat
     # A double click on a segment names it too (the select tool's double click, as the
     # canvas reports it: pyqtgraph's double clicks do not come through offscreen).
     click(qtbot, window, 5, 9)
-    window.tools["select"].click(5, 9, QtCore.Qt.MouseButton.LeftButton,
+    window.editing.tools["select"].click(5, 9, QtCore.Qt.MouseButton.LeftButton,
                                  QtCore.Qt.KeyboardModifier.NoModifier, True)
     assert asked[-1][0] == [top]
     state = window.document.state
@@ -64,9 +64,9 @@ def test_select_segments_and_name_them_a_contact(qtbot, window, dialogs, tmp_pat
     dialogs.save_path_answer = str(tmp_path / "stack.json")
     window.save_as_action.trigger()
     assert read_geometry(tmp_path / "stack.json").marker_names == {7: "substrate", 8: "gate"}
-    window.mesh_now(synchronous=True)
-    assert window.mesh is not None
-    assert window.export_mesh(tmp_path / "stack.msh")
+    window.meshing.mesh_now(synchronous=True)
+    assert window.session.mesh is not None
+    assert window.exporting.export_mesh(tmp_path / "stack.msh")
     mesh = read_mesh(tmp_path / "stack.msh")
     assert mesh.marker_names[7] == "substrate" and mesh.marker_names[8] == "gate"
     interface_marker = int(window.document.state.segment_markers[interface])

@@ -11,7 +11,7 @@ import pytest
 from conftest import SQUARE, draw
 from PySide6 import QtCore, QtGui
 
-from app import document as doc_ops
+from app.model import geometry as doc_ops
 from meshcore import quality, voronoi
 from meshcore.control_volumes import control_volumes
 from meshcore.voronoi import INTERFACE, OUTER_BOUNDARY
@@ -58,9 +58,9 @@ def two_materials(window, min_angle=0.0):
         doc.push("Place region", doc_ops.add_region(doc.state, x, y, rid, f"m{rid}", "", 0.0))
     window.min_angle_box.setValue(min_angle)
     window.max_area_box.setValue(2.0 if min_angle else 0.0)
-    window.mesh_now(synchronous=True)
-    assert window.mesh is not None and len(np.unique(window.mesh.regions)) == 2
-    return window.mesh
+    window.meshing.mesh_now(synchronous=True)
+    assert window.session.mesh is not None and len(np.unique(window.session.mesh.regions)) == 2
+    return window.session.mesh
 
 
 def signed_area(polygons):
@@ -84,7 +84,7 @@ def test_off_by_default_and_built_only_when_switched_on(qtbot, window):
         assert not any(item.isVisible() for item in layers[key].items)
     # Nothing computed for a layer that is off, hovering included.
     hover(qtbot, window, 5, 5)
-    assert "control_volumes" not in window.mesh_data.__dict__
+    assert "control_volumes" not in window.session.mesh_data.__dict__
     switch(qtbot, window, "cv-all")
     assert len(layers["cv-all"].data["segments"]) > 0
     assert window.layers.cv_all_item.isVisible()
@@ -137,7 +137,7 @@ def test_negative_faces_are_the_edges_a_box_solver_cannot_take(qtbot, window):
     assert shown == want and want, "the triangulation has boundary-obtuse triangles"
     # The final mesh (30 degrees, nonobtuse boundary) has none.
     window.min_angle_box.setValue(30.0)
-    window.mesh_now(synchronous=True)
+    window.meshing.mesh_now(synchronous=True)
     assert len(window.layers.layers["cv-all"].data["negative_faces"]) == 0
 
 
@@ -202,21 +202,21 @@ def test_negative_parts_are_drawn_and_counted(qtbot, window):
 
 def test_follows_the_stepping_and_back(qtbot, window):
     window.min_angle_box.setValue(30.0)
-    assert window.open_example("spiral")
+    assert window.files.open_example("spiral")
     for key in ("cv-all", "cv-cursor"):
         switch(qtbot, window, key)
     stepper = window.stepper
-    x, y = window.stepper.refiner.mesh.points[5]
+    x, y = window.stepper.session.refiner.mesh.points[5]
     hover(qtbot, window, x, y)
     for action in [stepper.step_action] * 3 + [stepper.back_action]:
         button = window.meshing_toolbar.widgetForAction(action)
         qtbot.mouseClick(button, LEFT)
-        mesh = stepper.refiner.mesh
+        mesh = stepper.session.refiner.mesh
         cv = control_volumes(mesh)
         assert len(window.layers.layers["cv-all"].data["segments"]) == 3 * mesh.n_triangles
         data = window.layers.layers["cv-cursor"].data
         assert data["volume"] == pytest.approx(cv.volume[data["vertex"]])
-    assert stepper.refiner.n_inserted == 2
+    assert stepper.session.refiner.n_inserted == 2
 
 
 def test_no_crash_without_a_mesh_or_after_undo(qtbot, window):
@@ -225,21 +225,21 @@ def test_no_crash_without_a_mesh_or_after_undo(qtbot, window):
     hover(qtbot, window, 5, 5)  # no mesh at all
     assert window.layers.layers["cv-cursor"].data == {}
     draw(qtbot, window, "outer", SQUARE)
-    window.mesh_now(synchronous=True)
+    window.meshing.mesh_now(synchronous=True)
     hover(qtbot, window, 1.2, 1.1)
     assert window.layers.layers["cv-cursor"].data["vertex"] == 0
     window.undo_action.trigger()  # the geometry changes: the mesh stays, out of date
-    assert window.mesh is not None and window.outdated_mark.shown
+    assert window.session.mesh is not None and window.outdated_mark.shown
     hover(qtbot, window, 5, 5)
     window.clear_mesh_action.trigger()  # now the mesh goes
-    assert window.mesh is None
+    assert window.session.mesh is None
     for key in ("cv-all", "cv-cursor"):
         assert window.layers.layers[key].data == {}
     assert window.layers.cv_all_item.path().isEmpty()
     assert window.layers.cv_readout.toPlainText() == ""
     hover(qtbot, window, 5, 5)
     window.redo_action.trigger()
-    window.mesh_now(synchronous=True)
+    window.meshing.mesh_now(synchronous=True)
     hover(qtbot, window, 8.9, 8.8)
     assert window.layers.layers["cv-cursor"].data["vertex"] == 2
 
@@ -308,7 +308,7 @@ def test_open_dialog_lists_every_geometry_reader(monkeypatch):
 
 
 def test_a_core_failure_is_reported_not_raised(qtbot, window, monkeypatch):
-    from app import mesh_data
+    from app.model import mesh_data
 
     def broken(mesh):
         raise ValueError("neighbors do not match the triangles")

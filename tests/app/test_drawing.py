@@ -14,7 +14,7 @@ def test_draw_outer_polygon(qtbot, window):
     assert_points(state.vertices, SQUARE)
     assert state.segments.tolist() == [[0, 1], [1, 2], [2, 3], [3, 0]]
     assert (state.segment_kinds == OUTER_BOUNDARY).all()
-    assert window.problems == []
+    assert window.editing.problems == []
     drawn = window.layers.layers["geometry"].data
     assert_points(drawn["vertices"], SQUARE)
     assert window.document.dirty
@@ -43,7 +43,7 @@ def test_draw_open_interface_ends_with_enter(qtbot, window):
     assert ends[:, 0].min() == left and ends[:, 0].max() == right
     # Open interface ends are fine, and a snapped end is a normal split (issue 15, bug 5):
     # the boundary's segments were split there, so nothing is reported.
-    assert window.problems == [] and window.repairs == []
+    assert window.editing.problems == [] and window.editing.repairs == []
     assert state.n_segments == 4 + 2 + 2
     assert "Problem" not in window.message_label.text()
 
@@ -51,7 +51,7 @@ def test_draw_open_interface_ends_with_enter(qtbot, window):
 def test_insert_vertex_on_a_snapped_end_makes_no_duplicate(qtbot, window):
     """The old advice ("split the segment there") followed with Insert vertex: the vertex
     already there is used, not doubled, and no problem appears."""
-    from app import document as doc_ops
+    from app.model import geometry as doc_ops
 
     draw(qtbot, window, "outer", SQUARE)
     state = window.document.state
@@ -63,11 +63,11 @@ def test_insert_vertex_on_a_snapped_end_makes_no_duplicate(qtbot, window):
                             segment_markers=np.r_[state.segment_markers, [3]].astype(np.int32))
     window.document.push("Unsplit", state)
     # Exactly on the segment: meshing splits it there, so it is no problem and no repair.
-    assert window.problems == [] and window.repairs == []
-    window.insert_vertex(0, *on)
+    assert window.editing.problems == [] and window.editing.repairs == []
+    window.editing.insert_vertex(0, *on)
     state = window.document.state
     assert state.n_vertices == 6 and len(np.unique(state.vertices, axis=0)) == 6
-    assert window.problems == [] and window.repairs == []
+    assert window.editing.problems == [] and window.editing.repairs == []
 
 
 def test_overlapping_outer_boundaries_mesh_as_their_union(qtbot, window):
@@ -79,17 +79,17 @@ def test_overlapping_outer_boundaries_mesh_as_their_union(qtbot, window):
 
     draw(qtbot, window, "outer", [(1, 1), (8, 8), (8, 1), (1, 8)])
     draw(qtbot, window, "outer", [(5, 5), (10, 5), (10, 10), (5, 10)])
-    assert window.problems == []
-    assert "crossing-segments" in {r.kind for r in window.repairs}
+    assert window.editing.problems == []
+    assert "crossing-segments" in {r.kind for r in window.editing.repairs}
     marks = window.layers.layers["problems"].data
-    assert len(marks["locations"]) == len(window.repairs)
+    assert len(marks["locations"]) == len(window.editing.repairs)
     assert mesh_and_wait(qtbot, window), window.message_label.text()
-    check_mesh(window.mesh)
+    check_mesh(window.session.mesh)
     # The shapes as clicked (a click lands near, not on, the point asked for).
     v = window.document.state.vertices
     bow = shapely.make_valid(shapely.Polygon(v[:4]))
     union = shapely.union_all([bow, shapely.Polygon(v[4:8])])
-    assert window.mesh.area() == pytest.approx(union.area, rel=1e-9)
+    assert window.session.mesh.area() == pytest.approx(union.area, rel=1e-9)
 
 
 def test_snapping_reuses_existing_vertices(qtbot, window):
@@ -121,7 +121,7 @@ def test_select_move_and_delete_vertex(qtbot, window):
     draw(qtbot, window, "outer", SQUARE + [(5, 9.5)])
     window.set_tool("select")
     click(qtbot, window, 5, 9.5)
-    assert window.selection == {("vertex", 4)}
+    assert window.editing.selection == {("vertex", 4)}
     assert window.layers.layers["geometry"].data["selection"] == [("vertex", 4)]
     # Drag it down by 1 with real mouse events.
     before = window.document.state.vertices[4].copy()
@@ -141,7 +141,7 @@ def test_select_move_and_delete_vertex(qtbot, window):
     window.delete_action.trigger()
     state = window.document.state
     assert state.n_vertices == 4 and state.n_segments == 3
-    assert {p.kind for p in window.problems} == {"unclosed-boundary"}
+    assert {p.kind for p in window.editing.problems} == {"unclosed-boundary"}
 
 
 def test_insert_vertex_on_segment(qtbot, window):
@@ -153,7 +153,7 @@ def test_insert_vertex_on_segment(qtbot, window):
     assert_points(state.vertices[4], (5, 1))
     assert state.segments[:2].tolist() == [[0, 4], [4, 1]]
     assert (state.segment_kinds == OUTER_BOUNDARY).all()
-    assert window.problems == []
+    assert window.editing.problems == []
 
 
 def test_region_seed_with_properties(qtbot, window, dialogs):
@@ -212,11 +212,11 @@ def test_a_drawing_healed_in_reading_shows_its_repairs(qtbot, window, tmp_path):
     msp.add_lwpolyline([(1, 1), (3, 1), (3, 3), (1, 3)], close=True, dxfattribs={"layer": "b"})
     path = tmp_path / "crossing.dxf"
     document.saveas(path)
-    assert window.open_path(path)
-    crossings = [r for r in window.repairs if r.kind == "crossing-segments"]
+    assert window.files.open_path(path)
+    crossings = [r for r in window.editing.repairs if r.kind == "crossing-segments"]
     assert crossings and "LWPOLYLINE #" in crossings[0].message
     assert {(round(r.x, 9), round(r.y, 9)) for r in crossings} <= {(2.0, 1.0), (1.0, 2.0)}
     marks = window.layers.layers["problems"].data
-    assert len(marks["locations"]) == len(window.problems) + len(window.repairs)
+    assert len(marks["locations"]) == len(window.editing.problems) + len(window.editing.repairs)
     assert "repairs made in reading it" in window.message_label.text()
-    assert window.problems == []
+    assert window.editing.problems == []

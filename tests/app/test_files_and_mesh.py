@@ -29,7 +29,7 @@ def test_save_and_reopen(qtbot, window, dialogs, tmp_path, suffix):
     assert path.exists() and not window.document.dirty
     window.new_action.trigger()
     assert window.document.state.is_empty
-    assert window.open_path(path)
+    assert window.files.open_path(path)
     after = window.document.state
     np.testing.assert_allclose(after.vertices, before.vertices)
     assert after.segments.tolist() == before.segments.tolist()
@@ -64,16 +64,16 @@ def test_autosave_and_recovery(qtbot, dialogs, config_dir):
     first.show()
     first.canvas.fit((0, 0, 10, 10))
     draw(qtbot, first, "outer", SQUARE)
-    first.autosave()
+    first.files.autosave()
     recovery = config_dir / "recovery.json"
     assert recovery.exists()
     # A crash: the window goes away without closeEvent's clean-up.
     state = first.document.state
-    first.document.undo_stack.setClean()
+    first.document.set_clean()
     first.hide()
     second = MainWindow(dialogs=dialogs, autosave_seconds=0)
     qtbot.addWidget(second)
-    assert second.offer_recovery()
+    assert second.files.offer_recovery()
     np.testing.assert_allclose(second.document.state.vertices, state.vertices)
     assert second.document.dirty
     dialogs.save_answer = "discard"
@@ -85,7 +85,7 @@ def test_mesh_shows_layers_and_statistics(qtbot, window):
     draw(qtbot, window, "outer", SQUARE)
     draw(qtbot, window, "hole", HOLE)
     assert mesh_and_wait(qtbot, window), window.message_label.text()
-    mesh = window.mesh
+    mesh = window.session.mesh
     assert mesh.n_triangles > 0
     drawn = window.layers.layers["mesh"].data
     assert drawn["n_triangles"] == mesh.n_triangles
@@ -115,7 +115,8 @@ def test_optional_layers_compute_when_switched_on(qtbot, window):
     window.layers_panel.checkboxes["voronoi"].setChecked(True)
     window.layers_panel.checkboxes["all-centres"].setChecked(True)
     assert len(window.layers.layers["voronoi"].data["edges"]) > 0
-    assert len(window.layers.layers["all-centres"].data["centres"]) == window.mesh.n_triangles
+    assert (len(window.layers.layers["all-centres"].data["centres"])
+            == window.session.mesh.n_triangles)
     window.layers_panel.checkboxes["mesh"].setChecked(False)
     assert not window.layers.mesh_item.isVisible()
 
@@ -127,12 +128,13 @@ def test_mesh_at_30_degrees(qtbot, window):
     draw(qtbot, window, "hole", HOLE)
     window.min_angle_box.setValue(30.0)
     assert mesh_and_wait(qtbot, window), window.message_label.text()
-    rows = window.stage_rows
+    rows = window.session.stage_rows
     assert set(rows) == {"delaunay", "lepp", "final"}
     assert rows["final"]["min_angle"] >= 30.0
     cdt = build_cdt(window.document.state.to_geometry())
-    assert sum(window.inserted.values()) == window.mesh.n_vertices - cdt.n_vertices > 0
-    assert window.stats_panel.case_counts["bad-angle"] == window.inserted["bad-angle"]
+    assert (sum(window.session.inserted.values())
+            == window.session.mesh.n_vertices - cdt.n_vertices > 0)
+    assert window.stats_panel.case_counts["bad-angle"] == window.session.inserted["bad-angle"]
     assert window.layers.layers["small-angles"].data["triangles"].size == 0
 
 
@@ -152,8 +154,8 @@ def test_cancel_meshing(qtbot, window):
     with qtbot.waitSignal(window.meshFinished, timeout=60000):
         window.mesh_action.trigger()
         window.cancel_action.trigger()
-    assert window.job is None or not window.job.isRunning()
-    assert window.mesh_action.isEnabled() or window.job is not None
+    assert window.meshing.job is None or not window.meshing.job.isRunning()
+    assert window.mesh_action.isEnabled() or window.meshing.job is not None
 
 
 @pytest.mark.parametrize("suffix", [".vtu", ".msh", ".ele", ".json"])
@@ -161,19 +163,19 @@ def test_export_mesh(qtbot, window, tmp_path, suffix):
     draw(qtbot, window, "outer", SQUARE)
     assert mesh_and_wait(qtbot, window)
     path = tmp_path / f"mesh{suffix}"
-    assert window.export_mesh(path), window.message_label.text()
+    assert window.exporting.export_mesh(path), window.message_label.text()
     assert path.exists()
     from meshcore.io import read_mesh
 
     back = read_mesh(path)
-    assert back.n_triangles == window.mesh.n_triangles
+    assert back.n_triangles == window.session.mesh.n_triangles
 
 
 def test_export_view(qtbot, window, tmp_path):
     draw(qtbot, window, "outer", SQUARE)
     assert mesh_and_wait(qtbot, window)
     png, svg = tmp_path / "view.png", tmp_path / "view.svg"
-    assert window.export_view(png) and window.export_view(svg)
+    assert window.exporting.export_view(png) and window.exporting.export_view(svg)
     assert not QtGui.QImage(str(png)).isNull()
     assert "<svg" in svg.read_text()[:2000]
 
@@ -189,19 +191,19 @@ def test_every_example_opens_and_meshes_at_30_degrees(qtbot, window, name):
     from meshcore import mesh_geometry
 
     window.min_angle_box.setValue(30.0)
-    assert window.open_example(name)
+    assert window.files.open_example(name)
     state = window.document.state
     assert state.n_segments > 0
     assert mesh_and_wait(qtbot, window), window.message_label.text()
-    mesh = window.mesh
+    mesh = window.session.mesh
     assert window.layers.layers["mesh"].data["n_triangles"] == mesh.n_triangles
     # The mesh's constrained edges carry the kinds read off the file: a boundary exists.
     assert OUTER_BOUNDARY in window.layers.layers["constrained"].data["kinds"].tolist()
     # The app's Mesh is the core's mesh_geometry: same mesh, same rows, same counts.
     batch = mesh_geometry(state.to_geometry(), min_angle=30)
     np.testing.assert_array_equal(mesh.points, batch.mesh.points)
-    assert window.stage_rows == batch.stages
-    assert window.inserted == batch.inserted
+    assert window.session.stage_rows == batch.stages
+    assert window.session.inserted == batch.inserted
     assert batch.stages["final"]["min_angle"] >= 30.0
     panel = window.stats_panel
     assert panel.value(2, "vertices") == str(mesh.n_vertices)
@@ -241,7 +243,7 @@ def test_screenshot_after_steps(qapp, tmp_path, monkeypatch):
 
     seen = {}
     monkeypatch.setattr(main_window.MainWindow, "save_screenshot", lambda self, path, size: (
-        seen.update(refiner=self.stepper.refiner, step=self.layers.layers["step"].data)
+        seen.update(refiner=self.stepper.session.refiner, step=self.layers.layers["step"].data)
         or True))
     from types import SimpleNamespace
 
@@ -269,10 +271,10 @@ def test_interactive_start_is_ready_to_step(qapp, monkeypatch):
                                         screenshot=None)) == 0
     window = shown[0]
     try:
-        r = window.stepper.refiner
+        r = window.stepper.session.refiner
         assert r is not None and r.n_inserted == 0
         assert window.layers.layers["step"].data["lepp"] == r.peek()["lepp"]
         assert window.message_label.text().startswith("Next step 1")
     finally:
-        window.document.undo_stack.setClean()
+        window.document.set_clean()
         window.close()

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from PySide6 import QtCore
 
-from app.mesh_data import MeshChange, MeshData
+from app.model.mesh_data import MeshChange, MeshData
 from meshcore import quality
 from meshcore.cdt import build_cdt
 from meshcore.examples import example_path
@@ -104,7 +104,7 @@ def assert_same_as_full_redraw(window):
             ("small-angles", "fill-quality", "boundary-obtuse", "interface-obtuse",
              "constrained", "boundary-centres")}
     edges = window.layers.layers["mesh"].data["edges"]
-    fresh = MeshData(window.mesh.copy(), window.mesh_data.angle_threshold)
+    fresh = MeshData(window.session.mesh.copy(), window.session.mesh_data.angle_threshold)
     window.layers.set_mesh(fresh, window.document.state)
     repaint(window)
     again = layer_images(window)
@@ -124,7 +124,7 @@ def assert_same_as_full_redraw(window):
 def stepping(window):
     window.max_area_box.setValue(0.05)
     window.min_angle_box.setValue(30.0)
-    assert window.open_example("circles")
+    assert window.files.open_example("circles")
     for key in RASTER_LAYERS:
         window.layers_panel.checkboxes[key].setChecked(True)
     window.canvas.fit()
@@ -145,7 +145,7 @@ def test_incremental_redraw_after_steps_and_back_is_the_full_redraw(stepping):
         repaint(window)
     # The steps redrew parts of the image, never the whole of it.
     assert mesh_item.frames == whole and mesh_item.partial_frames >= partial + 40
-    assert window.mesh_data.changed_from is not None
+    assert window.session.mesh_data.changed_from is not None
     assert_same_as_full_redraw(window)
     for _ in range(3):
         stepper.step()
@@ -153,7 +153,7 @@ def test_incremental_redraw_after_steps_and_back_is_the_full_redraw(stepping):
     for _ in range(5):
         assert stepper.back()
         repaint(window)
-        assert window.mesh_data.changed_from is not None
+        assert window.session.mesh_data.changed_from is not None
     assert mesh_item.partial_frames > partial + 40
     assert_same_as_full_redraw(window)
 
@@ -180,18 +180,18 @@ def test_play_takes_several_steps_per_redraw_exactly(qtbot, stepping):
     window = stepper_window = stepping
     stepper = stepper_window.stepper
     stepper.step()
-    start = stepper.refiner.n_inserted
+    start = stepper.session.refiner.n_inserted
     assert stepper._steps(3) == 3
     repaint(window)
-    assert stepper.refiner.n_inserted == start + 3
-    assert window.mesh_data.changed_from is not None
+    assert stepper.session.refiner.n_inserted == start + 3
+    assert window.session.mesh_data.changed_from is not None
     assert_same_as_full_redraw(window)
     # Back undoes them one at a time, each redrawn from its own record.
     for _ in range(3):
         assert stepper.back()
         repaint(window)
-        assert window.mesh_data.changed_from is not None
-    assert stepper.refiner.n_inserted == start
+        assert window.session.mesh_data.changed_from is not None
+    assert stepper.session.refiner.n_inserted == start
     assert_same_as_full_redraw(window)
 
 
@@ -201,19 +201,19 @@ def test_back_after_run_to_end_redraws_what_the_last_step_changed(qtbot, steppin
     stepper.run_to_end()
     qtbot.waitUntil(lambda: not stepper.busy, timeout=60000)
     repaint(window)
-    end = stepper.refiner.n_inserted
-    assert end > 0 and stepper.refiner.peek() is None
+    end = stepper.session.refiner.n_inserted
+    assert end > 0 and stepper.session.refiner.peek() is None
     assert stepper.back()
     qtbot.waitUntil(lambda: not stepper.busy, timeout=60000)
-    assert stepper.refiner.n_inserted == end - 1
-    assert window.mesh_data.changed_from is not None
+    assert stepper.session.refiner.n_inserted == end - 1
+    assert window.session.mesh_data.changed_from is not None
     assert_same_as_full_redraw(window)
     # The same mesh as a refiner stepped there directly.
     direct = Refiner(build_cdt(window.document.state.to_geometry()), min_angle=30.0,
                      max_area=0.05)
     direct.run_steps(end - 1)
-    np.testing.assert_array_equal(direct.mesh.triangles, stepper.refiner.mesh.triangles)
-    np.testing.assert_array_equal(direct.mesh.points, stepper.refiner.mesh.points)
+    np.testing.assert_array_equal(direct.mesh.triangles, stepper.session.refiner.mesh.triangles)
+    np.testing.assert_array_equal(direct.mesh.points, stepper.session.refiner.mesh.points)
 
 
 def test_vector_export_draws_the_dense_layers_as_paths(stepping, tmp_path):
@@ -221,7 +221,7 @@ def test_vector_export_draws_the_dense_layers_as_paths(stepping, tmp_path):
     window = stepping
     window.stepper.step()
     path = tmp_path / "view.svg"
-    assert window.export_view(path)
+    assert window.exporting.export_view(path)
     text = path.read_text()
     # Images only for the markers (sprites a few pixels wide), none the size of the view.
     widths = [float(w) for w in re.findall(r'<image[^>]* width="([0-9.]+)"', text)]
@@ -244,13 +244,13 @@ def test_gui_start_opens_the_example_once_the_kernels_are_loaded(qapp, monkeypat
                       if type(w).__name__ == "MainWindow" and id(w) not in earlier)
         seen["before"] = window.document.state.is_empty or warmup.done()
         deadline = time.perf_counter() + 120
-        while window.stepper.refiner is None and time.perf_counter() < deadline:
+        while window.stepper.session.refiner is None and time.perf_counter() < deadline:
             qapp.processEvents(QtCore.QEventLoop.ProcessEventsFlag.AllEvents, 20)
         seen["done"] = warmup.done()
         seen["vertices"] = window.document.state.n_vertices
-        seen["stepping"] = window.stepper.refiner is not None
+        seen["stepping"] = window.stepper.session.refiner is not None
         window.stepper.shutdown()
-        window.document.undo_stack.setClean()
+        window.document.set_clean()
         window.close()
         return 0
 
@@ -330,7 +330,7 @@ def test_the_python_work_of_a_step_and_its_repaint_does_not_grow_with_the_mesh(w
 
     window.max_area_box.setValue(0.002)
     window.min_angle_box.setValue(30.0)
-    assert window.open_example("circles")
+    assert window.files.open_example("circles")
     window.canvas.fit()
     stepper = window.stepper
 
@@ -340,10 +340,10 @@ def test_the_python_work_of_a_step_and_its_repaint_does_not_grow_with_the_mesh(w
 
     medians = []
     for target in (200, 5000):
-        stepper.advance(target - stepper.refiner.n_inserted)
+        stepper.advance(target - stepper.session.refiner.n_inserted)
         for _ in range(3):
             one_step()
-        medians.append((window.mesh.n_triangles,
+        medians.append((window.session.mesh.n_triangles,
                         np.median([python_calls(one_step)[1] for _ in range(9)])))
     (small, at_small), (large, at_large) = medians
     assert large > 15 * small

@@ -6,7 +6,7 @@ import pyqtgraph as pg
 import pytest
 
 from app import paths
-from app.mesh_data import MeshData
+from app.model.mesh_data import MeshData
 from meshcore import mesh_geometry, quality, voronoi
 from meshcore.cdt import build_cdt
 from meshcore.examples import example_names, example_path

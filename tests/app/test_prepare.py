@@ -11,7 +11,7 @@ import pytest
 from PySide6 import QtCore
 
 from app import raster
-from app.mesh_data import MeshChange, MeshData
+from app.model.mesh_data import MeshChange, MeshData
 from app.panels.statistics import COMPUTING
 from meshcore import quality, voronoi
 from meshcore.cdt import build_cdt
@@ -60,7 +60,7 @@ def show_whole(window, mesh):
 
 
 def wait_prepared(qtbot, window):
-    qtbot.waitUntil(lambda: not window.preparer.is_pending(), timeout=60000)
+    qtbot.waitUntil(lambda: not window.meshing.preparer.is_pending(), timeout=60000)
 
 
 def repaint(window):
@@ -82,7 +82,7 @@ def canvas_pixels(window):
 
 @pytest.fixture
 def off_thread(window):
-    window.off_thread_triangles = 0  # every new mesh is prepared in the worker threads
+    window.meshing.off_thread_triangles = 0  # every new mesh is prepared in the worker threads
     for key in RASTER_LAYERS:
         window.layers_panel.checkboxes[key].setChecked(True)
     window.canvas.fit((-0.1, -0.1, 1.1, 1.1))
@@ -153,14 +153,14 @@ def test_prepared_picture_is_the_synchronous_one(qtbot, off_thread):
     window = off_thread
     mesh = refined()
     show_whole(window, mesh)
-    window.set_mesh(mesh)
-    assert window.preparer.is_pending(window.mesh_data)
+    window.meshing.set_mesh(mesh)
+    assert window.meshing.preparer.is_pending(window.session.mesh_data)
     assert window.layers.mesh_data is None  # the mesh before is not shown meanwhile
     wait_prepared(qtbot, window)
     frames = {key: item.frames for key, item in (
         ("mesh", window.layers.mesh_item), ("small-angles", window.layers.small_item))}
     repaint(window)
-    assert window.layers.mesh_data is window.mesh_data
+    assert window.layers.mesh_data is window.session.mesh_data
     # The paint showed the pictures made in the workers; it drew none itself.
     for key, item in (("mesh", window.layers.mesh_item),
                       ("small-angles", window.layers.small_item),
@@ -170,16 +170,16 @@ def test_prepared_picture_is_the_synchronous_one(qtbot, off_thread):
     assert window.layers.mesh_item.frames == frames["mesh"]
     prepared, prepared_canvas = layer_images(window), canvas_pixels(window)
     drawn = window.layers.mesh_item.drawn
-    window.off_thread_triangles = float("inf")
-    window.set_mesh(mesh)
-    assert not window.preparer.is_pending()
+    window.meshing.off_thread_triangles = float("inf")
+    window.meshing.set_mesh(mesh)
+    assert not window.meshing.preparer.is_pending()
     repaint(window)
     synchronous = layer_images(window)
     for key in RASTER_LAYERS:
         assert prepared[key].any(), key
         np.testing.assert_array_equal(prepared[key], synchronous[key], err_msg=key)
     np.testing.assert_array_equal(prepared_canvas, canvas_pixels(window))
-    assert drawn == window.layers.mesh_item.drawn == len(window.mesh_data.edges)
+    assert drawn == window.layers.mesh_item.drawn == len(window.session.mesh_data.edges)
 
 
 def test_per_triangle_work_runs_in_the_workers(qtbot, off_thread, monkeypatch):
@@ -196,50 +196,50 @@ def test_per_triangle_work_runs_in_the_workers(qtbot, off_thread, monkeypatch):
             return _kernel(*args)
 
         monkeypatch.setattr(raster, name, counted)
-    window.set_mesh(mesh)
+    window.meshing.set_mesh(mesh)
     wait_prepared(qtbot, window)
     repaint(window)
     in_gui = [name for name, main in calls if main]
     in_workers = {name for name, main in calls if not main}
     assert in_gui == []
     assert {"draw_edges", "fill_triangles", "triangle_flags", "triangle_extremes"} <= in_workers
-    assert window.preparer.pending is None and window.preparer.delivered == 1
+    assert window.meshing.preparer.pending is None and window.meshing.preparer.delivered == 1
 
 
 def test_a_newer_mesh_discards_the_pending_preparation(qtbot, off_thread):
     window = off_thread
     first, second = refined("circles", 0.01), refined("spiral", 0.02)
-    window.set_mesh(first)
-    pending = window.preparer.pending
-    window.set_mesh(second)
-    assert pending.cancelled and window.preparer.discarded == 1
+    window.meshing.set_mesh(first)
+    pending = window.meshing.preparer.pending
+    window.meshing.set_mesh(second)
+    assert pending.cancelled and window.meshing.preparer.discarded == 1
     wait_prepared(qtbot, window)
     repaint(window)
     # Only the newer one was delivered: the canvas and the statistics show it.
-    assert window.preparer.delivered == 1
-    assert window.layers.mesh_data is window.mesh_data
-    assert window.mesh_data.n_triangles == second.n_triangles
+    assert window.meshing.preparer.delivered == 1
+    assert window.layers.mesh_data is window.session.mesh_data
+    assert window.session.mesh_data.n_triangles == second.n_triangles
     assert window.stats_panel.value(0, "triangles") == str(second.n_triangles)
     # Clearing (a new document) discards one as well: nothing is drawn afterwards.
-    window.set_mesh(first)
-    window.new_document()
+    window.meshing.set_mesh(first)
+    window.files.new_document()
     wait_prepared(qtbot, window)
     qtbot.wait(50)
     repaint(window)
-    assert window.preparer.discarded == 2 and window.preparer.delivered == 1
-    assert window.layers.mesh_data is None and window.mesh_data is None
+    assert window.meshing.preparer.discarded == 2 and window.meshing.preparer.delivered == 1
+    assert window.layers.mesh_data is None and window.session.mesh_data is None
 
 
 def test_statistics_say_computing_until_the_angles_are_in(qtbot, off_thread):
     window = off_thread
     mesh = refined()
-    window.set_mesh(mesh)
+    window.meshing.set_mesh(mesh)
     panel = window.stats_panel
     assert panel.value(0, "min_angle") == COMPUTING and panel.computing
     assert panel.value(0, "triangles") == str(mesh.n_triangles)
     wait_prepared(qtbot, window)
     row = quality.stage_row(mesh, 30.0)
-    assert window.stage_rows["final"] == row
+    assert window.session.stage_rows["final"] == row
     assert panel.value(0, "min_angle").startswith(f"{row['min_angle']:.2f}")
     assert not panel.computing and panel.histogram_data["min"].sum() == mesh.n_triangles
 
@@ -250,22 +250,23 @@ def test_a_step_finishes_the_pending_preparation_first(qtbot, off_thread):
     window = off_thread
     window.max_area_box.setValue(0.01)
     window.min_angle_box.setValue(30.0)
-    assert window.open_example("circles")
+    assert window.files.open_example("circles")
     wait_prepared(qtbot, window)
     stepper = window.stepper
     stepper.advance(300)  # a wholesale change: prepared off the thread again
-    assert window.preparer.is_pending(window.mesh_data)
-    early = window.preparer.finished_early
+    assert window.meshing.preparer.is_pending(window.session.mesh_data)
+    early = window.meshing.preparer.finished_early
     assert stepper.step() is not None
-    assert window.preparer.finished_early == early + 1 and not window.preparer.is_pending()
-    assert window.mesh_data.changed_from is not None  # patched, not rebuilt
-    assert window.layers.mesh_data is window.mesh_data
+    preparer = window.meshing.preparer
+    assert preparer.finished_early == early + 1 and not preparer.is_pending()
+    assert window.session.mesh_data.changed_from is not None  # patched, not rebuilt
+    assert window.layers.mesh_data is window.session.mesh_data
     assert stepper.back()
     repaint(window)
     shown = layer_images(window)
-    assert window.stage_rows["lepp"] == quality.stage_row(window.mesh, 30.0)
-    window.off_thread_triangles = float("inf")
-    window.layers.set_mesh(MeshData(window.mesh.copy(), 30.0), window.document.state)
+    assert window.session.stage_rows["lepp"] == quality.stage_row(window.session.mesh, 30.0)
+    window.meshing.off_thread_triangles = float("inf")
+    window.layers.set_mesh(MeshData(window.session.mesh.copy(), 30.0), window.document.state)
     repaint(window)
     again = layer_images(window)
     for key in RASTER_LAYERS:
@@ -275,15 +276,15 @@ def test_a_step_finishes_the_pending_preparation_first(qtbot, off_thread):
 def test_a_new_session_while_one_is_prepared_discards_it(qtbot, off_thread):
     window = off_thread
     window.max_area_box.setValue(0.01)
-    assert window.open_example("circles")
+    assert window.files.open_example("circles")
     window.stepper.advance(200)
-    assert window.preparer.is_pending(window.mesh_data)
-    assert window.open_example("spiral")
+    assert window.meshing.preparer.is_pending(window.session.mesh_data)
+    assert window.files.open_example("spiral")
     wait_prepared(qtbot, window)
     repaint(window)
-    assert window.preparer.discarded >= 1
-    assert window.layers.mesh_data is window.mesh_data
-    assert window.mesh_data.n_triangles == window.stepper.refiner.mesh.n_triangles
+    assert window.meshing.preparer.discarded >= 1
+    assert window.layers.mesh_data is window.session.mesh_data
+    assert window.session.mesh_data.n_triangles == window.stepper.session.refiner.mesh.n_triangles
 
 
 # -- the first example of a fresh process -------------------------------------------------------
@@ -295,15 +296,15 @@ def test_examples_menu_waits_for_the_kernels(window, monkeypatch):
     monkeypatch.setattr(warmup, "when_ready", waiting.append)
     action = next(a for a in window.examples_menu.actions() if a.text() == "circles")
     action.trigger()
-    assert window.document.state.is_empty and window.stepper.refiner is None
+    assert window.document.state.is_empty and window.stepper.session.refiner is None
     assert "as soon as the compiled kernels are loaded" in window.message_label.toolTip()
     waiting.pop()()
-    assert not window.document.state.is_empty and window.stepper.refiner is not None
+    assert not window.document.state.is_empty and window.stepper.session.refiner is not None
     # An edit made meanwhile is not overwritten: the wish is dropped.
-    window.new_document()
+    window.files.new_document()
     action = next(a for a in window.examples_menu.actions() if a.text() == "spiral")
     action.trigger()
-    window.add_polyline(0, [(0, 0), (1, 0), (1, 1)], closed=True)
+    window.editing.add_polyline(0, [(0, 0), (1, 0), (1, 1)], closed=True)
     waiting.pop()()
     assert window.document.state.n_vertices == 3
 
@@ -316,13 +317,13 @@ def test_sparse_layers_prepared_equal_the_synchronous_ones(qtbot, off_thread):
     for key in ("voronoi", "all-centres", "cv-all"):
         window.layers_panel.checkboxes[key].setChecked(True)
     mesh = refined("circles", 0.05)
-    window.set_mesh(mesh)
+    window.meshing.set_mesh(mesh)
     wait_prepared(qtbot, window)
     keys = ("constrained", "boundary-centres", "voronoi", "all-centres", "cv-all",
             "boundary-obtuse", "interface-obtuse", "small-angles")
     prepared = {key: dict(window.layers.layers[key].data) for key in keys}
-    window.off_thread_triangles = float("inf")
-    window.set_mesh(mesh)
+    window.meshing.off_thread_triangles = float("inf")
+    window.meshing.set_mesh(mesh)
     for key in keys:
         now = window.layers.layers[key].data
         assert set(now) == set(prepared[key]) and now, key

@@ -23,7 +23,7 @@ def assert_all_differ(frames):
 
 def test_record_from_the_window_to_a_step(qtbot, window, dialogs, tmp_path):
     window.min_angle_box.setValue(30.0)
-    assert window.open_example("circles")
+    assert window.files.open_example("circles")
     stepper = window.stepper
     before = window.canvas.size()
     path = tmp_path / "steps.gif"
@@ -34,7 +34,7 @@ def test_record_from_the_window_to_a_step(qtbot, window, dialogs, tmp_path):
     assert fmt == "GIF" and size == (320, 240)
     assert len(frames) == 6  # the triangulation, then after each of the 5 steps
     assert_all_differ(frames)
-    assert stepper.refiner.n_inserted == 5
+    assert stepper.session.refiner.n_inserted == 5
     assert "Recorded steps 0 to 5 (6 frames)" in window.message_label.toolTip()
     qtbot.wait(50)
     assert window.canvas.size() == before  # the canvas is given back its size
@@ -45,7 +45,7 @@ def test_record_from_the_window_to_a_step(qtbot, window, dialogs, tmp_path):
 def test_record_an_animated_png_several_steps_a_frame_to_the_end_of_the_phase(
         qtbot, window, dialogs, tmp_path):
     window.min_angle_box.setValue(30.0)
-    assert window.open_example("circles")
+    assert window.files.open_example("circles")
     stepper = window.stepper
     stepper.advance(100)
     path = tmp_path / "phase.png"
@@ -55,7 +55,7 @@ def test_record_an_animated_png_several_steps_a_frame_to_the_end_of_the_phase(
     frames, size, fmt = frames_of(path)
     assert fmt == "PNG" and size == (240, 200) and len(frames) >= 3
     assert_all_differ(frames)
-    r = stepper.refiner
+    r = stepper.session.refiner
     # It stopped where the Lepp stage ends: the next step is the postprocess's (or none).
     upcoming = r.peek()
     assert upcoming is None or upcoming["phase"] != "lepp"
@@ -64,7 +64,7 @@ def test_record_an_animated_png_several_steps_a_frame_to_the_end_of_the_phase(
 
 def test_record_refuses_what_it_cannot_do_and_leaves_no_file(qtbot, window, dialogs, tmp_path):
     window.min_angle_box.setValue(30.0)
-    assert window.open_example("circles")
+    assert window.files.open_example("circles")
     window.stepper.advance(3)
     for options, why in ((RecordOptions(str(tmp_path / "x.avi"), to=9), "extension"),
                          (RecordOptions(str(tmp_path / "x.gif"), to=2), "later step"),
@@ -74,7 +74,7 @@ def test_record_refuses_what_it_cannot_do_and_leaves_no_file(qtbot, window, dial
         assert why in window.message_label.toolTip()
         assert dialogs.errors and why in dialogs.errors[-1][1]
     assert not list(tmp_path.glob("x.*")) and not list(tmp_path.glob(".x.*"))
-    assert window.stepper.refiner.n_inserted == 3
+    assert window.stepper.session.refiner.n_inserted == 3
 
 
 def test_gui_record_command(qtbot, tmp_path):
@@ -111,7 +111,7 @@ def test_record_mp4_when_an_encoder_is_installed(qtbot, window, dialogs, tmp_pat
     import subprocess
 
     window.min_angle_box.setValue(30.0)
-    assert window.open_example("circles")
+    assert window.files.open_example("circles")
     path = tmp_path / "steps.mp4"
     dialogs.record_answer = RecordOptions(str(path), to=6, size=(321, 241), fps=10)
     window.record_action.trigger()

@@ -57,7 +57,7 @@ def test_max_area_refuses_invalid_text_visibly(qtbot, window, typed, why):
     # Meshing refuses too, saying why, and does not mesh with a mangled value.
     with qtbot.waitSignal(window.meshFinished) as done:
         window.mesh_action.trigger()
-    assert done.args == [False] and window.mesh is None
+    assert done.args == [False] and window.session.mesh is None
     assert "Max area refused" in window.message_label.toolTip()
     type_into(qtbot, box, "0.25")
     assert box.error is None and box.styleSheet() == "" and box.value() == 0.25
@@ -68,11 +68,11 @@ def test_a_tiny_max_area_reaches_the_mesher(qtbot, window):
     spin box turned 0.00001-like values into none)."""
     draw(qtbot, window, "outer", SQUARE)
     type_into(qtbot, window.max_area_box, "0.5")
-    window.mesh_now(synchronous=True)
-    coarse = window.mesh.n_triangles
+    window.meshing.mesh_now(synchronous=True)
+    coarse = window.session.mesh.n_triangles
     type_into(qtbot, window.max_area_box, "5e-2")
-    window.mesh_now(synchronous=True)
-    fine = window.mesh
+    window.meshing.mesh_now(synchronous=True)
+    fine = window.session.mesh
     assert fine.n_triangles > 5 * coarse
     a, b, c = (fine.points[fine.triangles[:, k]] for k in range(3))
     doubled = np.abs((b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0])
@@ -99,7 +99,7 @@ def test_long_status_text_is_elided_with_a_tooltip(qtbot, window):
 
 def test_export_mesh_without_extension_adds_one(qtbot, window, dialogs, tmp_path):
     draw(qtbot, window, "outer", SQUARE)
-    window.mesh_now(synchronous=True)
+    window.meshing.mesh_now(synchronous=True)
     dialogs.save_path_answer = str(tmp_path / "result")
     window.export_mesh_action.trigger()
     assert (tmp_path / "result.vtu").exists()
@@ -145,7 +145,7 @@ def status(window):
 def test_undo_during_a_run_to_the_end_says_what_happened(qtbot, window):
     window.min_angle_box.setValue(30.0)
     window.max_area_box.setValue(0.0001)  # millions of triangles: seconds of refinement
-    assert window.open_example("circles")
+    assert window.files.open_example("circles")
     stepper = window.stepper
     window.set_tool("region")
     click(qtbot, window, 1.0, 1.0)  # an edit to undo (a seed, in the outer material)
@@ -167,14 +167,14 @@ def test_undo_during_a_run_to_the_end_says_what_happened(qtbot, window):
 # -- 6. edits keep the result, marked out of date -----------------------------------------------
 def test_placing_a_seed_keeps_the_mesh_marked_out_of_date(qtbot, window, dialogs, tmp_path):
     draw(qtbot, window, "outer", SQUARE)
-    window.mesh_now(synchronous=True)
-    mesh = window.mesh
+    window.meshing.mesh_now(synchronous=True)
+    mesh = window.session.mesh
     n = window.layers.layers["mesh"].data["n_triangles"]
     mark = window.outdated_mark
     assert not mark.shown and not mark.banner.isVisible()
     window.set_tool("region")
     click(qtbot, window, 3, 3)
-    assert window.mesh is mesh and window.layers.layers["mesh"].data["n_triangles"] == n
+    assert window.session.mesh is mesh and window.layers.layers["mesh"].data["n_triangles"] == n
     assert mark.shown and mark.banner.isVisible() and mark.veil.isVisible()
     assert "Mesh out of date" in mark.banner.text() and "out of date" in status(window)
     # An out-of-date mesh is not exported as if it were the geometry's.
@@ -183,11 +183,11 @@ def test_placing_a_seed_keeps_the_mesh_marked_out_of_date(qtbot, window, dialogs
     assert not (tmp_path / "stale.vtu").exists() and "out of date" in status(window)
     # Undo brings back the geometry the mesh was made from: up to date again; Redo: not.
     qtbot.keyClick(window.canvas, Key.Key_Z, CTRL)
-    assert not mark.shown and not mark.banner.isVisible() and window.mesh is mesh
+    assert not mark.shown and not mark.banner.isVisible() and window.session.mesh is mesh
     qtbot.keyClick(window.canvas, Key.Key_Z, CTRL | SHIFT)
     assert mark.shown
-    window.mesh_now(synchronous=True)
-    assert not mark.shown and window.mesh is not mesh
+    window.meshing.mesh_now(synchronous=True)
+    assert not mark.shown and window.session.mesh is not mesh
 
 
 def test_undo_during_play_keeps_the_session(qtbot, window):
@@ -196,14 +196,14 @@ def test_undo_during_play_keeps_the_session(qtbot, window):
     draw(qtbot, window, "interface", [(2, 2), (8, 7)], close=False)
     stepper = window.stepper
     press(qtbot, window, stepper.step_action)  # the session starts
-    r = stepper.refiner
+    r = stepper.session.refiner
     press(qtbot, window, stepper.play_action)
     qtbot.waitUntil(lambda: r.n_inserted >= 3, timeout=10000)
     qtbot.keyClick(window.canvas, Key.Key_Z, CTRL)  # the interface goes
     assert not stepper.playing
     n = r.n_inserted
     qtbot.wait(300)
-    assert r.n_inserted == n and stepper.refiner is r  # paused, kept
+    assert r.n_inserted == n and stepper.session.refiner is r  # paused, kept
     assert window.outdated_mark.shown and "Play paused" in status(window)
     assert window.layers.layers["mesh"].data["n_triangles"] == r.mesh.n_triangles
     assert window.layers.layers["step"].data == {}
@@ -212,22 +212,22 @@ def test_undo_during_play_keeps_the_session(qtbot, window):
     assert not window.outdated_mark.shown
     assert window.layers.layers["step"].data["target"] == r.peek()["target"]
     press(qtbot, window, stepper.step_action)
-    assert stepper.refiner is r and r.n_inserted == n + 1
+    assert stepper.session.refiner is r and r.n_inserted == n + 1
     # After an edit, Step starts from the edited geometry.
     qtbot.keyClick(window.canvas, Key.Key_Z, CTRL)
     press(qtbot, window, stepper.step_action)
-    assert stepper.refiner is not r and stepper.refiner.n_inserted == 0
+    assert stepper.session.refiner is not r and stepper.session.refiner.n_inserted == 0
     assert not window.outdated_mark.shown
-    assert window.mesh.n_vertices == 4  # the square's triangulation, without the interface
+    assert window.session.mesh.n_vertices == 4  # the square's triangulation, without the interface
 
 
 def test_ctrl_z_after_mesh_keeps_the_mesh(qtbot, window):
     draw(qtbot, window, "outer", SQUARE)
     draw(qtbot, window, "hole", [(4, 4), (6, 4), (6, 6), (4, 6)])
-    window.mesh_now(synchronous=True)
-    mesh = window.mesh
+    window.meshing.mesh_now(synchronous=True)
+    mesh = window.session.mesh
     qtbot.keyClick(window.canvas, Key.Key_Z, CTRL)
-    assert window.mesh is mesh and window.outdated_mark.shown
+    assert window.session.mesh is mesh and window.outdated_mark.shown
     assert window.layers.layers["mesh"].data["n_triangles"] == mesh.n_triangles
     # Back, on the kept session, says why it does nothing.
     press(qtbot, window, window.stepper.back_action)
@@ -262,8 +262,8 @@ def test_region_seed_outside_is_reported_marked_and_kept(qtbot, window, dialogs)
     qtbot.mouseRelease(canvas.viewport(), QtCore.Qt.MouseButton.LeftButton, pos=end)
     assert window.document.state.region_ids.tolist() == [7, 8]
     assert window.layers.layers["problems"].data["kinds"] == ["seed-outside"]
-    window.mesh_now(synchronous=True)
-    assert 7 in set(window.mesh.regions.tolist())
+    window.meshing.mesh_now(synchronous=True)
+    assert 7 in set(window.session.mesh.regions.tolist())
     assert "outside the domain ignored" in status(window)
 
 
@@ -279,7 +279,7 @@ def test_ending_a_boundary_of_two_points_says_why_not(qtbot, window, how):
         click(qtbot, window, 5, 5, button=QtCore.Qt.MouseButton.RightButton)
     assert window.document.state.is_empty
     assert "at least 3 points" in status(window) and "has 2" in status(window)
-    assert len(window.tools["outer"].points) == 2  # still drawing
+    assert len(window.editing.tools["outer"].points) == 2  # still drawing
 
 
 def test_interface_of_one_point_says_why_not(qtbot, window):
@@ -295,7 +295,7 @@ def test_closing_a_boundary_of_one_segment_says_why_not(qtbot, window):
     click(qtbot, window, 9, 1)
     click(qtbot, window, 1, 1)  # back on the first point: would be one segment
     assert window.document.state.is_empty
-    assert len(window.tools["outer"].points) == 2
+    assert len(window.editing.tools["outer"].points) == 2
     assert "one segment" in status(window)
     click(qtbot, window, 9, 9)
     click(qtbot, window, 1, 1)
@@ -307,10 +307,10 @@ def test_switching_tools_mid_drawing_keeps_the_points(qtbot, window):
     for x, y in [(1, 1), (9, 1), (9, 9)]:
         click(qtbot, window, x, y)
     qtbot.keyClick(window.canvas, Key.Key_S)  # the Select tool's shortcut
-    assert window.canvas.tool is window.tools["select"]
+    assert window.canvas.tool is window.editing.tools["select"]
     assert "Kept the outer boundary being drawn (3 points)" in status(window)
     # Still shown while another tool is active.
-    xs, ys = window.tools["outer"].preview_points.getData()
+    xs, ys = window.editing.tools["outer"].preview_points.getData()
     assert len(xs) == 3
     qtbot.keyClick(window.canvas, Key.Key_B)
     assert "Going on with the outer boundary being drawn (3 points)" in status(window)
@@ -323,7 +323,7 @@ def test_changing_the_min_angle_while_stepping_says_when_it_applies(qtbot, windo
     window.min_angle_box.setValue(30.0)
     draw(qtbot, window, "outer", [(1, 1), (9, 1), (9, 2), (1, 2)])  # thin: steps to take
     press(qtbot, window, window.stepper.step_action)
-    assert window.stepper.refiner.peek() is not None
+    assert window.stepper.session.refiner.peek() is not None
     box = window.min_angle_box
     box.setFocus()
     box.selectAll()
@@ -333,7 +333,7 @@ def test_changing_the_min_angle_while_stepping_says_when_it_applies(qtbot, windo
     text = status(window)
     assert "Min angle set to 20" in text and "keeps 30" in text and "Reset" in text
     press(qtbot, window, window.stepper.reset_action)
-    assert window.stepper.min_angle == 20.0
+    assert window.stepper.session.min_angle == 20.0
 
 
 # -- 2. exported SVG pictures -------------------------------------------------------------------
@@ -355,11 +355,11 @@ def test_exported_svg_lines_up_and_loads_without_warnings(qtbot, window, tmp_pat
     from PySide6 import QtSvg
 
     draw(qtbot, window, "outer", SQUARE)
-    window.mesh_now(synchronous=True)
+    window.meshing.mesh_now(synchronous=True)
     window.canvas.fit((0, 0, 10, 10))
     qtbot.wait(50)
     path = tmp_path / "view.svg"
-    assert window.export_view(path)
+    assert window.exporting.export_view(path)
     root = ET.parse(path).getroot()
     ns = "{http://www.w3.org/2000/svg}"
     matrices = _matrices(root)
@@ -422,7 +422,7 @@ def test_exported_svg_draws_region_seeds_as_the_view_does(qtbot, window, dialogs
     window.set_tool("select")
     qtbot.wait(50)
     path = tmp_path / "seeds.svg"
-    assert window.export_view(path)
+    assert window.exporting.export_view(path)
     canvas = window.canvas
     screen = canvas.viewport().grab().toImage()
     renderer = QtSvg.QSvgRenderer(str(path))
@@ -443,19 +443,19 @@ def test_exported_svg_draws_region_seeds_as_the_view_does(qtbot, window, dialogs
 
 def test_new_or_open_drops_the_old_documents_mesh(qtbot, window, tmp_path):
     draw(qtbot, window, "outer", SQUARE)
-    window.mesh_now(synchronous=True)
-    window.document.undo_stack.setClean()
+    window.meshing.mesh_now(synchronous=True)
+    window.document.set_clean()
     window.new_action.trigger()
-    assert window.mesh is None and not window.outdated_mark.shown
-    assert window.open_example("circles")
-    window.mesh_now(synchronous=True)
-    assert window.open_example("spiral", step=False)
-    assert window.mesh is None and not window.outdated_mark.shown
+    assert window.session.mesh is None and not window.outdated_mark.shown
+    assert window.files.open_example("circles")
+    window.meshing.mesh_now(synchronous=True)
+    assert window.files.open_example("spiral", step=False)
+    assert window.session.mesh is None and not window.outdated_mark.shown
 
 
 def test_out_of_date_fades_the_markers_drawn_above_the_geometry(qtbot, window):
     draw(qtbot, window, "outer", SQUARE)
-    window.mesh_now(synchronous=True)
+    window.meshing.mesh_now(synchronous=True)
     markers = window.layers.layers["boundary-centres"].items
     assert all(item.opacity() == 1.0 for item in markers)
     draw(qtbot, window, "hole", [(4, 4), (6, 4), (6, 6), (4, 6)])

@@ -33,10 +33,10 @@ def assert_same_mesh(mesh, points, triangles):
 
 def assert_layers_show(window, peek):
     """The canvas shows the refiner's mesh and, from peek(), the next step."""
-    mesh = window.stepper.refiner.mesh
+    mesh = window.stepper.session.refiner.mesh
     data = window.layers.layers
     assert data["mesh"].data["n_triangles"] == mesh.n_triangles
-    assert len(window.mesh_data.points) == mesh.n_vertices
+    assert len(window.session.mesh_data.points) == mesh.n_vertices
     step = data["step"].data
     if peek is None:
         assert step == {}
@@ -56,10 +56,10 @@ def assert_layers_show(window, peek):
 
 def assert_highlights(window):
     """Highlights and statistics follow the current mesh."""
-    mesh = window.stepper.refiner.mesh
+    mesh = window.stepper.session.refiner.mesh
     layers = window.layers.layers
     angles = quality.triangle_angles(mesh.points, mesh.triangles)
-    small = np.flatnonzero(angles.min(axis=1) < window.stepper.min_angle)
+    small = np.flatnonzero(angles.min(axis=1) < window.stepper.session.min_angle)
     np.testing.assert_array_equal(layers["small-angles"].data["triangles"], small)
     obtuse = quality.boundary_obtuse_mask(mesh)
     shown = np.zeros(mesh.n_triangles, bool)
@@ -69,21 +69,21 @@ def assert_highlights(window):
     assert window.stats_panel.histogram_data["min"].sum() == mesh.n_triangles
     panel = window.stats_panel
     # The current mesh is the Lepp column during the Lepp stage, the final one after it.
-    current = 1 if window.stepper.lepp_row is None else 2
+    current = 1 if window.stepper.session.lepp_row is None else 2
     assert panel.value(current, "triangles").split()[0] == str(mesh.n_triangles)
-    assert panel.case_counts["total"] == window.stepper.refiner.n_inserted
+    assert panel.case_counts["total"] == window.stepper.session.refiner.n_inserted
 
 
 @pytest.fixture
 def spiral(window):
     window.min_angle_box.setValue(30.0)
-    assert window.open_example("spiral")
+    assert window.files.open_example("spiral")
     return window
 
 
 def test_actions_disabled_without_refiner(qtbot):
     stepper = Stepper(refiner_factory=None)
-    stepper.factory = None
+    stepper.session.factory = None
     stepper.update_enabled()
     assert not any(a.isEnabled() for a in stepper.actions)
     assert all(a.toolTip() == UNAVAILABLE for a in stepper.actions)
@@ -98,7 +98,7 @@ def test_describe():
 
 def test_example_opens_ready_to_step(qtbot, spiral):
     stepper = spiral.stepper
-    r = stepper.refiner
+    r = stepper.session.refiner
     assert r is not None and r.n_inserted == 0
     cdt = build_cdt(spiral.document.state.to_geometry())
     assert_same_mesh(r.mesh, cdt.points, cdt.triangles)
@@ -111,7 +111,7 @@ def test_example_opens_ready_to_step(qtbot, spiral):
 
 def test_step_then_back_is_exact(qtbot, spiral):
     stepper = spiral.stepper
-    r = stepper.refiner
+    r = stepper.session.refiner
     for _ in range(3):
         press(qtbot, spiral, stepper.step_action)
     before = arrays(r.mesh)
@@ -136,7 +136,7 @@ def test_step_then_back_is_exact(qtbot, spiral):
 
 
 def test_keyboard_steps_and_back(qtbot, spiral):
-    r = spiral.stepper.refiner
+    r = spiral.stepper.session.refiner
     spiral.activateWindow()
     qtbot.waitUntil(spiral.isActiveWindow, timeout=5000)
     qtbot.keyClick(spiral.canvas, QtCore.Qt.Key.Key_F10)
@@ -151,24 +151,24 @@ def test_play_and_pause(qtbot, spiral):
     stepper.speed.setValue(120)
     press(qtbot, spiral, stepper.play_action)
     assert stepper.playing and stepper.play_action.text() == "Pause"
-    qtbot.waitUntil(lambda: stepper.refiner.n_inserted >= 5, timeout=10000)
+    qtbot.waitUntil(lambda: stepper.session.refiner.n_inserted >= 5, timeout=10000)
     press(qtbot, spiral, stepper.play_action)
     assert not stepper.playing and stepper.play_action.text() == "Play"
-    n = stepper.refiner.n_inserted
+    n = stepper.session.refiner.n_inserted
     qtbot.wait(100)
-    assert stepper.refiner.n_inserted == n
-    assert_layers_show(spiral, stepper.refiner.peek())
+    assert stepper.session.refiner.n_inserted == n
+    assert_layers_show(spiral, stepper.session.refiner.peek())
     assert_highlights(spiral)
 
 
 def test_play_stops_at_the_end(qtbot, window):
     window.min_angle_box.setValue(30.0)
-    assert window.open_example("strip")
+    assert window.files.open_example("strip")
     stepper = window.stepper
     stepper.speed.setValue(120)
     press(qtbot, window, stepper.play_action)
     qtbot.waitUntil(lambda: not stepper.playing, timeout=30000)
-    assert stepper.refiner.peek() is None
+    assert stepper.session.refiner.peek() is None
     assert "finished" in window.message_label.text()
 
 
@@ -187,12 +187,12 @@ def test_run_to_end_of_phase_then_to_end_then_back(qtbot, spiral):
     batch = mesh_geometry(spiral.document.state.to_geometry(), min_angle=30)
     press(qtbot, spiral, stepper.step_action)
     run_and_wait(qtbot, spiral, stepper.phase_action)
-    r = stepper.refiner
+    r = stepper.session.refiner
     peek = r.peek()
     # The Lepp stage is over: done, or the obtuse postprocess is next.
     assert peek is None or peek["phase"] != "lepp"
     assert r.mesh.n_vertices == batch.stages["lepp"]["vertices"]
-    assert spiral.stage_rows["lepp"]["vertices"] == batch.stages["lepp"]["vertices"]
+    assert spiral.session.stage_rows["lepp"]["vertices"] == batch.stages["lepp"]["vertices"]
     assert_layers_show(spiral, peek)
     assert_highlights(spiral)
     if peek is not None:
@@ -217,12 +217,12 @@ def test_run_to_end_of_phase_then_to_end_then_back(qtbot, spiral):
 
 def test_reset_goes_back_to_the_triangulation(qtbot, spiral):
     stepper = spiral.stepper
-    first = stepper.refiner.peek()
-    cdt = arrays(stepper.refiner.mesh)
+    first = stepper.session.refiner.peek()
+    cdt = arrays(stepper.session.refiner.mesh)
     for _ in range(5):
         press(qtbot, spiral, stepper.step_action)
     press(qtbot, spiral, stepper.reset_action)
-    r = stepper.refiner
+    r = stepper.session.refiner
     assert r.n_inserted == 0
     assert_same_mesh(r.mesh, *cdt)
     assert r.peek() == first
@@ -234,7 +234,7 @@ def test_reset_uses_the_settings_shown(qtbot, spiral):
     stepper = spiral.stepper
     spiral.min_angle_box.setValue(20.0)
     press(qtbot, spiral, stepper.reset_action)
-    assert stepper.refiner.min_angle == 20.0
+    assert stepper.session.refiner.min_angle == 20.0
     assert spiral.layers.layers["small-angles"].data["threshold"] == 20.0
 
 
@@ -243,9 +243,9 @@ def test_mesh_then_back_replays_to_one_before_the_end(qtbot, spiral):
     with qtbot.waitSignal(spiral.meshFinished, timeout=60000) as blocker:
         spiral.mesh_action.trigger()
     assert blocker.args == [True]
-    final = spiral.mesh
-    total = sum(spiral.inserted.values())
-    assert stepper.pending_end and stepper.refiner is None
+    final = spiral.session.mesh
+    total = sum(spiral.session.inserted.values())
+    assert stepper.session.pending_end and stepper.session.refiner is None
     assert [spiral.stats_panel.table.horizontalHeaderItem(c).text() for c in range(3)] == [
         "Delaunay", "Lepp-Delaunay", "Final"]
     assert spiral.stats_panel.value(2, "vertices") == str(final.n_vertices)
@@ -254,7 +254,7 @@ def test_mesh_then_back_replays_to_one_before_the_end(qtbot, spiral):
     assert "finished" in spiral.message_label.text()
     with qtbot.waitSignal(stepper.runFinished, timeout=60000):
         press(qtbot, spiral, stepper.back_action)
-    r = stepper.refiner
+    r = stepper.session.refiner
     assert r.n_inserted == total - 1
     peek = r.peek()
     assert tuple(peek["point"]) == tuple(final.points[-1])
@@ -267,17 +267,18 @@ def test_step_without_a_session_starts_one(qtbot, window):
     window.min_angle_box.setValue(30.0)
     draw(qtbot, window, "outer", [(1, 1), (9, 1), (9, 2), (1, 2)])
     stepper = window.stepper
-    assert stepper.refiner is None and stepper.step_action.isEnabled()
+    assert stepper.session.refiner is None and stepper.step_action.isEnabled()
     press(qtbot, window, stepper.step_action)
-    r = stepper.refiner
+    r = stepper.session.refiner
     assert r is not None and r.n_inserted == 0  # the first press shows the plan
     assert_layers_show(window, r.peek())
     press(qtbot, window, stepper.step_action)
     assert r.n_inserted == 1
     # Editing the geometry keeps the session and its mesh, marked out of date (issue 15, 6);
     # the plan of its next step is not drawn meanwhile.
-    window.document.undo_stack.undo()
-    assert stepper.refiner is r and window.mesh is not None and window.outdated_mark.shown
+    window.document.undo()
+    assert stepper.session.refiner is r and window.session.mesh is not None
+    assert window.outdated_mark.shown
     assert window.layers.layers["step"].data == {}
 
 
@@ -286,7 +287,7 @@ def test_long_run_in_the_worker_keeps_the_window_responsive_and_cancels(qtbot, w
     # The circles example at about 2.5e6 triangles: a run long enough (seconds) to be
     # cancelled midway, however fast the compiled loop gets.
     window.max_area_box.setValue(0.0002)
-    assert window.open_example("circles")
+    assert window.files.open_example("circles")
     stepper = window.stepper
     ticks = []
     timer = QtCore.QTimer()
@@ -301,7 +302,7 @@ def test_long_run_in_the_worker_keeps_the_window_responsive_and_cancels(qtbot, w
         # Read in the GUI thread: it sees the worker's thread still running, points inserted
         # and its own timer ticking, only if it runs between the worker's chunks. (Cancelling
         # at the first points inserted raced the timer: the run could end before two ticks.)
-        n_inserted = stepper.refiner.n_inserted
+        n_inserted = stepper.session.refiner.n_inserted
         if (n_inserted > 0 and len(ticks) >= 2 and stepper.job is not None
                 and stepper.job.isRunning()):
             mid_run.append(n_inserted)
@@ -311,12 +312,12 @@ def test_long_run_in_the_worker_keeps_the_window_responsive_and_cancels(qtbot, w
     with qtbot.waitSignal(stepper.runFinished, timeout=60000):
         qtbot.mouseClick(window.cancel_button, LEFT)
     timer.stop()
-    r = stepper.refiner
+    r = stepper.session.refiner
     assert r.peek() is not None, "the run was cancelled before its end"
     r.mesh.validate()
     assert "Cancelled" in window.message_label.text()
     # The result (a new mesh of millions of triangles) is drawn off the GUI thread.
-    qtbot.waitUntil(lambda: not window.preparer.is_pending(), timeout=60000)
+    qtbot.waitUntil(lambda: not window.meshing.preparer.is_pending(), timeout=60000)
     assert window.layers.layers["mesh"].data["n_triangles"] == r.mesh.n_triangles
     assert len(ticks) >= 2
     # The GUI thread kept running: it saw the worker between two chunks of the compiled loop,
@@ -325,15 +326,15 @@ def test_long_run_in_the_worker_keeps_the_window_responsive_and_cancels(qtbot, w
     assert mid_run, "the GUI thread did not run while the worker refined"
 
 
-def test_run_steps_exactly_inserts_n_points_across_array_growth():
-    from app.stepper import run_steps_exactly
+def test_run_steps_inserts_n_points_across_array_growth():
+    # What Stepper.advance relies on: the core's run_steps takes exactly the steps asked for.
     from meshcore.examples import example_path
     from meshcore.io import read_geometry
     from meshcore.refine import Refiner
 
     cdt = build_cdt(read_geometry(example_path("circles")))
     refiner = Refiner(cdt, max_area=0.03)
-    assert run_steps_exactly(refiner, 5174) == 5174 == refiner.n_inserted
+    assert refiner.run_steps(5174) == 5174 == refiner.n_inserted
     one_by_one = Refiner(cdt, max_area=0.03)
     for _ in range(5174):
         one_by_one.step()
@@ -343,7 +344,7 @@ def test_run_steps_exactly_inserts_n_points_across_array_growth():
 def test_step_and_back_across_the_end_of_the_lepp_stage(qtbot, spiral):
     stepper = spiral.stepper
     run_and_wait(qtbot, spiral, stepper.phase_action)
-    r = stepper.refiner
+    r = stepper.session.refiner
     if r.peek() is None:
         pytest.skip("the core has no stage after the Lepp stage")
     end_of_lepp = r.n_inserted
@@ -354,10 +355,10 @@ def test_step_and_back_across_the_end_of_the_lepp_stage(qtbot, spiral):
     press(qtbot, spiral, stepper.back_action)
     assert r.n_inserted == end_of_lepp
     assert_same_mesh(r.mesh, *at_end)
-    assert spiral.stepper.lepp_row is not None
+    assert spiral.stepper.session.lepp_row is not None
     press(qtbot, spiral, stepper.back_action)
     assert r.n_inserted == end_of_lepp - 1
-    assert r.peek()["phase"] == "lepp" and spiral.stepper.lepp_row is None
+    assert r.peek()["phase"] == "lepp" and spiral.stepper.session.lepp_row is None
     press(qtbot, spiral, stepper.step_action)
     press(qtbot, spiral, stepper.step_action)
     assert r.n_inserted == end_of_lepp + 1

@@ -74,7 +74,7 @@ def test_the_builds_warm_up_of_the_apps_kernels_needs_no_qt():
                             env=dict(os.environ, PYTHONPATH=str(ROOT)))
     assert result.returncode == 0, result.stderr[-3000:]
     loaded = result.stdout.strip().splitlines()[-1]
-    assert "'app.raster'" in loaded and "'app.mesh_data'" in loaded, loaded
+    assert "'app.raster'" in loaded and "'app.model.mesh_data'" in loaded, loaded
 
 
 @pytest.mark.slow

@@ -196,7 +196,7 @@ class MeshData:
             obtuse = dot < -OBTUSE_TOLERANCE * (lengths * lengths[:, [2, 0, 1]])
             return (np.minimum(np.minimum(a[:, 0], a[:, 1]), a[:, 2]),
                     np.maximum(np.maximum(a[:, 0], a[:, 1]), a[:, 2]), obtuse[:, [2, 0, 1]])
-        from . import raster
+        from .. import raster
 
         n = self.n_triangles
         smallest, largest = np.empty(n), np.empty(n)
@@ -225,7 +225,7 @@ class MeshData:
         """(small_angle_mask, _obtuse_opposite) from one compiled pass without the angles
         (app.raster.triangle_flags: the same values, mostly without atan2), kept as those
         two: what the layers need of the angles, before the statistics need them all."""
-        from . import raster
+        from .. import raster
 
         n = self.n_triangles
         small = np.empty(n, np.bool_)
@@ -282,7 +282,7 @@ class MeshData:
     def _marked_rows(self) -> tuple[np.ndarray, np.ndarray]:
         """(triangles with a constrained edge, those and the triangles on the rim), ids in
         increasing order: all that boundary_centres and constrained look at."""
-        from . import raster
+        from .. import raster
 
         return raster.marked_rows(np.ascontiguousarray(self.edge_markers),
                                   np.ascontiguousarray(self.neighbors))
@@ -479,7 +479,7 @@ class MeshData:
     def _angles_of(self, rows: np.ndarray) -> np.ndarray:
         if "angles" in self.__dict__:
             return self.angles[rows]
-        from . import raster
+        from .. import raster
 
         dot, cross, lengths, angles = (np.empty((len(rows), 3)) for _ in range(4))
         raster.triangle_angles(self.points, self.triangles[rows], np.arange(len(rows)), dot,
@@ -519,7 +519,7 @@ class MeshData:
         sums."""
         import copy
 
-        from . import raster
+        from .. import raster
 
         kept = self.__dict__.get("_stage_row")
         if kept is not None and kept[0] == min_angle:
@@ -558,7 +558,7 @@ class MeshData:
 
 
 def _corner_rows(data: MeshData, ids: np.ndarray, dot, cross, lengths, angles) -> None:
-    from . import raster
+    from .. import raster
 
     raster.triangle_angles(data.points, data.triangles, np.ascontiguousarray(ids, np.int64),
                            dot, cross, lengths, angles)
@@ -641,7 +641,7 @@ def _derived(previous: MeshData, mesh, changed: np.ndarray) -> MeshData | None:
         local = np.arange(len(live))
         rows_data = _RowsView(data, live)
         dot, cross, lengths, angles = (np.empty((len(live), 3)) for _ in range(4))
-        from . import raster
+        from .. import raster
 
         raster.triangle_angles(data.points, rows_data.triangles, local, dot, cross, lengths,
                                angles)
