@@ -24,6 +24,7 @@ across that edge: an obtuse angle opposite it) cross-hatched in red.
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -80,12 +81,6 @@ SHORT_PROBLEM = {"crossing-segments": "segments cross", "overlapping-segments": 
 
 def _shorten(text: str, n: int = 40) -> str:
     return text if len(text) <= n else text[: n - 3] + "..."
-
-
-Z = {"fill-region": -30, "fill-quality": -29, "small-angles": -20, "boundary-obtuse": -19,
-     "interface-obtuse": -18, "mesh": -10, "voronoi": -5, "cv-all": -4, "cv-cursor": -3,
-     "constrained": 0, "geometry": 10,
-     "all-centres": 20, "boundary-centres": 21, "step": 30, "problems": 40}
 
 
 @dataclass
@@ -774,49 +769,65 @@ class LayerStack(QtCore.QObject):
         self._build()
 
     # -- construction ---------------------------------------------------------------------
-    def _add(self, key, title, visible, legend, items) -> Layer:
-        layer = Layer(key, title, visible, legend, items)
-        for item in items:
-            item.setZValue(Z[key])
-            self.view_box.addItem(item, ignoreBounds=True)
-            item.setVisible(visible)
-        self.layers[key] = layer
-        return layer
-
     def _build(self) -> None:
+        """Each layer of the registry (LAYERS), in drawing order: its items made by its
+        builder, put in the view at its depth, shown as its default says."""
+        for spec in LAYERS:
+            legend, items = spec.build(self)
+            layer = Layer(spec.key, spec.title, spec.visible, legend, items)
+            for item in items:
+                item.setZValue(spec.z)
+                self.view_box.addItem(item, ignoreBounds=True)
+                item.setVisible(spec.visible)
+            self.layers[spec.key] = layer
+        # Over the part fills (added later, at the same depth), under the step marks.
+        self.cv_negative_item.setZValue(Z["cv-cursor"] + 0.5)
+        self.cv_outline_item.setZValue(Z["cv-cursor"] + 0.6)
+        self.cv_vertex_item.setZValue(Z["cv-cursor"] + 0.7)
+        self.cv_readout.setZValue(Z["step"] + 1)
+
+    # -- the layers' builders: (legend, items), the items kept as attributes -----------------
+    def _build_fill_region(self):
         # The dense layers (a fill or an edge per triangle) are rasterised (RasterItem).
         self.region_item_raster = RasterItem()
-        self._add("fill-region", "Fill by region", True, [], [self.region_item_raster])
+        return [], [self.region_item_raster]
+
+    def _build_fill_quality(self):
         self.quality_item = RasterItem()
         lows = [0] + [b for b, _ in QUALITY_BINS[:-1]]
-        self._add("fill-quality", "Fill by quality (min angle)", False,
-                  [LegendEntry(f"{lo:g}-{min(hi, 60):g}\N{DEGREE SIGN}", c, "fill")
-                   for lo, (hi, c) in zip(lows, QUALITY_BINS, strict=True)],
-                  [self.quality_item])
+        return ([LegendEntry(f"{lo:g}-{min(hi, 60):g}\N{DEGREE SIGN}", c, "fill")
+                 for lo, (hi, c) in zip(lows, QUALITY_BINS, strict=True)], [self.quality_item])
+
+    def _build_small_angles(self):
         # Light, so the region colours still show through: in a Delaunay mesh most
         # triangles are below the threshold.
         self.small_item = RasterItem()
-        self._add("small-angles", "Angles below threshold", True,
-                  [LegendEntry("min angle < threshold", "#ffba08", "fill")], [self.small_item])
+        return [LegendEntry("min angle < threshold", "#ffba08", "fill")], [self.small_item]
+
+    def _build_boundary_obtuse(self):
         # Hatched, so the fills beneath (region, small angles) still show through.
         self.b_obtuse_item = PathItem(pen(with_alpha("#9d0208", 220), 1.5),
                                       QtGui.QBrush(with_alpha("#d00000", 170),
                                                    QtCore.Qt.BrushStyle.BDiagPattern))
-        self._add("boundary-obtuse", "Boundary-obtuse triangles", True,
-                  [LegendEntry("obtuse opposite a boundary edge", "#d00000", "hatch")],
-                  [self.b_obtuse_item])
+        return ([LegendEntry("obtuse opposite a boundary edge", "#d00000", "hatch")],
+                [self.b_obtuse_item])
+
+    def _build_interface_obtuse(self):
         self.i_obtuse_item = PathItem(pen(with_alpha("#5a189a", 220), 1.5),
                                       QtGui.QBrush(with_alpha("#7b2cbf", 170),
                                                    QtCore.Qt.BrushStyle.FDiagPattern))
-        self._add("interface-obtuse", "Interface-obtuse triangles", True,
-                  [LegendEntry("obtuse opposite an interface edge", "#7b2cbf", "xhatch")],
-                  [self.i_obtuse_item])
+        return ([LegendEntry("obtuse opposite an interface edge", "#7b2cbf", "xhatch")],
+                [self.i_obtuse_item])
+
+    def _build_mesh(self):
         self.mesh_item = RasterItem()
-        self._add("mesh", "Mesh edges", True, [LegendEntry("triangle edge", "#495057")],
-                  [self.mesh_item])
+        return [LegendEntry("triangle edge", "#495057")], [self.mesh_item]
+
+    def _build_voronoi(self):
         self.voronoi_item = PathItem(pen(with_alpha("#0077b6", 200), 1.0))
-        self._add("voronoi", "Voronoi diagram", False,
-                  [LegendEntry("Voronoi edge", "#0077b6")], [self.voronoi_item])
+        return [LegendEntry("Voronoi edge", "#0077b6")], [self.voronoi_item]
+
+    def _build_cv_all(self):
         cross = QtCore.Qt.BrushStyle.DiagCrossPattern
         self.cv_all_item = PathItem(pen(with_alpha(CV_EDGE_COLOR, 200), 1.0))
         # Light: inside the mesh a fold is normal (an obtuse triangle's neighbour covers it);
@@ -827,11 +838,13 @@ class LayerStack(QtCore.QObject):
         self.cv_negative_face_item = PathItem(pen(with_alpha(NEGATIVE_COLOR, 210), 4.0))
         self.cv_negative_legend = LegendEntry("negative part: circumcentre beyond the edge",
                                               NEGATIVE_COLOR, "cross")
-        self._add("cv-all", "Control volumes (all boxes)", False,
-                  [LegendEntry("box edge: edge midpoint to circumcentre", CV_EDGE_COLOR),
-                   self.cv_negative_legend,
-                   LegendEntry("edge with a negative face (in a region)", NEGATIVE_COLOR)],
-                  [self.cv_all_negative_item, self.cv_all_item, self.cv_negative_face_item])
+        return ([LegendEntry("box edge: edge midpoint to circumcentre", CV_EDGE_COLOR),
+                 self.cv_negative_legend,
+                 LegendEntry("edge with a negative face (in a region)", NEGATIVE_COLOR)],
+                [self.cv_all_negative_item, self.cv_all_item, self.cv_negative_face_item])
+
+    def _build_cv_cursor(self):
+        cross = QtCore.Qt.BrushStyle.DiagCrossPattern
         self.cv_outline_item = PathItem(pen("#212529", 2.0))
         self.cv_negative_item = PathItem(pen(NEGATIVE_COLOR, 1.0),
                                          QtGui.QBrush(with_alpha(NEGATIVE_COLOR, 200), cross))
@@ -840,23 +853,20 @@ class LayerStack(QtCore.QObject):
                                       fill=pg.mkBrush(255, 255, 255, 225),
                                       border=pg.mkPen("#212529"))
         self.cv_readout.setAcceptedMouseButtons(QtCore.Qt.MouseButton.NoButton)
-        self._add("cv-cursor", "Control volume under the cursor", False,
-                  [LegendEntry("box of the nearest vertex, shaded by region",
-                               part_shade("#8ecae6"), "fill"),
-                   self.cv_negative_legend, LegendEntry("its outline", "#212529")],
-                  [self.cv_negative_item, self.cv_outline_item, self.cv_vertex_item,
-                   self.cv_readout])
-        # Over the part fills (added later, at the same depth), under the step marks.
-        self.cv_negative_item.setZValue(Z["cv-cursor"] + 0.5)
-        self.cv_outline_item.setZValue(Z["cv-cursor"] + 0.6)
-        self.cv_vertex_item.setZValue(Z["cv-cursor"] + 0.7)
-        self.cv_readout.setZValue(Z["step"] + 1)
+        return ([LegendEntry("box of the nearest vertex, shaded by region",
+                             part_shade("#8ecae6"), "fill"),
+                 self.cv_negative_legend, LegendEntry("its outline", "#212529")],
+                [self.cv_negative_item, self.cv_outline_item, self.cv_vertex_item,
+                 self.cv_readout])
+
+    def _build_constrained(self):
         self.constrained_items = {k: PathItem(pen(KIND_COLORS[k], 2.5, KIND_STYLES[k]))
                                   for k in KIND_COLORS}
-        self._add("constrained", "Constrained edges", True,
-                  [LegendEntry(KIND_LABELS[k], KIND_COLORS[k],
-                               "dash" if k == INTERFACE else "line") for k in KIND_COLORS],
-                  list(self.constrained_items.values()))
+        return ([LegendEntry(KIND_LABELS[k], KIND_COLORS[k],
+                             "dash" if k == INTERFACE else "line") for k in KIND_COLORS],
+                list(self.constrained_items.values()))
+
+    def _build_geometry(self):
         self.segment_items = {k: PathItem(pen(KIND_COLORS[k], 2.5, KIND_STYLES[k]))
                               for k in KIND_COLORS}
         self.selected_segments_item = PathItem(pen(with_alpha("#ff9f1c", 220), 7.0))
@@ -865,20 +875,23 @@ class LayerStack(QtCore.QObject):
         self.region_item = scatter("#ffffff", size=13, outline="#212529", width=1.5)
         self.selected_points_item = scatter(with_alpha("#ff9f1c", 160), size=16,
                                             outline="#e36414", width=2)
-        self._add("geometry", "Input geometry", True,
-                  [LegendEntry("vertex", "#212529", "point"),
-                   LegendEntry("hole seed (x)", "#c1121f", "point"),
-                   LegendEntry("region seed", "#8ecae6", "point")],
-                  [self.selected_segments_item, *self.segment_items.values(), self.vertex_item,
-                   self.hole_item, self.region_item, self.selected_points_item])
+        return ([LegendEntry("vertex", "#212529", "point"),
+                 LegendEntry("hole seed (x)", "#c1121f", "point"),
+                 LegendEntry("region seed", "#8ecae6", "point")],
+                [self.selected_segments_item, *self.segment_items.values(), self.vertex_item,
+                 self.hole_item, self.region_item, self.selected_points_item])
+
+    def _build_all_centres(self):
         self.all_centres_item = MarkerItem(with_alpha("#6c757d", 200), size=3, outline=None)
-        self._add("all-centres", "All circumcentres", False,
-                  [LegendEntry("circumcentre", "#6c757d", "point")], [self.all_centres_item])
+        return [LegendEntry("circumcentre", "#6c757d", "point")], [self.all_centres_item]
+
+    def _build_boundary_centres(self):
         self.centre_items = {c: MarkerItem(CENTRE_COLORS[c], size=6, outline="#212529",
                                            width=0.75) for c in CENTRE_COLORS}
-        self._add("boundary-centres", "Voronoi points of boundary triangles", True,
-                  [LegendEntry(CENTRE_LABELS[c], CENTRE_COLORS[c], "point")
-                   for c in CENTRE_COLORS], list(self.centre_items.values()))
+        return ([LegendEntry(CENTRE_LABELS[c], CENTRE_COLORS[c], "point")
+                 for c in CENTRE_COLORS], list(self.centre_items.values()))
+
+    def _build_step(self):
         # The next refinement step: saturated colours, unlike the pastel region fills, and on
         # top of everything but the problem marks.
         self.step_lepp_item = PathItem(pen("#3a0ca3", 2.0),
@@ -890,30 +903,26 @@ class LayerStack(QtCore.QObject):
         self.step_split_item = PathItem(pen("#ff006e", 3.5, QtCore.Qt.PenStyle.DotLine))
         self.step_point_item = MarkerItem("#ffd60a", size=24, outline="#000000", width=1.5,
                                           symbol="star")
-        self._add("step", "Next refinement step", True,
-                  [LegendEntry("target triangle", "#3a0ca3", "fill"),
-                   LegendEntry("its Lepp (longest-edge path)", "#4361ee", "fill"),
-                   LegendEntry("terminal edge", "#ff006e"),
-                   LegendEntry("edge split instead (when another)", "#ff006e", "dash"),
-                   LegendEntry("point inserted next", "#ffd60a", "point")],
-                  [self.step_lepp_item, self.step_target_item, self.step_path_item,
-                   self.step_edge_item, self.step_split_item, self.step_point_item])
+        return ([LegendEntry("target triangle", "#3a0ca3", "fill"),
+                 LegendEntry("its Lepp (longest-edge path)", "#4361ee", "fill"),
+                 LegendEntry("terminal edge", "#ff006e"),
+                 LegendEntry("edge split instead (when another)", "#ff006e", "dash"),
+                 LegendEntry("point inserted next", "#ffd60a", "point")],
+                [self.step_lepp_item, self.step_target_item, self.step_path_item,
+                 self.step_edge_item, self.step_split_item, self.step_point_item])
+
+    def _build_problems(self):
         self.problem_item = scatter(with_alpha("#ffffff", 0), size=22, outline="#d00000",
                                     width=3)
-        self._add("problems", "Geometry problems", True,
-                  [LegendEntry("problem (see message)", "#d00000", "point")],
-                  [self.problem_item])
+        return [LegendEntry("problem (see message)", "#d00000", "point")], [self.problem_item]
 
     def set_visible(self, key: str, visible: bool) -> None:
         layer = self.layers[key]
         if visible and key in self._stale:
             self._draw(key)
         layer.set_visible(visible)
-        if key == "geometry":
-            for label in self._labels:
-                label.setVisible(visible)
-        if key == "problems":
-            for label in self._problem_labels:
+        if SPECS[key].labels is not None:
+            for label in getattr(self, SPECS[key].labels):
                 label.setVisible(visible)
         self.changed.emit()
 
@@ -1104,60 +1113,65 @@ class LayerStack(QtCore.QObject):
         layer.data = {}
 
     def _draw(self, key: str) -> None:
-        """Build one mesh layer's items from the current MeshData."""
+        """Build one mesh layer's items from the current MeshData (its spec's drawer)."""
         self._stale.discard(key)
         data = self.mesh_data
-        layer = self.layers[key]
         if data is None:
             self._clear(key)
             return
-        p = data.points
-        if key == "fill-region":
-            self._draw_regions(data)
-        elif key == "fill-quality":
-            bins = self._quality_bins(data)
-            self._show_raster(self.quality_item, data,
-                              *_raster_source("fill-quality", data, bins))
-            layer.data = {"bins": bins}
-        elif key == "small-angles":
-            small = data.small_angle_mask
-            self._show_raster(self.small_item, data, *_raster_source("small-angles", data))
-            layer.data = {"triangles": np.flatnonzero(small),
-                          "threshold": data.angle_threshold}
-        elif key == "boundary-obtuse":
-            self.b_obtuse_item.set_triangle_set(data, data.boundary_obtuse_mask)
-            layer.data = {"triangles": np.flatnonzero(data.boundary_obtuse_mask)}
-        elif key == "interface-obtuse":
-            self.i_obtuse_item.set_triangle_set(data, data.interface_obtuse_mask)
-            layer.data = {"triangles": np.flatnonzero(data.interface_obtuse_mask)}
-        elif key == "mesh":
-            self._show_raster(self.mesh_item, data, *_raster_source("mesh", data))
-            layer.data = LazyData({"n_triangles": data.n_triangles},
-                                  edges=lambda: data.edges)
-        elif key == "constrained":
-            edges, kinds = data.constrained
-            for kind, item in self.constrained_items.items():
-                item.set_segments(p[_canonical_edges(edges[kinds == kind], data.n_vertices)])
-            layer.data = {"edges": edges, "kinds": kinds}
-        elif key == "boundary-centres":
-            bc = data.boundary_centres
-            for cls, item in self.centre_items.items():
-                item.setData(pos=bc.centres[bc.classes == cls])
-            layer.data = {"triangles": bc.triangles, "centres": bc.centres,
-                          "classes": bc.classes}
-        elif key == "all-centres":
-            centres = data.centres
-            self.all_centres_item.setData(pos=centres[np.isfinite(centres).all(axis=1)])
-            layer.data = {"centres": centres}
-        elif key == "voronoi":
-            self.voronoi_item.set_segments(data.voronoi_edges)
-            layer.data = {"edges": data.voronoi_edges}
-        elif key in ("cv-all", "cv-cursor"):
-            try:
-                (self._draw_all_boxes if key == "cv-all" else self._draw_cursor_box)(data)
-            except Exception as error:  # noqa: BLE001 - reported; the other layers still draw
-                self._clear(key)
-                self.message.emit(f"Cannot draw the control volumes: {error}")
+        SPECS[key].draw(self, data, self.layers[key])
+
+    # -- the mesh layers' drawers: (stack, MeshData, Layer) -----------------------------------
+    def _draw_fill_quality(self, data, layer) -> None:
+        bins = self._quality_bins(data)
+        self._show_raster(self.quality_item, data, *_raster_source("fill-quality", data, bins))
+        layer.data = {"bins": bins}
+
+    def _draw_small_angles(self, data, layer) -> None:
+        small = data.small_angle_mask
+        self._show_raster(self.small_item, data, *_raster_source("small-angles", data))
+        layer.data = {"triangles": np.flatnonzero(small), "threshold": data.angle_threshold}
+
+    def _draw_boundary_obtuse(self, data, layer) -> None:
+        self.b_obtuse_item.set_triangle_set(data, data.boundary_obtuse_mask)
+        layer.data = {"triangles": np.flatnonzero(data.boundary_obtuse_mask)}
+
+    def _draw_interface_obtuse(self, data, layer) -> None:
+        self.i_obtuse_item.set_triangle_set(data, data.interface_obtuse_mask)
+        layer.data = {"triangles": np.flatnonzero(data.interface_obtuse_mask)}
+
+    def _draw_mesh(self, data, layer) -> None:
+        self._show_raster(self.mesh_item, data, *_raster_source("mesh", data))
+        layer.data = LazyData({"n_triangles": data.n_triangles}, edges=lambda: data.edges)
+
+    def _draw_constrained(self, data, layer) -> None:
+        edges, kinds = data.constrained
+        for kind, item in self.constrained_items.items():
+            item.set_segments(data.points[_canonical_edges(edges[kinds == kind],
+                                                           data.n_vertices)])
+        layer.data = {"edges": edges, "kinds": kinds}
+
+    def _draw_boundary_centres(self, data, layer) -> None:
+        bc = data.boundary_centres
+        for cls, item in self.centre_items.items():
+            item.setData(pos=bc.centres[bc.classes == cls])
+        layer.data = {"triangles": bc.triangles, "centres": bc.centres, "classes": bc.classes}
+
+    def _draw_all_centres(self, data, layer) -> None:
+        centres = data.centres
+        self.all_centres_item.setData(pos=centres[np.isfinite(centres).all(axis=1)])
+        layer.data = {"centres": centres}
+
+    def _draw_voronoi(self, data, layer) -> None:
+        self.voronoi_item.set_segments(data.voronoi_edges)
+        layer.data = {"edges": data.voronoi_edges}
+
+    def _draw_control_volumes(self, data, layer) -> None:
+        try:
+            (self._draw_all_boxes if layer.key == "cv-all" else self._draw_cursor_box)(data)
+        except Exception as error:  # noqa: BLE001 - reported; the other layers still draw
+            self._clear(layer.key)
+            self.message.emit(f"Cannot draw the control volumes: {error}")
 
     # -- control volumes ----------------------------------------------------------------------
     def hover(self, x: float, y: float) -> None:
@@ -1276,9 +1290,8 @@ class LayerStack(QtCore.QObject):
         pts = np.clip(pts[np.isfinite(pts).all(axis=1)], v - reach, v + reach)
         return float(pts[:, 0].max()), float(pts[:, 1].max())
 
-    def _draw_regions(self, data) -> None:
+    def _draw_regions(self, data, layer) -> None:
         """A fill per material id, in its colour."""
-        layer = self.layers["fill-region"]
         ids = data.region_ids
         colours = [self._region_color(int(r)) for r in ids]
         index = self._region_index(data)
@@ -1476,9 +1489,62 @@ class LayerStack(QtCore.QObject):
         self._legend_may_change(before)
 
 
-MESH_LAYERS = ("fill-region", "fill-quality", "small-angles", "boundary-obtuse",
-               "interface-obtuse", "mesh", "voronoi", "constrained", "all-centres",
-               "boundary-centres", "cv-all", "cv-cursor")
+@dataclass(frozen=True)
+class LayerSpec:
+    """One layer, declared: its key and title, its depth (``z``), whether it is shown at
+    first, its place in the layers panel, its builder (``build(stack)`` -> (legend, items);
+    it keeps the items on the stack), and for a layer drawn from the mesh its drawer
+    (``draw(stack, data, layer)``, from a MeshData); the geometry, the problems and the step
+    are fed by set_geometry, set_problems and set_step. ``labels``: the stack's attribute
+    holding text items that are shown and hidden with the layer."""
+
+    key: str
+    title: str
+    z: float
+    visible: bool
+    panel_order: int
+    build: Callable
+    draw: Callable | None = None
+    labels: str | None = None
+
+
+# In drawing order (the stack's order); panel_order: what tells about the refinement first,
+# the next step, then the highlights.
+LAYERS = (
+    LayerSpec("fill-region", "Fill by region", -30, True, 7, LayerStack._build_fill_region,
+              LayerStack._draw_regions),
+    LayerSpec("fill-quality", "Fill by quality (min angle)", -29, False, 8,
+              LayerStack._build_fill_quality, LayerStack._draw_fill_quality),
+    LayerSpec("small-angles", "Angles below threshold", -20, True, 1,
+              LayerStack._build_small_angles, LayerStack._draw_small_angles),
+    LayerSpec("boundary-obtuse", "Boundary-obtuse triangles", -19, True, 2,
+              LayerStack._build_boundary_obtuse, LayerStack._draw_boundary_obtuse),
+    LayerSpec("interface-obtuse", "Interface-obtuse triangles", -18, True, 3,
+              LayerStack._build_interface_obtuse, LayerStack._draw_interface_obtuse),
+    LayerSpec("mesh", "Mesh edges", -10, True, 5, LayerStack._build_mesh,
+              LayerStack._draw_mesh),
+    LayerSpec("voronoi", "Voronoi diagram", -5, False, 10, LayerStack._build_voronoi,
+              LayerStack._draw_voronoi),
+    LayerSpec("cv-all", "Control volumes (all boxes)", -4, False, 12,
+              LayerStack._build_cv_all, LayerStack._draw_control_volumes),
+    LayerSpec("cv-cursor", "Control volume under the cursor", -3, False, 11,
+              LayerStack._build_cv_cursor, LayerStack._draw_control_volumes),
+    LayerSpec("constrained", "Constrained edges", 0, True, 6, LayerStack._build_constrained,
+              LayerStack._draw_constrained),
+    LayerSpec("geometry", "Input geometry", 10, True, 13, LayerStack._build_geometry,
+              labels="_labels"),
+    LayerSpec("all-centres", "All circumcentres", 20, False, 9,
+              LayerStack._build_all_centres, LayerStack._draw_all_centres),
+    LayerSpec("boundary-centres", "Voronoi points of boundary triangles", 21, True, 4,
+              LayerStack._build_boundary_centres, LayerStack._draw_boundary_centres),
+    LayerSpec("step", "Next refinement step", 30, True, 0, LayerStack._build_step),
+    LayerSpec("problems", "Geometry problems", 40, True, 14, LayerStack._build_problems,
+              labels="_problem_labels"),
+)
+SPECS = {spec.key: spec for spec in LAYERS}
+Z = {spec.key: spec.z for spec in LAYERS}
+# The layers drawn from the mesh (built when shown, marked stale when hidden).
+MESH_LAYERS = tuple(spec.key for spec in LAYERS if spec.draw is not None)
 
 
 class LazyData(dict):

@@ -39,12 +39,12 @@ def _application() -> QtWidgets.QApplication:
 
 
 def _load(window, args) -> bool:
-    from .main_window import _example_path
+    from .controllers.files import example_path
 
     if getattr(args, "open", None):
         return window.files.open_path(args.open, ask=False)
     name = getattr(args, "example", None) or "spiral"
-    path = _example_path(name)
+    path = example_path(name)
     if path is None:
         if getattr(args, "example", None):
             window.show_message(f"No example named {name!r}: starting with an empty geometry")

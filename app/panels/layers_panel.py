@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from PySide6 import QtCore, QtGui, QtWidgets
 
+from ..layers import LAYERS
+
 SWATCH = 14
 HATCHES = {"hatch": QtCore.Qt.BrushStyle.BDiagPattern, "xhatch": QtCore.Qt.BrushStyle.FDiagPattern,
            "cross": QtCore.Qt.BrushStyle.DiagCrossPattern}
@@ -70,11 +72,8 @@ class LayersPanel(QtWidgets.QScrollArea):
         layout.setContentsMargins(6, 6, 6, 6)
         layout.setSpacing(2)
         self._checkboxes = {}
-        # What tells about the refinement first: the next step, then the highlights.
-        order = ["step", "small-angles", "boundary-obtuse", "interface-obtuse",
-                 "boundary-centres", "mesh", "constrained", "fill-region", "fill-quality",
-                 "all-centres", "voronoi", "cv-cursor", "cv-all", "geometry", "problems"]
-        for key in order:
+        # In the registry's panel order (app.layers.LAYERS).
+        for key in (spec.key for spec in sorted(LAYERS, key=lambda spec: spec.panel_order)):
             layer = self.stack.layers[key]
             box = QtWidgets.QCheckBox(layer.title)
             box.setChecked(layer.visible)

@@ -258,16 +258,18 @@ def test_screenshot_options_set_up_the_overlay(qapp, tmp_path, monkeypatch, caps
     from PySide6 import QtWidgets
 
     from app import main, main_window
+    from app.controllers.exporting import ExportingController
 
     seen = {}
 
     def save(self, path, size):
-        seen.update(layers={k: layer.visible for k, layer in self.layers.layers.items()},
-                    cursor=dict(self.layers.layers["cv-cursor"].data),
-                    view=self.canvas.view_box.viewRange())
+        window = self.window
+        seen.update(layers={k: layer.visible for k, layer in window.layers.layers.items()},
+                    cursor=dict(window.layers.layers["cv-cursor"].data),
+                    view=window.canvas.view_box.viewRange())
         return True
 
-    monkeypatch.setattr(main_window.MainWindow, "save_screenshot", save)
+    monkeypatch.setattr(ExportingController, "save_screenshot", save)
     args = SimpleNamespace(example="circles", open=None, steps=None,
                            screenshot=str(tmp_path / "x.png"),
                            layers="cv-all,cv-cursor,-boundary-centres", view="0,2,5,6",

@@ -239,11 +239,13 @@ def test_screenshot_after_steps(qapp, tmp_path, monkeypatch):
     stepped = _screenshot(tmp_path, "steps.png", example="spiral", steps=40)
     assert cdt != stepped
 
-    from app import main, main_window
+    from app import main
+    from app.controllers.exporting import ExportingController
 
     seen = {}
-    monkeypatch.setattr(main_window.MainWindow, "save_screenshot", lambda self, path, size: (
-        seen.update(refiner=self.stepper.session.refiner, step=self.layers.layers["step"].data)
+    monkeypatch.setattr(ExportingController, "save_screenshot", lambda self, path, size: (
+        seen.update(refiner=self.window.stepper.session.refiner,
+                    step=self.window.layers.layers["step"].data)
         or True))
     from types import SimpleNamespace
 
@@ -263,7 +265,9 @@ def test_interactive_start_is_ready_to_step(qapp, monkeypatch):
 
     shown = []
     monkeypatch.setattr(QtWidgets.QApplication, "exec", lambda self: 0)
-    monkeypatch.setattr(main_window.MainWindow, "offer_recovery", lambda self: False)
+    from app.controllers.files import FilesController
+
+    monkeypatch.setattr(FilesController, "offer_recovery", lambda self: False)
     original_show = main_window.MainWindow.show
     monkeypatch.setattr(main_window.MainWindow, "show",
                         lambda self: (shown.append(self), original_show(self)))
