@@ -125,16 +125,29 @@ def caption_font(width: int) -> QtGui.QFont:
 
 
 def longest_caption() -> str:
-    """A caption as long as the longest step description (the isosceles case of the obtuse
-    phase, a seven-digit triangle, a long point): the caption band has room for it wrapped
-    at the frame's width, so that no caption is cut short."""
-    from .stepper import describe
+    """A caption as long as the longest step description (of either phase, with the longest
+    case reason and kind of point of the core's tables, a seven-digit triangle, a long
+    point): the caption band has room for it wrapped at the frame's width, so that no
+    caption is cut short."""
+    from meshcore.refinement.state import CASE_TEXT, WHERE_TEXT, Case
 
-    return describe({
-        "step": 999999, "phase": "obtuse", "point": (-0.00012345, -0.00012345),
-        "reason": "triangle 9999999 has an obtuse angle opposite one of two boundary edges "
-                  "that meet at a small angle (the isosceles construction, point M); "
-                  "inserting a point on that edge"})
+    from .model.stepping import describe
+
+    lepp_cases = (Case.BAD_ANGLE, Case.TOO_LARGE)
+
+    def longest(cases) -> str:
+        return max((CASE_TEXT[case].reason.format(min_angle=29.5) for case in cases), key=len)
+
+    how = max((phrase for _label, phrase in WHERE_TEXT.values()), key=len)
+    obtuse_cases = [case for case in Case if case not in (Case.NONE, *lepp_cases)]
+    candidates = [
+        ("lepp", f"triangle 9999999 has {longest(lepp_cases)}; its Lepp has 9999 "
+                 f"triangle(s); inserting {how}"),
+        ("obtuse", f"triangle 9999999 has {longest(obtuse_cases)}; inserting a point on "
+                   "that edge")]
+    return max((describe({"step": 999999, "phase": phase, "reason": reason,
+                          "point": (-0.00012345, -0.00012345)})
+                for phase, reason in candidates), key=len)
 
 
 CAPTION_FLAGS = int(QtCore.Qt.AlignmentFlag.AlignLeft | QtCore.Qt.AlignmentFlag.AlignTop
