@@ -6,6 +6,7 @@ from conftest import SQUARE, click, draw
 from PySide6 import QtCore, QtWidgets
 
 from app import contacts
+from app.model import contacts as model_contacts
 from meshcore.io import read_geometry, read_mesh
 
 SHIFT = QtCore.Qt.KeyboardModifier.ShiftModifier
@@ -30,7 +31,7 @@ def test_select_segments_and_name_them_a_contact(qtbot, window, dialogs, tmp_pat
     asked = []
 
     def contact(state, segments):
-        asked.append((segments, contacts.proposal(state, segments)))
+        asked.append((segments, model_contacts.proposal(state, segments)))
         return answers.pop(0)
 
     dialogs.contact = contact
@@ -83,7 +84,7 @@ def test_several_segments_share_one_contact(qtbot, window, dialogs):
     state = window.document.state
     assert state.segment_markers[[bottom, top]].tolist() == [5, 5]
     # Proposed again for both, the contact keeps its marker and name.
-    assert contacts.proposal(state, [bottom, top]) == (5, "plates")
+    assert model_contacts.proposal(state, [bottom, top]) == (5, "plates")
 
 
 def test_nothing_selected_names_nothing(qtbot, window, dialogs):
@@ -98,7 +99,7 @@ def test_nothing_selected_names_nothing(qtbot, window, dialogs):
 
 def test_the_dialog_refuses_names_no_mesh_file_could_carry(qtbot, window):
     bottom, top, interface = _draw_stack(qtbot, window)
-    state = contacts.name_contact(window.document.state, [top], 8, "gate")
+    state = model_contacts.name_contact(window.document.state, [top], 8, "gate")
     dialog = contacts.ContactDialog(state, [bottom], window)
     qtbot.addWidget(dialog)
     assert dialog.marker_box.value() == 9  # no segment has it yet
