@@ -1489,64 +1489,6 @@ class LayerStack(QtCore.QObject):
         self._legend_may_change(before)
 
 
-@dataclass(frozen=True)
-class LayerSpec:
-    """One layer, declared: its key and title, its depth (``z``), whether it is shown at
-    first, its place in the layers panel, its builder (``build(stack)`` -> (legend, items);
-    it keeps the items on the stack), and for a layer drawn from the mesh its drawer
-    (``draw(stack, data, layer)``, from a MeshData); the geometry, the problems and the step
-    are fed by set_geometry, set_problems and set_step. ``labels``: the stack's attribute
-    holding text items that are shown and hidden with the layer."""
-
-    key: str
-    title: str
-    z: float
-    visible: bool
-    panel_order: int
-    build: Callable
-    draw: Callable | None = None
-    labels: str | None = None
-
-
-# In drawing order (the stack's order); panel_order: what tells about the refinement first,
-# the next step, then the highlights.
-LAYERS = (
-    LayerSpec("fill-region", "Fill by region", -30, True, 7, LayerStack._build_fill_region,
-              LayerStack._draw_regions),
-    LayerSpec("fill-quality", "Fill by quality (min angle)", -29, False, 8,
-              LayerStack._build_fill_quality, LayerStack._draw_fill_quality),
-    LayerSpec("small-angles", "Angles below threshold", -20, True, 1,
-              LayerStack._build_small_angles, LayerStack._draw_small_angles),
-    LayerSpec("boundary-obtuse", "Boundary-obtuse triangles", -19, True, 2,
-              LayerStack._build_boundary_obtuse, LayerStack._draw_boundary_obtuse),
-    LayerSpec("interface-obtuse", "Interface-obtuse triangles", -18, True, 3,
-              LayerStack._build_interface_obtuse, LayerStack._draw_interface_obtuse),
-    LayerSpec("mesh", "Mesh edges", -10, True, 5, LayerStack._build_mesh,
-              LayerStack._draw_mesh),
-    LayerSpec("voronoi", "Voronoi diagram", -5, False, 10, LayerStack._build_voronoi,
-              LayerStack._draw_voronoi),
-    LayerSpec("cv-all", "Control volumes (all boxes)", -4, False, 12,
-              LayerStack._build_cv_all, LayerStack._draw_control_volumes),
-    LayerSpec("cv-cursor", "Control volume under the cursor", -3, False, 11,
-              LayerStack._build_cv_cursor, LayerStack._draw_control_volumes),
-    LayerSpec("constrained", "Constrained edges", 0, True, 6, LayerStack._build_constrained,
-              LayerStack._draw_constrained),
-    LayerSpec("geometry", "Input geometry", 10, True, 13, LayerStack._build_geometry,
-              labels="_labels"),
-    LayerSpec("all-centres", "All circumcentres", 20, False, 9,
-              LayerStack._build_all_centres, LayerStack._draw_all_centres),
-    LayerSpec("boundary-centres", "Voronoi points of boundary triangles", 21, True, 4,
-              LayerStack._build_boundary_centres, LayerStack._draw_boundary_centres),
-    LayerSpec("step", "Next refinement step", 30, True, 0, LayerStack._build_step),
-    LayerSpec("problems", "Geometry problems", 40, True, 14, LayerStack._build_problems,
-              labels="_problem_labels"),
-)
-SPECS = {spec.key: spec for spec in LAYERS}
-Z = {spec.key: spec.z for spec in LAYERS}
-# The layers drawn from the mesh (built when shown, marked stale when hidden).
-MESH_LAYERS = tuple(spec.key for spec in LAYERS if spec.draw is not None)
-
-
 class LazyData(dict):
     """A layer's ``data`` whose costly entries (``name=callable``) are computed when first
     read: the mesh layer's edge list, which a raster redraw does not need."""
@@ -1623,31 +1565,42 @@ def _quality_bins_rows(data, rows) -> np.ndarray:
     return np.digitize(data.min_angles[rows], QUALITY_EDGES).astype(np.int32)
 
 
+# The pictures of the raster layers (see RasterItem): (render, vector) of a MeshData, with the
+# layer's per-triangle ``values`` and ``colours`` where it has them. One function per layer
+# for the GUI thread's draw and app.prepare's, so that a picture made off the thread is the
+# one the item would draw (each is its layer's spec's raster_source).
+def _region_fill_source(data, values, colours):
+    """``values`` the region index, ``colours`` a colour per region id."""
+    palette = (np.stack([raster.premultiplied(c, REGION_ALPHA) for c in colours])
+               if len(colours) else np.zeros((0, 4), np.uint8))
+    return (_fill_render(data, values, palette),
+            _sets_vector(data, [values == i for i in range(len(colours))],
+                         [with_alpha(c, REGION_ALPHA) for c in colours]))
+
+
+def _quality_fill_source(data, values, colours=None):
+    """``values`` the quality bins."""
+    palette = np.stack([raster.premultiplied(c, QUALITY_ALPHA) for _, c in QUALITY_BINS])
+    shades = [with_alpha(c, QUALITY_ALPHA) for _, c in QUALITY_BINS]
+    return (_fill_render(data, values, palette),
+            _sets_vector(data, [values == i for i in range(len(shades))], shades))
+
+
+def _small_angles_source(data, values=None, colours=None):
+    small = data.small_angle_mask
+    index = small.astype(np.int32) - 1
+    return (_fill_render(data, index, SMALL_FILL[None, :], small, SMALL_PEN),
+            _sets_vector(data, [small], [with_alpha(*SMALL_COLOURS[0])],
+                         pen(with_alpha(*SMALL_COLOURS[1]), 1.0)))
+
+
+def _mesh_edges_source(data, values=None, colours=None):
+    return _edges_render(data), _edges_vector(data)
+
+
 def _raster_source(key: str, data, values=None, colours=None):
-    """(render, vector) of a raster layer (see RasterItem): "fill-region" (``values`` the
-    region index, ``colours`` a colour per region id), "fill-quality" (``values`` the bins),
-    "small-angles", "mesh". One function for the GUI thread's draw and app.prepare's, so
-    that a picture made off the thread is the one the item would draw."""
-    if key == "fill-region":
-        palette = (np.stack([raster.premultiplied(c, REGION_ALPHA) for c in colours])
-                   if len(colours) else np.zeros((0, 4), np.uint8))
-        return (_fill_render(data, values, palette),
-                _sets_vector(data, [values == i for i in range(len(colours))],
-                             [with_alpha(c, REGION_ALPHA) for c in colours]))
-    if key == "fill-quality":
-        palette = np.stack([raster.premultiplied(c, QUALITY_ALPHA) for _, c in QUALITY_BINS])
-        shades = [with_alpha(c, QUALITY_ALPHA) for _, c in QUALITY_BINS]
-        return (_fill_render(data, values, palette),
-                _sets_vector(data, [values == i for i in range(len(shades))], shades))
-    if key == "small-angles":
-        small = data.small_angle_mask
-        index = small.astype(np.int32) - 1
-        return (_fill_render(data, index, SMALL_FILL[None, :], small, SMALL_PEN),
-                _sets_vector(data, [small], [with_alpha(*SMALL_COLOURS[0])],
-                             pen(with_alpha(*SMALL_COLOURS[1]), 1.0)))
-    if key == "mesh":
-        return _edges_render(data), _edges_vector(data)
-    raise KeyError(key)
+    """(render, vector) of the raster layer ``key`` (its spec's raster_source)."""
+    return SPECS[key].raster_source(data, values, colours)
 
 
 def _render_whole(render, view) -> tuple:
@@ -1729,3 +1682,65 @@ def _edges_vector(data):
         painter.restore()
 
     return vector
+
+
+@dataclass(frozen=True)
+class LayerSpec:
+    """One layer, declared: its key and title, its depth (``z``), whether it is shown at
+    first, its place in the layers panel, its builder (``build(stack)`` -> (legend, items);
+    it keeps the items on the stack), and for a layer drawn from the mesh its drawer
+    (``draw(stack, data, layer)``, from a MeshData); the geometry, the problems and the step
+    are fed by set_geometry, set_problems and set_step. ``labels``: the stack's attribute
+    holding text items that are shown and hidden with the layer; ``raster_source(data,
+    values, colours)``: a rasterised layer's picture, (render, vector)."""
+
+    key: str
+    title: str
+    z: float
+    visible: bool
+    panel_order: int
+    build: Callable
+    draw: Callable | None = None
+    labels: str | None = None
+    raster_source: Callable | None = None
+
+
+# In drawing order (the stack's order); panel_order: what tells about the refinement first,
+# the next step, then the highlights.
+LAYERS = (
+    LayerSpec("fill-region", "Fill by region", -30, True, 7, LayerStack._build_fill_region,
+              LayerStack._draw_regions, raster_source=_region_fill_source),
+    LayerSpec("fill-quality", "Fill by quality (min angle)", -29, False, 8,
+              LayerStack._build_fill_quality, LayerStack._draw_fill_quality,
+              raster_source=_quality_fill_source),
+    LayerSpec("small-angles", "Angles below threshold", -20, True, 1,
+              LayerStack._build_small_angles, LayerStack._draw_small_angles,
+              raster_source=_small_angles_source),
+    LayerSpec("boundary-obtuse", "Boundary-obtuse triangles", -19, True, 2,
+              LayerStack._build_boundary_obtuse, LayerStack._draw_boundary_obtuse),
+    LayerSpec("interface-obtuse", "Interface-obtuse triangles", -18, True, 3,
+              LayerStack._build_interface_obtuse, LayerStack._draw_interface_obtuse),
+    LayerSpec("mesh", "Mesh edges", -10, True, 5, LayerStack._build_mesh,
+              LayerStack._draw_mesh, raster_source=_mesh_edges_source),
+    LayerSpec("voronoi", "Voronoi diagram", -5, False, 10, LayerStack._build_voronoi,
+              LayerStack._draw_voronoi),
+    LayerSpec("cv-all", "Control volumes (all boxes)", -4, False, 12,
+              LayerStack._build_cv_all, LayerStack._draw_control_volumes),
+    LayerSpec("cv-cursor", "Control volume under the cursor", -3, False, 11,
+              LayerStack._build_cv_cursor, LayerStack._draw_control_volumes),
+    LayerSpec("constrained", "Constrained edges", 0, True, 6, LayerStack._build_constrained,
+              LayerStack._draw_constrained),
+    LayerSpec("geometry", "Input geometry", 10, True, 13, LayerStack._build_geometry,
+              labels="_labels"),
+    LayerSpec("all-centres", "All circumcentres", 20, False, 9,
+              LayerStack._build_all_centres, LayerStack._draw_all_centres),
+    LayerSpec("boundary-centres", "Voronoi points of boundary triangles", 21, True, 4,
+              LayerStack._build_boundary_centres, LayerStack._draw_boundary_centres),
+    LayerSpec("step", "Next refinement step", 30, True, 0, LayerStack._build_step),
+    LayerSpec("problems", "Geometry problems", 40, True, 14, LayerStack._build_problems,
+              labels="_problem_labels"),
+)
+SPECS = {spec.key: spec for spec in LAYERS}
+Z = {spec.key: spec.z for spec in LAYERS}
+# The layers drawn from the mesh (built when shown, marked stale when hidden).
+MESH_LAYERS = tuple(spec.key for spec in LAYERS if spec.draw is not None)
