@@ -9,7 +9,7 @@ build requirements, pinned like the run-time ones):
    line and the API take into ``meshcore/__pycache__`` (numba's in-tree cache); then
    ``python -m app.warmup`` the app's drawing kernels (``app/raster.py``, ``app/loops.py``)
    into ``app/__pycache__``, and the kernel calls the app's steps and snapshots make
-   (``app/mesh_data.py``), none of which imports Qt (the build has none). numba keys a
+   (``app/model/mesh_data.py``), none of which imports Qt (the build has none). numba keys a
    cached kernel on the content of its source file, numba's version and the CPU, not on the
    file's path or time, so the installed copy finds it, whatever the working directory: the
    app's first step and any call the ahead-of-time module does not serve load machine code

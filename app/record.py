@@ -125,16 +125,29 @@ def caption_font(width: int) -> QtGui.QFont:
 
 
 def longest_caption() -> str:
-    """A caption as long as the longest step description (the isosceles case of the obtuse
-    phase, a seven-digit triangle, a long point): the caption band has room for it wrapped
-    at the frame's width, so that no caption is cut short."""
-    from .stepper import describe
+    """A caption as long as the longest step description (of either phase, with the longest
+    case reason and kind of point of the core's tables, a seven-digit triangle, a long
+    point): the caption band has room for it wrapped at the frame's width, so that no
+    caption is cut short."""
+    from meshcore.refinement.state import CASE_TEXT, WHERE_TEXT, Case
 
-    return describe({
-        "step": 999999, "phase": "obtuse", "point": (-0.00012345, -0.00012345),
-        "reason": "triangle 9999999 has an obtuse angle opposite one of two boundary edges "
-                  "that meet at a small angle (the isosceles construction, point M); "
-                  "inserting a point on that edge"})
+    from .model.stepping import describe
+
+    lepp_cases = (Case.BAD_ANGLE, Case.TOO_LARGE)
+
+    def longest(cases) -> str:
+        return max((CASE_TEXT[case].reason.format(min_angle=29.5) for case in cases), key=len)
+
+    how = max((phrase for _label, phrase in WHERE_TEXT.values()), key=len)
+    obtuse_cases = [case for case in Case if case not in (Case.NONE, *lepp_cases)]
+    candidates = [
+        ("lepp", f"triangle 9999999 has {longest(lepp_cases)}; its Lepp has 9999 "
+                 f"triangle(s); inserting {how}"),
+        ("obtuse", f"triangle 9999999 has {longest(obtuse_cases)}; inserting a point on "
+                   "that edge")]
+    return max((describe({"step": 999999, "phase": phase, "reason": reason,
+                          "point": (-0.00012345, -0.00012345)})
+                for phase, reason in candidates), key=len)
 
 
 CAPTION_FLAGS = int(QtCore.Qt.AlignmentFlag.AlignLeft | QtCore.Qt.AlignmentFlag.AlignTop
@@ -399,15 +412,15 @@ def record(window, options: RecordOptions, progress=None, writing=None) -> Recor
     stepper = window.stepper
     if stepper.busy:
         raise RecordError("a run is in progress: wait for it or cancel it (Esc)")
-    if stepper.has_session and window._mesh_outdated():
+    if stepper.session.has_session and window.meshing.is_outdated():
         stepper.clear()
-    if stepper.refiner is None:
-        if stepper.pending_end:
+    if stepper.session.refiner is None:
+        if stepper.session.pending_end:
             raise RecordError("the refinement is at its end (after Mesh): nothing is left to "
                               "record; Reset (Ctrl+R) goes back to the triangulation")
-        if not window.start_stepping():
+        if not window.meshing.start_stepping():
             raise RecordError(window.message_label.fullText() or "no geometry to step")
-    refiner = stepper.refiner
+    refiner = stepper.session.refiner
     first = refiner.n_inserted
     peek = refiner.peek()
     if peek is None:
@@ -459,7 +472,7 @@ def _frames(window, refiner, writer, options, more, caption, progress, app) -> b
     stepper = window.stepper
     while True:
         app.processEvents()
-        window.preparer.finish()  # a new mesh is on screen before its frame is taken
+        window.meshing.preparer.finish()  # a new mesh is on screen before its frame is taken
         writer.add(render_frame(window.canvas, options.size, caption()))
         if progress is not None and progress(writer.n, refiner.n_inserted):
             return True
@@ -539,7 +552,7 @@ def record_from_window(window) -> bool:
     """File > Record steps...: ask, record with a progress dialog (Cancel keeps the frames
     made so far), report in the status bar."""
     stepper = window.stepper
-    at = stepper.refiner.n_inserted if stepper.refiner is not None else 0
+    at = stepper.session.refiner.n_inserted if stepper.session.refiner is not None else 0
     options = window.dialogs.record_options(at)
     if options is None:
         return False

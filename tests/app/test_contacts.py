@@ -6,6 +6,7 @@ from conftest import SQUARE, click, draw
 from PySide6 import QtCore, QtWidgets
 
 from app import contacts
+from app.model import contacts as model_contacts
 from meshcore.io import read_geometry, read_mesh
 
 SHIFT = QtCore.Qt.KeyboardModifier.ShiftModifier
@@ -30,14 +31,14 @@ def test_select_segments_and_name_them_a_contact(qtbot, window, dialogs, tmp_pat
     asked = []
 
     def contact(state, segments):
-        asked.append((segments, contacts.proposal(state, segments)))
+        asked.append((segments, model_contacts.proposal(state, segments)))
         return answers.pop(0)
 
     dialogs.contact = contact
     answers = [(7, "substrate"), (8, "gate")]
     window.set_tool("select")
     click(qtbot, window, 5, 1)
-    assert window.selection == {("segment", bottom)}
+    assert window.editing.selection == {("segment", bottom)}
     qtbot.keyClick(window, QtCore.Qt.Key.Key_K, QtCore.Qt.KeyboardModifier.ControlModifier)
     # A fresh marker is proposed, so that naming it names the selected segments only.
     assert asked[-1] == ([bottom], (4, ""))
@@ -46,7 +47,7 @@ def test_select_segments_and_name_them_a_contact(qtbot, window, dialogs, tmp_pat
     # A double click on a segment names it too (the select tool's double click, as the
     # canvas reports it: pyqtgraph's double clicks do not come through offscreen).
     click(qtbot, window, 5, 9)
-    window.tools["select"].click(5, 9, QtCore.Qt.MouseButton.LeftButton,
+    window.editing.tools["select"].click(5, 9, QtCore.Qt.MouseButton.LeftButton,
                                  QtCore.Qt.KeyboardModifier.NoModifier, True)
     assert asked[-1][0] == [top]
     state = window.document.state
@@ -64,9 +65,9 @@ def test_select_segments_and_name_them_a_contact(qtbot, window, dialogs, tmp_pat
     dialogs.save_path_answer = str(tmp_path / "stack.json")
     window.save_as_action.trigger()
     assert read_geometry(tmp_path / "stack.json").marker_names == {7: "substrate", 8: "gate"}
-    window.mesh_now(synchronous=True)
-    assert window.mesh is not None
-    assert window.export_mesh(tmp_path / "stack.msh")
+    window.meshing.mesh_now(synchronous=True)
+    assert window.session.mesh is not None
+    assert window.exporting.export_mesh(tmp_path / "stack.msh")
     mesh = read_mesh(tmp_path / "stack.msh")
     assert mesh.marker_names[7] == "substrate" and mesh.marker_names[8] == "gate"
     interface_marker = int(window.document.state.segment_markers[interface])
@@ -83,7 +84,7 @@ def test_several_segments_share_one_contact(qtbot, window, dialogs):
     state = window.document.state
     assert state.segment_markers[[bottom, top]].tolist() == [5, 5]
     # Proposed again for both, the contact keeps its marker and name.
-    assert contacts.proposal(state, [bottom, top]) == (5, "plates")
+    assert model_contacts.proposal(state, [bottom, top]) == (5, "plates")
 
 
 def test_nothing_selected_names_nothing(qtbot, window, dialogs):
@@ -98,7 +99,7 @@ def test_nothing_selected_names_nothing(qtbot, window, dialogs):
 
 def test_the_dialog_refuses_names_no_mesh_file_could_carry(qtbot, window):
     bottom, top, interface = _draw_stack(qtbot, window)
-    state = contacts.name_contact(window.document.state, [top], 8, "gate")
+    state = model_contacts.name_contact(window.document.state, [top], 8, "gate")
     dialog = contacts.ContactDialog(state, [bottom], window)
     qtbot.addWidget(dialog)
     assert dialog.marker_box.value() == 9  # no segment has it yet
