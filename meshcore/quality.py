@@ -270,54 +270,135 @@ def format_table(stages: dict[str, dict]) -> str:
 
 def postprocess_bounds(mesh) -> dict:
     """The paper's expected number of postprocess insertions for ``mesh`` (the mesh after the
-    Lepp stage), per case, from its boundary- and interface-obtuse triangles:
+    Lepp stage), per case, from its boundary- and interface-obtuse triangles, classified as
+    the postprocess classifies them (meshcore.refinement.nonobtuse.obtuse_case):
 
     - ``1-edge``: N_1b, the 1-edge boundary-obtuse triangles (Corollary 7: one point each);
-    - ``interface``: [N_1i / 2, N_1i] for the 1-edge interface-obtuse ones (Corollary 10);
-    - ``2-edge-isosceles``: at most 2 N_2b + 2 sum ceil(|C M| / |M N|) over the 2-edge
-      triangles with an interior smallest edge (Corollary 9; C the obtuse vertex, M the
-      midpoint of the shorter constrained edge, N the isosceles point on the longer one);
-    - ``total``: the upper bound of Proposition 3 over these cases.
+    - ``interface``: [ceil(N_1i / 2), N_1i] for the 1-edge interface-obtuse ones (Corollary
+      10);
+    - ``2-edge``: the 2-edge triangles whose smallest edge is the other constrained one
+      (section 5.1, case 1: one midpoint each, as for 1-edge triangles);
+    - ``2-edge-isosceles``: at most 2 N_2b + 2 sum ceil(abs(CM) / abs(MN)) over the isolated
+      2-edge triangles with an interior smallest edge (Corollary 9; C the obtuse vertex, B
+      the vertex the constrained edges share, M the midpoint of BC, N on BA with
+      abs(BN) = abs(BM));
+    - ``convergent``: per vertex A where two or more triangles have both their edges at A
+      constrained (Figure 18), at most n + n max_j NV(j) (Corollary 11, read with n the
+      number of constrained edges at A, the points M and N_j; the paper's N + 1 for a fan of
+      N triangles), NV(j) = ceil(min(abs(B_j N_j), abs(B_k N_k)) / abs(N_j N_k)) over the
+      triangles (A, B_j, B_k) of the fan, B_j the far end of edge j, N_j on it at the
+      distance abs(AM), M the midpoint of the shortest constrained edge at A;
+    - ``3-edge``: not in the paper (our postprocess builds an isosceles construction at an
+      end of the longest edge, and a second at the other end if the triangle left there is
+      obtuse): Corollary 9's bound at both ends, 2 + 2 ceil(abs(CM) / abs(MN)) each;
+    - ``total``: the sum of the upper bounds (Proposition 3's sum, with the two cases the
+      paper does not count).
 
-    Counts the triangles of each kind too (``n_1b``, ``n_1i``, ``n_2b``). Our postprocess
-    hands new small angles back to the Lepp stage, whose insertions are not in these bounds.
+    Counts the triangles of each kind too (``n_1b``, ``n_1i``, ``n_2e``, ``n_2b``, ``n_3e``;
+    ``n_2a``: the convergence vertices, ``n_2a_triangles`` the obtuse triangles at them).
+    Triangles inside very narrow input angles, which the postprocess leaves alone, are
+    counted too (so the bound is looser there). Our default postprocess hands new small
+    angles back to the Lepp stage, whose insertions are not in these bounds.
     """
     points = np.asarray(mesh.points, np.float64)
     tris = np.asarray(mesh.triangles, np.int64)
     markers = mesh.triangle_edge_markers()
     twins = mesh.twins.reshape(-1, 3)
     obtuse = obtuse_corners(points, tris)
-    n_1b = n_1i = n_2b = 0
-    extra = 0
-    for t in np.flatnonzero((np.roll(obtuse, -2, axis=1) & (markers != 0)).any(axis=1)):
+    counts = {"n_1b": 0, "n_1i": 0, "n_2e": 0, "n_2b": 0, "n_3e": 0, "n_2a_triangles": 0}
+    extra_2b = 0
+    bound_3e = 0
+    convergent_at: dict[int, None] = {}
+    targets = np.flatnonzero((np.roll(obtuse, -2, axis=1) & (markers != 0)).any(axis=1))
+    fans = _Fans(points, tris, markers, tris[targets].reshape(-1))
+    for t in targets:
         constrained = markers[t] != 0
         k_long = int(np.flatnonzero(constrained & np.roll(obtuse[t], -2))[0])
         n_c = int(constrained.sum())
-        if n_c == 1:
-            if twins[t, k_long] >= 0:
-                n_1i += 1
-            else:
-                n_1b += 1
-            continue
-        if n_c != 2:
-            continue
         p = points[tris[t]]
+        c = p[(k_long + 2) % 3]
+        if n_c == 1:
+            counts["n_1i" if twins[t, k_long] >= 0 else "n_1b"] += 1
+            continue
+        if n_c == 3:
+            counts["n_3e"] += 1
+            for b, a in ((p[k_long], p[(k_long + 1) % 3]), (p[(k_long + 1) % 3], p[k_long])):
+                bound_3e += 2 + 2 * _isosceles_steps(a, b, c)
+            continue
         lengths = ((np.roll(p, -1, axis=0) - p) ** 2).sum(axis=1)
         k_other = int(np.flatnonzero(constrained & (np.arange(3) != k_long))[0])
         if int(np.argmin(lengths)) == k_other:
-            continue  # smallest and longest constrained: one midpoint (not in Table 5)
-        n_2b += 1
-        c = p[(k_long + 2) % 3]
-        shared = set(tris[t, [k_long, (k_long + 1) % 3]]) & set(
-            tris[t, [k_other, (k_other + 1) % 3]])
-        b = points[shared.pop()]
-        m = 0.5 * (b + c)
-        a_end = [v for v in tris[t, [k_long, (k_long + 1) % 3]] if not np.array_equal(
-            points[v], b)][0]
-        a = points[a_end]
-        n = b + np.linalg.norm(m - b) / np.linalg.norm(a - b) * (a - b)
-        extra += int(np.ceil(np.linalg.norm(c - m) / max(np.linalg.norm(m - n), 1e-300)))
-    bound_2b = 2 * n_2b + 2 * extra
-    return {"1-edge": n_1b, "interface": [int(np.ceil(n_1i / 2)), n_1i],
-            "2-edge-isosceles": bound_2b, "total": n_1b + n_1i + bound_2b,
-            "n_1b": n_1b, "n_1i": n_1i, "n_2b": n_2b}
+            counts["n_2e"] += 1
+            continue
+        # B: the corner both constrained edges touch (edge k runs from corner k to k + 1).
+        k_b = k_long if (k_other + 1) % 3 == k_long else k_other
+        b_vertex = int(tris[t, k_b])
+        if fans.n_two_edge(b_vertex) >= 2:
+            counts["n_2a_triangles"] += 1
+            convergent_at[b_vertex] = None
+            continue
+        counts["n_2b"] += 1
+        a = p[(k_b + 1) % 3] if k_b == k_long else p[(k_b + 2) % 3]
+        extra_2b += _isosceles_steps(a, p[k_b], c)
+    bounds = {"1-edge": counts["n_1b"],
+              "interface": [int(np.ceil(counts["n_1i"] / 2)), counts["n_1i"]],
+              "2-edge": counts["n_2e"],
+              "2-edge-isosceles": 2 * counts["n_2b"] + 2 * extra_2b,
+              "convergent": sum(fans.convergent_bound(a) for a in convergent_at),
+              "3-edge": bound_3e}
+    total = sum(v[1] if isinstance(v, list) else v for v in bounds.values())
+    return {**bounds, "total": total, **counts, "n_2a": len(convergent_at)}
+
+
+def _isosceles_steps(a, b, c) -> int:
+    """ceil(abs(CM) / abs(MN)) of an isosceles construction at B of the triangle ABC
+    (Corollary 9): M the midpoint of BC, N on BA with abs(BN) = abs(BM)."""
+    m = 0.5 * (b + c)
+    n = b + np.linalg.norm(m - b) / np.linalg.norm(a - b) * (a - b)
+    return int(np.ceil(np.linalg.norm(c - m) / max(np.linalg.norm(m - n), 1e-300)))
+
+
+class _Fans:
+    """The triangles around the vertices ``at`` (the corners of the obtuse triangles), for
+    the convergent case: found in one pass over the mesh, not one per vertex."""
+
+    def __init__(self, points, tris, markers, at):
+        self.points = points
+        wanted = np.zeros(len(points), bool)
+        wanted[at] = True
+        t, k = np.nonzero(wanted[tris])
+        self.corners = {}
+        for ti, ki in zip(t.tolist(), k.tolist(), strict=True):
+            self.corners.setdefault(int(tris[ti, ki]), []).append((ti, ki))
+        self.tris = tris
+        self.markers = markers
+
+    def _edges_at(self, a):
+        """For each triangle at vertex a: the far ends of its two edges at a, and whether
+        each is constrained (edge k leaves corner k; edge k + 2 arrives at it)."""
+        for t, k in self.corners.get(a, ()):
+            yield ((int(self.tris[t, (k + 1) % 3]), self.markers[t, k] != 0),
+                   (int(self.tris[t, (k + 2) % 3]), self.markers[t, (k + 2) % 3] != 0))
+
+    def n_two_edge(self, a) -> int:
+        """How many of a's triangles have both their edges at a constrained (as the
+        postprocess's _fan_census counts them)."""
+        return sum(1 for (_, c1), (_, c2) in self._edges_at(a) if c1 and c2)
+
+    def convergent_bound(self, a) -> int:
+        """Corollary 11's bound at a (see postprocess_bounds)."""
+        p = self.points
+        ends = {x for pair in self._edges_at(a) for x, constrained in pair if constrained}
+        r = 0.5 * min(np.linalg.norm(p[x] - p[a]) for x in ends)
+
+        def n_point(x):
+            return p[a] + r / np.linalg.norm(p[x] - p[a]) * (p[x] - p[a])
+
+        most = 0
+        for (x, c1), (y, c2) in self._edges_at(a):
+            if c1 and c2:
+                nx, ny = n_point(x), n_point(y)
+                remaining = min(np.linalg.norm(p[x] - nx), np.linalg.norm(p[y] - ny))
+                most = max(most, int(np.ceil(remaining / max(np.linalg.norm(nx - ny),
+                                                               1e-300))))
+        return len(ends) + len(ends) * most
