@@ -18,6 +18,9 @@ from .model import geom_ops
 
 # Pixels within which the pointer grabs a vertex, a segment or a seed.
 PICK_PIXELS = 8
+# after_next_paint's callbacks run after this many milliseconds at the latest (a window that is
+# minimised or covered does not paint).
+AFTER_PAINT_LATEST_MS = 250
 
 
 class EditViewBox(pg.ViewBox):
@@ -86,6 +89,36 @@ class Canvas(pg.PlotWidget):
         self.scene().setItemIndexMethod(QtWidgets.QGraphicsScene.ItemIndexMethod.NoIndex)
         self.scene().sigMouseMoved.connect(self._mouse_moved)
         self.setFocusPolicy(QtCore.Qt.FocusPolicy.StrongFocus)
+        # after_next_paint's callbacks, waiting for the next paint of the canvas.
+        self._after_paint: list = []
+        self._after_paint_timer = QtCore.QTimer(self)
+        self._after_paint_timer.setSingleShot(True)
+        self._after_paint_timer.setInterval(AFTER_PAINT_LATEST_MS)
+        self._after_paint_timer.timeout.connect(self._run_after_paint)
+
+    # -- paints -----------------------------------------------------------------------------
+    def after_next_paint(self, callback) -> None:
+        """Call ``callback()`` once the canvas has painted next: at once when it is not
+        shown, and after AFTER_PAINT_LATEST_MS at the latest (nothing waits on a paint that
+        does not come). For work that would otherwise compete with that paint for the
+        cores (a new mesh's statistics, app.prepare)."""
+        if not self.isVisible():
+            callback()
+            return
+        self._after_paint.append(callback)
+        if not self._after_paint_timer.isActive():
+            self._after_paint_timer.start()
+
+    def _run_after_paint(self) -> None:
+        self._after_paint_timer.stop()
+        callbacks, self._after_paint = self._after_paint, []
+        for callback in callbacks:
+            callback()
+
+    def paintEvent(self, event):  # noqa: N802 - Qt's name
+        super().paintEvent(event)
+        if self._after_paint:
+            self._run_after_paint()
 
     # -- coordinates ----------------------------------------------------------------------
     def scene_to_data(self, scene_pos) -> tuple[float, float]:

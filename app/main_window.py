@@ -53,7 +53,8 @@ class MainWindow(QtWidgets.QMainWindow):
             show_message=self.show_message, show_busy=self._show_busy,
             show_progress=self._show_progress, problems=lambda: self.editing.problems,
             repairs=lambda: self.editing.repairs, finished=self.meshFinished.emit,
-            refiner_factory=refiner_factory, parent=self)
+            refiner_factory=refiner_factory, after_paint=self.canvas.after_next_paint,
+            parent=self)
         self.stepper = self.meshing.stepper
         self.files = FilesController(
             self.document, self.dialogs, show_message=self.show_message,

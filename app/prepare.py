@@ -9,7 +9,11 @@ threads (the kernels release the GIL: app.raster's are ``nogil``), two at a time
 two-core machine, while the event loop goes on; when they are done the GUI thread hands the
 layers the arrays and the pictures (LayerStack.install_prepared), which then cost it little.
 The smallest and largest angles (atan2 per triangle), which only the statistics need, come
-after, as a second part: the statistics say "computing..." until then.
+after, as a second part: the statistics say "computing..." until then. They start once the
+canvas has painted the new mesh (the window's ``after_paint`` hook), not as soon as the
+picture's tasks are done: on two shared cores they would otherwise compete with that paint
+and hold the GIL in its way (at 1e5 triangles the layers' hand-over took 8 ms instead of 2
+with them running, as measured by benchmarks/bench_app.py's timeline).
 
 A preparation reads only its own MeshData, a snapshot (the mesh may go on changing), and
 writes only that snapshot's cached arrays and its own results. Its outcome is delivered in
@@ -64,7 +68,10 @@ class Preparation:
         self._futures: dict[str, dict[str, Future]] = {"display": {}, "statistics": {}}
         self._tasks = {"display": display, "statistics": statistics}
         self._submitted = {"display": threading.Event(), "statistics": threading.Event()}
+        self._queued: set[str] = set()
         self.delivered: set[str] = set()
+        # Whether the statistics wait for Preparer.start_statistics (after the paint).
+        self.statistics_later = False
 
     def _run(self, name: str, task):
         # (A deferred MeshData's copies are made even when cancelled: reading it would wait
@@ -80,7 +87,11 @@ class Preparation:
 
     def submit(self, part: str, done) -> None:
         """Queue the tasks of ``part``; ``done(self, part)`` is called (in a worker thread)
-        when the last of them has finished."""
+        when the last of them has finished. Queued once (a second call does nothing)."""
+        with self._lock:
+            if part in self._queued:
+                return
+            self._queued.add(part)
         tasks = self._tasks[part]
         futures = self._futures[part]
         if not tasks:
@@ -123,13 +134,17 @@ class Preparer(QtCore.QObject):
     """Runs one preparation at a time for a window: ``start`` (a newer one discards the one
     before), ``finish`` (complete it now, in the GUI thread), ``discard``. The window's
     callbacks ``on_display(prep, results)`` and ``on_statistics(prep, results)`` are called
-    in the GUI thread, display first, and only for the current preparation."""
+    in the GUI thread, display first, and only for the current preparation.
+    ``after_paint(callback)``, when given, calls ``callback()`` once the display part is on
+    screen (the canvas painted it): the statistics' tasks start then; without it they start
+    when the display's tasks are done."""
 
     _finished = QtCore.Signal(object, str)
 
-    def __init__(self, on_display, on_statistics, on_error, parent=None):
+    def __init__(self, on_display, on_statistics, on_error, parent=None, after_paint=None):
         super().__init__(parent)
         self.on_display, self.on_statistics, self.on_error = on_display, on_statistics, on_error
+        self.after_paint = after_paint
         self.generation = 0
         self.pending: Preparation | None = None
         # What happened, for tests: preparations delivered, discarded, finished early.
@@ -142,14 +157,22 @@ class Preparer(QtCore.QObject):
         self.discard()
         self.generation += 1
         prep = Preparation(self.generation, data, display, statistics)
+        prep.statistics_later = self.after_paint is not None
         self.pending = prep
         prep.submit("display", self._report)
         return prep
 
+    def start_statistics(self, prep: Preparation) -> None:
+        """Queue the statistics' tasks of ``prep`` (once; nothing when it is not the
+        current preparation any more)."""
+        if prep is self.pending and not prep.cancelled:
+            prep.submit("statistics", self._report)
+
     def _report(self, prep: Preparation, part: str) -> None:
         # In a worker thread: hand over to the GUI thread (queued). The statistics are
-        # queued once the picture's tasks are done, so that those have the cores first.
-        if part == "display" and not prep.cancelled:
+        # queued once the picture's tasks are done (so that those have the cores first), or
+        # once it is painted (start_statistics, from after_paint).
+        if part == "display" and not prep.cancelled and not prep.statistics_later:
             prep.submit("statistics", self._report)
         try:
             self._finished.emit(prep, part)
@@ -176,8 +199,9 @@ class Preparer(QtCore.QObject):
         if prep is None:
             return
         self.finished_early += 1
-        for part in ("display", "statistics"):
-            self._deliver(prep, part, wait=True)
+        self._deliver(prep, "display", wait=True)
+        self.start_statistics(prep)
+        self._deliver(prep, "statistics", wait=True)
 
     def _deliver(self, prep: Preparation, part: str, wait: bool = False) -> None:
         if prep is not self.pending or part in prep.delivered:
@@ -199,6 +223,8 @@ class Preparer(QtCore.QObject):
         prep.delivered.add(part)
         if part == "display":
             self.on_display(prep, results)
+            if prep.statistics_later and prep is self.pending:
+                self.after_paint(lambda: self.start_statistics(prep))
             # The statistics may have finished first: their signal was ignored above.
             if prep is self.pending and prep.done("statistics"):
                 self._deliver(prep, "statistics")

@@ -29,7 +29,9 @@ class MeshingController(QtCore.QObject):
     the same, or None (with the reason said) while the max area box holds refused text;
     ``show_message(text)``; ``show_busy(busy, determinate)`` and ``show_progress(fraction)``
     for the status bar; ``problems()``: the geometry's problem marks, ``repairs()``: its
-    repair marks; ``finished(ok)`` after every meshing run (True when a mesh came back)."""
+    repair marks; ``finished(ok)`` after every meshing run (True when a mesh came back);
+    ``after_paint(callback)``: calls it once the canvas has painted next (a new mesh's
+    statistics are computed then, see app.prepare; None: as soon as its layers are ready)."""
 
     def __init__(self, document, session: MeshSession, layers, stats_panel, outdated_mark, *,
                  settings: Callable, checked_settings: Callable,
@@ -37,7 +39,8 @@ class MeshingController(QtCore.QObject):
                  show_busy: Callable[[bool, bool], None],
                  show_progress: Callable[[float], None],
                  problems: Callable[[], list], repairs: Callable[[], list],
-                 finished: Callable[[bool], None], refiner_factory=None, parent=None):
+                 finished: Callable[[bool], None], refiner_factory=None,
+                 after_paint: Callable[[Callable], None] | None = None, parent=None):
         super().__init__(parent)
         self.document = document
         self.session = session
@@ -58,7 +61,7 @@ class MeshingController(QtCore.QObject):
         # meshes from this many triangles on (tests set 0 to prepare every one).
         self.off_thread_triangles = OFF_THREAD_TRIANGLES
         self.preparer = Preparer(self._prepared_display, self._prepared_statistics,
-                                 self._preparation_failed, self)
+                                 self._preparation_failed, self, after_paint=after_paint)
         # Callbacks to run once the mesh is on screen.
         self._when_shown: list = []
         self.stepper = Stepper(self, refiner_factory, start_session=self.start_stepping,
@@ -314,7 +317,8 @@ class MeshingController(QtCore.QObject):
         self.stats_panel.set_angles(None, None, computing=True)
         display, statistics = self.layers.preparation_tasks(data, self.document.state,
                                                             min_angle)
-        # The copies first (a deferred MeshData): the other tasks read them.
+        # The copies first (a deferred MeshData): the other tasks read them. (Started after
+        # the canvas is emptied: the workers' numpy parts would hold the GIL from it.)
         self.preparer.start(data, {"build": data.build, **display}, statistics)
         return False
 

@@ -206,6 +206,53 @@ def test_per_triangle_work_runs_in_the_workers(qtbot, off_thread, monkeypatch):
     assert window.meshing.preparer.pending is None and window.meshing.preparer.delivered == 1
 
 
+def test_statistics_start_after_the_canvas_painted_the_new_mesh(qtbot, off_thread,
+                                                                monkeypatch):
+    """The angles (the statistics' pass over the triangles) are computed once the canvas has
+    painted the new mesh, not beside that paint: counted by the paints before the pass."""
+    window = off_thread
+    # (The quality fill needs the smallest angles themselves: it is drawn from them.)
+    window.layers_panel.checkboxes["fill-quality"].setChecked(False)
+    mesh = refined()
+    paints, at_angles = [], []
+
+    class PaintCounter(QtCore.QObject):
+        def eventFilter(self, obj, event):  # noqa: N802 - Qt's name
+            if event.type() == QtCore.QEvent.Type.Paint and window.layers.mesh_data is (
+                    window.session.mesh_data) and window.layers.mesh_data is not None:
+                paints.append(event.type())
+            return False
+
+    counter = PaintCounter()
+    window.canvas.viewport().installEventFilter(counter)
+    kernel = raster.triangle_extremes
+
+    def counted(*args):
+        if len(args[1]) == mesh.n_triangles:  # (not the app's warm-up of the kernels)
+            at_angles.append(len(paints))
+        return kernel(*args)
+
+    monkeypatch.setattr(raster, "triangle_extremes", counted)
+    window.meshing.set_mesh(mesh)
+    qtbot.waitUntil(lambda: window.layers.mesh_data is window.session.mesh_data,
+                    timeout=60000)
+    assert at_angles == []  # the picture is installed; the angles wait for its paint
+    wait_prepared(qtbot, window)
+    window.canvas.viewport().removeEventFilter(counter)
+    assert len(at_angles) == 1 and at_angles[0] >= 1
+    assert not window.stats_panel.computing
+
+
+def test_statistics_of_a_hidden_canvas_do_not_wait_for_a_paint(qtbot, off_thread):
+    """A canvas that is not shown never paints: the statistics start at once."""
+    window = off_thread
+    window.hide()
+    window.meshing.set_mesh(refined())
+    wait_prepared(qtbot, window)
+    assert not window.stats_panel.computing
+    assert window.session.stage_rows["final"]["min_angle"] is not None
+
+
 def test_a_newer_mesh_discards_the_pending_preparation(qtbot, off_thread):
     window = off_thread
     first, second = refined("circles", 0.01), refined("spiral", 0.02)
