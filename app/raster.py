@@ -49,19 +49,48 @@ def premultiplied(rgb: str | tuple, alpha: int) -> np.ndarray:
 
 
 @njit(cache=True, inline="always")
-def _blend(image, j, i, colour):
-    """Source over: dst = src + dst (255 - src alpha) / 255, rounded to nearest (Qt's
-    qt_div_255 trick, exact for these products). A pixel nothing covers yet (alpha 0, so
-    all zero) just takes the colour: fills never overlap, so that is most of them."""
-    if image[j, i, 3] == 0:
-        for c in range(4):
-            image[j, i, c] = colour[c]
+def _pixels(image):
+    """The (h, w, 4) uint8 image as (h, w) uint32 pixels (B, G, R, A from the low byte up, on a
+    little-endian machine): a pixel is read, tested and written as one word."""
+    return image.reshape(-1).view(np.uint32).reshape(image.shape[0], image.shape[1])
+
+
+@njit(cache=True, inline="always")
+def _packed(colour):
+    """(4,) uint8 (B, G, R, A) as the uint32 pixel of _pixels."""
+    return np.uint32(np.uint32(colour[0]) | (np.uint32(colour[1]) << np.uint32(8))
+                     | (np.uint32(colour[2]) << np.uint32(16))
+                     | (np.uint32(colour[3]) << np.uint32(24)))
+
+
+_LANES = np.uint64(0x00FF00FF00FF00FF)
+
+
+@njit(cache=True, inline="always")
+def _blend(pixels, j, i, colour, alpha):
+    """Source over: dst = src + dst (255 - src alpha) / 255 per channel, rounded to nearest
+    (Qt's qt_div_255 trick, exact for these products); ``colour`` packed (_packed), ``alpha``
+    its alpha. A pixel nothing covers yet (all zero) just takes the colour: fills never
+    overlap, so that is most of them. The four channels are spread into 16-bit lanes of one
+    word and computed together: a lane's products stay below 2**16 (at most 255 * 255 + 128
+    + 254), so no carry crosses into the next, and each lane gets the one-channel result; the
+    sum with the source cannot pass 255 in a channel (premultiplied: a channel is at most
+    its alpha)."""
+    old = pixels[j, i]
+    if old == 0:
+        pixels[j, i] = colour
         return
-    inv = np.uint32(255 - np.uint32(colour[3]))
-    for c in range(4):
-        x = np.uint32(image[j, i, c]) * inv + np.uint32(128)
-        image[j, i, c] = np.uint8(np.uint32(colour[c]) + ((x + (x >> np.uint32(8)))
-                                                          >> np.uint32(8)))
+    inv = np.uint64(255 - alpha)
+    d = np.uint64(old)
+    lanes = ((d & np.uint64(0xFF)) | ((d & np.uint64(0xFF00)) << np.uint64(8))
+             | ((d & np.uint64(0xFF0000)) << np.uint64(16))
+             | ((d & np.uint64(0xFF000000)) << np.uint64(24)))
+    x = lanes * inv + np.uint64(0x0080008000800080)
+    x = ((x + ((x >> np.uint64(8)) & _LANES)) >> np.uint64(8)) & _LANES
+    packed = ((x & np.uint64(0xFF)) | ((x >> np.uint64(8)) & np.uint64(0xFF00))
+              | ((x >> np.uint64(16)) & np.uint64(0xFF0000))
+              | ((x >> np.uint64(24)) & np.uint64(0xFF000000)))
+    pixels[j, i] = np.uint32(packed + np.uint64(colour))
 
 
 @njit(cache=True, inline="always")
@@ -94,6 +123,10 @@ def fill_triangles(image, xs, ys, triangles, colour_index, palette, x0, y0, x1, 
     x1, y1 = min(x1, width), min(y1, height)
     if x0 >= x1 or y0 >= y1:
         return 0
+    pixels = _pixels(image)
+    packed = np.empty(len(palette), np.uint32)
+    for c in range(len(palette)):
+        packed[c] = _packed(palette[c])
     touched = 0
     for t in range(len(triangles)):
         c = colour_index[t]
@@ -124,7 +157,8 @@ def fill_triangles(image, xs, ys, triangles, colour_index, palette, x0, y0, x1, 
             bx, by, cx, cy = cx, cy, bx, by
             vb, vc = vc, vb
         touched += 1
-        colour = palette[c]
+        colour = packed[c]
+        alpha = palette[c, 3]
         # Per edge: its ends in vertex-id order, and whether this triangle runs that way.
         f0, f1, f2 = va < vb, vb < vc, vc < va
         p0x, p0y, q0x, q0y = (ax, ay, bx, by) if f0 else (bx, by, ax, ay)
@@ -137,12 +171,12 @@ def fill_triangles(image, xs, ys, triangles, colour_index, palette, x0, y0, x1, 
                 if (_inside(_edge_value(p0x, p0y, q0x, q0y, px, py), f0)
                         and _inside(_edge_value(p1x, p1y, q1x, q1y, px, py), f1)
                         and _inside(_edge_value(p2x, p2y, q2x, q2y, px, py), f2)):
-                    _blend(image, j, i, colour)
+                    _blend(pixels, j, i, colour, alpha)
     return touched
 
 
 @njit(cache=True, inline="always")
-def _line(image, ax, ay, bx, by, colour, x0, y0, x1, y1):
+def _line(pixels, ax, ay, bx, by, colour, alpha, x0, y0, x1, y1):
     """One-pixel line from (ax, ay) to (bx, by), clipped to [x0, x1) x [y0, y1)."""
     dx = bx - ax
     dy = by - ay
@@ -155,7 +189,7 @@ def _line(image, ax, ay, bx, by, colour, x0, y0, x1, y1):
             y = ay + (xc - ax) * dy / dx if dx != 0.0 else ay
             j = int(math.floor(y))
             if y0 <= j < y1:
-                _blend(image, j, i, colour)
+                _blend(pixels, j, i, colour, alpha)
     else:
         lo, hi = min(ay, by), max(ay, by)
         j_lo = max(y0, int(math.floor(lo)))
@@ -165,11 +199,12 @@ def _line(image, ax, ay, bx, by, colour, x0, y0, x1, y1):
             x = ax + (yc - ay) * dx / dy
             i = int(math.floor(x))
             if x0 <= i < x1:
-                _blend(image, j, i, colour)
+                _blend(pixels, j, i, colour, alpha)
 
 
 @njit(cache=True, inline="always")
-def _triangle_edges(image, xs, ys, triangles, twins, t, mask, rim_only, colour, x0, y0, x1, y1):
+def _triangle_edges(pixels, xs, ys, triangles, twins, t, mask, rim_only, colour, alpha, x0, y0,
+                    x1, y1):
     """The edges of triangle t that draw_edges draws (each from its lower vertex, so a line's
     pixels do not depend on which side drew it); returns how many (clip or not)."""
     drawn = 0
@@ -182,7 +217,7 @@ def _triangle_edges(image, xs, ys, triangles, twins, t, mask, rim_only, colour, 
         elif twin >= 0 and twin < e:
             continue
         u = triangles[t, k]
-        v = triangles[t, (k + 1) % 3]
+        v = triangles[t, k + 1 if k < 2 else 0]
         if v < u:
             u, v = v, u
         ax, ay, bx, by = xs[u], ys[u], xs[v], ys[v]
@@ -190,7 +225,7 @@ def _triangle_edges(image, xs, ys, triangles, twins, t, mask, rim_only, colour, 
         if not (max(ax, bx) >= x0 and min(ax, bx) < x1 and max(ay, by) >= y0
                 and min(ay, by) < y1):
             continue
-        _line(image, ax, ay, bx, by, colour, x0, y0, x1, y1)
+        _line(pixels, ax, ay, bx, by, colour, alpha, x0, y0, x1, y1)
     return drawn
 
 
@@ -208,11 +243,34 @@ def draw_edges(image, xs, ys, triangles, twins, mask, rim_only, colour, x0, y0, 
     drawn = 0
     if x0 >= x1 or y0 >= y1:
         return 0
+    pixels = _pixels(image)
+    packed, alpha = _packed(colour), colour[3]
+    if not rim_only:
+        # Every edge once: one flat pass over the half-edges, in the order (triangle, then
+        # corner) of _triangle_edges, so the lines blend in the same order (a fifth faster
+        # than a call per triangle at 1e5 triangles).
+        for e in range(len(twins)):
+            twin = twins[e]
+            if twin >= 0 and twin < e:
+                continue
+            t = e // 3
+            k = e - 3 * t
+            u = triangles[t, k]
+            v = triangles[t, k + 1 if k < 2 else 0]
+            if v < u:
+                u, v = v, u
+            ax, ay, bx, by = xs[u], ys[u], xs[v], ys[v]
+            drawn += 1
+            if not (max(ax, bx) >= x0 and min(ax, bx) < x1 and max(ay, by) >= y0
+                    and min(ay, by) < y1):
+                continue
+            _line(pixels, ax, ay, bx, by, packed, alpha, x0, y0, x1, y1)
+        return drawn
     for t in range(len(triangles)):
-        if rim_only and not mask[t]:
+        if not mask[t]:
             continue
-        drawn += _triangle_edges(image, xs, ys, triangles, twins, t, mask, rim_only, colour,
-                                 x0, y0, x1, y1)
+        drawn += _triangle_edges(pixels, xs, ys, triangles, twins, t, mask, rim_only, packed,
+                                 alpha, x0, y0, x1, y1)
     return drawn
 
 
@@ -370,12 +428,14 @@ def draw_edges_of(image, xs, ys, triangles, twins, ids, mask, rim_only, colour, 
     drawn = 0
     if x0 >= x1 or y0 >= y1:
         return 0
+    pixels = _pixels(image)
+    packed, alpha = _packed(colour), colour[3]
     for r in range(len(ids)):
         t = ids[r]
         if rim_only and not mask[t]:
             continue
-        drawn += _triangle_edges(image, xs, ys, triangles, twins, t, mask, rim_only, colour,
-                                 x0, y0, x1, y1)
+        drawn += _triangle_edges(pixels, xs, ys, triangles, twins, t, mask, rim_only, packed,
+                                 alpha, x0, y0, x1, y1)
     return drawn
 
 

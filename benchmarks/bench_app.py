@@ -6,8 +6,10 @@ Prints markdown tables:
    event loop, which then goes on; the time in that call, until the canvas has painted the
    new mesh (its layers are prepared off the GUI thread, app.prepare), until the statistics
    (the angles) are in too, and the longest the event loop went without a turn meanwhile
-   (the worst of the runs); beside it the same with everything done in the GUI thread, as
-   before app.prepare (then on screen and pause are one). Best of 5 (of 3 above 2e5).
+   (the worst of the runs); beside it the same with the statistics computed beside the first
+   paint (as before 79fe55d: Preparer.after_paint None), and with everything done in the GUI
+   thread, as before app.prepare (then on screen and pause are one); the three alternate,
+   run by run. Best of 5 (of 3 above 2e5).
 2. Stepping with a redraw after each step, on meshes of about 1e4 and 1e5 triangles (the
    circles example refined to that size): Stepper.step() (refiner.step, peek, redraw of every
    visible layer, statistics) followed by processing the paint events, repeated; steps per
@@ -21,8 +23,9 @@ Prints markdown tables:
    loading): the longest pause of its event loop, and the time until it is on screen.
 
 Run: QT_QPA_PLATFORM=offscreen .venv/bin/python benchmarks/bench_app.py [n_triangles]
+[--only=new-mesh,stepping,play,long-run,fresh]
 (n_triangles: the size of the large "new mesh", default 1e6; the 1e5 rows run at a tenth of
-it, and the long run and the 1e5 stepping row only at the default size.)
+it, and the long run and the 1e5 stepping row only at the default size; --only: those tables.)
 The test meshes of table 1 come from the `triangle` package (a benchmark-only dependency).
 """
 
@@ -167,21 +170,29 @@ def redraw(app, window, sizes) -> list[str]:
     painted = PaintCounter(window.canvas.viewport())
     meter = PauseMeter()
     lines = ["| triangles | in set_mesh (ms) | on screen (ms) | statistics in (ms) | "
-             "longest pause (ms) | all in the GUI thread, as before: on screen = pause (ms) |",
-             "|---:|---:|---:|---:|---:|---:|"]
+             "longest pause (ms) | the statistics beside the paint, as before 79fe55d: on "
+             "screen (ms) | all in the GUI thread: on screen = pause (ms) |",
+             "|---:|---:|---:|---:|---:|---:|---:|"]
+    preparer = window.meshing.preparer
+    after_paint = preparer.after_paint
+    off_thread = window.meshing.off_thread_triangles
     for n_target in sizes:
         mesh = disc_mesh(n_target)
         reps = 5 if n_target <= 200_000 else 3
-        runs = [show_new_mesh(app, window, mesh, small, painted, meter) for _ in range(reps)]
-        off_thread = window.meshing.off_thread_triangles
-        window.meshing.off_thread_triangles = float("inf")
-        before = [show_new_mesh(app, window, mesh, small, painted, meter)
-                  for _ in range(reps)]
-        window.meshing.off_thread_triangles = off_thread
+        # The three ways alternate, run by run (the machine's load drifts).
+        runs, beside, before = [], [], []
+        for _ in range(reps):
+            runs.append(show_new_mesh(app, window, mesh, small, painted, meter))
+            preparer.after_paint = None
+            beside.append(show_new_mesh(app, window, mesh, small, painted, meter))
+            preparer.after_paint = after_paint
+            window.meshing.off_thread_triangles = float("inf")
+            before.append(show_new_mesh(app, window, mesh, small, painted, meter))
+            window.meshing.off_thread_triangles = off_thread
         best_run = min(runs, key=lambda r: r[1])
         lines.append(f"| {mesh.n_triangles} | {best_run[0]:.1f} | {best_run[1]:.0f} | "
                      f"{best_run[2]:.0f} | {max(r[3] for r in runs):.0f} | "
-                     f"{min(r[1] for r in before):.0f} |")
+                     f"{min(r[1] for r in beside):.0f} | {min(r[1] for r in before):.0f} |")
     return lines
 
 
@@ -443,8 +454,19 @@ def fresh_process(name: str = "spiral") -> list[str]:
     return lines
 
 
+SECTIONS = ("new-mesh", "stepping", "play", "long-run", "fresh")
+
+
 def main(argv: list[str]) -> int:
-    n_target = int(argv[1]) if len(argv) > 1 else 1_000_000
+    args = [a for a in argv[1:] if not a.startswith("--only=")]
+    only = [a.split("=", 1)[1].split(",") for a in argv[1:] if a.startswith("--only=")]
+    sections = set(only[0]) if only else set(SECTIONS)
+    unknown = sections - set(SECTIONS)
+    if unknown:
+        print(f"bench_app.py: unknown section {sorted(unknown)[0]!r} (of {', '.join(SECTIONS)})",
+              file=sys.stderr)
+        return 2
+    n_target = int(args[0]) if args else 1_000_000
     from PySide6 import QtWidgets
 
     app = QtWidgets.QApplication.instance() or QtWidgets.QApplication([])
@@ -465,17 +487,22 @@ def main(argv: list[str]) -> int:
     load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
     aot = "present" if jit.load_aot() is not None else "absent (numba's JIT serves)"
     lines = [f"Load average at the start: {load} (2 cores, shared); the ahead-of-time "
-             f"module meshcore._aot: {aot}.", "",
-             "A new mesh on screen (best of 5; of 3 above 2e5 triangles):", "",
-             *redraw(app, window, [n_target // 10, n_target]), ""]
+             f"module meshcore._aot: {aot}.", ""]
+    if "new-mesh" in sections:
+        lines += ["A new mesh on screen (best of 5; of 3 above 2e5 triangles):", "",
+                  *redraw(app, window, [n_target // 10, n_target]), ""]
     targets = [(10_000, 0.03)] + ([(100_000, 0.003)] if full else [])
-    lines += ["Stepping with a redraw after each step:", "", *stepping(app, window, targets),
-              ""]
-    lines += ["Play (at the rate set, for 2 s):", "", *play(app, window, 10_000, 0.03), ""]
-    if full:
+    if "stepping" in sections:
+        lines += ["Stepping with a redraw after each step:", "",
+                  *stepping(app, window, targets), ""]
+    if "play" in sections:
+        lines += ["Play (at the rate set, for 2 s):", "", *play(app, window, 10_000, 0.03),
+                  ""]
+    if full and "long-run" in sections:
         lines += ["A long run in the worker thread, then Back:", "", *long_run(app, window),
                   ""]
-    lines += ["The first example opened in a fresh process:", "", *fresh_process()]
+    if "fresh" in sections:
+        lines += ["The first example opened in a fresh process:", "", *fresh_process()]
     print("\n".join(lines))
     window.stepper.shutdown()
     window.document.set_clean()

@@ -233,13 +233,19 @@ def test_statistics_start_after_the_canvas_painted_the_new_mesh(qtbot, off_threa
         return kernel(*args)
 
     monkeypatch.setattr(raster, "triangle_extremes", counted)
+    install = window.layers.install_prepared
+    at_install = []
+
+    def installed(*args):
+        at_install.append(list(at_angles))
+        return install(*args)
+
+    monkeypatch.setattr(window.layers, "install_prepared", installed)
     window.meshing.set_mesh(mesh)
-    qtbot.waitUntil(lambda: window.layers.mesh_data is window.session.mesh_data,
-                    timeout=60000)
-    assert at_angles == []  # the picture is installed; the angles wait for its paint
     wait_prepared(qtbot, window)
     window.canvas.viewport().removeEventFilter(counter)
-    assert len(at_angles) == 1 and at_angles[0] >= 1
+    assert at_install == [[]]  # when the picture was installed, the angles had not started
+    assert len(at_angles) == 1 and at_angles[0] >= 1  # they did after its paint
     assert not window.stats_panel.computing
 
 
