@@ -526,6 +526,11 @@ VECTOR_ENGINES = {QtGui.QPaintEngine.Type.SVG, QtGui.QPaintEngine.Type.Picture,
 # Pixels added around a changed area before it is redrawn (lines reach the pixels that hold
 # their ends).
 DIRTY_PAD = 2
+# A raster layer of this many triangles on is not redrawn in the GUI thread when the view
+# moves (zoom, pan): its picture at the old view is shown moved and scaled to the new one
+# while the new one is drawn in a worker thread (at 1e6 triangles a whole redraw costs the
+# GUI thread 100-250 ms per layer and frame). Below, a redraw costs less than a frame.
+VIEW_IN_WORKER_TRIANGLES = 200_000
 
 
 class RasterItem(pg.GraphicsObject):
@@ -560,8 +565,94 @@ class RasterItem(pg.GraphicsObject):
         # next paint when it is at that view; prepared_frames counts those used.
         self._offered = None
         self.prepared_frames = 0
+        # The view change (see VIEW_IN_WORKER_TRIANGLES): the content's size (triangles, set
+        # by the layer stack), a counter of contents (a picture drawn for an older one is
+        # dropped), the view being drawn in a worker and the one wanted next; moved_frames
+        # counts the paints that showed the picture moved, view_frames the pictures of a new
+        # view drawn in a worker.
+        self.triangles = 0
+        self.view_in_worker_triangles = VIEW_IN_WORKER_TRIANGLES
+        self._content = 0
+        self._view_future = None
+        self._view_wanted = None
+        self.moved_frames = 0
+        self.view_frames = 0
+        # Set by draw_exactly: the next paint draws the picture at its view, here.
+        self._exact = False
+        self._view_drawn.connect(self._take_view, QtCore.Qt.ConnectionType.QueuedConnection)
         self.setAcceptedMouseButtons(QtCore.Qt.MouseButton.NoButton)
         self.setAcceptHoverEvents(False)
+
+    _view_drawn = QtCore.Signal(int, object)
+
+    def draw_exactly(self) -> None:
+        """The next paint draws the picture at the view it paints (not moved from another
+        view): for a screenshot of the window."""
+        self._exact = True
+        self.update()
+
+    def settle(self) -> None:
+        """Wait for a picture being drawn in a worker (before the arrays it reads are patched
+        in place by a step, see MeshData.after_change); it is dropped."""
+        future, self._view_future = self._view_future, None
+        self._view_wanted = None
+        self._content += 1
+        if future is not None:
+            future.exception()
+
+    def _draw_view_in_worker(self, key) -> None:
+        """Have the picture at view ``key`` drawn in a worker (one at a time: a view asked
+        for meanwhile is drawn next, the last one asked for only)."""
+        if self._view_future is not None:
+            self._view_wanted = key
+            return
+        from .prepare import pool
+
+        content, render = self._content, self.render
+        future = pool().submit(_render_whole, render, key)
+        self._view_future = future
+
+        def done(_future, content=content):
+            try:
+                self._view_drawn.emit(content, _future)
+            except RuntimeError:
+                pass  # the item went away meanwhile
+
+        future.add_done_callback(done)
+
+    def _take_view(self, content: int, future) -> None:
+        """In the GUI thread: a picture drawn in a worker, kept as the item's picture at
+        its view when the content is still the one it was drawn of."""
+        if future is not self._view_future:
+            return
+        self._view_future = None
+        wanted, self._view_wanted = self._view_wanted, None
+        if content != self._content or future.exception() is not None:
+            self._whole = True
+            self.update()
+            return
+        view, image, drawn = future.result()
+        self._image, self._key, self.drawn = image, view, drawn
+        self._qimage = pg.functions.ndarray_to_qimage(
+            self._image, QtGui.QImage.Format.Format_ARGB32_Premultiplied)
+        self.view_frames += 1
+        if wanted is not None and wanted != view:
+            self._draw_view_in_worker(wanted)
+        self.update()
+
+    def _show_moved(self, painter, key, ratio) -> None:
+        """Paint the picture at its own view (self._key) moved and scaled to view ``key``:
+        a data point at device x = sx0 x + ox0 there is at sx x + ox here."""
+        sx0, sy0, ox0, oy0, width, height = self._key
+        sx, sy, ox, oy = key[:4]
+        fx, fy = sx / sx0, sy / sy0
+        target = QtCore.QRectF((ox - fx * ox0) / ratio, (oy - fy * oy0) / ratio,
+                               width * fx / ratio, height * fy / ratio)
+        painter.save()
+        painter.resetTransform()
+        painter.drawImage(target, self._qimage, QtCore.QRectF(0, 0, width, height))
+        painter.restore()
+        self.moved_frames += 1
 
     def set_source(self, render, vector, bounds) -> None:
         """New content: redrawn whole at the next paint. ``bounds`` (x0, y0, x1, y1) in data
@@ -574,6 +665,7 @@ class RasterItem(pg.GraphicsObject):
         self._whole = True
         self._dirty = []
         self._offered = None
+        self._content += 1
         self.update()
 
     def offer(self, view, image, drawn) -> None:
@@ -609,6 +701,7 @@ class RasterItem(pg.GraphicsObject):
         nowhere): that part of the view alone is repainted."""
         self.render, self.vector = render, vector
         self._offered = None
+        self._content += 1
         if area is None:
             return
         self._dirty.append(area)
@@ -676,6 +769,16 @@ class RasterItem(pg.GraphicsObject):
                 self._image, QtGui.QImage.Format.Format_ARGB32_Premultiplied)
             self._whole = True
         offered, self._offered = self._offered, None
+        exact, self._exact = self._exact, False
+        if (widget is not None and not exact and not self._whole and not self._dirty
+                and self._key is not None and key != self._key and self._key[4:] == key[4:]
+                and offered is None and self.triangles >= self.view_in_worker_triangles):
+            # The view of the canvas moved (same size, same content): the picture moved,
+            # the new one drawn in a worker, shown when it comes (_take_view). (Not when
+            # painting into an image, an export: that is drawn exactly, here.)
+            self._draw_view_in_worker(key)
+            self._show_moved(painter, key, ratio)
+            return
         if self._whole and offered is not None and offered[0] == key:
             self._image = offered[1]
             self._qimage = pg.functions.ndarray_to_qimage(
@@ -1000,6 +1103,20 @@ class LayerStack(QtCore.QObject):
 
 
     # -- mesh -------------------------------------------------------------------------------
+    def settle(self) -> None:
+        """Wait for the pictures of a new view being drawn in workers (RasterItem.settle):
+        before a step patches in place the arrays they read."""
+        for item in (self.region_item_raster, self.quality_item, self.small_item,
+                     self.mesh_item):
+            item.settle()
+
+    def draw_exactly(self) -> None:
+        """The raster layers' next paint draws their pictures at the view shown (a
+        screenshot of the window follows; RasterItem.draw_exactly)."""
+        for item in (self.region_item_raster, self.quality_item, self.small_item,
+                     self.mesh_item):
+            item.draw_exactly()
+
     def hide_mesh(self) -> None:
         """Empty the mesh layers now: the mesh they show is not the current one any more,
         and the next (being prepared off the GUI thread, app.prepare) comes with set_mesh.
@@ -1023,6 +1140,8 @@ class LayerStack(QtCore.QObject):
         derived = getattr(data, "changed_from", None)
         if data is not None and prior is not None and derived is not None and (
                 derived[0]() is prior):
+            # (The values kept per triangle are patched in place below.)
+            self.settle()
             # A step (or its undo) from what is shown: the dense layers redraw the area it
             # changed only (see _show_raster).
             changed = derived[1]
@@ -1309,6 +1428,7 @@ class LayerStack(QtCore.QObject):
         else:
             item.set_source(render, vector, _bounds(data))
         item.drawn_for = data
+        item.triangles = data.n_triangles
 
     def _per_triangle(self, name: str, data, compute):
         """A per-triangle array of ``data`` kept by the stack: after a change only the

@@ -15,6 +15,7 @@ Prints markdown tables:
    visible layer, statistics) followed by processing the paint events, repeated; steps per
    second, and the time per step split up.
 3. Play at 60 steps/s for 2 s on the 1e4 mesh: the rate achieved.
+   (Before them: zoom and pan on the new meshes, see view_change.)
 4. A long run in the worker thread (Run to end, about 1e6 triangles): the longest pause of the
    GUI thread's event loop while it runs, and Back afterwards (the refiner's undo and the
    redraw, until the view is painted).
@@ -23,7 +24,7 @@ Prints markdown tables:
    loading): the longest pause of its event loop, and the time until it is on screen.
 
 Run: QT_QPA_PLATFORM=offscreen .venv/bin/python benchmarks/bench_app.py [n_triangles]
-[--only=new-mesh,stepping,play,long-run,fresh]
+[--only=new-mesh,view,stepping,play,long-run,fresh]
 (n_triangles: the size of the large "new mesh", default 1e6; the 1e5 rows run at a tenth of
 it, and the long run and the 1e5 stepping row only at the default size; --only: those tables.)
 The test meshes of table 1 come from the `triangle` package (a benchmark-only dependency).
@@ -193,6 +194,54 @@ def redraw(app, window, sizes) -> list[str]:
         lines.append(f"| {mesh.n_triangles} | {best_run[0]:.1f} | {best_run[1]:.0f} | "
                      f"{best_run[2]:.0f} | {max(r[3] for r in runs):.0f} | "
                      f"{min(r[1] for r in beside):.0f} | {min(r[1] for r in before):.0f} |")
+    return lines
+
+
+def view_change(app, window, sizes, reps: int = 3) -> list[str]:
+    """Zoom in (x 1.25) and pan (a tenth of the view) on a new mesh shown whole: the longest
+    pause of the event loop from the change until the picture at the new view is painted,
+    and that time; as the app does it (from 2e5 triangles on the picture is moved at once and
+    the new one drawn in a worker, app.layers.VIEW_IN_WORKER_TRIANGLES) and redrawn in the
+    GUI thread in the paint (as before), alternating; best of ``reps``."""
+    layers = window.layers
+    items = [layers.region_item_raster, layers.small_item, layers.mesh_item]
+    painted = PaintCounter(window.canvas.viewport())
+    meter = PauseMeter()
+    lines = ["| triangles | change | as the app does it: on screen (ms) | longest pause (ms) "
+             "| redrawn in the paint, as before: on screen = pause (ms) |",
+             "|---:|---|---:|---:|---:|"]
+    for n_target in sizes:
+        mesh = disc_mesh(n_target)
+        window.meshing.set_mesh(mesh)
+        window.canvas.fit((-1.05, -1.05, 1.05, 1.05))
+        while window.meshing.preparer.is_pending():
+            turn(app)
+        app.processEvents()
+        threshold = items[0].view_in_worker_triangles
+        changes = {"zoom": lambda k: window.canvas.view_box.scaleBy((0.8 ** k, 0.8 ** k)),
+                   "pan": lambda k: window.canvas.view_box.translateBy(x=0.2 * k)}
+        for name, change in changes.items():
+            results = {True: [], False: []}
+            for r in range(2 * reps):
+                worker = r % 2 == 0
+                for item in items:
+                    item.view_in_worker_triangles = threshold if worker else float("inf")
+                k = 1 if r % 4 < 2 else -1  # in and out, right and left: the same views
+                start = painted.count
+
+                def exact(start=start):
+                    return painted.count > start and all(
+                        item.render is None or (item._view_future is None
+                                                and item._key == item.view_key())
+                        for item in items)
+
+                results[worker].append(meter.run(app, lambda k=k, c=change: c(k), exact))
+            for item in items:
+                item.view_in_worker_triangles = threshold
+            best_worker = min(results[True])
+            lines.append(f"| {mesh.n_triangles} | {name} | {1e3 * best_worker[0]:.0f} | "
+                         f"{1e3 * max(p for _, p in results[True]):.0f} | "
+                         f"{1e3 * min(t for t, _ in results[False]):.0f} |")
     return lines
 
 
@@ -454,7 +503,7 @@ def fresh_process(name: str = "spiral") -> list[str]:
     return lines
 
 
-SECTIONS = ("new-mesh", "stepping", "play", "long-run", "fresh")
+SECTIONS = ("new-mesh", "view", "stepping", "play", "long-run", "fresh")
 
 
 def main(argv: list[str]) -> int:
@@ -491,6 +540,9 @@ def main(argv: list[str]) -> int:
     if "new-mesh" in sections:
         lines += ["A new mesh on screen (best of 5; of 3 above 2e5 triangles):", "",
                   *redraw(app, window, [n_target // 10, n_target]), ""]
+    if "view" in sections:
+        lines += ["Zoom and pan (best of 3; each alternates with a redraw in the paint):", "",
+                  *view_change(app, window, [n_target // 10, n_target]), ""]
     targets = [(10_000, 0.03)] + ([(100_000, 0.003)] if full else [])
     if "stepping" in sections:
         lines += ["Stepping with a redraw after each step:", "",

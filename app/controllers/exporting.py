@@ -155,6 +155,7 @@ class ExportingController(QtCore.QObject):
         """Render the whole window at ``size`` pixels into a PNG (a new mesh being prepared
         off the GUI thread is waited for: the picture shows the mesh, not the one before)."""
         self._finish_preparation()
+        self.window.layers.draw_exactly()  # not a picture moved to a new view (a zoom)
         self.window.resize(*size)
         app = QtWidgets.QApplication.instance()
         for _ in range(3):

@@ -421,7 +421,9 @@ class MeshingController(QtCore.QObject):
             else:
                 self.preparer.discard()
                 self._when_shown = []
-        # Only the triangles the step changed are recomputed and redrawn (issue 15).
+        # Only the triangles the step changed are recomputed and redrawn (issue 15), in place:
+        # a picture of a new view being drawn from them in a worker is waited for first.
+        self.layers.settle()
         session.mesh_data = MeshData.after_change(previous, mesh, change,
                                                   threshold if threshold > 0 else 30.0)
         self._last_peek = None  # this mesh's plan follows (peeked)

@@ -383,3 +383,114 @@ def test_sparse_layers_prepared_equal_the_synchronous_ones(qtbot, off_thread):
         for name, value in prepared[key].items():
             np.testing.assert_array_equal(np.asarray(value), np.asarray(now[name]),
                                           err_msg=f"{key}: {name}")
+
+
+# -- zoom and pan: the picture moved at once, the new one drawn in a worker -----------------
+def raster_items(window):
+    layers = window.layers
+    return {"fill-region": layers.region_item_raster, "fill-quality": layers.quality_item,
+            "small-angles": layers.small_item, "mesh": layers.mesh_item}
+
+
+@pytest.fixture
+def view_in_worker(off_thread):
+    for item in raster_items(off_thread).values():
+        item.view_in_worker_triangles = 0  # every mesh (the app: from 2e5 triangles on)
+    return off_thread
+
+
+def synchronous_images(window):
+    """Each raster layer's picture drawn whole, here, at the view the canvas shows."""
+    out = {}
+    for key, item in raster_items(window).items():
+        view = item.view_key()
+        _, image, _ = raster_whole(item.render, view)
+        out[key] = image
+    return out
+
+
+def raster_whole(render, view):
+    from app.layers import _render_whole
+
+    return _render_whole(render, view)
+
+
+def test_zoom_shows_the_picture_moved_then_the_new_one_drawn_in_a_worker(
+        qtbot, view_in_worker, monkeypatch):
+    window = view_in_worker
+    mesh = refined()
+    show_whole(window, mesh)
+    window.meshing.set_mesh(mesh)
+    wait_prepared(qtbot, window)
+    repaint(window)
+    items = raster_items(window)
+    frames = {key: item.frames for key, item in items.items()}
+    in_gui = []
+    kernels = {name: getattr(raster, name) for name in ("draw_edges", "fill_triangles")}
+    for name, kernel in kernels.items():
+        def counted(*args, _kernel=kernel, _name=name):
+            if threading.current_thread() is threading.main_thread():
+                in_gui.append(_name)
+            return _kernel(*args)
+
+        monkeypatch.setattr(raster, name, counted)
+    window.canvas.view_box.scaleBy((0.5, 0.5))
+    repaint(window)
+    # The paint after the zoom drew nothing: it showed the pictures moved and scaled.
+    assert in_gui == []
+    for key, item in items.items():
+        assert item.moved_frames >= 1 and item.frames == frames[key], key
+    qtbot.waitUntil(lambda: all(item.view_frames >= 1 and item._view_future is None
+                                for item in items.values()), timeout=60000)
+    repaint(window)
+    assert in_gui == []
+    shown = layer_images(window)
+    for key, image in synchronous_images(window).items():
+        assert image.any(), key
+        np.testing.assert_array_equal(shown[key], image, err_msg=key)
+
+
+def test_a_step_during_a_zoom_waits_for_the_worker_and_redraws_exactly(qtbot,
+                                                                       view_in_worker):
+    window = view_in_worker
+    window.max_area_box.setValue(0.01)
+    window.min_angle_box.setValue(30.0)
+    assert window.files.open_example("circles")
+    window.stepper.advance(200)
+    wait_prepared(qtbot, window)
+    repaint(window)
+    window.canvas.view_box.scaleBy((0.7, 0.7))
+    repaint(window)
+    items = raster_items(window)
+    assert any(item._view_future is not None for item in items.values())
+    assert window.stepper.step() is not None  # settles the workers first (patched in place)
+    assert all(item._view_future is None for item in items.values())
+    assert window.session.mesh_data.changed_from is not None
+    repaint(window)
+    qtbot.wait(50)
+    repaint(window)
+    shown = layer_images(window)
+    for key, image in synchronous_images(window).items():
+        np.testing.assert_array_equal(shown[key], image, err_msg=key)
+
+
+def test_a_screenshot_after_a_zoom_is_drawn_exactly(qtbot, view_in_worker, tmp_path):
+    """A screenshot of the window right after a zoom shows the pictures drawn at the new
+    view, not the old ones moved; an image export draws them exactly as well."""
+    window = view_in_worker
+    mesh = refined()
+    show_whole(window, mesh)
+    window.meshing.set_mesh(mesh)
+    wait_prepared(qtbot, window)
+    window.resize(900, 700)
+    repaint(window)
+    window.canvas.view_box.scaleBy((0.6, 0.6))
+    repaint(window)
+    items = raster_items(window)
+    moved = {key: item.moved_frames for key, item in items.items()}
+    assert all(n >= 1 for n in moved.values())
+    window.exporting.save_screenshot(tmp_path / "shot.png", (900, 700))
+    assert {key: item.moved_frames for key, item in items.items()} == moved
+    shown = layer_images(window)
+    for key, image in synchronous_images(window).items():
+        np.testing.assert_array_equal(shown[key], image, err_msg=key)
