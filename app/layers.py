@@ -533,6 +533,24 @@ DIRTY_PAD = 2
 VIEW_IN_WORKER_TRIANGLES = 200_000
 
 
+_view_executor = None
+_view_lock = threading.Lock()
+
+
+def _view_pool():
+    """The one worker thread that draws the raster layers at a new view (one picture after
+    the other: the other core stays free for the GUI thread, which meanwhile paints the
+    moved pictures and goes on zooming or panning)."""
+    global _view_executor
+    with _view_lock:
+        if _view_executor is None:
+            from concurrent.futures import ThreadPoolExecutor
+
+            _view_executor = ThreadPoolExecutor(max_workers=1,
+                                                thread_name_prefix="leppmesh-view")
+        return _view_executor
+
+
 class RasterItem(pg.GraphicsObject):
     """A dense mesh layer (fills, edges) drawn by the compiled rasteriser of
     :mod:`app.raster` into an image of the view's pixels, kept between paints.
@@ -606,10 +624,8 @@ class RasterItem(pg.GraphicsObject):
         if self._view_future is not None:
             self._view_wanted = key
             return
-        from .prepare import pool
-
         content, render = self._content, self.render
-        future = pool().submit(_render_whole, render, key)
+        future = _view_pool().submit(_render_whole, render, key)
         self._view_future = future
 
         def done(_future, content=content):
