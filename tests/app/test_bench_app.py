@@ -12,9 +12,11 @@ def test_bench_app_runs_small(qapp, capsys):
     assert bench.main(["bench_app.py", "3000"]) == 0
     out = capsys.readouterr().out
     assert "A new mesh on screen" in out and "Stepping with a redraw" in out
-    assert "Play" in out and "fresh process" in out
+    assert "Play" in out and "fresh process" in out and "Zoom and pan" in out
     rows = [line for line in out.splitlines() if line.startswith("| ") and line[2].isdigit()]
-    # Two mesh sizes, one stepping size, Play (the long run is left out at this size).
-    assert len(rows) == 4
-    assert int(rows[2].split("|")[2]) == 200  # the stepping table took its 200 steps
+    # Two mesh sizes, a zoom and a pan on each, one stepping size, Play (the long run is left
+    # out at this size).
+    assert len(rows) == 8
+    assert [row.split("|")[2].strip() for row in rows[2:6]] == ["zoom", "pan"] * 2
+    assert int(rows[6].split("|")[2]) == 200  # the stepping table took its 200 steps
     assert "| spiral |" in out
