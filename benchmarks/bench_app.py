@@ -6,13 +6,16 @@ Prints markdown tables:
    event loop, which then goes on; the time in that call, until the canvas has painted the
    new mesh (its layers are prepared off the GUI thread, app.prepare), until the statistics
    (the angles) are in too, and the longest the event loop went without a turn meanwhile
-   (the worst of the runs); beside it the same with everything done in the GUI thread, as
-   before app.prepare (then on screen and pause are one). Best of 5 (of 3 above 2e5).
+   (the worst of the runs); beside it the same with the statistics computed beside the first
+   paint (as before 79fe55d: Preparer.after_paint None), and with everything done in the GUI
+   thread, as before app.prepare (then on screen and pause are one); the three alternate,
+   run by run. Best of 5 (of 3 above 2e5).
 2. Stepping with a redraw after each step, on meshes of about 1e4 and 1e5 triangles (the
    circles example refined to that size): Stepper.step() (refiner.step, peek, redraw of every
    visible layer, statistics) followed by processing the paint events, repeated; steps per
    second, and the time per step split up.
 3. Play at 60 steps/s for 2 s on the 1e4 mesh: the rate achieved.
+   (Before them: zoom and pan on the new meshes, see view_change.)
 4. A long run in the worker thread (Run to end, about 1e6 triangles): the longest pause of the
    GUI thread's event loop while it runs, and Back afterwards (the refiner's undo and the
    redraw, until the view is painted).
@@ -21,8 +24,9 @@ Prints markdown tables:
    loading): the longest pause of its event loop, and the time until it is on screen.
 
 Run: QT_QPA_PLATFORM=offscreen .venv/bin/python benchmarks/bench_app.py [n_triangles]
+[--only=new-mesh,view,stepping,play,long-run,fresh]
 (n_triangles: the size of the large "new mesh", default 1e6; the 1e5 rows run at a tenth of
-it, and the long run and the 1e5 stepping row only at the default size.)
+it, and the long run and the 1e5 stepping row only at the default size; --only: those tables.)
 The test meshes of table 1 come from the `triangle` package (a benchmark-only dependency).
 """
 
@@ -167,21 +171,77 @@ def redraw(app, window, sizes) -> list[str]:
     painted = PaintCounter(window.canvas.viewport())
     meter = PauseMeter()
     lines = ["| triangles | in set_mesh (ms) | on screen (ms) | statistics in (ms) | "
-             "longest pause (ms) | all in the GUI thread, as before: on screen = pause (ms) |",
-             "|---:|---:|---:|---:|---:|---:|"]
+             "longest pause (ms) | the statistics beside the paint, as before 79fe55d: on "
+             "screen (ms) | all in the GUI thread: on screen = pause (ms) |",
+             "|---:|---:|---:|---:|---:|---:|---:|"]
+    preparer = window.meshing.preparer
+    after_paint = preparer.after_paint
+    off_thread = window.meshing.off_thread_triangles
     for n_target in sizes:
         mesh = disc_mesh(n_target)
         reps = 5 if n_target <= 200_000 else 3
-        runs = [show_new_mesh(app, window, mesh, small, painted, meter) for _ in range(reps)]
-        off_thread = window.meshing.off_thread_triangles
-        window.meshing.off_thread_triangles = float("inf")
-        before = [show_new_mesh(app, window, mesh, small, painted, meter)
-                  for _ in range(reps)]
-        window.meshing.off_thread_triangles = off_thread
+        # The three ways alternate, run by run (the machine's load drifts).
+        runs, beside, before = [], [], []
+        for _ in range(reps):
+            runs.append(show_new_mesh(app, window, mesh, small, painted, meter))
+            preparer.after_paint = None
+            beside.append(show_new_mesh(app, window, mesh, small, painted, meter))
+            preparer.after_paint = after_paint
+            window.meshing.off_thread_triangles = float("inf")
+            before.append(show_new_mesh(app, window, mesh, small, painted, meter))
+            window.meshing.off_thread_triangles = off_thread
         best_run = min(runs, key=lambda r: r[1])
         lines.append(f"| {mesh.n_triangles} | {best_run[0]:.1f} | {best_run[1]:.0f} | "
                      f"{best_run[2]:.0f} | {max(r[3] for r in runs):.0f} | "
-                     f"{min(r[1] for r in before):.0f} |")
+                     f"{min(r[1] for r in beside):.0f} | {min(r[1] for r in before):.0f} |")
+    return lines
+
+
+def view_change(app, window, sizes, reps: int = 3) -> list[str]:
+    """Zoom in (x 1.25) and pan (a tenth of the view) on a new mesh shown whole: the longest
+    pause of the event loop from the change until the picture at the new view is painted,
+    and that time; as the app does it (from 2e5 triangles on the picture is moved at once and
+    the new one drawn in a worker, app.layers.VIEW_IN_WORKER_TRIANGLES) and redrawn in the
+    GUI thread in the paint (as before), alternating; best of ``reps``."""
+    layers = window.layers
+    items = [layers.region_item_raster, layers.small_item, layers.mesh_item]
+    painted = PaintCounter(window.canvas.viewport())
+    meter = PauseMeter()
+    lines = ["| triangles | change | as the app does it: on screen (ms) | longest pause (ms) "
+             "| redrawn in the paint, as before: on screen = pause (ms) |",
+             "|---:|---|---:|---:|---:|"]
+    for n_target in sizes:
+        mesh = disc_mesh(n_target)
+        window.meshing.set_mesh(mesh)
+        window.canvas.fit((-1.05, -1.05, 1.05, 1.05))
+        while window.meshing.preparer.is_pending():
+            turn(app)
+        app.processEvents()
+        threshold = items[0].view_in_worker_triangles
+        changes = {"zoom": lambda k: window.canvas.view_box.scaleBy((0.8 ** k, 0.8 ** k)),
+                   "pan": lambda k: window.canvas.view_box.translateBy(x=0.2 * k)}
+        for name, change in changes.items():
+            results = {True: [], False: []}
+            for r in range(2 * reps):
+                worker = r % 2 == 0
+                for item in items:
+                    item.view_in_worker_triangles = threshold if worker else float("inf")
+                k = 1 if r % 4 < 2 else -1  # in and out, right and left: the same views
+                start = painted.count
+
+                def exact(start=start):
+                    return painted.count > start and all(
+                        item.render is None or (item._view_future is None
+                                                and item._key == item.view_key())
+                        for item in items)
+
+                results[worker].append(meter.run(app, lambda k=k, c=change: c(k), exact))
+            for item in items:
+                item.view_in_worker_triangles = threshold
+            best_worker = min(results[True])
+            lines.append(f"| {mesh.n_triangles} | {name} | {1e3 * best_worker[0]:.0f} | "
+                         f"{1e3 * max(p for _, p in results[True]):.0f} | "
+                         f"{1e3 * min(t for t, _ in results[False]):.0f} |")
     return lines
 
 
@@ -443,8 +503,19 @@ def fresh_process(name: str = "spiral") -> list[str]:
     return lines
 
 
+SECTIONS = ("new-mesh", "view", "stepping", "play", "long-run", "fresh")
+
+
 def main(argv: list[str]) -> int:
-    n_target = int(argv[1]) if len(argv) > 1 else 1_000_000
+    args = [a for a in argv[1:] if not a.startswith("--only=")]
+    only = [a.split("=", 1)[1].split(",") for a in argv[1:] if a.startswith("--only=")]
+    sections = set(only[0]) if only else set(SECTIONS)
+    unknown = sections - set(SECTIONS)
+    if unknown:
+        print(f"bench_app.py: unknown section {sorted(unknown)[0]!r} (of {', '.join(SECTIONS)})",
+              file=sys.stderr)
+        return 2
+    n_target = int(args[0]) if args else 1_000_000
     from PySide6 import QtWidgets
 
     app = QtWidgets.QApplication.instance() or QtWidgets.QApplication([])
@@ -465,17 +536,25 @@ def main(argv: list[str]) -> int:
     load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
     aot = "present" if _compile.load_aot() is not None else "absent (numba's JIT serves)"
     lines = [f"Load average at the start: {load} (2 cores, shared); the ahead-of-time "
-             f"module meshcore._aot: {aot}.", "",
-             "A new mesh on screen (best of 5; of 3 above 2e5 triangles):", "",
-             *redraw(app, window, [n_target // 10, n_target]), ""]
+             f"module meshcore._aot: {aot}.", ""]
+    if "new-mesh" in sections:
+        lines += ["A new mesh on screen (best of 5; of 3 above 2e5 triangles):", "",
+                  *redraw(app, window, [n_target // 10, n_target]), ""]
+    if "view" in sections:
+        lines += ["Zoom and pan (best of 3; each alternates with a redraw in the paint):", "",
+                  *view_change(app, window, [n_target // 10, n_target]), ""]
     targets = [(10_000, 0.03)] + ([(100_000, 0.003)] if full else [])
-    lines += ["Stepping with a redraw after each step:", "", *stepping(app, window, targets),
-              ""]
-    lines += ["Play (at the rate set, for 2 s):", "", *play(app, window, 10_000, 0.03), ""]
-    if full:
+    if "stepping" in sections:
+        lines += ["Stepping with a redraw after each step:", "",
+                  *stepping(app, window, targets), ""]
+    if "play" in sections:
+        lines += ["Play (at the rate set, for 2 s):", "", *play(app, window, 10_000, 0.03),
+                  ""]
+    if full and "long-run" in sections:
         lines += ["A long run in the worker thread, then Back:", "", *long_run(app, window),
                   ""]
-    lines += ["The first example opened in a fresh process:", "", *fresh_process()]
+    if "fresh" in sections:
+        lines += ["The first example opened in a fresh process:", "", *fresh_process()]
     print("\n".join(lines))
     window.stepper.shutdown()
     window.document.set_clean()
