@@ -15,7 +15,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .geometry import Geometry
-from .options import DEFAULT_LEPP_POINT, DEFAULT_MIN_ANGLE, SNAP_DEFAULT, check_options
+from .options import (
+    DEFAULT_MIN_ANGLE,
+    DEFAULT_VARIANT,
+    SNAP_DEFAULT,
+    check_options,
+    variant_lepp_point,
+)
 
 
 @dataclass
@@ -44,9 +50,9 @@ class MeshResult:
 def mesh_geometry(geometry: Geometry, *, min_angle: float = DEFAULT_MIN_ANGLE,
                   max_area: float | None = None, max_points: int | None = None,
                   stats: bool = True, progress=None, stop_after: int | None = None,
-                  trace=None, lepp_point: str = DEFAULT_LEPP_POINT,
+                  trace=None, lepp_point: str | None = None,
                   nonobtuse: bool = True, expected: bool | None = None,
-                  snap: float = SNAP_DEFAULT) -> MeshResult:
+                  snap: float = SNAP_DEFAULT, variant: str = DEFAULT_VARIANT) -> MeshResult:
     """Constrained Delaunay triangulation, then Lepp-Delaunay refinement, then (unless
     ``nonobtuse`` is False) the postprocess that removes every obtuse angle opposite a
     boundary or interface edge, keeping the angle threshold as it goes.
@@ -56,8 +62,9 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = DEFAULT_MIN_ANGLE,
     ``stop_after`` ends the refinement after that many insertions (``stopped_early`` tells
     whether work was left); ``trace(record)`` is called with the event record of each
     insertion (see :meth:`meshcore.refine.Refiner.step`), which runs the same loop one step at
-    a time. ``lepp_point`` is "centroid" (default) or "midpoint" (the paper's), see
-    :class:`meshcore.refine.Refiner`. ``expected`` (default: as ``stats``) also computes the
+    a time. ``variant`` is "improved" (ours, the default) or "paper" (the paper as
+    written), and ``lepp_point`` "centroid" (ours) or "midpoint" (the paper's; None: the
+    variant's), see :class:`meshcore.refine.Refiner`. ``expected`` (default: as ``stats``) also computes the
     paper's expected postprocess insertions for the Lepp-stage mesh (``result.expected``),
     which costs about as much as the statistics themselves. ``snap`` is the snapping
     tolerance relative to the bounding box diagonal (0: the input exactly as given; see
@@ -70,6 +77,7 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = DEFAULT_MIN_ANGLE,
     from .quality import stage_row
 
     check_options(min_angle, max_area)
+    lepp_point = variant_lepp_point(variant, lepp_point)
     say = progress or (lambda fraction, message: None)
     result = MeshResult(mesh=None)
     started = time.perf_counter()
@@ -99,7 +107,7 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = DEFAULT_MIN_ANGLE,
     started = time.perf_counter()
     refiner = Refiner(mesh, min_angle=min_angle, max_area=max_area, max_points=max_points,
                       lepp_point=lepp_point, nonobtuse=nonobtuse, checkpoints=False,
-                      snap=snap)
+                      snap=snap, variant=variant)
     n_start = mesh.n_vertices
 
     lepp_inserted = None

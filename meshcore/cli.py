@@ -112,11 +112,18 @@ def build_parser() -> argparse.ArgumentParser:
                       "vertices merge, a "
                       "vertex closer to a segment splits it, a crossing closer to a vertex "
                       "is that vertex, and no edge shorter than it is made")
+    # Checked by options.check_variant (in _mesh), so a bad value gets the one-line
+    # message the API gives, not argparse's usage.
+    mesh.add_argument("--variant", metavar="|".join(options.VARIANTS),
+                      default=options.DEFAULT_VARIANT,
+                      help="the algorithm: ours (improved, the default) or the paper's as "
+                      "written (paper: terminal-edge midpoints, Figure 9's boundary rule, "
+                      "section 5's constructions at midpoints, no Lepp refinement during "
+                      "the postprocess)")
     mesh.add_argument("--lepp-point", choices=options.LEPP_POINTS,
-                      default=options.DEFAULT_LEPP_POINT,
                       help="point inserted for an interior terminal pair: the terminal "
                       "quadrilateral's centroid (default) or the terminal edge's midpoint, "
-                      "as in the paper")
+                      "as in the paper (and the paper variant)")
     mesh.add_argument("--no-nonobtuse", action="store_true",
                       help="stop after the Lepp stage: skip the postprocess that removes "
                       "obtuse angles opposite boundary and interface edges")
@@ -242,6 +249,7 @@ def _mesh(args) -> int:
     # with --debug, also why this process runs slower than it could (one line per cause).
     _compile.set_compile_notice(None if args.quiet else sys.stderr)
     _compile.set_debug(sys.stderr if args.debug else None)
+    options.variant_lepp_point(args.variant, args.lepp_point)
     _check_output_paths(args)
     seconds = {}
     started = time.perf_counter()
@@ -332,7 +340,7 @@ def _run_mesher(args, geometry, trace):
         result = mesh_geometry(geometry, min_angle=args.min_angle, max_area=args.max_area,
                                max_points=args.max_points, progress=progress,
                                stop_after=args.stop_after, trace=trace,
-                               lepp_point=args.lepp_point,
+                               lepp_point=args.lepp_point, variant=args.variant,
                                nonobtuse=not args.no_nonobtuse,
                                # Statistics only for the table printed or the file asked for.
                                stats=not args.quiet or args.stats is not None,

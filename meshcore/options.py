@@ -24,6 +24,14 @@ MIN_ANGLE_LIMIT = 60.0
 LEPP_POINTS = ("centroid", "midpoint")
 DEFAULT_LEPP_POINT = "centroid"
 
+# Which algorithm: ours ("improved": Lepp-centroid, Figure 9's rule tested by encroachment,
+# shells at small input angles, a postprocess that hands new small angles back to the Lepp
+# stage), or the paper's as written ("paper": terminal-edge midpoints, Figure 9's rule on t*,
+# section 5's constructions with their points at midpoints, no Lepp re-entry); see
+# meshcore.refinement.state.Param.PAPER.
+VARIANTS = ("improved", "paper")
+DEFAULT_VARIANT = "improved"
+
 # The vertex cap when none is given (--max-points).
 DEFAULT_MAX_POINTS = 20_000_000
 
@@ -56,3 +64,24 @@ def check_lepp_point(lepp_point) -> None:
 def point_cap(max_points: int | None) -> int:
     """The vertex cap a run works under: ``max_points``, or DEFAULT_MAX_POINTS for None."""
     return DEFAULT_MAX_POINTS if max_points is None else int(max_points)
+
+
+def check_variant(variant) -> None:
+    """Raise InputError unless ``variant`` is one of VARIANTS."""
+    if variant not in VARIANTS:
+        raise InputError(f"the variant must be one of {', '.join(VARIANTS)}, not {variant!r}")
+
+
+def variant_lepp_point(variant, lepp_point) -> str:
+    """The Lepp point a run of ``variant`` uses: ``lepp_point``, or for None the variant's own
+    (the centroid in ours, the terminal-edge midpoint in the paper's). Raises InputError for
+    a bad value, or for the centroid with the paper's variant (the paper inserts
+    midpoints)."""
+    check_variant(variant)
+    if lepp_point is None:
+        return "midpoint" if variant == "paper" else DEFAULT_LEPP_POINT
+    check_lepp_point(lepp_point)
+    if variant == "paper" and lepp_point != "midpoint":
+        raise InputError(f"the paper's variant inserts terminal-edge midpoints, not the "
+                         f"{lepp_point} (that goes with the improved variant)")
+    return lepp_point

@@ -19,13 +19,13 @@ import numpy as np
 from .errors import PointLimitError
 from .geometry import snap_distance
 from .options import (
-    DEFAULT_LEPP_POINT,
     DEFAULT_MIN_ANGLE,
+    DEFAULT_VARIANT,
     GUARANTEED_MIN_ANGLE,
     SNAP_DEFAULT,
-    check_lepp_point,
     check_options,
     point_cap,
+    variant_lepp_point,
 )
 from .refinement.event import REC_EV, REC_PATH, REC_STEPS, write_record
 from .refinement.lepp import WEDGE_DEGREES, small_angle_apexes
@@ -35,6 +35,7 @@ from .refinement.state import (
     EVENT_FIELD_COUNT,
     FIELD_COUNT,
     FLOAT_FIELD_COUNT,
+    PAPER_WITH_SAFEGUARDS,
     PARAM_COUNT,
     QUEUE_WIDTH,
     Apex,
@@ -122,9 +123,14 @@ class Refiner:
     ``min_angle`` in degrees (0: no angle criterion), ``max_area`` for the whole domain (None:
     none; region seeds' own limits apply in any case), ``max_points`` caps the vertex count.
 
-    ``lepp_point`` chooses the point for an interior terminal pair: ``"centroid"`` (the
-    default) inserts the centroid of the terminal quadrilateral, Rivara's Lepp-centroid
-    variant; ``"midpoint"`` the midpoint of the terminal edge, as the paper does. Measured on
+    ``variant`` is ``"improved"`` (ours, the default) or ``"paper"``: the paper as written
+    (terminal-edge midpoints, Figure 9's boundary rule on the last triangle of the Lepp, the
+    postprocess's points at midpoints, and no Lepp re-entry during the postprocess; see
+    meshcore.refinement.state.Param.PAPER). Both run the same loop.
+
+    ``lepp_point`` chooses the point for an interior terminal pair (None: the variant's):
+    ``"centroid"`` (ours) inserts the centroid of the terminal quadrilateral, Rivara's
+    Lepp-centroid variant; ``"midpoint"`` the midpoint of the terminal edge, as the paper does. Measured on
     our examples the centroid needs fewer points, and it ends on axis-aligned inputs (a
     square with an area limit) where the exact midpoints keep re-making the same
     29.7-degree shapes at 30 degrees (see the README, "The algorithm").
@@ -141,11 +147,11 @@ class Refiner:
 
     def __init__(self, mesh, *, min_angle: float = DEFAULT_MIN_ANGLE,
                  max_area: float | None = None, max_points: int | None = None,
-                 lepp_point: str = DEFAULT_LEPP_POINT,
+                 lepp_point: str | None = None,
                  nonobtuse: bool = True, checkpoints: bool = True,
-                 snap: float = SNAP_DEFAULT):
+                 snap: float = SNAP_DEFAULT, variant: str = DEFAULT_VARIANT):
         check_options(min_angle, max_area)
-        check_lepp_point(lepp_point)
+        lepp_point = variant_lepp_point(variant, lepp_point)
         if min_angle > GUARANTEED_MIN_ANGLE:
             warnings.warn(f"a minimum angle of {min_angle} degrees is above "
                           f"{GUARANTEED_MIN_ANGLE}: termination is not guaranteed",
@@ -158,6 +164,8 @@ class Refiner:
         self.params[Param.MAX_AREA] = np.inf if max_area is None else float(max_area)
         self.params[Param.CENTROID] = 1.0 if lepp_point == "centroid" else 0.0
         self.params[Param.NONOBTUSE] = 1.0 if nonobtuse else 0.0
+        self.params[Param.PAPER] = PAPER_WITH_SAFEGUARDS if variant == "paper" else 0.0
+        self.variant = variant
         points = mesh.points
         floor = RESOLUTION_FLOOR * float(np.abs(points).max()) if len(points) else 0.0
         self.min_edge = max(snap_distance(points, snap), floor)
@@ -312,8 +320,8 @@ class Refiner:
 
     def run_to_phase_end(self, progress=None, cancel=None, chunk: int = 20000) -> int:
         """During the Lepp stage: insert points until it is done (the obtuse postprocess
-        would come next). During the postprocess, which hands new work back to the Lepp stage
-        as it goes, this runs to the end."""
+        would come next). During the postprocess, which (in our variant) hands new work back
+        to the Lepp stage as it goes, this runs to the end."""
         if self.state[Field.PHASE] == Phase.OBTUSE or self.params[Param.NONOBTUSE] <= 0:
             return self.run_to_end(progress=progress, cancel=cancel, chunk=chunk)
         start = self.n_inserted

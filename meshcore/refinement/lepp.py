@@ -35,7 +35,7 @@ from .._compile import FLOAT64, INT32S, INT64, POINTS, interpreted, njit
 from ..kernels import grown_to
 from ..topology import next_edge, prev_edge
 from .event import write_plan
-from .state import Apex, Case, Field, Param, Phase, Where
+from .state import PAPER_RULES_ALONE, Apex, Case, Field, Param, Phase, Where
 
 # Inside an input angle narrower than this, a triangle whose shortest edge is constrained is
 # left alone, and the postprocess splits no constrained edge (see in_narrow_wedge): in a
@@ -342,15 +342,80 @@ def split_point(points, tri, twin, marker, apex, e):
     return ax + s * (bx - ax), ay + s * (by - ay), Where.SHELL
 
 
+@njit(cache=True, inline="always")
+def variant_split_point(points, tri, twin, marker, apex, paper, e):
+    """Where the variant splits edge ``e``: :func:`split_point` (shells at small input angles)
+    in ours, the plain midpoint in the paper's (``paper``: Param.PAPER), which has no shells."""
+    if paper:
+        a = tri[e]
+        b = tri[next_edge(e)]
+        return (0.5 * (points[a, 0] + points[b, 0]), 0.5 * (points[a, 1] + points[b, 1]),
+                Where.TERMINAL)
+    return split_point(points, tri, twin, marker, apex, e)
+
+
+@njit(cache=True, inline="always")
+def figure9_boundary_edge(points, tri, marker, terminal):
+    """Figure 9's boundary rule as written (the paper's variant, DESIGN.md's reading): t* is
+    the last triangle of the Lepp, the one of half-edge ``terminal``; if t* has a boundary or
+    interface edge that is not its smallest edge, that edge (the longest such, for two) is
+    split instead of the terminal edge. Returns its half-edge, or -1. (A terminal boundary
+    triangle returns its terminal edge: the rule and the Lepp agree there.)"""
+    t = terminal // 3
+    smallest = _shortest_edge(points, tri, t)
+    best = -1
+    best_len = 0.0
+    for k in range(3):
+        e = 3 * t + k
+        if e == smallest or marker[e] == 0:
+            continue
+        length = _sqlen(points, tri, e)
+        if length > best_len:
+            best = e
+            best_len = length
+    return best
+
+
 
 @njit(cache=True, inline="always")
 def plan_lepp(points, tri, twin, marker, apex, params, state, event, event_point, path):
     """Plan the step for the current Lepp target (Field.CURRENT) into ``event``: its Lepp
-    (into ``path``), then the point (steps 2 and 3 above). Returns the path array (a longer
-    one when the Lepp outgrew it)."""
+    (into ``path``), then the point (steps 2 and 3 above; in the paper's variant,
+    Param.PAPER, always a midpoint: of the terminal edge, or of the boundary edge the rule
+    picks). Returns the path array (a longer one when the Lepp outgrew it)."""
     t = state[Field.CURRENT]
     n_path, terminal, path = lepp_path(points, tri, twin, marker, t, path)
     e = terminal
+    if params[Param.PAPER] > 0.0:
+        a = tri[e]
+        b = tri[next_edge(e)]
+        px = 0.5 * (points[a, 0] + points[b, 0])
+        py = 0.5 * (points[a, 1] + points[b, 1])
+        where = Where.TERMINAL
+        # Figure 9's rule as written (DESIGN.md's reading: split l, a constrained edge of t*
+        # not its smallest) does not end on our angles example: it splits boundary edges
+        # far from where the Lepp ended, and cascades of 29.7- and 15.6-degree triangles
+        # then run along the boundary to any point cap (tests/core/test_paper_variant.py;
+        # so does the rule on t* with an encroachment test). Our termination safeguard
+        # there is our reading of the rule, encroached_edge (either terminal triangle's l,
+        # when the planned midpoint lies in its diametral circle); Param.PAPER =
+        # PAPER_RULES_ALONE runs the rule as written, to show that it does not end.
+        if params[Param.PAPER] >= PAPER_RULES_ALONE:
+            enc = figure9_boundary_edge(points, tri, marker, terminal)
+            if enc == terminal:
+                enc = -1
+        else:
+            enc = encroached_edge(points, tri, twin, marker, terminal, px, py)
+        if enc >= 0:
+            e = enc
+            a = tri[e]
+            b = tri[next_edge(e)]
+            px = 0.5 * (points[a, 0] + points[b, 0])
+            py = 0.5 * (points[a, 1] + points[b, 1])
+            where = Where.BOUNDARY
+        write_plan(tri, state, event, event_point, Phase.LEPP, state[Field.CURRENT_CASE], t,
+                   terminal, e, px, py, where, n_path)
+        return path
     if params[Param.CENTROID] > 0.0 and marker[e] == 0 and twin[e] >= 0:
         # Lepp-centroid: the centroid of the terminal quadrilateral.
         a = tri[e]

@@ -10,7 +10,9 @@ path calls :func:`advance` with a large budget, the stepping interface (meshcore
    (:func:`~meshcore.refinement.nonobtuse.plan_pending`), else the next Lepp target
    (:func:`~meshcore.refinement.lepp.plan_lepp`), else, once the Lepp queue is empty, the
    next obtuse one (:func:`~meshcore.refinement.nonobtuse.plan_obtuse`). Postprocess
-   insertions hand new work back to the Lepp stage, which always goes first;
+   insertions hand new work back to the Lepp stage, which always goes first (not in the
+   paper's variant, Param.PAPER: there the postprocess only removes obtuse angles, see
+   :func:`~meshcore.refinement.queue.queue_star`);
 2. **insert** the point (:mod:`meshcore.refinement.insertion`), unless it is refused;
 3. **record** the insertion: counts per case, and the points a construction leaves to come;
 4. **queue** every triangle the insertion touched that needs work
@@ -85,8 +87,8 @@ def advance_inline(points, tri, twin, marker, component, vedge, vertex_marker, s
             return Status.PHASE_CHANGE, queue, obtuse_queue, path, flips, stack
         elif pop_target(points, tri, marker, state, obtuse_queue, Field.OBTUSE_HEAD,
                         Field.OBTUSE_TAIL, Field.OBTUSE_CURRENT, seg_apex, wedge_cos2, True):
-            pend_b, pend_a, pend_r = plan_obtuse(points, tri, twin, marker, vedge, apex, state,
-                                                 event, event_point, path)
+            pend_b, pend_a, pend_r = plan_obtuse(points, tri, twin, marker, vedge, apex, params,
+                                                 state, event, event_point, path)
         else:
             return Status.DONE, queue, obtuse_queue, path, flips, stack
         if state[Field.N_VERTICES] >= state[Field.MAX_POINTS]:

@@ -42,8 +42,8 @@ from .._compile import interpreted, njit
 from ..kernels import fan_start, find_edge
 from ..topology import next_edge, prev_edge
 from .event import write_plan
-from .lepp import _shortest_edge, _sqlen, in_narrow_wedge, split_point
-from .state import Case, Field, FloatField, Phase, Where
+from .lepp import _shortest_edge, _sqlen, in_narrow_wedge, variant_split_point
+from .state import Case, Field, FloatField, Param, Phase, Where
 
 
 @interpreted("boolean(float64, float64, float64, float64, float64, float64)")
@@ -102,25 +102,25 @@ def obtuse_target(points, tri, marker, seg_apex, wedge_cos2, t):
 # are none.
 
 @njit(cache=True, inline="always")
-def figure10_one_edge(points, tri, twin, marker, apex, e_long):
+def figure10_one_edge(points, tri, twin, marker, apex, paper, e_long):
     """One constrained edge AB, opposite the obtuse angle: its midpoint (Theorem 6, Figure
     10); for an interface edge the same midpoint fixes the triangles on both sides (Figure
     17)."""
     case = Case.INTERFACE if twin[e_long] >= 0 else Case.ONE_EDGE
-    px, py, _ = split_point(points, tri, twin, marker, apex, e_long)
+    px, py, _ = variant_split_point(points, tri, twin, marker, apex, paper, e_long)
     return case, e_long, px, py, -1, -1, 0.0
 
 
 @njit(cache=True, inline="always")
-def figure11_two_edge(points, tri, twin, marker, apex, e_long):
+def figure11_two_edge(points, tri, twin, marker, apex, paper, e_long):
     """Two constrained edges, the longest AB and the smallest BC: the midpoint of AB (Figure
     11: the boundary-constrained angle at B leaves room for it)."""
-    px, py, _ = split_point(points, tri, twin, marker, apex, e_long)
+    px, py, _ = variant_split_point(points, tri, twin, marker, apex, paper, e_long)
     return Case.TWO_EDGE, e_long, px, py, -1, -1, 0.0
 
 
 @njit(cache=True, inline="always")
-def figure14_isosceles(points, tri, twin, marker, apex, e_long, e_other):
+def figure14_isosceles(points, tri, twin, marker, apex, paper, e_long, e_other):
     """Two constrained edges AB (the longest) and BC, the smallest edge CA interior: the
     isosceles construction (Figures 14, 15). M halves BC, and N on BA has abs(BN) =
     abs(BM), so that B, N, M make an isosceles triangle::
@@ -141,23 +141,23 @@ def figure14_isosceles(points, tri, twin, marker, apex, e_long, e_other):
     else:
         b = tri[next_edge(e_long)]
         a = tri[e_long]
-    px, py, _ = split_point(points, tri, twin, marker, apex, e_other)
+    px, py, _ = variant_split_point(points, tri, twin, marker, apex, paper, e_other)
     r = np.sqrt((px - points[b, 0]) ** 2 + (py - points[b, 1]) ** 2)
     return Case.ISOSCELES, e_other, px, py, b, a, r
 
 
 @njit(cache=True, inline="always")
-def figure18_isosceles_fan(points, tri, twin, marker, apex, b, shortest_at_b):
+def figure18_isosceles_fan(points, tri, twin, marker, apex, paper, b, shortest_at_b):
     """Interfaces converging on B, so that several of B's triangles have both their edges at
     B constrained: M halves the shortest constrained edge at B, and every constrained edge
     at B gets its N_j at the same distance (the isosceles fan of Figure 18)."""
-    px, py, _ = split_point(points, tri, twin, marker, apex, shortest_at_b)
+    px, py, _ = variant_split_point(points, tri, twin, marker, apex, paper, shortest_at_b)
     r = np.sqrt((px - points[b, 0]) ** 2 + (py - points[b, 1]) ** 2)
     return Case.CONVERGENT, shortest_at_b, px, py, b, -1, r
 
 
 @njit(cache=True, inline="always")
-def three_edge_isosceles(points, tri, twin, marker, apex, e_long):
+def three_edge_isosceles(points, tri, twin, marker, apex, paper, e_long):
     """All three edges constrained: an isosceles construction at the end of the longest edge
     with the smaller angle (M on the shorter edge there, N on the longest); the loop makes a
     second one at the other end if the triangle left there is obtuse."""
@@ -167,13 +167,13 @@ def three_edge_isosceles(points, tri, twin, marker, apex, e_long):
         b, a, e_m = p, q, prev_edge(e_long)
     else:
         b, a, e_m = q, p, next_edge(e_long)
-    px, py, _ = split_point(points, tri, twin, marker, apex, e_m)
+    px, py, _ = variant_split_point(points, tri, twin, marker, apex, paper, e_m)
     r = np.sqrt((px - points[b, 0]) ** 2 + (py - points[b, 1]) ** 2)
     return Case.THREE_EDGE, e_m, px, py, b, a, r
 
 
 @njit(cache=True)
-def obtuse_case(points, tri, twin, marker, vedge, apex, t):
+def obtuse_case(points, tri, twin, marker, vedge, apex, paper, t):
     """Section 5's case for an obtuse triangle ``t`` (see the table above), and its
     construction's result ``(case, half-edge to split, x, y, B, A, r)``."""
     e_long = obtuse_edge(points, tri, marker, t)
@@ -186,24 +186,26 @@ def obtuse_case(points, tri, twin, marker, vedge, apex, t):
             if e != e_long:
                 e_other = e
     if n_constrained == 1:
-        return figure10_one_edge(points, tri, twin, marker, apex, e_long)
+        return figure10_one_edge(points, tri, twin, marker, apex, paper, e_long)
     if n_constrained == 3:
-        return three_edge_isosceles(points, tri, twin, marker, apex, e_long)
+        return three_edge_isosceles(points, tri, twin, marker, apex, paper, e_long)
     if _shortest_edge(points, tri, t) == e_other:
-        return figure11_two_edge(points, tri, twin, marker, apex, e_long)
+        return figure11_two_edge(points, tri, twin, marker, apex, paper, e_long)
     b = tri[e_long] if tri[next_edge(e_other)] == tri[e_long] else tri[next_edge(e_long)]
     shortest_at_b, n_two_edge = _fan_census(points, tri, twin, marker, vedge, b)
     if n_two_edge >= 2 and shortest_at_b >= 0:
-        return figure18_isosceles_fan(points, tri, twin, marker, apex, b, shortest_at_b)
-    return figure14_isosceles(points, tri, twin, marker, apex, e_long, e_other)
+        return figure18_isosceles_fan(points, tri, twin, marker, apex, paper, b, shortest_at_b)
+    return figure14_isosceles(points, tri, twin, marker, apex, paper, e_long, e_other)
 
 
 @njit(cache=True, inline="always")
-def plan_obtuse(points, tri, twin, marker, vedge, apex, state, event, event_point, path):
+def plan_obtuse(points, tri, twin, marker, vedge, apex, params, state, event, event_point,
+                path):
     """Plan the step for the current obtuse target (Field.OBTUSE_CURRENT) into ``event``;
     returns what its construction leaves to come, ``(B, A, r)`` (see :func:`obtuse_case`)."""
     t = state[Field.OBTUSE_CURRENT]
-    case, e, px, py, b, a, r = obtuse_case(points, tri, twin, marker, vedge, apex, t)
+    case, e, px, py, b, a, r = obtuse_case(points, tri, twin, marker, vedge, apex,
+                                           params[Param.PAPER] > 0.0, t)
     path[0] = t
     where = Where.TERMINAL if marker[e] == 0 else Where.BOUNDARY
     write_plan(tri, state, event, event_point, Phase.OBTUSE, case, t, e, e, px, py, where, 1)

@@ -137,10 +137,14 @@ def pop_target(points, tri, marker, state, queue, head_slot, tail_slot, target_s
 @njit(cache=True, inline="always")
 def _check_and_push(points, tri, marker, component, state, queue, obtuse_queue, params,
                     component_area, seg_apex, t):
-    """Queue triangle ``t`` where it needs work; both queues must have room for one more."""
-    case = needs_work(points, tri, marker, component, t, params, component_area, seg_apex)
-    if case != Case.NONE:
-        append(queue, state, t, tri, Field.TAIL, case)
+    """Queue triangle ``t`` where it needs work; both queues must have room for one more.
+
+    In the paper's variant (Param.PAPER) the postprocess hands nothing back to the Lepp
+    stage: section 5 removes obtuse angles only, and lets the smallest angle drop."""
+    if state[Field.PHASE] == Phase.LEPP or params[Param.PAPER] <= 0.0:
+        case = needs_work(points, tri, marker, component, t, params, component_area, seg_apex)
+        if case != Case.NONE:
+            append(queue, state, t, tri, Field.TAIL, case)
     if state[Field.PHASE] == Phase.OBTUSE and obtuse_target(points, tri, marker, seg_apex,
                                                             params[Param.WEDGE_COS2], t) >= 0:
         append(obtuse_queue, state, t, tri, Field.OBTUSE_TAIL, Case.NONE)

@@ -212,9 +212,19 @@ class Param(IntEnum):
     NONOBTUSE = 3   # > 0: after the Lepp stage, remove obtuse angles opposite constrained edges
     MIN_EDGE2 = 4   # squared shortest edge an insertion may make (the snapping distance)
     WEDGE_COS2 = 5  # cos^2 of WEDGE_DEGREES (or of the threshold, if smaller): in_narrow_wedge
+    PAPER = 6       # > 0: the paper as written (variant "paper"): Figure 9's boundary rule on
+    #                 t*, plain midpoints (no shells; M of Figures 14 and 18 at the midpoint),
+    #                 and a postprocess that only removes obtuse angles (no Lepp re-entry);
+    #                 PAPER_WITH_SAFEGUARDS or PAPER_RULES_ALONE
 
 
 PARAM_COUNT = len(Param)
+
+# Values of Param.PAPER. The paper's variant runs with our termination safeguards where its
+# rules alone do not end (meshcore.refinement.lepp.plan_lepp says where); the rules alone
+# are there to show that they do not (tests/core/test_paper_variant.py), not for use.
+PAPER_WITH_SAFEGUARDS = 1.0
+PAPER_RULES_ALONE = 2.0
 
 
 class EventField(IntEnum):
