@@ -77,6 +77,8 @@ class MainWindow(QtWidgets.QMainWindow):
         self.max_area_box.editingFinished.connect(self._area_edited)
         self.min_angle_box.valueChanged.connect(
             lambda _v: self.meshing.settings_changed("min angle"))
+        self.variant_box.currentIndexChanged.connect(
+            lambda _i: self.meshing.settings_changed("variant"))
         self.document.changed.connect(self.editing.document_changed)
         self.document.pathChanged.connect(self._update_title)
         self.document.dirtyChanged.connect(lambda _dirty: self._update_title())
@@ -142,11 +144,13 @@ class MainWindow(QtWidgets.QMainWindow):
         self.canvas.snap_to_segments = self.snap_segment_action.isChecked()
 
     # -- settings ---------------------------------------------------------------------------
-    def mesh_settings(self) -> tuple[float, float | None]:
+    def mesh_settings(self) -> tuple[float, float | None, str]:
+        """(min angle, max area or None, variant)."""
         max_area = self.max_area_box.value()
-        return self.min_angle_box.value(), (max_area if max_area > 0 else None)
+        return (self.min_angle_box.value(), (max_area if max_area > 0 else None),
+                self.variant_box.currentData())
 
-    def checked_settings(self) -> tuple[float, float | None] | None:
+    def checked_settings(self) -> tuple[float, float | None, str] | None:
         """The settings, or None (with the reason in the status bar) while the max area box
         holds text it refused."""
         if self.max_area_box.error:

@@ -13,6 +13,8 @@ import time
 
 from PySide6 import QtCore
 
+from meshcore.options import DEFAULT_VARIANT
+
 # How long the worker sleeps at each progress report (seconds), so the GUI thread runs.
 GUI_TURN = 0.001
 
@@ -21,13 +23,15 @@ class Cancelled(Exception):
     """Raised inside the progress callback to stop a cancelled run."""
 
 
-def run_meshing(geometry, min_angle: float, max_area: float | None, progress=None):
+def run_meshing(geometry, min_angle: float, max_area: float | None, progress=None,
+                variant: str = DEFAULT_VARIANT):
     """``meshcore.mesh_geometry`` with the app's settings: a MeshResult (.mesh, .stages rows,
     .inserted per case, .seconds)."""
     from meshcore import mesh_geometry
 
     kwargs = {"progress": progress} if progress is not None else {}
-    return mesh_geometry(geometry, min_angle=min_angle, max_area=max_area, **kwargs)
+    return mesh_geometry(geometry, min_angle=min_angle, max_area=max_area, variant=variant,
+                         **kwargs)
 
 
 class MeshJob(QtCore.QThread):
@@ -38,11 +42,13 @@ class MeshJob(QtCore.QThread):
     failed = QtCore.Signal(object)
     cancelled = QtCore.Signal()
 
-    def __init__(self, geometry, min_angle: float, max_area: float | None, parent=None):
+    def __init__(self, geometry, min_angle: float, max_area: float | None, parent=None,
+                 variant: str = DEFAULT_VARIANT):
         super().__init__(parent)
         self.geometry = geometry
         self.min_angle = min_angle
         self.max_area = max_area
+        self.variant = variant
         self._cancel = False
 
     def cancel(self) -> None:
@@ -59,7 +65,8 @@ class MeshJob(QtCore.QThread):
 
     def run(self) -> None:
         try:
-            result = run_meshing(self.geometry, self.min_angle, self.max_area, self._progress)
+            result = run_meshing(self.geometry, self.min_angle, self.max_area, self._progress,
+                                 self.variant)
         except Cancelled:
             self.cancelled.emit()
         except Exception as error:  # noqa: BLE001 - every failure is reported, none crashes

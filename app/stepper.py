@@ -33,6 +33,8 @@ from collections.abc import Callable
 import numpy as np
 from PySide6 import QtCore, QtGui, QtWidgets
 
+from meshcore.options import DEFAULT_VARIANT
+
 from .model.mesh_data import MeshChange
 from .model.stepping import SteppingSession, describe, prepare_back
 
@@ -223,11 +225,11 @@ class Stepper(QtCore.QObject):
         self.speed.setEnabled(available)
 
     def start(self, cdt=None, min_angle: float = 30.0, max_area=None, geometry=None,
-              end_steps: int | None = None) -> None:
+              end_steps: int | None = None, variant: str = DEFAULT_VARIANT) -> None:
         """A session (SteppingSession.start); its first step is shown at once unless it
         starts at the end of a batch Mesh (``end_steps``)."""
         self.clear()
-        self.session.start(cdt, min_angle, max_area, geometry, end_steps)
+        self.session.start(cdt, min_angle, max_area, geometry, end_steps, variant)
         if self.session.refiner is not None:
             self._after()
         self.update_enabled()

@@ -79,6 +79,10 @@ def build_status_bar(window) -> None:
     bar.addPermanentWidget(window.coords_label)
 
 
+# The variant box's entries: what it shows, and the variant (meshcore.options.VARIANTS).
+VARIANT_CHOICES = (("ours", "improved"), ("paper", "paper"))
+
+
 def build_settings_boxes(window) -> None:
     """The meshing settings: min angle and max area (on the meshing toolbar)."""
     window.min_angle_box = QtWidgets.QDoubleSpinBox()
@@ -90,6 +94,13 @@ def build_settings_boxes(window) -> None:
                                     "Delaunay triangulation)")
     window.max_area_box = AreaBox()
     window.max_area_box.setFixedWidth(96)
+    window.variant_box = QtWidgets.QComboBox()
+    for text, variant in VARIANT_CHOICES:
+        window.variant_box.addItem(text, variant)
+    window.variant_box.setToolTip("The algorithm: ours (Lepp-centroid, a postprocess that keeps "
+                                  "the angle threshold), or the paper's as written (terminal-"
+                                  "edge midpoints, section 5's constructions at midpoints, no "
+                                  "Lepp refinement during the postprocess)")
 
 
 def build_actions(window) -> None:
@@ -216,6 +227,8 @@ def build_menus_and_toolbars(window) -> None:
     meshing.addWidget(window.min_angle_box)
     meshing.addWidget(QtWidgets.QLabel(" max area "))
     meshing.addWidget(window.max_area_box)
+    meshing.addWidget(QtWidgets.QLabel(" variant "))
+    meshing.addWidget(window.variant_box)
     meshing.addAction(window.mesh_action)
     meshing.addSeparator()
     meshing.addActions(stepper.actions)

@@ -125,11 +125,12 @@ class MeshingController(QtCore.QObject):
         stepping = self.stepper.session
         if not stepping.has_session or self.is_outdated():
             return
-        angle, area = self._settings()
+        angle, area, variant = self._settings()
         now = {"min angle": f"{angle:g}\N{DEGREE SIGN}",
-               "max area": f"{area:g}" if area else "none"}[what]
+               "max area": f"{area:g}" if area else "none", "variant": variant}[what]
         was = {"min angle": f"{stepping.min_angle:g}\N{DEGREE SIGN}",
-               "max area": f"{stepping.max_area:g}" if stepping.max_area else "none"}[what]
+               "max area": f"{stepping.max_area:g}" if stepping.max_area else "none",
+               "variant": stepping.variant}[what]
         if now == was:
             return
         self._show_message(f"{what.capitalize()} set to {now}: the refinement on screen keeps "
@@ -153,17 +154,17 @@ class MeshingController(QtCore.QObject):
             self._finished(False)
             return
         geometry = state.geometry_to_mesh()
-        min_angle, max_area = settings
+        min_angle, max_area, variant = settings
         self._show_message("Meshing...")
         if synchronous:
             try:
-                result = run_meshing(geometry, min_angle, max_area)
+                result = run_meshing(geometry, min_angle, max_area, variant=variant)
             except Exception as error:  # noqa: BLE001 - reported, never a crash
                 self._mesh_failed(error)
             else:
                 self._mesh_succeeded(result, geometry, state)
             return
-        self.job = MeshJob(geometry, min_angle, max_area, self)
+        self.job = MeshJob(geometry, min_angle, max_area, self, variant=variant)
         self.job.progressed.connect(self._mesh_progress)
         self.job.succeeded.connect(lambda r, g=geometry, st=state: self._mesh_succeeded(r, g, st))
         self.job.failed.connect(self._mesh_failed)
@@ -199,14 +200,14 @@ class MeshingController(QtCore.QObject):
             self._show_message("The geometry changed while meshing: mesh again (Ctrl+M)")
             self._finished(False)
             return
-        min_angle, max_area = self._settings()
+        min_angle, max_area, variant = self._settings()
         inserted = dict(result.inserted or {})
         self.session.mesh_state = state if state is not None else self.document.state
         self.set_mesh(result.mesh, result.stages, inserted, threshold=min_angle)
         self.stepper.start(geometry=geometry if geometry is not None
                            else self.document.state.geometry_to_mesh(),
                            min_angle=min_angle, max_area=max_area,
-                           end_steps=sum(inserted.values()))
+                           end_steps=sum(inserted.values()), variant=variant)
         # The counts of obtuse triangles are the layers': said once the mesh is on screen.
         data = self.session.mesh_data
         self.after_shown(lambda: self._say_meshed(result, inserted, data))
@@ -393,9 +394,10 @@ class MeshingController(QtCore.QObject):
         except Exception as error:  # noqa: BLE001 - reported, never a crash
             self._mesh_failed(error)
             return False
-        min_angle, max_area = settings
+        min_angle, max_area, variant = settings
         self.session.mesh_state = state
-        self.stepper.start(cdt, min_angle, max_area)  # shows the triangulation and the plan
+        # Shows the triangulation and the plan.
+        self.stepper.start(cdt, min_angle, max_area, variant=variant)
         return True
 
     def _stepper_mesh(self, mesh) -> None:

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from meshcore.options import DEFAULT_VARIANT
 from meshcore.refinement.state import Phase
 
 from .mesh_data import MeshChange
@@ -62,6 +63,7 @@ class SteppingSession:
         self.cdt = None
         self.min_angle = 30.0
         self.max_area = None
+        self.variant = DEFAULT_VARIANT
         self.refiner = None
         self.lepp_end = None
         self.pending_end = False
@@ -82,14 +84,14 @@ class SteppingSession:
         return self.cdt is not None or self.geometry is not None
 
     def start(self, cdt=None, min_angle: float = 30.0, max_area=None, geometry=None,
-              end_steps: int | None = None) -> None:
+              end_steps: int | None = None, variant: str = DEFAULT_VARIANT) -> None:
         """A session from this constrained Delaunay triangulation (or, lazily, from the
         geometry's). With ``end_steps`` the refinement has already been run to its end by a
         batch Mesh (that many insertions) and its final mesh is on screen; otherwise the
         refiner is made now."""
         self.clear()
         self.cdt, self.geometry = cdt, geometry
-        self.min_angle, self.max_area = float(min_angle), max_area
+        self.min_angle, self.max_area, self.variant = float(min_angle), max_area, variant
         self.pending_end = end_steps is not None
         self.end_steps = int(end_steps or 0)
         if not self.pending_end and self.available:
@@ -142,7 +144,7 @@ class SteppingSession:
         """A refiner from the triangulation, with the session's settings."""
         self.changed_wholesale()
         self.refiner = self.factory(self.triangulation(), min_angle=self.min_angle,
-                                    max_area=self.max_area)
+                                    max_area=self.max_area, variant=self.variant)
         self.lepp_end = None
         self.refiner.on_lepp_done = self._lepp_done
         return self.refiner
