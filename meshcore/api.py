@@ -54,22 +54,22 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = DEFAULT_MIN_ANGLE,
                   nonobtuse: bool = True, expected: bool | None = None,
                   snap: float = SNAP_DEFAULT, variant: str = DEFAULT_VARIANT) -> MeshResult:
     """Constrained Delaunay triangulation, then Lepp-Delaunay refinement, then (unless
-    ``nonobtuse`` is False) the postprocess that removes every obtuse angle opposite a
-    boundary or interface edge, keeping the angle threshold as it goes.
+    ``nonobtuse`` is False) the postprocess that removes every obtuse angle opposite a boundary
+    or interface edge, keeping the angle threshold as it goes (in our variant).
 
-    ``min_angle`` 0 and no area limit (neither ``max_area`` nor a region seed's) stop after
-    the triangulation. ``progress(fraction, message)`` is called now and then.
-    ``stop_after`` ends the refinement after that many insertions (``stopped_early`` tells
-    whether work was left); ``trace(record)`` is called with the event record of each
-    insertion (see :meth:`meshcore.refine.Refiner.step`), which runs the same loop one step at
-    a time. ``variant`` is "improved" (ours, the default) or "paper" (the paper as
-    written), and ``lepp_point`` "centroid" (ours) or "midpoint" (the paper's; None: the
-    variant's), see :class:`meshcore.refine.Refiner`. ``expected`` (default: as
-    ``stats``) also computes the paper's expected postprocess insertions for the Lepp-stage
-    mesh (``result.expected``), which costs about as much as the statistics themselves.
-    ``snap`` is the snapping tolerance relative to the bounding box diagonal (0: the input
-    exactly as given; see :func:`meshcore.cdt.build_cdt`); refinement never makes an edge shorter than it, and
-    reports the targets it left alone for that in ``result.repairs``. Raises
+    ``min_angle`` 0 and no area limit (neither ``max_area`` nor a region seed's) stop after the
+    triangulation. ``progress(fraction, message)`` is called now and then. ``stop_after`` ends
+    the refinement after that many insertions (``stopped_early`` tells whether work was left);
+    ``trace(record)`` is called with the event record of each insertion (see
+    :meth:`meshcore.refine.Refiner.step`), which runs the same loop one step at a time.
+    ``variant`` is "improved" (ours, the default) or "paper" (the paper as written), and
+    ``lepp_point`` "centroid" (ours) or "midpoint" (the paper's; None: the variant's), see
+    :class:`meshcore.refine.Refiner`. ``expected`` (default: as ``stats``) also computes the
+    paper's expected postprocess insertions for the Lepp-stage mesh (``result.expected``), which
+    costs about as much as the statistics themselves. ``snap`` is the snapping tolerance
+    relative to the bounding box diagonal (0: the input exactly as given; see
+    :func:`meshcore.cdt.build_cdt`); refinement never makes an edge shorter than it, and reports
+    the targets it left alone for that in ``result.repairs``. Raises
     :class:`~meshcore.errors.InputError` for bad input, and
     :class:`~meshcore.errors.PointLimitError` (carrying the mesh so far) at the point cap.
     """
