@@ -221,8 +221,14 @@ class Param(IntEnum):
 PARAM_COUNT = len(Param)
 
 # Values of Param.PAPER. The paper's variant runs with our termination safeguards where its
-# rules alone do not end (meshcore.refinement.lepp.plan_lepp says where); the rules alone
-# are there to show that they do not (tests/core/test_paper_variant.py), not for use.
+# rules alone do not end (each shown by tests/core/test_paper_variant.py): the encroachment
+# test of Figure 9's rule (meshcore.refinement.lepp.plan_lepp; PAPER_RULES_ALONE runs the
+# rule as written, to show that it does not end, and is not for use); the triangles whose
+# shortest edge spans a narrow input angle left alone (lepp._spans_narrow_angle,
+# lepp.in_narrow_wedge: the paper leaves alone only those with a boundary-constrained
+# angle, which does not end at a 5-degree input angle); and, as in ours, the snapping
+# distance (insertion.refuse_unsafe) and the point cap. Shells, centroids and the Lepp
+# re-entry are improvements, not safeguards: the paper's variant has none of them.
 PAPER_WITH_SAFEGUARDS = 1.0
 PAPER_RULES_ALONE = 2.0
 

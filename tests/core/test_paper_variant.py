@@ -153,6 +153,29 @@ def test_figure9_as_written_does_not_end_on_angles_and_the_safeguard_does():
     assert safeguarded.run_to_end() < 100
 
 
+def test_narrow_input_angle_needs_our_narrow_angle_rule_in_the_paper_variant():
+    # Two interfaces 5 degrees apart from (2, 5) in a square. The paper leaves alone only
+    # the triangles with a boundary-constrained angle; between the two interfaces the
+    # triangles whose shortest edge spans the 5-degree angle are bad too, and splitting them
+    # moves the problem toward the apex without end. Our rule for them (Shewchuk's: leave
+    # them alone, lepp._spans_narrow_angle and lepp.in_narrow_wedge, which read the marks
+    # of the narrow apex's segments in mesh._vertex_apex) is kept in the paper's variant;
+    # without the marks its rules run to the point cap.
+    a = math.radians(5)
+    geometry = Geometry([(0, 0), (10, 0), (10, 10), (0, 10), (2, 5), (8, 5),
+                         (2 + 6 * math.cos(a), 5 + 6 * math.sin(a))],
+                        [(0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (4, 6)])
+    kept = Refiner(build_cdt(geometry), variant="paper", max_points=20_000)
+    kept.run_to_end()
+    check_nonobtuse(kept.mesh)
+    assert kept.mesh.n_vertices < 100
+    unmarked = Refiner(build_cdt(geometry), variant="paper", max_points=20_000,
+                       checkpoints=False)
+    unmarked.mesh._vertex_apex[:] = -1
+    with pytest.raises(PointLimitError):
+        unmarked.run_to_end()
+
+
 def test_variant_options_are_checked():
     mesh = build_cdt(_wedge_with_obtuse_corner())
     with pytest.raises(InputError, match="variant must be one of improved, paper"):
