@@ -127,8 +127,8 @@ class Stepper(QtCore.QObject):
 
     Given by the window: ``start_session()`` starts a session from the document (True when
     one started), ``can_start()`` says whether one could, ``settings()`` gives the settings a
-    restarted session uses ((min angle, max area), or None when refused: the window says
-    why), and ``is_outdated()`` whether the session belongs to a geometry since edited (then
+    restarted session uses ((min angle, max area, variant), or None when refused: the window
+    says why), and ``is_outdated()`` whether the session belongs to a geometry since edited (then
     Step, Play, the runs and Reset start a new session from the edited geometry)."""
 
     meshChanged = QtCore.Signal(object)
@@ -142,7 +142,7 @@ class Stepper(QtCore.QObject):
     def __init__(self, parent=None, refiner_factory=None, *,
                  start_session: Callable[[], bool] = _never,
                  can_start: Callable[[], bool] = _never,
-                 settings: Callable[[], tuple[float, float | None] | None] | None = None,
+                 settings: Callable[[], tuple[float, float | None, str] | None] | None = None,
                  is_outdated: Callable[[], bool] = _never):
         super().__init__(parent)
         self.session = SteppingSession(refiner_factory if refiner_factory is not None
@@ -413,7 +413,7 @@ class Stepper(QtCore.QObject):
             settings = self._settings()
             if settings is None:  # refused (the window says why)
                 return
-            session.min_angle, session.max_area = settings
+            session.min_angle, session.max_area, session.variant = settings
         session.pending_end = False
         session.new_refiner()
         self._after()

@@ -238,6 +238,29 @@ def test_reset_uses_the_settings_shown(qtbot, spiral):
     assert spiral.layers.layers["small-angles"].data["threshold"] == 20.0
 
 
+def test_the_variant_box_chooses_the_paper_variant(qtbot, window):
+    # On circles the two variants differ (centroids against midpoints): Mesh and Reset
+    # both take the variant shown.
+    from meshcore.refinement.state import Param
+
+    window.min_angle_box.setValue(30.0)
+    assert window.files.open_example("circles")
+    index = window.variant_box.findData("paper")
+    assert index >= 0
+    window.variant_box.setCurrentIndex(index)
+    assert window.mesh_settings()[2] == "paper"
+    with qtbot.waitSignal(window.meshFinished, timeout=60000) as blocker:
+        window.mesh_action.trigger()
+    assert blocker.args == [True]
+    paper = mesh_geometry(window.document.state.geometry_to_mesh(), variant="paper",
+                          stats=False)
+    assert window.stats_panel.value(2, "vertices") == str(paper.mesh.n_vertices)
+    press(qtbot, window, window.stepper.reset_action)
+    assert window.stepper.session.refiner.params[Param.PAPER] > 0
+    ours = mesh_geometry(window.document.state.geometry_to_mesh(), stats=False)
+    assert ours.mesh.n_vertices != paper.mesh.n_vertices
+
+
 def test_mesh_then_back_replays_to_one_before_the_end(qtbot, spiral):
     stepper = spiral.stepper
     with qtbot.waitSignal(spiral.meshFinished, timeout=60000) as blocker:
