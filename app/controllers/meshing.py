@@ -29,7 +29,8 @@ class MeshingController(QtCore.QObject):
     ``checked_settings()`` the same, or None (with the reason said) while the max area box
     holds refused text; ``show_message(text)``; ``show_busy(busy, determinate)`` and
     ``show_progress(fraction)`` for the status bar; ``problems()``: the geometry's problem
-    marks, ``repairs()``: its repair marks; ``finished(ok)`` after every meshing run (True when a mesh came back)."""
+    marks, ``repairs()``: its repair marks; ``finished(ok)`` after every meshing run (True
+    when a mesh came back)."""
 
     def __init__(self, document, session: MeshSession, layers, stats_panel, outdated_mark, *,
                  settings: Callable, checked_settings: Callable,
