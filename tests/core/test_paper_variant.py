@@ -57,13 +57,15 @@ def _is_midpoint(point, ends):
 @pytest.mark.parametrize("name", PAPER_EXAMPLES)
 def test_paper_variant_ends_nonobtuse_with_midpoints_and_no_lepp_after_the_postprocess(name):
     refiner = Refiner(build_cdt(read_geometry(example_path(name))), variant="paper")
+    lepp_end = []
+    refiner.on_lepp_done = lambda r: lepp_end.append(r.n_inserted)
     taken = _steps(refiner)
     check_nonobtuse(refiner.mesh)
-    phases = [event["phase"] for event, _ in taken]
-    # The Lepp stage, then the postprocess only: no Lepp step after the first obtuse one.
-    if "obtuse" in phases:
-        first = phases.index("obtuse")
-        assert set(phases[first:]) == {"obtuse"}
+    # The Lepp stage, then the postprocess only: no Lepp step after the phase change.
+    assert len(lepp_end) == 1
+    assert all(event["phase"] == "lepp" for event, _ in taken[:lepp_end[0]])
+    for event, _ in taken[lepp_end[0]:]:
+        assert event["phase"] == "obtuse" and event["case"] not in ("bad-angle", "too-large")
     for event, ends in taken:
         assert event["where"] != "concentric-shell"
         if event["case"] not in N_CASES:
@@ -74,10 +76,11 @@ def test_our_variant_hands_work_back_to_the_lepp_stage():
     # What the paper's variant does not do: on circles our postprocess pushes triangles
     # below 30 degrees and the Lepp stage takes them again, and our M sits on a shell.
     refiner = Refiner(build_cdt(read_geometry(example_path("circles"))))
+    lepp_end = []
+    refiner.on_lepp_done = lambda r: lepp_end.append(r.n_inserted)
     taken = _steps(refiner)
-    phases = [event["phase"] for event, _ in taken]
-    first = phases.index("obtuse")
-    assert "lepp" in phases[first:]
+    assert len(lepp_end) == 1
+    assert "lepp" in [event["phase"] for event, _ in taken[lepp_end[0]:]]
     m_points = [(event, ends) for event, ends in taken if event["case"] == "2-edge-isosceles"]
     assert m_points and not any(_is_midpoint(e["point"], ends) for e, ends in m_points)
 
