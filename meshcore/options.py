@@ -26,9 +26,9 @@ DEFAULT_LEPP_POINT = "centroid"
 
 # Which algorithm: ours ("improved": Lepp-centroid, Figure 9's rule tested by encroachment,
 # shells at small input angles, a postprocess that hands new small angles back to the Lepp
-# stage), or the paper's as written ("paper": terminal-edge midpoints, Figure 9's rule on t*,
-# section 5's constructions with their points at midpoints, no Lepp re-entry); see
-# meshcore.refinement.state.Param.PAPER.
+# stage), or the paper's as written ("paper": terminal-edge midpoints, no shells, section 5's
+# constructions with their points at midpoints, no Lepp re-entry), with the termination
+# safeguards its rules need; see meshcore.refinement.state.Param.PAPER.
 VARIANTS = ("improved", "paper")
 DEFAULT_VARIANT = "improved"
 

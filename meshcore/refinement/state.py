@@ -212,10 +212,10 @@ class Param(IntEnum):
     NONOBTUSE = 3   # > 0: after the Lepp stage, remove obtuse angles opposite constrained edges
     MIN_EDGE2 = 4   # squared shortest edge an insertion may make (the snapping distance)
     WEDGE_COS2 = 5  # cos^2 of WEDGE_DEGREES (or of the threshold, if smaller): in_narrow_wedge
-    PAPER = 6       # > 0: the paper as written (variant "paper"): Figure 9's boundary rule on
-    #                 t*, plain midpoints (no shells; M of Figures 14 and 18 at the midpoint),
-    #                 and a postprocess that only removes obtuse angles (no Lepp re-entry);
-    #                 PAPER_WITH_SAFEGUARDS or PAPER_RULES_ALONE
+    PAPER = 6       # > 0: the paper as written (variant "paper"): terminal-edge midpoints,
+    #                 no shells (M of Figures 14 and 18 at the midpoint), a postprocess
+    #                 that only removes obtuse angles (no Lepp re-entry);
+    #                 PAPER_WITH_SAFEGUARDS or PAPER_RULES_ALONE (see below)
 
 
 PARAM_COUNT = len(Param)
