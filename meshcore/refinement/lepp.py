@@ -357,10 +357,11 @@ def variant_split_point(points, tri, twin, marker, apex, paper, e):
 @njit(cache=True, inline="always")
 def figure9_boundary_edge(points, tri, marker, terminal):
     """Figure 9's boundary rule as written (DESIGN.md's reading; Param.PAPER =
-    PAPER_RULES_ALONE, see :func:`plan_lepp`): t* is the last triangle of the Lepp, the one of half-edge ``terminal``; if t* has a boundary or
-    interface edge that is not its smallest edge, that edge (the longest such, for two) is
-    split instead of the terminal edge. Returns its half-edge, or -1. (A terminal boundary
-    triangle returns its terminal edge: the rule and the Lepp agree there.)"""
+    PAPER_RULES_ALONE, see :func:`plan_lepp`): t* is the last triangle of the Lepp, the one
+    of half-edge ``terminal``; if t* has a boundary or interface edge that is not its
+    smallest edge, that edge (the longest such, for two) is split instead of the terminal
+    edge. Returns its half-edge, or -1. (A terminal boundary triangle returns its terminal
+    edge: the rule and the Lepp agree there.)"""
     t = terminal // 3
     smallest = _shortest_edge(points, tri, t)
     best = -1
