@@ -497,14 +497,7 @@ def insert_vertex(state: GeometryState, s: int, x: float, y: float) -> GeometryS
         if distance[near] <= tolerance and near not in state.segments[s]:
             return _split_segment(state, s, near)
     state = _append_vertices(state, np.array([[x, y]]))
-    v = state.n_vertices - 1
-    a, b = state.segments[s]
-    segments = state.segments.copy()
-    segments[s] = (a, v)
-    segments = np.insert(segments, s + 1, (v, b), axis=0)
-    kinds = np.insert(state.segment_kinds, s + 1, state.segment_kinds[s])
-    markers = np.insert(state.segment_markers, s + 1, state.segment_markers[s])
-    return replace(state, segments=segments, segment_kinds=kinds, segment_markers=markers)
+    return _split_segment(state, s, state.n_vertices - 1)
 
 
 def delete_items(state: GeometryState, vertices=(), segments=(), holes=(),
