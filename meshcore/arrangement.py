@@ -63,7 +63,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import GeometryError, InputError
-from .geometry import COORD_MAX, COORD_MIN, Geometry, SourceMap
+from .geometry import COORD_RANGE_TEXT, Geometry, SourceMap, out_of_range
 
 MERGE_TOLERANCE = 1e-6   # of the bounding-box diagonal: closer points are one vertex
 GAP_TOLERANCE = 1e-4     # of the diagonal: an open end this close to a vertex is joined to it
@@ -777,17 +777,13 @@ def arrange(entities: list[Entity], path: str | None = None, *, name: str = "",
     n_entities = len(entities)
     every, counts = _entity_points(entities)
     owner = np.repeat(np.arange(n_entities), counts)
-    magnitude = np.abs(every)
-    bad_rows = ~np.isfinite(every).all(axis=1)
-    bad_rows |= ((magnitude > COORD_MAX) | ((magnitude > 0) & (magnitude < COORD_MIN))).any(
-        axis=1)
+    bad_rows = ~np.isfinite(every).all(axis=1) | out_of_range(every)
     if bad_rows.any():
         entity = entities[int(owner[int(np.argmax(bad_rows))])]
         if not np.isfinite(every[bad_rows]).all():
             raise InputError(f"{entity.where} has a coordinate that is not a finite number",
                              path, entity.line)
-        raise InputError(f"{entity.where} has a coordinate out of range: coordinates must "
-                         f"be 0 or between {COORD_MIN:g} and {COORD_MAX:g} in magnitude "
+        raise InputError(f"{entity.where} has a coordinate out of range: {COORD_RANGE_TEXT} "
                          "(rescale the drawing)", path, entity.line)
     if not len(every):
         raise InputError("the drawing holds no points", path)

@@ -32,6 +32,16 @@ from .options import SNAP_DEFAULT
 
 COORD_MIN = 1e-40
 COORD_MAX = 1e40
+COORD_RANGE_TEXT = (f"coordinates must be 0 or between {COORD_MIN:g} and {COORD_MAX:g} in "
+                    "magnitude")
+
+
+def out_of_range(points: np.ndarray) -> np.ndarray:
+    """Which rows of ``points`` hold a finite coordinate the exact predicates cannot take:
+    they multiply up to four coordinate differences, so beyond this range their products
+    would overflow, or underflow and lose the exactness."""
+    magnitude = np.abs(points)
+    return ((magnitude > COORD_MAX) | ((magnitude > 0) & (magnitude < COORD_MIN))).any(axis=1)
 
 
 def snap_distance(vertices: np.ndarray, snap: float | None) -> float:
@@ -187,16 +197,11 @@ class Geometry:
         if len(bad):
             i = int(bad[0])
             raise self._error(f"vertex {i} has a non-finite coordinate {_xy(v[i])}", "vertex", i)
-        # The exact predicates multiply up to four coordinate differences: beyond this range
-        # their products would overflow, or underflow and lose the exactness.
-        mag = np.abs(v)
-        bad = np.flatnonzero(((mag > COORD_MAX) | ((mag > 0) & (mag < COORD_MIN))).any(axis=1))
+        bad = np.flatnonzero(out_of_range(v))
         if len(bad):
             i = int(bad[0])
-            raise self._error(
-                f"vertex {i} has coordinate {_xy(v[i])} out of range: coordinates must be 0 or "
-                f"between {COORD_MIN:g} and {COORD_MAX:g} in magnitude (rescale the input)",
-                "vertex", i)
+            raise self._error(f"vertex {i} has coordinate {_xy(v[i])} out of range: "
+                              f"{COORD_RANGE_TEXT} (rescale the input)", "vertex", i)
         for kind, pts in (("hole", self.holes), ("region", self.region_points)):
             bad = np.flatnonzero(~np.isfinite(pts).all(axis=1))
             if len(bad):

@@ -54,7 +54,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import GeometryError, InputError, RepairWarning
-from ..geometry import Geometry, SourceMap
+from ..geometry import COORD_RANGE_TEXT, Geometry, SourceMap, out_of_range
 
 CURVE_TOLERANCE = 1e-3   # of the bounding-box diagonal: the largest distance chord to curve
 MERGE_TOLERANCE = 1e-6   # of the bounding-box diagonal: points this close are one vertex
@@ -268,6 +268,11 @@ def _strict_geometry(curves: list[Curve], path: str, *, tolerance: float | None 
         for curve in curves:
             if not all(np.isfinite(p.control()).all() for p in curve.pieces):
                 raise _error(curve, path, "has a coordinate that is not a finite number")
+    if out_of_range(control).any():
+        for curve in curves:
+            if any(out_of_range(p.control()).any() for p in curve.pieces):
+                raise _error(curve, path, f"has a coordinate out of range: {COORD_RANGE_TEXT} "
+                             "(rescale the drawing)")
     diagonal = float(np.linalg.norm(control.max(axis=0) - control.min(axis=0)))
     if diagonal == 0:
         raise _error(curves[0], path, "is a single point: the drawing has no extent")

@@ -167,3 +167,34 @@ def test_a_damaged_drawing_meshes_or_is_refused_in_one_line(rng, drawing, option
 @given(rng=st.randoms(use_true_random=False), options=st.sampled_from(OPTIONS))
 def test_a_damaged_example_meshes_or_is_refused_in_one_line(rng, options):
     mesh_it(*damaged_example(rng), options)
+
+
+
+def _tiny_square(suffix: str) -> str:
+    """A square with one corner at x = 5e-134: a finite coordinate no predicate can take."""
+    if suffix == ".svg":
+        return ('<svg xmlns="http://www.w3.org/2000/svg"><path d="M 5e-134 0 L 10 0 L 10 10 '
+                'L 0 10 Z"/></svg>')
+    document = ezdxf.new()
+    document.modelspace().add_lwpolyline([(5e-134, 0), (10, 0), (10, 10), (0, 10)], close=True)
+    text = io.StringIO()
+    document.write(text)
+    return text.getvalue()
+
+
+@pytest.mark.parametrize("suffix", [".svg", ".dxf"])
+@pytest.mark.parametrize("options", [[], ["--strict"]])
+def test_a_drawing_with_a_coordinate_out_of_range_is_refused_naming_the_file(suffix, options):
+    # Found by the test above in CI: a DXF polyline with a vertex at 5e-134 was refused under
+    # --strict without the file's name, the strict reader having no range check of its own.
+    drawing = _tiny_square(suffix)
+    with tempfile.TemporaryDirectory() as directory:
+        source = pathlib.Path(directory) / f"tiny{suffix}"
+        source.write_text(drawing)
+        output = pathlib.Path(directory) / "o.vtu"
+        err = io.StringIO()
+        with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+            code = main(["mesh", str(source), "-o", str(output), *options])
+    assert code == 2 and not output.exists()
+    assert err.getvalue().strip().startswith(f"leppmesh: {source}:")
+    assert "out of range" in err.getvalue()
