@@ -303,7 +303,7 @@ def test_a_step_repaints_a_small_part_of_the_view_and_the_screen_is_a_full_repai
     window.layers_panel.checkboxes["all-centres"].setChecked(True)
     stepper = window.stepper
     viewport = window.canvas.viewport()
-    stepper.advance(150)  # past the first, view-sized triangles
+    stepper.advance(300)  # past the first, view-sized triangles
     stepper.step()
     repaint(window)
     painted = PaintedArea(viewport)

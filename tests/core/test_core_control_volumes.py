@@ -527,8 +527,10 @@ def _read_rows(path):
 
 
 def test_the_command_line_writes_point_data_and_the_edge_table(tmp_path, capsys):
-    source = examples.example_path("circles")
-    out, table = tmp_path / "circles.vtu", tmp_path / "edges.csv"
+    # An input with interfaces between materials (the edge table lists those edges once per
+    # region): the MOSFET drawing (circles' interfaces are dangling, one region).
+    source = examples.EXAMPLES_DIR / "mosfet.dxf"
+    out, table = tmp_path / "mosfet.vtu", tmp_path / "edges.csv"
     code, _, err = _run(capsys, "mesh", str(source), "-o", str(out), "--edges", str(table))
     assert code == 0, err
     assert "warning" not in err

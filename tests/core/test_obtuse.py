@@ -87,7 +87,7 @@ def test_two_edge_case_with_smallest_and_longest_constrained():
 
 
 def test_two_edge_isosceles_case():
-    # The circles example: chords meet the outer circle at about 23 degrees, and the CDT's
+    # The circles example: four interfaces leave the outer circle at 15 degrees, and the
     # triangles there are obtuse opposite the arc with an interior smallest edge.
     cases = _cases_taken(read_geometry(example_path("circles")))
     assert "2-edge-isosceles" in cases
@@ -184,7 +184,7 @@ def test_expected_insertions_beside_the_counts(tmp_path):
         assert {"1-edge", "interface", "2-edge-isosceles", "total"} <= set(expected)
         if name == "spiral":
             # Corollary 7: one point per 1-edge boundary-obtuse triangle, exactly.
-            assert expected["n_1b"] == 27 and inserted["1-edge"] == expected["1-edge"]
+            assert expected["n_1b"] == 22 and inserted["1-edge"] == expected["1-edge"]
         else:
             # Corollary 9's bound holds for the isosceles constructions (M and N).
             assert expected["n_2b"] == 4

@@ -178,7 +178,7 @@ def test_budgets_are_exact_across_growth_and_the_phase_change():
     refiner = Refiner(triangulate(geometry), min_angle=30, max_area=0.03)
     assert refiner.run_steps(5174) == 5174
     refiner = Refiner(triangulate(read_geometry(example_path("spiral"))))
-    assert refiner.run_to_phase_end() == 127  # the Lepp stage alone
+    assert refiner.run_to_phase_end() == 112  # the Lepp stage alone
     assert refiner.peek()["phase"] == "obtuse"
     for _ in range(2):
         refiner.step()
@@ -193,7 +193,7 @@ def test_obtuse_steps_come_after_the_lepp_stage_and_back_crosses_it():
     while (event := refiner.step()) is not None:
         phases.append(event["phase"])
     first = phases.index("obtuse")
-    assert set(phases[:first]) == {"lepp"} and first == 127
+    assert set(phases[:first]) == {"lepp"} and first == 112
     end = arrays(refiner.mesh)
     for _ in range(len(phases) - first + 3):
         refiner.back()
