@@ -26,6 +26,9 @@ from meshcore.quality import OBTUSE_TOLERANCE
 
 # Above this many (queries x rim edges) the point-in-domain test hands over to the grid locator.
 RAY_CAST_LIMIT = 4_000_000
+# A point within this fraction of a rim edge's length from it counts as on the rim (the
+# tolerance of meshcore.voronoi.TriangleLocator).
+ON_RIM_TOLERANCE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -396,7 +399,9 @@ class MeshData:
 
     def _inside_domain(self, queries: np.ndarray) -> np.ndarray:
         """(q,) bool by ray casting against the rim of the mesh (outer and hole boundaries);
-        True also where the test would be too costly (the caller then locates exactly)."""
+        True also where the test would be too costly, and for a point on the rim itself,
+        which the ray cannot decide (the caller then locates exactly, as the core does: a
+        circumcentre on a boundary edge lies in the region of the triangle there)."""
         rim = np.flatnonzero(self.twins < 0)
         if len(queries) * len(rim) > RAY_CAST_LIMIT:
             return np.ones(len(queries), bool)
@@ -408,7 +413,14 @@ class MeshData:
         with np.errstate(divide="ignore", invalid="ignore"):
             x_at = a[:, 0] + (qy - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
         crossings = np.count_nonzero(straddles & (qx < x_at), axis=1)
-        return crossings % 2 == 1
+        d = b - a
+        rel_x, rel_y = qx - a[:, 0], qy - a[:, 1]
+        length2 = (d * d).sum(axis=1)
+        along = (rel_x * d[:, 0] + rel_y * d[:, 1]) / length2
+        across = np.abs(rel_x * d[:, 1] - rel_y * d[:, 0])
+        on_rim = ((across <= ON_RIM_TOLERANCE * length2) & (along >= -ON_RIM_TOLERANCE)
+                  & (along <= 1 + ON_RIM_TOLERANCE)).any(axis=1)
+        return (crossings % 2 == 1) | on_rim
 
     # -- control volumes (meshcore.control_volumes) ---------------------------------------------
     def _mesh_view(self) -> _MeshView:
