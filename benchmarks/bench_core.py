@@ -26,7 +26,8 @@ peak resident set size during the run over the RSS just before it. Python-side t
 tracemalloc miss numba's allocations.
 
 Run: ``.venv/bin/python benchmarks/bench_core.py [--reps 3] [--quick] [--no-memory]
-[--json FILE]``; it prints markdown. ``benchmarks/run.py`` runs it and writes RESULTS.md.
+[--json FILE] [--examples-only]``; it prints markdown. ``benchmarks/run.py`` runs it and writes
+RESULTS.md.
 """
 
 from __future__ import annotations
@@ -71,13 +72,14 @@ class Pslg:
     segment_markers: np.ndarray
     region_points: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
     region_ids: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    holes: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
 
     def geometry(self):
         from meshcore import Geometry
 
         return Geometry(vertices=self.vertices, segments=self.segments,
                         segment_markers=self.segment_markers, region_points=self.region_points,
-                        region_ids=self.region_ids)
+                        region_ids=self.region_ids, holes=self.holes)
 
     def triangle_input(self) -> dict:
         d = {"vertices": self.vertices, "segments": self.segments,
@@ -85,6 +87,8 @@ class Pslg:
         if len(self.region_points):
             d["regions"] = np.column_stack([self.region_points, self.region_ids,
                                             np.zeros(len(self.region_ids))])
+        if len(self.holes):
+            d["holes"] = self.holes
         return d
 
 
@@ -164,7 +168,8 @@ def example_pslg(name: str) -> Pslg:
     from meshcore.io import read_geometry
 
     g = read_geometry(EXAMPLES / f"{name}.poly")
-    return Pslg(g.vertices, g.segments, g.segment_markers, g.region_points, g.region_ids)
+    return Pslg(g.vertices, g.segments, g.segment_markers, g.region_points, g.region_ids,
+                g.holes)
 
 
 # -- cases -------------------------------------------------------------------------------------
@@ -542,6 +547,14 @@ def format_examples(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+EXAMPLES_HEADING = (
+    "### The paper's four examples (min angle 30)\n\n"
+    "Ours is the Lepp stage, before the nonobtuse postprocess (the final counts are in "
+    "docs/paper-comparison.md). *Our min angle is over the Lepp-improvable triangles (the "
+    "paper's convention); Triangle's is over all triangles, so it includes the input's own "
+    "small angles.\n\n")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--reps", type=int, default=3, help="repetitions per case (best kept)")
@@ -550,6 +563,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="the 1e5 cases only")
     parser.add_argument("--no-memory", action="store_true", help="skip peak-memory runs")
     parser.add_argument("--json", metavar="FILE", help="also write the raw results here")
+    parser.add_argument("--examples-only", action="store_true",
+                        help="only the paper's four examples (their section of the report)")
     parser.add_argument("--rss", nargs=3, metavar=("KIND", "SIZE", "SIDE"),
                         help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
@@ -560,6 +575,9 @@ def main(argv: list[str] | None = None) -> int:
     reps = args.reps
     reps_big = args.reps_1e6 or reps
     say = sys.stderr.write
+    if args.examples_only:
+        print(EXAMPLES_HEADING + format_examples(bench_examples()))
+        return 0
 
     timing, quality = [], []
     for n in ((100_000,) if args.quick else (100_000, 1_000_000)):
@@ -593,12 +611,7 @@ def main(argv: list[str] | None = None) -> int:
           "angle is over all triangles; b-obtuse counts triangles with an obtuse angle "
           "opposite a boundary or interface edge (our statistics on both tools' meshes).\n")
     print(format_quality(quality))
-    print("\n### The paper's four examples (min angle 30)\n")
-    print("Ours is the Lepp stage, before the nonobtuse postprocess (the final counts are in "
-          "docs/paper-comparison.md). *Our min angle "
-          "is over the Lepp-improvable triangles (the paper's convention); Triangle's is over "
-          "all triangles, so it includes the input's own small angles.\n")
-    print(format_examples(examples))
+    print("\n" + EXAMPLES_HEADING + format_examples(examples))
     if args.json:
         Path(args.json).write_text(json.dumps(
             {"timing": timing, "quality": quality, "examples": examples}, indent=1,
