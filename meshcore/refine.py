@@ -131,9 +131,8 @@ class Refiner:
     ``lepp_point`` chooses the point for an interior terminal pair (None: the variant's):
     ``"centroid"`` (ours) inserts the centroid of the terminal quadrilateral, Rivara's
     Lepp-centroid variant; ``"midpoint"`` the midpoint of the terminal edge, as the paper
-    does. Measured on our examples the centroid needs fewer points, and it ends on
-    axis-aligned inputs (a square with an area limit) where the exact midpoints keep
-    re-making the same 29.7-degree shapes at 30 degrees (see the README, "The algorithm").
+    does. On the paper's four examples the centroid needs fewer points than the midpoint or
+    as many (docs/paper-comparison.md, the README's departures from the paper).
 
     ``checkpoints=False`` keeps only the snapshot of the start, for runs nobody steps back
     through (each snapshot copies the mesh); :meth:`back` still works, by replaying from
