@@ -74,14 +74,13 @@ def test_memory_subprocess(bench):
     assert mem is not None and mem["peak_mb"] >= mem["baseline_mb"] > 0
 
 
-def test_paper_tables_fill(bench):
+def test_paper_tables_on_one_example(bench):
     tables = _load("paper_tables")
-    data = tables.collect(("strip",))
-    blocks = tables.blocks(data)
-    assert {"summary", "table5", "strip"} <= set(blocks)
-    doc = "a\n<!-- generated:strip -->\nold\n<!-- end generated:strip -->\nb\n"
-    filled = tables.fill(doc, {"strip": blocks["strip"]})
-    assert "old" not in filled and "| vertices | 6 | 6 |" in filled
+    doc = tables.document(tables.collect(("strip",)))
+    assert "| vertices | 6 | 6 | 99 | 99 | 99 |" in doc
+    assert "## Table 5" in doc and "## Example" in doc
+    readme = "a\n<!-- generated:departures -->\nold\n<!-- end generated:departures -->\nb\n"
+    assert "old" not in tables.readme_with(readme, "new")
 
 
 def test_pipeline_small(tmp_path):
