@@ -69,10 +69,11 @@ def spiral(legs=SPIRAL_LEGS):
     the two ends).
 
     The centre line has legs 19, 19, 15, 15, 11, 11, 7, 7 and 3 units; the corridor is 1 unit
-    wide with gaps of 1 between turns. Among the leg sets we tried (starting at 18, 19, 20 or 22,
-    each pair 4 shorter than the last), this one comes nearest Table 1: its CDT has a minimum
-    angle of 3.01 degrees (paper 2.59), mean minimum 6.91 (6.62), mean maximum 126.55 (126.00)
-    and 9 boundary-obtuse triangles (8), and the Lepp stage reaches 132 vertices (130).
+    wide, and its parallel legs are 4 units apart (gaps of 3). Among the leg sets we tried
+    (starting at 18, 19, 20 or 22, each pair 4 shorter than the last), this one comes nearest
+    Table 1: its CDT has a minimum angle of 3.01 degrees (paper 2.59), mean minimum 6.91 (6.62),
+    mean maximum 126.55 (126.00) and 9 boundary-obtuse triangles (8), and the Lepp stage reaches
+    132 vertices (130).
     """
     half = 0.5
     directions = [(1, 0), (0, 1), (-1, 0), (0, -1)]
