@@ -430,7 +430,7 @@ def table5(data: dict) -> str:
                                        if run["lepp_again"] else "")
             + ("no improvable triangle below 30 degrees at the end."
                if kept else f"{run['below']} improvable triangles below 30 degrees at the end."))
-    lines += ["", f"The goal is met on {met} of the {len(data)} examples."]
+    lines += ["", f"The goal is met on {met} of the {len(data)} examples.", ""]
     worst = [name for name in data if data[name]["runs"]["ours"]["after_lepp"]
              > data[name]["runs"]["ours"]["bounds"]["total"]]
     for name in worst:
