@@ -203,7 +203,7 @@ class Stepper(QtCore.QObject):
         self.speed = QtWidgets.QSlider(QtCore.Qt.Orientation.Horizontal)
         self.speed.setRange(1, 120)
         self.speed.setValue(10)
-        self.speed.setFixedWidth(90)
+        self.speed.setFixedWidth(64)
         self.speed.setToolTip("Play speed: steps per second")
         self.speed_label = QtWidgets.QLabel()
         self.speed_label.setMinimumWidth(40)

@@ -93,7 +93,7 @@ def build_settings_boxes(window) -> None:
     window.min_angle_box.setToolTip("Smallest angle wanted (0: the plain constrained "
                                     "Delaunay triangulation)")
     window.max_area_box = AreaBox()
-    window.max_area_box.setFixedWidth(96)
+    window.max_area_box.setFixedWidth(84)
     window.variant_box = QtWidgets.QComboBox()
     for text, variant in VARIANT_CHOICES:
         window.variant_box.addItem(text, variant)
@@ -223,15 +223,32 @@ def build_menus_and_toolbars(window) -> None:
     meshing = window.addToolBar("Meshing")
     meshing.setObjectName("toolbar-mesh")
     meshing.setToolButtonStyle(QtCore.Qt.ToolButtonStyle.ToolButtonTextBesideIcon)
-    meshing.addWidget(QtWidgets.QLabel(" min angle "))
-    meshing.addWidget(window.min_angle_box)
-    meshing.addWidget(QtWidgets.QLabel(" max area "))
-    meshing.addWidget(window.max_area_box)
-    meshing.addWidget(QtWidgets.QLabel(" variant "))
-    meshing.addWidget(window.variant_box)
+    for text, box in (("min angle", window.min_angle_box), ("max area", window.max_area_box),
+                      ("variant", window.variant_box)):
+        meshing.addWidget(toolbar_label(text))
+        meshing.addWidget(box)
     meshing.addAction(window.mesh_action)
     meshing.addSeparator()
     meshing.addActions(stepper.actions)
     meshing.addWidget(stepper.speed)
     meshing.addWidget(stepper.speed_label)
     window.meshing_toolbar = meshing
+    # Play reads Pause while playing: its button is as wide as the wider of the two, so that
+    # the buttons after it stay where they were (a second click on the same place pauses,
+    # rather than hitting Reset or Step that moved there).
+    play_action = stepper.play_action
+    shown = play_action.text()
+    widths = []
+    for text in ("Play", "Pause"):
+        play_action.setText(text)
+        widths.append(meshing.widgetForAction(play_action).sizeHint().width())
+    play_action.setText(shown)
+    meshing.widgetForAction(play_action).setMinimumWidth(max(widths))
+
+
+def toolbar_label(text: str) -> QtWidgets.QLabel:
+    """A label before a box on a toolbar: its room from margins, not from spaces in the text
+    (the meshing toolbar fits a 1280-pixel window with its speed slider and rate)."""
+    label = QtWidgets.QLabel(text)
+    label.setContentsMargins(4, 0, 2, 0)
+    return label

@@ -1,0 +1,59 @@
+"""What a walk through the real app under Xvfb found (issue 15's walk), each driven through the
+real widgets: clicks on the toolbar's buttons and the plot's viewport, keys typed into the
+boxes."""
+
+import pytest
+from conftest import SQUARE, click, draw
+from PySide6 import QtCore, QtWidgets
+
+Key = QtCore.Qt.Key
+CTRL = QtCore.Qt.KeyboardModifier.ControlModifier
+
+
+def type_into(qtbot, box, text, enter=True):
+    """Select all in the box and type the text, as a user does, then Enter."""
+    box.setFocus()
+    box.selectAll()
+    qtbot.keyClick(box, Key.Key_Delete)
+    qtbot.keyClicks(box, text)
+    if enter:
+        qtbot.keyClick(box, Key.Key_Return)
+
+
+def status(window):
+    return window.message_label.toolTip()
+
+
+def toolbar_buttons(window):
+    """{action text: x} of the meshing toolbar's buttons, and whether each widget shows."""
+    toolbar = window.meshing_toolbar
+    places, shown = {}, []
+    for action in toolbar.actions():
+        widget = toolbar.widgetForAction(action)
+        if widget is None:
+            continue
+        shown.append(widget.isVisible())
+        if isinstance(widget, QtWidgets.QToolButton):
+            places[action.text()] = widget.x()
+    return places, shown
+
+
+# -- the meshing toolbar -----------------------------------------------------------------------
+def test_the_meshing_toolbar_fits_1280_pixels_and_stays_put_while_playing(qtbot, window):
+    """At the default 1280 pixels every control showed but the rate, and Play turning into
+    Pause moved the buttons after it: a second click where Play was hit Step, one where Run to
+    end was hit Reset."""
+    window.resize(1280, 800)
+    assert window.files.open_example("spiral")
+    qtbot.wait(50)
+    before, shown = toolbar_buttons(window)
+    assert all(shown), "a control of the meshing toolbar is in its overflow menu"
+    button = window.meshing_toolbar.widgetForAction(window.stepper.play_action)
+    qtbot.mouseClick(button, QtCore.Qt.MouseButton.LeftButton)
+    assert window.stepper.playing and window.stepper.play_action.text() == "Pause"
+    qtbot.wait(50)
+    during, shown = toolbar_buttons(window)
+    assert all(shown)
+    assert {k.replace("Pause", "Play"): x for k, x in during.items()} == before
+    qtbot.mouseClick(button, QtCore.Qt.MouseButton.LeftButton)
+    assert not window.stepper.playing
