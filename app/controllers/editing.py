@@ -72,8 +72,17 @@ class EditingController(QtCore.QObject):
 
     # -- edits ------------------------------------------------------------------------------
     def add_polyline(self, kind: int, points, closed: bool) -> None:
+        repairs_before = len(self.repairs)
         self.document.push(POLYLINE_EDITS[kind], edits.add_polyline(self.document.state,
                                                                      points, kind, closed))
+        if not self.problems and len(self.repairs) <= repairs_before:
+            # Else the problem or repair said is the news; without this the tool's last hint
+            # ("Not closed: ...") stayed in the status bar under a closed outline.
+            what = {OUTER_BOUNDARY: "Outer boundary", HOLE_BOUNDARY: "Hole",
+                    INTERFACE: "Interface"}[kind]
+            shape = "closed, " if closed and kind == INTERFACE else ""
+            self._show_message(f"{what} drawn ({shape}{len(points)} points): Mesh (Ctrl+M) "
+                               "meshes the geometry, Step (F10) steps through its refinement")
 
     def place_region(self, x: float, y: float) -> None:
         state = self.document.state

@@ -123,6 +123,8 @@ class PolylineTool(Tool):
             self.finish()
             return True
         if key == QtCore.Qt.Key.Key_Escape:
+            if self.points:
+                self.message.emit(f"Dropped {self.pending()}")
             self.cancel()
             return True
         if key == QtCore.Qt.Key.Key_Backspace and self.points:

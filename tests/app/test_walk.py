@@ -57,3 +57,36 @@ def test_the_meshing_toolbar_fits_1280_pixels_and_stays_put_while_playing(qtbot,
     assert {k.replace("Pause", "Play"): x for k, x in during.items()} == before
     qtbot.mouseClick(button, QtCore.Qt.MouseButton.LeftButton)
     assert not window.stepper.playing
+
+
+# -- the status bar says what happened last ----------------------------------------------------
+def test_closing_a_boundary_replaces_the_hint_that_it_was_not_closed(qtbot, window):
+    """Enter on two points said "Not closed: ..."; closing the outline then said nothing, so
+    the closed square stood under "Not closed"."""
+    window.set_tool("outer")
+    for x, y in SQUARE[:2]:
+        click(qtbot, window, x, y)
+    qtbot.keyClick(window.canvas, Key.Key_Return)
+    assert status(window).startswith("Not closed")
+    for x, y in [*SQUARE[2:], SQUARE[0]]:
+        click(qtbot, window, x, y)
+    assert window.document.state.n_segments == 4
+    assert status(window).startswith("Outer boundary drawn (4 points)")
+    draw(qtbot, window, "interface", [(2, 5), (5, 6), (8, 5)], close=False)
+    assert status(window).startswith("Interface drawn (3 points)")
+
+
+def test_a_problem_drawn_is_said_rather_than_drawn(qtbot, window):
+    # A hole crossing the boundary: the problem is the news, not "Hole drawn".
+    draw(qtbot, window, "outer", SQUARE)
+    draw(qtbot, window, "hole", [(8, 4), (10, 4), (10, 6), (8, 6)])
+    assert not status(window).startswith("Hole drawn")
+
+
+def test_escape_says_the_drawing_was_dropped(qtbot, window):
+    window.set_tool("hole")
+    for x, y in [(3, 3), (5, 3)]:
+        click(qtbot, window, x, y)
+    qtbot.keyClick(window.canvas, Key.Key_Escape)
+    assert status(window) == "Dropped the hole being drawn (2 points)"
+    assert window.editing.tools["hole"].points == []
