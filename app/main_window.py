@@ -73,6 +73,8 @@ class MainWindow(QtWidgets.QMainWindow):
 
         self.cancel_button.clicked.connect(self.meshing.cancel)
         self.max_area_box.invalid.connect(self.show_message)
+        self.max_area_box.accepted.connect(self.show_message)
+        self.min_angle_box.clamped.connect(self._angle_clamped)
         self.max_area_box.valueChanged.connect(
             lambda _v: self.meshing.settings_changed("max area"))
         self.max_area_box.editingFinished.connect(self._area_edited)
@@ -159,6 +161,10 @@ class MainWindow(QtWidgets.QMainWindow):
             self.max_area_box.setFocus()
             return None
         return self.mesh_settings()
+
+    def _angle_clamped(self, text: str) -> None:
+        note = self.meshing.settings_note("min angle")
+        self.show_message(f"{text}. {note}" if note else text)
 
     def _area_edited(self) -> None:
         if self.max_area_box.error:

@@ -42,10 +42,14 @@ def parse_area(text: str) -> float:
 class AreaBox(QtWidgets.QLineEdit):
     """An area limit as typed. ``value()`` is the limit in force (0.0: none), ``error`` the
     reason the text is refused (None when it is valid). Signals: ``valueChanged(float)`` when
-    the limit in force changes, ``invalid(str)`` when the text becomes invalid."""
+    the limit in force changes, ``invalid(str)`` when the text becomes invalid, ``accepted(str)``
+    when it becomes valid again."""
 
     valueChanged = QtCore.Signal(float)
     invalid = QtCore.Signal(str)
+    # The text is valid again after a refusal: the message that replaces the refusal's (typing
+    # 0.000000001 passes through "0.00000000", refused, and that stood in the status bar).
+    accepted = QtCore.Signal(str)
 
     def __init__(self, value: float = 0.0, parent=None):
         super().__init__(parent)
@@ -71,13 +75,64 @@ class AreaBox(QtWidgets.QLineEdit):
             self.setToolTip(f"Refused: {error}")
             self.invalid.emit(f"Max area refused: {error}")
             return
+        was_refused = self.error is not None
         self.error = None
         self.setStyleSheet("")
         self.setToolTip("Largest triangle area, in any notation (0.01, 1e-9, 2.5E3); "
                         "empty or none: no limit")
+        if was_refused:
+            self.accepted.emit(f"Max area {text.strip()}: accepted" if value > 0
+                               else "Max area: none (no limit)")
         if value != self._value:
             self._value = value
             self.valueChanged.emit(value)
+
+
+class AngleBox(QtWidgets.QDoubleSpinBox):
+    """The minimum angle, in degrees: a spin box whose value changes when the typing is done
+    (Enter, or the focus leaving), not at each key (typing 30 set 3 first, and said so), and
+    which lets a number above its maximum be typed: a spin box refuses the key that takes
+    the text beyond it, so typing 45 gave 4 without a word. Such a number becomes the
+    maximum when the typing is done, and ``clamped(message)`` says so."""
+
+    clamped = QtCore.Signal(str)
+
+    def __init__(self, parent=None):
+        super().__init__(parent)
+        self.setKeyboardTracking(False)
+        self._above: float | None = None
+
+    def validate(self, text: str, pos: int):
+        state, text, pos = super().validate(text, pos)
+        self._above = None
+        if state == QtGui.QValidator.State.Invalid:
+            try:
+                typed = float(text.removesuffix(self.suffix()).strip())
+            except ValueError:
+                return state, text, pos
+            if math.isfinite(typed) and typed > self.maximum():
+                self._above = typed  # typed on; the end of the typing makes it the maximum
+                return QtGui.QValidator.State.Intermediate, text, pos
+        return state, text, pos
+
+    def _clamp_typed(self) -> None:
+        if self._above is None:
+            return
+        above, self._above = self._above, None
+        self.setValue(self.maximum())
+        self.clamped.emit(f"Min angle {above:g}\N{DEGREE SIGN} is above "
+                          f"{self.maximum():g}\N{DEGREE SIGN}, the largest the app refines "
+                          f"to (above 30\N{DEGREE SIGN} termination is not guaranteed): set "
+                          f"to {self.value():g}\N{DEGREE SIGN}")
+
+    def keyPressEvent(self, event) -> None:  # noqa: N802 - Qt's name
+        if event.key() in (QtCore.Qt.Key.Key_Return, QtCore.Qt.Key.Key_Enter):
+            self._clamp_typed()
+        super().keyPressEvent(event)
+
+    def focusOutEvent(self, event) -> None:  # noqa: N802 - Qt's name
+        self._clamp_typed()
+        super().focusOutEvent(event)
 
 
 def _format(value: float) -> str:

@@ -11,8 +11,9 @@ from meshcore.io import GEOMETRY_READERS
 
 from . import contacts
 from .controllers.files import example_names
+from .controllers.meshing import VARIANT_NAMES
 from .panels import LayersPanel, StatisticsPanel, VertexTable
-from .widgets import AreaBox, ElidedLabel, make_action
+from .widgets import AngleBox, AreaBox, ElidedLabel, make_action
 
 TOOL_LABELS = {"select": ("Select", "S", "Select, move (drag) and delete items"),
                "outer": ("Outer boundary", "B", "Draw the outer boundary polygon"),
@@ -80,12 +81,12 @@ def build_status_bar(window) -> None:
 
 
 # The variant box's entries: what it shows, and the variant (meshcore.options.VARIANTS).
-VARIANT_CHOICES = (("ours", "improved"), ("paper", "paper"))
+VARIANT_CHOICES = tuple((name, variant) for variant, name in VARIANT_NAMES.items())
 
 
 def build_settings_boxes(window) -> None:
     """The meshing settings: min angle and max area (on the meshing toolbar)."""
-    window.min_angle_box = QtWidgets.QDoubleSpinBox()
+    window.min_angle_box = AngleBox()
     window.min_angle_box.setRange(0.0, 40.0)
     window.min_angle_box.setDecimals(1)
     window.min_angle_box.setSuffix("\N{DEGREE SIGN}")

@@ -20,6 +20,9 @@ from ..model.session import MeshSession
 from ..prepare import OFF_THREAD_TRIANGLES, Preparer
 from ..stepper import Stepper
 
+# The variants (meshcore.options.VARIANTS) by the names the variant box shows.
+VARIANT_NAMES = {"improved": "ours", "paper": "paper"}
+
 OUTDATED_STATUS = ("the mesh shown is out of date: Mesh (Ctrl+M) or Step starts again from the "
                    "edited geometry; Undo or Redo back to the mesh's geometry makes it current")
 
@@ -126,20 +129,27 @@ class MeshingController(QtCore.QObject):
     def settings_changed(self, what: str) -> None:
         """A setting changed while a stepping session runs with the old one: say when it
         takes effect (a session keeps the settings it started with)."""
+        note = self.settings_note(what)
+        if note:
+            self._show_message(note)
+
+    def settings_note(self, what: str) -> str:
+        """What settings_changed says ("" when the session on screen has the setting shown,
+        or there is none)."""
         stepping = self.stepper.session
         if not stepping.has_session or self.is_outdated():
-            return
+            return ""
         angle, area, variant = self._settings()
         now = {"min angle": f"{angle:g}\N{DEGREE SIGN}",
-               "max area": f"{area:g}" if area else "none", "variant": variant}[what]
+               "max area": f"{area:g}" if area else "none",
+               "variant": VARIANT_NAMES.get(variant, variant)}[what]
         was = {"min angle": f"{stepping.min_angle:g}\N{DEGREE SIGN}",
                "max area": f"{stepping.max_area:g}" if stepping.max_area else "none",
-               "variant": stepping.variant}[what]
+               "variant": VARIANT_NAMES.get(stepping.variant, stepping.variant)}[what]
         if now == was:
-            return
-        self._show_message(f"{what.capitalize()} set to {now}: the refinement on screen keeps "
-                           f"{was}; Reset (Ctrl+R) restarts the stepping with {now}, Mesh "
-                           "(Ctrl+M) meshes with it")
+            return ""
+        return (f"{what.capitalize()} set to {now}: the refinement on screen keeps {was}; "
+                f"Reset (Ctrl+R) restarts the stepping with {now}, Mesh (Ctrl+M) meshes with it")
 
     # -- batch meshing ----------------------------------------------------------------------
     def mesh_now(self, synchronous: bool = False) -> None:

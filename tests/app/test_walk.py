@@ -90,3 +90,58 @@ def test_escape_says_the_drawing_was_dropped(qtbot, window):
     qtbot.keyClick(window.canvas, Key.Key_Escape)
     assert status(window) == "Dropped the hole being drawn (2 points)"
     assert window.editing.tools["hole"].points == []
+
+
+# -- the settings boxes ------------------------------------------------------------------------
+def test_a_max_area_refused_while_typing_is_not_left_refused_in_the_status_bar(qtbot, window):
+    box = window.max_area_box
+    type_into(qtbot, box, "0.000000001")  # passes through "0.00000000": zero, refused
+    assert box.error is None and box.value() == 1e-9
+    assert "refused" not in status(window)
+    assert status(window) == "Max area 0.000000001: accepted"
+    type_into(qtbot, box, "abc")
+    assert "refused" in status(window)
+    type_into(qtbot, box, "")
+    assert status(window) == "Max area: none (no limit)" and box.value() == 0.0
+
+
+def test_a_min_angle_above_the_largest_is_said_not_cut_to_its_first_digit(qtbot, window):
+    """Typing 45 gave 4 (the spin box refused the 5 without a word) and the status bar said
+    "Min angle set to 4"."""
+    window.min_angle_box.setValue(30.0)
+    assert window.files.open_example("spiral")
+    assert window.meshing.start_stepping()
+    box = window.min_angle_box
+    maximum = box.maximum()
+    type_into(qtbot, box, "45")
+    assert box.value() == maximum
+    assert status(window).startswith(f"Min angle 45\N{DEGREE SIGN} is above "
+                                     f"{maximum:g}\N{DEGREE SIGN}")
+    # The session on screen keeps its angle: said too.
+    assert (f"set to {maximum:g}\N{DEGREE SIGN}. Min angle set to {maximum:g}\N{DEGREE SIGN}: "
+            "the refinement on screen keeps 30\N{DEGREE SIGN}") in status(window)
+
+
+def test_the_variant_is_said_by_the_name_its_box_shows(qtbot, window):
+    assert window.files.open_example("spiral")
+    assert window.meshing.start_stepping()
+    window.variant_box.setCurrentIndex(window.variant_box.findText("paper"))
+    assert status(window).startswith("Variant set to paper: the refinement on screen keeps "
+                                     "ours;")
+
+
+def test_the_min_angle_changes_when_typed_not_at_each_key(qtbot, window):
+    """Typing 25 during stepping said "Min angle set to 2" first; and typing 30 back over 30
+    left "Min angle set to 3" standing."""
+    assert window.files.open_example("spiral")
+    box = window.min_angle_box
+    type_into(qtbot, box, "30")
+    assert window.meshing.start_stepping()
+    seen = []
+    box.valueChanged.connect(seen.append)
+    type_into(qtbot, box, "25", enter=False)
+    assert seen == [] and "Min angle" not in status(window)
+    qtbot.keyClick(box, Key.Key_Return)
+    assert seen == [25.0]
+    assert status(window).startswith("Min angle set to 25\N{DEGREE SIGN}: the refinement on "
+                                     "screen keeps 30\N{DEGREE SIGN}")
