@@ -75,6 +75,11 @@ class MainWindow(QtWidgets.QMainWindow):
         self.max_area_box.invalid.connect(self.show_message)
         self.max_area_box.accepted.connect(self.show_message)
         self.min_angle_box.clamped.connect(self._angle_clamped)
+        # Enter in a box is the end of it: the canvas takes the keys again, so that the next
+        # Ctrl+Z undoes an edit (in the box it undid the typing, turning 0.002 into a refused
+        # 0 while a run went on), and the tools' keys reach the canvas.
+        self.min_angle_box.returnPressed.connect(self._typing_done)
+        self.max_area_box.returnPressed.connect(self._typing_done)
         self.max_area_box.valueChanged.connect(
             lambda _v: self.meshing.settings_changed("max area"))
         self.max_area_box.editingFinished.connect(self._area_edited)
@@ -161,6 +166,10 @@ class MainWindow(QtWidgets.QMainWindow):
             self.max_area_box.setFocus()
             return None
         return self.mesh_settings()
+
+    def _typing_done(self) -> None:
+        if not self.max_area_box.error:  # refused text keeps the focus, to be put right
+            self.canvas.setFocus()
 
     def _angle_clamped(self, text: str) -> None:
         note = self.meshing.settings_note("min angle")

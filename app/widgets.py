@@ -96,6 +96,7 @@ class AngleBox(QtWidgets.QDoubleSpinBox):
     maximum when the typing is done, and ``clamped(message)`` says so."""
 
     clamped = QtCore.Signal(str)
+    returnPressed = QtCore.Signal()  # noqa: N815 - QLineEdit's name
 
     def __init__(self, parent=None):
         super().__init__(parent)
@@ -126,9 +127,12 @@ class AngleBox(QtWidgets.QDoubleSpinBox):
                           f"to {self.value():g}\N{DEGREE SIGN}")
 
     def keyPressEvent(self, event) -> None:  # noqa: N802 - Qt's name
-        if event.key() in (QtCore.Qt.Key.Key_Return, QtCore.Qt.Key.Key_Enter):
+        entered = event.key() in (QtCore.Qt.Key.Key_Return, QtCore.Qt.Key.Key_Enter)
+        if entered:
             self._clamp_typed()
         super().keyPressEvent(event)
+        if entered:
+            self.returnPressed.emit()
 
     def focusOutEvent(self, event) -> None:  # noqa: N802 - Qt's name
         self._clamp_typed()

@@ -145,3 +145,24 @@ def test_the_min_angle_changes_when_typed_not_at_each_key(qtbot, window):
     assert seen == [25.0]
     assert status(window).startswith("Min angle set to 25\N{DEGREE SIGN}: the refinement on "
                                      "screen keeps 30\N{DEGREE SIGN}")
+
+
+@pytest.mark.parametrize("box, typed", [("max_area_box", "0.5"), ("min_angle_box", "25")])
+def test_ctrl_z_after_enter_in_a_box_undoes_the_edit_not_the_typing(qtbot, window, box, typed):
+    """After Enter the box kept the focus, so Ctrl+Z undid the typing (0.002 became a refused
+    0, in the walk while a run went on) instead of the edit."""
+    draw(qtbot, window, "outer", SQUARE)
+    assert window.document.state.n_segments == 4
+    widget = getattr(window, box)
+    type_into(qtbot, widget, typed)
+    focused = QtWidgets.QApplication.focusWidget()
+    assert focused is not None
+    qtbot.keyClick(focused, Key.Key_Z, CTRL)
+    assert window.document.state.n_segments == 0
+    assert widget.value() == float(typed)
+
+
+def test_refused_text_keeps_the_focus_after_enter(qtbot, window):
+    box = window.max_area_box
+    type_into(qtbot, box, "-1")
+    assert box.error and box.hasFocus()
