@@ -550,12 +550,16 @@ def ask_options(parent, at_step: int, suggested: str = "") -> RecordOptions | No
 
 def record_from_window(window) -> bool:
     """File > Record steps...: ask, record with a progress dialog (Cancel keeps the frames
-    made so far), report in the status bar."""
+    made so far), report in the status bar. A file named without an extension is a GIF, as
+    Save As and the exports add theirs."""
+    from .dialogs import with_suffix
+
     stepper = window.stepper
     at = stepper.session.refiner.n_inserted if stepper.session.refiner is not None else 0
     options = window.dialogs.record_options(at)
     if options is None:
         return False
+    options.path, added = with_suffix(options.path, RECORD_FILTER)
     dialog = window.dialogs.record_progress()
 
     def progress(frames, step):
@@ -576,13 +580,16 @@ def record_from_window(window) -> bool:
     try:
         result = record(window, options, progress, writing)
     except (RecordError, OSError) as error:
+        # The progress window goes first: it stood beside the error box, still "Recording...".
+        if dialog is not None:
+            dialog.close()
         window.show_message(f"Cannot record: {error}")
         window.dialogs.error("Cannot record", str(error))
         return False
-    finally:
-        if dialog is not None:
-            dialog.close()
+    if dialog is not None:
+        dialog.close()
     window.show_message(
         f"Recorded steps {result.first_step} to {result.last_step} ({result.frames} frames"
-        f"{', stopped early' if result.cancelled else ''}) to {result.path}")
+        f"{', stopped early' if result.cancelled else ''}) to {result.path}"
+        + (f" ({added} added: no extension was given)" if added else ""))
     return True

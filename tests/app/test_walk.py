@@ -166,3 +166,37 @@ def test_refused_text_keeps_the_focus_after_enter(qtbot, window):
     box = window.max_area_box
     type_into(qtbot, box, "-1")
     assert box.error and box.hasFocus()
+
+
+# -- Record --------------------------------------------------------------------------------------
+def test_record_to_a_file_without_an_extension_writes_a_gif(qtbot, window, dialogs, tmp_path):
+    """It was refused ("the extension says the format"), while Save As and the exports add
+    their extension."""
+    from PIL import Image
+
+    from app.record import RecordOptions
+
+    assert window.files.open_example("circles")
+    dialogs.record_answer = RecordOptions(str(tmp_path / "steps"), to=3, size=(160, 120))
+    assert window.record_action.trigger() is None and not dialogs.errors
+    with Image.open(tmp_path / "steps.gif") as im:
+        assert im.format == "GIF" and im.n_frames == 4
+    assert status(window).endswith(f"to {tmp_path / 'steps.gif'} (.gif added: no extension "
+                                   "was given)")
+
+
+def test_a_refused_recording_closes_its_progress_window_before_saying_why(qtbot, window,
+                                                                          dialogs, tmp_path):
+    """The "Recording..." window stood beside the error box."""
+    from app.record import RecordOptions
+
+    assert window.files.open_example("circles")
+    progress = QtWidgets.QProgressDialog("Recording...", "Stop here", 0, 0, window)
+    progress.setMinimumDuration(0)
+    dialogs.record_progress = lambda: progress
+    shown_with_the_error = []
+    dialogs.error = lambda title, text: shown_with_the_error.append(progress.isVisible())
+    progress.show()
+    dialogs.record_answer = RecordOptions(str(tmp_path / "x.avi"), to=3)
+    window.record_action.trigger()
+    assert shown_with_the_error == [False]
