@@ -242,14 +242,22 @@ class MeshingController(QtCore.QObject):
                 + f", {sum(inserted.values())} points inserted, "
                 f"{summary.get('boundary_obtuse', 0)} boundary-obtuse, "
                 f"{summary.get('interface_obtuse', 0)} interface-obtuse")
-        repairs = list(getattr(result.mesh, "repairs", []) or [])
+        repairs = self._mesh_repairs(result.mesh)
         if repairs:
-            text += f"; {len(repairs)} repairs made (marked)"
+            text += f"; {len(repairs)} repair{'s' if len(repairs) > 1 else ''} made (marked)"
         outside = sum(p.kind == "seed-outside" for p in self._problems())
         if outside:
             text += f"; {outside} region seed{'s' if outside > 1 else ''} outside the domain " \
                     "ignored (marked)"
         self._show_message(text + "; Back steps back from the end")
+
+    def _mesh_repairs(self, mesh) -> list:
+        """The repairs the mesher reports, but a region seed it ignored where the editor marks
+        that seed outside the domain already: the same fact, which was counted as a repair
+        and marked "repaired" over the seed's own mark."""
+        marked = {(p.x, p.y) for p in self._problems() if p.kind == "seed-outside"}
+        return [r for r in (getattr(mesh, "repairs", []) or [])
+                if not (r.kind == "unused-seed" and (r.x, r.y) in marked)]
 
     def _mesh_failed(self, error) -> None:
         self._show_message(f"Meshing failed: {error}")
@@ -305,7 +313,7 @@ class MeshingController(QtCore.QObject):
             self.stats_panel.set_angles(session.mesh_data.min_angles,
                                         session.mesh_data.max_angles, threshold)
         self._update_outdated_mark()
-        repairs = list(getattr(mesh, "repairs", []) or [])
+        repairs = self._mesh_repairs(mesh)
         if repairs:
             self.layers.set_problems([*self._problems(), *self._repairs(), *(checks.Problem(
                 r.kind, f"repaired: {r.message}", r.x, r.y) for r in repairs)])

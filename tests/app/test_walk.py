@@ -200,3 +200,18 @@ def test_a_refused_recording_closes_its_progress_window_before_saying_why(qtbot,
     dialogs.record_answer = RecordOptions(str(tmp_path / "x.avi"), to=3)
     window.record_action.trigger()
     assert shown_with_the_error == [False]
+
+
+# -- a region seed outside the domain, meshed ------------------------------------------------
+def test_a_seed_outside_is_marked_once_after_mesh_not_also_as_a_repair(qtbot, window, dialogs):
+    """The mesher's "region seed ... lies outside the domain; ignored" was counted as a
+    repair ("1 repairs made (marked)") and marked "repaired" over the seed's own mark."""
+    draw(qtbot, window, "outer", SQUARE)
+    window.set_tool("region")
+    dialogs.region_answer = (3, "", "", 0.0)
+    click(qtbot, window, 9.6, 5)
+    window.meshing.mesh_now(synchronous=True)
+    qtbot.waitUntil(lambda: status(window).startswith("Meshed"))
+    assert window.layers.layers["problems"].data["kinds"] == ["seed-outside"]
+    assert "repair" not in status(window)
+    assert "1 region seed outside the domain ignored (marked)" in status(window)
