@@ -47,9 +47,41 @@ def _load(window, args) -> bool:
     path = example_path(name)
     if path is None:
         if getattr(args, "example", None):
-            window.show_message(f"No example named {name!r}: starting with an empty geometry")
+            window.show_message(f"No example named {name!r} ({_examples()}): starting with an "
+                                "empty geometry")
         return False
     return window.files.open_path(path, ask=False)
+
+
+def _examples() -> str:
+    from .controllers.files import example_names
+
+    return "examples: " + ", ".join(example_names())
+
+
+def _script_dialogs():
+    from .dialogs import Dialogs
+
+    class ScriptDialogs(Dialogs):
+        """A scripted run's dialogs: nobody is there to answer, so an error is not a message box
+        (one waited forever, offscreen, for a file that could not be opened); the status bar
+        has it, and the run says it on stderr."""
+
+        def error(self, title: str, text: str) -> None:
+            pass
+
+        def ask_save_changes(self, name: str) -> str:
+            return "discard"
+
+    return ScriptDialogs()
+
+
+def _not_loaded(window, args) -> str:
+    """Why the geometry asked for is not there (after _load returned False)."""
+    if getattr(args, "open", None):
+        return window.message_label.fullText()
+    name = getattr(args, "example", None) or "spiral"
+    return f"no example named {name!r} ({_examples()})"
 
 
 def _headless_unless_shown() -> None:
@@ -78,7 +110,9 @@ def run_gui(args) -> int:
     from .compile_notice import show_compiles_in
     from .main_window import MainWindow
 
-    window = MainWindow(autosave_seconds=0 if screenshot or recording else None)
+    scripted = bool(screenshot or recording)
+    window = MainWindow(dialogs=_script_dialogs() if scripted else None,
+                        autosave_seconds=0 if scripted else None)
     show_compiles_in(window)
     if recording:
         return _scripted(app, window, args, None, recording)
@@ -175,7 +209,10 @@ def _scripted(app, window, args, screenshot, recording=None) -> int:
             return 2
         window.resize(*SCREENSHOT_SIZE)
         window.show()
-        _load(window, args)
+        if not _load(window, args):
+            # Not a picture of an empty window with exit code 0.
+            print(f"leppmesh: {_not_loaded(window, args)}", file=sys.stderr)
+            return 2
         app.processEvents()
         if recording:
             if window.document.state.is_empty:

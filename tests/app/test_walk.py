@@ -215,3 +215,27 @@ def test_a_seed_outside_is_marked_once_after_mesh_not_also_as_a_repair(qtbot, wi
     assert window.layers.layers["problems"].data["kinds"] == ["seed-outside"]
     assert "repair" not in status(window)
     assert "1 region seed outside the domain ignored (marked)" in status(window)
+
+
+# -- the scripted modes ------------------------------------------------------------------------
+@pytest.mark.parametrize("source, why", [
+    (["--open", "missing.poly"], "Cannot open missing.poly:"),
+    (["--example", "nope"], "no example named 'nope' (examples: angles, circles"),
+])
+@pytest.mark.parametrize("mode", [["--screenshot", "out.png"],
+                                  ["--record", "out.gif", "--steps", "0:2"]])
+def test_a_scripted_run_without_its_geometry_says_so_and_writes_nothing(
+        qapp, tmp_path, capsys, monkeypatch, source, why, mode):
+    """--example nope --screenshot wrote a picture of an empty window and exited 0; --open of
+    a file that could not be read waited forever on a message box nobody could see."""
+    from app.main import main
+
+    boxes = []
+    monkeypatch.setattr(QtWidgets.QMessageBox, "warning",
+                        lambda *a, **k: boxes.append(a) or QtWidgets.QMessageBox.StandardButton.Ok)
+    monkeypatch.chdir(tmp_path)
+    assert main([*source, *mode]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("leppmesh: ") and why in err[0], err
+    assert boxes == []
+    assert not (tmp_path / mode[1]).exists()
