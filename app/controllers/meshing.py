@@ -127,18 +127,20 @@ class MeshingController(QtCore.QObject):
             self._show_peek(None if outdated else self._last_peek)
 
     def settings_changed(self, what: str) -> None:
-        """A setting changed while a stepping session runs with the old one: say when it
-        takes effect (a session keeps the settings it started with)."""
+        """A setting changed: say so, and while a stepping session runs with another value,
+        when it takes effect (a session keeps the settings it started with). Always said, so
+        that no message about the setting's last value stays standing."""
         note = self.settings_note(what)
-        if note:
-            self._show_message(note)
+        if not note:
+            now = self._setting_texts(what)[0]
+            stepping = self.stepper.session.has_session and not self.is_outdated()
+            note = (f"{what.capitalize()} set to {now}"
+                    + (", as the refinement on screen has it" if stepping else ""))
+        self._show_message(note)
 
-    def settings_note(self, what: str) -> str:
-        """What settings_changed says ("" when the session on screen has the setting shown,
-        or there is none)."""
+    def _setting_texts(self, what: str) -> tuple[str, str]:
+        """(the setting shown, the stepping session's), as the messages say them."""
         stepping = self.stepper.session
-        if not stepping.has_session or self.is_outdated():
-            return ""
         angle, area, variant = self._settings()
         now = {"min angle": f"{angle:g}\N{DEGREE SIGN}",
                "max area": f"{area:g}" if area else "none",
@@ -146,6 +148,14 @@ class MeshingController(QtCore.QObject):
         was = {"min angle": f"{stepping.min_angle:g}\N{DEGREE SIGN}",
                "max area": f"{stepping.max_area:g}" if stepping.max_area else "none",
                "variant": VARIANT_NAMES.get(stepping.variant, stepping.variant)}[what]
+        return now, was
+
+    def settings_note(self, what: str) -> str:
+        """When the setting shown takes effect, while the stepping session on screen has
+        another ("" when it has this one, or there is none)."""
+        if not self.stepper.session.has_session or self.is_outdated():
+            return ""
+        now, was = self._setting_texts(what)
         if now == was:
             return ""
         return (f"{what.capitalize()} set to {now}: the refinement on screen keeps {was}; "

@@ -97,10 +97,12 @@ def test_a_max_area_refused_while_typing_is_not_left_refused_in_the_status_bar(q
     box = window.max_area_box
     type_into(qtbot, box, "0.000000001")  # passes through "0.00000000": zero, refused
     assert box.error is None and box.value() == 1e-9
-    assert "refused" not in status(window)
+    assert status(window) == "Max area set to 1e-09"
+    qtbot.keyClicks(box, "x")
+    assert "refused" in status(window)
+    qtbot.keyClick(box, Key.Key_Backspace)  # the limit in force again: no change to say
     assert status(window) == "Max area 0.000000001: accepted"
     type_into(qtbot, box, "abc")
-    assert "refused" in status(window)
     type_into(qtbot, box, "")
     assert status(window) == "Max area: none (no limit)" and box.value() == 0.0
 
@@ -239,3 +241,21 @@ def test_a_scripted_run_without_its_geometry_says_so_and_writes_nothing(
     assert len(err) == 1 and err[0].startswith("leppmesh: ") and why in err[0], err
     assert boxes == []
     assert not (tmp_path / mode[1]).exists()
+
+
+@pytest.mark.parametrize("stepping", [True, False])
+def test_a_setting_typed_back_says_so_instead_of_keeping_the_last_message(qtbot, window,
+                                                                          stepping):
+    """45 said "set to 40"; typing 30 back (the session's own) said nothing, so "set to 40"
+    stood beside a box reading 30."""
+    window.min_angle_box.setValue(30.0)
+    assert window.files.open_example("spiral")
+    if stepping:
+        assert window.meshing.start_stepping()
+    else:
+        window.meshing.clear_mesh()
+    type_into(qtbot, window.min_angle_box, "45")
+    assert "set to 40" in status(window)
+    type_into(qtbot, window.min_angle_box, "30")
+    assert status(window) == ("Min angle set to 30\N{DEGREE SIGN}"
+                              + (", as the refinement on screen has it" if stepping else ""))
