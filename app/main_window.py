@@ -142,9 +142,14 @@ class MainWindow(QtWidgets.QMainWindow):
         pending = getattr(previous, "pending", lambda: "")() if previous is not None else ""
         if pending and previous is not tools[key]:
             back = self.tool_actions[previous.name]
-            self.show_message(f"{self.tool_actions[key].text()} tool. Kept {pending}: "
-                              f"{back.text()} ({back.shortcut().toString()}) goes on with it, "
-                              "Esc there drops it")
+            # The new tool's own drawing, if it has one, is said too (this message replaces
+            # its "Going on with ...").
+            own = getattr(tools[key], "pending", lambda: "")()
+            self.show_message(f"{self.tool_actions[key].text()} tool"
+                              + (f", going on with {own}" if own else "")
+                              + f". Kept {pending}: {back.text()} "
+                              f"({back.shortcut().toString()}) goes on with it, Esc there "
+                              "drops it")
 
     def snap_changed(self) -> None:
         self.canvas.snap_to_grid = self.snap_grid_action.isChecked()

@@ -259,3 +259,20 @@ def test_a_setting_typed_back_says_so_instead_of_keeping_the_last_message(qtbot,
     type_into(qtbot, window.min_angle_box, "30")
     assert status(window) == ("Min angle set to 30\N{DEGREE SIGN}"
                               + (", as the refinement on screen has it" if stepping else ""))
+
+
+def test_switching_between_two_half_drawn_outlines_names_both(qtbot, window):
+    """Back to a hole half drawn from an interface half drawn, the status bar named only the
+    interface kept, not the hole going on."""
+    window.set_tool("hole")
+    for x, y in [(3, 3), (5, 3)]:
+        click(qtbot, window, x, y)
+    qtbot.keyClick(window.canvas, Key.Key_I)
+    click(qtbot, window, 2, 8)
+    qtbot.keyClick(window.canvas, Key.Key_H)
+    assert status(window).startswith("Hole tool, going on with the hole being drawn (2 points)."
+                                     " Kept the interface being drawn (1 point): Interface (I)")
+    click(qtbot, window, 5, 5)
+    click(qtbot, window, 3, 5)
+    click(qtbot, window, 3, 3)
+    assert window.document.state.n_segments == 4
