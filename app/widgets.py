@@ -14,6 +14,8 @@ import math
 
 from PySide6 import QtCore, QtGui, QtWidgets
 
+from meshcore.options import GUARANTEED_MIN_ANGLE
+
 NO_LIMIT_WORDS = ("", "none", "no limit", "-")
 INVALID_STYLE = "QLineEdit { background: #ffd6d6; border: 1px solid #d00000; }"
 
@@ -123,8 +125,8 @@ class AngleBox(QtWidgets.QDoubleSpinBox):
         self.setValue(self.maximum())
         self.clamped.emit(f"Min angle {above:g}\N{DEGREE SIGN} is above "
                           f"{self.maximum():g}\N{DEGREE SIGN}, the largest the app refines "
-                          f"to (above 30\N{DEGREE SIGN} termination is not guaranteed): set "
-                          f"to {self.value():g}\N{DEGREE SIGN}")
+                          f"to (above {GUARANTEED_MIN_ANGLE:g}\N{DEGREE SIGN} termination is "
+                          f"not guaranteed): set to {self.value():g}\N{DEGREE SIGN}")
 
     def keyPressEvent(self, event) -> None:  # noqa: N802 - Qt's name
         entered = event.key() in (QtCore.Qt.Key.Key_Return, QtCore.Qt.Key.Key_Enter)
