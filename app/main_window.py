@@ -73,6 +73,13 @@ class MainWindow(QtWidgets.QMainWindow):
 
         self.cancel_button.clicked.connect(self.meshing.cancel)
         self.max_area_box.invalid.connect(self.show_message)
+        self.max_area_box.accepted.connect(self.show_message)
+        self.min_angle_box.clamped.connect(self._angle_clamped)
+        # Enter in a box is the end of it: the canvas takes the keys again, so that the next
+        # Ctrl+Z undoes an edit (in the box it undid the typing, turning 0.002 into a refused
+        # 0 while a run went on), and the tools' keys reach the canvas.
+        self.min_angle_box.returnPressed.connect(self._typing_done)
+        self.max_area_box.returnPressed.connect(self._typing_done)
         self.max_area_box.valueChanged.connect(
             lambda _v: self.meshing.settings_changed("max area"))
         self.max_area_box.editingFinished.connect(self._area_edited)
@@ -135,9 +142,14 @@ class MainWindow(QtWidgets.QMainWindow):
         pending = getattr(previous, "pending", lambda: "")() if previous is not None else ""
         if pending and previous is not tools[key]:
             back = self.tool_actions[previous.name]
-            self.show_message(f"{self.tool_actions[key].text()} tool. Kept {pending}: "
-                              f"{back.text()} ({back.shortcut().toString()}) goes on with it, "
-                              "Esc there drops it")
+            # The new tool's own drawing, if it has one, is said too (this message replaces
+            # its "Going on with ...").
+            own = getattr(tools[key], "pending", lambda: "")()
+            self.show_message(f"{self.tool_actions[key].text()} tool"
+                              + (f", going on with {own}" if own else "")
+                              + f". Kept {pending}: {back.text()} "
+                              f"({back.shortcut().toString()}) goes on with it, Esc there "
+                              "drops it")
 
     def snap_changed(self) -> None:
         self.canvas.snap_to_grid = self.snap_grid_action.isChecked()
@@ -159,6 +171,14 @@ class MainWindow(QtWidgets.QMainWindow):
             self.max_area_box.setFocus()
             return None
         return self.mesh_settings()
+
+    def _typing_done(self) -> None:
+        if not self.max_area_box.error:  # refused text keeps the focus, to be put right
+            self.canvas.setFocus()
+
+    def _angle_clamped(self, text: str) -> None:
+        note = self.meshing.settings_note("min angle")
+        self.show_message(f"{text}. {note}" if note else text)
 
     def _area_edited(self) -> None:
         if self.max_area_box.error:

@@ -20,6 +20,9 @@ from ..model.session import MeshSession
 from ..prepare import OFF_THREAD_TRIANGLES, Preparer
 from ..stepper import Stepper
 
+# The variants (meshcore.options.VARIANTS) by the names the variant box shows.
+VARIANT_NAMES = {"improved": "ours", "paper": "paper"}
+
 OUTDATED_STATUS = ("the mesh shown is out of date: Mesh (Ctrl+M) or Step starts again from the "
                    "edited geometry; Undo or Redo back to the mesh's geometry makes it current")
 
@@ -124,22 +127,39 @@ class MeshingController(QtCore.QObject):
             self._show_peek(None if outdated else self._last_peek)
 
     def settings_changed(self, what: str) -> None:
-        """A setting changed while a stepping session runs with the old one: say when it
-        takes effect (a session keeps the settings it started with)."""
+        """A setting changed: say so, and while a stepping session runs with another value,
+        when it takes effect (a session keeps the settings it started with). Always said, so
+        that no message about the setting's last value stays standing."""
+        note = self.settings_note(what)
+        if not note:
+            now = self._setting_texts(what)[0]
+            stepping = self.stepper.session.has_session and not self.is_outdated()
+            note = (f"{what.capitalize()} set to {now}"
+                    + (", as the refinement on screen has it" if stepping else ""))
+        self._show_message(note)
+
+    def _setting_texts(self, what: str) -> tuple[str, str]:
+        """(the setting shown, the stepping session's), as the messages say them."""
         stepping = self.stepper.session
-        if not stepping.has_session or self.is_outdated():
-            return
         angle, area, variant = self._settings()
         now = {"min angle": f"{angle:g}\N{DEGREE SIGN}",
-               "max area": f"{area:g}" if area else "none", "variant": variant}[what]
+               "max area": f"{area:g}" if area else "none",
+               "variant": VARIANT_NAMES.get(variant, variant)}[what]
         was = {"min angle": f"{stepping.min_angle:g}\N{DEGREE SIGN}",
                "max area": f"{stepping.max_area:g}" if stepping.max_area else "none",
-               "variant": stepping.variant}[what]
+               "variant": VARIANT_NAMES.get(stepping.variant, stepping.variant)}[what]
+        return now, was
+
+    def settings_note(self, what: str) -> str:
+        """When the setting shown takes effect, while the stepping session on screen has
+        another ("" when it has this one, or there is none)."""
+        if not self.stepper.session.has_session or self.is_outdated():
+            return ""
+        now, was = self._setting_texts(what)
         if now == was:
-            return
-        self._show_message(f"{what.capitalize()} set to {now}: the refinement on screen keeps "
-                           f"{was}; Reset (Ctrl+R) restarts the stepping with {now}, Mesh "
-                           "(Ctrl+M) meshes with it")
+            return ""
+        return (f"{what.capitalize()} set to {now}: the refinement on screen keeps {was}; "
+                f"Reset (Ctrl+R) restarts the stepping with {now}, Mesh (Ctrl+M) meshes with it")
 
     # -- batch meshing ----------------------------------------------------------------------
     def mesh_now(self, synchronous: bool = False) -> None:
@@ -232,14 +252,22 @@ class MeshingController(QtCore.QObject):
                 + f", {sum(inserted.values())} points inserted, "
                 f"{summary.get('boundary_obtuse', 0)} boundary-obtuse, "
                 f"{summary.get('interface_obtuse', 0)} interface-obtuse")
-        repairs = list(getattr(result.mesh, "repairs", []) or [])
+        repairs = self._mesh_repairs(result.mesh)
         if repairs:
-            text += f"; {len(repairs)} repairs made (marked)"
+            text += f"; {len(repairs)} repair{'s' if len(repairs) > 1 else ''} made (marked)"
         outside = sum(p.kind == "seed-outside" for p in self._problems())
         if outside:
             text += f"; {outside} region seed{'s' if outside > 1 else ''} outside the domain " \
                     "ignored (marked)"
         self._show_message(text + "; Back steps back from the end")
+
+    def _mesh_repairs(self, mesh) -> list:
+        """The repairs the mesher reports, but a region seed it ignored where the editor marks
+        that seed outside the domain already: the same fact, which was counted as a repair
+        and marked "repaired" over the seed's own mark."""
+        marked = {(p.x, p.y) for p in self._problems() if p.kind == "seed-outside"}
+        return [r for r in (getattr(mesh, "repairs", []) or [])
+                if not (r.kind == "unused-seed" and (r.x, r.y) in marked)]
 
     def _mesh_failed(self, error) -> None:
         self._show_message(f"Meshing failed: {error}")
@@ -295,7 +323,7 @@ class MeshingController(QtCore.QObject):
             self.stats_panel.set_angles(session.mesh_data.min_angles,
                                         session.mesh_data.max_angles, threshold)
         self._update_outdated_mark()
-        repairs = list(getattr(mesh, "repairs", []) or [])
+        repairs = self._mesh_repairs(mesh)
         if repairs:
             self.layers.set_problems([*self._problems(), *self._repairs(), *(checks.Problem(
                 r.kind, f"repaired: {r.message}", r.x, r.y) for r in repairs)])
