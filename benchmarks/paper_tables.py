@@ -431,14 +431,19 @@ def table5(data: dict) -> str:
             + ("no improvable triangle below 30 degrees at the end."
                if kept else f"{run['below']} improvable triangles below 30 degrees at the end."))
     lines += ["", f"The goal is met on {met} of the {len(data)} examples.", ""]
-    worst = [name for name in data if data[name]["runs"]["ours"]["after_lepp"]
-             > data[name]["runs"]["ours"]["bounds"]["total"]]
-    for name in worst:
-        ours = data[name]["runs"]["ours"]
-        paper = data[name]["runs"]["paper"]
+    for name, entry in data.items():
+        ours = entry["runs"]["ours"]
+        paper = entry["runs"]["paper"]
+        bound = ours["bounds"]["total"]
+        three = 3 * ours["stages"]["lepp"]["boundary_obtuse"]
+        if ours["after_lepp"] <= min(bound, three):
+            continue
+        beyond = "the bound" if ours["after_lepp"] > bound else "3 per triangle"
         lines.append(
-            f"On {name} the excess is the Lepp refinement's: the postprocess's own cases "
-            f"placed {ours['by_cases']} points and the Lepp refinement {ours['lepp_again']}, "
+            f"On {name} the points beyond {beyond} are the Lepp refinement's: the "
+            f"postprocess's own cases placed {ours['by_cases']} points ("
+            + ("within" if ours["by_cases"] <= three else "over")
+            + f" 3 per triangle, {three}) and the Lepp refinement {ours['lepp_again']}, "
             f"for the triangles the postprocess's points made below 30 degrees. The paper "
             f"variant, which hands nothing back, inserts "
             f"{paper['after_lepp']} points after its Lepp stage (bound {paper['bounds']['total']}) "
@@ -484,8 +489,9 @@ def departures(data: dict) -> str:
         "- **Small input angles, the postprocess's M, and the Lepp re-entry** (ours only, "
         "measured together: the second and third rows differ in these). Ours splits the "
         "segments at input angles below 60 degrees on concentric shells (points placed there "
-        f"in the Lepp stage: {shells}), puts M of Figures 14 and 18 on such a shell, not at "
-        "the midpoint of the smallest constrained edge, and hands the triangles its "
+        f"in the Lepp stage: {shells}), puts the fan's M (Figure 18) on such a shell, not at "
+        "the midpoint of the smallest constrained edge (Figure 14's M is at the midpoint in "
+        "both variants), and hands the triangles its "
         "postprocess pushes below the threshold back to the Lepp refinement instead of the "
         "paper's loop of 1-edge midpoints (the last column shows what that keeps).",
         "- **Figure 9's boundary rule**, as we read it (both variants): when the point planned "

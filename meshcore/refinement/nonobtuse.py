@@ -141,7 +141,10 @@ def figure14_isosceles(points, tri, twin, marker, apex, paper, e_long, e_other):
     else:
         b = tri[next_edge(e_long)]
         a = tri[e_long]
-    px, py, _ = variant_split_point(points, tri, twin, marker, apex, paper, e_other)
+    # At the midpoint in both variants, as the paper has it: on a shell (split_point) M
+    # cost the circles example 57 points after the Lepp stage, at the midpoint 23 (issue
+    # 16 item 4; docs/paper-comparison.md's Table 5 has today's counts).
+    px, py, _ = variant_split_point(points, tri, twin, marker, apex, True, e_other)
     r = np.sqrt((px - points[b, 0]) ** 2 + (py - points[b, 1]) ** 2)
     return Case.ISOSCELES, e_other, px, py, b, a, r
 

@@ -74,7 +74,9 @@ def test_paper_variant_ends_nonobtuse_with_midpoints_and_no_lepp_after_the_postp
 
 def test_our_variant_hands_work_back_to_the_lepp_stage():
     # What the paper's variant does not do: on circles our postprocess pushes triangles
-    # below 30 degrees and the Lepp stage takes them again, and our M sits on a shell.
+    # below 30 degrees and the Lepp stage takes them again. Figure 14's M halves the
+    # smallest constrained edge in ours too (issue 16 item 4: on a shell it cost circles 57
+    # points after the Lepp stage, at the midpoint 23).
     refiner = Refiner(build_cdt(read_geometry(example_path("circles"))))
     lepp_end = []
     refiner.on_lepp_done = lambda r: lepp_end.append(r.n_inserted)
@@ -82,7 +84,7 @@ def test_our_variant_hands_work_back_to_the_lepp_stage():
     assert len(lepp_end) == 1
     assert "lepp" in [event["phase"] for event, _ in taken[lepp_end[0]:]]
     m_points = [(event, ends) for event, ends in taken if event["case"] == "2-edge-isosceles"]
-    assert m_points and not any(_is_midpoint(e["point"], ends) for e, ends in m_points)
+    assert m_points and all(_is_midpoint(e["point"], ends) for e, ends in m_points)
 
 
 def _wedge_with_obtuse_corner():
@@ -94,7 +96,7 @@ def _wedge_with_obtuse_corner():
 
 
 @pytest.mark.parametrize("variant", ["improved", "paper"])
-def test_isosceles_construction_m_at_the_midpoint_in_the_paper_variant(variant):
+def test_isosceles_construction_m_at_the_midpoint_in_both_variants(variant):
     refiner = Refiner(build_cdt(_wedge_with_obtuse_corner()), min_angle=0.0, variant=variant)
     taken = _steps(refiner)
     check_nonobtuse(refiner.mesh)
@@ -105,14 +107,12 @@ def test_isosceles_construction_m_at_the_midpoint_in_the_paper_variant(variant):
     # N on BA at |BN| = |BM|, in both variants.
     assert n[1] == 0.0
     assert math.dist(n, (0, 0)) == pytest.approx(math.dist(m, (0, 0)), rel=1e-12)
+    # M halves BC (2.5 long) in both variants.
+    assert _is_midpoint(m, m_ends) and math.dist(m, (0, 0)) == pytest.approx(1.25)
     if variant == "paper":
-        # M halves BC (2.5 long), and what the construction leaves is fixed by the 1-edge
-        # midpoint loop of Figure 14, nothing else.
-        assert _is_midpoint(m, m_ends) and math.dist(m, (0, 0)) == pytest.approx(1.25)
+        # What the construction leaves is fixed by the 1-edge midpoint loop of Figure 14,
+        # nothing else.
         assert set(cases[2:]) <= {"1-edge"}
-    else:
-        # Ours: on the concentric shell at 1 (a power of two) from the 20-degree apex B.
-        assert math.dist(m, (0, 0)) == pytest.approx(1.0)
 
 
 def test_isosceles_fan_m_at_the_midpoint_of_the_shortest_interface_edge():
