@@ -33,6 +33,7 @@ from .kernels import (
     grown_to,
     insert_in_triangle,
     legalize,
+    legalize_new_point,
     legalize_spokes,
     locate,
     split_edge,
@@ -111,8 +112,8 @@ def build_delaunay(points, order, tri, twin, marker, vedge, duplicate_of, super_
         marker[k] = 0
         vedge[super_v + k] = k
     n_triangles = 1
-    stack = np.empty(64, np.int32)
-    empty_log = np.empty(0, np.int32)
+    # Room for legalize_new_point: as many suspects as a vertex can have triangles around it.
+    stack = np.empty(order.shape[0] + 8, np.int32)
     t = 0
     seed = 1
     for i in range(order.shape[0]):
@@ -128,7 +129,7 @@ def build_delaunay(points, order, tri, twin, marker, vedge, duplicate_of, super_
             sp = 3
         else:
             n_triangles, sp = split_edge(tri, twin, marker, vedge, e, v, n_triangles, stack)
-        _, stack, _, _ = legalize(points, tri, twin, marker, vedge, stack, sp, empty_log, 0)
+        legalize_new_point(points, tri, twin, marker, vedge, stack, sp)
         t = vedge[v] // 3
     return n_triangles, True
 

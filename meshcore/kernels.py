@@ -133,6 +133,42 @@ def legalize(points, tri, twin, marker, vedge, stack, sp, flip_log, n_logged, al
     return n_flips, stack, flip_log, n_logged
 
 
+@njit(cache=True)
+def legalize_new_point(points, tri, twin, marker, vedge, stack, sp):
+    """:func:`legalize` after inserting a point p, without a flip log, on a stack that never
+    grows; returns the number of flips.
+
+    Precondition: ``stack`` holds at least as many items as p will have triangles around it
+    (the number of vertices plus 3 always suffices). Every suspect on the stack is the edge
+    facing p of a distinct triangle at p: a flip pops one and pushes the two that then face
+    p, in the two triangles it made, and touches no other triangle at p. So the stack never
+    holds more items than p has triangles. Returning no array keeps the insertion loop that
+    calls this free of reference counting (a quarter of build_delaunay's time when it called
+    :func:`legalize`, which returns its stack).
+    """
+    n_flips = 0
+    while sp > 0:
+        sp -= 1
+        e = stack[sp]
+        f = twin[e]
+        if f < 0 or marker[e] != 0:
+            continue
+        a = tri[e]
+        b = tri[next_edge(e)]
+        c = tri[prev_edge(e)]
+        d = tri[prev_edge(f)]
+        if incircle(points[a, 0], points[a, 1], points[b, 0], points[b, 1],
+                    points[c, 0], points[c, 1], points[d, 0], points[d, 1]) <= 0.0:
+            continue
+        flip(tri, twin, marker, vedge, e)
+        n_flips += 1
+        # After the flip, t0 = (c, a, d) and t1 = (d, b, c): a->d and d->b face p = c.
+        stack[sp] = next_edge(e)
+        stack[sp + 1] = f
+        sp += 2
+    return n_flips
+
+
 @njit(cache=True, inline="always")
 def grown_to(a, n):
     """``a`` (a 1-d int32 array) if it holds ``n`` items, else a copy with room (doubling)."""

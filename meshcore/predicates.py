@@ -92,6 +92,10 @@ _INCIRCLE_WORK = 1308
 _STAGE_B_LOW = 2.0**-200
 _STAGE_B_HIGH = 2.0**200
 _STAGE_B_WORK = 456
+# The double-double stage's bound on its own error, relative to the permanent: the analysis
+# at _incircle_double_double gives 53 eps^2 of the exact permanent; 256 eps^2 of the rounded one
+# leaves a margin of four.
+_ICC_ERRBOUND_DD = 256.0 * _EPSILON * _EPSILON
 
 
 # --- error-free transformations ----------------------------------------------------------------
@@ -471,6 +475,74 @@ def _in_stage_b_range(v):
     return a == 0.0 or _STAGE_B_LOW <= a <= _STAGE_B_HIGH
 
 
+@njit(cache=True, inline="always")
+def _dd_cross(px, py, qx, qy):
+    """px * qy - qx * py as (hi, lo): |hi + lo - exact| <= 4.01 eps^2 (|px qy| + |qx py|),
+    |lo| <= 2.01 eps (|px qy| + |qx py|)."""
+    p1, p0 = _two_product(px, qy)
+    q1, q0 = _two_product(qx, py)
+    s, t = _two_diff(p1, q1)
+    return s, (t + p0) - q0
+
+
+@njit(cache=True, inline="always")
+def _dd_lift(x, y):
+    """x^2 + y^2 as (hi, lo): |hi + lo - exact| <= 4.01 eps^2 (x^2 + y^2), |lo| <= 2.01 eps of
+    it."""
+    a1, a0 = _two_product(x, x)
+    b1, b0 = _two_product(y, y)
+    h, l = _two_sum(a1, b1)
+    return h, (l + a0) + b0
+
+
+@njit(cache=True, inline="always")
+def _dd_product(h, m, s, r):
+    """(h + m)(s + r) as (hi, lo), for the outputs of _dd_lift and _dd_cross: hi + lo is the
+    exact h s plus the rounded h r + m s (m r, of order eps^2, dropped)."""
+    z1, z0 = _two_product(h, s)
+    return z1, z0 + (h * r + m * s)
+
+
+@njit(cache=True)
+def _incircle_double_double(adx, ady, bdx, bdy, cdx, cdy, permanent):
+    """The incircle determinant of exact differences (a - d, b - d, c - d) in double-double
+    arithmetic, without an array. Returns (determinant, certain): certain when its sign is
+    the exact one. This is the stage that decides nearly cocircular points on a small circle
+    (the differences exact by Sterbenz's lemma, the determinant a relative 1e-16 or so of the
+    permanent: below the filter's bound, far above this one's), some ten times cheaper than
+    the exact expansion of stage B, which it comes before.
+
+    Preconditions: every difference is zero or in [2**-200, 2**200] in magnitude (so every
+    product below and every rounding error is a normal number or zero), ``permanent`` is the
+    filter's (finite).
+
+    Error, eps = 2**-53, T_i = lift_i * (|cross_i| permanent), the three terms of the
+    permanent: each cross product and lift is exact but for its last rounding (4 eps^2 of
+    its permanent, _dd_cross, _dd_lift), the product of the two adds 17 eps^2 T_i (the
+    roundings of h r, m s and their sum, the dropped m r), 25 eps^2 T_i per term with
+    the first two. The three high parts sum exactly (two_sum twice); the five low parts
+    (two rounding errors, three low parts of at most 5 eps T_i each) are summed in four
+    roundings, within 4 eps (7 eps sum T) = 28 eps^2 sum T. In all 53 eps^2 sum T, against
+    the bound's 256 eps^2 of the permanent, which is within 7 eps of sum T. Rounding the
+    final sum to one double keeps its sign.
+    """
+    lift_hi, lift_lo = _dd_lift(adx, ady)
+    cross_hi, cross_lo = _dd_cross(bdx, bdy, cdx, cdy)
+    a_hi, a_lo = _dd_product(lift_hi, lift_lo, cross_hi, cross_lo)
+    lift_hi, lift_lo = _dd_lift(bdx, bdy)
+    cross_hi, cross_lo = _dd_cross(cdx, cdy, adx, ady)
+    b_hi, b_lo = _dd_product(lift_hi, lift_lo, cross_hi, cross_lo)
+    lift_hi, lift_lo = _dd_lift(cdx, cdy)
+    cross_hi, cross_lo = _dd_cross(adx, ady, bdx, bdy)
+    c_hi, c_lo = _dd_product(lift_hi, lift_lo, cross_hi, cross_lo)
+    ab, ab_error = _two_sum(a_hi, b_hi)
+    high, high_error = _two_sum(ab, c_hi)
+    low = (((ab_error + high_error) + a_lo) + b_lo) + c_lo
+    det = high + low
+    bound = _ICC_ERRBOUND_DD * permanent
+    return det, (det > bound or -det > bound)
+
+
 @njit(cache=True)
 def _incircle_stage_b(ax, ay, bx, by, cx, cy, dx, dy, permanent):
     """Shewchuk's stage B of incircle: the determinant of the rounded differences evaluated
@@ -488,6 +560,15 @@ def _incircle_stage_b(ax, ay, bx, by, cx, cy, dx, dy, permanent):
             and _in_stage_b_range(ady) and _in_stage_b_range(bdy)
             and _in_stage_b_range(cdy)):
         return 0.0, False
+    exact = (_two_diff_tail(ax, dx, adx) == 0.0 and _two_diff_tail(bx, dx, bdx) == 0.0
+             and _two_diff_tail(cx, dx, cdx) == 0.0 and _two_diff_tail(ay, dy, ady) == 0.0
+             and _two_diff_tail(by, dy, bdy) == 0.0 and _two_diff_tail(cy, dy, cdy) == 0.0)
+    if exact:
+        # The differences are the points' own: the cheap stage decides all but the (nearly)
+        # exactly cocircular cases.
+        det, certain = _incircle_double_double(adx, ady, bdx, bdy, cdx, cdy, permanent)
+        if certain:
+            return det, True
     work = np.empty(_STAGE_B_WORK)
     cross = work[0:4]
     scratch = work[4:52]
@@ -505,9 +586,6 @@ def _incircle_stage_b(ax, ay, bx, by, cx, cy, dx, dy, permanent):
     bound = ICC_ERRBOUND_B * permanent
     if det >= bound or -det >= bound:
         return det, True
-    exact = (_two_diff_tail(ax, dx, adx) == 0.0 and _two_diff_tail(bx, dx, bdx) == 0.0
-             and _two_diff_tail(cx, dx, cdx) == 0.0 and _two_diff_tail(ay, dy, ady) == 0.0
-             and _two_diff_tail(by, dy, bdy) == 0.0 and _two_diff_tail(cy, dy, cdy) == 0.0)
     return det, exact
 
 

@@ -11,7 +11,7 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from meshcore.errors import InputError
@@ -327,6 +327,132 @@ def test_stage_b_decides_cocircular_points_with_exact_differences_and_only_then(
     a, b, c, d = (1.0 + 2.0**-52, 0.0), (0.0, 1.0), (-1.0, 0.0), (2.0**-60, -0.75)
     det, certain = _incircle_stage_b(*a, *b, *c, *d, 1e300)
     assert not certain
+
+
+# --- the double-double stage (before stage B's expansion) --------------------------------------
+
+
+def filter_permanent(adx, ady, bdx, bdy, cdx, cdy):
+    """The permanent incircle's filter computes, in the same double operations."""
+    return ((abs(bdx * cdy) + abs(cdx * bdy)) * (adx * adx + ady * ady)
+            + (abs(cdx * ady) + abs(adx * cdy)) * (bdx * bdx + bdy * bdy)
+            + (abs(adx * bdy) + abs(bdx * ady)) * (cdx * cdx + cdy * cdy))
+
+
+def assert_double_double_sound(differences):
+    """Where the double-double stage says it is certain, its sign is the exact one; on an
+    exact zero it never is. Returns whether it was certain."""
+    from meshcore.predicates import _incircle_double_double
+
+    det, certain = _incircle_double_double(*differences, filter_permanent(*differences))
+    exact = _incircle_formula(*map(Fraction, differences))
+    if certain:
+        assert sign(det) == sign(exact), differences
+    if exact == 0:
+        assert not certain, differences
+    return certain
+
+
+def in_stage_range(values):
+    """The stage's precondition: every difference 0 or in [2**-200, 2**200] in magnitude."""
+    return all(v == 0.0 or 2.0**-200 <= abs(v) <= 2.0**200 for v in values)
+
+
+@st.composite
+def circle_differences(draw):
+    """(a - d, b - d, c - d) for four points rounded onto a circle through d = the origin,
+    each moved by a few ulps, and scaled by a power of two (exactly): the nearly cocircular
+    input this stage is for."""
+    centre = (draw(st.floats(-10.0, 10.0)), draw(st.floats(-10.0, 10.0)))
+    radius = math.hypot(*centre)
+    assume(radius > 1e-3)
+    scale = 2.0 ** draw(st.integers(min_value=-150, max_value=150))
+    values = []
+    for _ in range(3):
+        angle = draw(st.floats(0.0, 2 * math.pi))
+        x = centre[0] + radius * math.cos(angle)
+        y = centre[1] + radius * math.sin(angle)
+        values += [nudge(x, draw(ulp_steps)) * scale, nudge(y, draw(ulp_steps)) * scale]
+    assume(in_stage_range(values))
+    return tuple(values)
+
+
+@st.composite
+def spread_differences(draw):
+    """Six differences of unrelated magnitudes across the stage's whole range (2**-200 to
+    2**200, or zero): the error bound's products and roundings at their extremes."""
+    values = []
+    for _ in range(6):
+        if draw(st.integers(0, 7)) == 0:
+            values.append(0.0)
+            continue
+        mantissa = draw(st.floats(0.5, 1.0, exclude_max=True))
+        exponent = draw(st.integers(min_value=-199, max_value=200))
+        values.append(draw(st.sampled_from([-1.0, 1.0])) * math.ldexp(mantissa, exponent))
+    return tuple(values)
+
+
+@st.composite
+def exactly_cocircular_differences(draw):
+    """Differences of four points of an integer circle (exactly cocircular: the determinant is
+    zero), scaled by a power of two, one of them perhaps moved by a few ulps."""
+    radius = draw(st.sampled_from([5, 25, 65, 325, 1105]))
+    quadruple = draw(st.permutations(integer_circle(radius)))[:4]
+    scale = 2.0 ** draw(st.integers(min_value=-150, max_value=150))
+    (dx, dy) = quadruple[3]
+    values = []
+    for x, y in quadruple[:3]:
+        values += [(x - dx) * scale, (y - dy) * scale]
+    values[0] = nudge(values[0], draw(ulp_steps))
+    assume(in_stage_range(values))
+    return tuple(values)
+
+
+@settings(max_examples=600, deadline=None)
+@given(circle_differences())
+def test_double_double_stage_matches_fraction_near_cocircular(differences):
+    assert_double_double_sound(differences)
+
+
+@settings(max_examples=400, deadline=None)
+@given(spread_differences())
+def test_double_double_stage_matches_fraction_across_its_range(differences):
+    assert_double_double_sound(differences)
+
+
+@settings(max_examples=300, deadline=None)
+@given(exactly_cocircular_differences())
+def test_double_double_stage_matches_fraction_on_exact_circles(differences):
+    assert_double_double_sound(differences)
+
+
+@pytest.mark.nojit
+def test_double_double_stage_decides_rounded_points_on_a_small_circle():
+    # The benchmark's cocircular input: points rounded onto a circle of radius 1/80, whose
+    # differences are exact (Sterbenz) and whose determinants lie below the filter's bound.
+    # The double-double stage must decide nearly all of them (else the expansion runs), and
+    # rightly.
+    from meshcore.predicates import _ICC_FILTER
+
+    rng = np.random.default_rng(5)
+    centre, radius = (0.3125, 0.6875), 1.0 / 80.0
+    undecided_by_filter = decided = 0
+    for _ in range(400):
+        angles = np.sort(rng.uniform(0.0, 2 * math.pi, 4))
+        quadruple = [(centre[0] + radius * math.cos(t), centre[1] + radius * math.sin(t))
+                     for t in angles]
+        (dx, dy) = quadruple[3]
+        differences = tuple(v for x, y in quadruple[:3] for v in (x - dx, y - dy))
+        exact_differences = all(Fraction(x) - Fraction(dx) == Fraction(x - dx)
+                                and Fraction(y) - Fraction(dy) == Fraction(y - dy)
+                                for x, y in quadruple[:3])
+        naive = _incircle_formula(*differences)
+        if not exact_differences or abs(naive) > _ICC_FILTER * filter_permanent(*differences):
+            continue
+        undecided_by_filter += 1
+        decided += assert_double_double_sound(differences)
+    assert undecided_by_filter >= 100
+    assert decided >= 0.95 * undecided_by_filter
 
 
 # --- extreme magnitudes ------------------------------------------------------------------------
