@@ -30,6 +30,7 @@ Run: ``.venv/bin/python benchmarks/bench_pipeline.py [--reps 3] [--quick]``; pri
 from __future__ import annotations
 
 import argparse
+import os
 import subprocess
 import sys
 import tempfile
@@ -192,10 +193,13 @@ def main(argv: list[str] | None = None) -> int:
     args, _ = parser.parse_known_args(argv)
     sizes = ["1e5"] if args.quick else list(AREAS)
     reps = 2 if args.quick else args.reps
+    load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
     print("The job: unit square, circular interface (64 segments), one dangling interface "
           "segment, two materials; 30 degrees, area limit A, obtuse angles opposite boundary "
           "and interface edges removed, .vtu written. Peer: Triangle `-pq30DAa<A>`. "
-          f"Best of {reps}, alternating. Ratio below 1: we are faster.\n")
+          f"Best of {reps}, alternating. Ratio below 1: we are faster. Peak MB: each "
+          "command's own peak RSS, measured in its own process (imports included). Load "
+          f"average at the start: {load}.\n")
     print("| size | A | triangles ours / Triangle | in process ours (s) | Triangle (s) | "
           "**ratio** | whole process ours (s) | Triangle (s) | **ratio** | "
           "peak MB ours / Triangle |")

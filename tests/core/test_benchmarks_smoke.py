@@ -8,6 +8,7 @@ import importlib.util
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 BENCH = Path(__file__).resolve().parents[2] / "benchmarks"
@@ -97,6 +98,21 @@ def test_pipeline_small(tmp_path):
     theirs = meshio.read(tmp_path / "triangle.vtu")
     assert "control_volume" in ours.point_data
     assert sorted(set(theirs.cell_data["region"][0].tolist())) == [1, 2]
+
+
+def test_pipeline_peak_memory_is_each_commands_own():
+    """Each command's peak RSS is its own, not the benchmark process's: Linux carries a
+    parent's peak across fork and exec, which once printed one figure for both tools at
+    every size. From a process grown to 200 MB, a bare interpreter must measure far less and
+    one that fills 120 MB about that much."""
+    pipeline = _load("bench_pipeline")
+    ballast = np.ones(25_000_000)  # 200 MB, touched
+    _, bare_mb = pipeline._run_measured([sys.executable, "-S", "-c", "pass"])
+    _, filled_mb = pipeline._run_measured(
+        [sys.executable, "-S", "-c", "block = b'x' * (120 * 2**20)"])
+    assert ballast.sum() == 25_000_000
+    assert bare_mb < 60
+    assert 120 < filled_mb < 190
 
 
 def test_msh_writer_bench_small(tmp_path):
