@@ -23,7 +23,7 @@ import numpy as np
 
 from ._compile import BOOLS, FLOAT64, FLOATS, INT32S, INT64, INT64_ROWS, INT64S, POINTS, njit
 from .errors import GeometryError, MeshingError
-from .geometry import Geometry, snap_distance
+from .geometry import Geometry, column_max, column_min, rows_all, rows_any, snap_distance
 from .kernels import (
     IN_TRIANGLE,
     LOCATE_FAILED,
@@ -648,7 +648,7 @@ def _hull_segments(vertices: np.ndarray) -> np.ndarray:
     order = np.lexsort((sub[:, 1], sub[:, 0]))
     sorted_sub = sub[order]
     distinct = np.ones(len(order), bool)
-    distinct[1:] = (sorted_sub[1:] != sorted_sub[:-1]).any(axis=1)
+    distinct[1:] = rows_any(sorted_sub[1:] != sorted_sub[:-1])
     order = candidates[order[distinct]]
     hull = convex_hull(vertices, order.astype(np.int64))
     return np.stack([hull, np.roll(hull, -1)], axis=1)
@@ -730,8 +730,8 @@ def _without_zero_length_segments(geometry):
     from .mesh import Repair
 
     s, v = geometry.segments, geometry.vertices
-    valid = ((s >= 0) & (s < len(v))).all(axis=1)
-    if not (valid.any() and (v[s[valid, 0]] == v[s[valid, 1]]).all(axis=1).any()):
+    valid = rows_all((s >= 0) & (s < len(v)))
+    if not (valid.any() and rows_all(v[s[valid, 0]] == v[s[valid, 1]]).any()):
         return geometry, []
     geometry = copy.copy(geometry)
     geometry.source = copy.deepcopy(geometry.source)
@@ -754,8 +754,8 @@ def _delaunay_of_vertices(geometry, n_segments, tol, repairs):
     mesh = Mesh.empty(n + 3 + slack_v, 2 * (n + 3 + slack_v) + 16)
     mesh._points[:n] = vertices
     mesh._vertex_marker[:n] = geometry.vertex_markers
-    lo = vertices.min(axis=0)
-    hi = vertices.max(axis=0)
+    lo = column_min(vertices)
+    hi = column_max(vertices)
     centre = 0.5 * (lo + hi)
     radius = max(float((hi - lo).max()), 1e-300) * 100.0
     for k, angle in enumerate((np.pi / 2, np.pi / 2 + 2 * np.pi / 3, np.pi / 2 + 4 * np.pi / 3)):
@@ -877,7 +877,7 @@ def _label_regions(geometry, mesh, n_triangles, repairs):
     t3 = mesh._tri[: 3 * n_triangles].reshape(-1, 3)
     n_labels = int(labels.max()) + 1 if n_triangles else 0
     dead = np.zeros(n_labels, bool)
-    touches_super = ((t3 >= super_v) & (t3 < super_v + 3)).any(axis=1)
+    touches_super = rows_any((t3 >= super_v) & (t3 < super_v + 3))
     dead[labels[touches_super]] = True
     arrays = (mesh._points, mesh._tri, mesh._twin)
     for x, y in geometry.holes:

@@ -36,12 +36,40 @@ COORD_RANGE_TEXT = (f"coordinates must be 0 or between {COORD_MIN:g} and {COORD_
                     "magnitude")
 
 
+def rows_any(mask: np.ndarray) -> np.ndarray:
+    """``mask.any(axis=1)`` for an (n, k) boolean array, k small, computed column by column:
+    numpy reduces the short axis of such an array row by row, tens of times slower (the
+    reductions below cost 35 to 85 ms per million rows that way, 1 to 3 ms so)."""
+    out = mask[:, 0].copy()
+    for k in range(1, mask.shape[1]):
+        out |= mask[:, k]
+    return out
+
+
+def rows_all(mask: np.ndarray) -> np.ndarray:
+    """``mask.all(axis=1)`` column by column (see :func:`rows_any`)."""
+    out = mask[:, 0].copy()
+    for k in range(1, mask.shape[1]):
+        out &= mask[:, k]
+    return out
+
+
+def column_min(points: np.ndarray) -> np.ndarray:
+    """``points.min(axis=0)`` column by column (see :func:`rows_any`)."""
+    return np.array([points[:, k].min() for k in range(points.shape[1])])
+
+
+def column_max(points: np.ndarray) -> np.ndarray:
+    """``points.max(axis=0)`` column by column (see :func:`rows_any`)."""
+    return np.array([points[:, k].max() for k in range(points.shape[1])])
+
+
 def out_of_range(points: np.ndarray) -> np.ndarray:
     """Which rows of ``points`` hold a finite coordinate the exact predicates cannot take:
     they multiply up to four coordinate differences, so beyond this range their products
     would overflow, or underflow and lose the exactness."""
     magnitude = np.abs(points)
-    return ((magnitude > COORD_MAX) | ((magnitude > 0) & (magnitude < COORD_MIN))).any(axis=1)
+    return rows_any((magnitude > COORD_MAX) | ((magnitude > 0) & (magnitude < COORD_MIN)))
 
 
 def snap_distance(vertices: np.ndarray, snap: float | None) -> float:
@@ -55,7 +83,7 @@ def snap_distance(vertices: np.ndarray, snap: float | None) -> float:
                          f"(relative to the bounding box diagonal), not {snap}")
     if snap == 0 or len(vertices) == 0:
         return 0.0
-    span = vertices.max(axis=0) - vertices.min(axis=0)
+    span = column_max(vertices) - column_min(vertices)
     return float(snap * np.hypot(span[0], span[1]))
 
 
@@ -171,9 +199,9 @@ class Geometry:
         s, v = self.segments, self.vertices
         if not len(s):
             return []
-        valid = ((s >= 0) & (s < len(v))).all(axis=1)
+        valid = rows_all((s >= 0) & (s < len(v)))
         ends = np.where(valid[:, None], s, 0)
-        zero = np.flatnonzero(valid & (v[ends[:, 0]] == v[ends[:, 1]]).all(axis=1))
+        zero = np.flatnonzero(valid & rows_all(v[ends[:, 0]] == v[ends[:, 1]]))
         if not len(zero):
             return []
         dropped = [(int(i), self.source.line("segment", int(i)) if self.source else None,
@@ -193,7 +221,7 @@ class Geometry:
         segments) are not errors: the mesher fixes them and reports each repair.
         """
         v = self.vertices
-        bad = np.flatnonzero(~np.isfinite(v).all(axis=1))
+        bad = np.flatnonzero(~rows_all(np.isfinite(v)))
         if len(bad):
             i = int(bad[0])
             raise self._error(f"vertex {i} has a non-finite coordinate {_xy(v[i])}", "vertex", i)
@@ -211,14 +239,14 @@ class Geometry:
         self.region_max_areas[bad] = 0.0
         if self.n_segments:
             s = self.segments
-            bad = np.flatnonzero((s < 0).any(axis=1) | (s >= len(v)).any(axis=1))
+            bad = np.flatnonzero(rows_any((s < 0) | (s >= len(v))))
             if len(bad):
                 i = int(bad[0])
                 missing = int(s[i].max() if s[i].max() >= len(v) else s[i].min())
                 raise self._error(
                     f"segment {i} refers to vertex {missing}, which does not exist "
                     f"(there are {len(v)} vertices)", "segment", i)
-            same = np.flatnonzero((v[s[:, 0]] == v[s[:, 1]]).all(axis=1))
+            same = np.flatnonzero(rows_all(v[s[:, 0]] == v[s[:, 1]]))
             if len(same):
                 i = int(same[0])
                 x, y = float(v[s[i, 0], 0]), float(v[s[i, 0], 1])
@@ -232,7 +260,8 @@ def _has_three_noncollinear(v: np.ndarray) -> bool:
     from .predicates import orient2d
 
     a = v[0]
-    far = np.argmax(((v - a) ** 2).sum(axis=1))
+    squares = (v - a) ** 2
+    far = np.argmax(squares[:, 0] + squares[:, 1])
     b = v[far]
     if (a == b).all():
         return False
