@@ -23,7 +23,7 @@ import numpy as np
 
 from ._compile import BOOLS, FLOAT64, FLOATS, INT32S, INT64, INT64_ROWS, INT64S, POINTS, njit
 from .errors import GeometryError, MeshingError
-from .geometry import Geometry, snap_distance
+from .geometry import Geometry, column_max, column_min, rows_all, rows_any, snap_distance
 from .kernels import (
     IN_TRIANGLE,
     LOCATE_FAILED,
@@ -33,6 +33,7 @@ from .kernels import (
     grown_to,
     insert_in_triangle,
     legalize,
+    legalize_new_point,
     legalize_spokes,
     locate,
     split_edge,
@@ -111,8 +112,8 @@ def build_delaunay(points, order, tri, twin, marker, vedge, duplicate_of, super_
         marker[k] = 0
         vedge[super_v + k] = k
     n_triangles = 1
-    stack = np.empty(64, np.int32)
-    empty_log = np.empty(0, np.int32)
+    # Room for legalize_new_point: as many suspects as a vertex can have triangles around it.
+    stack = np.empty(order.shape[0] + 8, np.int32)
     t = 0
     seed = 1
     for i in range(order.shape[0]):
@@ -128,7 +129,7 @@ def build_delaunay(points, order, tri, twin, marker, vedge, duplicate_of, super_
             sp = 3
         else:
             n_triangles, sp = split_edge(tri, twin, marker, vedge, e, v, n_triangles, stack)
-        _, stack, _, _ = legalize(points, tri, twin, marker, vedge, stack, sp, empty_log, 0)
+        legalize_new_point(points, tri, twin, marker, vedge, stack, sp)
         t = vedge[v] // 3
     return n_triangles, True
 
@@ -647,7 +648,7 @@ def _hull_segments(vertices: np.ndarray) -> np.ndarray:
     order = np.lexsort((sub[:, 1], sub[:, 0]))
     sorted_sub = sub[order]
     distinct = np.ones(len(order), bool)
-    distinct[1:] = (sorted_sub[1:] != sorted_sub[:-1]).any(axis=1)
+    distinct[1:] = rows_any(sorted_sub[1:] != sorted_sub[:-1])
     order = candidates[order[distinct]]
     hull = convex_hull(vertices, order.astype(np.int64))
     return np.stack([hull, np.roll(hull, -1)], axis=1)
@@ -729,8 +730,8 @@ def _without_zero_length_segments(geometry):
     from .mesh import Repair
 
     s, v = geometry.segments, geometry.vertices
-    valid = ((s >= 0) & (s < len(v))).all(axis=1)
-    if not (valid.any() and (v[s[valid, 0]] == v[s[valid, 1]]).all(axis=1).any()):
+    valid = rows_all((s >= 0) & (s < len(v)))
+    if not (valid.any() and rows_all(v[s[valid, 0]] == v[s[valid, 1]]).any()):
         return geometry, []
     geometry = copy.copy(geometry)
     geometry.source = copy.deepcopy(geometry.source)
@@ -753,8 +754,8 @@ def _delaunay_of_vertices(geometry, n_segments, tol, repairs):
     mesh = Mesh.empty(n + 3 + slack_v, 2 * (n + 3 + slack_v) + 16)
     mesh._points[:n] = vertices
     mesh._vertex_marker[:n] = geometry.vertex_markers
-    lo = vertices.min(axis=0)
-    hi = vertices.max(axis=0)
+    lo = column_min(vertices)
+    hi = column_max(vertices)
     centre = 0.5 * (lo + hi)
     radius = max(float((hi - lo).max()), 1e-300) * 100.0
     for k, angle in enumerate((np.pi / 2, np.pi / 2 + 2 * np.pi / 3, np.pi / 2 + 4 * np.pi / 3)):
@@ -876,7 +877,7 @@ def _label_regions(geometry, mesh, n_triangles, repairs):
     t3 = mesh._tri[: 3 * n_triangles].reshape(-1, 3)
     n_labels = int(labels.max()) + 1 if n_triangles else 0
     dead = np.zeros(n_labels, bool)
-    touches_super = ((t3 >= super_v) & (t3 < super_v + 3)).any(axis=1)
+    touches_super = rows_any((t3 >= super_v) & (t3 < super_v + 3))
     dead[labels[touches_super]] = True
     arrays = (mesh._points, mesh._tri, mesh._twin)
     for x, y in geometry.holes:
