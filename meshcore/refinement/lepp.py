@@ -33,6 +33,7 @@ import numpy as np
 
 from .._compile import FLOAT64, INT32S, INT64, POINTS, interpreted, njit
 from ..kernels import grown_to
+from ..predicates import incircle
 from ..topology import next_edge, prev_edge
 from .event import write_plan
 from .state import PAPER_RULES_ALONE, Apex, Case, Field, Param, Phase, Where
@@ -379,6 +380,74 @@ def figure9_boundary_edge(points, tri, marker, terminal):
 
 
 @njit(cache=True, inline="always")
+def _midpoint_keeps_bad_corner(points, tri, twin, marker, t, terminal, cos2):
+    """The kept-corner rule, our termination safeguard for terminal-edge midpoints: whether
+    the midpoint M of the interior terminal edge (half-edge ``terminal``), when that edge is
+    the target ``t``'s own, would leave t's angle below the threshold at an end V of that
+    edge exactly as it is.
+
+    Why it matters: a point on an edge at V never changes the directions of V's edges, so
+    the corner between V's other edge in t, V-r, and the ray V-M is t's angle at V. Lawson's
+    flips after the insertion touch only the edges facing M, so triangle (V, M, r) stays
+    unless V-r flips: it is free and the vertex X across it lies strictly inside the circle
+    through V, M and r (the incircle test the flips themselves make). When it stays, the
+    step has only handed the same bad angle to a triangle half the size, whose Lepp ends at
+    one of its own edges at V again. Where V's star is self-similar under halving (every
+    point placed around V a midpoint of what was there), that repeats forever: on a ring of
+    radii 10 and 6 (tests/core/test_lepp.py) the corners of 29.73 degrees at the two
+    midpoints (+-6.03, +-5.24) came back at half the size every two rounds of about 20
+    insertions, to the resolution limit and the point cap. Then the centroid of the terminal
+    quadrilateral goes in instead (Rivara's Lepp-centroid point, which our default inserts
+    for every interior terminal pair): strictly inside the quadrilateral and off the line of
+    the terminal edge, so the corner at V is cut by a new edge direction rather than copied
+    at half the size."""
+    if marker[terminal] != 0 or twin[terminal] < 0:
+        return False
+    h = terminal
+    if h // 3 != t:
+        h = twin[terminal]
+        if h // 3 != t:
+            return False
+    p = tri[h]
+    q = tri[next_edge(h)]
+    r = tri[prev_edge(h)]
+    mx = 0.5 * (points[p, 0] + points[q, 0])
+    my = 0.5 * (points[p, 1] + points[q, 1])
+    for side in range(2):
+        # side 0: V = p, the triangle (p, M, r) and its edge r->p; side 1: V = q, (M, q, r)
+        # and its edge q->r.
+        v = p if side == 0 else q
+        w = q if side == 0 else p
+        if not angle_below(points[v, 0], points[v, 1], points[w, 0], points[w, 1],
+                           points[r, 0], points[r, 1], cos2):
+            continue
+        g = prev_edge(h) if side == 0 else next_edge(h)
+        if marker[g] != 0 or twin[g] < 0:
+            return True
+        x = tri[prev_edge(twin[g])]
+        if side == 0:
+            inside = incircle(points[p, 0], points[p, 1], mx, my, points[r, 0], points[r, 1],
+                              points[x, 0], points[x, 1])
+        else:
+            inside = incircle(mx, my, points[q, 0], points[q, 1], points[r, 0], points[r, 1],
+                              points[x, 0], points[x, 1])
+        if inside <= 0.0:
+            return True
+    return False
+
+
+@njit(cache=True, inline="always")
+def _terminal_centroid(points, tri, twin, e):
+    """The centroid of the quadrilateral of the interior terminal edge ``e``."""
+    a = tri[e]
+    b = tri[next_edge(e)]
+    c = tri[prev_edge(e)]
+    d = tri[prev_edge(twin[e])]
+    return (0.25 * (points[a, 0] + points[b, 0] + points[c, 0] + points[d, 0]),
+            0.25 * (points[a, 1] + points[b, 1] + points[c, 1] + points[d, 1]))
+
+
+@njit(cache=True, inline="always")
 def plan_lepp(points, tri, twin, marker, apex, params, state, event, event_point, path):
     """Plan the step for the current Lepp target (Field.CURRENT) into ``event``: its Lepp
     (into ``path``), then the point (steps 2 and 3 above; in the paper's variant,
@@ -393,6 +462,11 @@ def plan_lepp(points, tri, twin, marker, apex, params, state, event, event_point
         px = 0.5 * (points[a, 0] + points[b, 0])
         py = 0.5 * (points[a, 1] + points[b, 1])
         where = Where.TERMINAL
+        if (params[Param.PAPER] < PAPER_RULES_ALONE
+                and _midpoint_keeps_bad_corner(points, tri, twin, marker, t, terminal,
+                                               params[Param.COS2])):
+            px, py = _terminal_centroid(points, tri, twin, e)
+            where = Where.CENTROID
         # Figure 9's rule as written (DESIGN.md's reading: split l, a constrained edge of t*
         # not its smallest) does not end on our angles example: it splits boundary edges
         # far from where the Lepp ended, and cascades of 29.7- and 15.6-degree triangles
@@ -417,14 +491,13 @@ def plan_lepp(points, tri, twin, marker, apex, params, state, event, event_point
         write_plan(tri, state, event, event_point, Phase.LEPP, state[Field.CURRENT_CASE], t,
                    terminal, e, px, py, where, n_path)
         return path
-    if params[Param.CENTROID] > 0.0 and marker[e] == 0 and twin[e] >= 0:
-        # Lepp-centroid: the centroid of the terminal quadrilateral.
-        a = tri[e]
-        b = tri[next_edge(e)]
-        c = tri[prev_edge(e)]
-        d = tri[prev_edge(twin[e])]
-        px = 0.25 * (points[a, 0] + points[b, 0] + points[c, 0] + points[d, 0])
-        py = 0.25 * (points[a, 1] + points[b, 1] + points[c, 1] + points[d, 1])
+    if marker[e] == 0 and twin[e] >= 0 and (
+            params[Param.CENTROID] > 0.0
+            or _midpoint_keeps_bad_corner(points, tri, twin, marker, t, terminal,
+                                          params[Param.COS2])):
+        # Lepp-centroid: the centroid of the terminal quadrilateral (with midpoints, where
+        # the kept-corner rule asks for it).
+        px, py = _terminal_centroid(points, tri, twin, e)
         where = Where.CENTROID
     else:
         px, py, where = split_point(points, tri, twin, marker, apex, e)
