@@ -479,8 +479,11 @@ def departures(data: dict) -> str:
         "`tests/core/test_paper_comparison.py` checks it is current):", "", *table, "",
         "- **Lepp point.** Ours inserts the centroid of the terminal quadrilateral (Rivara's "
         "later Lepp-centroid variant) for an interior terminal pair; the paper, and "
-        "`--lepp-point midpoint`, the terminal edge's midpoint. The first two rows differ in "
-        "that alone.",
+        "`--lepp-point midpoint`, the terminal edge's midpoint, except where the kept-corner "
+        "rule (`refinement/lepp.py`) finds that the midpoint would leave the target's angle "
+        "below the threshold as it is, in a triangle half the size: there the centroid, which "
+        "ends the self-similar cycle that ran to the point cap on a ring "
+        "(`tests/core/test_lepp.py`). The first two rows differ in that alone.",
         "- **Small input angles, the postprocess's M, and the Lepp re-entry** (ours only, "
         "measured together: the second and third rows differ in these). Ours splits the "
         "segments at input angles below 60 degrees on concentric shells (points placed there "

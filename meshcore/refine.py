@@ -131,7 +131,8 @@ class Refiner:
     ``lepp_point`` chooses the point for an interior terminal pair (None: the variant's):
     ``"centroid"`` (ours) inserts the centroid of the terminal quadrilateral, Rivara's
     Lepp-centroid variant; ``"midpoint"`` the midpoint of the terminal edge, as the paper
-    does. On the paper's four examples the centroid needs fewer points than the midpoint or
+    does (but the centroid where the midpoint would only copy the target's bad corner at half
+    the size: the kept-corner rule, meshcore.refinement.lepp._midpoint_keeps_bad_corner). On the paper's four examples the centroid needs fewer points than the midpoint or
     as many (docs/paper-comparison.md, the README's departures from the paper).
 
     ``checkpoints=False`` keeps only the snapshot of the start, for runs nobody steps back

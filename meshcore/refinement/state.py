@@ -226,9 +226,13 @@ PARAM_COUNT = len(Param)
 # rule as written, to show that it does not end, and is not for use); the triangles whose
 # shortest edge spans a narrow input angle left alone (lepp._spans_narrow_angle,
 # lepp.in_narrow_wedge: the paper leaves alone only those with a boundary-constrained
-# angle, which does not end at a 5-degree input angle); and, as in ours, the snapping
-# distance (insertion.refuse_unsafe) and the point cap. Shells, centroids and the Lepp
-# re-entry are improvements, not safeguards: the paper's variant has none of them.
+# angle, which does not end at a 5-degree input angle); the kept-corner rule
+# (lepp._midpoint_keeps_bad_corner: a centroid where the terminal edge's midpoint would copy
+# the target's bad corner at half the size, which ran to the cap on a ring,
+# tests/core/test_lepp.py); and, as in ours, the snapping distance
+# (insertion.refuse_unsafe) and the point cap. Shells, centroids (but the kept-corner
+# rule's) and the Lepp re-entry are improvements, not safeguards: the paper's variant has
+# none of them.
 PAPER_WITH_SAFEGUARDS = 1.0
 PAPER_RULES_ALONE = 2.0
 
