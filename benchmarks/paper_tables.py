@@ -500,7 +500,8 @@ def departures(data: dict) -> str:
         "- **Triangles left alone** (both variants): those with a boundary-constrained angle "
         "below the threshold, as in the paper, and those whose shortest edge spans a narrow "
         "input angle; without the second rule a 5-degree input angle runs to the point cap "
-        "(`tests/core/test_paper_variant.py`).",
+        "with midpoints in ours, and takes 1672 vertices instead of fewer than 100 in the "
+        "paper variant (`tests/core/test_paper_variant.py`).",
         "- **Ties** between equal longest edges (both variants): a fixed rule (the edge the "
         "path came in by, then the lower edge index), not the paper's \"shorter path\".",
     ])

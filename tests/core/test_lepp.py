@@ -8,7 +8,8 @@ import warnings
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
-from meshcheck import check_mesh, check_min_edge, check_quality
+from hypothesis import strategies as st
+from meshcheck import check_mesh, check_min_edge, check_nonobtuse, check_quality
 from strategies import loop, polygons
 
 from meshcore import Geometry, PointLimitError, mesh_geometry, triangulate
@@ -196,3 +197,59 @@ def test_no_warning_at_30_degrees():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         mesh_geometry(read_geometry(example_path("strip")), min_angle=30)
+
+
+def ring_with_interfaces(inner: float, degrees: float) -> Geometry:
+    """The circles example's ring (resources/examples/build_examples.py, circles) with the
+    hole's radius ``inner`` and the four dangling interfaces leaving the outer circle at
+    ``degrees``: outer radius 10 with 56 vertices, the hole with 40, interfaces 1.5 long at
+    outer vertices 0, 14, 28 and 42."""
+    n_out, n_in = 56, 40
+    vertices = []
+    for radius, count in ((10.0, n_out), (inner, n_in)):
+        vertices += [(radius * math.cos(2 * math.pi * i / count),
+                      radius * math.sin(2 * math.pi * i / count)) for i in range(count)]
+    segments = loop(0, n_out) + [(n_out + a, n_out + b) for a, b in loop(0, n_in)]
+    markers = [1] * n_out + [2] * n_in
+    turn = math.radians(degrees)
+    for i in range(0, n_out, n_out // 4):
+        (x0, y0), (x1, y1) = vertices[i], vertices[(i + 1) % n_out]
+        length = math.hypot(x1 - x0, y1 - y0)
+        dx, dy = (x1 - x0) / length, (y1 - y0) / length
+        vertices.append((x0 + 1.5 * (dx * math.cos(turn) - dy * math.sin(turn)),
+                         y0 + 1.5 * (dx * math.sin(turn) + dy * math.cos(turn))))
+        segments.append((i, len(vertices) - 1))
+        markers.append(3)
+    return Geometry(vertices, segments, segment_markers=markers, holes=[(0.0, 0.0)],
+                    region_points=[(0.0, 0.5 * (10.0 + inner))])
+
+
+# The family ends at 124 to 629 vertices with midpoints (inner radius 2 to 9, interfaces at
+# 5 to 30 degrees, measured on a grid of 48). Before the kept-corner rule
+# (meshcore.refinement.lepp) both variants ran to any point cap with inner radius 6 at every
+# angle of that grid (5 to 30 by 5), and with radius 3 at 5 degrees.
+RING_CAP = 5000
+
+
+def _ring_ends(inner: float, degrees: float) -> None:
+    geometry = ring_with_interfaces(inner, degrees)
+    for options in ({"lepp_point": "midpoint"}, {"variant": "paper"}):
+        mesh = mesh_geometry(geometry, max_points=RING_CAP, stats=False, **options).mesh
+        check_mesh(mesh)
+        check_nonobtuse(mesh)
+        if "lepp_point" in options:
+            # The paper variant lets the postprocess lower angles; ours keeps the threshold.
+            check_quality(mesh, 30.0)
+
+
+@pytest.mark.parametrize(("inner", "degrees"), [(6.0, 15.0), (6.0, 5.0), (6.0, 30.0), (3.0, 5.0)])
+def test_terminal_edge_midpoints_end_on_the_rings_that_ran_away(inner, degrees):
+    # Midpoints copied corners of 29.73 degrees at two Lepp midpoints of the ring of radii 10
+    # and 6 to half the size every two rounds, forever: the kept-corner rule ends it.
+    _ring_ends(inner, degrees)
+
+
+@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(inner=st.floats(2.0, 9.0), degrees=st.floats(5.0, 30.0))
+def test_terminal_edge_midpoints_end_on_rings_with_dangling_interfaces(inner, degrees):
+    _ring_ends(inner, degrees)

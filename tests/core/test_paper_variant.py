@@ -163,7 +163,8 @@ def test_narrow_input_angle_needs_our_narrow_angle_rule_in_the_paper_variant():
     # moves the problem toward the apex without end. Our rule for them (Shewchuk's: leave
     # them alone, lepp._spans_narrow_angle and lepp.in_narrow_wedge, which read the marks
     # of the narrow apex's segments in mesh._vertex_apex) is kept in the paper's variant;
-    # without the marks its rules run to the point cap.
+    # without the marks its rules ran to the point cap, and since the kept-corner rule
+    # (lepp._midpoint_keeps_bad_corner) they end, but at 1672 vertices, not fewer than 100.
     a = math.radians(5)
     geometry = Geometry([(0, 0), (10, 0), (10, 10), (0, 10), (2, 5), (8, 5),
                          (2 + 6 * math.cos(a), 5 + 6 * math.sin(a))],
@@ -172,7 +173,7 @@ def test_narrow_input_angle_needs_our_narrow_angle_rule_in_the_paper_variant():
     kept.run_to_end()
     check_nonobtuse(kept.mesh)
     assert kept.mesh.n_vertices < 100
-    unmarked = Refiner(build_cdt(geometry), variant="paper", max_points=20_000,
+    unmarked = Refiner(build_cdt(geometry), variant="paper", max_points=1000,
                        checkpoints=False)
     unmarked.mesh._vertex_apex[:] = -1
     with pytest.raises(PointLimitError):
