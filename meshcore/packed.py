@@ -24,6 +24,7 @@ from numba import config, njit, types
 from numba.experimental import structref
 
 from . import _compile
+from ._compile import record_types, records
 
 # advance_packed calls the refinement's kernels from numba code: make them numba's dispatchers
 # (not the ahead-of-time module's, see meshcore._compile) before anything here compiles, so
@@ -32,33 +33,19 @@ _compile.require_jit("the packed stepping call (meshcore.packed) calls the kerne
                      "numba code")
 
 from .refinement import event, loop  # noqa: E402
-from .refinement.state import Field, Status  # noqa: E402
+from .refinement.state import Field, Status, Work  # noqa: E402
 
 AVAILABLE = not config.DISABLE_JIT
 
 
-@structref.register
-class _RefineStateType(types.StructRef):
-    def preprocess_fields(self, fields):
-        return tuple((name, types.unliteral(typ)) for name, typ in fields)
-
-
 class RefineState(structref.StructRefProxy):
-    """The Python handle of a packed state (its fields are read in compiled code only)."""
+    """The Python handle of a packed state, a :data:`~meshcore.refinement.state.Work` record
+    (its fields are read in compiled code only)."""
 
 
-structref.define_boxing(_RefineStateType, RefineState)
+structref.define_boxing(record_types.RecordType, RefineState)
 
-_I32 = types.int32[::1]
-_F64 = types.float64[::1]
-_QUEUE = types.int32[:, ::1]
-STATE_TYPE = _RefineStateType([
-    ("points", types.float64[:, ::1]), ("tri", _I32), ("twin", _I32), ("marker", _I32),
-    ("component", _I32), ("vedge", _I32), ("vertex_marker", _I32), ("state", types.int64[::1]),
-    ("state_float", _F64), ("queue", _QUEUE), ("obtuse_queue", _QUEUE), ("params", _F64),
-    ("component_area", _F64), ("apex", types.int8[::1]), ("seg_apex", _I32),
-    ("event", types.int64[::1]), ("event_point", _F64), ("path", _I32), ("flips", _I32),
-    ("stack", _I32), ("record", types.int64[::1])])
+STATE_TYPE = records.numba_type(Work)
 
 
 @njit(cache=True)
@@ -66,31 +53,11 @@ def pack(points, tri, twin, marker, component, vedge, vertex_marker, state, stat
          obtuse_queue, params, component_area, apex, seg_apex, event, event_point, path, flips,
          stack, record):
     """The state of :func:`meshcore.refinement.loop.advance`, its arguments in its order, in
-    one struct, with the buffer each call writes its record into (see
+    one record, with the buffer each call writes its record into (see
     :func:`advance_packed`)."""
-    s = structref.new(STATE_TYPE)
-    s.points = points
-    s.tri = tri
-    s.twin = twin
-    s.marker = marker
-    s.component = component
-    s.vedge = vedge
-    s.vertex_marker = vertex_marker
-    s.state = state
-    s.state_float = state_float
-    s.queue = queue
-    s.obtuse_queue = obtuse_queue
-    s.params = params
-    s.component_area = component_area
-    s.apex = apex
-    s.seg_apex = seg_apex
-    s.event = event
-    s.event_point = event_point
-    s.path = path
-    s.flips = flips
-    s.stack = stack
-    s.record = record
-    return s
+    return Work(points, tri, twin, marker, component, vedge, vertex_marker, state, state_float,
+                queue, obtuse_queue, params, component_area, apex, seg_apex, event,
+                event_point, path, flips, stack, record)
 
 
 # Flags added to the status advance_packed returns.
@@ -104,10 +71,8 @@ def advance_packed(s, budget, peek_only):
     record buffer (see :func:`meshcore.refinement.event.write_record`). Returns ``(code,
     n_triangles)``: the status with the flags above, and the triangle count after the
     call."""
-    status, queue, obtuse_queue, path, flips, stack = loop.advance_inline(
-        s.points, s.tri, s.twin, s.marker, s.component, s.vedge, s.vertex_marker, s.state,
-        s.state_float, s.queue, s.obtuse_queue, s.params, s.component_area, s.apex, s.seg_apex,
-        budget, peek_only, s.event, s.event_point, s.path, s.flips, s.stack)
+    queue, obtuse_queue, path, flips, stack = s.queue, s.obtuse_queue, s.path, s.flips, s.stack
+    status = loop.advance_inline(s, budget, peek_only)
     flags = 0
     # A replaced array can have the old one's length (a queue regrown after its head was
     # consumed), so compare addresses.
@@ -116,11 +81,6 @@ def advance_packed(s, budget, peek_only):
             or path.ctypes.data != s.path.ctypes.data
             or flips.ctypes.data != s.flips.ctypes.data
             or stack.ctypes.data != s.stack.ctypes.data):
-        s.queue = queue
-        s.obtuse_queue = obtuse_queue
-        s.path = path
-        s.flips = flips
-        s.stack = stack
         flags |= REPLACED
     made = status == Status.BUDGET_SPENT or status == Status.PEEKED
     if not (made and event.write_record(s.state, s.event, s.path, s.flips, s.record)):

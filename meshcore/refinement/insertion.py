@@ -186,30 +186,33 @@ def _unsafe_point(points, tri, twin, marker, e, px, py, min2, centroid):
 
 
 @njit(cache=True, inline="always")
-def refuse_unsafe(points, tri, twin, marker, params, state, state_float, event, event_point):
+def refuse_unsafe(work):
     """Whether the planned point is refused (see :func:`_unsafe_point`): then its target is
     left as it is (the pending construction it belongs to ends), and counted, the first
-    such point and the vertex it came near kept (Field.REFUSED, FloatField.REFUSED_X)."""
-    e = event[EventField.SPLIT]
-    px = event_point[0]
-    py = event_point[1]
-    near = _unsafe_point(points, tri, twin, marker, e, px, py, params[Param.MIN_EDGE2],
-                         event[EventField.WHERE] == Where.CENTROID)
+    such point and the vertex it came near kept (Field.REFUSED, FloatField.REFUSED_X).
+    ``work``: a :data:`~meshcore.refinement.state.Work`."""
+    e = work.event[EventField.SPLIT]
+    px = work.event_point[0]
+    py = work.event_point[1]
+    near = _unsafe_point(work.points, work.tri, work.twin, work.marker, e, px, py,
+                         work.params[Param.MIN_EDGE2],
+                         work.event[EventField.WHERE] == Where.CENTROID)
     if near < 0:
         return False
     # The point would make an edge shorter than the snapping distance (or than rounding can
     # resolve), or a triangle that rounding folds: features that close cannot be refined
     # apart, so the target is left as it is, and counted.
+    state = work.state
     if state[Field.REFUSED] == 0:
-        state_float[FloatField.REFUSED_X] = px
-        state_float[FloatField.REFUSED_Y] = py
+        work.state_float[FloatField.REFUSED_X] = px
+        work.state_float[FloatField.REFUSED_Y] = py
         state[Field.REFUSED_VERTEX] = near
     state[Field.REFUSED] += 1
-    case = event[EventField.CASE]
+    case = work.event[EventField.CASE]
     if case == Case.ISOSCELES_N or case == Case.CONVERGENT_N:
         state[Field.PENDING_B] = -1
         state[Field.PENDING_A] = -1
-    elif event[EventField.PHASE] == Phase.LEPP:
+    elif work.event[EventField.PHASE] == Phase.LEPP:
         state[Field.CURRENT] = -1
     else:
         state[Field.OBTUSE_CURRENT] = -1
@@ -217,46 +220,48 @@ def refuse_unsafe(points, tri, twin, marker, params, state, state_float, event, 
 
 
 @njit(cache=True, inline="always")
-def insert_planned(points, tri, twin, marker, component, vedge, vertex_marker, seg_apex, params,
-                   state, event, event_point, stack, flips):
-    """Insert the point planned in ``event``/``event_point`` as vertex Field.N_VERTICES,
-    then flip until the triangulation is constrained Delaunay again; the event gets the
-    split triangles, the flips and the new triangles. Returns ``(v, inside, stack, flips)``:
-    the new vertex, the triangle it went inside (-1: on an edge), and the work arrays
-    (replaced when they grew)."""
+def insert_planned(work):
+    """Insert the point planned in the event as vertex Field.N_VERTICES, then flip until the
+    triangulation is constrained Delaunay again; the event gets the split triangles, the
+    flips and the new triangles (the flip stack and list may be replaced by longer ones).
+    Returns ``(v, inside)``: the new vertex, and the triangle it went inside (-1: on an
+    edge). ``work``: a :data:`~meshcore.refinement.state.Work`."""
+    event = work.event
     e = event[EventField.SPLIT]
-    px = event_point[0]
-    py = event_point[1]
-    v = state[Field.N_VERTICES]
-    points[v, 0] = px
-    points[v, 1] = py
-    n_t = state[Field.N_TRIANGLES]
+    px = work.event_point[0]
+    py = work.event_point[1]
+    v = work.state[Field.N_VERTICES]
+    work.points[v, 0] = px
+    work.points[v, 1] = py
+    n_t = work.state[Field.N_TRIANGLES]
     inside = -1
     if event[EventField.WHERE] == Where.CENTROID:
-        a = tri[e]
-        b = tri[next_edge(e)]
-        side = orient2d(points[a, 0], points[a, 1], points[b, 0], points[b, 1], px, py)
+        a = work.tri[e]
+        b = work.tri[next_edge(e)]
+        side = orient2d(work.points[a, 0], work.points[a, 1], work.points[b, 0],
+                        work.points[b, 1], px, py)
         if side != 0.0:
-            inside = e // 3 if side > 0.0 else twin[e] // 3
+            inside = e // 3 if side > 0.0 else work.twin[e] // 3
     if inside >= 0:
-        vertex_marker[v] = 0
-        seg_apex[v] = -1
+        work.vertex_marker[v] = 0
+        work.seg_apex[v] = -1
         event[EventField.SPLIT_T0] = inside
         event[EventField.SPLIT_T1] = -1
-        n_t_new = insert_in_triangle(tri, twin, marker, vedge, inside, v, n_t, stack)
+        n_t_new = insert_in_triangle(work.tri, work.twin, work.marker, work.vedge, inside, v,
+                                     n_t, work.stack)
         sp = 3
-        component[n_t] = component[inside]
-        component[n_t + 1] = component[inside]
+        work.component[n_t] = work.component[inside]
+        work.component[n_t + 1] = work.component[inside]
     else:
-        n_t_new, sp = _split_for_lepp(
-            points, tri, twin, marker, vedge, component, vertex_marker, seg_apex, params, e, v, n_t,
-            stack, event)
-    state[Field.N_VERTICES] = v + 1
-    state[Field.N_TRIANGLES] = n_t_new
-    n_flips, stack, flips, _ = legalize(points, tri, twin, marker, vedge, stack, sp, flips, 0)
+        n_t_new, sp = _split_for_lepp(work, e, v, n_t)
+    work.state[Field.N_VERTICES] = v + 1
+    work.state[Field.N_TRIANGLES] = n_t_new
+    n_flips, work.stack, work.flips, _ = legalize(work.points, work.tri, work.twin,
+                                                  work.marker, work.vedge, work.stack, sp,
+                                                  work.flips, 0)
     event[EventField.FLIPS] = n_flips
     event[EventField.NEW_COUNT] = n_t_new - n_t
-    return v, inside, stack, flips
+    return v, inside
 
 
 @njit(cache=True)
@@ -406,22 +411,22 @@ def segment_owner(points, tri, twin, marker, vedge, seg_apex, params, e, px, py)
 
 
 @njit(cache=True, inline="always")
-def _split_for_lepp(points, tri, twin, marker, vedge, component, vertex_marker, seg_apex, params,
-                    e, v, n_t, stack, event):
+def _split_for_lepp(work, e, v, n_t):
     """Put the new vertex v on edge e; returns (n_triangles, n_stack). A vertex on a
     constrained edge takes its narrow apex, if any (:func:`segment_owner`)."""
-    vertex_marker[v] = marker[e]
-    seg_apex[v] = -1
+    marker = work.marker
+    work.vertex_marker[v] = marker[e]
+    work.seg_apex[v] = -1
     if marker[e] != 0:
-        seg_apex[v] = segment_owner(points, tri, twin, marker, vedge, seg_apex, params, e,
-                                    points[v, 0], points[v, 1])
+        work.seg_apex[v] = segment_owner(work.points, work.tri, work.twin, marker, work.vedge,
+                                         work.seg_apex, work.params, e, work.points[v, 0],
+                                         work.points[v, 1])
     split_t0 = e // 3
-    split_t1 = twin[e] // 3 if twin[e] >= 0 else -1
-    event[EventField.SPLIT_T0] = split_t0
-    event[EventField.SPLIT_T1] = split_t1
-    n_t_new, sp = split_edge(tri, twin, marker, vedge, e, v, n_t, stack)
-    component[n_t] = component[split_t0]
+    split_t1 = work.twin[e] // 3 if work.twin[e] >= 0 else -1
+    work.event[EventField.SPLIT_T0] = split_t0
+    work.event[EventField.SPLIT_T1] = split_t1
+    n_t_new, sp = split_edge(work.tri, work.twin, marker, work.vedge, e, v, n_t, work.stack)
+    work.component[n_t] = work.component[split_t0]
     if split_t1 >= 0:
-        component[n_t + 1] = component[split_t1]
+        work.component[n_t + 1] = work.component[split_t1]
     return n_t_new, sp
-

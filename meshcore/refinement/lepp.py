@@ -379,19 +379,18 @@ def figure9_boundary_edge(points, tri, marker, terminal):
 
 
 @njit(cache=True, inline="always")
-def plan_lepp(points, tri, twin, marker, apex, params, state, event, event_point, path):
-    """Plan the step for the current Lepp target (Field.CURRENT) into ``event``: its Lepp
-    (into ``path``), then the point (steps 2 and 3 above; in the paper's variant,
-    Param.PAPER, always a midpoint: of the terminal edge, or of the boundary edge the rule
-    picks). Returns the path array (a longer one when the Lepp outgrew it)."""
-    t = state[Field.CURRENT]
-    n_path, terminal, path = lepp_path(points, tri, twin, marker, t, path)
+def plan_lepp(work):
+    """Plan the step for the current Lepp target (Field.CURRENT) into the event: its Lepp
+    (into the path, replaced by a longer one when the Lepp outgrows it), then the point
+    (steps 2 and 3 above; in the paper's variant, Param.PAPER, always a midpoint: of the
+    terminal edge, or of the boundary edge the rule picks). ``work``: a
+    :data:`~meshcore.refinement.state.Work`."""
+    t = work.state[Field.CURRENT]
+    n_path, terminal, work.path = lepp_path(work.points, work.tri, work.twin, work.marker, t,
+                                            work.path)
     e = terminal
-    if params[Param.PAPER] > 0.0:
-        a = tri[e]
-        b = tri[next_edge(e)]
-        px = 0.5 * (points[a, 0] + points[b, 0])
-        py = 0.5 * (points[a, 1] + points[b, 1])
+    if work.params[Param.PAPER] > 0.0:
+        px, py = _midpoint(work.points, work.tri, e)
         where = Where.TERMINAL
         # Figure 9's rule as written (DESIGN.md's reading: split l, a constrained edge of t*
         # not its smallest) does not end on our angles example: it splits boundary edges
@@ -401,42 +400,49 @@ def plan_lepp(points, tri, twin, marker, apex, params, state, event, event_point
         # there is our reading of the rule, encroached_edge (either terminal triangle's l,
         # when the planned midpoint lies in its diametral circle); Param.PAPER =
         # PAPER_RULES_ALONE runs the rule as written, to show that it does not end.
-        if params[Param.PAPER] >= PAPER_RULES_ALONE:
-            enc = figure9_boundary_edge(points, tri, marker, terminal)
+        if work.params[Param.PAPER] >= PAPER_RULES_ALONE:
+            enc = figure9_boundary_edge(work.points, work.tri, work.marker, terminal)
             if enc == terminal:
                 enc = -1
         else:
-            enc = encroached_edge(points, tri, twin, marker, terminal, px, py)
+            enc = encroached_edge(work.points, work.tri, work.twin, work.marker, terminal, px,
+                                  py)
         if enc >= 0:
             e = enc
-            a = tri[e]
-            b = tri[next_edge(e)]
-            px = 0.5 * (points[a, 0] + points[b, 0])
-            py = 0.5 * (points[a, 1] + points[b, 1])
+            px, py = _midpoint(work.points, work.tri, e)
             where = Where.BOUNDARY
-        write_plan(tri, state, event, event_point, Phase.LEPP, state[Field.CURRENT_CASE], t,
-                   terminal, e, px, py, where, n_path)
-        return path
-    if params[Param.CENTROID] > 0.0 and marker[e] == 0 and twin[e] >= 0:
-        # Lepp-centroid: the centroid of the terminal quadrilateral.
-        a = tri[e]
-        b = tri[next_edge(e)]
-        c = tri[prev_edge(e)]
-        d = tri[prev_edge(twin[e])]
-        px = 0.25 * (points[a, 0] + points[b, 0] + points[c, 0] + points[d, 0])
-        py = 0.25 * (points[a, 1] + points[b, 1] + points[c, 1] + points[d, 1])
-        where = Where.CENTROID
     else:
-        px, py, where = split_point(points, tri, twin, marker, apex, e)
-    enc = encroached_edge(points, tri, twin, marker, terminal, px, py)
-    if enc >= 0:
-        e = enc
-        px, py, where = split_point(points, tri, twin, marker, apex, e)
-        if where == Where.TERMINAL:
-            where = Where.BOUNDARY
-    write_plan(tri, state, event, event_point, Phase.LEPP, state[Field.CURRENT_CASE], t,
-               terminal, e, px, py, where, n_path)
-    return path
+        if (work.params[Param.CENTROID] > 0.0 and work.marker[e] == 0
+                and work.twin[e] >= 0):
+            # Lepp-centroid: the centroid of the terminal quadrilateral. (Read through the
+            # record, not given to a helper: see meshcore._compile.records.)
+            points = work.points
+            a = work.tri[e]
+            b = work.tri[next_edge(e)]
+            c = work.tri[prev_edge(e)]
+            d = work.tri[prev_edge(work.twin[e])]
+            px = 0.25 * (points[a, 0] + points[b, 0] + points[c, 0] + points[d, 0])
+            py = 0.25 * (points[a, 1] + points[b, 1] + points[c, 1] + points[d, 1])
+            where = Where.CENTROID
+        else:
+            px, py, where = split_point(work.points, work.tri, work.twin, work.marker,
+                                        work.apex, e)
+        enc = encroached_edge(work.points, work.tri, work.twin, work.marker, terminal, px, py)
+        if enc >= 0:
+            e = enc
+            px, py, where = split_point(work.points, work.tri, work.twin, work.marker,
+                                        work.apex, e)
+            if where == Where.TERMINAL:
+                where = Where.BOUNDARY
+    write_plan(work.tri, work.state, work.event, work.event_point, Phase.LEPP,
+               work.state[Field.CURRENT_CASE], t, terminal, e, px, py, where, n_path)
+
+
+@njit(cache=True, inline="always")
+def _midpoint(points, tri, e):
+    a = tri[e]
+    b = tri[next_edge(e)]
+    return 0.5 * (points[a, 0] + points[b, 0]), 0.5 * (points[a, 1] + points[b, 1])
 
 
 @njit(cache=True, export=(POINTS, INT32S, INT32S, INT32S, INT64, INT32S, FLOAT64, FLOAT64))

@@ -199,37 +199,40 @@ def obtuse_case(points, tri, twin, marker, vedge, apex, paper, t):
 
 
 @njit(cache=True, inline="always")
-def plan_obtuse(points, tri, twin, marker, vedge, apex, params, state, event, event_point,
-                path):
-    """Plan the step for the current obtuse target (Field.OBTUSE_CURRENT) into ``event``;
-    returns what its construction leaves to come, ``(B, A, r)`` (see :func:`obtuse_case`)."""
-    t = state[Field.OBTUSE_CURRENT]
-    case, e, px, py, b, a, r = obtuse_case(points, tri, twin, marker, vedge, apex,
-                                           params[Param.PAPER] > 0.0, t)
-    path[0] = t
-    where = Where.TERMINAL if marker[e] == 0 else Where.BOUNDARY
-    write_plan(tri, state, event, event_point, Phase.OBTUSE, case, t, e, e, px, py, where, 1)
+def plan_obtuse(work):
+    """Plan the step for the current obtuse target (Field.OBTUSE_CURRENT) into the event;
+    returns what its construction leaves to come, ``(B, A, r)`` (see :func:`obtuse_case`).
+    ``work``: a :data:`~meshcore.refinement.state.Work`."""
+    t = work.state[Field.OBTUSE_CURRENT]
+    case, e, px, py, b, a, r = obtuse_case(work.points, work.tri, work.twin, work.marker,
+                                           work.vedge, work.apex,
+                                           work.params[Param.PAPER] > 0.0, t)
+    work.path[0] = t
+    where = Where.TERMINAL if work.marker[e] == 0 else Where.BOUNDARY
+    write_plan(work.tri, work.state, work.event, work.event_point, Phase.OBTUSE, case, t, e, e,
+               px, py, where, 1)
     return b, a, r
 
 
 @njit(cache=True, inline="always")
-def plan_pending(points, tri, twin, marker, vedge, state, state_float, event, event_point,
-                 path):
+def plan_pending(work):
     """Plan the next point N of the isosceles construction under way at B (Field.PENDING_B)
-    into ``event``: on edge BA (Field.PENDING_A >= 0, Figure 14's N), or on the next
+    into the event: on edge BA (Field.PENDING_A >= 0, Figure 14's N), or on the next
     constrained edge at B that still needs one (a fan, Figure 18's N_j), at the distance
-    FloatField.PENDING_R from B. Returns False, the construction ended, when none is left."""
+    FloatField.PENDING_R from B. Returns False, the construction ended, when none is left.
+    ``work``: a :data:`~meshcore.refinement.state.Work`."""
+    points, tri, state = work.points, work.tri, work.state
     b = state[Field.PENDING_B]
-    r = state_float[FloatField.PENDING_R]
+    r = work.state_float[FloatField.PENDING_R]
     if state[Field.PENDING_A] >= 0:
         x = state[Field.PENDING_A]
-        e = find_edge(tri, twin, vedge, b, x)
+        e = find_edge(tri, work.twin, work.vedge, b, x)
         if e < 0:
-            e = find_edge(tri, twin, vedge, x, b)
-        if e >= 0 and (marker[e] == 0 or _sqlen(points, tri, e) <= (r * (1 + 1e-9)) ** 2):
+            e = find_edge(tri, work.twin, work.vedge, x, b)
+        if e >= 0 and (work.marker[e] == 0 or _sqlen(points, tri, e) <= (r * (1 + 1e-9)) ** 2):
             e = -1
     else:
-        e, x = _next_fan_split(points, tri, twin, marker, vedge, b, r)
+        e, x = _next_fan_split(points, tri, work.twin, work.marker, work.vedge, b, r)
     if e < 0:
         state[Field.PENDING_B] = -1
         state[Field.PENDING_A] = -1
@@ -237,9 +240,9 @@ def plan_pending(points, tri, twin, marker, vedge, state, state_float, event, ev
     length = np.sqrt(_sqlen(points, tri, e))
     px = points[b, 0] + r / length * (points[x, 0] - points[b, 0])
     py = points[b, 1] + r / length * (points[x, 1] - points[b, 1])
-    path[0] = e // 3
-    write_plan(tri, state, event, event_point, Phase.OBTUSE, state[Field.PENDING_CASE],
-               e // 3, e, e, px, py, Where.BOUNDARY, 1)
+    work.path[0] = e // 3
+    write_plan(tri, state, work.event, work.event_point, Phase.OBTUSE,
+               state[Field.PENDING_CASE], e // 3, e, e, px, py, Where.BOUNDARY, 1)
     return True
 
 

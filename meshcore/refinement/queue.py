@@ -101,19 +101,28 @@ def seed_obtuse_queue(points, tri, marker, state, obtuse_queue, seg_apex, wedge_
 
 
 @njit(cache=True, inline="always")
-def pop_target(points, tri, marker, state, queue, head_slot, tail_slot, target_slot, seg_apex,
-               wedge_cos2, obtuse):
-    """Make the target row at ``state[target_slot:target_slot + QUEUE_WIDTH]`` the next
-    triangle that still exists (and, for the ``obtuse`` queue, is still obtuse opposite a
+def pop_target(work, obtuse):
+    """Make the target row of the Lepp queue (or, with ``obtuse``, of the obtuse queue) the
+    next triangle that still exists (and, for the obtuse queue, is still obtuse opposite a
     constrained edge): the current target while it lasts, else the next live row popped
-    from the queue. Returns whether there is one.
+    from the queue. Returns whether there is one. ``work``: a
+    :data:`~meshcore.refinement.state.Work`.
 
     A Lepp row stays true while its triangle exists (see :func:`push`); an obtuse row is
     checked again, since the postprocess may have fixed its triangle from the other side."""
+    if obtuse:
+        queue = work.obtuse_queue
+        head_slot, tail_slot, target_slot = (Field.OBTUSE_HEAD, Field.OBTUSE_TAIL,
+                                             Field.OBTUSE_CURRENT)
+    else:
+        queue = work.queue
+        head_slot, tail_slot, target_slot = Field.HEAD, Field.TAIL, Field.CURRENT
+    state = work.state
+    tri = work.tri
     cur = state[target_slot]
     if cur >= 0 and _same_triangle(tri, cur, state[target_slot + 1], state[target_slot + 2],
                                    state[target_slot + 3]):
-        if not obtuse or obtuse_target(points, tri, marker, seg_apex, wedge_cos2, cur) >= 0:
+        if not obtuse or _still_obtuse(work, cur):
             return True
     state[target_slot] = -1
     while state[head_slot] < state[tail_slot]:
@@ -123,7 +132,7 @@ def pop_target(points, tri, marker, state, queue, head_slot, tail_slot, target_s
         if t >= state[Field.N_TRIANGLES] or not _same_triangle(tri, t, queue[h, 1],
                                                                queue[h, 2], queue[h, 3]):
             continue
-        if obtuse and obtuse_target(points, tri, marker, seg_apex, wedge_cos2, t) < 0:
+        if obtuse and not _still_obtuse(work, t):
             continue
         state[target_slot] = t
         state[target_slot + 1] = tri[3 * t]
@@ -135,45 +144,48 @@ def pop_target(points, tri, marker, state, queue, head_slot, tail_slot, target_s
 
 
 @njit(cache=True, inline="always")
-def _check_and_push(points, tri, marker, component, state, queue, obtuse_queue, params,
-                    component_area, seg_apex, t):
+def _still_obtuse(work, t):
+    return obtuse_target(work.points, work.tri, work.marker, work.seg_apex,
+                         work.params[Param.WEDGE_COS2], t) >= 0
+
+
+@njit(cache=True, inline="always")
+def _check_and_push(work, t):
     """Queue triangle ``t`` where it needs work; both queues must have room for one more.
 
     In the paper's variant (Param.PAPER) the postprocess hands nothing back to the Lepp
     stage: section 5 removes obtuse angles only, and lets the smallest angle drop."""
-    if state[Field.PHASE] == Phase.LEPP or params[Param.PAPER] <= 0.0:
-        case = needs_work(points, tri, marker, component, t, params, component_area, seg_apex)
+    if work.state[Field.PHASE] == Phase.LEPP or work.params[Param.PAPER] <= 0.0:
+        case = needs_work(work.points, work.tri, work.marker, work.component, t, work.params,
+                          work.component_area, work.seg_apex)
         if case != Case.NONE:
-            append(queue, state, t, tri, Field.TAIL, case)
-    if state[Field.PHASE] == Phase.OBTUSE and obtuse_target(points, tri, marker, seg_apex,
-                                                            params[Param.WEDGE_COS2], t) >= 0:
-        append(obtuse_queue, state, t, tri, Field.OBTUSE_TAIL, Case.NONE)
+            append(work.queue, work.state, t, work.tri, Field.TAIL, case)
+    if work.state[Field.PHASE] == Phase.OBTUSE and _still_obtuse(work, t):
+        append(work.obtuse_queue, work.state, t, work.tri, Field.OBTUSE_TAIL, Case.NONE)
 
 
 @njit(cache=True, inline="always")
-def queue_star(points, tri, twin, marker, component, vedge, state, queue, obtuse_queue, params,
-               component_area, seg_apex, v, inside):
+def queue_star(work, v, inside):
     """Queue what the insertion of vertex ``v`` (inside triangle ``inside``, or on an edge
-    for -1) touched; returns the queues (replaced when they grew).
+    for -1) touched (the queues may be replaced by longer ones). ``work``: a
+    :data:`~meshcore.refinement.state.Work`.
 
     Every flip after an insertion replaces two triangles by two that have the new vertex as
     a corner, so the triangles the step made or changed are exactly the star of v: each is
     checked once. A point inside a triangle has a closed star; one on an edge may sit on the
     boundary."""
-    e = vedge[v] if inside >= 0 else fan_start(twin, vedge, v)
+    e = work.vedge[v] if inside >= 0 else fan_start(work.twin, work.vedge, v)
     start = e
     while True:
         # Growth is done here, on its rare path, so that the common one passes the
         # queues without reference counting.
-        if state[Field.TAIL] == queue.shape[0]:
-            queue = grown_queue(queue, state, Field.HEAD, Field.TAIL)
-        if state[Field.OBTUSE_TAIL] == obtuse_queue.shape[0]:
-            obtuse_queue = grown_queue(obtuse_queue, state, Field.OBTUSE_HEAD,
-                                       Field.OBTUSE_TAIL)
-        _check_and_push(points, tri, marker, component, state, queue, obtuse_queue, params,
-                        component_area, seg_apex, e // 3)
-        g = twin[prev_edge(e)]
+        if work.state[Field.TAIL] == work.queue.shape[0]:
+            work.queue = grown_queue(work.queue, work.state, Field.HEAD, Field.TAIL)
+        if work.state[Field.OBTUSE_TAIL] == work.obtuse_queue.shape[0]:
+            work.obtuse_queue = grown_queue(work.obtuse_queue, work.state, Field.OBTUSE_HEAD,
+                                            Field.OBTUSE_TAIL)
+        _check_and_push(work, e // 3)
+        g = work.twin[prev_edge(e)]
         if g < 0 or g == start:
             break
         e = g
-    return queue, obtuse_queue

@@ -18,6 +18,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import IntEnum
 
+from .._compile import FLOATS, INT8S, INT32_ROWS, INT32S, INT64S, POINTS
+from .._compile.records import record
+
 
 class Case(IntEnum):
     """Why a target needs work, and so what kind of point went in (the event's CASE, the
@@ -262,3 +265,28 @@ EVENT_FIELD_COUNT = len(EventField)
 
 # Columns of a work-queue row: triangle, its three vertices (to tell it still exists), case.
 QUEUE_WIDTH = 5
+
+
+# The arrays of a run, in one record (see meshcore._compile.records: passed as one argument,
+# they cost the loop's helpers one reference each call instead of twenty). The mesh arrays
+# are those of meshcore.mesh.Mesh (points, tri, twin, marker, component, vedge,
+# vertex_marker) and the refiner's (apex, seg_apex: meshcore.refine); the loop may replace
+# the growable work arrays (queue, obtuse_queue, path, flips, stack) by longer ones.
+Work = record("Work", [
+    ("points", POINTS), ("tri", INT32S), ("twin", INT32S), ("marker", INT32S),
+    ("component", INT32S), ("vedge", INT32S), ("vertex_marker", INT32S),
+    ("state", INT64S),            # Field
+    ("state_float", FLOATS),      # FloatField
+    ("queue", INT32_ROWS),        # the Lepp queue (meshcore.refinement.queue)
+    ("obtuse_queue", INT32_ROWS),  # the postprocess queue
+    ("params", FLOATS),           # Param
+    ("component_area", FLOATS),   # each component's area limit
+    ("apex", INT8S),              # Apex, per vertex
+    ("seg_apex", INT32S),         # the narrow apex a vertex on a constrained edge belongs to
+    ("event", INT64S),            # EventField: the latest (or peeked) step
+    ("event_point", FLOATS),      # its point
+    ("path", INT32S),             # its Lepp
+    ("flips", INT32S),            # its flips, two triangles each
+    ("stack", INT32S),            # the flip stack
+    ("record", INT64S),           # the stepping call's step record (meshcore.packed)
+], doc="The arrays of a refinement run, one record (fields: Work.FIELDS).")
