@@ -19,10 +19,11 @@ from pathlib import Path
 # The meshcore package (this subpackage's parent): the root of every path named here.
 PACKAGE_DIR = Path(__file__).resolve().parents[1]
 COMPILE_DIR = "_compile"
-# The modules of this subpackage that shape machine code: the lowering of interpreted calls
-# and the build's compiler settings. The others (which store serves a call, the notices) do
+# The modules of this subpackage that shape machine code: the lowering of interpreted calls,
+# the records' constructors and the build's compiler settings. The others (which store serves a call, the notices) do
 # not, and editing them leaves both stores fresh.
-COMPILER_SOURCES = (f"{COMPILE_DIR}/interpreted.py", f"{COMPILE_DIR}/aot.py")
+COMPILER_SOURCES = (f"{COMPILE_DIR}/interpreted.py", f"{COMPILE_DIR}/records.py",
+                    f"{COMPILE_DIR}/record_types.py", f"{COMPILE_DIR}/aot.py")
 
 # Modules that define no kernel but whose values the kernels compile in as constants (the
 # refinement's named state): an edit there changes the machine code as much as a kernel's.
