@@ -2,13 +2,14 @@
 
 Stepping calls the refinement loop once per insertion. Passed as 22 separate arrays, the
 state costs numba about 60 ns per array to unbox, several microseconds a call: more than the
-insertion itself. Packed here into a numba structref (one pointer to unbox), and called
+insertion itself. Packed here into the loop's own record,
+:data:`meshcore.refinement.state.Work` (a numba structref: one pointer to unbox), and called
 through the compiled entry point for that one signature, a call costs about 0.3 µs. The loop
 is the one batch runs use (:func:`meshcore.refinement.loop.advance_inline`, which
-:func:`meshcore.refinement.loop.advance` wraps), inlined here; this module only carries its
-arguments.
+:func:`meshcore.refinement.loop.advance` wraps), inlined here; this module only carries the
+record to it and back.
 
-The struct holds references to the refiner's arrays, not copies: the kernel's writes are the
+The record holds references to the refiner's arrays, not copies: the kernel's writes are the
 refiner's. The loop may replace the growable work arrays (queues, path, flips, stack) by
 longer ones; the status says so, and the refiner then takes them back with
 :func:`work_arrays`. When the refiner replaces an array itself (growing the mesh, restoring a
@@ -45,7 +46,8 @@ class RefineState(structref.StructRefProxy):
 
 structref.define_boxing(record_types.RecordType, RefineState)
 
-STATE_TYPE = records.numba_type(Work)
+# (Under NUMBA_DISABLE_JIT=1 numba knows no record types: nothing here is used then.)
+STATE_TYPE = records.numba_type(Work) if AVAILABLE else None
 
 
 @njit(cache=True)

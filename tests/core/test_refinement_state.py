@@ -47,14 +47,23 @@ def test_insertion_counts_are_keyed_by_the_case_labels():
     assert list(counts) == [case.label for case in state.Case if case != state.Case.NONE]
 
 
-def test_the_packed_struct_and_the_exported_signature_follow_the_loop():
+def test_the_record_the_packed_struct_and_the_exported_signature_follow_one_declaration():
     from meshcore import _compile, packed
+    from meshcore._compile import records
     from meshcore.refinement.loop import advance
 
-    loop_parameters = list(inspect.signature(advance.py_func).parameters)
-    fields = list(packed.STATE_TYPE.field_dict)
-    assert fields == [p for p in loop_parameters if p not in ("budget", "peek_only")] + [
-        "record"]
-    assert list(inspect.signature(packed.pack.py_func).parameters) == fields
-    exports = _compile.declared_exports()
-    assert len(exports[("meshcore.refinement.loop", "advance")][0]) == len(loop_parameters)
+    declared = dict(state.Work.FIELDS)
+    names = list(declared)
+    # The batch entry takes the record's arrays one by one (all but the stepping record),
+    # in its order, with the same types as its exported signature.
+    parameters = list(inspect.signature(advance.py_func).parameters)
+    arrays = [p for p in parameters if p not in ("budget", "peek_only")]
+    assert arrays == [name for name in names if name != "record"]
+    (export,) = _compile.declared_exports()[("meshcore.refinement.loop", "advance")]
+    typed = dict(zip(parameters, export, strict=True))
+    assert typed["budget"] == _compile.INT64 and typed["peek_only"] == _compile.BOOLEAN
+    assert {name: typed[name] for name in arrays} == {name: declared[name] for name in arrays}
+    # The stepping call packs the same record.
+    assert list(packed.STATE_TYPE.field_dict) == names
+    assert packed.STATE_TYPE is records.numba_type(state.Work)
+    assert list(inspect.signature(packed.pack.py_func).parameters) == names
