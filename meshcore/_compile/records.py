@@ -1,13 +1,14 @@
 """Records: named arrays that kernels pass around as one argument.
 
 A kernel that hands many arrays to an inlined helper pays for each of them: numba's inlining
-binds every parameter to a new variable, which takes a reference (an atomic increment on the
-call and a decrement after it, two calls into numba's runtime per array) that its
-reference-count pruning cannot remove across the helper's branches. A helper given ten
-arrays costs about 70 ns a call that way, against 6 ns for one: in the refinement loop, whose
-steps call six such helpers, that was a tenth of the run. A record is one reference: the
-helper reads ``work.tri[e]`` through it, and numba prunes the reference each such read takes
-(it dies in the block that took it).
+binds every parameter to a new variable, which takes a reference (an atomic increment before
+the call and a decrement after it, two calls into numba's runtime per array) that its
+reference-count pruning cannot remove across the helper's branches. A record is one
+reference: the helper reads ``work.tri[e]`` through it, and numba prunes the reference each
+such read takes (it dies in the block that took it). ``benchmarks/bench_records.py``
+measures the difference (a helper given ten arrays, one record, or none); in the refinement
+loop, whose steps call a dozen such helpers, passing them arrays cost 7% more instructions
+per run than passing the record (benchmarks/RESULTS.md, "The refinement loop's helpers").
 
 :func:`record` declares one, field by field with the types of :mod:`.signatures`. Kernels
 construct it (``Work(points, tri, ...)``), read and assign its fields (``work.queue =
