@@ -6,7 +6,7 @@ times in a fresh process under callgrind; (three - one) / 2 is the cost of one m
 start-up (imports, loading the kernels) cancelled out. Run each checkout with a fresh
 ahead-of-time module (``python -m meshcore._compile.aot`` in it): under valgrind numba's cache
 does not serve (valgrind's CPU has other features, so numba compiles everything again), and
-the script refuses a checkout whose module is missing or stale.
+the script refuses a checkout where numba was imported (its module missing or stale).
 
 Run: python benchmarks/bench_instructions.py CHECKOUT [CHECKOUT ...] [--area 1.6e-5]
 (needs valgrind: ``apt-get install -y valgrind``)
@@ -25,10 +25,7 @@ _CHILD = """
 import sys
 sys.path.insert(0, {bench!r})
 import bench_pipeline
-from meshcore import _compile
 from meshcore.api import mesh_geometry
-if _compile.aot_status()[0] is None:
-    raise SystemExit("no fresh ahead-of-time module: " + _compile.aot_status()[1])
 geometry = bench_pipeline.job_geometry()
 for _ in range({runs}):
     result = mesh_geometry(geometry, min_angle=30, max_area={area!r}, stats=False)
