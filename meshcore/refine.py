@@ -132,8 +132,9 @@ class Refiner:
     ``"centroid"`` (ours) inserts the centroid of the terminal quadrilateral, Rivara's
     Lepp-centroid variant; ``"midpoint"`` the midpoint of the terminal edge, as the paper
     does (but the centroid where the midpoint would only copy the target's bad corner at half
-    the size: the kept-corner rule, meshcore.refinement.lepp._midpoint_keeps_bad_corner). On the paper's four examples the centroid needs fewer points than the midpoint or
-    as many (docs/paper-comparison.md, the README's departures from the paper).
+    the size: the kept-corner rule, meshcore.refinement.lepp._midpoint_keeps_bad_corner).
+    On the paper's four examples the centroid needs fewer points than the midpoint or as
+    many (docs/paper-comparison.md, the README's departures from the paper).
 
     ``checkpoints=False`` keeps only the snapshot of the start, for runs nobody steps back
     through (each snapshot copies the mesh); :meth:`back` still works, by replaying from
