@@ -281,12 +281,13 @@ says `k` of the `n` are in the constrained set. Our constrained set is what
 `meshcore.quality.left_alone` returns, the triangles the refinement cannot improve: those with
 an angle below {MIN_ANGLE:g} degrees between two constrained edges (a boundary-constrained
 angle), those with an angle below {MIN_ANGLE:g} whose shortest edge is free and joins two
-vertices on the segments of one narrow input angle, and, inside input angles below 1 degree, those with an
-angle below {MIN_ANGLE:g} and a constrained shortest edge. The paper's right-hand values are over
-"triangles with boundary constrained angles", a set it does not define further, so the two
-sides of a cell may count different triangles. The paper writes `463 (16,4)`: 16 triangles
-below 30 degrees made by its postprocess, 4 with a boundary-constrained angle. "b-obtuse
-triangles" counts triangles with an obtuse angle opposite a boundary or interface edge."""
+vertices on the segments of one narrow input angle, and, inside input angles below 1
+degree, those with an angle below {MIN_ANGLE:g} and a constrained shortest edge. The paper's
+right-hand values are over "triangles with boundary constrained angles", a set it does not
+define further, so the two sides of a cell may count different triangles. The paper writes
+`463 (16,4)`: 16 triangles below 30 degrees made by its postprocess, 4 with a
+boundary-constrained angle. "b-obtuse triangles" counts triangles with an obtuse angle
+opposite a boundary or interface edge."""
 
 
 def summary(data: dict) -> str:

@@ -344,14 +344,19 @@ def split_point(points, tri, twin, marker, apex, e):
 
 
 @njit(cache=True, inline="always")
+def _midpoint(points, tri, e):
+    a = tri[e]
+    b = tri[next_edge(e)]
+    return 0.5 * (points[a, 0] + points[b, 0]), 0.5 * (points[a, 1] + points[b, 1])
+
+
+@njit(cache=True, inline="always")
 def variant_split_point(points, tri, twin, marker, apex, paper, e):
     """Where the variant splits edge ``e``: :func:`split_point` (shells at small input angles)
     in ours, the plain midpoint in the paper's (``paper``: Param.PAPER), which has no shells."""
     if paper:
-        a = tri[e]
-        b = tri[next_edge(e)]
-        return (0.5 * (points[a, 0] + points[b, 0]), 0.5 * (points[a, 1] + points[b, 1]),
-                Where.TERMINAL)
+        px, py = _midpoint(points, tri, e)
+        return px, py, Where.TERMINAL
     return split_point(points, tri, twin, marker, apex, e)
 
 
@@ -410,8 +415,7 @@ def _midpoint_keeps_bad_corner(points, tri, twin, marker, t, terminal, cos2):
     p = tri[h]
     q = tri[next_edge(h)]
     r = tri[prev_edge(h)]
-    mx = 0.5 * (points[p, 0] + points[q, 0])
-    my = 0.5 * (points[p, 1] + points[q, 1])
+    mx, my = _midpoint(points, tri, h)
     for side in range(2):
         # side 0: V = p, the triangle (p, M, r) and its edge r->p; side 1: V = q, (M, q, r)
         # and its edge q->r.
@@ -505,13 +509,6 @@ def plan_lepp(work):
                 where = Where.BOUNDARY
     write_plan(work.tri, work.state, work.event, work.event_point, Phase.LEPP,
                work.state[Field.CURRENT_CASE], t, terminal, e, px, py, where, n_path)
-
-
-@njit(cache=True, inline="always")
-def _midpoint(points, tri, e):
-    a = tri[e]
-    b = tri[next_edge(e)]
-    return 0.5 * (points[a, 0] + points[b, 0]), 0.5 * (points[a, 1] + points[b, 1])
 
 
 @njit(cache=True, export=(POINTS, INT32S, INT32S, INT32S, INT64, INT32S, FLOAT64, FLOAT64))
