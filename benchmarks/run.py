@@ -31,6 +31,7 @@ TITLES = {
     "bench_io": "The .msh writer against meshio's (bench_io.py)",
     "bench_heal": "Healing a damaged drawing against GEOS (bench_heal.py)",
     "bench_startup": "Start-up with and without the ahead-of-time module (bench_startup.py)",
+    "bench_points": "Points for the same guarantees against Triangle -pq30D (bench_points.py)",
 }
 
 

@@ -121,3 +121,24 @@ def test_msh_writer_bench_small(tmp_path):
     for row in rows:
         assert row["exact"] and row["read_triangles"] == row["triangles"] > 0
     assert "| 2.2 ASCII |" in bench_io.format_rows(rows)
+
+
+def test_points_bench_small():
+    """The points benchmark on two small cases of its set: both tools mesh the same domain,
+    both meet the guarantees (no boundary-obtuse triangle; 30 degrees away from small input
+    angles), the stage split adds up, and the table has a row per case and the sum."""
+    points = _load("bench_points")
+    rows = points.run(only=("spiral", "12 deg triangle"))
+    assert [r["case"] for r in rows] == ["spiral", "12 deg triangle + interface"]
+    for r in rows:
+        assert r["same_area"]
+        assert r["ours"]["b_obtuse"] == 0 and r["triangle"]["b_obtuse"] == 0
+        assert r["ours"]["min_angle"] >= 30.0 - 1e-9
+        assert r["lepp_vertices"] + r["post_points"] == r["ours"]["vertices"]
+        assert r["post_own"] + r["post_reentry"] == r["post_points"]
+        assert r["ratio"] == r["ours"]["vertices"] / r["triangle"]["vertices"]
+    table = points.format_rows(rows)
+    assert len([line for line in table.splitlines() if line.startswith("| ")]) == 1 + 2 + 1
+    summary = points.summary(rows)
+    assert summary["ours_vertices"] == sum(r["ours"]["vertices"] for r in rows)
+    assert f"**{summary['summed_ratio']:.3f}**" in table
