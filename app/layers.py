@@ -1475,8 +1475,9 @@ class LayerStack(QtCore.QObject):
         """(display, statistics): the tasks (name: callable) that compute, off the GUI
         thread, what the visible mesh layers of ``data`` need (its cached arrays, the
         per-triangle values kept here, the pictures of the raster layers at the view as it
-        is now), and what the statistics need (the angles, the stage row at ``min_angle``).
-        Each reads ``data`` only; install_prepared hands the layers their results."""
+        is now), and what the statistics need (the angles, the stage row at ``min_angle``:
+        of the copy of ``data`` they are given, app.prepare). The display's read ``data``
+        only; install_prepared hands the layers their results."""
         visible = {key for key in MESH_LAYERS if self.layers[key].visible}
         views = {}
         self.view_box.prepareForPaint()
@@ -1516,7 +1517,7 @@ class LayerStack(QtCore.QObject):
             return {"bins": bins, "image": picture("fill-quality", bins)}
 
         needs = {"constrained": ("_marked_rows", "constrained"),
-                 "boundary-centres": ("_marked_rows", "boundary_centres"),
+                 "boundary-centres": ("_marked_rows", "_triangles32", "_rim", "boundary_centres"),
                  "all-centres": ("centres",), "voronoi": ("centres", "voronoi_edges"),
                  "cv-all": ("all_corner_quads", "control_volumes"),
                  "cv-cursor": ("_vertices_in_triangles", "control_volumes")}
@@ -1542,13 +1543,16 @@ class LayerStack(QtCore.QObject):
         if rest:
             display["others"] = arrays(rest)
 
-        def angles():
+        def angles(source):
+            # ``source``: a private copy of the snapshot (MeshData.statistics_copy), which a
+            # step may be patching meanwhile (app.prepare).
             from .panels.statistics import histogram_counts
 
-            data.compute("_extremes", "min_angles", "max_angles", "small_angle_mask",
-                         "_obtuse_opposite", "boundary_obtuse_mask", "interface_obtuse_mask")
-            return {"row": data.stage_row(min_angle),
-                    "counts": histogram_counts(data.min_angles, data.max_angles)}
+            source.compute("_extremes", "min_angles", "max_angles", "small_angle_mask",
+                           "_obtuse_opposite", "boundary_obtuse_mask", "interface_obtuse_mask")
+            return {"row": source.stage_row(min_angle), "source": source,
+                    "min_angle": min_angle,
+                    "counts": histogram_counts(source.min_angles, source.max_angles)}
 
         return display, {"angles": angles}
 

@@ -19,10 +19,14 @@ A preparation reads only its own MeshData, a snapshot (the mesh may go on changi
 writes only that snapshot's cached arrays and its own results. Its outcome is delivered in
 the GUI thread, through a queued signal, only while it is the current one: a newer mesh
 discards it (:meth:`Preparer.discard`; a generation counter names the current one, and a
-discarded one's tasks that have not started are skipped), and a refinement step or Back,
-which derives the next snapshot from this one in place, first finishes it
-(:meth:`Preparer.finish`: waits for its tasks, then delivers, so nothing is lost and no task
-still reads arrays being patched).
+discarded one's tasks that have not started are skipped). A refinement step or Back derives
+the next snapshot from this one in place (MeshData.after_change): the picture's tasks, which
+read the snapshot, are waited for first; the statistics are not (at 1e6 triangles they take
+a quarter of a second, which Back after a run to the end used to wait for): their tasks read
+a private copy of the snapshot (MeshData.statistics_copy; a step does not wait for it), and
+the preparation is carried over to the derived snapshot (:meth:`Preparer.derive`) with the
+triangle slots changed since the copy began, which the window recomputes when the results
+come in (MeshData.adopt_statistics).
 """
 
 from __future__ import annotations
@@ -31,6 +35,7 @@ import os
 import threading
 from concurrent.futures import Future, ThreadPoolExecutor
 
+import numpy as np
 from PySide6 import QtCore
 
 # Meshes from this many triangles on are prepared off the GUI thread; below, a whole redraw
@@ -53,13 +58,24 @@ def pool() -> ThreadPoolExecutor:
 
 
 class Preparation:
-    """One mesh's preparation: ``display`` tasks (what the visible layers need) and
-    ``statistics`` tasks (the angles), each a callable run in the pool; their results are
-    kept by name in ``results``."""
+    """One mesh's preparation: ``display`` tasks (what the visible layers need: each a
+    callable, reading ``data``) and ``statistics`` tasks (the angles: each a callable given
+    a statistics_copy of the snapshot), run in the pool; their results are kept by name in
+    ``results``. ``target``: the snapshot the results are for now (``data``, or one derived
+    from it since, see Preparer.derive); ``source``: the snapshot the statistics' copy was
+    made of (None before), ``changed_since`` the triangle slots changed between it and
+    ``target``."""
 
     def __init__(self, generation: int, data, display: dict, statistics: dict):
         self.generation = generation
         self.data = data
+        self.target = data
+        self.source = None
+        self._copy = None
+        self._changed: list = []
+        # Held while the statistics' source is chosen, and while a step patches the target.
+        self.guard = threading.Lock()
+        self._copy_lock = threading.Lock()
         self.results: dict = {}
         self.cancelled = False
         self.tasks_run = 0
@@ -73,14 +89,14 @@ class Preparation:
         # Whether the statistics wait for Preparer.start_statistics (after the paint).
         self.statistics_later = False
 
-    def _run(self, name: str, task):
+    def _run(self, name: str, task, part: str = "display"):
         # (A deferred MeshData's copies are made even when cancelled: reading it would wait
         # for them otherwise, forever.)
         if self.cancelled and name != "build":
             with self._lock:
                 self.tasks_skipped += 1
             return None
-        value = task()
+        value = task(self.statistics_copy()) if part == "statistics" else task()
         with self._lock:
             self.tasks_run += 1
         return value
@@ -108,12 +124,40 @@ class Preparation:
             if last:
                 done(self, part)
 
-        submitted = {name: pool().submit(self._run, name, task) for name, task in tasks.items()}
+        submitted = {name: pool().submit(self._run, name, task, part)
+                     for name, task in tasks.items()}
         with self._lock:
             futures.update(submitted)
         self._submitted[part].set()
         for future in submitted.values():
             future.add_done_callback(finished)
+
+    def statistics_copy(self):
+        """The copy of the target the statistics' tasks read (made once, by the first).
+        It is made without holding ``guard``: a step may patch the snapshot meanwhile
+        (waiting for the copy cost Back tens of milliseconds at 1e6 triangles, most of it
+        the new memory's page faults); the rows it tears are among the slots that step
+        changed, which are recorded from the moment ``source`` is set and recomputed when
+        the results are adopted (MeshData.statistics_copy keeps a torn copy readable)."""
+        with self._copy_lock:
+            if self._copy is None:
+                with self.guard:
+                    self.source = self.target
+                    self._changed = []
+                self._copy = self.source.statistics_copy()
+            return self._copy
+
+    def retarget(self, data, changed) -> None:
+        """``data``, derived from the target by changing the triangle slots ``changed``,
+        is the target now (under ``guard``, held by the caller since before the change)."""
+        self.target = data
+        if self.source is not None:
+            self._changed.append(np.asarray(changed, np.int64))
+
+    def changed_since(self) -> np.ndarray:
+        """The triangle slots changed between ``source`` and ``target``."""
+        return (np.unique(np.concatenate(self._changed)) if self._changed
+                else np.zeros(0, np.int64))
 
     def done(self, part: str) -> bool:
         with self._lock:
@@ -147,10 +191,12 @@ class Preparer(QtCore.QObject):
         self.after_paint = after_paint
         self.generation = 0
         self.pending: Preparation | None = None
-        # What happened, for tests: preparations delivered, discarded, finished early.
+        # What happened, for tests: preparations delivered, discarded, finished early,
+        # carried over to a derived snapshot.
         self.delivered = 0
         self.discarded = 0
         self.finished_early = 0
+        self.carried = 0
         self._finished.connect(self._deliver, QtCore.Qt.ConnectionType.QueuedConnection)
 
     def start(self, data, display: dict, statistics: dict) -> Preparation:
@@ -182,7 +228,31 @@ class Preparer(QtCore.QObject):
     def is_pending(self, data=None) -> bool:
         """Whether a preparation (of ``data``, when given) is not yet wholly delivered."""
         prep = self.pending
-        return prep is not None and (data is None or prep.data is data)
+        return prep is not None and (data is None or prep.target is data)
+
+    def derive(self, previous, make):
+        """``make()``: the next snapshot, derived from ``previous`` in place (a step or Back,
+        MeshData.after_change). When ``previous`` is the pending preparation's target, the
+        picture's tasks (which read it) are completed and delivered first, and the
+        statistics are carried over to the new snapshot when it was derived (its
+        ``changed_from``), discarded when it was built afresh. Returns the new snapshot."""
+        prep = self.pending
+        if prep is None or prep.target is not previous:
+            return make()
+        self._deliver(prep, "display", wait=True)
+        if prep is not self.pending:
+            return make()
+        with prep.guard:
+            data = make()
+            derived = getattr(data, "changed_from", None)
+            if derived is not None and derived[0]() is previous:
+                prep.retarget(data, derived[1])
+                self.carried += 1
+            else:
+                self.discard()
+        if prep is self.pending and prep.done("statistics"):
+            self._deliver(prep, "statistics")
+        return data
 
     def discard(self) -> None:
         """The pending preparation is not wanted any more (a newer mesh, or none): its

@@ -41,7 +41,8 @@ from .model.stepping import SteppingSession, describe, prepare_back
 UNAVAILABLE = "Stepping needs meshcore.refine.Refiner (not found)"
 
 # Back replays from the refiner's last checkpoint, and a long run leaves none behind it: past
-# this many steps Back goes to the worker thread too.
+# this many steps Back goes to the worker thread too, but from the end of a run to the end
+# (app.model.stepping.prepare_back kept a checkpoint one step before it).
 BACK_IN_THREAD_AFTER = 20_000
 # Insertions between two progress reports of a run in the worker. The compiled loop holds the
 # GIL, so this bounds how long the GUI thread waits (about 10 ms at 8000).
@@ -390,7 +391,8 @@ class Stepper(QtCore.QObject):
             return False
         undone = session.take_undo_record()
         before = session.state_key()
-        if n > BACK_IN_THREAD_AFTER:
+        quick = session.starting_back()
+        if n > BACK_IN_THREAD_AFTER and not quick:
             self._pending_back = (before, undone)
             self._start_job("back", f"Stepping back (replaying up to {n - 1} steps)")
             return True
@@ -469,7 +471,7 @@ class Stepper(QtCore.QObject):
             session.changed_wholesale()
         if how == "end" and job.last_step is not None and session.refiner is not None and (
                 job.last_step[0] == session.refiner.n_inserted):
-            session.undo_records = [job.last_step]
+            session.prepared_back(job.last_step)
         if how == "steps" and outcome["cancelled"]:
             session.refiner = None  # the replay is dropped: the final mesh is still on screen
             self.message.emit("Cancelled: still at the end of the refinement")

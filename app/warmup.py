@@ -118,14 +118,6 @@ def warm() -> None:
                  "constrained", "boundary_centres", "region_ids", "max_angles", "edges"):
         getattr(data, name)
     data.stage_row(30.0)
-    # A stepped snapshot: the patching path and the statistics row it takes.
-    data.key = "before"
-    event = refiner.step()
-    if event is not None:
-        stepped = MeshData.after_change(data, refiner.mesh.copy(), MeshChange(
-            "before", "after", np.asarray(event["new_triangles"], np.int64)), 30.0)
-        stepped.stage_row(30.0)
-        _ = stepped.constrained, stepped.boundary_centres
     image = np.zeros((8, 8, 4), np.uint8)
     xs, ys = raster.device_coordinates(data.points, 8.0, -8.0, 0.0, 8.0)
     index = np.zeros(data.n_triangles, np.int32)
@@ -148,6 +140,15 @@ def warm() -> None:
 
     voronoi.TriangleLocator(data.points, data.triangles).locate(
         np.array([[0.5, 0.5]]), data.regions, data.regions[:1])
+    # A stepped snapshot: the patching path and the statistics row it takes (last: it
+    # takes the arrays of ``data`` over, which is not to be read afterwards).
+    data.key = "before"
+    event = refiner.step()
+    if event is not None:
+        stepped = MeshData.after_change(data, refiner.mesh.copy(), MeshChange(
+            "before", "after", np.asarray(event["new_triangles"], np.int64)), 30.0)
+        stepped.stage_row(30.0)
+        _ = stepped.constrained, stepped.boundary_centres
     try:
         import shapely  # noqa: F401
     except ImportError:

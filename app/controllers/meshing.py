@@ -27,6 +27,17 @@ OUTDATED_STATUS = ("the mesh shown is out of date: Mesh (Ctrl+M) or Step starts 
                    "edited geometry; Undo or Redo back to the mesh's geometry makes it current")
 
 
+def _patched_counts(counts, source, changed, data, live):
+    """The histogram counts of ``data`` from those of ``source``, where only the triangle
+    slots ``changed`` differ (``live``: those of them ``data`` has): counts add up."""
+    from ..panels.statistics import histogram_counts
+
+    old = changed[(changed >= 0) & (changed < source.n_triangles)]
+    before = histogram_counts(source.min_angles[old], source.max_angles[old])
+    after = histogram_counts(data.min_angles[live], data.max_angles[live])
+    return tuple(c - b + a for c, b, a in zip(counts, before, after, strict=True))
+
+
 class MeshingController(QtCore.QObject):
     """``settings()``: the settings shown (min angle, max area or None, variant);
     ``checked_settings()`` the same, or None (with the reason said) while the max area box
@@ -374,29 +385,42 @@ class MeshingController(QtCore.QObject):
         self._run_when_shown()
 
     def _prepared_statistics(self, prep, results: dict) -> None:
-        data = prep.data
+        data = prep.target
         session = self.session
         if data is not session.mesh_data:
             return
-        session.angles_computed(results["angles"]["row"])
+        angles = results["angles"]
+        row, counts = angles["row"], angles.get("counts")
+        source = angles.get("source")
+        if source is not None:
+            # Computed of a copy of ``prep.source``; the steps and Backs since changed these
+            # triangle slots, which are computed here (app.prepare).
+            changed = prep.changed_since()
+            live = data.adopt_statistics(source, changed)
+            if len(changed):
+                row = data.stage_row(angles["min_angle"])
+                if counts is not None:
+                    counts = _patched_counts(counts, source, changed, data, live)
+        session.angles_computed(row)
         if session.last_stepping_report is not None and self.stepper.session.refiner is not None:
             self._stepper_stats(session.last_stepping_report)
         else:
             self._show_rows(stepping=False)
         self.stats_panel.set_angles(data.min_angles, data.max_angles, data.angle_threshold,
-                                    counts=results["angles"].get("counts"))
+                                    counts=counts)
 
     def _preparation_failed(self, prep, error) -> None:
         """A task failed in the worker: draw the mesh here instead (and say why)."""
-        if prep.data is not self.session.mesh_data:
+        data = prep.target
+        if data is not self.session.mesh_data:
             return
         self._show_message(f"Drawing the mesh in the background failed ({error}); drawn here")
-        if "points" not in prep.data.__dict__:
-            prep.data.__dict__.pop("_pending_build", None)
-            prep.data.__init__(self.session.mesh, prep.data.angle_threshold)
-        self.layers.set_mesh(prep.data, self.document.state)
-        self._prepared_statistics(prep, {"angles": {"row": prep.data.stage_row(
-            prep.data.angle_threshold)}})
+        if "points" not in data.__dict__:
+            data.__dict__.pop("_pending_build", None)
+            data.__init__(self.session.mesh, data.angle_threshold)
+        self.layers.set_mesh(data, self.document.state)
+        self._prepared_statistics(prep, {"angles": {"row": data.stage_row(
+            data.angle_threshold)}})
         self._run_when_shown()
 
     def _show_rows(self, stepping: bool = True) -> None:
@@ -443,27 +467,36 @@ class MeshingController(QtCore.QObject):
         session.mesh = mesh
         change = stepping.last_change
         previous = session.mesh_data
-        if self.preparer.is_pending(previous):
-            if change is not None and previous is not None and previous.key is not None \
-                    and change.from_key == previous.key:
-                # A step from the snapshot being prepared, which after_change patches in
-                # place: its preparation is finished (waited for) and shown first.
-                self.preparer.finish()
-            else:
+
+        def derive():
+            # Only the triangles the step changed are recomputed and redrawn (issue 15), in
+            # place: a picture of a new view being drawn from them in a worker is waited for
+            # first.
+            self.layers.settle()
+            return MeshData.after_change(previous, mesh, change,
+                                         threshold if threshold > 0 else 30.0)
+
+        if self.preparer.is_pending(previous) and change is not None and previous is not None \
+                and previous.key is not None and change.from_key == previous.key:
+            # A step from the snapshot being prepared, which after_change patches in place:
+            # its picture is shown first; its statistics go on, for the new snapshot.
+            session.mesh_data = self.preparer.derive(previous, derive)
+        else:
+            if self.preparer.is_pending():
                 self.preparer.discard()
                 self._when_shown = []
-        # Only the triangles the step changed are recomputed and redrawn (issue 15), in place:
-        # a picture of a new view being drawn from them in a worker is waited for first.
-        self.layers.settle()
-        session.mesh_data = MeshData.after_change(previous, mesh, change,
-                                                  threshold if threshold > 0 else 30.0)
+            session.mesh_data = derive()
         self._last_peek = None  # this mesh's plan follows (peeked)
         data = session.mesh_data
         derived = data.changed_from is not None
         if derived or self._show_new_mesh_data(data.angle_threshold):
             if derived:
                 self.layers.set_mesh(data, self.document.state)
-            self.stats_panel.set_angles(data.min_angles, data.max_angles, data.angle_threshold)
+            if self.preparer.is_pending(data) and not data.angles_known:
+                self.stats_panel.set_angles(None, None, computing=True)
+            else:
+                self.stats_panel.set_angles(data.min_angles, data.max_angles,
+                                            data.angle_threshold)
         self._update_outdated_mark()
 
     def _stepper_peek(self, event) -> None:

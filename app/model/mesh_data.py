@@ -68,12 +68,20 @@ class MeshData:
 
     def __init__(self, mesh, angle_threshold: float = 30.0):
         self.angle_threshold = float(angle_threshold)
-        self.points = np.array(mesh.points, dtype=np.float64, order="C")
-        self.triangles = np.array(mesh.triangles, dtype=np.int64).reshape(-1, 3)
-        self.twins = np.array(mesh.twins, dtype=np.int32)
-        self.regions = np.array(mesh.regions).reshape(-1)
-        self.edge_markers = np.array(mesh.triangle_edge_markers()).reshape(-1, 3)
-        self.neighbors = np.where(self.twins >= 0, self.twins // 3, -1).reshape(-1, 3)
+        # The per-triangle and per-vertex arrays lie in storage with room to grow (the
+        # buffers after_change patches in place): the first step or Back from this snapshot
+        # copies none of them.
+        buffers = self.__dict__.setdefault("_buffers", {})
+        self.points = _with_room(buffers, "points", mesh.points, np.float64)
+        self.triangles = _with_room(buffers, "triangles",
+                                    np.asarray(mesh.triangles).reshape(-1, 3), np.int64)
+        twins = _with_room(buffers, "twins", np.asarray(mesh.twins).reshape(-1, 3), np.int32)
+        self.twins = twins.reshape(-1)
+        self.regions = _with_room(buffers, "regions", np.asarray(mesh.regions).reshape(-1))
+        self.edge_markers = _with_room(buffers, "edge_markers",
+                                       np.asarray(mesh.triangle_edge_markers()).reshape(-1, 3))
+        self.neighbors = _with_room(buffers, "neighbors",
+                                    np.where(twins >= 0, twins // 3, -1))
         self.vertex_apex = _vertex_apex(mesh)
         # Who made this snapshot, and of what state (see after_change); None: unknown.
         self.key = None
@@ -157,6 +165,73 @@ class MeshData:
         data.key = key
         return data
 
+    # -- the statistics of a snapshot being stepped from (app.prepare) -----------------------
+    # What the statistics' pass reads (stage_row, the histogram), and the cached arrays of
+    # theirs a copy takes along when they are known.
+    _STATISTICS_INPUTS = ("points", "triangles", "edge_markers", "neighbors", "vertex_apex")
+    _STATISTICS_CACHED = ("small_angle_mask", "_obtuse_opposite", "boundary_obtuse_mask",
+                          "interface_obtuse_mask", "min_angles", "max_angles", "_left_alone")
+
+    def statistics_copy(self) -> MeshData:
+        """A private copy of what the statistics read of this snapshot, for a worker thread
+        to compute them from while a step or Back patches this one in place (app.prepare):
+        their results are then handed to the snapshot shown by :meth:`adopt_statistics`,
+        which recomputes the slots changed meanwhile. The copy may catch such a slot half
+        patched (after_change writes only changed rows, and rows beside them with the
+        same values where the statistics look); one naming a vertex added since, past the
+        copy's points, is made a triangle of existing vertices, so that it stays readable
+        (its values are recomputed anyway)."""
+        copy = object.__new__(MeshData)
+        copy.angle_threshold = self.angle_threshold
+        for name in self._STATISTICS_INPUTS:
+            setattr(copy, name, np.array(getattr(self, name)))
+        n_v = len(copy.points)
+        torn = np.flatnonzero((copy.triangles >= n_v).any(axis=1))
+        if len(torn) and n_v >= 3:
+            copy.triangles[torn] = (0, 1, 2)
+        cache = self.__dict__
+        for name in self._STATISTICS_CACHED:
+            if name in cache:
+                value = cache[name]
+                copy.__dict__[name] = ((value[0], value[1].copy()) if name == "_left_alone"
+                                       else value.copy())
+        return copy
+
+    def adopt_statistics(self, source: MeshData, changed: np.ndarray) -> np.ndarray:
+        """Take the smallest and largest angles and the left-alone mask computed of
+        ``source`` (a statistics_copy of a snapshot this one was derived from by steps or
+        Backs whose triangle slots ``changed`` lists, all of them since the copy): the rows
+        outside ``changed`` are the same triangles, the others are computed here. Returns
+        the rows of this snapshot so computed. What it has of them already is kept."""
+        n = self.n_triangles
+        changed = np.unique(np.asarray(changed, np.int64))
+        live = changed[(changed >= 0) & (changed < n)]
+        cache = self.__dict__
+        buffers = cache.setdefault("_buffers", {})
+        same = not len(changed) and source.n_triangles == n
+        angles = self._angles_of(live) if len(live) else np.zeros((0, 3))
+
+        def adopted(name, values, rows):
+            # (With nothing changed, the copy's own array: it is private.)
+            if same:
+                return values
+            values = reuse_rows(buffers, name, values, n)
+            values[live] = rows
+            return values
+
+        for name, pick in (("min_angles", np.minimum), ("max_angles", np.maximum)):
+            if name in cache or name not in source.__dict__:
+                continue
+            cache[name] = adopted(name, source.__dict__[name],
+                                  pick(pick(angles[:, 0], angles[:, 1]), angles[:, 2]))
+        kept = source.__dict__.get("_left_alone")
+        if kept is not None and (cache.get("_left_alone") or (None,))[0] != kept[0]:
+            cache["_left_alone"] = (kept[0], adopted(
+                "_left_alone", kept[1], self._left_alone_rows(live, kept[0], angles)
+                if len(live) else np.zeros(0, bool)))
+        cache.pop("_stage_row", None)
+        return live
+
     @property
     def n_triangles(self) -> int:
         return len(self.triangles)
@@ -231,8 +306,10 @@ class MeshData:
         from .. import raster
 
         n = self.n_triangles
-        small = np.empty(n, np.bool_)
-        opposite = np.empty((n, 3), np.bool_)
+        # (With room to grow, as the arrays after_change patches: see __init__.)
+        buffers = self.__dict__.setdefault("_buffers", {})
+        small = _empty_with_room(buffers, "small_angle_mask", (n,), np.bool_)
+        opposite = _empty_with_room(buffers, "_obtuse_opposite", (n, 3), np.bool_)
         raster.triangle_flags(self.points, self.triangles, self.angle_threshold, small,
                               opposite, OBTUSE_TOLERANCE)
         self.__dict__.setdefault("small_angle_mask", small)
@@ -361,11 +438,18 @@ class MeshData:
         return voronoi.BoundaryCentres(ids.astype(np.int64), centres, inside_triangle,
                                        inside_region, classes)
 
+    @cached_property
+    def _triangles32(self) -> np.ndarray:
+        """(3 n_triangles,) int32: the corners as meshcore.kernels' walks read them (kept,
+        and patched by after_change: converting them costs 40 ms at 1e6 triangles)."""
+        return _with_room(self.__dict__.setdefault("_buffers", {}), "_triangles32",
+                          self.triangles, np.int32).reshape(-1)
+
     def _in_own_region(self, start: np.ndarray, queries: np.ndarray) -> np.ndarray:
         """(q,) bool: query point q lies in a triangle of the region of triangle start[q]."""
         from meshcore import kernels
 
-        tri = self.triangles.reshape(-1).astype(np.int32)
+        tri = self._triangles32
         tw = self.twins
         regions = self.regions
         result = np.zeros(len(start), bool)
@@ -397,12 +481,18 @@ class MeshData:
             result[unsure[hit]] = regions[where[hit]] == own[hit]
         return result
 
+    @cached_property
+    def _rim(self) -> np.ndarray:
+        """The half-edges on the rim (no twin), in increasing order (kept, and patched by
+        after_change)."""
+        return np.flatnonzero(self.twins < 0)
+
     def _inside_domain(self, queries: np.ndarray) -> np.ndarray:
         """(q,) bool by ray casting against the rim of the mesh (outer and hole boundaries);
         True also where the test would be too costly, and for a point on the rim itself,
         which the ray cannot decide (the caller then locates exactly, as the core does: a
         circumcentre on a boundary edge lies in the region of the triangle there)."""
-        rim = np.flatnonzero(self.twins < 0)
+        rim = self._rim
         if len(queries) * len(rim) > RAY_CAST_LIMIT:
             return np.ones(len(queries), bool)
         flat = self.triangles.reshape(-1)
@@ -576,6 +666,26 @@ def _corner_rows(data: MeshData, ids: np.ndarray, dot, cross, lengths, angles) -
                            dot, cross, lengths, angles)
 
 
+def _with_room(buffers: dict, name: str, values, dtype=None) -> np.ndarray:
+    """A copy of ``values`` in new storage with room to grow (kept in ``buffers[name]``, as
+    reuse_rows keeps it)."""
+    values = np.asarray(values)
+    n = len(values)
+    buffer = np.empty((n + n // 4 + 64, *values.shape[1:]), dtype or values.dtype)
+    buffer[:n] = values
+    buffers[name] = buffer
+    return buffer[:n]
+
+
+def _empty_with_room(buffers: dict, name: str, shape: tuple, dtype) -> np.ndarray:
+    """An uninitialised array of ``shape`` in new storage with room to grow (see
+    _with_room)."""
+    n = shape[0]
+    buffer = np.empty((n + n // 4 + 64, *shape[1:]), dtype)
+    buffers[name] = buffer
+    return buffer[:n]
+
+
 def reuse_rows(buffers: dict, name: str, array: np.ndarray, n: int) -> np.ndarray:
     """``array`` with n rows (cut, or grown by uninitialised rows), in the storage kept in
     ``buffers[name]`` when ``array`` lies there: the rows kept are not copied, and the
@@ -691,6 +801,15 @@ def _derived(previous: MeshData, mesh, changed: np.ndarray) -> MeshData | None:
         mask = reuse_rows(buffers, "_left_alone", mask, n_t)
         mask[live] = data._left_alone_rows(live, min_angle, angles)
         new["_left_alone"] = (min_angle, mask)
+    if "_rim" in cache:
+        rim = cache["_rim"]
+        keep = rim[(rim < 3 * n_t) & ~np.isin(rim // 3, rows)]
+        r, k = np.nonzero(data.twins.reshape(-1, 3)[rows] < 0)
+        new["_rim"] = np.sort(np.concatenate([keep, 3 * rows[r] + k]))
+    if "_triangles32" in cache:
+        flat = reuse_rows(buffers, "_triangles32", cache["_triangles32"].reshape(-1, 3), n_t)
+        flat[live] = data.triangles[live]
+        new["_triangles32"] = flat.reshape(-1)
     if "bounds" in cache and n_v >= n_v_before:
         new["bounds"] = _union_bounds(cache["bounds"], data.points[n_v_before:])
     if "region_ids" in cache:
@@ -764,10 +883,11 @@ def _any3(mask: np.ndarray) -> np.ndarray:
     return mask[:, 0] | mask[:, 1] | mask[:, 2]
 
 
-def _edge_kinds_known(data: MeshData) -> np.ndarray:
+def _edge_kinds_known(data: MeshData, rows=slice(None)) -> np.ndarray:
     """(n, 3) bool: the edges meshcore.voronoi gives a kind (constrained with a triangle on
-    both sides: an interface; or on the rim)."""
-    return ((data.edge_markers != 0) & (data.neighbors >= 0)) | (data.neighbors < 0)
+    both sides: an interface; or on the rim); of the given rows only, when given."""
+    neighbors = data.neighbors[rows]
+    return ((data.edge_markers[rows] != 0) & (neighbors >= 0)) | (neighbors < 0)
 
 
 def _owner_keys(neighbors: np.ndarray, known: np.ndarray) -> np.ndarray:
@@ -780,32 +900,42 @@ def _owner_keys(neighbors: np.ndarray, known: np.ndarray) -> np.ndarray:
 def _patched_constrained(data: MeshData, before, keys: np.ndarray, rows: np.ndarray):
     """MeshData.constrained after a change, from the one before: the entries of the rows
     around the change are made afresh. A new rim edge takes the kind (outer or hole) of the
-    rim loop its old end lies on. None when that cannot be told (then it is recomputed)."""
+    rim loop its old end lies on. None when that cannot be told (then it is recomputed).
+    Linear in the constrained edges (no sort: the kept entries are in order already)."""
     edges, kinds = before
     n_t = data.n_triangles
     owner = keys // 3
     keep = ~np.isin(owner, rows) & (owner < n_t)
-    # (Back removes a vertex: the entries before may name it.)
-    vertex_kind = np.full(max(data.n_vertices, int(edges.max()) + 1 if len(edges) else 0), -1,
-                          np.int8)
-    rim = kinds != voronoi.INTERFACE
-    vertex_kind[edges[rim, 0]] = kinds[rim]
-    vertex_kind[edges[rim, 1]] = kinds[rim]
     nb = data.neighbors[rows]
-    known = _edge_kinds_known(data)[rows]
+    known = _edge_kinds_known(data, rows)
     once = known & ((nb < 0) | (rows[:, None] < nb))
     r, k = np.nonzero(once)
     t = rows[r]
     a = data.triangles[t, k]
     b = data.triangles[t, (k + 1) % 3]
     interface = data.neighbors[t, k] >= 0
-    kind_a, kind_b = vertex_kind[a], vertex_kind[b]
+    kind_a, kind_b = _rim_kinds_of(edges, kinds, a), _rim_kinds_of(edges, kinds, b)
     rim_kind = np.where(kind_a >= 0, kind_a, kind_b)
     if np.any(~interface & (rim_kind < 0)):
         return None
     new_kinds = np.where(interface, voronoi.INTERFACE, rim_kind).astype(np.int8)
-    all_keys = np.concatenate([keys[keep], 3 * t + k])
-    order = np.argsort(all_keys, kind="stable")
-    all_edges = np.concatenate([edges[keep], np.stack([a, b], axis=1).astype(edges.dtype)])
-    all_kinds = np.concatenate([kinds[keep], new_kinds])
-    return (all_edges[order], all_kinds[order]), all_keys[order]
+    # (The kept keys are in increasing order, the new ones too, and no key is in both.)
+    kept_keys = keys[keep]
+    new_keys = 3 * t + k
+    at = np.searchsorted(kept_keys, new_keys)
+    all_edges = np.insert(edges[keep], at, np.stack([a, b], axis=1).astype(edges.dtype),
+                          axis=0)
+    return ((all_edges, np.insert(kinds[keep], at, new_kinds)),
+            np.insert(kept_keys, at, new_keys))
+
+
+def _rim_kinds_of(edges: np.ndarray, kinds: np.ndarray, vertices: np.ndarray) -> np.ndarray:
+    """The kind (outer or hole) of the rim edges before that touch each of ``vertices``, -1
+    where none does (where several do, the last one's, first ends before second ends)."""
+    wanted = np.unique(vertices)
+    kind = np.full(len(wanted), -1, np.int8)
+    rim = kinds != voronoi.INTERFACE
+    for end in (0, 1):
+        hit = rim & np.isin(edges[:, end], wanted)
+        kind[np.searchsorted(wanted, edges[hit, end])] = kinds[hit]
+    return kind[np.searchsorted(wanted, vertices)]

@@ -74,6 +74,9 @@ class SteppingSession:
         self._generation = 0
         self.last_change: MeshChange | None = None
         self.undo_records: list[tuple[int, np.ndarray]] = []
+        # The step count from which Back is cheap however big the mesh: the end of a run,
+        # after prepare_back (the refiner replays fewer than its checkpoint_every steps).
+        self.quick_back_at: int | None = None
 
     @property
     def available(self) -> bool:
@@ -124,6 +127,22 @@ class SteppingSession:
         self._generation += 1
         self.undo_records = []
         self.last_change = None
+        self.quick_back_at = None
+
+    def prepared_back(self, last_step) -> None:
+        """A run to the end was followed by prepare_back, which gave ``last_step``: Back from
+        here restores the checkpoint it kept (and redraws what the last step changed)."""
+        self.undo_records = [last_step]
+        self.quick_back_at = int(last_step[0])
+
+    def starting_back(self) -> bool:
+        """Called as each Back starts: whether it replays only a few steps (see
+        prepared_back). A Back from anywhere else drops the checkpoint prepare_back kept
+        (the refiner keeps none past the state it goes back to), so it ends this."""
+        n = self.refiner.n_inserted if self.refiner is not None else None
+        if n != self.quick_back_at:
+            self.quick_back_at = None
+        return n is not None and n == self.quick_back_at
 
     def record_step(self, before, event) -> None:
         """A step from state ``before`` just went in: keep what it changed."""

@@ -40,7 +40,10 @@ def swatch(color: str, style: str) -> QtGui.QPixmap:
 
 
 class LayersPanel(QtWidgets.QScrollArea):
-    """Emits ``toggled(key, visible)``; rebuilds itself when the stack's legends change."""
+    """Emits ``toggled(key, visible)``; updates itself when the stack's legends change: a
+    layer's legend rows are rebuilt only when its entries changed, and shown or hidden as
+    the layer has content (Back after a run to the end gives the step layer content again:
+    rebuilding the whole panel for that took 60 to 90 ms at any mesh size)."""
 
     toggled = QtCore.Signal(str, bool)
 
@@ -48,9 +51,27 @@ class LayersPanel(QtWidgets.QScrollArea):
         super().__init__(parent)
         self.stack = stack
         self.setWidgetResizable(True)
+        body = QtWidgets.QWidget()
+        self._layout = QtWidgets.QVBoxLayout(body)
+        self._layout.setContentsMargins(6, 6, 6, 6)
+        self._layout.setSpacing(2)
         self._checkboxes: dict[str, QtWidgets.QCheckBox] = {}
-        # Rebuilt once per turn of the event loop, however many legends changed in it
-        # (opening a file changes three: tens of milliseconds each).
+        # Per layer: (its legend's entries, the widget showing them).
+        self._legends: dict[str, tuple[tuple, QtWidgets.QWidget]] = {}
+        # In the registry's panel order (app.layers.LAYERS).
+        for key in (spec.key for spec in sorted(LAYERS, key=lambda spec: spec.panel_order)):
+            layer = self.stack.layers[key]
+            box = QtWidgets.QCheckBox(layer.title)
+            box.setChecked(layer.visible)
+            box.toggled.connect(lambda on, k=key: self.toggled.emit(k, on))
+            self._layout.addWidget(box)
+            self._checkboxes[key] = box
+            legend = QtWidgets.QWidget()
+            self._layout.addWidget(legend)
+            self._legends[key] = ((), legend)
+        self._layout.addStretch(1)
+        self.setWidget(body)
+        # Updated once per turn of the event loop, however many legends changed in it.
         self._refresh_timer = QtCore.QTimer(self)
         self._refresh_timer.setSingleShot(True)
         self._refresh_timer.setInterval(0)
@@ -60,38 +81,49 @@ class LayersPanel(QtWidgets.QScrollArea):
 
     @property
     def checkboxes(self) -> dict[str, QtWidgets.QCheckBox]:
-        """The layers' check boxes (as the panel is once its pending rebuild is done)."""
+        """The layers' check boxes (as the panel is once its pending update is done)."""
         if self._refresh_timer.isActive():
             self.refresh()
         return self._checkboxes
 
     def refresh(self) -> None:
         self._refresh_timer.stop()
-        body = QtWidgets.QWidget()
-        layout = QtWidgets.QVBoxLayout(body)
-        layout.setContentsMargins(6, 6, 6, 6)
-        layout.setSpacing(2)
-        self._checkboxes = {}
-        # In the registry's panel order (app.layers.LAYERS).
-        for key in (spec.key for spec in sorted(LAYERS, key=lambda spec: spec.panel_order)):
+        for key, box in self._checkboxes.items():
             layer = self.stack.layers[key]
-            box = QtWidgets.QCheckBox(layer.title)
-            box.setChecked(layer.visible)
-            box.toggled.connect(lambda on, k=key: self.toggled.emit(k, on))
-            layout.addWidget(box)
-            self._checkboxes[key] = box
-            for entry in (layer.legend if self.stack.has_content(key) else []):
-                row = QtWidgets.QHBoxLayout()
-                row.setContentsMargins(22, 0, 0, 0)
-                icon = QtWidgets.QLabel()
-                icon.setPixmap(swatch(entry.color, entry.style))
-                row.addWidget(icon)
-                text = QtWidgets.QLabel(entry.label)
-                text.setStyleSheet("color: #444;")
-                row.addWidget(text, 1)
-                layout.addLayout(row)
-        layout.addStretch(1)
-        old = self.takeWidget()
-        if old is not None:
-            old.deleteLater()
-        self.setWidget(body)
+            if box.isChecked() != layer.visible:
+                blocked = box.blockSignals(True)
+                box.setChecked(layer.visible)
+                box.blockSignals(blocked)
+            entries = tuple((e.label, e.color, e.style) for e in layer.legend)
+            shown, legend = self._legends[key]
+            if entries != shown:
+                new = _legend_widget(entries)
+                self._layout.replaceWidget(legend, new)
+                legend.deleteLater()
+                legend = new
+                self._legends[key] = (entries, legend)
+            legend.setVisible(bool(entries) and self.stack.has_content(key))
+
+    def legend_labels(self, key: str) -> list[str]:
+        """The labels of the legend rows shown under a layer (none when hidden)."""
+        entries, legend = self._legends[key]
+        return [label for label, _, _ in entries] if not legend.isHidden() else []
+
+
+def _legend_widget(entries: tuple) -> QtWidgets.QWidget:
+    """A swatch and a label per legend entry (label, colour, style)."""
+    widget = QtWidgets.QWidget()
+    layout = QtWidgets.QVBoxLayout(widget)
+    layout.setContentsMargins(0, 0, 0, 0)
+    layout.setSpacing(2)
+    for label, color, style in entries:
+        row = QtWidgets.QHBoxLayout()
+        row.setContentsMargins(22, 0, 0, 0)
+        icon = QtWidgets.QLabel()
+        icon.setPixmap(swatch(color, style))
+        row.addWidget(icon)
+        text = QtWidgets.QLabel(label)
+        text.setStyleSheet("color: #444;")
+        row.addWidget(text, 1)
+        layout.addLayout(row)
+    return widget

@@ -17,14 +17,16 @@ from meshcore.refine import Refiner
 
 ROW_ARRAYS = ("points", "triangles", "twins", "regions", "edge_markers", "neighbors",
               "angles", "min_angles", "max_angles", "small_angle_mask",
-              "boundary_obtuse_mask", "interface_obtuse_mask", "_obtuse_opposite")
+              "boundary_obtuse_mask", "interface_obtuse_mask", "_obtuse_opposite",
+              "_triangles32", "_rim")
 RASTER_LAYERS = ("fill-region", "fill-quality", "small-angles", "mesh")
 
 
 def full_data(mesh, threshold=30.0):
     data = MeshData(mesh.copy(), threshold)
     for name in ("small_angle_mask", "boundary_obtuse_mask", "interface_obtuse_mask",
-                 "constrained", "boundary_centres", "region_ids", "max_angles"):
+                 "constrained", "boundary_centres", "region_ids", "max_angles",
+                 "_triangles32", "_rim"):
         getattr(data, name)
     return data
 
@@ -214,6 +216,38 @@ def test_back_after_run_to_end_redraws_what_the_last_step_changed(qtbot, steppin
     direct.run_steps(end - 1)
     np.testing.assert_array_equal(direct.mesh.triangles, stepper.session.refiner.mesh.triangles)
     np.testing.assert_array_equal(direct.mesh.points, stepper.session.refiner.mesh.points)
+
+
+def test_back_from_the_end_of_a_long_run_is_done_at_once(qtbot, stepping, monkeypatch):
+    """Past BACK_IN_THREAD_AFTER steps Back replays in the worker thread (copying the mesh
+    shown first), but not from the end of a run to the end: the checkpoint prepare_back kept
+    is restored here. The next Back, from elsewhere, replays in the worker again."""
+    from app import stepper as stepper_module
+
+    window = stepping
+    stepper = window.stepper
+    monkeypatch.setattr(stepper_module, "BACK_IN_THREAD_AFTER", 0)
+    stepper.run_to_end()
+    qtbot.waitUntil(lambda: not stepper.busy, timeout=60000)
+    end = stepper.session.refiner.n_inserted
+    shown = window.session.mesh
+    assert stepper.back()
+    assert not stepper.busy and stepper.session.refiner.n_inserted == end - 1
+    assert window.session.mesh is stepper.session.refiner.mesh and shown is window.session.mesh
+    assert window.session.mesh_data.changed_from is not None
+    assert_same_as_full_redraw(window)
+    assert stepper.step() is not None  # at the end again: Back is as quick as before
+    assert stepper.back() and not stepper.busy
+    assert stepper.back() and stepper.busy  # from one step before: replayed in the worker
+    qtbot.waitUntil(lambda: not stepper.busy, timeout=60000)
+    assert stepper.session.refiner.n_inserted == end - 2
+    assert stepper.back() and stepper.busy
+    qtbot.waitUntil(lambda: not stepper.busy, timeout=60000)
+    direct = Refiner(build_cdt(window.document.state.to_geometry()), min_angle=30.0,
+                     max_area=0.05)
+    direct.run_steps(end - 3)
+    np.testing.assert_array_equal(direct.mesh.triangles, stepper.session.refiner.mesh.triangles)
+    assert_same_as_full_redraw(window)
 
 
 def test_vector_export_draws_the_dense_layers_as_paths(stepping, tmp_path):

@@ -30,3 +30,39 @@ def test_every_mesh_layer_draws_through_its_spec(qtbot, window):
     window.layers.hover(*window.session.mesh.points[0])  # the cursor's box needs a cursor
     for key in MESH_LAYERS:
         assert window.layers.layers[key].data, key
+
+
+def test_the_panel_shows_each_legend_as_its_layer_has_it(qtbot, window):
+    """The panel updates only the legends that changed (Back after a run to the end gives
+    the step layer its marks again: rebuilding every row for that took 60 to 90 ms), and
+    shows what a panel built afresh shows."""
+    from app.panels.layers_panel import LayersPanel
+
+    panel = window.layers_panel
+    stack = window.layers
+
+    def shown(p):
+        p.checkboxes  # noqa: B018 - the pending update, done
+        return {key: (p.legend_labels(key), box.isChecked())
+                for key, box in p.checkboxes.items()}
+
+    window.max_area_box.setValue(0.05)
+    assert window.files.open_example("circles")
+    assert shown(panel)["step"][0] == [e.label for e in stack.layers["step"].legend]
+    fresh = LayersPanel(stack)
+    assert shown(panel) == shown(fresh)
+    stepper = window.stepper
+    stepper.run_to_end()
+    qtbot.waitUntil(lambda: not stepper.busy, timeout=60000)
+    assert shown(panel)["step"][0] == []  # nothing left to mark
+    kept = {key: panel._legends[key][1] for key in ("fill-region", "small-angles")}
+    assert stepper.back()
+    assert shown(panel)["step"][0] == [e.label for e in stack.layers["step"].legend]
+    assert {key: panel._legends[key][1] for key in kept} == kept  # not rebuilt
+    box = panel.checkboxes["fill-quality"]
+    box.setChecked(not box.isChecked())
+    assert stack.layers["fill-quality"].visible == box.isChecked()
+    assert shown(panel) == shown(LayersPanel(stack))
+    window.files.new_document()
+    assert shown(panel)["fill-region"][0] == [] and shown(panel)["step"][0] == []
+    assert shown(panel) == shown(LayersPanel(stack))

@@ -1,8 +1,9 @@
 """A new mesh's layers are prepared off the GUI thread (app.prepare, issue 15): the picture is
 the one a synchronous draw makes, pixel for pixel; the per-triangle work runs in the worker
 threads, not the GUI thread (counted by thread, not timed); a newer mesh discards a pending
-preparation, a step finishes it first; the statistics say "computing..." until the angles are
-in; and the Examples menu waits for the compiled kernels instead of freezing on them."""
+preparation, a step shows its picture first and carries its statistics over; the
+statistics say "computing..." until the angles are in; and the Examples menu waits for the
+compiled kernels instead of freezing on them."""
 
 import threading
 
@@ -12,7 +13,7 @@ from PySide6 import QtCore
 
 from app import raster
 from app.model.mesh_data import MeshChange, MeshData
-from app.panels.statistics import COMPUTING
+from app.panels.statistics import COMPUTING, histogram_counts
 from meshcore import quality, voronoi
 from meshcore.cdt import build_cdt
 from meshcore.examples import example_path
@@ -297,33 +298,142 @@ def test_statistics_say_computing_until_the_angles_are_in(qtbot, off_thread):
     assert not panel.computing and panel.histogram_data["min"].sum() == mesh.n_triangles
 
 
-def test_a_step_finishes_the_pending_preparation_first(qtbot, off_thread):
+def current_row(window):
+    """The statistics column of the mesh being stepped (the Lepp stage's, or the final one
+    in the postprocess)."""
+    rows = window.session.stage_rows
+    return rows["final"] if window.stepper.session.lepp_row is not None else rows["lepp"]
+
+
+def assert_statistics_of_the_mesh(window):
+    mesh = window.session.mesh
+    fresh = MeshData(mesh.copy(), 30.0)
+    data = window.session.mesh_data
+    np.testing.assert_array_equal(data.min_angles, fresh.min_angles)
+    np.testing.assert_array_equal(data.max_angles, fresh.max_angles)
+    np.testing.assert_array_equal(data.left_alone_mask(30.0), fresh.left_alone_mask(30.0))
+    assert current_row(window) == quality.stage_row(mesh, 30.0)
+    shown = window.stats_panel.histogram_data
+    h_min, h_max = histogram_counts(fresh.min_angles, fresh.max_angles)
+    np.testing.assert_array_equal(shown["min"], h_min)
+    np.testing.assert_array_equal(shown["max"], h_max)
+    assert not window.stats_panel.computing
+
+
+def assert_same_as_full_redraw(window):
+    repaint(window)
+    shown = layer_images(window)
+    window.layers.set_mesh(MeshData(window.session.mesh.copy(), 30.0), window.document.state)
+    repaint(window)
+    again = layer_images(window)
+    for key in RASTER_LAYERS:
+        assert shown[key].any(), key
+        np.testing.assert_array_equal(shown[key], again[key], err_msg=key)
+
+
+@pytest.fixture
+def held_statistics(monkeypatch):
+    """The statistics' copy of a snapshot is made, then the pass over it waits until
+    ``release`` is set (so that steps come between the copy and the results)."""
+    copied, release = threading.Event(), threading.Event()
+    original = MeshData.statistics_copy
+
+    def held(self):
+        copy = original(self)
+        copied.set()
+        release.wait(60)
+        return copy
+
+    monkeypatch.setattr(MeshData, "statistics_copy", held)
+    yield copied, release
+    release.set()
+
+
+def test_a_step_carries_the_statistics_being_computed_over(qtbot, off_thread,
+                                                           held_statistics):
     """Step and Back derive the next snapshot from the one being prepared (in place): its
-    preparation is completed first, so nothing is lost, and the redraw is incremental."""
+    picture is shown first, its statistics are not waited for (a quarter of a second at 1e6
+    triangles) but carried over; the triangles changed after their copy was made are
+    computed when they come in. The numbers, the histogram and the picture are then those
+    of the mesh itself."""
+    copied, release = held_statistics
+    window = off_thread
+    window.max_area_box.setValue(0.01)
+    window.min_angle_box.setValue(30.0)
+    assert window.files.open_example("circles")
+    release.set()
+    wait_prepared(qtbot, window)
+    release.clear()
+    copied.clear()
+    stepper = window.stepper
+    preparer = window.meshing.preparer
+    stepper.advance(300)  # a wholesale change: prepared off the thread again
+    qtbot.waitUntil(lambda: "display" in preparer.pending.delivered, timeout=60000)
+    repaint(window)  # the statistics start after the paint
+    assert copied.wait(60)
+    carried, early = preparer.carried, preparer.finished_early
+    for _ in range(4):
+        assert stepper.step() is not None
+    assert stepper.back() and stepper.back()
+    assert not window.stepper.busy
+    assert preparer.carried == carried + 6 and preparer.finished_early == early
+    data = window.session.mesh_data
+    assert data.changed_from is not None  # patched, not rebuilt
+    assert preparer.is_pending(data) and not data.angles_known
+    assert window.stats_panel.computing and current_row(window).get("computing")
+    release.set()
+    wait_prepared(qtbot, window)
+    assert_statistics_of_the_mesh(window)
+    assert_same_as_full_redraw(window)
+
+
+def test_a_step_before_the_statistics_started_gives_them_the_new_snapshot(qtbot, off_thread):
+    """Steps before the statistics' pass began: it copies the snapshot shown then."""
     window = off_thread
     window.max_area_box.setValue(0.01)
     window.min_angle_box.setValue(30.0)
     assert window.files.open_example("circles")
     wait_prepared(qtbot, window)
     stepper = window.stepper
-    stepper.advance(300)  # a wholesale change: prepared off the thread again
-    assert window.meshing.preparer.is_pending(window.session.mesh_data)
-    early = window.meshing.preparer.finished_early
-    assert stepper.step() is not None
     preparer = window.meshing.preparer
-    assert preparer.finished_early == early + 1 and not preparer.is_pending()
-    assert window.session.mesh_data.changed_from is not None  # patched, not rebuilt
-    assert window.layers.mesh_data is window.session.mesh_data
-    assert stepper.back()
-    repaint(window)
-    shown = layer_images(window)
-    assert window.session.stage_rows["lepp"] == quality.stage_row(window.session.mesh, 30.0)
-    window.meshing.off_thread_triangles = float("inf")
-    window.layers.set_mesh(MeshData(window.session.mesh.copy(), 30.0), window.document.state)
-    repaint(window)
-    again = layer_images(window)
-    for key in RASTER_LAYERS:
-        np.testing.assert_array_equal(shown[key], again[key], err_msg=key)
+    stepper.advance(300)
+    # No paint yet: the statistics wait for one (Preparer.after_paint).
+    assert stepper.step() is not None and stepper.back()
+    assert preparer.is_pending(window.session.mesh_data)
+    assert preparer.pending.source is None
+    wait_prepared(qtbot, window)
+    assert_statistics_of_the_mesh(window)
+    assert_same_as_full_redraw(window)
+
+
+def test_statistics_adopted_from_a_copy_torn_by_the_steps_are_the_meshs():
+    """The worst a step can do to a copy being made: patch every changed slot before it is
+    copied (a triangle naming a vertex the copy has not). The adopted arrays and the row
+    are still the mesh's, array for array."""
+    refiner = Refiner(build_cdt(read_geometry(example_path("circles"))), max_area=0.01)
+    refiner.run_steps(200)
+    data = MeshData(refiner.mesh.copy(), 30.0)
+    data.compute("small_angle_mask", "_obtuse_opposite", "boundary_obtuse_mask",
+                 "interface_obtuse_mask")
+    data.key = 0
+    source = data
+    changed = []
+    for i in range(5):
+        event = refiner.step()
+        data = MeshData.after_change(data, refiner.mesh.copy(), MeshChange(
+            i, i + 1, np.asarray(event["new_triangles"])))
+        assert data.changed_from is not None
+        changed.append(data.changed_from[1])
+    copy = source.statistics_copy()  # of arrays patched five times since
+    assert len(copy.triangles) == source.n_triangles
+    assert copy.triangles.max() < len(copy.points)
+    copy.compute("_extremes", "min_angles", "max_angles")
+    copy.stage_row(30.0)
+    data.adopt_statistics(copy, np.concatenate(changed))
+    fresh = MeshData(refiner.mesh.copy(), 30.0)
+    np.testing.assert_array_equal(data.min_angles, fresh.min_angles)
+    np.testing.assert_array_equal(data.max_angles, fresh.max_angles)
+    assert data.stage_row(30.0) == quality.stage_row(refiner.mesh, 30.0)
 
 
 def test_a_new_session_while_one_is_prepared_discards_it(qtbot, off_thread):
