@@ -27,15 +27,12 @@ OUTDATED_STATUS = ("the mesh shown is out of date: Mesh (Ctrl+M) or Step starts 
                    "edited geometry; Undo or Redo back to the mesh's geometry makes it current")
 
 
-def _patched_counts(counts, source, changed, data, live):
-    """The histogram counts of ``data`` from those of ``source``, where only the triangle
-    slots ``changed`` differ (``live``: those of them ``data`` has): counts add up."""
+def _counts_of(data, rows):
+    """The histogram counts of these triangle slots of ``data`` (those it has)."""
     from ..panels.statistics import histogram_counts
 
-    old = changed[(changed >= 0) & (changed < source.n_triangles)]
-    before = histogram_counts(source.min_angles[old], source.max_angles[old])
-    after = histogram_counts(data.min_angles[live], data.max_angles[live])
-    return tuple(c - b + a for c, b, a in zip(counts, before, after, strict=True))
+    rows = rows[(rows >= 0) & (rows < data.n_triangles)]
+    return histogram_counts(data.min_angles[rows], data.max_angles[rows])
 
 
 class MeshingController(QtCore.QObject):
@@ -396,11 +393,15 @@ class MeshingController(QtCore.QObject):
             # Computed of a copy of ``prep.source``; the steps and Backs since changed these
             # triangle slots, which are computed here (app.prepare).
             changed = prep.changed_since()
+            # (Counted before the copy's arrays are taken over, and patched, by data.)
+            old = _counts_of(source, changed) if counts is not None and len(changed) else None
             live = data.adopt_statistics(source, changed)
             if len(changed):
                 row = data.stage_row(angles["min_angle"])
-                if counts is not None:
-                    counts = _patched_counts(counts, source, changed, data, live)
+                if old is not None:
+                    new = _counts_of(data, live)
+                    # Counts add up.
+                    counts = tuple(c - b + a for c, b, a in zip(counts, old, new, strict=True))
         session.angles_computed(row)
         if session.last_stepping_report is not None and self.stepper.session.refiner is not None:
             self._stepper_stats(session.last_stepping_report)

@@ -202,7 +202,8 @@ class MeshData:
         ``source`` (a statistics_copy of a snapshot this one was derived from by steps or
         Backs whose triangle slots ``changed`` lists, all of them since the copy): the rows
         outside ``changed`` are the same triangles, the others are computed here. Returns
-        the rows of this snapshot so computed. What it has of them already is kept."""
+        the rows of this snapshot so computed. What it has of them already is kept. The
+        copy's arrays are taken over (patched in place): it is not to be read afterwards."""
         n = self.n_triangles
         changed = np.unique(np.asarray(changed, np.int64))
         live = changed[(changed >= 0) & (changed < n)]
@@ -212,9 +213,12 @@ class MeshData:
         angles = self._angles_of(live) if len(live) else np.zeros((0, 3))
 
         def adopted(name, values, rows):
-            # (With nothing changed, the copy's own array: it is private.)
+            # The copy's own array (it is private), in its storage when that has room.
             if same:
                 return values
+            kept = source.__dict__.get("_buffers", {}).get(name)
+            if kept is not None:
+                buffers[name] = kept
             values = reuse_rows(buffers, name, values, n)
             values[live] = rows
             return values
@@ -277,7 +281,10 @@ class MeshData:
         from .. import raster
 
         n = self.n_triangles
-        smallest, largest = np.empty(n), np.empty(n)
+        # (With room to grow, as the arrays after_change and adopt_statistics patch.)
+        buffers = self.__dict__.setdefault("_buffers", {})
+        smallest = _empty_with_room(buffers, "min_angles", (n,), np.float64)
+        largest = _empty_with_room(buffers, "max_angles", (n,), np.float64)
         opposite = np.empty((n, 3), np.bool_)
         raster.triangle_extremes(self.points, self.triangles, smallest, largest, opposite,
                                  OBTUSE_TOLERANCE)
