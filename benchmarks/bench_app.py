@@ -17,16 +17,19 @@ Prints markdown tables:
 3. Play at 60 steps/s for 2 s on the 1e4 mesh: the rate achieved.
    (Before them: zoom and pan on the new meshes, see view_change.)
 4. A long run in the worker thread (Run to end, about 1e6 triangles): the longest pause of the
-   GUI thread's event loop while it runs, and Back afterwards (the refiner's undo and the
-   redraw, until the view is painted).
+   GUI thread's event loop while it runs, the result on screen (its picture prepared off the
+   GUI thread and painted), and Back afterwards (the refiner's undo and the redraw, until
+   the view is painted), pressed at once (the result's statistics still being computed) or
+   once they are in; then when the statistics of the mesh Back shows are in.
 5. The first example opened in a fresh process (a subprocess: python -m app's window, then
    the Examples menu's action, which waits for the compiled kernels when they are still
    loading): the longest pause of its event loop, and the time until it is on screen.
 
 Run: QT_QPA_PLATFORM=offscreen .venv/bin/python benchmarks/bench_app.py [n_triangles]
 [--only=new-mesh,view,stepping,play,long-run,fresh]
-(n_triangles: the size of the large "new mesh", default 1e6; the 1e5 rows run at a tenth of
-it, and the long run and the 1e5 stepping row only at the default size; --only: those tables.)
+(n_triangles: the size of the large "new mesh" and of the long run, default 1e6; the 1e5 rows
+run at a tenth of it, and the 1e5 stepping row only at the default size; --only: those
+tables.)
 The test meshes of table 1 come from the `triangle` package (a benchmark-only dependency).
 """
 
@@ -116,12 +119,14 @@ class PauseMeter:
 
 
 class PaintCounter:
-    def __init__(self, widget):
+    """Paints of ``widget`` (those when ``counts()`` says so, when given)."""
+
+    def __init__(self, widget, counts=None):
         from PySide6 import QtCore
 
         class Filter(QtCore.QObject):
             def eventFilter(inner, obj, event):  # noqa: N805 - Qt's signature
-                if event.type() == QtCore.QEvent.Type.Paint:
+                if event.type() == QtCore.QEvent.Type.Paint and (counts is None or counts()):
                     self.count += 1
                 return False
 
@@ -330,56 +335,75 @@ def play(app, window, n_target: int, max_area: float, rate: int = 60,
             f"{taken / elapsed:.1f} |"]
 
 
-def long_run(app, window, max_area: float = 0.00045) -> list[str]:
+LONG_RUN_HEADER = [
+    "| triangles | run to end in the worker (s) | longest GUI pause meanwhile (ms) "
+    "| median tick gap (ms) | the result on screen after (s) | longest pause meanwhile (ms) "
+    "| Back pressed | Back after it, on screen (ms) | longest pause in Back (ms) "
+    "| its statistics in after (ms) |",
+    "|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|",
+]
+
+
+def long_run(app, window, wait_statistics: bool, max_area: float = 0.00045) -> str:
+    """Run to end in the worker, then Back once the result is on screen (its picture
+    delivered by app.prepare and painted): at once, while its statistics are still being
+    computed (``wait_statistics`` False), or once they are in. One table row."""
     from PySide6 import QtCore
 
     window.min_angle_box.setValue(30.0)
     window.max_area_box.setValue(max_area)
     window.files.open_example("circles")
     stepper = window.stepper
+    preparer = window.meshing.preparer
     ticks = []
     timer = QtCore.QTimer()
     timer.setInterval(5)
     timer.timeout.connect(lambda: ticks.append(time.perf_counter()))
     idle, done = [], []
     stepper.busyChanged.connect(lambda busy: None if busy else idle.append(time.perf_counter()))
+
+    def result_shown():
+        # The layers show the run's result (its picture prepared by app.prepare).
+        return bool(done) and window.layers.mesh_data is window.session.mesh_data and not (
+            preparer.is_pending() and "display" not in preparer.pending.delivered)
+
+    painted = PaintCounter(window.canvas.viewport(), result_shown)
     stepper.runFinished.connect(lambda: done.append(time.perf_counter()))
     timer.start()
     t0 = time.perf_counter()
     stepper.run_to_end()
-    while not done:
+    # The result is on screen once it is shown and painted.
+    while not painted.count:
         turn(app)
-    # The result is on screen once its preparation (app.prepare) is in and painted.
-    preparer = getattr(window, "preparer", None)
-    while preparer is not None and preparer.is_pending():
-        turn(app)
-    app.processEvents()
-    done.append(time.perf_counter())
+    on_screen = time.perf_counter()
     timer.stop()
     # Pauses of the GUI thread while the worker runs (up to the moment the result arrives);
     # the redraw of the result that follows is counted on its own.
     during = [t for t in ticks if t <= idle[0]]
     gaps = np.diff([t0, *during, idle[0]])
-    drawing = np.diff([idle[0], *[t for t in ticks if idle[0] < t <= done[-1]], done[-1]])
+    drawing = np.diff([idle[0], *[t for t in ticks if idle[0] < t <= on_screen], on_screen])
+    if wait_statistics:
+        while preparer.is_pending():
+            turn(app)
+    computing = preparer.is_pending()
     n_triangles = stepper.session.refiner.mesh.n_triangles
-    app.processEvents()
+    done.clear()
     painted = PaintCounter(window.canvas.viewport())
     target = stepper.session.refiner.n_inserted - 1
-    back, back_pause = PauseMeter().run(
+    meter = PauseMeter()
+    back, back_pause = meter.run(
         app, stepper.back,
         lambda: (not stepper.busy and stepper.session.refiner.n_inserted == target
                  and painted.count > 0))
+    while preparer.is_pending():
+        turn(app)
+    statistics = time.perf_counter() - meter.started
     window.max_area_box.setValue(0.0)
-    return [
-        "| triangles | run to end in the worker (s) | longest GUI pause meanwhile (ms) "
-        "| median tick gap (ms) | the result on screen after (s) | longest pause "
-        "meanwhile (ms) | Back after it, on screen (ms) | longest pause in Back (ms) |",
-        "|---:|---:|---:|---:|---:|---:|---:|---:|",
-        f"| {n_triangles} | {idle[0] - t0:.2f} | {1e3 * gaps.max():.0f} | "
-        f"{1e3 * np.median(gaps):.1f} | {done[-1] - idle[0]:.2f} | {1e3 * drawing.max():.0f} | "
-        f"{1e3 * back:.0f} | "
-        f"{1e3 * back_pause:.0f} |",
-    ]
+    when = "at once (statistics computing)" if computing else "once the statistics are in"
+    return (f"| {n_triangles} | {idle[0] - t0:.2f} | {1e3 * gaps.max():.0f} | "
+            f"{1e3 * np.median(gaps):.1f} | {on_screen - idle[0]:.2f} | "
+            f"{1e3 * drawing.max():.0f} | {when} | {1e3 * back:.0f} | {1e3 * back_pause:.0f} | "
+            f"{1e3 * statistics:.0f} |")
 
 
 FRESH = """
@@ -550,9 +574,13 @@ def main(argv: list[str]) -> int:
     if "play" in sections:
         lines += ["Play (at the rate set, for 2 s):", "", *play(app, window, 10_000, 0.03),
                   ""]
-    if full and "long-run" in sections:
-        lines += ["A long run in the worker thread, then Back:", "", *long_run(app, window),
-                  ""]
+    if "long-run" in sections:
+        # (About n_target triangles: the circles example at this max area gives 871,740 at
+        # 1e6.)
+        area = 0.00045 * 1_000_000 / n_target
+        lines += ["A long run in the worker thread, then Back:", "", *LONG_RUN_HEADER,
+                  long_run(app, window, wait_statistics=False, max_area=area),
+                  long_run(app, window, wait_statistics=True, max_area=area), ""]
     if "fresh" in sections:
         lines += ["The first example opened in a fresh process:", "", *fresh_process()]
     print("\n".join(lines))

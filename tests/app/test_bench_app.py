@@ -14,9 +14,10 @@ def test_bench_app_runs_small(qapp, capsys):
     assert "A new mesh on screen" in out and "Stepping with a redraw" in out
     assert "Play" in out and "fresh process" in out and "Zoom and pan" in out
     rows = [line for line in out.splitlines() if line.startswith("| ") and line[2].isdigit()]
-    # Two mesh sizes, a zoom and a pan on each, one stepping size, Play (the long run is left
-    # out at this size).
-    assert len(rows) == 8
+    # Two mesh sizes, a zoom and a pan on each, one stepping size, Play, the long run with
+    # Back at once and once the statistics are in.
+    assert len(rows) == 10
+    assert "A long run in the worker thread, then Back" in out
     assert [row.split("|")[2].strip() for row in rows[2:6]] == ["zoom", "pan"] * 2
     assert int(rows[6].split("|")[2]) == 200  # the stepping table took its 200 steps
     assert "| spiral |" in out
