@@ -4,13 +4,17 @@ Each is the whole window at 1280x800, rendered offscreen (QT_QPA_PLATFORM=offscr
 
 - screenshot-drawing.png: a geometry being drawn (boundary, a hole, interfaces, two material
   seeds, a hole half drawn, one problem marked);
-- screenshot-lepp.png: the circles example in the middle of the Lepp stage, with the next
-  step's Lepp path (15 triangles), terminal edge and point drawn;
+- screenshot-lepp.png: the circles example (a ring) in the middle of the Lepp stage, after 33
+  steps, with the next step's Lepp path (6 triangles, across the ring), terminal edge and
+  point drawn;
 - screenshot-final.png: the final mesh of the circles example at 30 degrees, with the Voronoi
   points (circumcentres) of its boundary triangles;
-- screenshot-control-volumes.png: the same mesh, zoomed on the inner interface, with every
-  box drawn and the box of an interface vertex under the cursor, its two region parts and
-  its volume per region;
+- screenshot-obtuse.png: the spiral example at the first step of the obtuse postprocess
+  (step 112): the triangles obtuse opposite a boundary edge hatched, their Voronoi points
+  outside their region in red;
+- screenshot-control-volumes.png: the final mesh of the MOSFET drawing, zoomed on the
+  interface between the silicon and an n+ well, with every box drawn and the box of an
+  interface vertex under the cursor, its two region parts and its volume per region;
 - record-circles.png: an animated PNG of steps 10 to 16 of the circles example (app.record).
 """
 
@@ -78,7 +82,7 @@ def drawing(path) -> None:
     _close(app, window)
 
 
-def lepp(path, example: str = "circles", steps: int = 14) -> None:
+def lepp(path, example: str = "circles", steps: int = 33) -> None:
     app, window = _window()
     window.files.open_example(example)
     window.stepper.advance(steps)
@@ -96,16 +100,32 @@ def final(path, example: str = "circles") -> None:
     _close(app, window)
 
 
-def control_volumes(path, example: str = "circles", vertex=(2.5, 4.0)) -> None:
+def obtuse(path, example: str = "spiral", steps: int = 112) -> None:
+    """The first step of the obtuse postprocess (the Lepp stage takes 112 steps on the
+    spiral at 30 degrees)."""
+    app, window = _window()
+    window.files.open_example(example)
+    window.stepper.advance(steps)
+    window.exporting.save_screenshot(path, SIZE)
+    _close(app, window)
+
+
+def control_volumes(path, drawing: str = "mosfet.dxf", vertex=(2.875, 2.9175),
+                    half_width: float = 1.2) -> None:
+    """A vertex on an interface between two regions (the bundled examples have one region
+    each: the MOSFET drawing has four)."""
+    from meshcore.examples import EXAMPLES_DIR
+
     from .main import set_up_view, view_options
 
     app, window = _window()
-    window.files.open_example(example, step=False)
+    window.files.open_path(EXAMPLES_DIR / drawing, ask=False)
     window.meshing.mesh_now(synchronous=True)
     x, y = vertex
+    w, h = half_width, 0.8 * half_width
     set_up_view(window, *view_options("-boundary-centres,cv-all,cv-cursor",
-                                      f"{x - 3},{y - 2.5},{x + 3},{y + 2.5}",
-                                      f"{x + 0.05},{y + 0.05}",
+                                      f"{x - w},{y - h},{x + w},{y + h}",
+                                      f"{x + 0.02},{y + 0.02}",
                                       tuple(window.layers_panel.checkboxes)))
     window.exporting.save_screenshot(path, SIZE)
     _close(app, window)
@@ -132,6 +152,7 @@ def main(argv=None) -> int:
     drawing(out / "screenshot-drawing.png")
     lepp(out / "screenshot-lepp.png")
     final(out / "screenshot-final.png")
+    obtuse(out / "screenshot-obtuse.png")
     control_volumes(out / "screenshot-control-volumes.png")
     recording(out / "record-circles.png")
     return 0
