@@ -87,7 +87,8 @@ def _shorten(text: str, n: int = 40) -> str:
 class LegendEntry:
     label: str
     color: str
-    style: str = "line"  # "line", "dash", "fill", "hatch", "xhatch", "cross", "point"
+    style: str = "line"  # "line", "dash", "dot", "fill", "hatch", "xhatch", "cross", "point",
+    # "star", "path" (a white dashed line over the Lepp fill)
 
 
 @dataclass
@@ -1024,9 +1025,10 @@ class LayerStack(QtCore.QObject):
                                           symbol="star")
         return ([LegendEntry("target triangle", "#3a0ca3", "fill"),
                  LegendEntry("its Lepp (longest-edge path)", "#4361ee", "fill"),
+                 LegendEntry("the path, target to terminal edge", "#ffffff", "path"),
                  LegendEntry("terminal edge", "#ff006e"),
-                 LegendEntry("edge split instead (when another)", "#ff006e", "dash"),
-                 LegendEntry("point inserted next", "#ffd60a", "point")],
+                 LegendEntry("edge split instead (when another)", "#ff006e", "dot"),
+                 LegendEntry("point inserted next", "#ffd60a", "star")],
                 [self.step_lepp_item, self.step_target_item, self.step_path_item,
                  self.step_edge_item, self.step_split_item, self.step_point_item])
 

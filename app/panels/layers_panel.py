@@ -11,6 +11,22 @@ HATCHES = {"hatch": QtCore.Qt.BrushStyle.BDiagPattern, "xhatch": QtCore.Qt.Brush
            "cross": QtCore.Qt.BrushStyle.DiagCrossPattern}
 
 
+LINE_STYLES = {"dash": QtCore.Qt.PenStyle.DashLine, "dot": QtCore.Qt.PenStyle.DotLine}
+
+
+def _star(centre: QtCore.QPointF, radius: float) -> QtGui.QPolygonF:
+    """A five-pointed star (the marker of the point inserted next)."""
+    import math
+
+    points = []
+    for i in range(10):
+        r = radius if i % 2 == 0 else radius * 0.45
+        angle = -math.pi / 2 + i * math.pi / 5
+        points.append(QtCore.QPointF(centre.x() + r * math.cos(angle),
+                                     centre.y() + r * math.sin(angle)))
+    return QtGui.QPolygonF(points)
+
+
 def swatch(color: str, style: str) -> QtGui.QPixmap:
     pix = QtGui.QPixmap(SWATCH * 2, SWATCH)
     pix.fill(QtCore.Qt.GlobalColor.transparent)
@@ -29,10 +45,21 @@ def swatch(color: str, style: str) -> QtGui.QPixmap:
         painter.setBrush(c)
         painter.setPen(QtGui.QPen(QtGui.QColor("#212529"), 1))
         painter.drawEllipse(QtCore.QPointF(SWATCH, SWATCH / 2), 4.5, 4.5)
+    elif style == "star":
+        painter.setBrush(c)
+        painter.setPen(QtGui.QPen(QtGui.QColor("#000000"), 1))
+        painter.drawPolygon(_star(QtCore.QPointF(SWATCH, SWATCH / 2), SWATCH / 2 - 0.5))
+    elif style == "path":
+        # The Lepp path's dashed line is white: drawn over the Lepp's own fill, as it is.
+        painter.setBrush(QtGui.QColor(67, 97, 238, 140))
+        painter.setPen(QtCore.Qt.PenStyle.NoPen)
+        painter.drawRect(1, 1, SWATCH * 2 - 2, SWATCH - 2)
+        painter.setPen(QtGui.QPen(c, 2.0, QtCore.Qt.PenStyle.DashLine))
+        painter.drawLine(3, SWATCH // 2, SWATCH * 2 - 3, SWATCH // 2)
     else:
         p = QtGui.QPen(c, 2.5)
-        if style == "dash":
-            p.setStyle(QtCore.Qt.PenStyle.DashLine)
+        if style in LINE_STYLES:
+            p.setStyle(LINE_STYLES[style])
         painter.setPen(p)
         painter.drawLine(2, SWATCH // 2, SWATCH * 2 - 2, SWATCH // 2)
     painter.end()

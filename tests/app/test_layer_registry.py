@@ -66,3 +66,36 @@ def test_the_panel_shows_each_legend_as_its_layer_has_it(qtbot, window):
     window.files.new_document()
     assert shown(panel)["fill-region"][0] == [] and shown(panel)["step"][0] == []
     assert shown(panel) == shown(LayersPanel(stack))
+
+
+def test_the_step_layers_legend_names_each_mark_as_it_is_drawn(window):
+    """Every mark of the next step has a legend entry drawn as the mark is: the Lepp path's
+    white dashed line (over the Lepp's fill, else it is white on white), the split edge
+    dotted, the point a star."""
+    import numpy as np
+    from PySide6 import QtCore
+
+    from app.panels.layers_panel import swatch
+
+    stack = window.layers
+    styles = {e.label: (e.color, e.style) for e in stack.layers["step"].legend}
+    assert styles["the path, target to terminal edge"] == ("#ffffff", "path")
+    assert stack.step_path_item.pen().style() == QtCore.Qt.PenStyle.DashLine
+    assert stack.step_path_item.pen().color().name() == "#ffffff"
+    assert styles["edge split instead (when another)"][1] == "dot"
+    assert stack.step_split_item.pen().style() == QtCore.Qt.PenStyle.DotLine
+    assert styles["point inserted next"] == ("#ffd60a", "star")
+
+    def pixels(style, colour):
+        image = swatch(colour, style).toImage()
+        bits = np.array(image.constBits()).reshape(image.height(), image.bytesPerLine())
+        return bits[:, :4 * image.width()].reshape(image.height(), image.width(), 4)
+
+    path = pixels("path", "#ffffff")
+    # White dashes (ARGB32: B, G, R, A) on the blue fill, not on nothing.
+    white = (path[..., :3] >= 250).all(axis=-1) & (path[..., 3] == 255)
+    assert white.any() and (path[..., 3] > 0).mean() > 0.75
+    dot, line = pixels("dot", "#ff006e"), pixels("line", "#ff006e")
+    assert 0 < (dot[..., 3] > 0).sum() < (line[..., 3] > 0).sum()
+    star = pixels("star", "#ffd60a")
+    assert 0 < (star[..., 3] > 0).sum() < (pixels("point", "#ffd60a")[..., 3] > 0).sum() * 3
