@@ -5,6 +5,8 @@ Tests swap :class:`Dialogs` for a scripted stand-in so nothing ever blocks on a 
 
 from __future__ import annotations
 
+import pathlib
+
 from PySide6 import QtGui, QtWidgets
 
 from meshcore.io import GEOMETRY_READERS, GEOMETRY_WRITERS, MESH_FORMATS
@@ -60,8 +62,34 @@ def with_suffix(path: str, file_filter: str, chosen_filter: str = "") -> tuple[s
 
 
 class Dialogs:
-    def __init__(self, parent=None):
+    """The window's questions. ``document_path()``: the document's file (None when it has
+    none); the file dialogs start in the folder last chosen in one of them, else in the
+    document's, else in the working directory."""
+
+    def __init__(self, parent=None, document_path=None):
         self.parent = parent
+        self._document_path = document_path or (lambda: None)
+        self.last_directory: str | None = None
+
+    def start_directory(self) -> str:
+        """Where a file dialog opens ("" : the working directory)."""
+        if self.last_directory:
+            return self.last_directory
+        path = self._document_path()
+        return str(pathlib.Path(path).parent) if path else ""
+
+    def _chosen(self, path: str) -> str:
+        if path:
+            self.last_directory = str(pathlib.Path(path).parent)
+        return path
+
+    def _suggested(self, suggested: str) -> str:
+        """``suggested`` (a file name, or a path) in the start directory when it names no
+        folder of its own."""
+        if suggested and pathlib.Path(suggested).parent != pathlib.Path("."):
+            return suggested
+        start = self.start_directory()
+        return str(pathlib.Path(start) / suggested) if start else suggested
 
     def ask_save_changes(self, name: str) -> str:
         """"save", "discard" or "cancel"."""
@@ -75,14 +103,15 @@ class Dialogs:
         return {buttons.Save: "save", buttons.Discard: "discard"}.get(answer, "cancel")
 
     def open_path(self) -> str | None:
-        path, _ = QtWidgets.QFileDialog.getOpenFileName(self.parent, "Open geometry", "",
+        path, _ = QtWidgets.QFileDialog.getOpenFileName(self.parent, "Open geometry",
+                                                        self.start_directory(),
                                                         GEOMETRY_FILTER)
-        return path or None
+        return self._chosen(path) or None
 
     def save_path(self, caption: str, file_filter: str, suggested: str = "") -> str | None:
-        path, chosen = QtWidgets.QFileDialog.getSaveFileName(self.parent, caption, suggested,
-                                                             file_filter)
-        return with_suffix(path, file_filter, chosen)[0] or None
+        path, chosen = QtWidgets.QFileDialog.getSaveFileName(
+            self.parent, caption, self._suggested(suggested), file_filter)
+        return self._chosen(with_suffix(path, file_filter, chosen)[0]) or None
 
     def region_properties(self, region_id: int, name: str, color: str,
                           max_area: float) -> tuple[int, str, str, float] | None:

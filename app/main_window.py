@@ -29,7 +29,7 @@ class MainWindow(QtWidgets.QMainWindow):
     def __init__(self, dialogs: Dialogs | None = None, autosave_seconds: float | None = None,
                  refiner_factory=None):
         super().__init__()
-        self.dialogs = dialogs or Dialogs(self)
+        self.dialogs = dialogs or Dialogs(self, document_path=lambda: self.document.path)
         self.document = Document(self)
         self.session = MeshSession()
 
@@ -63,6 +63,7 @@ class MainWindow(QtWidgets.QMainWindow):
             mark_read_repairs=self.editing.mark_read_repairs,
             problems_found=lambda: bool(self.editing.problems),
             recheck=self.editing.document_changed, recent_changed=self.rebuild_recent_menu,
+            set_tool=self.set_tool,
             autosave_seconds=autosave_seconds, parent=self)
         self.exporting = ExportingController(
             self, self.session, self.document, self.dialogs, self.canvas,

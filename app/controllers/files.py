@@ -23,7 +23,25 @@ AUTOSAVE_SECONDS = 60
 SAVED_IN_PLACE = (".json", ".poly")
 
 
+# The drawings among the bundled examples (meshcore.examples lists the geometries): named
+# with their extension, the MOSFET being both a DXF and an SVG drawing.
+DRAWING_SUFFIXES = (".dxf", ".svg")
+
+
+def _drawings() -> list:
+    try:
+        from meshcore.examples import EXAMPLES_DIR
+    except ImportError:
+        return []
+    if not EXAMPLES_DIR.is_dir():
+        return []
+    return sorted(p for p in EXAMPLES_DIR.iterdir() if p.suffix in DRAWING_SUFFIXES)
+
+
 def example_path(name: str):
+    drawing = next((p for p in _drawings() if p.name == name), None)
+    if drawing is not None:
+        return drawing
     try:
         from meshcore.examples import example_path as path_of
     except ImportError:
@@ -35,11 +53,12 @@ def example_path(name: str):
 
 
 def example_names() -> list[str]:
+    """The bundled geometries by name, then the drawings by file name (mosfet.dxf)."""
     try:
         from meshcore.examples import example_names as names
     except ImportError:
         return []
-    return names()
+    return [*names(), *(p.name for p in _drawings())]
 
 
 class FilesController(QtCore.QObject):
@@ -48,6 +67,7 @@ class FilesController(QtCore.QObject):
     ``start_stepping()`` starts a session on the geometry (an example opens ready to step);
     ``mark_read_repairs(messages)`` marks the repairs made in reading a file;
     ``problems_found()`` whether the geometry has problem marks (then they are said again);
+    ``set_tool(key)`` switches the canvas's tool (File > New starts with the outer boundary's);
     ``recheck()`` recomputes the marks; ``recent_changed(files)`` after the recent files
     changed."""
 
@@ -57,6 +77,7 @@ class FilesController(QtCore.QObject):
                  mark_read_repairs: Callable[[list], None],
                  problems_found: Callable[[], bool], recheck: Callable[[], None],
                  recent_changed: Callable[[list[str]], None],
+                 set_tool: Callable[[str], None] | None = None,
                  autosave_seconds: float | None = None, parent=None):
         super().__init__(parent)
         self.document = document
@@ -70,6 +91,7 @@ class FilesController(QtCore.QObject):
         self._problems_found = problems_found
         self._recheck = recheck
         self._recent_changed = recent_changed
+        self._set_tool = set_tool or (lambda _key: None)
         # The example asked for while the compiled kernels load (see open_example_when_ready).
         self._example_wanted = None
         self.autosave_timer = QtCore.QTimer(self)
@@ -96,7 +118,9 @@ class FilesController(QtCore.QObject):
         self._clear_mesh()  # another document's mesh: nothing to keep
         self.document.reset(GeometryState())
         self._fit_view()
-        self._show_message("New geometry: draw the outer boundary (B)")
+        # What there is to do first: not the tool the last document was left with.
+        self._set_tool("outer")
+        self._show_message("New geometry: draw the outer boundary (B; its tool is on)")
 
     def open_dialog(self) -> None:
         if not self.maybe_save():
