@@ -87,7 +87,8 @@ def _shorten(text: str, n: int = 40) -> str:
 class LegendEntry:
     label: str
     color: str
-    style: str = "line"  # "line", "dash", "fill", "hatch", "xhatch", "cross", "point"
+    style: str = "line"  # "line", "dash", "dot", "fill", "hatch", "xhatch", "cross", "point",
+    # "star", "path" (a white dashed line over the Lepp fill)
 
 
 @dataclass
@@ -1024,9 +1025,10 @@ class LayerStack(QtCore.QObject):
                                           symbol="star")
         return ([LegendEntry("target triangle", "#3a0ca3", "fill"),
                  LegendEntry("its Lepp (longest-edge path)", "#4361ee", "fill"),
+                 LegendEntry("the path, target to terminal edge", "#ffffff", "path"),
                  LegendEntry("terminal edge", "#ff006e"),
-                 LegendEntry("edge split instead (when another)", "#ff006e", "dash"),
-                 LegendEntry("point inserted next", "#ffd60a", "point")],
+                 LegendEntry("edge split instead (when another)", "#ff006e", "dot"),
+                 LegendEntry("point inserted next", "#ffd60a", "star")],
                 [self.step_lepp_item, self.step_target_item, self.step_path_item,
                  self.step_edge_item, self.step_split_item, self.step_point_item])
 
@@ -1475,8 +1477,9 @@ class LayerStack(QtCore.QObject):
         """(display, statistics): the tasks (name: callable) that compute, off the GUI
         thread, what the visible mesh layers of ``data`` need (its cached arrays, the
         per-triangle values kept here, the pictures of the raster layers at the view as it
-        is now), and what the statistics need (the angles, the stage row at ``min_angle``).
-        Each reads ``data`` only; install_prepared hands the layers their results."""
+        is now), and what the statistics need (the angles, the stage row at ``min_angle``:
+        of the copy of ``data`` they are given, app.prepare). The display's read ``data``
+        only; install_prepared hands the layers their results."""
         visible = {key for key in MESH_LAYERS if self.layers[key].visible}
         views = {}
         self.view_box.prepareForPaint()
@@ -1516,7 +1519,7 @@ class LayerStack(QtCore.QObject):
             return {"bins": bins, "image": picture("fill-quality", bins)}
 
         needs = {"constrained": ("_marked_rows", "constrained"),
-                 "boundary-centres": ("_marked_rows", "boundary_centres"),
+                 "boundary-centres": ("_marked_rows", "_triangles32", "_rim", "boundary_centres"),
                  "all-centres": ("centres",), "voronoi": ("centres", "voronoi_edges"),
                  "cv-all": ("all_corner_quads", "control_volumes"),
                  "cv-cursor": ("_vertices_in_triangles", "control_volumes")}
@@ -1542,13 +1545,16 @@ class LayerStack(QtCore.QObject):
         if rest:
             display["others"] = arrays(rest)
 
-        def angles():
+        def angles(source):
+            # ``source``: a private copy of the snapshot (MeshData.statistics_copy), which a
+            # step may be patching meanwhile (app.prepare).
             from .panels.statistics import histogram_counts
 
-            data.compute("_extremes", "min_angles", "max_angles", "small_angle_mask",
-                         "_obtuse_opposite", "boundary_obtuse_mask", "interface_obtuse_mask")
-            return {"row": data.stage_row(min_angle),
-                    "counts": histogram_counts(data.min_angles, data.max_angles)}
+            source.compute("_extremes", "min_angles", "max_angles", "small_angle_mask",
+                           "_obtuse_opposite", "boundary_obtuse_mask", "interface_obtuse_mask")
+            return {"row": source.stage_row(min_angle), "source": source,
+                    "min_angle": min_angle,
+                    "counts": histogram_counts(source.min_angles, source.max_angles)}
 
         return display, {"angles": angles}
 
