@@ -142,7 +142,7 @@ def longest_caption() -> str:
     obtuse_cases = [case for case in Case if case not in (Case.NONE, *lepp_cases)]
     candidates = [
         ("lepp", f"triangle 9999999 has {longest(lepp_cases)}; its Lepp has 9999 "
-                 f"triangle(s); inserting {how}"),
+                 f"triangles; inserting {how}"),
         ("obtuse", f"triangle 9999999 has {longest(obtuse_cases)}; inserting a point on "
                    "that edge")]
     return max((describe({"step": 999999, "phase": phase, "reason": reason,

@@ -681,8 +681,9 @@ def _reason(record, min_angle: float) -> str:
     if record["phase"] == Phase.OBTUSE.label:
         return f"triangle {record['target']} has {why}; inserting a point on that edge"
     how = Where(record._field(EventField.WHERE)).how
-    return (f"triangle {record['target']} has {why}; its Lepp has "
-            f"{len(record['lepp'])} triangle(s); inserting {how}")
+    n_lepp = len(record["lepp"])
+    return (f"triangle {record['target']} has {why}; its Lepp has {n_lepp} "
+            f"triangle{'' if n_lepp == 1 else 's'}; inserting {how}")
 
 
 # Vertices a 30-degree Lepp mesh puts per unit of the lower bound of the integral of

@@ -313,3 +313,17 @@ def test_an_event_keeps_its_point_after_later_steps_and_runs():
     assert first["point"] == tuple(points[first["vertex"]])
     assert second["point"] == tuple(points[second["vertex"]]) == peeked["point"]
     assert first["point"] != second["point"]
+
+
+def test_step_reasons_count_the_lepp_in_words():
+    """A Lepp of one triangle is "1 triangle", of more "N triangles" (not "triangle(s)")."""
+    refiner = Refiner(cdt_of("spiral"))
+    seen = {}
+    while (record := refiner.step()) is not None and len(seen) < 2:
+        if record["phase"] == "lepp":
+            n = len(record["lepp"])
+            seen.setdefault(n == 1, (n, record["reason"]))
+    assert set(seen) == {True, False}
+    for n, reason in seen.values():
+        assert "triangle(s)" not in reason
+        assert f"its Lepp has {n} triangle{'' if n == 1 else 's'};" in reason
