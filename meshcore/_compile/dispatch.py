@@ -67,6 +67,11 @@ def load_aot():
 
 
 def _freshen_numba_cache() -> None:
+    elsewhere = os.environ.get("NUMBA_CACHE_DIR")
+    if elsewhere:
+        debug.warn("cache-elsewhere", f"numba's cache is kept in {elsewhere} (NUMBA_CACHE_DIR), "
+                   "which leppmesh cannot check against its kernel sources: after an edit, "
+                   "kernels inlined from another file may run as they were compiled before it")
     changed = sources.freshen_numba_cache()
     if changed:
         notice.cache_emptied(changed)

@@ -540,15 +540,22 @@ def test_debug_says_when_numba_compiles_and_why(tmp_path):
     environment = {"LEPPMESH_AOT": "0", "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
     jit_line = ("leppmesh: warning: the kernels run on numba's JIT, not the ahead-of-time "
                 "module: LEPPMESH_AOT=0")
+    # A cache kept elsewhere is one leppmesh cannot freshen after an edit: said too.
+    elsewhere_line = (f"leppmesh: warning: numba's cache is kept in {tmp_path / 'cache'} "
+                      "(NUMBA_CACHE_DIR), which leppmesh cannot check against its kernel "
+                      "sources: after an edit, kernels inlined from another file may run as "
+                      "they were compiled before it")
     first = _python("-c", DEBUG_COMPILE_ONE, str(tmp_path), env=environment)
     assert first.returncode == 0, first.stderr[-3000:]
     assert _warnings(first.stdout) == [
-        jit_line, "leppmesh: warning: numba compiles kernels, starting with tiny_kernel.twice"
+        jit_line, elsewhere_line,
+        "leppmesh: warning: numba compiles kernels, starting with tiny_kernel.twice"
         "(int64): not in numba's cache (a first run here, another CPU or numba, or argument "
         "types never compiled before)"]
     again = _python("-c", DEBUG_COMPILE_ONE, str(tmp_path), env=environment)
     assert again.returncode == 0, again.stderr[-3000:]
-    assert _warnings(again.stdout) == [jit_line] and again.stdout.split()[-1] == "42"
+    assert (_warnings(again.stdout) == [jit_line, elsewhere_line]
+            and again.stdout.split()[-1] == "42")
 
 
 def test_the_compile_warning_says_the_cache_was_emptied_for_edited_sources(tmp_path):
