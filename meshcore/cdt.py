@@ -60,15 +60,49 @@ SEGMENTS_NEED_ROOM = 1
 SEGMENTS_FAILED = 2
 
 
+def _hilbert_tables() -> tuple[np.ndarray, np.ndarray]:
+    """The Hilbert curve as a state machine over the quadrant bits, one level at a time.
+
+    At each level the curve's remaining part is the standard one seen through a transform:
+    the quadrants transposed (x and y swapped) and/or mirrored (both coordinates flipped).
+    The two commute, so a state is ``2 * swapped + mirrored``. Indexed by
+    ``4 * state + 2 * x_bit + y_bit``: ``digit`` is the quadrant's place along the curve
+    (0-3) and ``next`` the state inside it. Entering quadrant (rx, ry) of the transformed
+    square, the textbook rotation (``if ry == 0: if rx == 1: mirror; swap``) updates it.
+    """
+    digit = np.empty(16, np.int64)
+    following = np.empty(16, np.int64)
+    for state in range(4):
+        swapped, mirrored = state >> 1, state & 1
+        for x_bit in (0, 1):
+            for y_bit in (0, 1):
+                rx, ry = x_bit ^ mirrored, y_bit ^ mirrored
+                if swapped:
+                    rx, ry = ry, rx
+                next_swapped, next_mirrored = swapped, mirrored
+                if ry == 0:
+                    next_mirrored ^= rx
+                    next_swapped ^= 1
+                digit[4 * state + 2 * x_bit + y_bit] = (3 * rx) ^ ry
+                following[4 * state + 2 * x_bit + y_bit] = 2 * next_swapped + next_mirrored
+    return digit, following
+
+
+_HILBERT_DIGIT, _HILBERT_NEXT = _hilbert_tables()
+
+
 def hilbert_order(points: np.ndarray) -> np.ndarray:
     """Indices sorting ``points`` (n, 2) along a Hilbert curve, so walks stay short."""
     if len(points) == 0:
         return np.zeros(0, np.int64)
-    return np.argsort(_hilbert_keys(points, 16))
+    return np.argsort(_hilbert_keys(points, 16, _HILBERT_DIGIT, _HILBERT_NEXT))
 
 
-@njit(cache=True, export=(POINTS, INT64))
-def _hilbert_keys(points, order_bits):
+@njit(cache=True, export=(POINTS, INT64, INT64S, INT64S))
+def _hilbert_keys(points, order_bits, digit, following):
+    """Each point's place along the Hilbert curve through a ``2**order_bits`` grid over the
+    points' bounding square: the quadrant digits, top level first, read from the state
+    tables of :func:`_hilbert_tables` (no branch per level)."""
     n = points.shape[0]
     lo_x = points[:, 0].min()
     lo_y = points[:, 1].min()
@@ -80,20 +114,13 @@ def _hilbert_keys(points, order_bits):
     for i in range(n):
         x = min(int((points[i, 0] - lo_x) / span * side), side)
         y = min(int((points[i, 1] - lo_y) / span * side), side)
-        d = 0
-        s = 1 << (order_bits - 1)
-        while s > 0:
-            rx = 1 if (x & s) > 0 else 0
-            ry = 1 if (y & s) > 0 else 0
-            d += s * s * ((3 * rx) ^ ry)
-            # Rotate the quadrant so the curve stays continuous.
-            if ry == 0:
-                if rx == 1:
-                    x = s - 1 - x
-                    y = s - 1 - y
-                x, y = y, x
-            s >>= 1
-        keys[i] = d
+        key = 0
+        state = 0
+        for level in range(order_bits - 1, -1, -1):
+            q = 4 * state + 2 * ((x >> level) & 1) + ((y >> level) & 1)
+            key = 4 * key + digit[q]
+            state = following[q]
+        keys[i] = key
     return keys
 
 
@@ -111,9 +138,17 @@ def build_delaunay(points, order, tri, twin, marker, vedge, duplicate_of, super_
         twin[k] = -1
         marker[k] = 0
         vedge[super_v + k] = k
-    n_triangles = 1
     # Room for legalize_new_point: as many suspects as a vertex can have triangles around it.
     stack = np.empty(order.shape[0] + 8, np.int32)
+    return _insert_vertices(points, order, tri, twin, marker, vedge, duplicate_of, stack)
+
+
+@njit(cache=True, _nrt=False)
+def _insert_vertices(points, order, tri, twin, marker, vedge, duplicate_of, stack):
+    """:func:`build_delaunay`'s insertion loop, from its first triangle. Compiled without
+    numba's runtime: it allocates nothing, and each array the inlined insertions bind would
+    otherwise cost an atomic reference count per point (a sixth of the loop's time)."""
+    n_triangles = 1
     t = 0
     seed = 1
     for i in range(order.shape[0]):
@@ -930,59 +965,62 @@ def _convex_hull_instead(geometry, progress, snap):
 
 
 def _compact(mesh, n_vertices, n_triangles, live, region):
+    """The live triangles and the vertices they use, renumbered in their order, as a
+    :class:`Mesh` on ``mesh``'s own arrays (compacted in place: no second copy of a mesh of
+    millions of triangles is allocated, filled and paged in)."""
     from .mesh import Mesh
 
-    arrays = _compact_kernel(mesh._tri, mesh._twin, mesh._marker, mesh._points,
-                             mesh._vertex_marker, n_vertices, n_triangles, live,
-                             region.astype(np.int32))
-    tri, twin, marker, points, vm, vedge, reg = arrays
-    return Mesh(points, tri, twin, marker, reg, vedge, vm, len(points), len(reg),
-                region_table=np.zeros(0, np.int32))
+    component = mesh._component
+    component[:n_triangles] = region
+    n_used, n_live = _compact_in_place(mesh._tri, mesh._twin, mesh._marker, mesh._points,
+                                       mesh._vertex_marker, mesh._vedge, component, n_vertices,
+                                       n_triangles, live)
+    return Mesh(mesh._points, mesh._tri, mesh._twin, mesh._marker, component, mesh._vedge,
+                mesh._vertex_marker, n_used, n_live, region_table=np.zeros(0, np.int32))
 
 
-@njit(cache=True, export=(INT32S, INT32S, INT32S, POINTS, INT32S, INT64, INT64, BOOLS, INT32S))
-def _compact_kernel(tri_in, tw_in, mk_in, points_in, vm_in, n_vertices, n_triangles, live,
-                    region):
-    new_t = np.full(n_triangles, -1, np.int64)
+@njit(cache=True, export=(INT32S, INT32S, INT32S, POINTS, INT32S, INT32S, INT32S, INT64, INT64,
+                          BOOLS))
+def _compact_in_place(tri, twin, marker, points, vertex_marker, vedge, component, n_vertices,
+                      n_triangles, live):
+    """Keep the triangles ``live`` marks, and the vertices they use, each in its order: the
+    kept ones move down to ``[0, n_live)`` and ``[0, n_used)`` of the same arrays. A kept item
+    never moves up (its new index is at most its old one), so one pass in increasing order
+    reads each old entry before anything overwrites it. Returns ``(n_used, n_live)``."""
+    new_t = np.empty(n_triangles, np.int32)
     n_live = 0
     for t in range(n_triangles):
         if live[t]:
             new_t[t] = n_live
             n_live += 1
-    new_v = np.full(n_vertices, -1, np.int64)
+        else:
+            new_t[t] = -1
+    new_v = np.full(n_vertices, -1, np.int32)
     for t in range(n_triangles):
         if live[t]:
             for k in range(3):
-                new_v[tri_in[3 * t + k]] = 0
+                new_v[tri[3 * t + k]] = 0
     n_used = 0
     for v in range(n_vertices):
         if new_v[v] == 0:
             new_v[v] = n_used
+            points[n_used, 0] = points[v, 0]
+            points[n_used, 1] = points[v, 1]
+            vertex_marker[n_used] = vertex_marker[v]
             n_used += 1
-    tri = np.empty(3 * n_live, np.int32)
-    twin = np.empty(3 * n_live, np.int32)
-    marker = np.empty(3 * n_live, np.int32)
-    reg = np.empty(n_live, np.int32)
-    points = np.empty((n_used, 2))
-    vm = np.empty(n_used, np.int32)
-    vedge = np.full(n_used, -1, np.int32)
-    for v in range(n_vertices):
-        if new_v[v] >= 0:
-            points[new_v[v], 0] = points_in[v, 0]
-            points[new_v[v], 1] = points_in[v, 1]
-            vm[new_v[v]] = vm_in[v]
     for t in range(n_triangles):
         u = new_t[t]
         if u < 0:
             continue
-        reg[u] = region[t]
+        component[u] = component[t]
         for k in range(3):
             e = 3 * t + k
-            f = tw_in[e]
+            f = twin[e]
             g = 3 * u + k
-            tri[g] = new_v[tri_in[e]]
-            marker[g] = mk_in[e]
+            tri[g] = new_v[tri[e]]
+            marker[g] = marker[e]
             twin[g] = -1 if (f < 0 or new_t[f // 3] < 0) else 3 * new_t[f // 3] + f % 3
+    vedge[:n_used] = -1
     for g in range(3 * n_live):
         v = tri[g]
         # A boundary vertex keeps its boundary half-edge, where rotations around it start.
@@ -990,9 +1028,9 @@ def _compact_kernel(tri_in, tw_in, mk_in, points_in, vm_in, n_vertices, n_triang
             vedge[v] = g
         # Triangle's convention: a vertex on a constrained edge without a marker of its own
         # takes the edge's marker.
-        if marker[g] != 0 and vm[v] == 0:
-            vm[v] = marker[g]
-    return tri, twin, marker, points, vm, vedge, reg
+        if marker[g] != 0 and vertex_marker[v] == 0:
+            vertex_marker[v] = marker[g]
+    return n_used, n_live
 
 
 def _where_line(index: int, line: int | None) -> str:

@@ -133,7 +133,7 @@ def legalize(points, tri, twin, marker, vedge, stack, sp, flip_log, n_logged, al
     return n_flips, stack, flip_log, n_logged
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def legalize_new_point(points, tri, twin, marker, vedge, stack, sp):
     """:func:`legalize` after inserting a point p, without a flip log, on a stack that never
     grows; returns the number of flips.
@@ -145,6 +145,10 @@ def legalize_new_point(points, tri, twin, marker, vedge, stack, sp):
     holds more items than p has triangles. Returning no array keeps the insertion loop that
     calls this free of reference counting (a quarter of build_delaunay's time when it called
     :func:`legalize`, which returns its stack).
+
+    Compiled without numba's runtime (``_nrt=False``, as :func:`locate`): it allocates
+    nothing, so the atomic reference counts numba otherwise keeps on each array that an
+    inlined :func:`flip` binds are pure cost.
     """
     n_flips = 0
     while sp > 0:
@@ -284,7 +288,7 @@ def split_edge(tri, twin, marker, vedge, e, v, n_triangles, stack):
     return n_triangles + 2, 4
 
 
-@njit(cache=True, export=(POINTS, INT32S, INT32S, FLOAT64, FLOAT64, INT64, INT64))
+@njit(cache=True, _nrt=False, export=(POINTS, INT32S, INT32S, FLOAT64, FLOAT64, INT64, INT64))
 def locate(points, tri, twin, px, py, t, seed):
     """Walk from triangle ``t`` to the one containing (px, py).
 
@@ -292,6 +296,8 @@ def locate(points, tri, twin, px, py, t, seed):
     Delaunay triangulations. Returns ``(kind, t, e, seed)``: IN_TRIANGLE with e = -1, ON_EDGE
     with the half-edge e it lies on, ON_VERTEX with e a half-edge starting at that vertex, or
     LOCATE_FAILED when the walk leaves the mesh (t = -1) or exceeds its step budget.
+    Compiled without numba's runtime (it allocates nothing), so its array reads keep no
+    reference counts: it runs once per inserted point.
     """
     n_steps = 0
     max_steps = 8 * (tri.shape[0] // 3) + 64

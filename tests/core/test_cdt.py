@@ -89,6 +89,46 @@ def test_large_random_point_set_is_delaunay():
     assert mesh.n_vertices == 3000
 
 
+def _textbook_hilbert_key(x: int, y: int, order_bits: int) -> int:
+    """The Hilbert index of grid cell (x, y) by the rotation algorithm (xy2d), level by
+    level, with the branches the compiled state tables replace."""
+    n = 1 << order_bits
+    key = 0
+    s = n // 2
+    while s > 0:
+        rx = 1 if x & s else 0
+        ry = 1 if y & s else 0
+        key += s * s * ((3 * rx) ^ ry)
+        if ry == 0:
+            if rx == 1:
+                x, y = n - 1 - x, n - 1 - y
+            x, y = y, x
+        s //= 2
+    return key
+
+
+@pytest.mark.parametrize("order_bits", [1, 3, 16])
+def test_hilbert_keys_are_the_textbook_curve(order_bits):
+    from meshcore.cdt import _HILBERT_DIGIT, _HILBERT_NEXT, _hilbert_keys
+
+    rng = np.random.default_rng(order_bits)
+    points = np.concatenate([rng.random((500, 2)) * [3.0, 2.0], [[0.0, 0.0], [3.0, 3.0]]])
+    side = (1 << order_bits) - 1
+    cells = [(min(int(px / 3.0 * side), side), min(int(py / 3.0 * side), side))
+             for px, py in points.tolist()]
+    expected = [_textbook_hilbert_key(x, y, order_bits) for x, y in cells]
+    keys = _hilbert_keys(points, order_bits, _HILBERT_DIGIT, _HILBERT_NEXT)
+    assert keys.tolist() == expected
+    # And the reference is a curve: consecutive cells along it are neighbours.
+    n = 1 << order_bits
+    if n <= 64:
+        path = sorted((_textbook_hilbert_key(x, y, order_bits), (x, y))
+                      for x in range(n) for y in range(n))
+        assert [k for k, _ in path] == list(range(n * n))
+        assert all(abs(a[0] - b[0]) + abs(a[1] - b[1]) == 1
+                   for (_, a), (_, b) in zip(path, path[1:]))
+
+
 def test_cocircular_grid_of_points():
     g = np.arange(12.0)
     pts = np.array([(x, y) for x in g for y in g])
