@@ -53,7 +53,7 @@ import numpy as np
 
 from meshcore.errors import InputError
 
-from ._compile import FLOAT64, POINTS, interpreted, njit
+from ._compile import FLOAT64, POINTS, interpreted, njit, stack_doubles
 
 # Half an ulp of 1.0: the relative error of one rounded operation (Shewchuk's epsilon).
 _EPSILON = 2.0**-53
@@ -358,7 +358,7 @@ def orient2d_exact(ax, ay, bx, by, cx, cy):
     smallest = _smallest_nonzero_magnitude((ax, ay, bx, by, cx, cy))
     if math.ldexp(smallest, shift) < _ORIENT2D_SMALLEST:
         return _orient2d_rational(ax, ay, bx, by, cx, cy)
-    work = np.empty(_ORIENT_WORK)
+    work = stack_doubles(_ORIENT_WORK)
     # work[0:12]: the determinant; work[12:32]: scratch of _orientation_expansion.
     n = _orientation_expansion(
         math.ldexp(ax, shift),
@@ -371,6 +371,44 @@ def orient2d_exact(ax, ay, bx, by, cx, cy):
         work[12:32],
     )
     return _unscale(_estimate(work[0:12], n), -2 * shift)
+
+
+@njit(cache=True)
+def _two_diff_tail(a, b, x):
+    """The rounding error of x = a - b."""
+    b_virtual = a - x
+    a_virtual = x + b_virtual
+    return (a - a_virtual) + (b_virtual - b)
+
+
+@njit(cache=True)
+def _in_stage_b_range(v):
+    a = abs(v)
+    return a == 0.0 or _STAGE_B_LOW <= a <= _STAGE_B_HIGH
+
+
+@njit(cache=True)
+def _orient2d_stage_b(ax, ay, bx, by, cx, cy):
+    """orient2d from exact differences, without an array: when a - c and b - c are exact
+    (nearby points, by Sterbenz's lemma: the collinear points along a straight boundary),
+    (a - c) x (b - c) is the determinant, and its four-component expansion is exact. Returns
+    (determinant, certain); not certain when a difference was rounded or out of the range
+    in which the products' rounding errors are exact."""
+    acx = ax - cx
+    bcx = bx - cx
+    acy = ay - cy
+    bcy = by - cy
+    if not (_in_stage_b_range(acx) and _in_stage_b_range(bcx) and _in_stage_b_range(acy)
+            and _in_stage_b_range(bcy)):
+        return 0.0, False
+    if (_two_diff_tail(ax, cx, acx) != 0.0 or _two_diff_tail(bx, cx, bcx) != 0.0
+            or _two_diff_tail(ay, cy, acy) != 0.0 or _two_diff_tail(by, cy, bcy) != 0.0):
+        return 0.0, False
+    s1, s0 = _two_product(acx, bcy)
+    t1, t0 = _two_product(acy, bcx)
+    x3, x2, x1, x0 = _two_two_diff(s1, s0, t1, t0)
+    # A nonoverlapping expansion summed from its smallest component keeps its sign.
+    return ((x0 + x1) + x2) + x3, True
 
 
 @njit("float64(float64, float64, float64, float64, float64, float64)", cache=True,
@@ -389,6 +427,9 @@ def orient2d(ax, ay, bx, by, cx, cy):
     # sign, a coin toss, and costs five times more). It is strict and false for a nan, so an
     # exact zero and every overflow go to the exact stage.
     if abs(det) > error_bound:
+        return det
+    det, certain = _orient2d_stage_b(ax, ay, bx, by, cx, cy)
+    if certain:
         return det
     return orient2d_exact(ax, ay, bx, by, cx, cy)
 
@@ -421,7 +462,7 @@ def incircle_exact(ax, ay, bx, by, cx, cy, dx, dy):
     dx = math.ldexp(dx, shift)
     dy = math.ldexp(dy, shift)
 
-    work = np.empty(_INCIRCLE_WORK)
+    work = stack_doubles(_INCIRCLE_WORK)
     orientation = work[0:12]
     scratch = work[12:156]
     term_a = work[156:252]
@@ -448,14 +489,6 @@ def incircle_exact(ax, ay, bx, by, cx, cy, dx, dy):
 
 
 @njit(cache=True)
-def _two_diff_tail(a, b, x):
-    """The rounding error of x = a - b."""
-    b_virtual = a - x
-    a_virtual = x + b_virtual
-    return (a - a_virtual) + (b_virtual - b)
-
-
-@njit(cache=True)
 def _lifted_minor(px, py, qx, qy, sx, sy, cross, work, out):
     """(sx^2 + sy^2) (px qy - qx py) exactly, as an expansion in ``out``; returns its length.
     ``cross`` (4) and ``work`` (48) are scratch."""
@@ -467,12 +500,6 @@ def _lifted_minor(px, py, qx, qy, sx, sy, cross, work, out):
     n_y = _scale_expansion(cross, 4, sy, work[24:32])
     n_yy = _scale_expansion(work[24:32], n_y, sy, work[32:48])
     return _expansion_sum(work[8:24], n_xx, work[32:48], n_yy, out)
-
-
-@njit(cache=True)
-def _in_stage_b_range(v):
-    a = abs(v)
-    return a == 0.0 or _STAGE_B_LOW <= a <= _STAGE_B_HIGH
 
 
 @njit(cache=True, inline="always")
@@ -569,7 +596,7 @@ def _incircle_stage_b(ax, ay, bx, by, cx, cy, dx, dy, permanent):
         det, certain = _incircle_double_double(adx, ady, bdx, bdy, cdx, cdy, permanent)
         if certain:
             return det, True
-    work = np.empty(_STAGE_B_WORK)
+    work = stack_doubles(_STAGE_B_WORK)
     cross = work[0:4]
     scratch = work[4:52]
     a_det = work[52:84]

@@ -23,7 +23,8 @@ COMPILE_DIR = "_compile"
 # the records' constructors and the build's compiler settings. The others (which store
 # serves a call, the notices) do not, and editing them leaves both stores fresh.
 COMPILER_SOURCES = (f"{COMPILE_DIR}/interpreted.py", f"{COMPILE_DIR}/records.py",
-                    f"{COMPILE_DIR}/record_types.py", f"{COMPILE_DIR}/aot.py")
+                    f"{COMPILE_DIR}/record_types.py", f"{COMPILE_DIR}/stack.py",
+                    f"{COMPILE_DIR}/aot.py")
 
 # Modules that define no kernel but whose values the kernels compile in as constants (the
 # refinement's named state): an edit there changes the machine code as much as a kernel's.

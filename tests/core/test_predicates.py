@@ -329,6 +329,69 @@ def test_stage_b_decides_cocircular_points_with_exact_differences_and_only_then(
     assert not certain
 
 
+@st.composite
+def nearly_collinear_with_exact_differences(draw):
+    """Three points on or within a few ulps of a line through nearby points of one binade
+    (so a - c and b - c are exact by Sterbenz's lemma), as along a straight boundary."""
+    base = draw(st.sampled_from([1.0, 1024.0, 3.0 * 2.0**40, 2.0**-30]))
+    step = base * 2.0**-draw(st.integers(4, 40))
+    ulp = math.ulp(base)
+    a = (base, base)
+    i, j = draw(st.integers(1, 8)), draw(st.integers(1, 8))  # all within [base, 1.5 base]
+    b = (base + i * step, base + i * step + draw(st.integers(-3, 3)) * ulp)
+    c = (base + j * step + draw(st.integers(-3, 3)) * ulp, base + j * step)
+    return a, b, c
+
+
+@settings(max_examples=500, deadline=None)
+@given(nearly_collinear_with_exact_differences())
+def test_orient2d_stage_b_decides_nearly_collinear_points_exactly(points):
+    from meshcore.predicates import _orient2d_stage_b
+
+    a, b, c = points
+    assume(all(math.isfinite(v) for p in points for v in p))
+    exact = orient2d_fraction(*a, *b, *c)
+    det, certain = _orient2d_stage_b(*a, *b, *c)
+    # The differences are exact here, so the stage must decide, and rightly.
+    assert certain, points
+    assert sign(det) == sign(exact), points
+    assert sign(orient2d(*a, *b, *c)) == sign(exact), points
+
+
+def test_orient2d_stage_b_does_not_trust_rounded_differences():
+    from meshcore.predicates import _orient2d_stage_b
+
+    # 1 + 2**-52 minus 2**-60 rounds: the stage leaves it to the exact one.
+    det, certain = _orient2d_stage_b(1.0 + 2.0**-52, 0.0, 0.5, 0.5, 2.0**-60, 1.0)
+    assert not certain
+    # Points collinear on a boundary line, differences exact: decided as zero.
+    det, certain = _orient2d_stage_b(0.0, 0.25, 0.0, 0.75, 0.0, 0.5)
+    assert certain and det == 0.0
+
+
+def test_exact_stages_use_stack_scratch_in_compiled_code():
+    """The exact stages' scratch arrays live on the kernel's stack, not the heap: compiled
+    incircle_exact, stage B and orient2d_exact allocate nothing (numba's allocator is never
+    called), and still give exact signs on cocircular and collinear input."""
+    import numba
+
+    from meshcore import predicates
+
+    if numba.config.DISABLE_JIT:
+        pytest.skip("compiled code only")
+    for kernel in (predicates.incircle_exact, predicates._incircle_stage_b,
+                   predicates.orient2d_exact):
+        copy = numba.njit(kernel.py_func)
+        copy.compile((numba.float64,) * kernel.py_func.__code__.co_argcount)
+        body = next(iter(copy.inspect_llvm().values()))
+        # The kernel's own function (not its Python or C wrappers), by its mangled name.
+        mangled = f"@_ZN8meshcore10predicates{len(kernel.__name__)}{kernel.__name__}B"
+        own = [f for f in body.split("\ndefine ") if mangled in f.split("\n", 1)[0]]
+        assert own and not any("NRT_MemInfo_alloc" in f for f in own), kernel.__name__
+    assert incircle_exact(5, 0, 0, 5, -5, 0, 3, -4) == 0.0
+    assert orient2d_exact(0.0, 0.25, 0.0, 0.75, 0.0, 0.5) == 0.0
+
+
 # --- the double-double stage (before stage B's expansion) --------------------------------------
 
 
