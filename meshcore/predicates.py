@@ -53,7 +53,8 @@ import numpy as np
 
 from meshcore.errors import InputError
 
-from ._compile import FLOAT64, POINTS, interpreted, njit, stack_doubles
+from ._compile import FLOAT64, POINTS, interpreted, njit
+from ._compile.stack import stack_doubles
 
 # Half an ulp of 1.0: the relative error of one rounded operation (Shewchuk's epsilon).
 _EPSILON = 2.0**-53

@@ -78,12 +78,10 @@ from .signatures import (
     POINTS,
 )
 from .sources import kernel_modules
-from .stack import stack_doubles
 
 __all__ = [
     "BOOLEAN", "BOOLS", "BOOL_ROWS", "BYTES", "FLOAT64", "FLOATS", "FLOAT_ROWS", "INT8S",
     "INT32S", "INT32_ROWS", "INT64", "INT64S", "INT64_ROWS", "POINTS", "CompileProgress",
     "aot_status", "compile_counts", "declared_exports", "interpreted", "kernel_modules",
     "load_aot", "mode", "njit", "on_compile", "require_jit", "set_compile_notice", "set_debug",
-    "stack_doubles",
 ]

@@ -6,6 +6,10 @@ that runs millions of times on cocircular input. In compiled code this is an ``a
 the caller's entry block (the overload is inlined into the caller, so the memory lives as
 long as the calling kernel's frame), wrapped as an array without a memory owner. ``n`` must
 be a compile-time constant. In plain Python (``NUMBA_DISABLE_JIT=1``) it is ``np.empty(n)``.
+
+Importing this module registers the overload with numba once the kernels are numba's; only a
+kernel module imports it (importing it decides the process's kernel mode, as a kernel's
+decorator does).
 """
 
 from __future__ import annotations
