@@ -531,7 +531,14 @@ SECTIONS = ("new-mesh", "view", "stepping", "play", "long-run", "fresh")
 
 
 def main(argv: list[str]) -> int:
+    if any(a in ("-h", "--help") for a in argv[1:]):
+        print(__doc__)
+        return 0
     args = [a for a in argv[1:] if not a.startswith("--only=")]
+    if args and not args[0].isdigit():
+        print(f"bench_app.py: the size must be a number of triangles, not {args[0]!r} "
+              "(see --help)", file=sys.stderr)
+        return 2
     only = [a.split("=", 1)[1].split(",") for a in argv[1:] if a.startswith("--only=")]
     sections = set(only[0]) if only else set(SECTIONS)
     unknown = sections - set(SECTIONS)
