@@ -433,7 +433,11 @@ from bench_app import PauseMeter, PaintCounter
 painted = PaintCounter(window.canvas.viewport())
 shown = []
 def action():
-    opener = getattr(window, "open_example_when_ready", window.files.open_example)
+    # The Examples menu's action (window.files since the controllers' split, 2848434;
+    # looked for on window alone, this fell back to open_example and so timed the wait for
+    # the kernels in the GUI thread, which the menu does not do).
+    owner = window.files if hasattr(window, "files") else window
+    opener = getattr(owner, "open_example_when_ready", None) or owner.open_example
     opener({name!r})
     shown.append(painted.count)
 ready_at = []
