@@ -190,7 +190,7 @@ class MainWindow(QtWidgets.QMainWindow):
         self.recent_menu.clear()
         files = config.recent_files() if files is None else files
         for f in files:
-            self.recent_menu.addAction(f, lambda p=f: self.files.open_path(p))
+            self.recent_menu.addAction(f, lambda p=f: self.files.open_path_when_ready(p))
         if files:
             self.recent_menu.addSeparator()
             self.recent_menu.addAction("Clear", self.files.clear_recent)

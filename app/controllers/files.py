@@ -92,8 +92,8 @@ class FilesController(QtCore.QObject):
         self._recheck = recheck
         self._recent_changed = recent_changed
         self._set_tool = set_tool or (lambda _key: None)
-        # The example asked for while the compiled kernels load (see open_example_when_ready).
-        self._example_wanted = None
+        # The example or file asked for while the compiled kernels load (_when_kernels_loaded).
+        self._open_wanted = None
         self.autosave_timer = QtCore.QTimer(self)
         self.autosave_timer.timeout.connect(self.autosave)
         seconds = AUTOSAVE_SECONDS if autosave_seconds is None else autosave_seconds
@@ -113,7 +113,7 @@ class FilesController(QtCore.QObject):
     def new_document(self) -> None:
         if not self.maybe_save():
             return
-        self._example_wanted = None
+        self._open_wanted = None
         self._drop_drawings()
         self._clear_mesh()  # another document's mesh: nothing to keep
         self.document.reset(GeometryState())
@@ -127,7 +127,7 @@ class FilesController(QtCore.QObject):
             return
         path = self.dialogs.open_path()
         if path:
-            self.open_path(path, ask=False)
+            self.open_path_when_ready(path, ask=False)
 
     def open_example(self, name: str, step: bool = True) -> bool:
         """Open a bundled example; with ``step``, ready to step (its triangulation shown with
@@ -147,20 +147,33 @@ class FilesController(QtCore.QObject):
         loaded (app.warmup), otherwise as soon as they are, the window answering meanwhile
         (opening it at once would wait for them in the GUI thread: a freeze of a second in
         a fresh process). Opening something else first drops the wish."""
+        self._when_kernels_loaded(name, lambda: self.open_example(name))
+
+    def open_path_when_ready(self, path, ask: bool = True) -> None:
+        """Open a file as File > Open and the recent files do: as :meth:`open_example_when_ready`
+        opens an example (reading a drawing calls kernels: in a fresh process, before the
+        warm-up is done, they would wait for it in the GUI thread). The unsaved-changes
+        question comes first, at once."""
+        if ask and not self.maybe_save():
+            return
+        self._when_kernels_loaded(pathlib.Path(path).name,
+                                  lambda: self.open_path(path, ask=False))
+
+    def _when_kernels_loaded(self, name: str, open_it) -> None:
         from .. import warmup
 
         if warmup.done():
-            self.open_example(name)
+            open_it()
             return
-        self._example_wanted = token = object()
+        self._open_wanted = token = object()
         state = self.document.state
         self._show_message(f"Opening {name} as soon as the compiled kernels are loaded...")
 
         def open_now():
             # Not over what the user did meanwhile (an edit, another file opened).
-            if self._example_wanted is token and self.document.state is state:
-                self._example_wanted = None
-                self.open_example(name)
+            if self._open_wanted is token and self.document.state is state:
+                self._open_wanted = None
+                open_it()
 
         warmup.when_ready(open_now)
 
@@ -168,7 +181,7 @@ class FilesController(QtCore.QObject):
         """Open a geometry file; False (with a message) when it cannot be read."""
         if ask and not self.maybe_save():
             return False
-        self._example_wanted = None
+        self._open_wanted = None
         path = pathlib.Path(path)
         try:
             from meshcore.io import read_geometry

@@ -472,6 +472,34 @@ def test_examples_menu_waits_for_the_kernels(window, monkeypatch):
     assert window.document.state.n_vertices == 3
 
 
+def test_file_open_and_recent_files_wait_for_the_kernels(window, dialogs, monkeypatch):
+    """File > Open and a recent file, picked while the kernels load, open once they are in:
+    reading a drawing calls kernels, which would wait for the switch in the GUI thread."""
+    from pathlib import Path
+
+    from app import warmup
+
+    waiting = []
+    monkeypatch.setattr(warmup, "done", lambda: False)
+    monkeypatch.setattr(warmup, "when_ready", waiting.append)
+    drawing = Path(__file__).resolve().parents[2] / "resources" / "examples" / "mosfet.dxf"
+    dialogs.open_answer = str(drawing)
+    window.files.open_dialog()
+    assert window.document.state.is_empty
+    assert "Opening mosfet.dxf as soon as" in window.message_label.toolTip()
+    waiting.pop()()
+    assert window.document.path.name == "mosfet.dxf" and not window.document.state.is_empty
+    # The recent files: the unsaved-changes question at once, the opening once loaded.
+    window.files.new_document()
+    window.editing.add_polyline(0, [(0, 0), (1, 0), (1, 1)], closed=True)
+    recent = next(a for a in window.recent_menu.actions() if a.text().endswith("mosfet.dxf"))
+    dialogs.asked.clear()
+    recent.trigger()
+    assert dialogs.asked == ["save-changes"] and window.document.state.n_vertices == 3
+    waiting.pop()()
+    assert window.document.path.name == "mosfet.dxf"
+
+
 def test_sparse_layers_prepared_equal_the_synchronous_ones(qtbot, off_thread):
     """The layers drawn from arrays made in the workers (constrained edges, boundary
     centres, Voronoi edges, circumcentres, every control volume) hold what a draw in the
