@@ -67,7 +67,7 @@ def _hilbert_tables() -> tuple[np.ndarray, np.ndarray]:
     the quadrants transposed (x and y swapped) and/or mirrored (both coordinates flipped).
     The two commute, so a state is ``2 * swapped + mirrored``. Indexed by
     ``4 * state + 2 * x_bit + y_bit``: ``digit`` is the quadrant's place along the curve
-    (0-3) and ``next`` the state inside it. Entering quadrant (rx, ry) of the transformed
+    (0-3) and ``following`` the state inside it. Entering quadrant (rx, ry) of the transformed
     square, the textbook rotation (``if ry == 0: if rx == 1: mirror; swap``) updates it.
     """
     digit = np.empty(16, np.int64)

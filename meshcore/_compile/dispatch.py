@@ -67,7 +67,7 @@ def load_aot():
 
 
 def _freshen_numba_cache() -> None:
-    elsewhere = os.environ.get("NUMBA_CACHE_DIR")
+    elsewhere = sources.cache_elsewhere()
     if elsewhere:
         debug.warn("cache-elsewhere", f"numba's cache is kept in {elsewhere} (NUMBA_CACHE_DIR), "
                    "which leppmesh cannot check against its kernel sources: after an edit, "

@@ -97,6 +97,12 @@ def kernel_modules(root: Path = PACKAGE_DIR) -> list[str]:
             if name not in COMPILER_SOURCES and name not in CONSTANT_SOURCES]
 
 
+def cache_elsewhere() -> str | None:
+    """Where numba keeps its cache when not beside the package (``NUMBA_CACHE_DIR``), or
+    None: a cache there is one :func:`freshen_numba_cache` cannot check."""
+    return os.environ.get("NUMBA_CACHE_DIR") or None
+
+
 def freshen_numba_cache(root: Path = PACKAGE_DIR) -> list[str] | None:
     """Empty numba's cache of the package when a kernel source changed since it was filled;
     returns the sources that changed (all of them when the cache was never stamped), or
@@ -109,7 +115,7 @@ def freshen_numba_cache(root: Path = PACKAGE_DIR) -> list[str] | None:
     cache numba keeps elsewhere (``NUMBA_CACHE_DIR``, or a read-only package) is left alone.
     """
     cache = root / "__pycache__"
-    if os.environ.get("NUMBA_CACHE_DIR"):
+    if cache_elsewhere():
         return None
     try:
         # Stamped before numba fills it, so that the next process does not empty it again.
