@@ -83,19 +83,28 @@ def flip(tri, twin, marker, vedge, e):
     vedge[d] = f
 
 
-@njit(cache=True)
-def legalize(points, tri, twin, marker, vedge, stack, sp, flip_log, n_logged, all_sides=False):
-    """Lawson's flips from the suspect half-edges ``stack[:sp]``, restoring the constrained
-    Delaunay property (constrained edges never flip).
+# Results of lawson_flips(): why it returned.
+FLIPS_DONE = 0        # no suspect left: the triangulation is constrained Delaunay again
+FLIPS_NEED_ROOM = 1   # the next flip needs a longer stack or flip log: grow it, call again
 
-    After an insertion the suspects face the new point p, and after a flip only the two edges
-    then facing p can be illegal. With ``all_sides`` (no new point, as after segment
-    recovery) all four outer edges of each flip become suspects. When ``flip_log`` is not
-    empty, the two triangles of each flip are appended to it from ``n_logged`` on (it grows
-    as needed). Returns ``(n_flips, stack, flip_log, n_logged)``; stack and log may be new,
-    larger arrays.
+
+@njit(cache=True, _nrt=False)
+def lawson_flips(points, tri, twin, marker, vedge, stack, sp, flip_log, n_logged, all_sides):
+    """The flip loop of :func:`legalize` and :func:`legalize_new_point`: Lawson's flips from
+    the suspect half-edges ``stack[:sp]`` (constrained edges never flip), each flip's two
+    triangles appended to ``flip_log`` from ``n_logged`` on when it is not empty. Returns
+    ``(status, n_flips, sp, n_logged)``: FLIPS_DONE, or FLIPS_NEED_ROOM when a flip would
+    push past the end of ``stack`` (four items past ``sp`` with ``all_sides``, two without)
+    or log past the end of ``flip_log``. Then nothing of that flip is done, its suspect is
+    back on ``stack[:sp]``, and a call on longer arrays from that ``sp`` and ``n_logged``
+    goes on exactly where this one stopped.
+
+    Compiled without numba's runtime (``_nrt=False``, as :func:`locate`): it allocates
+    nothing, so none of the arrays the inlined :func:`flip` binds keeps atomic reference
+    counts (in the refinement loop they cost legalize a tenth of its instructions).
     """
     logging = flip_log.shape[0] > 0
+    pushed = 4 if all_sides else 2
     n_flips = 0
     while sp > 0:
         sp -= 1
@@ -110,17 +119,14 @@ def legalize(points, tri, twin, marker, vedge, stack, sp, flip_log, n_logged, al
         if incircle(points[a, 0], points[a, 1], points[b, 0], points[b, 1],
                     points[c, 0], points[c, 1], points[d, 0], points[d, 1]) <= 0.0:
             continue
+        if sp + pushed > stack.shape[0] or (logging and n_logged + 2 > flip_log.shape[0]):
+            return FLIPS_NEED_ROOM, n_flips, sp + 1, n_logged
         flip(tri, twin, marker, vedge, e)
         n_flips += 1
-        # Growth guarded here so the common path reassigns no array (no reference counting).
         if logging:
-            if n_logged + 2 > flip_log.shape[0]:
-                flip_log = grown_to(flip_log, n_logged + 2)
             flip_log[n_logged] = e // 3
             flip_log[n_logged + 1] = f // 3
             n_logged += 2
-        if sp + 4 > stack.shape[0]:
-            stack = grown_to(stack, sp + 4)
         # After the flip, t0 = (c, a, d) and t1 = (d, b, c): a->d and d->b face c, the new
         # point when there is one.
         stack[sp] = next_edge(e)
@@ -130,7 +136,40 @@ def legalize(points, tri, twin, marker, vedge, stack, sp, flip_log, n_logged, al
             stack[sp] = e
             stack[sp + 1] = next_edge(f)
             sp += 2
-    return n_flips, stack, flip_log, n_logged
+    return FLIPS_DONE, n_flips, sp, n_logged
+
+
+@njit(cache=True)
+def legalize(points, tri, twin, marker, vedge, stack, sp, flip_log, n_logged, all_sides=False):
+    """Lawson's flips from the suspect half-edges ``stack[:sp]``, restoring the constrained
+    Delaunay property (constrained edges never flip): :func:`lawson_flips`, on a stack and a
+    flip log grown as it needs.
+
+    After an insertion the suspects face the new point p, and after a flip only the two edges
+    then facing p can be illegal. With ``all_sides`` (no new point, as after segment
+    recovery) all four outer edges of each flip become suspects. When ``flip_log`` is not
+    empty, the two triangles of each flip are appended to it from ``n_logged`` on (it grows
+    as needed). Returns ``(n_flips, stack, flip_log, n_logged)``; stack and log may be new,
+    larger arrays.
+    """
+    n_flips = 0
+    while True:
+        status, n, sp, n_logged = lawson_flips(points, tri, twin, marker, vedge, stack, sp,
+                                               flip_log, n_logged, all_sides)
+        n_flips += n
+        if status == FLIPS_DONE:
+            return n_flips, stack, flip_log, n_logged
+        stack, flip_log = grown_for_flip(stack, sp, flip_log, n_logged)
+
+
+@njit(cache=True, inline="always")
+def grown_for_flip(stack, sp, flip_log, n_logged):
+    """The stack and flip log that :func:`lawson_flips` asked for (FLIPS_NEED_ROOM, having
+    returned ``sp`` and ``n_logged``): room for one more flip's suspects and its log."""
+    stack = grown_to(stack, sp + 3)
+    if flip_log.shape[0] > 0:
+        flip_log = grown_to(flip_log, n_logged + 2)
+    return stack, flip_log
 
 
 @njit(cache=True, _nrt=False)
@@ -142,34 +181,13 @@ def legalize_new_point(points, tri, twin, marker, vedge, stack, sp):
     (the number of vertices plus 3 always suffices). Every suspect on the stack is the edge
     facing p of a distinct triangle at p: a flip pops one and pushes the two that then face
     p, in the two triangles it made, and touches no other triangle at p. So the stack never
-    holds more items than p has triangles. Returning no array keeps the insertion loop that
-    calls this free of reference counting (a quarter of build_delaunay's time when it called
-    :func:`legalize`, which returns its stack).
-
-    Compiled without numba's runtime (``_nrt=False``, as :func:`locate`): it allocates
-    nothing, so the atomic reference counts numba otherwise keeps on each array that an
-    inlined :func:`flip` binds are pure cost.
+    holds more items than p has triangles, and :func:`lawson_flips` never asks for room.
+    Returning no array keeps the insertion loop that calls this free of reference counting
+    (a quarter of build_delaunay's time when it called :func:`legalize`, which returns its
+    stack); compiled without numba's runtime, as :func:`lawson_flips` is.
     """
-    n_flips = 0
-    while sp > 0:
-        sp -= 1
-        e = stack[sp]
-        f = twin[e]
-        if f < 0 or marker[e] != 0:
-            continue
-        a = tri[e]
-        b = tri[next_edge(e)]
-        c = tri[prev_edge(e)]
-        d = tri[prev_edge(f)]
-        if incircle(points[a, 0], points[a, 1], points[b, 0], points[b, 1],
-                    points[c, 0], points[c, 1], points[d, 0], points[d, 1]) <= 0.0:
-            continue
-        flip(tri, twin, marker, vedge, e)
-        n_flips += 1
-        # After the flip, t0 = (c, a, d) and t1 = (d, b, c): a->d and d->b face p = c.
-        stack[sp] = next_edge(e)
-        stack[sp + 1] = f
-        sp += 2
+    _, n_flips, _, _ = lawson_flips(points, tri, twin, marker, vedge, stack, sp, stack[:0], 0,
+                                    False)
     return n_flips
 
 
@@ -408,7 +426,9 @@ def mark_segments(tri, start, order, segments, markers, marker):
                     marker[e] = markers[s]
 
 
-@njit(cache=True, inline="always")
+# Not inlined, and compiled without numba's runtime (it allocates nothing), for the reference
+# counts its loop would keep on the arrays it binds.
+@njit(cache=True, _nrt=False)
 def fan_start(twin, vedge, b):
     """Where rotations around vertex ``b`` start: its boundary half-edge when it has one
     (reached rotating clockwise), any half-edge from it otherwise. From there each triangle
