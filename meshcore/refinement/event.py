@@ -28,12 +28,14 @@ def write_plan(tri, state, event, event_point, phase, case, t, terminal, e, px, 
                n_path):
     """The plan of the next step: the target ``t``, the terminal half-edge of its Lepp (of
     ``n_path`` triangles, already in the path array), the half-edge ``e`` the point (px, py)
-    goes on or beside, and where it is (Where)."""
+    goes on or beside, and where it is (Where). (Without a loop or a branch: inlined as one
+    block, the reference counts that binding its arrays takes are pruned.)"""
     event[EventField.PHASE] = phase
     event[EventField.CASE] = case
     event[EventField.TARGET] = t
-    for k in range(3):
-        event[EventField.TARGET_V + k] = tri[3 * t + k]
+    event[EventField.TARGET_V] = tri[3 * t]
+    event[EventField.TARGET_V1] = tri[3 * t + 1]
+    event[EventField.TARGET_V2] = tri[3 * t + 2]
     event[EventField.TERMINAL_V] = tri[terminal]
     event[EventField.TERMINAL_V + 1] = tri[next_edge(terminal)]
     event[EventField.SPLIT_V] = tri[e]

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._compile import njit
-from ..kernels import insert_in_triangle, legalize, split_edge
+from ..kernels import FLIPS_DONE, grown_for_flip, insert_in_triangle, lawson_flips, split_edge
 from ..predicates import incircle, orient2d
 from ..topology import next_edge, prev_edge
 from .state import Case, EventField, Field, FloatField, Param, Phase, Where
@@ -138,14 +138,24 @@ def _folds(points, a, b, c, d, px, py, centroid):
     return -1
 
 
-@njit(cache=True, inline="always")
+# What _unsafe_point returns when only the search of _near_beyond can tell (which allocates,
+# so its caller runs it).
+SEARCH_BEYOND = -2
+
+
+# Not inlined, and compiled without numba's runtime (it allocates nothing, nor does what it
+# calls, which numba then compiles without the runtime too): inlined into the loop, the
+# arrays it and its helpers bind kept atomic reference counts on every step.
+@njit(cache=True, _nrt=False)
 def _unsafe_point(points, tri, twin, marker, e, px, py, min2, centroid):
     """Whether inserting (px, py) into the triangles at half-edge ``e`` (on the edge, or, for
     a ``centroid``, inside the triangle on its side of it) would make an edge shorter than
     sqrt(min2), or a triangle that rounding folds (a point computed in floating point lies
     off a thin triangle's edge by more than its width), or, split onto the edge off its
     line, a new edge that is not locally Delaunay. Returns a vertex it comes too near (or a
-    corner of the triangle it would spoil), or -1 when the insertion is safe."""
+    corner of the triangle it would spoil), -1 when the insertion is safe, or SEARCH_BEYOND
+    when the point is so near an outer edge of the two triangles that :func:`_near_beyond`
+    must look for a vertex beyond them."""
     a = tri[e]
     b = tri[next_edge(e)]
     c = tri[prev_edge(e)]
@@ -181,7 +191,7 @@ def _unsafe_point(points, tri, twin, marker, e, px, py, min2, centroid):
                     or py > max(y0, y1) + r):
                 continue
             if _edge_dist2(points, tri, h, px, py) < min2:
-                return _near_beyond(points, tri, twin, marker, t0, t1, px, py, min2)
+                return SEARCH_BEYOND
     return -1
 
 
@@ -197,6 +207,10 @@ def refuse_unsafe(work):
     near = _unsafe_point(work.points, work.tri, work.twin, work.marker, e, px, py,
                          work.params[Param.MIN_EDGE2],
                          work.event[EventField.WHERE] == Where.CENTROID)
+    if near == SEARCH_BEYOND:
+        f = work.twin[e]
+        near = _near_beyond(work.points, work.tri, work.twin, work.marker, e // 3,
+                            f // 3 if f >= 0 else -1, px, py, work.params[Param.MIN_EDGE2])
     if near < 0:
         return False
     # The point would make an edge shorter than the snapping distance (or than rounding can
@@ -226,42 +240,64 @@ def insert_planned(work):
     flips and the new triangles (the flip stack and list may be replaced by longer ones).
     Returns ``(v, inside)``: the new vertex, and the triangle it went inside (-1: on an
     edge). ``work``: a :data:`~meshcore.refinement.state.Work`."""
-    event = work.event
-    e = event[EventField.SPLIT]
-    px = work.event_point[0]
-    py = work.event_point[1]
     v = work.state[Field.N_VERTICES]
-    work.points[v, 0] = px
-    work.points[v, 1] = py
     n_t = work.state[Field.N_TRIANGLES]
-    inside = -1
-    if event[EventField.WHERE] == Where.CENTROID:
-        a = work.tri[e]
-        b = work.tri[next_edge(e)]
-        side = orient2d(work.points[a, 0], work.points[a, 1], work.points[b, 0],
-                        work.points[b, 1], px, py)
-        if side != 0.0:
-            inside = e // 3 if side > 0.0 else work.twin[e] // 3
-    if inside >= 0:
-        work.vertex_marker[v] = 0
-        work.seg_apex[v] = -1
-        event[EventField.SPLIT_T0] = inside
-        event[EventField.SPLIT_T1] = -1
-        n_t_new = insert_in_triangle(work.tri, work.twin, work.marker, work.vedge, inside, v,
-                                     n_t, work.stack)
-        sp = 3
-        work.component[n_t] = work.component[inside]
-        work.component[n_t + 1] = work.component[inside]
-    else:
-        n_t_new, sp = _split_for_lepp(work, e, v, n_t)
+    n_t_new, inside, status, n_flips, sp, n_logged = _insert_point(
+        work.points, work.tri, work.twin, work.marker, work.component, work.vedge,
+        work.vertex_marker, work.seg_apex, work.params, work.event, work.event_point,
+        work.stack, work.flips, v, n_t)
     work.state[Field.N_VERTICES] = v + 1
     work.state[Field.N_TRIANGLES] = n_t_new
-    n_flips, work.stack, work.flips, _ = legalize(work.points, work.tri, work.twin,
-                                                  work.marker, work.vedge, work.stack, sp,
-                                                  work.flips, 0)
-    event[EventField.FLIPS] = n_flips
-    event[EventField.NEW_COUNT] = n_t_new - n_t
+    while status != FLIPS_DONE:
+        # Rare: the stack or the flip list is full. Grown here, so that the common path
+        # passes them without reference counting.
+        work.stack, work.flips = grown_for_flip(work.stack, sp, work.flips, n_logged)
+        status, n, sp, n_logged = lawson_flips(work.points, work.tri, work.twin, work.marker,
+                                               work.vedge, work.stack, sp, work.flips,
+                                               n_logged, False)
+        n_flips += n
+    work.event[EventField.FLIPS] = n_flips
+    work.event[EventField.NEW_COUNT] = n_t_new - n_t
     return v, inside
+
+
+@njit(cache=True, _nrt=False)
+def _insert_point(points, tri, twin, marker, component, vedge, vertex_marker, seg_apex,
+                  params, event, event_point, stack, flips, v, n_t):
+    """:func:`insert_planned` on the arrays, with ``n_t`` triangles so far: the event's point
+    as vertex ``v``, on its edge or, for a centroid, inside its triangle, then the flips
+    (:func:`~meshcore.kernels.lawson_flips`, logged in ``flips``). Returns ``(n_triangles,
+    inside, status, n_flips, sp, n_logged)``, the last four the flips', to go on with
+    longer arrays when the status asks for room. Compiled without numba's runtime (it
+    allocates nothing): inlined into the loop, the arrays the inlined insertions bind kept
+    atomic reference counts."""
+    e = event[EventField.SPLIT]
+    px = event_point[0]
+    py = event_point[1]
+    points[v, 0] = px
+    points[v, 1] = py
+    inside = -1
+    if event[EventField.WHERE] == Where.CENTROID:
+        a = tri[e]
+        b = tri[next_edge(e)]
+        side = orient2d(points[a, 0], points[a, 1], points[b, 0], points[b, 1], px, py)
+        if side != 0.0:
+            inside = e // 3 if side > 0.0 else twin[e] // 3
+    if inside >= 0:
+        vertex_marker[v] = 0
+        seg_apex[v] = -1
+        event[EventField.SPLIT_T0] = inside
+        event[EventField.SPLIT_T1] = -1
+        n_t_new = insert_in_triangle(tri, twin, marker, vedge, inside, v, n_t, stack)
+        sp = 3
+        component[n_t] = component[inside]
+        component[n_t + 1] = component[inside]
+    else:
+        n_t_new, sp = _split_for_lepp(points, tri, twin, marker, component, vedge,
+                                      vertex_marker, seg_apex, params, event, e, v, n_t, stack)
+    status, n_flips, sp, n_logged = lawson_flips(points, tri, twin, marker, vedge, stack, sp,
+                                                 flips, 0, False)
+    return n_t_new, inside, status, n_flips, sp, n_logged
 
 
 @njit(cache=True)
@@ -411,22 +447,21 @@ def segment_owner(points, tri, twin, marker, vedge, seg_apex, params, e, px, py)
 
 
 @njit(cache=True, inline="always")
-def _split_for_lepp(work, e, v, n_t):
+def _split_for_lepp(points, tri, twin, marker, component, vedge, vertex_marker, seg_apex,
+                    params, event, e, v, n_t, stack):
     """Put the new vertex v on edge e; returns (n_triangles, n_stack). A vertex on a
     constrained edge takes its narrow apex, if any (:func:`segment_owner`)."""
-    marker = work.marker
-    work.vertex_marker[v] = marker[e]
-    work.seg_apex[v] = -1
+    vertex_marker[v] = marker[e]
+    seg_apex[v] = -1
     if marker[e] != 0:
-        work.seg_apex[v] = segment_owner(work.points, work.tri, work.twin, marker, work.vedge,
-                                         work.seg_apex, work.params, e, work.points[v, 0],
-                                         work.points[v, 1])
+        seg_apex[v] = segment_owner(points, tri, twin, marker, vedge, seg_apex, params, e,
+                                    points[v, 0], points[v, 1])
     split_t0 = e // 3
-    split_t1 = work.twin[e] // 3 if work.twin[e] >= 0 else -1
-    work.event[EventField.SPLIT_T0] = split_t0
-    work.event[EventField.SPLIT_T1] = split_t1
-    n_t_new, sp = split_edge(work.tri, work.twin, marker, work.vedge, e, v, n_t, work.stack)
-    work.component[n_t] = work.component[split_t0]
+    split_t1 = twin[e] // 3 if twin[e] >= 0 else -1
+    event[EventField.SPLIT_T0] = split_t0
+    event[EventField.SPLIT_T1] = split_t1
+    n_t_new, sp = split_edge(tri, twin, marker, vedge, e, v, n_t, stack)
+    component[n_t] = component[split_t0]
     if split_t1 >= 0:
-        work.component[n_t + 1] = work.component[split_t1]
+        component[n_t + 1] = component[split_t1]
     return n_t_new, sp

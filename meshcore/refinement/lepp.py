@@ -244,29 +244,46 @@ def _longest(points, tri, t, entry):
 
 
 @njit(cache=True, inline="always")
-def lepp_path(points, tri, twin, marker, t, path):
-    """Fill ``path`` with Lepp(t); returns ``(n_path, terminal half-edge in the last triangle,
-    path)`` (path may be a new, longer array)."""
-    n = 0
-    entry = -1
-    while True:
-        if n + 2 > path.shape[0]:
-            path = grown_to(path, n + 2)
+def lepp_path(work, t):
+    """Fill ``work.path`` with Lepp(t) (replaced by a longer array when the Lepp outgrows
+    it); returns ``(n_path, terminal half-edge in the last triangle)``. ``work``: a
+    :data:`~meshcore.refinement.state.Work`."""
+    n, e, t, entry = _lepp_walk(work.points, work.tri, work.twin, work.marker, work.path, 0, t,
+                                -1)
+    while e < 0:
+        # Rare: the path is full. Grown here, so that the common path passes the arrays
+        # without reference counting.
+        work.path = grown_to(work.path, n + 2)
+        n, e, t, entry = _lepp_walk(work.points, work.tri, work.twin, work.marker, work.path,
+                                    n, t, entry)
+    return n, e
+
+
+@njit(cache=True, _nrt=False)
+def _lepp_walk(points, tri, twin, marker, path, n, t, entry):
+    """:func:`lepp_path`'s walk, from triangle ``t`` entered by half-edge ``entry`` (-1 at the
+    start) with ``n`` triangles in ``path`` so far. Returns ``(n, terminal half-edge, t,
+    entry)``, or, when ``path`` has no room for two more triangles, terminal -1 with where
+    the walk stands, to go on from there on a longer path. Compiled without numba's runtime
+    (it allocates nothing), so the arrays its inlined helpers bind at each step keep no
+    atomic reference counts."""
+    while n + 2 <= path.shape[0]:
         path[n] = t
         n += 1
         # entry is never the longest here: the previous step saw it was not the neighbour's.
         e = _longest(points, tri, t, entry)
         if marker[e] != 0 or twin[e] < 0:
-            return n, e, path
+            return n, e, t, entry
         f = twin[e]
         u = f // 3
         # Terminal pair when the shared edge is also the longest of the neighbour.
         if _longest(points, tri, u, f) == f:
             path[n] = u
             n += 1
-            return n, f, path
+            return n, f, t, entry
         entry = f
         t = u
+    return n, -1, t, entry
 
 
 @njit(cache=True, inline="always")
@@ -278,7 +295,9 @@ def _encroaches(points, tri, e, px, py):
             + (points[a, 1] - py) * (points[b, 1] - py)) <= 0.0
 
 
-@njit(cache=True, inline="always")
+# Not inlined, and compiled without numba's runtime (it allocates nothing), for the reference
+# counts the arrays it and its helpers bind would otherwise keep.
+@njit(cache=True, _nrt=False)
 def encroached_edge(points, tri, twin, marker, terminal, px, py):
     """Figure 9's boundary rule: a boundary or interface edge of the terminal triangles, not
     their smallest edge, that would see (px, py) inside its diametral circle (the longest
@@ -458,8 +477,7 @@ def plan_lepp(work):
     terminal edge, or of the boundary edge the rule picks). ``work``: a
     :data:`~meshcore.refinement.state.Work`."""
     t = work.state[Field.CURRENT]
-    n_path, terminal, work.path = lepp_path(work.points, work.tri, work.twin, work.marker, t,
-                                            work.path)
+    n_path, terminal = lepp_path(work, t)
     e = terminal
     if work.params[Param.PAPER] > 0.0:
         px, py = _midpoint(work.points, work.tri, e)

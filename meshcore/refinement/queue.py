@@ -93,11 +93,27 @@ def seed_obtuse_queue(points, tri, marker, state, obtuse_queue, seg_apex, wedge_
     order."""
     state[Field.OBTUSE_HEAD] = 0
     state[Field.OBTUSE_TAIL] = 0
-    for t in range(state[Field.N_TRIANGLES]):
-        if obtuse_target(points, tri, marker, seg_apex, wedge_cos2, t) >= 0:
-            obtuse_queue = push(obtuse_queue, state, t, tri, Field.OBTUSE_HEAD,
-                                Field.OBTUSE_TAIL, Case.NONE)
+    t = _seed_obtuse_from(points, tri, marker, state, obtuse_queue, seg_apex, wedge_cos2, 0)
+    while t >= 0:
+        obtuse_queue = grown_queue(obtuse_queue, state, Field.OBTUSE_HEAD, Field.OBTUSE_TAIL)
+        t = _seed_obtuse_from(points, tri, marker, state, obtuse_queue, seg_apex, wedge_cos2, t)
     return obtuse_queue
+
+
+@njit(cache=True, _nrt=False)
+def _seed_obtuse_from(points, tri, marker, state, obtuse_queue, seg_apex, wedge_cos2, t):
+    """:func:`seed_obtuse_queue`'s scan, from triangle ``t`` on. Returns -1 when done, or the
+    triangle to go on from once the queue, full, has room. Compiled without numba's runtime
+    (it allocates nothing), so the arrays the inlined :func:`obtuse_target` binds for each
+    triangle keep no atomic reference counts (a tenth of the instructions of the loop's
+    reference counting, at 1e5 triangles)."""
+    while t < state[Field.N_TRIANGLES]:
+        if obtuse_target(points, tri, marker, seg_apex, wedge_cos2, t) >= 0:
+            if state[Field.OBTUSE_TAIL] == obtuse_queue.shape[0]:
+                return t
+            append(obtuse_queue, state, t, tri, Field.OBTUSE_TAIL, Case.NONE)
+        t += 1
+    return -1
 
 
 @njit(cache=True, inline="always")
@@ -150,18 +166,19 @@ def _still_obtuse(work, t):
 
 
 @njit(cache=True, inline="always")
-def _check_and_push(work, t):
+def _check_and_push(points, tri, marker, component, params, component_area, seg_apex, state,
+                    queue, obtuse_queue, t):
     """Queue triangle ``t`` where it needs work; both queues must have room for one more.
 
     In the paper's variant (Param.PAPER) the postprocess hands nothing back to the Lepp
     stage: section 5 removes obtuse angles only, and lets the smallest angle drop."""
-    if work.state[Field.PHASE] == Phase.LEPP or work.params[Param.PAPER] <= 0.0:
-        case = needs_work(work.points, work.tri, work.marker, work.component, t, work.params,
-                          work.component_area, work.seg_apex)
+    if state[Field.PHASE] == Phase.LEPP or params[Param.PAPER] <= 0.0:
+        case = needs_work(points, tri, marker, component, t, params, component_area, seg_apex)
         if case != Case.NONE:
-            append(work.queue, work.state, t, work.tri, Field.TAIL, case)
-    if work.state[Field.PHASE] == Phase.OBTUSE and _still_obtuse(work, t):
-        append(work.obtuse_queue, work.state, t, work.tri, Field.OBTUSE_TAIL, Case.NONE)
+            append(queue, state, t, tri, Field.TAIL, case)
+    if (state[Field.PHASE] == Phase.OBTUSE
+            and obtuse_target(points, tri, marker, seg_apex, params[Param.WEDGE_COS2], t) >= 0):
+        append(obtuse_queue, state, t, tri, Field.OBTUSE_TAIL, Case.NONE)
 
 
 @njit(cache=True, inline="always")
@@ -174,18 +191,40 @@ def queue_star(work, v, inside):
     a corner, so the triangles the step made or changed are exactly the star of v: each is
     checked once. A point inside a triangle has a closed star; one on an edge may sit on the
     boundary."""
-    e = work.vedge[v] if inside >= 0 else fan_start(work.twin, work.vedge, v)
-    start = e
-    while True:
-        # Growth is done here, on its rare path, so that the common one passes the
-        # queues without reference counting.
+    e = _queue_star_from(work.points, work.tri, work.twin, work.marker, work.component,
+                         work.vedge, work.params, work.component_area, work.seg_apex,
+                         work.state, work.queue, work.obtuse_queue, v, inside, -1)
+    while e >= 0:
+        # Rare: a queue is full. Grown here, so that the common path passes the queues
+        # without reference counting.
         if work.state[Field.TAIL] == work.queue.shape[0]:
             work.queue = grown_queue(work.queue, work.state, Field.HEAD, Field.TAIL)
         if work.state[Field.OBTUSE_TAIL] == work.obtuse_queue.shape[0]:
             work.obtuse_queue = grown_queue(work.obtuse_queue, work.state, Field.OBTUSE_HEAD,
                                             Field.OBTUSE_TAIL)
-        _check_and_push(work, e // 3)
-        g = work.twin[prev_edge(e)]
+        e = _queue_star_from(work.points, work.tri, work.twin, work.marker, work.component,
+                             work.vedge, work.params, work.component_area, work.seg_apex,
+                             work.state, work.queue, work.obtuse_queue, v, inside, e)
+
+
+@njit(cache=True, _nrt=False)
+def _queue_star_from(points, tri, twin, marker, component, vedge, params, component_area,
+                     seg_apex, state, queue, obtuse_queue, v, inside, e):
+    """:func:`queue_star`'s walk around ``v``, from its half-edge ``e`` on (-1: from the
+    start). Returns -1 when the star is done, or the half-edge to go on from once the
+    queues have room, when one of them is full. Compiled without numba's runtime (it
+    allocates nothing), so the arrays its inlined helpers (:func:`needs_work`,
+    :func:`obtuse_target`) bind for each triangle keep no atomic reference counts (they
+    cost the loop a third of its reference counting)."""
+    start = vedge[v] if inside >= 0 else fan_start(twin, vedge, v)
+    if e < 0:
+        e = start
+    while True:
+        if state[Field.TAIL] == queue.shape[0] or state[Field.OBTUSE_TAIL] == obtuse_queue.shape[0]:
+            return e
+        _check_and_push(points, tri, marker, component, params, component_area, seg_apex,
+                        state, queue, obtuse_queue, e // 3)
+        g = twin[prev_edge(e)]
         if g < 0 or g == start:
-            break
+            return -1
         e = g
