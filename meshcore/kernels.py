@@ -101,7 +101,8 @@ def lawson_flips(points, tri, twin, marker, vedge, stack, sp, flip_log, n_logged
 
     Compiled without numba's runtime (``_nrt=False``, as :func:`locate`): it allocates
     nothing, so none of the arrays the inlined :func:`flip` binds keeps atomic reference
-    counts (in the refinement loop they cost legalize a tenth of its instructions).
+    counts (in the refinement loop they cost legalize 14.7 M instructions to its own 175.5 M
+    in two meshings at 1e5 triangles: benchmarks/RESULTS.md).
     """
     logging = flip_log.shape[0] > 0
     pushed = 4 if all_sides else 2

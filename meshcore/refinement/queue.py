@@ -105,8 +105,8 @@ def _seed_obtuse_from(points, tri, marker, state, obtuse_queue, seg_apex, wedge_
     """:func:`seed_obtuse_queue`'s scan, from triangle ``t`` on. Returns -1 when done, or the
     triangle to go on from once the queue, full, has room. Compiled without numba's runtime
     (it allocates nothing), so the arrays the inlined :func:`obtuse_target` binds for each
-    triangle keep no atomic reference counts (a tenth of the instructions of the loop's
-    reference counting, at 1e5 triangles)."""
+    triangle keep no atomic reference counts (12.4 M instructions of them in two meshings
+    at 1e5 triangles, as many as the scan itself: benchmarks/RESULTS.md)."""
     while t < state[Field.N_TRIANGLES]:
         if obtuse_target(points, tri, marker, seg_apex, wedge_cos2, t) >= 0:
             if state[Field.OBTUSE_TAIL] == obtuse_queue.shape[0]:
@@ -214,8 +214,8 @@ def _queue_star_from(points, tri, twin, marker, component, vedge, params, compon
     start). Returns -1 when the star is done, or the half-edge to go on from once the
     queues have room, when one of them is full. Compiled without numba's runtime (it
     allocates nothing), so the arrays its inlined helpers (:func:`needs_work`,
-    :func:`obtuse_target`) bind for each triangle keep no atomic reference counts (they
-    cost the loop a third of its reference counting)."""
+    :func:`obtuse_target`) bind for each triangle keep no atomic reference counts
+    (benchmarks/RESULTS.md, "The refinement loop without reference counts")."""
     start = vedge[v] if inside >= 0 else fan_start(twin, vedge, v)
     if e < 0:
         e = start
