@@ -24,11 +24,13 @@ import numpy as np
 
 # Everything changed (the caller repaints the whole item).
 EVERYTHING = "everything"
-# Up to this many points in the two drawings together, the answer is simply every subpath or
-# point of both (comparing costs more than it saves).
-SMALL = 64
 # Up to this many changed subpaths or points get a box each; more, one box around them all.
 MAX_AREAS = 32
+# Up to this many points in the two drawings together, the answer is simply every subpath or
+# point of both (comparing costs more than it saves), a box each: no more than MAX_AREAS, or
+# a change of one marker among 40 spread over the view repainted the box around all 40 (the
+# boundary Voronoi points, at every step of a run).
+SMALL = MAX_AREAS
 
 _MIX = np.array([0x9E3779B97F4A7C15, 0xC2B2AE3D27D4EB4F, 0x165667B19E3779F9,
                  0x27D4EB2F165667C5], np.uint64)
