@@ -477,6 +477,7 @@ def departures(data: dict) -> str:
                      f"{_series(data, key, angle)} | "
                      f"{_series(data, key, lambda r: r['below'])} |")
     shells = _series(data, "ours", lambda r: r["places"]["lepp"].get("concentric-shell", 0))
+    offcentres = _series(data, "ours", lambda r: r["places"]["lepp"].get("off-centre", 0))
     rule = {key: _series(data, key, lambda r: r["places"]["lepp"].get("boundary-edge", 0))
             for key in ("ours", "paper")}
     return "\n".join([
@@ -490,8 +491,18 @@ def departures(data: dict) -> str:
         "below the threshold as it is, in a triangle half the size: there the centroid, which "
         "ends the self-similar cycle that ran to the point cap on a ring "
         "(`tests/core/test_lepp.py`). The first two rows differ in that alone.",
+        "- **Off-centres, worst first** (ours only). A target whose smallest angle is below "
+        "about 15.75 degrees (at a threshold of 30) gets Ungor's off-centre, the point "
+        "Triangle inserts there: on the bisector of its shortest edge, where the new corner "
+        "is about 31.5 degrees, when that point lies strictly inside a triangle of its Lepp, "
+        "in the diametral circle of no constrained edge of it and near no vertex; else the "
+        "Lepp point. The Lepp queue is taken smallest angle first, Triangle's order "
+        "(`refinement/queue.py`). Off-centres placed in the Lepp stage: "
+        f"{offcentres}. On graded input they save points (benchmarks/bench_points.py, "
+        "benchmarks/RESULTS.md).",
         "- **Small input angles, the postprocess's M, and the Lepp re-entry** (ours only, "
-        "measured together: the second and third rows differ in these). Ours splits the "
+        "measured together with the off-centres: the second and third rows differ in these). "
+        "Ours splits the "
         "segments at input angles below 60 degrees on concentric shells (points placed there "
         f"in the Lepp stage: {shells}), puts the fan's M (Figure 18) on such a shell, not at "
         "the midpoint of the smallest constrained edge (Figure 14's M is at the midpoint in "

@@ -66,6 +66,18 @@ def _nobody():
     return None
 
 
+def offcentre_constant(min_angle: float) -> float:
+    """How far from a bad triangle's shortest edge its off-centre goes, in that edge's
+    lengths: Triangle's constant, 0.475 cot(min_angle / 2), a little under the 0.5 cot that
+    makes the corner at the point exactly ``min_angle`` (about 31.5 degrees there at 30),
+    so that the new triangle on the edge is not bad by rounding. 0 (no off-centres) without
+    an angle threshold."""
+    if not min_angle > 0.0:
+        return 0.0
+    c = math.cos(math.radians(min_angle))
+    return 0.475 * math.sqrt((1.0 + c) / (1.0 - c))
+
+
 def _cos2(min_angle: float) -> float:
     if min_angle <= 0:
         return 1.0
@@ -166,6 +178,11 @@ class Refiner:
         self.params[Param.CENTROID] = 1.0 if lepp_point == "centroid" else 0.0
         self.params[Param.NONOBTUSE] = 1.0 if nonobtuse else 0.0
         self.params[Param.PAPER] = PAPER_WITH_SAFEGUARDS if variant == "paper" else 0.0
+        # Ours: off-centres for the worst targets, the worst taken first (the paper's
+        # variant has neither: always its Lepp point, in the order found).
+        ours = variant != "paper"
+        self.params[Param.OFFCENTRE] = offcentre_constant(min_angle) if ours else 0.0
+        self.params[Param.WORST_FIRST] = 1.0 if ours else 0.0
         self.variant = variant
         points = mesh.points
         floor = RESOLUTION_FLOOR * float(np.abs(points).max()) if len(points) else 0.0

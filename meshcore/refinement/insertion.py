@@ -98,7 +98,7 @@ def _thin(points, x, y, z):
 
 @njit(cache=True)
 def _folds(points, a, b, c, d, px, py, centroid):
-    """The exact checks of :func:`_unsafe_point` for thin triangles (a, b, c) and (b, a, d)
+    """The exact checks of :func:`unsafe_point` for thin triangles (a, b, c) and (b, a, d)
     (d = -1: none): a corner of the triangle the point would fold or spoil, or -1."""
     side = 0.0
     if centroid:
@@ -139,7 +139,7 @@ def _folds(points, a, b, c, d, px, py, centroid):
 
 
 @njit(cache=True, inline="always")
-def _unsafe_point(points, tri, twin, marker, e, px, py, min2, centroid):
+def unsafe_point(points, tri, twin, marker, e, px, py, min2, centroid):
     """Whether inserting (px, py) into the triangles at half-edge ``e`` (on the edge, or, for
     a ``centroid``, inside the triangle on its side of it) would make an edge shorter than
     sqrt(min2), or a triangle that rounding folds (a point computed in floating point lies
@@ -187,16 +187,17 @@ def _unsafe_point(points, tri, twin, marker, e, px, py, min2, centroid):
 
 @njit(cache=True, inline="always")
 def refuse_unsafe(work):
-    """Whether the planned point is refused (see :func:`_unsafe_point`): then its target is
+    """Whether the planned point is refused (see :func:`unsafe_point`): then its target is
     left as it is (the pending construction it belongs to ends), and counted, the first
     such point and the vertex it came near kept (Field.REFUSED, FloatField.REFUSED_X).
     ``work``: a :data:`~meshcore.refinement.state.Work`."""
     e = work.event[EventField.SPLIT]
     px = work.event_point[0]
     py = work.event_point[1]
-    near = _unsafe_point(work.points, work.tri, work.twin, work.marker, e, px, py,
+    near = unsafe_point(work.points, work.tri, work.twin, work.marker, e, px, py,
                          work.params[Param.MIN_EDGE2],
-                         work.event[EventField.WHERE] == Where.CENTROID)
+                         work.event[EventField.WHERE] == Where.CENTROID
+                         or work.event[EventField.WHERE] == Where.OFFCENTRE)
     if near < 0:
         return False
     # The point would make an edge shorter than the snapping distance (or than rounding can
@@ -235,7 +236,7 @@ def insert_planned(work):
     work.points[v, 1] = py
     n_t = work.state[Field.N_TRIANGLES]
     inside = -1
-    if event[EventField.WHERE] == Where.CENTROID:
+    if event[EventField.WHERE] == Where.CENTROID or event[EventField.WHERE] == Where.OFFCENTRE:
         a = work.tri[e]
         b = work.tri[next_edge(e)]
         side = orient2d(work.points[a, 0], work.points[a, 1], work.points[b, 0],

@@ -33,9 +33,10 @@ import numpy as np
 
 from .._compile import FLOAT64, INT32S, INT64, POINTS, interpreted, njit
 from ..kernels import grown_to
-from ..predicates import incircle
+from ..predicates import incircle, orient2d
 from ..topology import next_edge, prev_edge
 from .event import write_plan
+from .insertion import unsafe_point
 from .state import PAPER_RULES_ALONE, Apex, Case, Field, Param, Phase, Where
 
 # Inside an input angle narrower than this, a triangle whose shortest edge is constrained is
@@ -451,6 +452,76 @@ def _terminal_centroid(points, tri, twin, e):
 
 
 @njit(cache=True, inline="always")
+def _offcentre(points, tri, t, k):
+    """Ungor's off-centre of triangle ``t`` (Triangle's point for a bad triangle): on the
+    bisector of its shortest edge pq, on t's side, ``k`` times abs(pq) from pq, where the
+    corner at the point is about 31.5 degrees for k at 30 (see refine.offcentre_constant).
+    Returns ``(found, x, y)``; not found where the circumcentre is nearer (a smallest angle
+    above about 15.75 degrees at 30): there the Lepp point goes in."""
+    e = _shortest_edge(points, tri, t)
+    p = tri[e]
+    q = tri[next_edge(e)]
+    r = tri[prev_edge(e)]
+    dx = points[q, 0] - points[p, 0]
+    dy = points[q, 1] - points[p, 1]
+    ex = points[r, 0] - points[p, 0]
+    ey = points[r, 1] - points[p, 1]
+    # From p: the off-centre (the left normal of pq, toward r), and the circumcentre.
+    ox = 0.5 * dx - k * dy
+    oy = 0.5 * dy + k * dx
+    den = 2.0 * (dx * ey - dy * ex)
+    if not den > 0.0:
+        return False, 0.0, 0.0
+    d2 = dx * dx + dy * dy
+    e2 = ex * ex + ey * ey
+    cx = (ey * d2 - dy * e2) / den
+    cy = (dx * e2 - ex * d2) / den
+    if ox * ox + oy * oy >= cx * cx + cy * cy:
+        return False, 0.0, 0.0
+    return True, points[p, 0] + ox, points[p, 1] + oy
+
+
+@njit(cache=True, inline="always")
+def _strictly_inside(points, tri, u, x, y):
+    a = tri[3 * u]
+    b = tri[3 * u + 1]
+    c = tri[3 * u + 2]
+    return (orient2d(points[a, 0], points[a, 1], points[b, 0], points[b, 1], x, y) > 0.0
+            and orient2d(points[b, 0], points[b, 1], points[c, 0], points[c, 1], x, y) > 0.0
+            and orient2d(points[c, 0], points[c, 1], points[a, 0], points[a, 1], x, y) > 0.0)
+
+
+@njit(cache=True, inline="always")
+def offcentre_in_lepp(work, t, n_path):
+    """The triangle of Lepp(t) (in ``work.path``) that holds target ``t``'s off-centre
+    strictly inside, and the point: ``(u, x, y)``, u = -1 when the Lepp point goes in
+    instead: no off-centre (:func:`_offcentre`), or it lies outside the Lepp, or in the
+    diametral circle of a constrained edge of its triangle (the Lepp's boundary rule then
+    decides), or too near a vertex (insertion.unsafe_point).
+
+    The off-centre lies inside t's circumcircle, so it destroys t when it goes into t or
+    into the neighbour across a free edge of t; deeper in the Lepp it may not, and then the
+    next plan finds the same point too near the vertex it made, and the Lepp point goes in.
+    """
+    found, x, y = _offcentre(work.points, work.tri, t, work.params[Param.OFFCENTRE])
+    if not found:
+        return -1, 0.0, 0.0
+    for i in range(n_path):
+        u = work.path[i]
+        if not _strictly_inside(work.points, work.tri, u, x, y):
+            continue
+        for k in range(3):
+            h = 3 * u + k
+            if work.marker[h] != 0 and _encroaches(work.points, work.tri, h, x, y):
+                return -1, 0.0, 0.0
+        if unsafe_point(work.points, work.tri, work.twin, work.marker, 3 * u, x, y,
+                        work.params[Param.MIN_EDGE2], True) >= 0:
+            return -1, 0.0, 0.0
+        return u, x, y
+    return -1, 0.0, 0.0
+
+
+@njit(cache=True, inline="always")
 def plan_lepp(work):
     """Plan the step for the current Lepp target (Field.CURRENT) into the event: its Lepp
     (into the path, replaced by a longer one when the Lepp outgrows it), then the point
@@ -489,6 +560,15 @@ def plan_lepp(work):
             px, py = _midpoint(work.points, work.tri, e)
             where = Where.BOUNDARY
     else:
+        if (work.params[Param.OFFCENTRE] > 0.0
+                and work.state[Field.CURRENT_CASE] == Case.BAD_ANGLE):
+            u, px, py = offcentre_in_lepp(work, t, n_path)
+            if u >= 0:
+                # Edge 0 of u, with u on its left: the insertion goes inside u.
+                write_plan(work.tri, work.state, work.event, work.event_point, Phase.LEPP,
+                           Case.BAD_ANGLE, t, terminal, 3 * u, px, py, Where.OFFCENTRE,
+                           n_path)
+                return
         if work.marker[e] == 0 and work.twin[e] >= 0 and (
                 work.params[Param.CENTROID] > 0.0
                 or _midpoint_keeps_bad_corner(work.points, work.tri, work.twin, work.marker, t,

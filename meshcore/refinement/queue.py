@@ -8,6 +8,14 @@ Field.HEAD and Field.TAIL, the obtuse queue between Field.OBTUSE_HEAD and Field.
 Rows are appended at the tail and popped at the head; a full queue is copied into a longer
 one, without its consumed head.
 
+The Lepp queue of our variant (Param.WORST_FIRST) is a priority queue instead: a binary heap
+on ``queue[head:tail]`` (head stays where seeding left it), smallest angle first, then first
+come first (rows ``(..., key, seq)``, see :func:`lepp_key`): the triangles too large, all of
+one key, in the order found, as in the other variants. Taking the worst triangle first
+is Triangle's order; with off-centres (meshcore.refinement.lepp.offcentre_in_lepp) it saves
+points: a bad triangle's off-centre then goes in before its milder neighbours are refined
+around it (benchmarks/bench_points.py).
+
 The target being worked on is kept in the state as a row of its own (Field.CURRENT ..
 Field.CURRENT_CASE, Field.OBTUSE_CURRENT .. Field.OBTUSE_CASE): it stays the target until it
 is destroyed ("while t remains without being modified", Figure 9).
@@ -22,7 +30,7 @@ from ..kernels import fan_start
 from ..topology import prev_edge
 from .lepp import needs_work
 from .nonobtuse import obtuse_target
-from .state import QUEUE_WIDTH, Case, Field, Param, Phase
+from .state import QUEUE_KEY, QUEUE_SEQ, QUEUE_WIDTH, Case, Field, Param, Phase
 
 
 @njit(cache=True, inline="always")
@@ -74,16 +82,123 @@ def append(queue, state, t, tri, tail_slot, case):
     state[tail_slot] = tail + 1
 
 
+# Priorities on the worst-first Lepp queue: a bad angle's bucket of its sin^2 (finer than the
+# angles' differences that matter, coarse enough that ties keep their order of arrival, and
+# so neighbouring triangles together), every triangle too large after every bad one.
+KEY_BUCKETS = 4096
+KEY_TOO_LARGE = KEY_BUCKETS
+
+
+@njit(cache=True, inline="always")
+def lepp_key(points, tri, t, case):
+    """The priority of triangle ``t`` on the worst-first Lepp queue (smaller: sooner)."""
+    if case != Case.BAD_ANGLE:
+        return KEY_TOO_LARGE
+    a = tri[3 * t]
+    b = tri[3 * t + 1]
+    c = tri[3 * t + 2]
+    ux = points[b, 0] - points[a, 0]
+    uy = points[b, 1] - points[a, 1]
+    wx = points[c, 0] - points[a, 0]
+    wy = points[c, 1] - points[a, 1]
+    area2 = ux * wy - uy * wx
+    len_ab = ux * ux + uy * uy
+    len_ca = wx * wx + wy * wy
+    len_bc = (wx - ux) * (wx - ux) + (wy - uy) * (wy - uy)
+    # sin^2 of the smallest angle: area2^2 over the product of its two edges (the longer two).
+    shortest = min(len_ab, len_bc, len_ca)
+    product = len_ab * len_bc * len_ca / shortest if shortest > 0.0 else 0.0
+    sin2 = area2 * area2 / product if product > 0.0 else 0.0
+    return min(int(sin2 * KEY_BUCKETS), KEY_BUCKETS - 1)
+
+
+@njit(cache=True, inline="always")
+def _before(queue, i, j):
+    """Whether heap row i goes before row j: smaller key, then earlier arrival."""
+    return (queue[i, QUEUE_KEY] < queue[j, QUEUE_KEY]
+            or (queue[i, QUEUE_KEY] == queue[j, QUEUE_KEY]
+                and queue[i, QUEUE_SEQ] < queue[j, QUEUE_SEQ]))
+
+
+@njit(cache=True, inline="always")
+def _swap_rows(queue, i, j):
+    for k in range(QUEUE_WIDTH):
+        x = queue[i, k]
+        queue[i, k] = queue[j, k]
+        queue[j, k] = x
+
+
+@njit(cache=True, inline="always")
+def heap_append(queue, state, t, tri, points, case):
+    """Push a row on the worst-first Lepp queue, known to have room."""
+    tail = state[Field.TAIL]
+    append(queue, state, t, tri, Field.TAIL, case)
+    queue[tail, QUEUE_KEY] = lepp_key(points, tri, t, case)
+    queue[tail, QUEUE_SEQ] = state[Field.QUEUE_SEQ]
+    state[Field.QUEUE_SEQ] += 1
+    head = state[Field.HEAD]
+    i = tail - head
+    while i > 0:
+        parent = (i - 1) // 2
+        if not _before(queue, head + i, head + parent):
+            break
+        _swap_rows(queue, head + i, head + parent)
+        i = parent
+
+
+@njit(cache=True, inline="always")
+def _heap_remove_top(queue, state):
+    """Drop the top row of the worst-first Lepp queue (not empty)."""
+    head = state[Field.HEAD]
+    last = state[Field.TAIL] - 1
+    state[Field.TAIL] = last
+    if last == head:
+        return
+    for k in range(QUEUE_WIDTH):
+        queue[head, k] = queue[last, k]
+    n = last - head
+    i = 0
+    while True:
+        child = 2 * i + 1
+        if child >= n:
+            break
+        if child + 1 < n and _before(queue, head + child + 1, head + child):
+            child += 1
+        if not _before(queue, head + child, head + i):
+            break
+        _swap_rows(queue, head + i, head + child)
+        i = child
+
+
+@njit(cache=True, inline="always")
+def lepp_append(work, t, case):
+    """Queue ``t`` for the Lepp stage (the queue known to have room): at the tail, or by
+    priority when the queue is taken worst first."""
+    if work.params[Param.WORST_FIRST] > 0.0:
+        heap_append(work.queue, work.state, t, work.tri, work.points, case)
+    else:
+        append(work.queue, work.state, t, work.tri, Field.TAIL, case)
+
+
 @njit(cache=True,
       export=(POINTS, INT32S, INT32S, INT32S, INT64S, INT32_ROWS, FLOATS, FLOATS, INT32S))
 def seed_queue(points, tri, marker, component, state, queue, params, component_area, seg_apex):
-    """Queue every triangle that needs work, in index order. Returns the queue."""
+    """Queue every triangle that needs work, in index order (by priority when the queue is
+    taken worst first). Returns the queue."""
     state[Field.HEAD] = 0
     state[Field.TAIL] = 0
+    state[Field.QUEUE_SEQ] = 0
+    worst_first = params[Param.WORST_FIRST] > 0.0
     for t in range(state[Field.N_TRIANGLES]):
         case = needs_work(points, tri, marker, component, t, params, component_area, seg_apex)
-        if case != Case.NONE:
-            queue = push(queue, state, t, tri, Field.HEAD, Field.TAIL, case)
+        if case == Case.NONE:
+            continue
+        if state[Field.TAIL] == queue.shape[0]:
+            queue = grown_queue(queue, state, Field.HEAD, Field.TAIL)
+        if worst_first:
+            heap_append(queue, state, t, tri, points, case)
+        else:
+            append(queue, state, t, tri, Field.TAIL, case)
     return queue
 
 
@@ -125,12 +240,19 @@ def pop_target(work, obtuse):
         if not obtuse or _still_obtuse(work, cur):
             return True
     state[target_slot] = -1
+    heap = not obtuse and work.params[Param.WORST_FIRST] > 0.0
     while state[head_slot] < state[tail_slot]:
         h = state[head_slot]
-        state[head_slot] = h + 1
         t = queue[h, 0]
-        if t >= state[Field.N_TRIANGLES] or not _same_triangle(tri, t, queue[h, 1],
-                                                               queue[h, 2], queue[h, 3]):
+        a = queue[h, 1]
+        b = queue[h, 2]
+        c = queue[h, 3]
+        case = queue[h, 4]
+        if heap:
+            _heap_remove_top(queue, state)
+        else:
+            state[head_slot] = h + 1
+        if t >= state[Field.N_TRIANGLES] or not _same_triangle(tri, t, a, b, c):
             continue
         if obtuse and not _still_obtuse(work, t):
             continue
@@ -138,7 +260,7 @@ def pop_target(work, obtuse):
         state[target_slot + 1] = tri[3 * t]
         state[target_slot + 2] = tri[3 * t + 1]
         state[target_slot + 3] = tri[3 * t + 2]
-        state[target_slot + 4] = queue[h, 4]
+        state[target_slot + 4] = case
         return True
     return False
 
@@ -159,7 +281,7 @@ def _check_and_push(work, t):
         case = needs_work(work.points, work.tri, work.marker, work.component, t, work.params,
                           work.component_area, work.seg_apex)
         if case != Case.NONE:
-            append(work.queue, work.state, t, work.tri, Field.TAIL, case)
+            lepp_append(work, t, case)
     if work.state[Field.PHASE] == Phase.OBTUSE and _still_obtuse(work, t):
         append(work.obtuse_queue, work.state, t, work.tri, Field.OBTUSE_TAIL, Case.NONE)
 

@@ -120,6 +120,7 @@ class Where(IntEnum):
     BOUNDARY = 1   # midpoint of a constrained edge of t* (Figure 9's boundary rule)
     SHELL = 2      # a constrained edge at a small input angle, split on a concentric shell
     CENTROID = 3   # the centroid of the terminal quadrilateral (Lepp-centroid)
+    OFFCENTRE = 4  # the target's off-centre, inside a triangle of its Lepp (Param.OFFCENTRE)
 
     @property
     def label(self) -> str:
@@ -138,6 +139,7 @@ WHERE_TEXT = {
     Where.SHELL: ("concentric-shell", "a point on a concentric shell of a constrained edge at "
                                       "a small input angle"),
     Where.CENTROID: ("centroid", "the centroid of the terminal quadrilateral"),
+    Where.OFFCENTRE: ("off-centre", "the target's off-centre (Triangle's point), in its Lepp"),
 }
 
 
@@ -189,7 +191,8 @@ class Field(IntEnum):
     PENDING_CASE = 21       # the case of those points (ISOSCELES_N or CONVERGENT_N)
     REFUSED = 22            # targets left as they are: their point would come too near a vertex
     REFUSED_VERTEX = 23     # the vertex the first such point would come too near
-    COUNTS = 24             # insertions per case: COUNTS + case, len(Case) slots
+    QUEUE_SEQ = 24          # rows pushed on the Lepp queue so far (its rows' order of arrival)
+    COUNTS = 25             # insertions per case: COUNTS + case, len(Case) slots
 
 
 FIELD_COUNT = Field.COUNTS + len(Case)
@@ -219,6 +222,11 @@ class Param(IntEnum):
     #                 no shells (M of Figures 14 and 18 at the midpoint), a postprocess
     #                 that only removes obtuse angles (no Lepp re-entry);
     #                 PAPER_WITH_SAFEGUARDS or PAPER_RULES_ALONE (see below)
+    OFFCENTRE = 7   # > 0: a target with a smallest angle below about 15.75 degrees (at 30)
+    #                 gets its off-centre, this many times its shortest edge from that edge
+    #                 (meshcore.refinement.lepp.offcentre_in_lepp); 0: always the Lepp point
+    WORST_FIRST = 8  # > 0: the Lepp queue is taken smallest angle first (a priority queue,
+    #                 meshcore.refinement.queue), else in the order found
 
 
 PARAM_COUNT = len(Param)
@@ -269,8 +277,12 @@ class EventField(IntEnum):
 
 EVENT_FIELD_COUNT = len(EventField)
 
-# Columns of a work-queue row: triangle, its three vertices (to tell it still exists), case.
-QUEUE_WIDTH = 5
+# Columns of a work-queue row: triangle, its three vertices (to tell it still exists), case,
+# and, for the Lepp queue taken worst first, its priority (QUEUE_KEY: smaller goes first) and
+# its order of arrival (QUEUE_SEQ: first come first among equal keys).
+QUEUE_WIDTH = 7
+QUEUE_KEY = 5
+QUEUE_SEQ = 6
 
 
 # The arrays of a run, in one record (see meshcore._compile.records: passed as one argument,

@@ -337,7 +337,20 @@ def test_a_step_repaints_a_small_part_of_the_view_and_the_screen_is_a_full_repai
     window.layers_panel.checkboxes["all-centres"].setChecked(True)
     stepper = window.stepper
     viewport = window.canvas.viewport()
-    stepper.advance(300)  # past the first, view-sized triangles
+    # Past the first, view-sized triangles: until no triangle is above a thousandth of the
+    # domain (the order of work decides when; worst first, the large ones go last).
+    mesh = None
+    for _ in range(40):
+        stepper.advance(100)
+        mesh = stepper.session.refiner.mesh
+        p = mesh.points
+        t = mesh.triangles
+        u = p[t[:, 1]] - p[t[:, 0]]
+        w = p[t[:, 2]] - p[t[:, 0]]
+        areas = 0.5 * np.abs(u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0])
+        if areas.max() < areas.sum() / 1000:
+            break
+    assert areas.max() < areas.sum() / 1000
     stepper.step()
     repaint(window)
     painted = PaintedArea(viewport)

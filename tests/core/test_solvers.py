@@ -115,9 +115,11 @@ def test_fipy_finds_the_groups_by_name_and_solves(solved):
         assert faces.sum() == (mesh.segment_markers == marker).sum()
         assert np.allclose(fy[faces], where, atol=1e-15)
     # Two-point fluxes between centroids are not exact on triangles: the error is the
-    # method's (a few percent of the 1 V applied on this mesh), not the file's.
+    # method's (a few percent of the 1 V applied, 5.8% on this mesh since the off-centres of
+    # issue 18 moved its points), not the file's (a file FiPy misread would be off by the
+    # whole volt).
     error = solved["fipy_error"]
     print(f"FiPy max error at the cell centres: {error:.2e} V")
-    assert error < 0.05
+    assert error < 0.1
     potential = solved["potential"].value
     assert (potential > 0).all() and (potential < 1).all()
