@@ -35,7 +35,7 @@ def _edge_dist2(points, tri, h, px, py):
 
 
 @njit(cache=True)
-def _near_beyond(points, tri, twin, marker, t0, t1, px, py, min2):
+def near_beyond(points, tri, twin, marker, t0, t1, px, py, min2):
     """A vertex nearer (px, py) than sqrt(min2) beyond the triangles t0 and t1 (-1: none)
     that the point could be joined to: the segment to it crosses only free edges within that
     distance of the point, so a search across such edges finds it. Rarely called: only when
@@ -98,7 +98,7 @@ def _thin(points, x, y, z):
 
 @njit(cache=True)
 def _folds(points, a, b, c, d, px, py, centroid):
-    """The exact checks of :func:`_unsafe_point` for thin triangles (a, b, c) and (b, a, d)
+    """The exact checks of :func:`unsafe_point` for thin triangles (a, b, c) and (b, a, d)
     (d = -1: none): a corner of the triangle the point would fold or spoil, or -1."""
     side = 0.0
     if centroid:
@@ -138,7 +138,7 @@ def _folds(points, a, b, c, d, px, py, centroid):
     return -1
 
 
-# What _unsafe_point returns when only the search of _near_beyond can tell (which allocates,
+# What unsafe_point returns when only the search of near_beyond can tell (which allocates,
 # so its caller runs it).
 SEARCH_BEYOND = -2
 
@@ -147,14 +147,14 @@ SEARCH_BEYOND = -2
 # calls, which numba then compiles without the runtime too): inlined into the loop, the
 # arrays it and its helpers bind kept atomic reference counts on every step.
 @njit(cache=True, _nrt=False)
-def _unsafe_point(points, tri, twin, marker, e, px, py, min2, centroid):
+def unsafe_point(points, tri, twin, marker, e, px, py, min2, centroid):
     """Whether inserting (px, py) into the triangles at half-edge ``e`` (on the edge, or, for
     a ``centroid``, inside the triangle on its side of it) would make an edge shorter than
     sqrt(min2), or a triangle that rounding folds (a point computed in floating point lies
     off a thin triangle's edge by more than its width), or, split onto the edge off its
     line, a new edge that is not locally Delaunay. Returns a vertex it comes too near (or a
     corner of the triangle it would spoil), -1 when the insertion is safe, or SEARCH_BEYOND
-    when the point is so near an outer edge of the two triangles that :func:`_near_beyond`
+    when the point is so near an outer edge of the two triangles that :func:`near_beyond`
     must look for a vertex beyond them."""
     a = tri[e]
     b = tri[next_edge(e)]
@@ -197,19 +197,20 @@ def _unsafe_point(points, tri, twin, marker, e, px, py, min2, centroid):
 
 @njit(cache=True, inline="always")
 def refuse_unsafe(work):
-    """Whether the planned point is refused (see :func:`_unsafe_point`): then its target is
+    """Whether the planned point is refused (see :func:`unsafe_point`): then its target is
     left as it is (the pending construction it belongs to ends), and counted, the first
     such point and the vertex it came near kept (Field.REFUSED, FloatField.REFUSED_X).
     ``work``: a :data:`~meshcore.refinement.state.Work`."""
     e = work.event[EventField.SPLIT]
     px = work.event_point[0]
     py = work.event_point[1]
-    near = _unsafe_point(work.points, work.tri, work.twin, work.marker, e, px, py,
+    near = unsafe_point(work.points, work.tri, work.twin, work.marker, e, px, py,
                          work.params[Param.MIN_EDGE2],
-                         work.event[EventField.WHERE] == Where.CENTROID)
+                         work.event[EventField.WHERE] == Where.CENTROID
+                         or work.event[EventField.WHERE] == Where.OFFCENTRE)
     if near == SEARCH_BEYOND:
         f = work.twin[e]
-        near = _near_beyond(work.points, work.tri, work.twin, work.marker, e // 3,
+        near = near_beyond(work.points, work.tri, work.twin, work.marker, e // 3,
                             f // 3 if f >= 0 else -1, px, py, work.params[Param.MIN_EDGE2])
     if near < 0:
         return False
@@ -277,7 +278,7 @@ def _insert_point(points, tri, twin, marker, component, vedge, vertex_marker, se
     points[v, 0] = px
     points[v, 1] = py
     inside = -1
-    if event[EventField.WHERE] == Where.CENTROID:
+    if event[EventField.WHERE] == Where.CENTROID or event[EventField.WHERE] == Where.OFFCENTRE:
         a = tri[e]
         b = tri[next_edge(e)]
         side = orient2d(points[a, 0], points[a, 1], points[b, 0], points[b, 1], px, py)
