@@ -10,8 +10,10 @@ one, without its consumed head.
 
 The Lepp queue of our variant (Param.WORST_FIRST) is a priority queue instead: a binary heap
 on ``queue[head:tail]`` (head stays where seeding left it), smallest angle first, then first
-come first (rows ``(..., key, seq)``, see :func:`lepp_key`): the triangles too large, all of
-one key, in the order found, as in the other variants. Taking the worst triangle first
+come first (rows ``(..., key, seq)``, see :func:`lepp_key`), and after it the triangles too
+large, in the order found (one key: the seeded ones in the heap, those found in the Lepp
+stage in a first-in first-out queue kept in the obtuse queue's array, which the Lepp stage
+does not use; in the postprocess, where it does, in the heap). Taking the worst triangle first
 is Triangle's order; with off-centres (meshcore.refinement.lepp.offcentre_in_lepp) it saves
 points: a bad triangle's off-centre then goes in before its milder neighbours are refined
 around it (benchmarks/bench_points.py).
@@ -247,14 +249,29 @@ def pop_target(work, obtuse):
             return True
     state[target_slot] = -1
     heap = not obtuse and work.params[Param.WORST_FIRST] > 0.0
-    while state[head_slot] < state[tail_slot]:
-        h = state[head_slot]
+    # Worst first, in the Lepp stage: the heap, then the triangles too large, in the order
+    # found, kept in the obtuse queue's array, unused until the postprocess (see
+    # _check_and_push). The heap's own rows too large were seeded before any of those.
+    large = heap and state[Field.PHASE] == Phase.LEPP
+    while True:
+        from_large = False
+        if state[head_slot] < state[tail_slot]:
+            h = state[head_slot]
+        elif large and state[Field.OBTUSE_HEAD] < state[Field.OBTUSE_TAIL]:
+            queue = work.obtuse_queue
+            h = state[Field.OBTUSE_HEAD]
+            from_large = True
+        else:
+            return False
         t = queue[h, 0]
         a = queue[h, 1]
         b = queue[h, 2]
         c = queue[h, 3]
         case = queue[h, 4]
-        if heap:
+        if from_large:
+            state[Field.OBTUSE_HEAD] = h + 1
+            queue = work.queue
+        elif heap:
             _heap_remove_top(queue, state)
         else:
             state[head_slot] = h + 1
@@ -268,7 +285,6 @@ def pop_target(work, obtuse):
         state[target_slot + 3] = tri[3 * t + 2]
         state[target_slot + 4] = case
         return True
-    return False
 
 
 @njit(cache=True, inline="always")
@@ -287,10 +303,14 @@ def _check_and_push(points, tri, marker, component, params, component_area, seg_
     if state[Field.PHASE] == Phase.LEPP or params[Param.PAPER] <= 0.0:
         case = needs_work(points, tri, marker, component, t, params, component_area, seg_apex)
         if case != Case.NONE:
-            if params[Param.WORST_FIRST] > 0.0:
-                heap_append(queue, state, t, tri, points, case)
-            else:
+            if params[Param.WORST_FIRST] <= 0.0:
                 append(queue, state, t, tri, Field.TAIL, case)
+            elif case == Case.TOO_LARGE and state[Field.PHASE] == Phase.LEPP:
+                # In the order found, after every bad angle: a heap of them all cost
+                # O(log n) cache misses per step (0.50 -> 0.91 s at 1e6 triangles).
+                append(obtuse_queue, state, t, tri, Field.OBTUSE_TAIL, case)
+            else:
+                heap_append(queue, state, t, tri, points, case)
     if (state[Field.PHASE] == Phase.OBTUSE
             and obtuse_target(points, tri, marker, seg_apex, params[Param.WEDGE_COS2], t) >= 0):
         append(obtuse_queue, state, t, tri, Field.OBTUSE_TAIL, Case.NONE)
