@@ -98,7 +98,8 @@ def build_settings_boxes(window) -> None:
     window.variant_box = QtWidgets.QComboBox()
     for text, variant in VARIANT_CHOICES:
         window.variant_box.addItem(text, variant)
-    window.variant_box.setToolTip("The algorithm: ours (Lepp-centroid, a postprocess that keeps "
+    window.variant_box.setToolTip("The algorithm: ours (Lepp-centroid, off-centres for the "
+                                  "worst triangles, taken worst first, a postprocess that keeps "
                                   "the angle threshold), or the paper's as written (terminal-"
                                   "edge midpoints, section 5's constructions at midpoints, no "
                                   "Lepp refinement during the postprocess)")

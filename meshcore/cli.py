@@ -116,7 +116,8 @@ def build_parser() -> argparse.ArgumentParser:
     # message the API gives, not argparse's usage.
     mesh.add_argument("--variant", metavar="|".join(options.VARIANTS),
                       default=options.DEFAULT_VARIANT,
-                      help="the algorithm: ours (improved, the default) or the paper's as "
+                      help="the algorithm: ours (improved, the default: Lepp-centroid, "
+                      "off-centres for the worst triangles, taken worst first) or the paper's as "
                       "written (paper: terminal-edge midpoints, Figure 9's boundary rule, "
                       "section 5's constructions at midpoints, no Lepp refinement during "
                       "the postprocess)")
