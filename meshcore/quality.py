@@ -60,12 +60,27 @@ def triangle_angles(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
 
 
 def obtuse_corners(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
-    """(n_triangles, 3) bool: is the angle at corner k above 90 degrees (beyond rounding)."""
-    to_next, to_prev = _corner_vectors(points, triangles)
-    dot = (to_next * to_prev).sum(axis=-1)
-    lengths = np.hypot(to_next[..., 0], to_next[..., 1]) * np.hypot(to_prev[..., 0],
-                                                                      to_prev[..., 1])
-    return dot < -OBTUSE_TOLERANCE * lengths
+    """(n_triangles, 3) bool: is the angle at corner k above 90 degrees (beyond rounding).
+
+    Computed corner by corner on 1-D columns, the same values to the bit: numpy's gathers
+    and reductions over the short axis of (n, 3, 2) arrays took half as long again (0.11 s
+    against 0.074 on bench_pipeline's job at 3.7e5 triangles)."""
+    p = np.asarray(points, np.float64)
+    x = np.ascontiguousarray(p[:, 0])
+    y = np.ascontiguousarray(p[:, 1])
+    t = np.asarray(triangles, np.int64)
+    corners = [np.ascontiguousarray(t[:, k]) for k in range(3)]
+    out = np.empty((len(t), 3), bool)
+    for k in range(3):
+        a, b, c = corners[k], corners[(k + 1) % 3], corners[(k + 2) % 3]
+        nx = x[b] - x[a]
+        ny = y[b] - y[a]
+        px = x[c] - x[a]
+        py = y[c] - y[a]
+        dot = nx * px + ny * py
+        lengths = np.hypot(nx, ny) * np.hypot(px, py)
+        out[:, k] = dot < -OBTUSE_TOLERANCE * lengths
+    return out
 
 
 def boundary_obtuse_mask(mesh, edge_markers: np.ndarray | None = None) -> np.ndarray:

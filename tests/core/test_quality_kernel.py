@@ -117,3 +117,22 @@ def test_the_kernel_equals_the_plain_loop_bit_for_bit():
             expected = _row_sums_every_angle(*arguments, min_angle, OBTUSE_TOLERANCE)
             got = row_sums(*arguments, min_angle, OBTUSE_TOLERANCE)
             np.testing.assert_array_equal(got, expected, err_msg=f"{name} at {min_angle}")
+
+
+def test_obtuse_corners_column_by_column_equals_the_corner_vectors_bit_for_bit():
+    from meshcore.quality import OBTUSE_TOLERANCE, _corner_vectors, obtuse_corners
+
+    rng = np.random.default_rng(5)
+    points = rng.normal(size=(400, 2))
+    # Right angles to rounding: the tolerance decides there.
+    right = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1e-17, 1.0]])
+    points = np.concatenate([points, right, right * 3.7 + 1.1])
+    triangles = rng.integers(0, len(points), (5000, 3))
+    triangles[:4] = [[400, 401, 402], [400, 401, 403], [404, 405, 406], [404, 405, 407]]
+    to_next, to_prev = _corner_vectors(points, triangles)
+    dot = (to_next * to_prev).sum(axis=-1)
+    lengths = np.hypot(to_next[..., 0], to_next[..., 1]) * np.hypot(to_prev[..., 0],
+                                                                      to_prev[..., 1])
+    expected = dot < -OBTUSE_TOLERANCE * lengths
+    assert expected.any() and not expected.all()
+    assert np.array_equal(obtuse_corners(points, triangles), expected)
