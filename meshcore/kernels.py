@@ -160,11 +160,11 @@ def legalize(points, tri, twin, marker, vedge, stack, sp, flip_log, n_logged, al
         n_flips += n
         if status == FLIPS_DONE:
             return n_flips, stack, flip_log, n_logged
-        stack, flip_log = grown_for_flip(stack, sp, flip_log, n_logged)
+        stack, flip_log = _grown_for_flip(stack, sp, flip_log, n_logged)
 
 
 @njit(cache=True, inline="always")
-def grown_for_flip(stack, sp, flip_log, n_logged):
+def _grown_for_flip(stack, sp, flip_log, n_logged):
     """The stack and flip log that :func:`lawson_flips` asked for (FLIPS_NEED_ROOM, having
     returned ``sp`` and ``n_logged``): room for one more flip's suspects and its log."""
     stack = grown_to(stack, sp + 3)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._compile import njit
-from ..kernels import FLIPS_DONE, grown_for_flip, insert_in_triangle, lawson_flips, split_edge
+from ..kernels import FLIPS_DONE, insert_in_triangle, lawson_flips, legalize, split_edge
 from ..predicates import incircle, orient2d
 from ..topology import next_edge, prev_edge
 from .state import Case, EventField, Field, FloatField, Param, Phase, Where
@@ -196,6 +196,20 @@ def unsafe_point(points, tri, twin, marker, e, px, py, min2, centroid):
 
 
 @njit(cache=True, inline="always")
+def near_vertex(work, e, px, py, centroid):
+    """:func:`unsafe_point` for (px, py) at half-edge ``e``, with :func:`near_beyond`'s search
+    where it asks for one: a vertex the point comes too near (or a corner it would spoil),
+    or -1 when the insertion is safe. ``work``: a :data:`~meshcore.refinement.state.Work`."""
+    near = unsafe_point(work.points, work.tri, work.twin, work.marker, e, px, py,
+                        work.params[Param.MIN_EDGE2], centroid)
+    if near == SEARCH_BEYOND:
+        f = work.twin[e]
+        near = near_beyond(work.points, work.tri, work.twin, work.marker, e // 3,
+                           f // 3 if f >= 0 else -1, px, py, work.params[Param.MIN_EDGE2])
+    return near
+
+
+@njit(cache=True, inline="always")
 def refuse_unsafe(work):
     """Whether the planned point is refused (see :func:`unsafe_point`): then its target is
     left as it is (the pending construction it belongs to ends), and counted, the first
@@ -204,14 +218,8 @@ def refuse_unsafe(work):
     e = work.event[EventField.SPLIT]
     px = work.event_point[0]
     py = work.event_point[1]
-    near = unsafe_point(work.points, work.tri, work.twin, work.marker, e, px, py,
-                         work.params[Param.MIN_EDGE2],
-                         work.event[EventField.WHERE] == Where.CENTROID
-                         or work.event[EventField.WHERE] == Where.OFFCENTRE)
-    if near == SEARCH_BEYOND:
-        f = work.twin[e]
-        near = near_beyond(work.points, work.tri, work.twin, work.marker, e // 3,
-                            f // 3 if f >= 0 else -1, px, py, work.params[Param.MIN_EDGE2])
+    near = near_vertex(work, e, px, py, work.event[EventField.WHERE] == Where.CENTROID
+                       or work.event[EventField.WHERE] == Where.OFFCENTRE)
     if near < 0:
         return False
     # The point would make an edge shorter than the snapping distance (or than rounding can
@@ -249,13 +257,12 @@ def insert_planned(work):
         work.stack, work.flips, v, n_t)
     work.state[Field.N_VERTICES] = v + 1
     work.state[Field.N_TRIANGLES] = n_t_new
-    while status != FLIPS_DONE:
-        # Rare: the stack or the flip list is full. Grown here, so that the common path
-        # passes them without reference counting.
-        work.stack, work.flips = grown_for_flip(work.stack, sp, work.flips, n_logged)
-        status, n, sp, n_logged = lawson_flips(work.points, work.tri, work.twin, work.marker,
-                                               work.vedge, work.stack, sp, work.flips,
-                                               n_logged, False)
+    if status != FLIPS_DONE:
+        # Rare: the stack or the flip list is full. legalize grows them and goes on, here,
+        # so that the common path passes them without reference counting.
+        n, work.stack, work.flips, _ = legalize(work.points, work.tri, work.twin, work.marker,
+                                                work.vedge, work.stack, sp, work.flips,
+                                                n_logged)
         n_flips += n
     work.event[EventField.FLIPS] = n_flips
     work.event[EventField.NEW_COUNT] = n_t_new - n_t

@@ -36,7 +36,7 @@ from ..kernels import grown_to
 from ..predicates import incircle, orient2d
 from ..topology import next_edge, prev_edge
 from .event import write_plan
-from .insertion import SEARCH_BEYOND, near_beyond, unsafe_point
+from .insertion import near_vertex
 from .state import PAPER_RULES_ALONE, Apex, Case, Field, Param, Phase, Where
 
 # Inside an input angle narrower than this, a triangle whose shortest edge is constrained is
@@ -516,7 +516,7 @@ def offcentre_in_lepp(work, t, n_path):
     strictly inside, and the point: ``(u, x, y)``, u = -1 when the Lepp point goes in
     instead: no off-centre (:func:`_offcentre`), or it lies outside the Lepp, or in the
     diametral circle of a constrained edge of its triangle (the Lepp's boundary rule then
-    decides), or too near a vertex (insertion.unsafe_point).
+    decides), or too near a vertex (insertion.near_vertex).
 
     The off-centre lies inside t's circumcircle, so it destroys t when it goes into t or
     into the neighbour across a free edge of t; deeper in the Lepp it may not, and then the
@@ -533,13 +533,7 @@ def offcentre_in_lepp(work, t, n_path):
             h = 3 * u + k
             if work.marker[h] != 0 and _encroaches(work.points, work.tri, h, x, y):
                 return -1, 0.0, 0.0
-        near = unsafe_point(work.points, work.tri, work.twin, work.marker, 3 * u, x, y,
-                            work.params[Param.MIN_EDGE2], True)
-        if near == SEARCH_BEYOND:
-            f = work.twin[3 * u]
-            near = near_beyond(work.points, work.tri, work.twin, work.marker, u,
-                               f // 3 if f >= 0 else -1, x, y, work.params[Param.MIN_EDGE2])
-        if near >= 0:
+        if near_vertex(work, 3 * u, x, y, True) >= 0:
             return -1, 0.0, 0.0
         return u, x, y
     return -1, 0.0, 0.0

@@ -45,20 +45,6 @@ def _same_triangle(tri, t, a, b, c):
             or (x == c and y == a and z == b))
 
 
-@njit(cache=True, inline="always")
-def push(queue, state, t, tri, head_slot, tail_slot, case):
-    """Append triangle ``t`` (row: t, its three vertices, ``case``) to the queue whose ends
-    are ``state[head_slot]``, ``state[tail_slot]``; returns the queue, grown when full.
-
-    On the Lepp queue, while the triangle keeps those vertices the case stays true: it
-    depends only on the triangle's corners, the markers of its edges and its component, none of
-    which change without the triangle being replaced."""
-    if state[tail_slot] == queue.shape[0]:
-        queue = grown_queue(queue, state, head_slot, tail_slot)
-    append(queue, state, t, tri, tail_slot, case)
-    return queue
-
-
 @njit(cache=True)
 def grown_queue(queue, state, head_slot, tail_slot):
     """A longer copy of the queue's live part (the consumed head is dropped)."""
@@ -74,7 +60,12 @@ def grown_queue(queue, state, head_slot, tail_slot):
 
 @njit(cache=True, inline="always")
 def append(queue, state, t, tri, tail_slot, case):
-    """Append a row to a queue known to have room."""
+    """Append triangle ``t`` (row: t, its three vertices, ``case``) to the queue whose tail
+    is ``state[tail_slot]``, known to have room.
+
+    On the Lepp queue, while the triangle keeps those vertices the case stays true: it
+    depends only on the triangle's corners, the markers of its edges and its component, none
+    of which change without the triangle being replaced."""
     tail = state[tail_slot]
     queue[tail, 0] = t
     queue[tail, 1] = tri[3 * t]
@@ -136,8 +127,8 @@ def heap_append(queue, state, t, tri, points, case):
     tail = state[Field.TAIL]
     append(queue, state, t, tri, Field.TAIL, case)
     queue[tail, QUEUE_KEY] = lepp_key(points, tri, t, case)
-    queue[tail, QUEUE_SEQ] = state[Field.QUEUE_SEQ]
-    state[Field.QUEUE_SEQ] += 1
+    queue[tail, QUEUE_SEQ] = state[Field.N_PUSHED]
+    state[Field.N_PUSHED] += 1
     head = state[Field.HEAD]
     i = tail - head
     while i > 0:
@@ -179,7 +170,7 @@ def seed_queue(points, tri, marker, component, state, queue, params, component_a
     taken worst first). Returns the queue."""
     state[Field.HEAD] = 0
     state[Field.TAIL] = 0
-    state[Field.QUEUE_SEQ] = 0
+    state[Field.N_PUSHED] = 0
     worst_first = params[Param.WORST_FIRST] > 0.0
     for t in range(state[Field.N_TRIANGLES]):
         case = needs_work(points, tri, marker, component, t, params, component_area, seg_apex)
@@ -231,7 +222,7 @@ def pop_target(work, obtuse):
     from the queue. Returns whether there is one. ``work``: a
     :data:`~meshcore.refinement.state.Work`.
 
-    A Lepp row stays true while its triangle exists (see :func:`push`); an obtuse row is
+    A Lepp row stays true while its triangle exists (see :func:`append`); an obtuse row is
     checked again, since the postprocess may have fixed its triangle from the other side."""
     if obtuse:
         queue = work.obtuse_queue

@@ -191,7 +191,7 @@ class Field(IntEnum):
     PENDING_CASE = 21       # the case of those points (ISOSCELES_N or CONVERGENT_N)
     REFUSED = 22            # targets left as they are: their point would come too near a vertex
     REFUSED_VERTEX = 23     # the vertex the first such point would come too near
-    QUEUE_SEQ = 24          # rows pushed on the Lepp queue so far (its rows' order of arrival)
+    N_PUSHED = 24           # rows pushed on the worst-first Lepp queue (each row's QUEUE_SEQ)
     COUNTS = 25             # insertions per case: COUNTS + case, len(Case) slots
 
 
