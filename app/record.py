@@ -124,6 +124,14 @@ def caption_font(width: int) -> QtGui.QFont:
     return font
 
 
+def _coarsening_reason(removed: int, min_angle: float) -> str:
+    """What the coarsening's step says when it removed ``removed`` vertices (the core's
+    sentence, meshcore.refine)."""
+    from meshcore.refine import coarsening_reason
+
+    return coarsening_reason(min_angle, removed)
+
+
 def longest_caption() -> str:
     """A caption as long as the longest step description (of either phase, with the longest
     case reason and kind of point of the core's tables, a seven-digit triangle, a long
@@ -144,9 +152,11 @@ def longest_caption() -> str:
         ("lepp", f"triangle 9999999 has {longest(lepp_cases)}; its Lepp has 9999 "
                  f"triangles; inserting {how}"),
         ("obtuse", f"triangle 9999999 has {longest(obtuse_cases)}; inserting a point on "
-                   "that edge")]
+                   "that edge"),
+        ("coarsen", _coarsening_reason(9999999, 29.5))]
+    # (The coarsening's step has no point.)
     return max((describe({"step": 999999, "phase": phase, "reason": reason,
-                          "point": (-0.00012345, -0.00012345)})
+                          "point": None if phase == "coarsen" else (-0.00012345, -0.00012345)})
                 for phase, reason in candidates), key=len)
 
 

@@ -350,8 +350,9 @@ class Stepper(QtCore.QObject):
         except Exception as error:  # noqa: BLE001 - PointLimitError and the like: reported
             self._step_failed(error)
         if taken:
-            session.last_change = MeshChange(before, session.state_key(), np.unique(
-                np.concatenate(changed)))
+            # One redraw of what they changed; of everything after the coarsening's step.
+            session.last_change = (None if any(c is None for c in changed) else MeshChange(
+                before, session.state_key(), np.unique(np.concatenate(changed))))
             self._after()
         return taken
 

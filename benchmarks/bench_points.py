@@ -255,8 +255,10 @@ def run_case(name: str, family: str, pslg: Pslg, max_area: float | None = None,
             "ours": ours, "triangle": tri,
             "ratio": ours["vertices"] / tri["vertices"],
             "lepp_vertices": lepp["vertices"], "lepp_b_obtuse": lepp["boundary_obtuse"],
-            "post_points": ours["vertices"] - lepp["vertices"], "post_own": own,
-            "post_reentry": ours["vertices"] - lepp["vertices"] - own,
+            # Inserted after the Lepp stage (the coarsening's removals apart).
+            "post_points": ours["vertices"] + result.removed - lepp["vertices"], "post_own": own,
+            "post_reentry": ours["vertices"] + result.removed - lepp["vertices"] - own,
+            "removed": result.removed,
             "inserted": dict(result.inserted),
             # Both tools mesh the same domain (a check of the inputs, printed when it fails).
             "same_area": bool(np.isclose(_area(result.mesh), _area(mesh_t), rtol=1e-9)),
@@ -286,6 +288,7 @@ def summary(rows: list[dict]) -> dict:
             "post_points": sum(r["post_points"] for r in set_rows),
             "post_own": sum(r["post_own"] for r in set_rows),
             "post_reentry": sum(r["post_reentry"] for r in set_rows),
+            "removed": sum(r["removed"] for r in set_rows),
             "lepp_b_obtuse": sum(r["lepp_b_obtuse"] for r in set_rows)}
 
 
@@ -298,9 +301,9 @@ def _deg(value) -> str:
 def format_rows(rows: list[dict]) -> str:
     lines = ["| case | input vertices | vertices ours | Triangle -pq30D | ratio | "
              "ours: Lepp stage / postprocess points | postprocess: own / Lepp re-entry | "
-             "b-obtuse after our Lepp stage | b-obtuse ours / Triangle | "
-             "min angle ours / Triangle |",
-             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "removed by the coarsening | b-obtuse after our Lepp stage | "
+             "b-obtuse ours / Triangle | min angle ours / Triangle |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
         o, t = r["ours"], r["triangle"]
         note = "" if r["same_area"] else " (domains differ!)"
@@ -308,14 +311,14 @@ def format_rows(rows: list[dict]) -> str:
             f"| {r['case']}{note} | {r['input_vertices']:,} | {o['vertices']:,} | "
             f"{t['vertices']:,} | {r['ratio']:.3f} | {r['lepp_vertices']:,} / "
             f"{r['post_points']:,} | {r['post_own']:,} / {r['post_reentry']:,} | "
-            f"{r['lepp_b_obtuse']:,} | {o['b_obtuse']} / "
+            f"{r['removed']:,} | {r['lepp_b_obtuse']:,} | {o['b_obtuse']} / "
             f"{t['b_obtuse']} | {_deg(o['min_angle'])} / {_deg(t['min_angle'])} |")
     s = summary(rows)
     lines.append(
         f"| **sum over the {s['cases']} cases of the set** | | {s['ours_vertices']:,} | "
         f"{s['triangle_vertices']:,} | **{s['summed_ratio']:.3f}** | {s['lepp_vertices']:,} / "
         f"{s['post_points']:,} | {s['post_own']:,} / {s['post_reentry']:,} | "
-        f"{s['lepp_b_obtuse']:,} | | |")
+        f"{s['removed']:,} | {s['lepp_b_obtuse']:,} | | |")
     lines.append("")
     lines.append(f"Summed ratio {s['summed_ratio']:.3f} (ours / Triangle -pq30D, below 1: "
                  f"fewer points); mean of the per-case ratios {s['mean_ratio']:.3f}.")
@@ -323,13 +326,15 @@ def format_rows(rows: list[dict]) -> str:
 
 
 HEADING = ("Ours: `mesh_geometry(g, min_angle=30)`, the command line's defaults (variant "
-           "improved, Lepp-centroid, the nonobtuse postprocess). Triangle: `-pq30D` "
+           "improved, Lepp-centroid, the nonobtuse postprocess, the coarsening). Triangle: "
+           "`-pq30D` "
            "(conforming Delaunay). Both meshes measured with our statistics: min angle over "
            "the triangles without a boundary-constrained angle below 30 (the input's own "
            "small angles), b-obtuse = triangles with an obtuse angle opposite a boundary or "
            "interface edge. Postprocess points: every vertex after the Lepp stage: its own "
            "(section 5's cases) and the Lepp re-entry's (the angles below 30 degrees its "
-           "points made, fixed as it goes).\n\n")
+           "points made, fixed as it goes). Removed: the inserted vertices the coarsening "
+           "took out at the end (the final count is after it).\n\n")
 
 
 def main(argv: list[str] | None = None) -> int:

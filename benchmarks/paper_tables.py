@@ -166,23 +166,28 @@ def run_one(geometry, options: dict) -> dict:
 
     records = []
     result = mesh_geometry(geometry, min_angle=MIN_ANGLE, trace=records.append, **options)
-    lepp = mesh_geometry(geometry, min_angle=MIN_ANGLE, nonobtuse=False, **options)
+    lepp = mesh_geometry(geometry, min_angle=MIN_ANGLE, nonobtuse=False, coarsen=False,
+                         **options)
     for key in ("vertices", "triangles", "boundary_obtuse"):
         if lepp.stages["final"][key] != result.stages["lepp"][key]:
             raise RuntimeError(f"the Lepp stage alone and the Lepp stage of the whole run "
                                f"differ in {key}")
     places = {"lepp": {}, "obtuse": {}}
     for record in records:
+        if record["phase"] == "coarsen":
+            continue  # no point: its removals are counted apart (result.removed)
         label = (record["where"] if record["phase"] == "lepp"
                  else f"{record['case']} at {record['where']}")
         bucket = places[record["phase"]]
         bucket[label] = bucket.get(label, 0) + 1
     stages = result.stages
-    after_lepp = stages["final"]["vertices"] - stages["lepp"]["vertices"]
+    # Points inserted after the Lepp stage (the coarsening's removals are counted apart).
+    after_lepp = stages["final"]["vertices"] + result.removed - stages["lepp"]["vertices"]
     by_cases = sum(v for k, v in result.inserted.items() if k not in LEPP_CASES)
     return {"stages": stages, "inserted": dict(result.inserted), "bounds": result.expected,
             "classes": classify_boundary_obtuse(lepp.mesh), "places": places,
             "after_lepp": after_lepp, "by_cases": by_cases, "lepp_again": after_lepp - by_cases,
+            "removed": result.removed,
             "below": improvable_below(result.mesh)}
 
 
@@ -468,12 +473,14 @@ def departures(data: dict) -> str:
 
     names = ", ".join(data)
     table = ["| run (spiral, strip, circles, angles) | Lepp-stage vertices | final vertices | "
-             "points after the Lepp stage | final min. angle, improvable | improvable "
-             "triangles below 30 at the end |", "|---|---|---|---|---|---|"]
+             "points after the Lepp stage | removed by the coarsening | final min. angle, "
+             "improvable | improvable triangles below 30 at the end |",
+             "|---|---|---|---|---|---|---|"]
     for key, (_, words, flags) in RUNS.items():
         table.append(f"| {words} (`{flags.strip() or 'default'}`) | {_series(data, key, lepp)} | "
                      f"{_series(data, key, final)} | "
                      f"{_series(data, key, lambda r: r['after_lepp'])} | "
+                     f"{_series(data, key, lambda r: r['removed'])} | "
                      f"{_series(data, key, angle)} | "
                      f"{_series(data, key, lambda r: r['below'])} |")
     shells = _series(data, "ours", lambda r: r["places"]["lepp"].get("concentric-shell", 0))
@@ -496,10 +503,16 @@ def departures(data: dict) -> str:
         "Triangle inserts there: on the bisector of its shortest edge, where the new corner "
         "is about 31.5 degrees, when that point lies strictly inside a triangle of its Lepp, "
         "in the diametral circle of no constrained edge of it and near no vertex; else the "
-        "Lepp point. The Lepp queue is taken smallest angle first, Triangle's order "
-        "(`refinement/queue.py`). Off-centres placed in the Lepp stage: "
-        f"{offcentres}. On graded input they save points (benchmarks/bench_points.py, "
-        "benchmarks/RESULTS.md).",
+        "Lepp point. The Lepp queue is taken smallest angle first (Triangle takes its bad "
+        "triangles shortest edge first; `refinement/queue.py`). Off-centres placed in the "
+        f"Lepp stage: {offcentres}. On graded input they save points "
+        "(benchmarks/bench_points.py, benchmarks/RESULTS.md).",
+        "- **Coarsening** (ours only). When no target is left, one last step removes, in "
+        "index order and again around each removal, every inserted vertex strictly inside a "
+        "region without an area limit whose star can be retriangulated (a Delaunay "
+        "triangulation of its link) with no angle below the threshold and no obtuse angle "
+        "opposite a boundary or interface edge (`refinement/coarsen.py`; `--no-coarsen` keeps "
+        "them). The fifth column counts them; the final vertices are after it.",
         "- **Small input angles, the postprocess's M, and the Lepp re-entry** (ours only, "
         "measured together with the off-centres: the second and third rows differ in these). "
         "Ours splits the "

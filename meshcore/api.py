@@ -41,6 +41,10 @@ class MeshResult:
     expected: dict = field(default_factory=dict)
     seconds: dict = field(default_factory=dict)
     stopped_early: bool = False
+    # Inserted vertices the coarsening removed (meshcore.refinement.coarsen; ours only).
+    removed: int = 0
+    # The refinement's steps: one per insertion, and the coarsening's one (Refiner.n_inserted).
+    steps: int = 0
 
     @property
     def repairs(self):
@@ -52,7 +56,8 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = DEFAULT_MIN_ANGLE,
                   stats: bool = True, progress=None, stop_after: int | None = None,
                   trace=None, lepp_point: str | None = None,
                   nonobtuse: bool = True, expected: bool | None = None,
-                  snap: float = SNAP_DEFAULT, variant: str = DEFAULT_VARIANT) -> MeshResult:
+                  snap: float = SNAP_DEFAULT, variant: str = DEFAULT_VARIANT,
+                  coarsen: bool = True) -> MeshResult:
     """Constrained Delaunay triangulation, then Lepp-Delaunay refinement, then (unless
     ``nonobtuse`` is False) the postprocess that removes every obtuse angle opposite a boundary
     or interface edge, keeping the angle threshold as it goes (in our variant).
@@ -69,7 +74,9 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = DEFAULT_MIN_ANGLE,
     costs about as much as the statistics themselves. ``snap`` is the snapping tolerance
     relative to the bounding box diagonal (0: the input exactly as given; see
     :func:`meshcore.cdt.build_cdt`); refinement never makes an edge shorter than it, and reports
-    the targets it left alone for that in ``result.repairs``. Raises
+    the targets it left alone for that in ``result.repairs``. ``coarsen`` (ours): the last
+    step removes the inserted vertices the mesh does not need (``result.removed``; see
+    :class:`meshcore.refine.Refiner`); ``result.stages["lepp"]`` is the mesh before it. Raises
     :class:`~meshcore.errors.InputError` for bad input, and
     :class:`~meshcore.errors.PointLimitError` (carrying the mesh so far) at the point cap.
     """
@@ -107,7 +114,7 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = DEFAULT_MIN_ANGLE,
     started = time.perf_counter()
     refiner = Refiner(mesh, min_angle=min_angle, max_area=max_area, max_points=max_points,
                       lepp_point=lepp_point, nonobtuse=nonobtuse, checkpoints=False,
-                      snap=snap, variant=variant)
+                      snap=snap, variant=variant, coarsen=coarsen)
     n_start = mesh.n_vertices
 
     lepp_inserted = None
@@ -184,12 +191,16 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = DEFAULT_MIN_ANGLE,
         else:
             result.seconds["lepp"] = total
         result.inserted = refiner.inserted()
+        result.removed = refiner.removed
+        result.steps = refiner.n_inserted
         result.mesh = refiner.mesh
         _report_refused(refiner)
         _report_wedges(refiner, min_angle, nonobtuse)
     if stats:
-        if lepp_inserted == refiner.n_inserted and "lepp" in result.stages:
-            # The postprocess inserted nothing: the final mesh is the Lepp stage's.
+        if (lepp_inserted == sum(result.inserted.values()) and result.removed == 0
+                and "lepp" in result.stages):
+            # The postprocess inserted nothing, the coarsening removed nothing: the final
+            # mesh is the Lepp stage's.
             result.stages["final"] = result.stages["lepp"]
         else:
             result.stages["final"] = stage_row(refiner.mesh, min_angle)

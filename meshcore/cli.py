@@ -117,7 +117,8 @@ def build_parser() -> argparse.ArgumentParser:
     mesh.add_argument("--variant", metavar="|".join(options.VARIANTS),
                       default=options.DEFAULT_VARIANT,
                       help="the algorithm: ours (improved, the default: Lepp-centroid, "
-                      "off-centres for the worst triangles, taken worst first) or the paper's as "
+                      "off-centres for the worst triangles, taken worst first, and the inserted "
+                      "vertices not needed removed at the end) or the paper's as "
                       "written (paper: terminal-edge midpoints, Figure 9's boundary rule, "
                       "section 5's constructions at midpoints, no Lepp refinement during "
                       "the postprocess)")
@@ -128,6 +129,10 @@ def build_parser() -> argparse.ArgumentParser:
     mesh.add_argument("--no-nonobtuse", action="store_true",
                       help="stop after the Lepp stage: skip the postprocess that removes "
                       "obtuse angles opposite boundary and interface edges")
+    mesh.add_argument("--no-coarsen", action="store_true",
+                      help="keep every inserted vertex: skip our variant's last step, which "
+                      "removes the inserted vertices the mesh does not need (each removal "
+                      "keeping the angles, the nonobtuse boundary and the Delaunay property)")
     mesh.add_argument("--stop-after", metavar="N", type=_count,
                       help="stop the refinement after N inserted points and write the mesh "
                       "as it stands then")
@@ -285,6 +290,8 @@ def _mesh(args) -> int:
         if result.inserted:
             print("inserted: " + ", ".join(f"{k} {v}" for k, v in result.inserted.items()
                                            if v))
+        if result.removed:
+            print(f"removed: {result.removed} (the coarsening: inserted vertices not needed)")
     return 0
 
 
@@ -343,6 +350,7 @@ def _run_mesher(args, geometry, trace):
                                stop_after=args.stop_after, trace=trace,
                                lepp_point=args.lepp_point, variant=args.variant,
                                nonobtuse=not args.no_nonobtuse,
+                               coarsen=not args.no_coarsen,
                                # Statistics only for the table printed or the file asked for.
                                stats=not args.quiet or args.stats is not None,
                                expected=args.stats is not None,
@@ -407,7 +415,7 @@ def _write_statistics(args, result, seconds) -> None:
     inserted = dict(result.inserted)
     if result.expected:
         inserted["expected"] = result.expected
-    stats = {"stages": result.stages, "inserted": inserted,
+    stats = {"stages": result.stages, "inserted": inserted, "removed": result.removed,
              "seconds": {**result.seconds, **seconds}}
     try:
         write_stats(stats, args.stats)
@@ -439,8 +447,10 @@ class _Trace:
         import json
 
         target = record["target_coordinates"]
+        # The coarsening's step inserts no point: its coordinates are null.
+        x, y = record["point"] or (None, None)
         line = {"step": record["step"], "phase": record["phase"], "case": record["case"],
-                "x": record["point"][0], "y": record["point"][1], "target": target,
+                "x": x, "y": y, "target": target,
                 "lepp": len(record["lepp"]), "where": record["where"],
                 "flips": record["flips"]}
         self.lines.append(json.dumps(line))

@@ -27,6 +27,7 @@ from .options import (
     point_cap,
     variant_lepp_point,
 )
+from .refinement.coarsen import coarsen_mesh
 from .refinement.event import REC_EV, REC_PATH, REC_STEPS, write_record
 from .refinement.lepp import WEDGE_DEGREES, small_angle_apexes
 from .refinement.loop import advance
@@ -140,6 +141,11 @@ class Refiner:
     postprocess's points at midpoints, and no Lepp re-entry during the postprocess; see
     meshcore.refinement.state.Param.PAPER). Both run the same loop.
 
+    ``coarsen`` (ours, with an angle threshold): when no target is left, one last step removes
+    the inserted vertices the mesh does not need, keeping every guarantee
+    (meshcore.refinement.coarsen); False keeps every inserted vertex. The paper's variant never
+    coarsens.
+
     ``lepp_point`` chooses the point for an interior terminal pair (None: the variant's):
     ``"centroid"`` (ours) inserts the centroid of the terminal quadrilateral, Rivara's
     Lepp-centroid variant; ``"midpoint"`` the midpoint of the terminal edge, as the paper
@@ -162,7 +168,8 @@ class Refiner:
                  max_area: float | None = None, max_points: int | None = None,
                  lepp_point: str | None = None,
                  nonobtuse: bool = True, checkpoints: bool = True,
-                 snap: float = SNAP_DEFAULT, variant: str = DEFAULT_VARIANT):
+                 snap: float = SNAP_DEFAULT, variant: str = DEFAULT_VARIANT,
+                 coarsen: bool = True):
         check_options(min_angle, max_area)
         lepp_point = variant_lepp_point(variant, lepp_point)
         if min_angle > GUARANTEED_MIN_ANGLE:
@@ -183,6 +190,11 @@ class Refiner:
         ours = variant != "paper"
         self.params[Param.OFFCENTRE] = offcentre_constant(min_angle) if ours else 0.0
         self.params[Param.WORST_FIRST] = 1.0 if ours else 0.0
+        # Ours also removes, at the end, the inserted vertices not needed; only with an angle
+        # threshold, which is what makes a removal keep the mesh good (without it, any
+        # vertex whose removal keeps the area limits would go, and the angles with it).
+        self.params[Param.COARSEN] = (1.0 if coarsen and ours and self.params[Param.COS2] < 1.0
+                                      else 0.0)
         self.variant = variant
         points = mesh.points
         floor = RESOLUTION_FLOOR * float(np.abs(points).max()) if len(points) else 0.0
@@ -193,7 +205,8 @@ class Refiner:
         wedge_cos2 = math.cos(math.radians(WEDGE_DEGREES)) ** 2
         cos2 = self.params[Param.COS2]
         self.params[Param.WEDGE_COS2] = max(cos2, wedge_cos2) if cos2 < 1.0 else wedge_cos2
-        # Called with this refiner when the Lepp stage ends, before the first obtuse step.
+        # Called with this refiner when the Lepp stage ends: before the first obtuse step, or
+        # (without the postprocess) before the coarsening.
         self.on_lepp_done = None
         self._stop_at_phase_change = False
         # Area limit per component (its seed's), as the kernels index it.
@@ -216,6 +229,8 @@ class Refiner:
         self.state[Field.OBTUSE_CURRENT] = -1
         self.state[Field.PENDING_B] = -1
         self.state[Field.N_VERTICES] = m.n_vertices
+        # The vertices from here on are the refinement's own: the coarsening may remove them.
+        self.first_inserted = m.n_vertices
         self.state[Field.N_TRIANGLES] = m.n_triangles
         self.state[Field.MAX_POINTS] = point_cap(max_points)
         self.queue = np.zeros((max(64, m.n_triangles // 4), QUEUE_WIDTH), np.int32)
@@ -279,6 +294,9 @@ class Refiner:
                     break
                 status = None
                 continue
+            if status == Status.DONE and self._coarsening_due():
+                status = self._coarsen_step(peek_only)
+                break
             if status != Status.NEED_ROOM:
                 break
             m.reserve(2 * m.n_vertices + 16, 2 * m.n_triangles + 32)
@@ -290,6 +308,43 @@ class Refiner:
                 break
             status = None
         return status
+
+    def _coarsening_due(self) -> bool:
+        return (self.params[Param.COARSEN] > 0.0
+                and self.state[Field.PHASE] != Phase.COARSEN)
+
+    def _coarsen_step(self, peek_only: bool) -> int:
+        """The coarsening (meshcore.refinement.coarsen), one step: planned (a peek) or done.
+        Its event names no target nor point; ``new_triangles`` is every triangle."""
+        m = self.mesh
+        state = self.state
+        event = self.event
+        event[:] = -1
+        event[EventField.CASE] = Case.REMOVED
+        event[EventField.PHASE] = Phase.COARSEN
+        event[EventField.WHERE] = Where.NO_POINT
+        event[EventField.PATH_LEN] = 0
+        event[EventField.FLIPS] = 0
+        self.event_point[:] = np.nan
+        if peek_only:
+            return Status.PEEKED
+        if self.params[Param.NONOBTUSE] <= 0.0 and self.on_lepp_done is not None:
+            # Without the postprocess the Lepp stage ends here, before the coarsening.
+            self.on_lepp_done(self)
+        n_vertices, n_triangles, removed = coarsen_mesh(
+            m._points, m._tri, m._twin, m._marker, m._component, m._vedge, m._vertex_marker,
+            self.apex, m._vertex_apex, m.n_vertices, m.n_triangles, self.first_inserted,
+            self.params, self.component_area)
+        m.n_vertices = state[Field.N_VERTICES] = n_vertices
+        m.n_triangles = state[Field.N_TRIANGLES] = n_triangles
+        state[Field.PHASE] = Phase.COARSEN
+        state[Field.STEPS] += 1
+        state[Field.COUNTS + Case.REMOVED] += removed
+        event[EventField.VERTEX] = removed
+        # Every triangle changed, or (nothing removed) none.
+        event[EventField.NEW_T0] = 0
+        event[EventField.NEW_COUNT] = n_triangles if removed else 0
+        return Status.BUDGET_SPENT
 
     def _raise_point_limit(self):
         raise PointLimitError(
@@ -578,7 +633,12 @@ class Refiner:
     def inserted(self) -> dict[str, int]:
         """Insertions per case so far."""
         return {case.label: int(self.state[Field.COUNTS + case])
-                for case in Case if case != Case.NONE}
+                for case in Case if case not in (Case.NONE, Case.REMOVED)}
+
+    @property
+    def removed(self) -> int:
+        """Vertices the coarsening removed (0 before it, and in the paper's variant)."""
+        return int(self.state[Field.COUNTS + Case.REMOVED])
 
     def stats(self) -> dict:
         """The paper's table row of the mesh as it stands (see meshcore.quality)."""
@@ -594,8 +654,11 @@ class StepEvent(Mapping):
     ``target_coordinates``, ``lepp`` (the Lepp path, triangle ids before the step),
     ``terminal_edge`` and ``split_edge`` (vertex pairs), ``where`` (what kind of point),
     ``point`` (x, y), ``vertex`` (its index), ``reason`` (a sentence); after a step also
-    ``flips`` and ``new_triangles``. Values are built when first read, so stepping stays
-    cheap when nobody looks.
+    ``flips`` and ``new_triangles``. The coarsening's step (phase "coarsen", case "removed")
+    has no target, Lepp nor point (``target`` and ``vertex`` -1; ``terminal_edge``,
+    ``split_edge`` and ``point`` None), and every triangle is among its ``new_triangles``
+    (none when it removed nothing).
+    Values are built when first read, so stepping stays cheap when nobody looks.
     """
 
     _PLANNED = ("step", "phase", "case", "target", "target_vertices", "target_coordinates",
@@ -666,17 +729,21 @@ class StepEvent(Mapping):
             return [field(EventField.TARGET_V + k) for k in range(3)]
         if key == "target_coordinates":
             points = self._refiner.mesh._points
-            return [[float(points[v, 0]), float(points[v, 1])] for v in self["target_vertices"]]
+            return [[float(points[v, 0]), float(points[v, 1])] for v in self["target_vertices"]
+                    if v >= 0]
         n_path = field(EventField.PATH_LEN)
         if key == "lepp":
             return [int(t) for t in record[REC_PATH: REC_PATH + n_path]]
-        if key == "terminal_edge":
-            return (field(EventField.TERMINAL_V), field(EventField.TERMINAL_V + 1))
-        if key == "split_edge":
-            return (field(EventField.SPLIT_V), field(EventField.SPLIT_V + 1))
+        if key in ("terminal_edge", "split_edge"):
+            # None for the coarsening's step, which has neither.
+            first = EventField.TERMINAL_V if key == "terminal_edge" else EventField.SPLIT_V
+            edge = (field(first), field(first + 1))
+            return edge if edge[0] >= 0 else None
         if key == "where":
             return Where(field(EventField.WHERE)).label
         if key == "point":
+            if field(EventField.WHERE) == Where.NO_POINT:
+                return None
             return (float(self._point[0]), float(self._point[1]))
         if key == "vertex":
             return field(EventField.VERTEX)
@@ -693,7 +760,18 @@ class StepEvent(Mapping):
         return sorted(touched)
 
 
+def coarsening_reason(min_angle: float, removed: int | None = None) -> str:
+    """The coarsening step's sentence: planned (``removed`` None) or done."""
+    keeps = (f"each removal keeps every angle at {min_angle:g} degrees or more, the boundary "
+             "nonobtuse and the mesh Delaunay")
+    if removed is None:
+        return f"removing the inserted vertices not needed: {keeps}"
+    return f"removed {removed} inserted vert{'ex' if removed == 1 else 'ices'} not needed: {keeps}"
+
+
 def _reason(record, min_angle: float) -> str:
+    if record["phase"] == Phase.COARSEN.label:
+        return coarsening_reason(min_angle, record._refiner.removed if record._done else None)
     why = Case.from_label(record["case"]).reason(min_angle)
     if record["phase"] == Phase.OBTUSE.label:
         return f"triangle {record['target']} has {why}; inserting a point on that edge"

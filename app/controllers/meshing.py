@@ -234,12 +234,14 @@ class MeshingController(QtCore.QObject):
             return
         min_angle, max_area, variant = self._settings()
         inserted = dict(result.inserted or {})
+        if result.removed:
+            inserted["removed"] = result.removed
         self.session.mesh_state = state if state is not None else self.document.state
         self.set_mesh(result.mesh, result.stages, inserted, threshold=min_angle)
         self.stepper.start(geometry=geometry if geometry is not None
                            else self.document.state.geometry_to_mesh(),
                            min_angle=min_angle, max_area=max_area,
-                           end_steps=sum(inserted.values()), variant=variant)
+                           end_steps=result.steps, variant=variant)
         # The counts of obtuse triangles are the layers': said once the mesh is on screen.
         data = self.session.mesh_data
         self.after_shown(lambda: self._say_meshed(result, inserted, data))

@@ -50,7 +50,17 @@ def prepare_back(refiner, progress=None, chunk: int = 20000):
     if end <= 0 or not refiner.back(progress=progress, chunk=chunk):
         return None
     event = refiner.step()
-    return end, np.asarray(event["new_triangles"], np.int64)
+    return end, changed_triangles(event)
+
+
+def changed_triangles(event) -> np.ndarray | None:
+    """The triangle slots a step changed, for redrawing only those; None for a coarsening
+    step that removed vertices: it moves vertices and renumbers triangles all over the mesh
+    (its redraw, and its Back's, is a whole one)."""
+    triangles = np.asarray(event["new_triangles"], np.int64)
+    if event["phase"] == Phase.COARSEN.label and len(triangles):
+        return None
+    return triangles
 
 
 class SteppingSession:
@@ -73,7 +83,7 @@ class SteppingSession:
         # recent step changed (for Back).
         self._generation = 0
         self.last_change: MeshChange | None = None
-        self.undo_records: list[tuple[int, np.ndarray]] = []
+        self.undo_records: list[tuple[int, np.ndarray | None]] = []
         # The step count from which Back is cheap however big the mesh: the end of a run,
         # after prepare_back (the refiner replays fewer than its checkpoint_every steps).
         self.quick_back_at: int | None = None
@@ -145,11 +155,13 @@ class SteppingSession:
         return n is not None and n == self.quick_back_at
 
     def record_step(self, before, event) -> None:
-        """A step from state ``before`` just went in: keep what it changed."""
-        triangles = np.asarray(event["new_triangles"], np.int64)
+        """A step from state ``before`` just went in: keep what it changed (None: the whole
+        mesh, see changed_triangles)."""
+        triangles = changed_triangles(event)
         self.undo_records.append((self.refiner.n_inserted, triangles))
         del self.undo_records[:-UNDO_RECORDS]
-        self.last_change = MeshChange(before, self.state_key(), triangles)
+        self.last_change = (MeshChange(before, self.state_key(), triangles)
+                            if triangles is not None else None)
 
     def take_undo_record(self) -> np.ndarray | None:
         """The triangles the step Back is about to undo changed (None: not recorded)."""
@@ -186,6 +198,9 @@ class SteppingSession:
     def report(self, peek) -> dict:
         """What the statistics show of the session now, ``peek`` being the next step."""
         r = self.refiner
-        return {"inserted": r.inserted(), "n_inserted": r.n_inserted, "done": peek is None,
+        inserted = r.inserted()
+        if r.removed:
+            inserted["removed"] = r.removed
+        return {"inserted": inserted, "n_inserted": r.n_inserted, "done": peek is None,
                 "lepp_row": self.lepp_row,
                 "phase": peek["phase"] if peek is not None else None}

@@ -17,6 +17,8 @@ COMPUTING = "computing\N{HORIZONTAL ELLIPSIS}"
 CASE_TITLES = {text.label: text.title for case, text in CASE_TEXT.items() if case != Case.NONE}
 # The Lepp stage's cases are always listed; the postprocess's once they happen.
 ALWAYS_SHOWN = ("bad-angle", "too-large")
+# The coarsening's removals: shown after the total of insertions, not in it.
+REMOVED = Case.REMOVED.label
 MAX_CASE_ROWS = 5
 # Columns of the paper's tables 1-4.
 COLUMNS = [("vertices", "vertices"), ("triangles", "triangles"),
@@ -188,12 +190,15 @@ class StatisticsPanel(QtWidgets.QWidget):
 
     def set_cases(self, counts: dict[str, int] | None) -> None:
         """Inserted points per case (the core's names: "bad-angle", "too-large"), and their
-        total; None empties the table."""
+        total, then the vertices the coarsening removed ("removed"), if any; None empties the
+        table."""
         counts = None if counts is None else {str(c): int(n) for c, n in counts.items()}
-        rows = [(case, n) for case, n in (counts or {}).items()
-                if n or case in ALWAYS_SHOWN]
+        inserted = {case: n for case, n in (counts or {}).items() if case != REMOVED}
+        rows = [(case, n) for case, n in inserted.items() if n or case in ALWAYS_SHOWN]
         if counts is not None:
-            rows.append(("total", sum(counts.values())))
+            rows.append(("total", sum(inserted.values())))
+            if counts.get(REMOVED):
+                rows.append((REMOVED, counts[REMOVED]))
         if self.cases.rowCount() != len(rows):
             self.cases.setRowCount(len(rows))
             self.cases.setFixedHeight(ROW_HEIGHT * max(3, min(len(rows), MAX_CASE_ROWS)) + 26)

@@ -13,10 +13,13 @@ on ``queue[head:tail]`` (head stays where seeding left it), smallest angle first
 come first (rows ``(..., key, seq)``, see :func:`lepp_key`), and after it the triangles too
 large, in the order found (one key: the seeded ones in the heap, those found in the Lepp
 stage in a first-in first-out queue kept in the obtuse queue's array, which the Lepp stage
-does not use; in the postprocess, where it does, in the heap). Taking the worst triangle first
-is Triangle's order; with off-centres (meshcore.refinement.lepp.offcentre_in_lepp) it saves
-points: a bad triangle's off-centre then goes in before its milder neighbours are refined
-around it (benchmarks/bench_points.py).
+does not use; in the postprocess, where it does, in the heap). With off-centres
+(meshcore.refinement.lepp.offcentre_in_lepp) taking the worst triangle first saves points: a
+bad triangle's off-centre then goes in before its milder neighbours are refined around it
+(benchmarks/bench_points.py). Triangle's own order differs: shortest edge first (its queues
+are keyed by the squared shortest edge); in our loop that order cost points (1.027 times
+Triangle's vertices over bench_points' set, against 1.007 smallest angle first, before the
+coarsening).
 
 The target being worked on is kept in the state as a row of its own (Field.CURRENT ..
 Field.CURRENT_CASE, Field.OBTUSE_CURRENT .. Field.OBTUSE_CASE): it stays the target until it

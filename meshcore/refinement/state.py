@@ -37,6 +37,7 @@ class Case(IntEnum):
     INTERFACE = 8      # obtuse opposite an interface edge: one midpoint fixes both sides
     CONVERGENT = 9     # like ISOSCELES at a vertex where 3+ constrained edges meet
     CONVERGENT_N = 10  # ... and its points N_j, one on each edge (Figure 18)
+    REMOVED = 11       # coarsening: inserted vertices removed (counted, not inserted)
 
     @property
     def label(self) -> str:
@@ -87,6 +88,8 @@ CASE_TEXT = {
                               "isosceles fan of Figure 18, point M)"),
     Case.CONVERGENT_N: CaseText("convergent-N", "isosceles fan point N",
                                 "a point N_j of an isosceles fan"),
+    Case.REMOVED: CaseText("removed", "removed by the coarsening",
+                           "no longer needed: its removal keeps every guarantee"),
 }
 _CASE_BY_LABEL = {text.label: case for case, text in CASE_TEXT.items()}
 
@@ -96,6 +99,7 @@ class Phase(IntEnum):
 
     LEPP = 0     # section 4: Lepp-Delaunay quality improvement
     OBTUSE = 1   # section 5: the nonobtuse-boundary postprocess
+    COARSEN = 2  # ours: the inserted vertices not needed removed (meshcore.refinement.coarsen)
 
     @property
     def label(self) -> str:
@@ -110,6 +114,7 @@ class Phase(IntEnum):
 PHASE_TEXT = {
     Phase.LEPP: ("lepp", "Lepp-Delaunay"),
     Phase.OBTUSE: ("obtuse", "obtuse-angle postprocess"),
+    Phase.COARSEN: ("coarsen", "coarsening"),
 }
 
 
@@ -121,6 +126,7 @@ class Where(IntEnum):
     SHELL = 2      # a constrained edge at a small input angle, split on a concentric shell
     CENTROID = 3   # the centroid of the terminal quadrilateral (Lepp-centroid)
     OFFCENTRE = 4  # the target's off-centre, inside a triangle of its Lepp (Param.OFFCENTRE)
+    NO_POINT = 5   # the coarsening's step: vertices removed, none inserted
 
     @property
     def label(self) -> str:
@@ -140,6 +146,7 @@ WHERE_TEXT = {
                                       "a small input angle"),
     Where.CENTROID: ("centroid", "the centroid of the terminal quadrilateral"),
     Where.OFFCENTRE: ("off-centre", "the target's off-centre (Triangle's point), in its Lepp"),
+    Where.NO_POINT: ("no-point", "no point"),
 }
 
 
@@ -174,7 +181,7 @@ class Field(IntEnum):
     CURRENT_CASE = 6        # why the current target needs work (Case)
     N_VERTICES = 7
     N_TRIANGLES = 8
-    STEPS = 9               # insertions so far
+    STEPS = 9               # steps so far: the insertions, and the coarsening (one step)
     MAX_POINTS = 10
     PHASE = 11              # Phase.LEPP until the obtuse postprocess begins
     OBTUSE_HEAD = 12        # obtuse work queue: first live entry
@@ -227,6 +234,8 @@ class Param(IntEnum):
     #                 (meshcore.refinement.lepp.offcentre_in_lepp); 0: always the Lepp point
     WORST_FIRST = 8  # > 0: the Lepp queue is taken smallest angle first (a priority queue,
     #                 meshcore.refinement.queue), else in the order found
+    COARSEN = 9     # > 0: when no target is left, one last step removes the inserted vertices
+    #                 the mesh does not need (meshcore.refinement.coarsen)
 
 
 PARAM_COUNT = len(Param)

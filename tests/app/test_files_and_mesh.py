@@ -132,8 +132,9 @@ def test_mesh_at_30_degrees(qtbot, window):
     assert set(rows) == {"delaunay", "lepp", "final"}
     assert rows["final"]["min_angle"] >= 30.0
     cdt = build_cdt(window.document.state.to_geometry())
-    assert (sum(window.session.inserted.values())
-            == window.session.mesh.n_vertices - cdt.n_vertices > 0)
+    counts = dict(window.session.inserted)
+    removed = counts.pop("removed", 0)
+    assert sum(counts.values()) - removed == window.session.mesh.n_vertices - cdt.n_vertices > 0
     assert window.stats_panel.case_counts["bad-angle"] == window.session.inserted["bad-angle"]
     assert window.layers.layers["small-angles"].data["triangles"].size == 0
 
@@ -203,11 +204,14 @@ def test_every_example_opens_and_meshes_at_30_degrees(qtbot, window, name):
     batch = mesh_geometry(state.to_geometry(), min_angle=30)
     np.testing.assert_array_equal(mesh.points, batch.mesh.points)
     assert window.session.stage_rows == batch.stages
-    assert window.session.inserted == batch.inserted
+    # The insertions per case, and (after their total) what the coarsening removed.
+    removed = {"removed": batch.removed} if batch.removed else {}
+    assert window.session.inserted == {**batch.inserted, **removed}
     assert batch.stages["final"]["min_angle"] >= 30.0
     panel = window.stats_panel
     assert panel.value(2, "vertices") == str(mesh.n_vertices)
     assert panel.case_counts["total"] == sum(batch.inserted.values())
+    assert panel.case_counts.get("removed", 0) == batch.removed
     # Small angles left in the final mesh are only the ones the input forces.
     small = window.layers.layers["small-angles"].data["triangles"]
     assert len(small) == (batch.stages["final"].get("constrained") or {}).get("triangles", 0)

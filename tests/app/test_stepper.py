@@ -41,6 +41,12 @@ def assert_layers_show(window, peek):
     if peek is None:
         assert step == {}
         return
+    if peek["phase"] == "coarsen":
+        # No target, Lepp nor point: the status line says what it does.
+        assert step["lepp"] == [] and step["point"] is None and len(step["terminal_xy"]) == 0
+        assert len(window.layers.step_point_item.getData()[0]) == 0
+        assert window.layers.step_target_item.path().elementCount() == 0
+        return
     assert step["lepp"] == list(peek["lepp"])
     assert step["target"] == peek["target"]
     np.testing.assert_array_equal(step["lepp_corners"],
@@ -71,7 +77,8 @@ def assert_highlights(window):
     # The current mesh is the Lepp column during the Lepp stage, the final one after it.
     current = 1 if window.stepper.session.lepp_row is None else 2
     assert panel.value(current, "triangles").split()[0] == str(mesh.n_triangles)
-    assert panel.case_counts["total"] == window.stepper.session.refiner.n_inserted
+    # The insertions (the steps but the coarsening's).
+    assert panel.case_counts["total"] == sum(window.stepper.session.refiner.inserted().values())
 
 
 @pytest.fixture
@@ -206,11 +213,17 @@ def test_run_to_end_of_phase_then_to_end_then_back(qtbot, spiral):
     assert spiral.stats_panel.value(2, "boundary_obtuse") == str(
         batch.stages["final"]["boundary_obtuse"])
     assert "finished" in spiral.message_label.text()
-    # Back works after a run: one step before the end, with that step planned again.
+    # Back works after a run: one step before the end, with that step planned again: the
+    # coarsening (which removes nothing here), then the last insertion.
+    assert r.n_inserted == batch.steps == sum(batch.inserted.values()) + 1
+    press(qtbot, spiral, stepper.back_action)
+    peek = r.peek()
+    assert r.n_inserted == batch.steps - 1 and peek["phase"] == "coarsen"
+    assert_layers_show(spiral, peek)
     last = tuple(r.mesh.points[-1])
     press(qtbot, spiral, stepper.back_action)
     peek = r.peek()
-    assert r.n_inserted == sum(batch.inserted.values()) - 1
+    assert r.n_inserted == batch.steps - 2
     assert tuple(peek["point"]) == last
     assert_layers_show(spiral, peek)
 
@@ -278,9 +291,10 @@ def test_mesh_then_back_replays_to_one_before_the_end(qtbot, spiral):
     with qtbot.waitSignal(stepper.runFinished, timeout=60000):
         press(qtbot, spiral, stepper.back_action)
     r = stepper.session.refiner
-    assert r.n_inserted == total - 1
+    # One step before the end: the coarsening (it removes nothing on the spiral) is next.
+    assert r.n_inserted == total
     peek = r.peek()
-    assert tuple(peek["point"]) == tuple(final.points[-1])
+    assert peek["phase"] == "coarsen" and peek["point"] is None
     assert_layers_show(spiral, peek)
     press(qtbot, spiral, stepper.step_action)
     assert_same_mesh(r.mesh, final.points, final.triangles)

@@ -134,7 +134,7 @@ def test_points_bench_small():
         assert r["same_area"]
         assert r["ours"]["b_obtuse"] == 0 and r["triangle"]["b_obtuse"] == 0
         assert r["ours"]["min_angle"] >= 30.0 - 1e-9
-        assert r["lepp_vertices"] + r["post_points"] == r["ours"]["vertices"]
+        assert r["lepp_vertices"] + r["post_points"] - r["removed"] == r["ours"]["vertices"]
         assert r["post_own"] + r["post_reentry"] == r["post_points"]
         assert r["ratio"] == r["ours"]["vertices"] / r["triangle"]["vertices"]
     table = points.format_rows(rows)

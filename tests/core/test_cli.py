@@ -155,7 +155,7 @@ def test_stats_are_written_and_the_table_printed(tmp_path, capsys):
                           str(tmp_path / "stats.json"))
     assert code == 0 and "warning" not in err
     stats = json.loads((tmp_path / "stats.json").read_text())
-    assert set(stats) == {"stages", "inserted", "seconds"}
+    assert set(stats) == {"stages", "inserted", "removed", "seconds"}
     row = stats["stages"]["delaunay"]
     assert row["vertices"] == 4 and row["triangles"] == 2 and row["max_angle"] == 90.0
     assert set(stats["stages"]) == {"delaunay", "lepp", "final"}

@@ -34,8 +34,10 @@ def test_paper_examples_reach_30_degrees(name):
     check_quality(mesh, 30.0)
     cdt = triangulate(geometry)
     assert mesh.area() == pytest.approx(cdt.area(), rel=1e-12)
-    assert result.stages["lepp"]["vertices"] == mesh.n_vertices
-    assert sum(result.inserted.values()) == mesh.n_vertices - cdt.n_vertices
+    # The Lepp stage's row is before the coarsening.
+    assert result.stages["lepp"]["vertices"] == mesh.n_vertices + result.removed
+    assert (sum(result.inserted.values()) - result.removed
+            == mesh.n_vertices - cdt.n_vertices)
 
 
 def _triangle_geometry(name):

@@ -122,7 +122,7 @@ def test_each_new_lepp_target_is_the_worst_triangle():
     checked = 0
     while True:
         event = refiner.peek()
-        if event is None:
+        if event is None or event["phase"] == "coarsen":
             break
         target = tuple(event["target_vertices"])
         if target != previous:

@@ -35,13 +35,17 @@ N_CASES = {"2-edge-isosceles-N", "convergent-N"}
 
 
 def _steps(refiner):
-    """Every step of the refiner to the end, as ``(event, split edge's end points)``."""
+    """Every insertion of the refiner to the end, as ``(event, split edge's end points)`` (the
+    coarsening's step, which splits no edge, is taken but not listed)."""
     taken = []
     while True:
         points = refiner.mesh._points
         event = refiner.peek()
         if event is None:
             break
+        if event["phase"] == "coarsen":
+            refiner.step()
+            continue
         a, b = event["split_edge"]
         ends = (tuple(points[a]), tuple(points[b]))
         taken.append((refiner.step(), ends))

@@ -33,7 +33,7 @@ def test_every_value_has_its_words():
     assert all(state.Case.from_label(case.label) is case for case in state.Case)
     assert "30 degrees" in state.Case.BAD_ANGLE.reason(30.0)
     assert set(state.WHERE_TEXT) == set(state.Where)
-    assert [phase.label for phase in state.Phase] == ["lepp", "obtuse"]
+    assert [phase.label for phase in state.Phase] == ["lepp", "obtuse", "coarsen"]
     assert set(state.PHASE_TEXT) == set(state.Phase)
     assert state.Phase.OBTUSE.title == "obtuse-angle postprocess"
 
@@ -44,7 +44,9 @@ def test_insertion_counts_are_keyed_by_the_case_labels():
 
     square = Geometry([(0, 0), (1, 0), (1, 1), (0, 1)], [(0, 1), (1, 2), (2, 3), (3, 0)])
     counts = Refiner(triangulate(square), max_area=0.1).inserted()
-    assert list(counts) == [case.label for case in state.Case if case != state.Case.NONE]
+    # The coarsening's removals are counted apart (Refiner.removed): they insert nothing.
+    assert list(counts) == [case.label for case in state.Case
+                            if case not in (state.Case.NONE, state.Case.REMOVED)]
 
 
 def test_the_record_the_packed_struct_and_the_exported_signature_follow_one_declaration():

@@ -144,7 +144,10 @@ def test_mesh_geometry_trace_sees_every_insertion():
     geometry = read_geometry(example_path("strip"))
     records = []
     result = mesh_geometry(geometry, trace=records.append)
-    assert len(records) == sum(result.inserted.values())
+    # Every insertion, then the coarsening's one step (which inserts nothing).
+    assert len(records) == sum(result.inserted.values()) + 1
+    assert records[-1]["phase"] == "coarsen" and records[-1]["point"] is None
+    assert all(r["phase"] != "coarsen" for r in records[:-1])
     assert [r["step"] for r in records] == list(range(1, len(records) + 1))
     batch = mesh_geometry(geometry)
     assert np.array_equal(batch.mesh.points, result.mesh.points)
@@ -158,10 +161,15 @@ def test_command_line_trace_and_stop_after(tmp_path, capsys):
     lines = [json.loads(line) for line in trace.read_text().splitlines()]
     stats = json.loads((tmp_path / "s.json").read_text())
     counts = {k: v for k, v in stats["inserted"].items() if k != "expected"}
+    # One line per insertion, then the coarsening's (no point, no target).
+    *lines, last = lines
     assert len(lines) == sum(counts.values()) > 0
     for i, line in enumerate(lines, start=1):
         assert {"step", "phase", "case", "x", "y", "target", "lepp"} <= set(line)
         assert line["step"] == i and len(line["target"]) == 3 and line["lepp"] >= 1
+    assert last == {"step": len(lines) + 1, "phase": "coarsen", "case": "removed", "x": None,
+                    "y": None, "target": [], "lepp": 0, "where": "no-point", "flips": 0}
+    assert stats["removed"] >= 0
     assert main(["mesh", source, "-o", str(tmp_path / "ten.vtu"), "--stop-after", "10",
                  "-q"]) == 0
     cdt = triangulate(read_geometry(example_path("spiral")))
