@@ -19,7 +19,7 @@ CASE_TITLES = {text.label: text.title for case, text in CASE_TEXT.items() if cas
 ALWAYS_SHOWN = ("bad-angle", "too-large")
 # The coarsening's removals: shown after the total of insertions, not in it.
 REMOVED = Case.REMOVED.label
-MAX_CASE_ROWS = 5
+MAX_CASE_ROWS = 6
 # Columns of the paper's tables 1-4.
 COLUMNS = [("vertices", "vertices"), ("triangles", "triangles"),
            ("min_angle", "min angle"), ("mean_min_angle", "mean min"),
