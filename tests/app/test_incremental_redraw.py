@@ -395,3 +395,36 @@ def test_the_python_work_of_a_step_and_its_repaint_does_not_grow_with_the_mesh(w
     (small, at_small), (large, at_large) = medians
     assert large > 15 * small
     assert at_large < 1.5 * at_small
+
+
+def test_the_coarsening_step_and_its_back_redraw_the_whole_mesh(qtbot, window):
+    """Circles without an area limit: the last step removes 20 vertices, moving vertices and
+    triangles all over the mesh; the picture after it, and after Back over it, is the whole
+    redraw's, and the last insertion is planned again after a second Back."""
+    window.min_angle_box.setValue(30.0)
+    assert window.files.open_example("circles")
+    for key in RASTER_LAYERS:
+        window.layers_panel.checkboxes[key].setChecked(True)
+    window.canvas.fit()
+    stepper = window.stepper
+    while True:
+        peek = stepper.session.refiner.peek() if stepper.session.refiner else None
+        if peek is not None and peek["phase"] == "coarsen":
+            break
+        assert stepper.step() is not None or stepper.session.refiner is not None
+    before = window.session.mesh.n_vertices
+    assert "coarsening" in window.message_label.text()
+    assert stepper.step() is not None
+    r = stepper.session.refiner
+    assert r.removed > 0 and window.session.mesh.n_vertices == before - r.removed
+    assert window.session.mesh_data.changed_from is None  # a whole redraw
+    assert_same_as_full_redraw(window)
+    assert window.stats_panel.case_counts["removed"] == r.removed
+    assert stepper.back()
+    qtbot.waitUntil(lambda: not stepper.busy, timeout=60000)
+    assert window.session.mesh.n_vertices == before and r.removed == 0
+    assert_same_as_full_redraw(window)
+    assert stepper.back()
+    qtbot.waitUntil(lambda: not stepper.busy, timeout=60000)
+    assert stepper.session.refiner.peek()["phase"] != "coarsen"
+    assert_same_as_full_redraw(window)
