@@ -95,12 +95,7 @@ def _incircle_float(ax, ay, bx, by, cx, cy, dx, dy):
 def _ear(points, link, k, a, b, c):
     """Whether link vertices a, b, c (indices into ``link``) make a convex corner whose
     circumcircle holds no other vertex of the link inside, in floating point."""
-    ax = points[link[a], 0]
-    ay = points[link[a], 1]
-    bx = points[link[b], 0]
-    by = points[link[b], 1]
-    cx = points[link[c], 0]
-    cy = points[link[c], 1]
+    ax, ay, bx, by, cx, cy = _corners(points, link[a], link[b], link[c])
     if (bx - ax) * (cy - ay) - (by - ay) * (cx - ax) <= 0.0:
         return False
     for i in range(k):
@@ -113,18 +108,20 @@ def _ear(points, link, k, a, b, c):
 
 
 @njit(cache=True, inline="always")
+def _corners(points, pa, pb, pc):
+    """The coordinates of vertices pa, pb, pc: (ax, ay, bx, by, cx, cy)."""
+    return (points[pa, 0], points[pa, 1], points[pb, 0], points[pb, 1], points[pc, 0],
+            points[pc, 1])
+
+
+@njit(cache=True, inline="always")
 def _good_triangle(points, link, spokes, marker, k, a, b, c, cos2):
     """A new triangle (link indices a, b, c) has no angle below the threshold and no obtuse
     angle opposite a constrained link edge."""
     pa = link[a]
     pb = link[b]
     pc = link[c]
-    ax = points[pa, 0]
-    ay = points[pa, 1]
-    bx = points[pb, 0]
-    by = points[pb, 1]
-    cx = points[pc, 0]
-    cy = points[pc, 1]
+    ax, ay, bx, by, cx, cy = _corners(points, pa, pb, pc)
     if cos2 < 1.0 and (angle_below(ax, ay, bx, by, cx, cy, cos2)
                        or angle_below(bx, by, cx, cy, ax, ay, cos2)
                        or angle_below(cx, cy, ax, ay, bx, by, cos2)):
@@ -189,12 +186,7 @@ def _exactly_delaunay(points, tri, twin, marker, link, spokes, k, ears):
         pa = link[ears[j, 0]]
         pb = link[ears[j, 1]]
         pc = link[ears[j, 2]]
-        ax = points[pa, 0]
-        ay = points[pa, 1]
-        bx = points[pb, 0]
-        by = points[pb, 1]
-        cx = points[pc, 0]
-        cy = points[pc, 1]
+        ax, ay, bx, by, cx, cy = _corners(points, pa, pb, pc)
         if orient2d(ax, ay, bx, by, cx, cy) <= 0.0:
             return False
         for i in range(k):
