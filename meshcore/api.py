@@ -74,7 +74,7 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = DEFAULT_MIN_ANGLE,
     :class:`~meshcore.errors.PointLimitError` (carrying the mesh so far) at the point cap.
     """
     from .cdt import build_cdt
-    from .quality import stage_row
+    from .quality import stage_row, stage_row_values
 
     check_options(min_angle, max_area)
     lepp_point = variant_lepp_point(variant, lepp_point)
@@ -111,13 +111,16 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = DEFAULT_MIN_ANGLE,
     n_start = mesh.n_vertices
 
     lepp_inserted = None
+    # The Lepp stage's per-triangle values: the final row computes only the triangles the
+    # postprocess changed (most of a large mesh is as the Lepp stage left it).
+    lepp_values = None
 
     def lepp_done(r):
-        nonlocal lepp_inserted
+        nonlocal lepp_inserted, lepp_values
         result.seconds["lepp"] = time.perf_counter() - started
         lepp_inserted = r.n_inserted
         if stats:
-            result.stages["lepp"] = stage_row(r.mesh, min_angle)
+            result.stages["lepp"], lepp_values = stage_row_values(r.mesh, min_angle)
         if stats if expected is None else expected:
             from .quality import postprocess_bounds
 
@@ -192,7 +195,7 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = DEFAULT_MIN_ANGLE,
             # The postprocess inserted nothing: the final mesh is the Lepp stage's.
             result.stages["final"] = result.stages["lepp"]
         else:
-            result.stages["final"] = stage_row(refiner.mesh, min_angle)
+            result.stages["final"] = stage_row(refiner.mesh, min_angle, since=lepp_values)
         result.stages.setdefault("lepp", result.stages["final"])
     say(1.0, "done")
     return result

@@ -27,6 +27,8 @@ whole mesh. An angle statistic over no triangles is None.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 # meshcore.refinement.lepp.WEDGE_DEGREES (not imported: importing this module loads no numba).
@@ -142,15 +144,23 @@ def in_narrow_wedge(mesh, wedge_degrees: float) -> np.ndarray:
     :func:`meshcore.refinement.lepp.in_narrow_wedge` decides, here in floating point, as
     :func:`meshcore._quality_kernel.row_sums` does)."""
     t = mesh.triangles
+    mask = np.zeros(len(t), bool)
     if mesh.vertex_apex is None or len(t) == 0:
-        return np.zeros(len(t), bool)
-    owner = wedge_owners(mesh)[t]
-    mask = ((owner[:, 0] >= 0) & (owner[:, 0] == owner[:, 1]) & (owner[:, 1] == owner[:, 2])
-            & (t != owner).all(axis=1))
-    rows = np.flatnonzero(mask)
+        return mask
+    owners = wedge_owners(mesh)
+    # Most inputs have no narrow angle, and most triangles of those that do lie nowhere near
+    # one: only the triangles whose first corner has an owner are looked at (on 3.7e5
+    # triangles without a narrow angle 0.5 ms, where gathering every corner's owner took 12).
+    if not (owners >= 0).any():
+        return mask
+    rows = np.flatnonzero(owners[t[:, 0]] >= 0)
+    corners = t[rows]
+    owner = owners[corners]
+    rows = rows[(owner[:, 0] == owner[:, 1]) & (owner[:, 1] == owner[:, 2])
+                & (corners != owner).all(axis=1)]
     if len(rows):
         p = np.asarray(mesh.points)
-        u = p[t[rows]] - p[owner[rows, 0]][:, None, :]
+        u = p[t[rows]] - p[owners[t[rows, 0]]][:, None, :]
         w = np.roll(u, -1, axis=1)
         dot = (u * w).sum(axis=-1)
         cross = np.abs(u[..., 0] * w[..., 1] - u[..., 1] * w[..., 0])
@@ -178,28 +188,87 @@ def left_alone(mesh, min_angle: float, angles=None) -> np.ndarray:
     return stuck
 
 
-def stage_row(mesh, min_angle: float = 30.0) -> dict:
+def stage_row(mesh, min_angle: float = 30.0, *, since: StageValues | None = None) -> dict:
     """The paper's table row for ``mesh`` (see the module docstring for each key).
 
     One compiled pass over the triangles; it agrees with :func:`left_alone`,
-    :func:`triangle_angles` and :func:`boundary_obtuse_mask`, which the tests check."""
+    :func:`triangle_angles` and :func:`boundary_obtuse_mask`, which the tests check.
+    ``since``: the :class:`StageValues` of an earlier row of the same refinement (from
+    :func:`stage_row_values`), whose triangles that are still there unchanged are not
+    computed again; the row is the same either way, to the last bit."""
+    return _stage_row(mesh, min_angle, since, keep=False)[0]
+
+
+def stage_row_values(mesh, min_angle: float = 30.0, *,
+                     since: StageValues | None = None) -> tuple[dict, StageValues]:
+    """:func:`stage_row`, and the per-triangle values behind it (a :class:`StageValues`), for
+    the row of a later stage of the same refinement (``stage_row(later, since=values)``)."""
+    return _stage_row(mesh, min_angle, since, keep=True)
+
+
+@dataclass(frozen=True, eq=False)
+class StageValues:
+    """One stage row's per-triangle values and copies of the arrays they came from: a later
+    mesh of the same refinement (points only added, triangles changed where points went in)
+    reuses the values of every triangle slot that still holds the same corners and markers.
+
+    ``kind``: 0 improvable, 1 left alone, plus 2 when boundary-obtuse; ``smallest``,
+    ``largest``: the triangle's extreme angles in degrees."""
+
+    min_angle: float
+    points: np.ndarray
+    apex: np.ndarray
+    tri: np.ndarray
+    marker: np.ndarray
+    kind: np.ndarray
+    smallest: np.ndarray
+    largest: np.ndarray
+
+    def serves(self, points: np.ndarray, apex: np.ndarray, min_angle: float) -> bool:
+        """Do these values hold for a mesh with these points and apexes: the same threshold,
+        and every vertex they knew where it was, with the same apex?"""
+        n = len(self.points)
+        return (float(min_angle) == self.min_angle and len(points) >= n
+                and np.array_equal(points[:n], self.points)
+                and np.array_equal(apex[:n], self.apex))
+
+
+_NO_INT8 = np.zeros(0, np.int8)
+_NO_INT32 = np.zeros(0, np.int32)
+_NO_FLOAT = np.zeros(0)
+
+
+def _stage_row(mesh, min_angle: float, since: StageValues | None, keep: bool):
     from ._quality_kernel import row_sums
 
-    apex = getattr(mesh, "vertex_apex", None)
-    if apex is None:
-        apex = np.full(mesh.n_vertices, -1, np.int32)
     n_t = int(mesh.n_triangles)
-    sums = row_sums(np.ascontiguousarray(mesh.points, np.float64),
-                    np.ascontiguousarray(mesh.triangles, np.int64).reshape(-1),
-                    np.ascontiguousarray(mesh.markers, np.int64),
-                    np.ascontiguousarray(apex, np.int64), n_t, float(min_angle),
-                    OBTUSE_TOLERANCE)
+    points = np.ascontiguousarray(mesh.points, np.float64)
+    apex = getattr(mesh, "vertex_apex", None)
+    apex = (np.full(len(points), -1, np.int32) if apex is None
+            else np.ascontiguousarray(apex, np.int32))
+    tri = np.ascontiguousarray(mesh.triangles, np.int32).reshape(-1)
+    marker = np.ascontiguousarray(mesh.markers, np.int32)
+    if keep:
+        # Copies: a refinement goes on changing the mesh's own arrays in place.
+        kept = StageValues(float(min_angle), points.copy(), apex.copy(), tri.copy(),
+                           marker.copy(), np.empty(n_t, np.int8), np.empty(n_t),
+                           np.empty(n_t))
+        outputs = (kept.kind, kept.smallest, kept.largest)
+    else:
+        kept = None
+        outputs = (_NO_INT8, _NO_FLOAT, _NO_FLOAT)
+    if since is not None and since.serves(points, apex, min_angle):
+        previous = (since.tri, since.marker, since.kind, since.smallest, since.largest)
+    else:
+        previous = (_NO_INT32, _NO_INT32, _NO_INT8, _NO_FLOAT, _NO_FLOAT)
+    sums = row_sums(points, tri, marker, apex, n_t, float(min_angle), OBTUSE_TOLERANCE,
+                    *previous, *outputs)
     row = {"vertices": int(mesh.n_vertices), "triangles": n_t}
     row.update(_from_sums(sums[0]))
     row["boundary_obtuse"] = int(sums[2][0])
     if sums[1][0] > 0:
         row["constrained"] = {"triangles": int(sums[1][0]), **_from_sums(sums[1])}
-    return row
+    return row, kept
 
 
 def _from_sums(s) -> dict:
