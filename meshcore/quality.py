@@ -388,16 +388,23 @@ def postprocess_bounds(mesh) -> dict:
     tris = np.asarray(mesh.triangles, np.int64)
     markers = mesh.triangle_edge_markers()
     twins = mesh.twins.reshape(-1, 3)
-    obtuse = obtuse_corners(points, tris)
+    # Only a triangle with a constrained edge can be obtuse opposite one: the angles of those
+    # alone are computed (a few percent of a refined mesh's triangles; all of them took
+    # 0.074 s of 0.11 on bench_pipeline's job at 3.7e5 triangles).
+    constrained_edges = markers != 0
+    candidates = np.flatnonzero(constrained_edges[:, 0] | constrained_edges[:, 1]
+                                | constrained_edges[:, 2])
+    obtuse = obtuse_corners(points, tris[candidates])
+    hit = (np.roll(obtuse, -2, axis=1) & constrained_edges[candidates]).any(axis=1)
+    targets, obtuse = candidates[hit], obtuse[hit]
     counts = {"n_1b": 0, "n_1i": 0, "n_2e": 0, "n_2b": 0, "n_3e": 0, "n_2a_triangles": 0}
     extra_2b = 0
     bound_3e = 0
     convergent_at: dict[int, None] = {}
-    targets = np.flatnonzero((np.roll(obtuse, -2, axis=1) & (markers != 0)).any(axis=1))
     fans = _Fans(points, tris, markers, tris[targets].reshape(-1))
-    for t in targets:
+    for t, obtuse_at in zip(targets.tolist(), obtuse, strict=True):
         constrained = markers[t] != 0
-        k_long = int(np.flatnonzero(constrained & np.roll(obtuse[t], -2))[0])
+        k_long = int(np.flatnonzero(constrained & np.roll(obtuse_at, -2))[0])
         n_c = int(constrained.sum())
         p = points[tris[t]]
         c = p[(k_long + 2) % 3]
