@@ -357,13 +357,18 @@ def _run_mesher(args, geometry, trace):
 
 def _control_volume_data(args, mesh):
     """The control volumes, and the point data written with the mesh: each vertex's volume,
-    in all and per region. Warns of negative Voronoi faces."""
-    from .control_volumes import control_volumes
+    in all and per region. Warns of negative Voronoi faces. The faces themselves are kept
+    only for the edge table (``--edges``): without it, the boxes alone, in one pass."""
+    from .control_volumes import box_volumes, control_volumes
 
-    boxes = control_volumes(mesh)
-    negative = int(boxes.negative_face_mask().sum())
+    if args.edges is not None:
+        boxes = control_volumes(mesh)
+        negative, n_edges = int(boxes.negative_face_mask().sum()), len(boxes.edges)
+    else:
+        boxes = box_volumes(mesh)
+        negative, n_edges = boxes.n_negative_faces, boxes.n_edges
     if negative and not args.quiet:
-        sys.stderr.write(f"warning: {negative} of {len(boxes.edges)} edges have a negative "
+        sys.stderr.write(f"warning: {negative} of {n_edges} edges have a negative "
                          "Voronoi face (obtuse angles opposite boundary or interface edges); "
                          "the control volumes are written signed\n")
     point_data = {"control_volume": boxes.volume}

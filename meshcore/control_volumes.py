@@ -50,7 +50,8 @@ come out negative.
 Two passes of a numba kernel do it: over the triangles (boxes, and each edge's own side),
 then over the edges (the other side's part of the face): about 0.15 s for 1.4 million
 triangles, most of it waiting on memory; :func:`corner_quads` gives the quadrilaterals for
-drawing.
+drawing. :func:`box_volumes` gives the boxes alone (and counts the negative faces) in one
+pass with no per-edge arrays, for the command line without ``--edges``.
 """
 
 from __future__ import annotations
@@ -59,9 +60,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._compile import BOOL_ROWS, FLOATS, INT32_ROWS, INT32S, INT64, INT64S, POINTS, njit
+from ._compile import BOOL_ROWS, FLOAT64, FLOATS, INT32_ROWS, INT32S, INT64, INT64S, POINTS, njit
 
-__all__ = ["ControlVolumes", "control_volumes", "corner_quads"]
+__all__ = ["BoxVolumes", "ControlVolumes", "box_volumes", "control_volumes", "corner_quads"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -126,18 +127,7 @@ def control_volumes(mesh) -> ControlVolumes:
     vertex in no triangle gets volume 0, and so does a triangle whose area is 0 in floating
     point (degenerate, or too thin to tell) add nothing to any box or face.
     """
-    points = np.ascontiguousarray(mesh.points, dtype=np.float64).reshape(-1, 2)
-    triangles = np.asarray(mesh.triangles).reshape(-1, 3)
-    if triangles.dtype not in (np.int32, np.int64):
-        triangles = triangles.astype(np.int64)
-    triangles = np.ascontiguousarray(triangles)
-    twins = getattr(mesh, "twins", None)
-    if twins is None:
-        twins = _twins_from_neighbors(
-            triangles, np.ascontiguousarray(mesh.neighbors(), dtype=np.int64).reshape(-1, 3))
-    twins = np.ascontiguousarray(twins, dtype=triangles.dtype).reshape(-1)
-    regions = np.ascontiguousarray(mesh.regions).reshape(-1)
-    region_ids, keys, lookup, lowest = _region_lookup(regions)
+    points, triangles, twins, region_ids, keys, lookup, lowest = _inputs(mesh)
     n_regions = len(region_ids)
     n_edges = _count_edges(twins)
     # Allocated here rather than in the kernel: numpy asks for huge pages on large arrays,
@@ -165,6 +155,51 @@ def control_volumes(mesh) -> ControlVolumes:
         face_by_region=face_by_region,
         edge_region_mask=edge_region_mask,
     )
+
+
+@dataclass(frozen=True, eq=False)
+class BoxVolumes:
+    """The boxes of a mesh without its faces (see :func:`box_volumes`): ``region_ids``,
+    ``volume`` and ``volume_by_region`` as in :class:`ControlVolumes`, the number of edges,
+    and of edges with a negative Voronoi face (``ControlVolumes.negative_face_mask()``)."""
+
+    region_ids: np.ndarray
+    volume: np.ndarray
+    volume_by_region: np.ndarray
+    n_edges: int
+    n_negative_faces: int
+
+
+def box_volumes(mesh, rtol: float = 1e-9) -> BoxVolumes:
+    """The boxes of :func:`control_volumes`, the same values to the bit, and how many edges
+    have a negative face (as ``negative_face_mask(rtol)`` counts them), without the per-edge
+    arrays: one pass, and a fifth of the memory (the command line writes the boxes and
+    warns of negative faces; only ``--edges`` needs the faces themselves)."""
+    points, triangles, twins, region_ids, keys, lookup, lowest = _inputs(mesh)
+    volume_by_region = np.zeros((len(points), len(region_ids)))
+    n_edges, n_negative = _box_volumes(points, triangles, twins, keys, lookup, lowest,
+                                       volume_by_region, float(rtol))
+    volume = (volume_by_region[:, 0] if len(region_ids) == 1
+              else _sum_rows(volume_by_region))
+    return BoxVolumes(region_ids=region_ids, volume=volume, volume_by_region=volume_by_region,
+                      n_edges=int(n_edges), n_negative_faces=int(n_negative))
+
+
+def _inputs(mesh):
+    """(points, triangles, twins, region_ids, keys, lookup, lowest) for the kernels."""
+    points = np.ascontiguousarray(mesh.points, dtype=np.float64).reshape(-1, 2)
+    triangles = np.asarray(mesh.triangles).reshape(-1, 3)
+    if triangles.dtype not in (np.int32, np.int64):
+        triangles = triangles.astype(np.int64)
+    triangles = np.ascontiguousarray(triangles)
+    twins = getattr(mesh, "twins", None)
+    if twins is None:
+        twins = _twins_from_neighbors(
+            triangles, np.ascontiguousarray(mesh.neighbors(), dtype=np.int64).reshape(-1, 3))
+    twins = np.ascontiguousarray(twins, dtype=triangles.dtype).reshape(-1)
+    regions = np.ascontiguousarray(mesh.regions).reshape(-1)
+    region_ids, keys, lookup, lowest = _region_lookup(regions)
+    return points, triangles, twins, region_ids, keys, lookup, lowest
 
 
 def _sum_rows(by_region: np.ndarray) -> np.ndarray:
@@ -251,6 +286,82 @@ def _own_edge(e, i, j, length, part, column, twins, edges, edge_length, face, ma
     return n_edges + 1
 
 
+@njit(cache=True, inline="always")
+def _edge_parts(points, a, b, c):
+    """(|ab|, |bc|, |ca|, h(ab), h(bc), h(ca)) of the triangle a, b, c (see the module)."""
+    abx = points[b, 0] - points[a, 0]
+    aby = points[b, 1] - points[a, 1]
+    bcx = points[c, 0] - points[b, 0]
+    bcy = points[c, 1] - points[b, 1]
+    cax = points[a, 0] - points[c, 0]
+    cay = points[a, 1] - points[c, 1]
+    # cot(angle at c) = (a - c).(b - c) / cross(a - c, b - c), and the cross product is
+    # twice the area whichever corner it is taken at.
+    cross = abx * bcy - aby * bcx
+    # A triangle whose area is 0 in floating point (degenerate, or too thin to tell)
+    # has no circumcentre to speak of: it adds nothing, rather than infinities.
+    inverse = 1.0 / cross if cross != 0.0 else 0.0
+    l0 = np.sqrt(abx * abx + aby * aby)
+    l1 = np.sqrt(bcx * bcx + bcy * bcy)
+    l2 = np.sqrt(cax * cax + cay * cay)
+    h0 = -0.5 * l0 * (cax * bcx + cay * bcy) * inverse
+    h1 = -0.5 * l1 * (abx * cax + aby * cay) * inverse
+    h2 = -0.5 * l2 * (bcx * abx + bcy * aby) * inverse
+    return l0, l1, l2, h0, h1, h2
+
+
+@njit(cache=True, inline="always")
+def _add_corners(volume, column, a, b, c, l0, l1, l2, h0, h1, h2):
+    """|e|/2 * h/2 to each end of each edge: corner a gets edges ab and ca."""
+    q0 = 0.25 * l0 * h0
+    q1 = 0.25 * l1 * h1
+    q2 = 0.25 * l2 * h2
+    volume[a, column] += q0 + q2
+    volume[b, column] += q0 + q1
+    volume[c, column] += q1 + q2
+
+
+@njit(cache=True,
+      export=(POINTS, INT32_ROWS, INT32S, INT32S, INT64S, INT64, POINTS, FLOAT64))
+def _box_volumes(points, triangles, twins, keys, lookup, lowest, volume, rtol):
+    """_boxes's volumes, and instead of the faces the number of edges with a region's part
+    of the face below ``-rtol * length`` (ControlVolumes.negative_face_mask), and of edges:
+    in one pass, with no per-edge arrays. Each edge is seen at its owner half-edge, its twin
+    side's part computed there from the twin's triangle, as _boxes computes it."""
+    n_edges = 0
+    n_negative = 0
+    for t in range(triangles.shape[0]):
+        column = lookup[keys[t] - lowest]
+        a = triangles[t, 0]
+        b = triangles[t, 1]
+        c = triangles[t, 2]
+        l0, l1, l2, h0, h1, h2 = _edge_parts(points, a, b, c)
+        _add_corners(volume, column, a, b, c, l0, l1, l2, h0, h1, h2)
+        for k in range(3):
+            e = 3 * t + k
+            twin_e = twins[e]
+            if 0 <= twin_e < e:
+                continue
+            n_edges += 1
+            length = l0 if k == 0 else (l1 if k == 1 else l2)
+            part = h0 if k == 0 else (h1 if k == 1 else h2)
+            limit = -rtol * length
+            if twin_e < 0:
+                n_negative += part < limit
+                continue
+            u = twin_e // 3
+            other = lookup[keys[u] - lowest]
+            m0, m1, m2, g0, g1, g2 = _edge_parts(points, triangles[u, 0], triangles[u, 1],
+                                                 triangles[u, 2])
+            k_twin = twin_e - 3 * u
+            twin_part = g0 if k_twin == 0 else (g1 if k_twin == 1 else g2)
+            if other == column:
+                n_negative += part + twin_part < limit
+            else:
+                n_negative += (part < limit) | (0.0 + twin_part < limit)
+    return n_edges, n_negative
+
+
 @njit(cache=True,
       export=(POINTS, INT32_ROWS, INT32S, INT32S, INT64S, INT64, POINTS, POINTS, INT32_ROWS,
               FLOATS, POINTS, BOOL_ROWS))
@@ -265,35 +376,12 @@ def _boxes(points, triangles, twins, keys, lookup, lowest, parts, volume, edges,
         a = triangles[t, 0]
         b = triangles[t, 1]
         c = triangles[t, 2]
-        abx = points[b, 0] - points[a, 0]
-        aby = points[b, 1] - points[a, 1]
-        bcx = points[c, 0] - points[b, 0]
-        bcy = points[c, 1] - points[b, 1]
-        cax = points[a, 0] - points[c, 0]
-        cay = points[a, 1] - points[c, 1]
-        # cot(angle at c) = (a - c).(b - c) / cross(a - c, b - c), and the cross product is
-        # twice the area whichever corner it is taken at.
-        cross = abx * bcy - aby * bcx
-        # A triangle whose area is 0 in floating point (degenerate, or too thin to tell)
-        # has no circumcentre to speak of: it adds nothing, rather than infinities.
-        inverse = 1.0 / cross if cross != 0.0 else 0.0
-        l0 = np.sqrt(abx * abx + aby * aby)
-        l1 = np.sqrt(bcx * bcx + bcy * bcy)
-        l2 = np.sqrt(cax * cax + cay * cay)
-        h0 = -0.5 * l0 * (cax * bcx + cay * bcy) * inverse
-        h1 = -0.5 * l1 * (abx * cax + aby * cay) * inverse
-        h2 = -0.5 * l2 * (bcx * abx + bcy * aby) * inverse
+        l0, l1, l2, h0, h1, h2 = _edge_parts(points, a, b, c)
         parts[t, 0] = h0
         parts[t, 1] = h1
         parts[t, 2] = h2
         parts[t, 3] = column
-        # |e|/2 * h/2 to each end of the edge: corner a gets edges ab and ca.
-        q0 = 0.25 * l0 * h0
-        q1 = 0.25 * l1 * h1
-        q2 = 0.25 * l2 * h2
-        volume[a, column] += q0 + q2
-        volume[b, column] += q0 + q1
-        volume[c, column] += q1 + q2
+        _add_corners(volume, column, a, b, c, l0, l1, l2, h0, h1, h2)
         n_edges = _own_edge(3 * t, a, b, l0, h0, column, twins, edges, edge_length, face, mask,
                             n_edges)
         n_edges = _own_edge(3 * t + 1, b, c, l1, h1, column, twins, edges, edge_length, face,

@@ -400,6 +400,37 @@ def test_the_negative_face_mask_is_its_definition():
         np.testing.assert_array_equal(cv.negative_face_mask(rtol), definition)
 
 
+def _box_volume_meshes():
+    """Meshes with and without negative faces: the examples after the postprocess, without
+    it, and bare triangulations; one region and several (circles, the MOSFET drawing)."""
+    for name in ("spiral", "circles", "angles"):
+        geometry = read_geometry(examples.example_path(name))
+        yield f"{name} final", mesh_geometry(geometry, stats=False).mesh
+        yield f"{name} Lepp only", mesh_geometry(geometry, stats=False, nonobtuse=False).mesh
+        yield f"{name} triangulation", mesh_geometry(geometry, min_angle=0, stats=False).mesh
+    mosfet = read_geometry(examples.EXAMPLES_DIR / "mosfet.dxf")
+    yield "mosfet Lepp only", mesh_geometry(mosfet, stats=False, nonobtuse=False).mesh
+
+
+def test_box_volumes_are_control_volumes_boxes_bit_for_bit():
+    from meshcore.control_volumes import box_volumes
+
+    seen_negative = seen_regions = False
+    for name, mesh in _box_volume_meshes():
+        cv = control_volumes(mesh)
+        for rtol in (0.0, 1e-9, 1e-2):
+            boxes = box_volumes(mesh, rtol)
+            assert boxes.region_ids.tolist() == cv.region_ids.tolist(), name
+            assert boxes.volume_by_region.tobytes() == cv.volume_by_region.tobytes(), name
+            assert boxes.volume.tobytes() == cv.volume.tobytes(), name
+            assert boxes.n_edges == len(cv.edges), name
+            negative = int(cv.negative_face_mask(rtol).sum())
+            assert boxes.n_negative_faces == negative, (name, rtol)
+            seen_negative |= negative > 0
+        seen_regions |= len(cv.region_ids) > 1
+    assert seen_negative and seen_regions
+
+
 @pytest.mark.nojit
 def test_hand_case_without_the_jit():
     # Runs also under NUMBA_DISABLE_JIT=1 (make test), through the kernels' Python path.
@@ -591,6 +622,22 @@ def test_without_the_postprocess_negative_faces_are_a_warning(tmp_path, capsys):
     assert negative > 0
     assert meshio.read(out).point_data["control_volume"].sum() == pytest.approx(
         triangle_area(read_geometry(source)), rel=1e-9)
+
+
+def test_without_the_edge_table_the_warning_counts_the_same(tmp_path, capsys):
+    # The command counts negative faces without the faces (box_volumes) unless --edges asks
+    # for them: the same warning, and the same file.
+    source = examples.example_path("spiral")
+    lines, files = [], []
+    for extra in ([], ["--edges", str(tmp_path / "edges.csv")]):
+        out = tmp_path / f"spiral{len(extra)}.vtu"
+        code, _, err = _run(capsys, "mesh", str(source), "-o", str(out), "--no-nonobtuse",
+                            *extra)
+        assert code == 0
+        lines.append([line for line in err.splitlines() if "negative Voronoi face" in line])
+        files.append(out.read_bytes())
+    assert len(lines[0]) == 1 and lines[0] == lines[1]
+    assert files[0] == files[1]
 
 
 @pytest.mark.parametrize("name, message", [
