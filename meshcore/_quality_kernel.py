@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._compile import FLOAT64, FLOATS, INT8S, INT32S, INT64, POINTS, njit
+from ._compile import BOOLS, FLOAT64, FLOATS, INT8S, INT32S, INT64, POINTS, njit
 
 # meshcore.refinement.lepp.WEDGE_DEGREES (see meshcore.quality.in_narrow_wedge).
 WEDGE_DEGREES = 1.0
@@ -14,11 +14,11 @@ WEDGE_DEGREES = 1.0
 # nogil: a pass over millions of triangles takes a few hundred ms, which the app's GUI
 # thread need not wait for (under numba's JIT; the ahead-of-time module's calls hold the GIL).
 @njit(cache=True, nogil=True,
-      export=(POINTS, INT32S, INT32S, INT32S, INT64, FLOAT64, FLOAT64, INT32S, INT32S, INT8S,
-              FLOATS, FLOATS, INT8S, FLOATS, FLOATS))
+      export=(POINTS, INT32S, INT32S, INT32S, INT64, FLOAT64, FLOAT64, INT32S, INT32S, BOOLS,
+              INT8S, FLOATS, FLOATS, INT8S, FLOATS, FLOATS))
 def row_sums(points, tri, marker, apex, n_triangles, min_angle, obtuse_tolerance,
-             previous_tri, previous_marker, previous_kind, previous_smallest, previous_largest,
-             kind, smallest_out, largest_out):
+             previous_tri, previous_marker, unchanged, previous_kind, previous_smallest,
+             previous_largest, kind, smallest_out, largest_out):
     """Per set (improvable, left alone): count, min of the smallest angles, their sum, max of
     the largest angles, their sum; then the number of boundary-obtuse triangles.
 
@@ -36,11 +36,12 @@ def row_sums(points, tri, marker, apex, n_triangles, min_angle, obtuse_tolerance
     Per-triangle values: with ``kind`` (int8, n_triangles long; empty: not wanted) each
     triangle's set (0 or 1, plus 2 when boundary-obtuse), smallest and largest angle are
     written out. A triangle t below ``len(previous_kind)`` whose corners and half-edge markers
-    equal ``previous_tri`` and ``previous_marker`` there takes its values from the previous
-    arrays instead of computing them: the caller passes the arrays of an earlier pass over
-    a mesh with the same min_angle and the same points and apexes at every vertex it had (a
-    refinement's earlier stage), so those values are the ones a fresh computation gives, and
-    the sums, added in the same order, are the same to the last bit.
+    equal ``previous_tri`` and ``previous_marker`` there, and whose corners (and their narrow
+    apexes, whose points the wedge test reads) are ``unchanged`` (the same point and apex
+    as then), takes its values from the previous arrays instead of computing them: the
+    caller passes the arrays of an earlier pass at the same min_angle (a refinement's earlier
+    stage), so those values are the ones a fresh computation gives, and the sums, added in
+    the same order, are the same to the last bit.
     """
     out = np.zeros((3, 5))
     out[0, 1] = np.inf
@@ -58,7 +59,8 @@ def row_sums(points, tri, marker, apex, n_triangles, min_angle, obtuse_tolerance
                 and tri[3 * t + 2] == previous_tri[3 * t + 2]
                 and marker[3 * t] == previous_marker[3 * t]
                 and marker[3 * t + 1] == previous_marker[3 * t + 1]
-                and marker[3 * t + 2] == previous_marker[3 * t + 2]):
+                and marker[3 * t + 2] == previous_marker[3 * t + 2]
+                and _corners_unchanged(tri, apex, unchanged, t)):
             row = previous_kind[t] & 1
             obtuse = previous_kind[t] >= 2
             smallest = previous_smallest[t]
@@ -80,6 +82,20 @@ def row_sums(points, tri, marker, apex, n_triangles, min_angle, obtuse_tolerance
         if obtuse:
             out[2, 0] += 1
     return out
+
+
+@njit(cache=True, inline="always")
+def _corners_unchanged(tri, apex, unchanged, t):
+    """Triangle t's corners, and the narrow apexes they belong to, are ``unchanged``."""
+    for k in range(3):
+        v = tri[3 * t + k]
+        if not unchanged[v]:
+            return False
+        a = apex[v]
+        owner = a if a >= 0 else (-2 - a if a <= -2 else -1)
+        if owner >= 0 and not unchanged[owner]:
+            return False
+    return True
 
 
 @njit(cache=True, inline="always")

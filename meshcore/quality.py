@@ -209,8 +209,8 @@ def stage_row_values(mesh, min_angle: float = 30.0, *,
 @dataclass(frozen=True, eq=False)
 class StageValues:
     """One stage row's per-triangle values and copies of the arrays they came from: a later
-    mesh of the same refinement (points only added, triangles changed where points went in)
-    reuses the values of every triangle slot that still holds the same corners and markers.
+    mesh of the same refinement reuses the values of every triangle slot that still holds
+    the same corners and markers, at vertices that are where they were, with the same apex.
 
     ``kind``: 0 improvable, 1 left alone, plus 2 when boundary-obtuse; ``smallest``,
     ``largest``: the triangle's extreme angles in degrees."""
@@ -224,15 +224,21 @@ class StageValues:
     smallest: np.ndarray
     largest: np.ndarray
 
-    def serves(self, points: np.ndarray, apex: np.ndarray, min_angle: float) -> bool:
-        """Do these values hold for a mesh with these points and apexes: the same threshold,
-        and every vertex they knew where it was, with the same apex?"""
-        n = len(self.points)
-        return (float(min_angle) == self.min_angle and len(points) >= n
-                and np.array_equal(points[:n], self.points)
-                and np.array_equal(apex[:n], self.apex))
+    def unchanged_vertices(self, points: np.ndarray, apex: np.ndarray,
+                           min_angle: float) -> np.ndarray | None:
+        """(len(points),) bool: the vertices that have the point and apex they had here;
+        None when the threshold is another (then no value holds)."""
+        if float(min_angle) != self.min_angle:
+            return None
+        n = min(len(points), len(self.points))
+        unchanged = np.zeros(len(points), bool)
+        unchanged[:n] = ((points[:n, 0] == self.points[:n, 0])
+                         & (points[:n, 1] == self.points[:n, 1])
+                         & (apex[:n] == self.apex[:n]))
+        return unchanged
 
 
+_NO_BOOL = np.zeros(0, np.bool_)
 _NO_INT8 = np.zeros(0, np.int8)
 _NO_INT32 = np.zeros(0, np.int32)
 _NO_FLOAT = np.zeros(0)
@@ -257,10 +263,12 @@ def _stage_row(mesh, min_angle: float, since: StageValues | None, keep: bool):
     else:
         kept = None
         outputs = (_NO_INT8, _NO_FLOAT, _NO_FLOAT)
-    if since is not None and since.serves(points, apex, min_angle):
-        previous = (since.tri, since.marker, since.kind, since.smallest, since.largest)
+    unchanged = None if since is None else since.unchanged_vertices(points, apex, min_angle)
+    if unchanged is not None:
+        previous = (since.tri, since.marker, unchanged, since.kind, since.smallest,
+                    since.largest)
     else:
-        previous = (_NO_INT32, _NO_INT32, _NO_INT8, _NO_FLOAT, _NO_FLOAT)
+        previous = (_NO_INT32, _NO_INT32, _NO_BOOL, _NO_INT8, _NO_FLOAT, _NO_FLOAT)
     sums = row_sums(points, tri, marker, apex, n_t, float(min_angle), OBTUSE_TOLERANCE,
                     *previous, *outputs)
     row = {"vertices": int(mesh.n_vertices), "triangles": n_t}

@@ -108,8 +108,8 @@ def test_the_kernel_equals_the_plain_loop_bit_for_bit():
     from meshcore._quality_kernel import row_sums
     from meshcore.quality import OBTUSE_TOLERANCE
 
-    none = (np.zeros(0, np.int32), np.zeros(0, np.int32), np.zeros(0, np.int8), np.zeros(0),
-            np.zeros(0))
+    none = (np.zeros(0, np.int32), np.zeros(0, np.int32), np.zeros(0, bool),
+            np.zeros(0, np.int8), np.zeros(0), np.zeros(0))
     for name, mesh in _meshes_with_ties_and_narrow_angles():
         arguments = (np.ascontiguousarray(mesh.points, np.float64),
                      np.ascontiguousarray(mesh.triangles, np.int32).reshape(-1),
@@ -118,23 +118,33 @@ def test_the_kernel_equals_the_plain_loop_bit_for_bit():
         for min_angle in (0.0, 20.0, 30.0):
             expected = _row_sums_every_angle(*arguments, min_angle, OBTUSE_TOLERANCE)
             # No previous values, none kept (stage_row), then kept (stage_row_values).
-            got = row_sums(*arguments, min_angle, OBTUSE_TOLERANCE, *none, *none[2:])
+            got = row_sums(*arguments, min_angle, OBTUSE_TOLERANCE, *none, *none[3:])
             np.testing.assert_array_equal(got, expected, err_msg=f"{name} at {min_angle}")
             n_t = mesh.n_triangles
             kept = (np.full(n_t, -1, np.int8), np.full(n_t, np.nan), np.full(n_t, np.nan))
             got = row_sums(*arguments, min_angle, OBTUSE_TOLERANCE, *none, *kept)
             np.testing.assert_array_equal(got, expected, err_msg=f"{name} at {min_angle}")
             # Every triangle from those values: the same sums again.
-            previous = (arguments[1].copy(), arguments[2].copy(), *kept)
-            got = row_sums(*arguments, min_angle, OBTUSE_TOLERANCE, *previous, *none[2:])
+            unchanged = np.ones(mesh.n_vertices, bool)
+            previous = (arguments[1].copy(), arguments[2].copy(), unchanged, *kept)
+            got = row_sums(*arguments, min_angle, OBTUSE_TOLERANCE, *previous, *none[3:])
             np.testing.assert_array_equal(got, expected, err_msg=f"{name} at {min_angle}")
             # ... read from them, not computed: shifted values shift the sums, except in
-            # the one slot whose corners no longer match.
-            shifted = (previous[0].copy(), previous[1], kept[0], kept[1] + 1.0, kept[2])
+            # the slots whose corners no longer match, or that have a changed vertex.
+            shifted = (previous[0].copy(), previous[1], unchanged.copy(), kept[0],
+                       kept[1] + 1.0, kept[2])
             shifted[0][:3] = shifted[0][[1, 2, 0]]
-            got = row_sums(*arguments, min_angle, OBTUSE_TOLERANCE, *shifted, *none[2:])
+            shifted[2][arguments[1][3:6]] = False
+            recomputed = np.zeros(n_t, bool)
+            recomputed[0] = True
+            corners = arguments[1].reshape(-1, 3)
+            apex = arguments[3].astype(np.int64)
+            owner = np.where(apex >= 0, apex, np.where(apex <= -2, -2 - apex, -1))[corners]
+            recomputed |= ~shifted[2][corners].all(axis=1)
+            recomputed |= ((owner >= 0) & ~shifted[2][np.maximum(owner, 0)]).any(axis=1)
+            got = row_sums(*arguments, min_angle, OBTUSE_TOLERANCE, *shifted, *none[3:])
             assert got[0, 2] + got[1, 2] == pytest.approx(
-                expected[0, 2] + expected[1, 2] + n_t - 1, rel=1e-12)
+                expected[0, 2] + expected[1, 2] + n_t - recomputed.sum(), rel=1e-12)
 
 
 def test_obtuse_corners_column_by_column_equals_the_corner_vectors_bit_for_bit():

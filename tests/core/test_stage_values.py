@@ -58,7 +58,8 @@ def test_the_final_row_from_the_lepp_stages_values_is_the_fresh_one(name, geomet
     # The values were used: most triangle slots are as the Lepp stage left them. Where the
     # postprocess inserted points, some are not (strip's inserts none).
     lepp = at_lepp["values"]
-    assert lepp.serves(final.points, final.vertex_apex, 30.0)
+    unchanged = lepp.unchanged_vertices(final.points, final.vertex_apex, 30.0)
+    assert unchanged[:len(lepp.points)].all() and not unchanged[len(lepp.points):].any()
     n = len(lepp.kind)
     same = ((final.triangles[:n] == lepp.tri.reshape(-1, 3)).all(axis=1)
             & (final.triangle_edge_markers()[:n] == lepp.marker.reshape(-1, 3)).all(axis=1))
@@ -71,14 +72,15 @@ def test_values_that_do_not_serve_the_mesh_are_not_used():
     at_lepp, refiner = refined(read_geometry(example_path("spiral")))
     final, lepp = refiner.mesh, at_lepp["values"]
     # Another threshold: the sets and the constrained angles are others.
-    assert not lepp.serves(final.points, final.vertex_apex, 20.0)
+    assert lepp.unchanged_vertices(final.points, final.vertex_apex, 20.0) is None
     assert stage_row(final, 20.0, since=lepp) == stage_row(final, 20.0)
     # A vertex moved (not something refinement does): its triangles' angles are others.
     moved = final.copy()
     t = int(np.flatnonzero(final.triangles.max(axis=1) < len(lepp.points))[0])
     vertex, toward = (int(v) for v in final.triangles[t, :2])
     moved._points[vertex] += 0.01 * (moved.points[toward] - moved.points[vertex])
-    assert not lepp.serves(moved.points, moved.vertex_apex, 30.0)
+    unchanged = lepp.unchanged_vertices(moved.points, moved.vertex_apex, 30.0)
+    assert not unchanged[vertex] and unchanged[:len(lepp.points)].sum() == len(lepp.points) - 1
     assert stage_row(moved, 30.0, since=lepp) == stage_row(moved, 30.0)
     assert stage_row(moved, 30.0) != stage_row(final, 30.0)
 
