@@ -66,10 +66,10 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = DEFAULT_MIN_ANGLE,
     ``lepp_point`` "centroid" (ours) or "midpoint" (the paper's; None: the variant's), see
     :class:`meshcore.refine.Refiner`. ``expected`` (default: as ``stats``) also computes the
     paper's expected postprocess insertions for the Lepp-stage mesh (``result.expected``), which
-    costs less than a statistics row (0.010 s against 0.034 at 3.7e5 triangles). ``snap`` is the snapping tolerance
-    relative to the bounding box diagonal (0: the input exactly as given; see
-    :func:`meshcore.cdt.build_cdt`); refinement never makes an edge shorter than it, and reports
-    the targets it left alone for that in ``result.repairs``. Raises
+    costs less than a statistics row (0.010 s against 0.034 at 3.7e5 triangles). ``snap`` is
+    the snapping tolerance relative to the bounding box diagonal (0: the input exactly as
+    given; see :func:`meshcore.cdt.build_cdt`); refinement never makes an edge shorter than
+    it, and reports the targets it left alone for that in ``result.repairs``. Raises
     :class:`~meshcore.errors.InputError` for bad input, and
     :class:`~meshcore.errors.PointLimitError` (carrying the mesh so far) at the point cap.
     """
