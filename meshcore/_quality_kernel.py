@@ -38,7 +38,8 @@ def row_sums(points, tri, marker, apex, n_triangles, min_angle, obtuse_tolerance
     written out. A triangle t below ``len(previous_kind)`` whose corners and half-edge markers
     equal ``previous_tri`` and ``previous_marker`` there, and whose corners (and their narrow
     apexes, whose points the wedge test reads) are ``unchanged`` (the same point and apex
-    as then), takes its values from the previous arrays instead of computing them: the
+    as then; ``unchanged`` empty: all of them), takes its values from the previous arrays
+    instead of computing them: the
     caller passes the arrays of an earlier pass at the same min_angle (a refinement's earlier
     stage), so those values are the ones a fresh computation gives, and the sums, added in
     the same order, are the same to the last bit.
@@ -86,7 +87,11 @@ def row_sums(points, tri, marker, apex, n_triangles, min_angle, obtuse_tolerance
 
 @njit(cache=True, inline="always")
 def _corners_unchanged(tri, apex, unchanged, t):
-    """Triangle t's corners, and the narrow apexes they belong to, are ``unchanged``."""
+    """Triangle t's corners, and the narrow apexes they belong to, are ``unchanged``; an
+    empty ``unchanged``: every vertex of the previous mesh is (the caller checked), and a
+    slot whose corners are the previous ones has only such vertices."""
+    if unchanged.shape[0] == 0:
+        return True
     for k in range(3):
         v = tri[3 * t + k]
         if not unchanged[v]:

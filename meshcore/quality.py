@@ -265,6 +265,10 @@ def _stage_row(mesh, min_angle: float, since: StageValues | None, keep: bool):
         outputs = (_NO_INT8, _NO_FLOAT, _NO_FLOAT)
     unchanged = None if since is None else since.unchanged_vertices(points, apex, min_angle)
     if unchanged is not None:
+        # Where no vertex of the earlier mesh changed (a refinement only adds points), the
+        # kernel does not look each corner up.
+        if unchanged[: len(since.points)].all():
+            unchanged = _NO_BOOL
         previous = (since.tri, since.marker, unchanged, since.kind, since.smallest,
                     since.largest)
     else:

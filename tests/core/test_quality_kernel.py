@@ -129,6 +129,10 @@ def test_the_kernel_equals_the_plain_loop_bit_for_bit():
             previous = (arguments[1].copy(), arguments[2].copy(), unchanged, *kept)
             got = row_sums(*arguments, min_angle, OBTUSE_TOLERANCE, *previous, *none[3:])
             np.testing.assert_array_equal(got, expected, err_msg=f"{name} at {min_angle}")
+            # An empty ``unchanged``: every vertex is (stage_row's shortcut), the same sums.
+            every = (previous[0], previous[1], none[2], *kept)
+            got = row_sums(*arguments, min_angle, OBTUSE_TOLERANCE, *every, *none[3:])
+            np.testing.assert_array_equal(got, expected, err_msg=f"{name} at {min_angle}")
             # ... read from them, not computed: shifted values shift the sums, except in
             # the slots whose corners no longer match, or that have a changed vertex.
             shifted = (previous[0].copy(), previous[1], unchanged.copy(), kept[0],
