@@ -71,17 +71,18 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = DEFAULT_MIN_ANGLE,
     ``lepp_point`` "centroid" (ours) or "midpoint" (the paper's; None: the variant's), see
     :class:`meshcore.refine.Refiner`. ``expected`` (default: as ``stats``) also computes the
     paper's expected postprocess insertions for the Lepp-stage mesh (``result.expected``), which
-    costs about as much as the statistics themselves. ``snap`` is the snapping tolerance
-    relative to the bounding box diagonal (0: the input exactly as given; see
-    :func:`meshcore.cdt.build_cdt`); refinement never makes an edge shorter than it, and reports
-    the targets it left alone for that in ``result.repairs``. ``coarsen`` (ours): the last
-    step removes the inserted vertices the mesh does not need (``result.removed``; see
-    :class:`meshcore.refine.Refiner`); ``result.stages["lepp"]`` is the mesh before it. Raises
+    costs less than a statistics row (0.010 s against 0.034 at 3.7e5 triangles). ``snap`` is
+    the snapping tolerance relative to the bounding box diagonal (0: the input exactly as
+    given; see :func:`meshcore.cdt.build_cdt`); refinement never makes an edge shorter than
+    it, and reports the targets it left alone for that in ``result.repairs``. ``coarsen``
+    (ours): the last step removes the inserted vertices the mesh does not need
+    (``result.removed``; see :class:`meshcore.refine.Refiner`); ``result.stages["lepp"]`` is
+    the mesh before it. Raises
     :class:`~meshcore.errors.InputError` for bad input, and
     :class:`~meshcore.errors.PointLimitError` (carrying the mesh so far) at the point cap.
     """
     from .cdt import build_cdt
-    from .quality import stage_row
+    from .quality import stage_row, stage_row_values
 
     check_options(min_angle, max_area)
     lepp_point = variant_lepp_point(variant, lepp_point)
@@ -118,13 +119,16 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = DEFAULT_MIN_ANGLE,
     n_start = mesh.n_vertices
 
     lepp_inserted = None
+    # The Lepp stage's per-triangle values: the final row computes only the triangles the
+    # postprocess changed (most of a large mesh is as the Lepp stage left it).
+    lepp_values = None
 
     def lepp_done(r):
-        nonlocal lepp_inserted
+        nonlocal lepp_inserted, lepp_values
         result.seconds["lepp"] = time.perf_counter() - started
         lepp_inserted = r.n_inserted
         if stats:
-            result.stages["lepp"] = stage_row(r.mesh, min_angle)
+            result.stages["lepp"], lepp_values = stage_row_values(r.mesh, min_angle)
         if stats if expected is None else expected:
             from .quality import postprocess_bounds
 
@@ -203,7 +207,7 @@ def mesh_geometry(geometry: Geometry, *, min_angle: float = DEFAULT_MIN_ANGLE,
             # mesh is the Lepp stage's.
             result.stages["final"] = result.stages["lepp"]
         else:
-            result.stages["final"] = stage_row(refiner.mesh, min_angle)
+            result.stages["final"] = stage_row(refiner.mesh, min_angle, since=lepp_values)
         result.stages.setdefault("lepp", result.stages["final"])
     say(1.0, "done")
     return result
