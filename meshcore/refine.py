@@ -908,7 +908,9 @@ def _sliver_integrals(mesh, p, t, area):
         return best
     a, b = t[e_t, e_k], t[e_t, (e_k + 1) % 3]
     n_v = len(p)
-    edge_keys = np.unique(np.minimum(a, b) * n_v + np.maximum(a, b))
+    # Sorted, each once: np.unique would import numpy.ma (10-19 ms of the command's start).
+    edge_keys = np.sort(np.minimum(a, b) * n_v + np.maximum(a, b))
+    edge_keys = edge_keys[np.r_[True, edge_keys[1:] != edge_keys[:-1]]]
     edges = np.stack([edge_keys // n_v, edge_keys % n_v], axis=1)
     ends = np.concatenate([edges[:, 0], edges[:, 1]])
     others = np.concatenate([edges[:, 1], edges[:, 0]])
