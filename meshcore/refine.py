@@ -239,7 +239,8 @@ class Refiner:
         self.event_point = np.zeros(2)
         self.path = np.zeros(64, np.int32)
         self.flips = np.zeros(256, np.int32)
-        self.stack = np.zeros(256, np.int32)
+        # (At least insertion.BEYOND_SCRATCH: the loop lends it to near_beyond's search.)
+        self.stack = np.zeros(512, np.int32)
         self.queue = seed_queue(m._points, m._tri, m._marker, m._component, self.state,
                                      self.queue, self.params, self.component_area,
                                      m._vertex_apex)

@@ -34,14 +34,25 @@ def _edge_dist2(points, tri, h, px, py):
     return dx * dx + dy * dy
 
 
-@njit(cache=True)
-def near_beyond(points, tri, twin, marker, t0, t1, px, py, min2):
+# What near_beyond's search holds at most: triangles to visit, and triangles seen.
+BEYOND_STACK = 64
+BEYOND_SEEN = 256
+# The room it needs in its scratch array.
+BEYOND_SCRATCH = BEYOND_STACK + BEYOND_SEEN
+
+
+# Compiled without numba's runtime, on a scratch array its caller passes: the refinement
+# loop's core, which calls it, cannot allocate (meshcore.refinement.loop).
+@njit(cache=True, _nrt=False)
+def near_beyond(points, tri, twin, marker, t0, t1, px, py, min2, scratch):
     """A vertex nearer (px, py) than sqrt(min2) beyond the triangles t0 and t1 (-1: none)
     that the point could be joined to: the segment to it crosses only free edges within that
     distance of the point, so a search across such edges finds it. Rarely called: only when
-    the point is that close to an outer edge of t0 or t1."""
-    stack = np.empty(64, np.int64)
-    seen = np.empty(256, np.int64)
+    the point is that close to an outer edge of t0 or t1. ``scratch``: an int32 array of at
+    least BEYOND_SCRATCH items whose contents do not matter (the loop passes its flip stack,
+    idle outside an insertion's flips)."""
+    stack = scratch[:BEYOND_STACK]
+    seen = scratch[BEYOND_STACK:BEYOND_SCRATCH]
     n_seen = 0
     sp = 0
     for i in range(2):
@@ -199,13 +210,15 @@ def unsafe_point(points, tri, twin, marker, e, px, py, min2, centroid):
 def near_vertex(work, e, px, py, centroid):
     """:func:`unsafe_point` for (px, py) at half-edge ``e``, with :func:`near_beyond`'s search
     where it asks for one: a vertex the point comes too near (or a corner it would spoil),
-    or -1 when the insertion is safe. ``work``: a :data:`~meshcore.refinement.state.Work`."""
+    or -1 when the insertion is safe. ``work``: a :data:`~meshcore.refinement.state.Work`,
+    its flip stack at least BEYOND_SCRATCH long (the search's scratch)."""
     near = unsafe_point(work.points, work.tri, work.twin, work.marker, e, px, py,
                         work.params[Param.MIN_EDGE2], centroid)
     if near == SEARCH_BEYOND:
         f = work.twin[e]
         near = near_beyond(work.points, work.tri, work.twin, work.marker, e // 3,
-                           f // 3 if f >= 0 else -1, px, py, work.params[Param.MIN_EDGE2])
+                           f // 3 if f >= 0 else -1, px, py, work.params[Param.MIN_EDGE2],
+                           work.stack)
     return near
 
 
@@ -246,27 +259,41 @@ def refuse_unsafe(work):
 def insert_planned(work):
     """Insert the point planned in the event as vertex Field.N_VERTICES, then flip until the
     triangulation is constrained Delaunay again; the event gets the split triangles, the
-    flips and the new triangles (the flip stack and list may be replaced by longer ones).
-    Returns ``(v, inside)``: the new vertex, and the triangle it went inside (-1: on an
-    edge). ``work``: a :data:`~meshcore.refinement.state.Work`."""
+    flips and the new triangles. Returns ``(v, inside, status, n_flips, sp, n_logged)``: the
+    new vertex, the triangle it went inside (-1: on an edge), and the flips' (see
+    :func:`~meshcore.kernels.lawson_flips`): with FLIPS_NEED_ROOM (rare: the flip stack or
+    list is full) :func:`finish_flips` goes on from there. Allocates nothing, so that the
+    loop's core, compiled without numba's runtime, runs it. ``work``: a
+    :data:`~meshcore.refinement.state.Work`."""
     v = work.state[Field.N_VERTICES]
-    n_t = work.state[Field.N_TRIANGLES]
     n_t_new, inside, status, n_flips, sp, n_logged = _insert_point(
         work.points, work.tri, work.twin, work.marker, work.component, work.vedge,
         work.vertex_marker, work.seg_apex, work.params, work.event, work.event_point,
-        work.stack, work.flips, v, n_t)
+        work.stack, work.flips, v, work.state[Field.N_TRIANGLES])
     work.state[Field.N_VERTICES] = v + 1
     work.state[Field.N_TRIANGLES] = n_t_new
-    if status != FLIPS_DONE:
-        # Rare: the stack or the flip list is full. legalize grows them and goes on, here,
-        # so that the common path passes them without reference counting.
-        n, work.stack, work.flips, _ = legalize(work.points, work.tri, work.twin, work.marker,
-                                                work.vedge, work.stack, sp, work.flips,
-                                                n_logged)
-        n_flips += n
+    if status == FLIPS_DONE:
+        _log_insertion(work, n_flips)
+    return v, inside, status, n_flips, sp, n_logged
+
+
+@njit(cache=True, inline="always")
+def finish_flips(work, n_flips, sp, n_logged):
+    """The flips of an insertion whose stack or flip list was full (:func:`insert_planned`
+    returned FLIPS_NEED_ROOM with these counts): legalize grows them (the work's stack and
+    flips may be replaced by longer ones) and goes on. ``work``: a
+    :data:`~meshcore.refinement.state.Work` record."""
+    n, work.stack, work.flips, _ = legalize(work.points, work.tri, work.twin, work.marker,
+                                            work.vedge, work.stack, sp, work.flips, n_logged)
+    _log_insertion(work, n_flips + n)
+
+
+@njit(cache=True, inline="always")
+def _log_insertion(work, n_flips):
+    """The event's count of flips and of new triangles (those from the slot the plan noted,
+    EventField.NEW_T0, to the triangle count now)."""
     work.event[EventField.FLIPS] = n_flips
-    work.event[EventField.NEW_COUNT] = n_t_new - n_t
-    return v, inside
+    work.event[EventField.NEW_COUNT] = work.state[Field.N_TRIANGLES] - work.event[EventField.NEW_T0]
 
 
 @njit(cache=True, _nrt=False)

@@ -32,7 +32,6 @@ from fractions import Fraction
 import numpy as np
 
 from .._compile import FLOAT64, INT32S, INT64, POINTS, interpreted, njit
-from ..kernels import grown_to
 from ..predicates import incircle, orient2d
 from ..topology import next_edge, prev_edge
 from .event import write_plan
@@ -246,17 +245,11 @@ def _longest(points, tri, t, entry):
 
 @njit(cache=True, inline="always")
 def lepp_path(work, t):
-    """Fill ``work.path`` with Lepp(t) (replaced by a longer array when the Lepp outgrows
-    it); returns ``(n_path, terminal half-edge in the last triangle)``. ``work``: a
+    """Fill ``work.path`` with Lepp(t); returns ``(n_path, terminal half-edge in the last
+    triangle)``, the terminal -1 when the Lepp outgrows the path (rare: the caller grows it
+    and plans again, which the walk, changing nothing, allows). ``work``: a
     :data:`~meshcore.refinement.state.Work`."""
-    n, e, t, entry = _lepp_walk(work.points, work.tri, work.twin, work.marker, work.path, 0, t,
-                                -1)
-    while e < 0:
-        # Rare: the path is full. Grown here, so that the common path passes the arrays
-        # without reference counting.
-        work.path = grown_to(work.path, n + 2)
-        n, e, t, entry = _lepp_walk(work.points, work.tri, work.twin, work.marker, work.path,
-                                    n, t, entry)
+    n, e, _, _ = _lepp_walk(work.points, work.tri, work.twin, work.marker, work.path, 0, t, -1)
     return n, e
 
 
@@ -545,9 +538,12 @@ def plan_lepp(work):
     (into the path, replaced by a longer one when the Lepp outgrows it), then the point
     (steps 2 and 3 above; in the paper's variant, Param.PAPER, always a midpoint: of the
     terminal edge, or of the boundary edge the rule picks). ``work``: a
-    :data:`~meshcore.refinement.state.Work`."""
+    :data:`~meshcore.refinement.state.Work`. Returns False, having planned nothing, when the
+    Lepp outgrows the path: grow it and plan again (the loop's Pause.PATH)."""
     t = work.state[Field.CURRENT]
     n_path, terminal = lepp_path(work, t)
+    if terminal < 0:
+        return False
     e = terminal
     if work.params[Param.PAPER] > 0.0:
         px, py = _midpoint(work.points, work.tri, e)
@@ -585,7 +581,7 @@ def plan_lepp(work):
                 write_plan(work.tri, work.state, work.event, work.event_point, Phase.LEPP,
                            Case.BAD_ANGLE, t, terminal, 3 * u, px, py, Where.OFFCENTRE,
                            n_path)
-                return
+                return True
         if work.marker[e] == 0 and work.twin[e] >= 0 and (
                 work.params[Param.CENTROID] > 0.0
                 or _midpoint_keeps_bad_corner(work.points, work.tri, work.twin, work.marker, t,
@@ -606,6 +602,7 @@ def plan_lepp(work):
                 where = Where.BOUNDARY
     write_plan(work.tri, work.state, work.event, work.event_point, Phase.LEPP,
                work.state[Field.CURRENT_CASE], t, terminal, e, px, py, where, n_path)
+    return True
 
 
 @njit(cache=True, export=(POINTS, INT32S, INT32S, INT32S, INT64, INT32S, FLOAT64, FLOAT64))

@@ -311,29 +311,32 @@ def _check_and_push(points, tri, marker, component, params, component_area, seg_
 
 
 @njit(cache=True, inline="always")
-def queue_star(work, v, inside):
+def queue_star(work, v, inside, e):
     """Queue what the insertion of vertex ``v`` (inside triangle ``inside``, or on an edge
-    for -1) touched (the queues may be replaced by longer ones). ``work``: a
+    for -1) touched, from its half-edge ``e`` on (-1: from the start). Returns -1 when done,
+    or, when a queue is full (rare), the half-edge to go on from once
+    :func:`make_queue_room` has grown it. Allocates nothing, so that the loop's core,
+    compiled without numba's runtime, runs it. ``work``: a
     :data:`~meshcore.refinement.state.Work`.
 
     Every flip after an insertion replaces two triangles by two that have the new vertex as
     a corner, so the triangles the step made or changed are exactly the star of v: each is
     checked once. A point inside a triangle has a closed star; one on an edge may sit on the
     boundary."""
-    e = _queue_star_from(work.points, work.tri, work.twin, work.marker, work.component,
-                         work.vedge, work.params, work.component_area, work.seg_apex,
-                         work.state, work.queue, work.obtuse_queue, v, inside, -1)
-    while e >= 0:
-        # Rare: a queue is full. Grown here, so that the common path passes the queues
-        # without reference counting.
-        if work.state[Field.TAIL] == work.queue.shape[0]:
-            work.queue = grown_queue(work.queue, work.state, Field.HEAD, Field.TAIL)
-        if work.state[Field.OBTUSE_TAIL] == work.obtuse_queue.shape[0]:
-            work.obtuse_queue = grown_queue(work.obtuse_queue, work.state, Field.OBTUSE_HEAD,
-                                            Field.OBTUSE_TAIL)
-        e = _queue_star_from(work.points, work.tri, work.twin, work.marker, work.component,
-                             work.vedge, work.params, work.component_area, work.seg_apex,
-                             work.state, work.queue, work.obtuse_queue, v, inside, e)
+    return _queue_star_from(work.points, work.tri, work.twin, work.marker, work.component,
+                            work.vedge, work.params, work.component_area, work.seg_apex,
+                            work.state, work.queue, work.obtuse_queue, v, inside, e)
+
+
+@njit(cache=True, inline="always")
+def make_queue_room(work):
+    """Replace whichever queue is full by a longer one (see :func:`queue_star`). ``work``: a
+    :data:`~meshcore.refinement.state.Work` record."""
+    if work.state[Field.TAIL] == work.queue.shape[0]:
+        work.queue = grown_queue(work.queue, work.state, Field.HEAD, Field.TAIL)
+    if work.state[Field.OBTUSE_TAIL] == work.obtuse_queue.shape[0]:
+        work.obtuse_queue = grown_queue(work.obtuse_queue, work.state, Field.OBTUSE_HEAD,
+                                        Field.OBTUSE_TAIL)
 
 
 @njit(cache=True, _nrt=False)

@@ -169,6 +169,18 @@ class Status(IntEnum):
     PHASE_CHANGE = 5   # the Lepp stage is done; the obtuse postprocess starts with the next call
 
 
+class Pause(IntEnum):
+    """Why the loop's core (meshcore.refinement.loop) handed back to its caller for what
+    only numba's runtime can do (allocate), and where it goes on once that is done. Inside
+    the loop only: callers of the loop see a Status."""
+
+    NONE = 0    # nothing to do: the core returned a Status
+    PATH = 1    # the Lepp outgrew the path: grow it and plan the step again
+    FLIPS = 2   # the insertion's flips want a longer stack or flip log: finish them there
+    STAR = 3    # a queue filled while the new vertex's star was queued: grow it, go on
+    PHASE = 4   # the Lepp stage is done: seed the obtuse queue (it allocates)
+
+
 class Field(IntEnum):
     """Slots of the int64 state vector, in order, without holes (``FIELD_COUNT`` long)."""
 

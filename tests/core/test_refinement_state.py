@@ -12,7 +12,7 @@ from meshcore.refinement import state
 
 @pytest.mark.parametrize("enum", [state.Field, state.FloatField, state.Param,
                                   state.EventField, state.Case, state.Where, state.Phase,
-                                  state.Status, state.Apex])
+                                  state.Status, state.Pause, state.Apex])
 def test_each_declaration_is_in_order_without_holes(enum):
     assert [int(member) for member in enum] == list(range(len(enum)))
 
