@@ -104,6 +104,16 @@ def lawson_flips(points, tri, twin, marker, vedge, stack, sp, flip_log, n_logged
     counts (in the refinement loop they cost legalize 14.7 M instructions to its own 175.5 M
     in two meshings at 1e5 triangles: benchmarks/RESULTS.md).
     """
+    return lawson_flips_inline(points, tri, twin, marker, vedge, stack, sp, flip_log, n_logged,
+                               all_sides)
+
+
+@njit(cache=True, inline="always")
+def lawson_flips_inline(points, tri, twin, marker, vedge, stack, sp, flip_log, n_logged,
+                        all_sides):
+    """:func:`lawson_flips`, inlined: for the refinement loop's core, which numba's runtime
+    does not run either, so that its six arrays are not passed through a call on every
+    insertion (42 fields written to the stack and read back)."""
     logging = flip_log.shape[0] > 0
     pushed = 4 if all_sides else 2
     n_flips = 0

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._compile import njit
-from ..kernels import FLIPS_DONE, insert_in_triangle, lawson_flips, legalize, split_edge
+from ..kernels import FLIPS_DONE, insert_in_triangle, lawson_flips_inline, legalize, split_edge
 from ..predicates import incircle, orient2d
 from ..topology import next_edge, prev_edge
 from .state import Case, EventField, Field, FloatField, Param, Phase, Where
@@ -154,10 +154,10 @@ def _folds(points, a, b, c, d, px, py, centroid):
 SEARCH_BEYOND = -2
 
 
-# Not inlined, and compiled without numba's runtime (it allocates nothing, nor does what it
-# calls, which numba then compiles without the runtime too): inlined into the loop, the
-# arrays it and its helpers bind kept atomic reference counts on every step.
-@njit(cache=True, _nrt=False)
+# Inlined into the loop's core, which numba's runtime does not run, so that the arrays it
+# and its helpers bind keep no reference counts, and its call does not pass them (as a call,
+# its 28 array fields were written to the stack and read back on every step).
+@njit(cache=True, inline="always")
 def unsafe_point(points, tri, twin, marker, e, px, py, min2, centroid):
     """Whether inserting (px, py) into the triangles at half-edge ``e`` (on the edge, or, for
     a ``centroid``, inside the triangle on its side of it) would make an edge shorter than
@@ -296,16 +296,17 @@ def _log_insertion(work, n_flips):
     work.event[EventField.NEW_COUNT] = work.state[Field.N_TRIANGLES] - work.event[EventField.NEW_T0]
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, inline="always")
 def _insert_point(points, tri, twin, marker, component, vedge, vertex_marker, seg_apex,
                   params, event, event_point, stack, flips, v, n_t):
     """:func:`insert_planned` on the arrays, with ``n_t`` triangles so far: the event's point
     as vertex ``v``, on its edge or, for a centroid, inside its triangle, then the flips
     (:func:`~meshcore.kernels.lawson_flips`, logged in ``flips``). Returns ``(n_triangles,
     inside, status, n_flips, sp, n_logged)``, the last four the flips', to go on with
-    longer arrays when the status asks for room. Compiled without numba's runtime (it
-    allocates nothing): inlined into the loop, the arrays the inlined insertions bind kept
-    atomic reference counts."""
+    longer arrays when the status asks for room. Allocates nothing: inlined into the loop's
+    core, which numba's runtime does not run, its arrays keep no reference counts there
+    and are not passed through a call (13 arrays, 91 fields written to the stack and read
+    back on every step when it was one)."""
     e = event[EventField.SPLIT]
     px = event_point[0]
     py = event_point[1]
@@ -330,8 +331,8 @@ def _insert_point(points, tri, twin, marker, component, vedge, vertex_marker, se
     else:
         n_t_new, sp = _split_for_lepp(points, tri, twin, marker, component, vedge,
                                       vertex_marker, seg_apex, params, event, e, v, n_t, stack)
-    status, n_flips, sp, n_logged = lawson_flips(points, tri, twin, marker, vedge, stack, sp,
-                                                 flips, 0, False)
+    status, n_flips, sp, n_logged = lawson_flips_inline(points, tri, twin, marker, vedge,
+                                                        stack, sp, flips, 0, False)
     return n_t_new, inside, status, n_flips, sp, n_logged
 
 

@@ -253,14 +253,14 @@ def lepp_path(work, t):
     return n, e
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, inline="always")
 def _lepp_walk(points, tri, twin, marker, path, n, t, entry):
     """:func:`lepp_path`'s walk, from triangle ``t`` entered by half-edge ``entry`` (-1 at the
     start) with ``n`` triangles in ``path`` so far. Returns ``(n, terminal half-edge, t,
     entry)``, or, when ``path`` has no room for two more triangles, terminal -1 with where
-    the walk stands, to go on from there on a longer path. Compiled without numba's runtime
-    (it allocates nothing), so the arrays its inlined helpers bind at each step keep no
-    atomic reference counts."""
+    the walk stands, to go on from there on a longer path. Allocates nothing: inlined into
+    the loop's core, which numba's runtime does not run, the arrays its inlined helpers bind
+    at each step keep no reference counts."""
     while n + 2 <= path.shape[0]:
         path[n] = t
         n += 1
@@ -289,9 +289,9 @@ def _encroaches(points, tri, e, px, py):
             + (points[a, 1] - py) * (points[b, 1] - py)) <= 0.0
 
 
-# Not inlined, and compiled without numba's runtime (it allocates nothing), for the reference
-# counts the arrays it and its helpers bind would otherwise keep.
-@njit(cache=True, _nrt=False)
+# Inlined into the loop's core, which numba's runtime does not run: no reference counts on
+# the arrays it and its helpers bind, and no call to pass them through.
+@njit(cache=True, inline="always")
 def encroached_edge(points, tri, twin, marker, terminal, px, py):
     """Figure 9's boundary rule: a boundary or interface edge of the terminal triangles, not
     their smallest edge, that would see (px, py) inside its diametral circle (the longest

@@ -339,15 +339,16 @@ def make_queue_room(work):
                                         Field.OBTUSE_TAIL)
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, inline="always")
 def _queue_star_from(points, tri, twin, marker, component, vedge, params, component_area,
                      seg_apex, state, queue, obtuse_queue, v, inside, e):
     """:func:`queue_star`'s walk around ``v``, from its half-edge ``e`` on (-1: from the
     start). Returns -1 when the star is done, or the half-edge to go on from once the
-    queues have room, when one of them is full. Compiled without numba's runtime (it
-    allocates nothing), so the arrays its inlined helpers (:func:`needs_work`,
-    :func:`obtuse_target`) bind for each triangle keep no atomic reference counts
-    (benchmarks/RESULTS.md, "The refinement loop without reference counts")."""
+    queues have room, when one of them is full. Allocates nothing: inlined into the loop's
+    core, which numba's runtime does not run, the arrays its inlined helpers
+    (:func:`needs_work`, :func:`obtuse_target`) bind for each triangle keep no reference
+    counts, and its own 12 are not passed through a call (84 fields written to the stack
+    and read back on every step when it was one)."""
     start = vedge[v] if inside >= 0 else fan_start(twin, vedge, v)
     if e < 0:
         e = start
