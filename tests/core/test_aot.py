@@ -157,7 +157,7 @@ def test_numba_code_calling_a_kernel_switches_the_process_to_the_jit(fresh_aot, 
         exact = lepp._angle_below_exact(math.sqrt(3), 0.0, 0.0, 0.0, 0.0, 1.0, 0.75)
         print(before, area_next_and_angle(2), exact, _compile.mode(),
               type(loop.advance).__name__,
-              type(sys.modules["meshcore.refinement.insertion"].lawson_flips).__name__,
+              type(sys.modules["meshcore.refinement.insertion"].lawson_flips_inline).__name__,
               type(orient2d).__name__)
     """)
     result = _python("-c", script, env={"NUMBA_CACHE_DIR": str(tmp_path)})
