@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._compile import FLOAT64, INT32S, INT64, INT64_ROWS, INT64S, POINTS, njit
-from .predicates import incircle, orient2d
+from .predicates import incircle_inline, orient2d
 from .topology import next_edge, prev_edge
 
 # Results of locate(): where a point fell.
@@ -127,7 +127,7 @@ def lawson_flips_inline(points, tri, twin, marker, vedge, stack, sp, flip_log, n
         b = tri[next_edge(e)]
         c = tri[prev_edge(e)]
         d = tri[prev_edge(f)]
-        if incircle(points[a, 0], points[a, 1], points[b, 0], points[b, 1],
+        if incircle_inline(points[a, 0], points[a, 1], points[b, 0], points[b, 1],
                     points[c, 0], points[c, 1], points[d, 0], points[d, 1]) <= 0.0:
             continue
         if sp + pushed > stack.shape[0] or (logging and n_logged + 2 > flip_log.shape[0]):

@@ -617,14 +617,10 @@ def _incircle_stage_b(ax, ay, bx, by, cx, cy, dx, dy, permanent):
     return det, exact
 
 
-@njit("float64(float64, float64, float64, float64, float64, float64, float64, float64)", cache=True)
-def incircle(ax, ay, bx, by, cx, cy, dx, dy):
-    """> 0 if d lies strictly inside the circle through a, b, c, < 0 if outside, 0 exactly when
-    the four points are cocircular (or a, b, c collinear and d on their line).
-
-    Precondition: finite coordinates; a, b, c counter-clockwise (for clockwise a, b, c the sign
-    flips). The sign is exact; the magnitude is approximate.
-    """
+@njit(cache=True, inline="always")
+def _incircle_filter(ax, ay, bx, by, cx, cy, dx, dy):
+    """:func:`incircle`'s determinant in floating point: ``(det, permanent, certain)``, certain
+    when its sign is beyond the rounding errors' bound."""
     adx = ax - dx
     bdx = bx - dx
     cdx = cx - dx
@@ -653,13 +649,46 @@ def incircle(ax, ay, bx, by, cx, cy, dx, dy):
     # One comparison, hence one well-predicted branch (``det > b or -det > b`` branches on the
     # sign, a coin toss, and costs five times more). It is strict and false for a nan, so an
     # exact zero and every overflow go to the exact stage.
-    if abs(det) > error_bound:
-        return det
+    return det, permanent, abs(det) > error_bound
+
+
+# An explicit signature, so that it is compiled as it is declared, with numba's runtime (its
+# stages take their scratch from stack_doubles): the refinement loop's core, which has no
+# runtime, calls it.
+@njit("float64(float64, float64, float64, float64, float64, float64, float64, float64, float64)",
+      cache=True)
+def _incircle_beyond_filter(ax, ay, bx, by, cx, cy, dx, dy, permanent):
+    """:func:`incircle` where its filter cannot tell: the adaptive stage, then the exact one."""
     if permanent < np.inf:
         det, certain = _incircle_stage_b(ax, ay, bx, by, cx, cy, dx, dy, permanent)
         if certain:
             return det
     return incircle_exact(ax, ay, bx, by, cx, cy, dx, dy)
+
+
+@njit("float64(float64, float64, float64, float64, float64, float64, float64, float64)", cache=True)
+def incircle(ax, ay, bx, by, cx, cy, dx, dy):
+    """> 0 if d lies strictly inside the circle through a, b, c, < 0 if outside, 0 exactly when
+    the four points are cocircular (or a, b, c collinear and d on their line).
+
+    Precondition: finite coordinates; a, b, c counter-clockwise (for clockwise a, b, c the sign
+    flips). The sign is exact; the magnitude is approximate.
+    """
+    det, permanent, certain = _incircle_filter(ax, ay, bx, by, cx, cy, dx, dy)
+    if certain:
+        return det
+    return _incircle_beyond_filter(ax, ay, bx, by, cx, cy, dx, dy, permanent)
+
+
+@njit(cache=True, inline="always")
+def incircle_inline(ax, ay, bx, by, cx, cy, dx, dy):
+    """:func:`incircle`, its floating-point filter inlined into the caller (the refinement
+    loop's flips, one test per suspect edge, where the call was 7.6% of the loop's samples
+    at 1e6 triangles); the same value, the stages beyond the filter called."""
+    det, permanent, certain = _incircle_filter(ax, ay, bx, by, cx, cy, dx, dy)
+    if certain:
+        return det
+    return _incircle_beyond_filter(ax, ay, bx, by, cx, cy, dx, dy, permanent)
 
 
 # --- vectorised helpers for numpy callers ------------------------------------------------------
