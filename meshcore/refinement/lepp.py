@@ -32,7 +32,6 @@ from fractions import Fraction
 import numpy as np
 
 from .._compile import FLOAT64, INT32S, INT64, POINTS, interpreted, njit
-from ..kernels import grown_to
 from ..predicates import incircle, orient2d
 from ..topology import next_edge, prev_edge
 from .event import write_plan
@@ -246,28 +245,22 @@ def _longest(points, tri, t, entry):
 
 @njit(cache=True, inline="always")
 def lepp_path(work, t):
-    """Fill ``work.path`` with Lepp(t) (replaced by a longer array when the Lepp outgrows
-    it); returns ``(n_path, terminal half-edge in the last triangle)``. ``work``: a
+    """Fill ``work.path`` with Lepp(t); returns ``(n_path, terminal half-edge in the last
+    triangle)``, the terminal -1 when the Lepp outgrows the path (rare: the caller grows it
+    and plans again, which the walk, changing nothing, allows). ``work``: a
     :data:`~meshcore.refinement.state.Work`."""
-    n, e, t, entry = _lepp_walk(work.points, work.tri, work.twin, work.marker, work.path, 0, t,
-                                -1)
-    while e < 0:
-        # Rare: the path is full. Grown here, so that the common path passes the arrays
-        # without reference counting.
-        work.path = grown_to(work.path, n + 2)
-        n, e, t, entry = _lepp_walk(work.points, work.tri, work.twin, work.marker, work.path,
-                                    n, t, entry)
+    n, e, _, _ = _lepp_walk(work.points, work.tri, work.twin, work.marker, work.path, 0, t, -1)
     return n, e
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, inline="always")
 def _lepp_walk(points, tri, twin, marker, path, n, t, entry):
     """:func:`lepp_path`'s walk, from triangle ``t`` entered by half-edge ``entry`` (-1 at the
     start) with ``n`` triangles in ``path`` so far. Returns ``(n, terminal half-edge, t,
     entry)``, or, when ``path`` has no room for two more triangles, terminal -1 with where
-    the walk stands, to go on from there on a longer path. Compiled without numba's runtime
-    (it allocates nothing), so the arrays its inlined helpers bind at each step keep no
-    atomic reference counts."""
+    the walk stands, to go on from there on a longer path. Allocates nothing: inlined into
+    the loop's core, which numba's runtime does not run, the arrays its inlined helpers bind
+    at each step keep no reference counts."""
     while n + 2 <= path.shape[0]:
         path[n] = t
         n += 1
@@ -296,9 +289,9 @@ def _encroaches(points, tri, e, px, py):
             + (points[a, 1] - py) * (points[b, 1] - py)) <= 0.0
 
 
-# Not inlined, and compiled without numba's runtime (it allocates nothing), for the reference
-# counts the arrays it and its helpers bind would otherwise keep.
-@njit(cache=True, _nrt=False)
+# Inlined into the loop's core, which numba's runtime does not run: no reference counts on
+# the arrays it and its helpers bind, and no call to pass them through.
+@njit(cache=True, inline="always")
 def encroached_edge(points, tri, twin, marker, terminal, px, py):
     """Figure 9's boundary rule: a boundary or interface edge of the terminal triangles, not
     their smallest edge, that would see (px, py) inside its diametral circle (the longest
@@ -545,9 +538,12 @@ def plan_lepp(work):
     (into the path, replaced by a longer one when the Lepp outgrows it), then the point
     (steps 2 and 3 above; in the paper's variant, Param.PAPER, always a midpoint: of the
     terminal edge, or of the boundary edge the rule picks). ``work``: a
-    :data:`~meshcore.refinement.state.Work`."""
+    :data:`~meshcore.refinement.state.Work`. Returns False, having planned nothing, when the
+    Lepp outgrows the path: grow it and plan again (the loop's Pause.PATH)."""
     t = work.state[Field.CURRENT]
     n_path, terminal = lepp_path(work, t)
+    if terminal < 0:
+        return False
     e = terminal
     if work.params[Param.PAPER] > 0.0:
         px, py = _midpoint(work.points, work.tri, e)
@@ -585,7 +581,7 @@ def plan_lepp(work):
                 write_plan(work.tri, work.state, work.event, work.event_point, Phase.LEPP,
                            Case.BAD_ANGLE, t, terminal, 3 * u, px, py, Where.OFFCENTRE,
                            n_path)
-                return
+                return True
         if work.marker[e] == 0 and work.twin[e] >= 0 and (
                 work.params[Param.CENTROID] > 0.0
                 or _midpoint_keeps_bad_corner(work.points, work.tri, work.twin, work.marker, t,
@@ -606,6 +602,7 @@ def plan_lepp(work):
                 where = Where.BOUNDARY
     write_plan(work.tri, work.state, work.event, work.event_point, Phase.LEPP,
                work.state[Field.CURRENT_CASE], t, terminal, e, px, py, where, n_path)
+    return True
 
 
 @njit(cache=True, export=(POINTS, INT32S, INT32S, INT32S, INT64, INT32S, FLOAT64, FLOAT64))
