@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from PySide6 import QtCore, QtGui, QtWidgets
 
-from . import config, contacts, window_ui
+from . import collect, config, contacts, window_ui
 from .canvas import Canvas
 from .controllers.editing import EditingController
 from .controllers.exporting import ExportingController
@@ -29,6 +29,8 @@ class MainWindow(QtWidgets.QMainWindow):
     def __init__(self, dialogs: Dialogs | None = None, autosave_seconds: float | None = None,
                  refiner_factory=None):
         super().__init__()
+        # Cycles are collected in this thread only (see app.collect).
+        self.collector = collect.collect_in_gui_thread(self)
         self.dialogs = dialogs or Dialogs(self, document_path=lambda: self.document.path)
         self.document = Document(self)
         self.session = MeshSession()

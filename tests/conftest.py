@@ -50,3 +50,19 @@ def pytest_runtest_makereport(item, call):
     else:
         return
     report.sections.append(("hypothesis seed", text))
+
+
+APP_TESTS = ROOT / "tests" / "app"
+
+
+@pytest.fixture(autouse=True)
+def _automatic_cycle_collection_outside_the_app_tests(request):
+    """The app's window switches Python's automatic cycle collector off for the process (it
+    collects in the GUI thread instead, app.collect); the tests after the app's get it back.
+    Within the app's tests it stays off: a worker thread left from an earlier test must not
+    collect a Qt wrapper."""
+    import gc
+
+    if APP_TESTS not in pathlib.Path(str(request.node.fspath)).parents:
+        gc.enable()
+    yield
